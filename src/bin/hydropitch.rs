@@ -1,0 +1,2 @@
+//! The hydropitch command-line harness. (in progress)
+fn main() {}

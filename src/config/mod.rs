@@ -1,0 +1,1 @@
+//! The JSON parameter file named by `accINFILE` → validated parameters. (in progress)

@@ -1,0 +1,1 @@
+//! Valve-fault specs, presets and their effect at time t. (in progress)

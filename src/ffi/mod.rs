@@ -1,0 +1,2 @@
+//! The C boundary. (in progress)
+#![allow(unsafe_code)]

@@ -1,0 +1,1 @@
+//! Per-turbine log. (in progress)

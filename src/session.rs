@@ -1,0 +1,1 @@
+//! One turbine. (in progress)

@@ -1,0 +1,1 @@
+//! avrSWAP records. (in progress)
