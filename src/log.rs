@@ -1,1 +1,146 @@
-//! Per-turbine log. (in progress)
+//! The per-turbine log: one row per call in the OpenFAST text `.out` layout (header lines, a
+//! channel-name row starting with `Time`, a units row in parentheses, tab separated), so that
+//! the readers engineers already use for OpenFAST output read it unchanged.
+//!
+//! Owns the file and its buffer; writes buffered, flushes on [`Log::finish`] (the host's final
+//! call) and on drop. Rows are formatted straight into the buffer: no allocation per row. It
+//! knows the column layout, not the physics.
+
+use std::fs::File;
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// Values of one hydraulic blade for one row (SI).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BladeRow {
+    pub beta_rad: f64,
+    pub beta_dot_radps: f64,
+    pub x_vs_m: f64,
+    pub u_v: f64,
+    pub p_a_pa: f64,
+    pub p_b_pa: f64,
+    pub x_p_m: f64,
+    pub m_a_nm: f64,
+    pub fault_code: u32,
+    pub e_iebp_rad2s: f64,
+}
+
+/// One row.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Row {
+    pub time_s: f64,
+    pub gen_speed_radps: f64,
+    pub gen_torque_nm: f64,
+    pub beta_cmd_rad: [f64; 3],
+    /// Ideal actuator: the measured pitch; hydraulic: unused (see `blades`).
+    pub beta_meas_rad: [f64; 3],
+    /// `Some` for the hydraulic actuator.
+    pub blades: Option<[BladeRow; 3]>,
+}
+
+/// Channel names and units, in column order.
+pub fn channels(hydraulic: bool) -> Vec<(String, &'static str)> {
+    let mut c: Vec<(String, &'static str)> = vec![
+        ("Time".into(), "(s)"),
+        ("GenSpeed".into(), "(rad/s)"),
+        ("GenTq".into(), "(N·m)"),
+    ];
+    for b in 1..=3 {
+        c.push((format!("BetaC{b}"), "(rad)"));
+    }
+    if hydraulic {
+        for b in 1..=3 {
+            for (n, u) in [
+                ("Beta", "(rad)"),
+                ("BetaDot", "(rad/s)"),
+                ("Xvs", "(m)"),
+                ("U", "(V)"),
+                ("PA", "(Pa)"),
+                ("PB", "(Pa)"),
+                ("Xp", "(m)"),
+                ("MA", "(N·m)"),
+                ("Fault", "(-)"),
+                ("EIEBP", "(rad^2·s)"),
+            ] {
+                c.push((format!("{n}{b}"), u));
+            }
+        }
+    } else {
+        for b in 1..=3 {
+            c.push((format!("Beta{b}"), "(rad)"));
+        }
+    }
+    c
+}
+
+pub struct Log {
+    path: PathBuf,
+    w: BufWriter<File>,
+    hydraulic: bool,
+}
+
+impl std::fmt::Debug for Log {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Log").field("path", &self.path).finish()
+    }
+}
+
+impl Log {
+    /// Create (truncate) the file and write the header.
+    pub fn create(path: &Path, hydraulic: bool, header: &[String]) -> io::Result<Log> {
+        let f = File::create(path)?;
+        let mut w = BufWriter::with_capacity(1 << 16, f);
+        for h in header {
+            writeln!(w, "{h}")?;
+        }
+        writeln!(w, "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far.")?;
+        writeln!(w)?;
+        let ch = channels(hydraulic);
+        let names: Vec<&str> = ch.iter().map(|c| c.0.as_str()).collect();
+        let units: Vec<&str> = ch.iter().map(|c| c.1).collect();
+        writeln!(w, "{}", names.join("\t"))?;
+        writeln!(w, "{}", units.join("\t"))?;
+        Ok(Log { path: path.to_path_buf(), w, hydraulic })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Append one row (buffered).
+    pub fn write_row(&mut self, r: &Row) -> io::Result<()> {
+        let w = &mut self.w;
+        write!(w, "{:.6}\t{:.6e}\t{:.6e}", r.time_s, r.gen_speed_radps, r.gen_torque_nm)?;
+        for v in r.beta_cmd_rad {
+            write!(w, "\t{v:.8e}")?;
+        }
+        match (&r.blades, self.hydraulic) {
+            (Some(bl), true) => {
+                for b in bl {
+                    write!(
+                        w,
+                        "\t{:.8e}\t{:.6e}\t{:.6e}\t{:.6e}\t{:.6e}\t{:.6e}\t{:.8e}\t{:.6e}\t{}\t{:.6e}",
+                        b.beta_rad, b.beta_dot_radps, b.x_vs_m, b.u_v, b.p_a_pa, b.p_b_pa, b.x_p_m, b.m_a_nm, b.fault_code, b.e_iebp_rad2s
+                    )?;
+                }
+            }
+            _ => {
+                for v in r.beta_meas_rad {
+                    write!(w, "\t{v:.8e}")?;
+                }
+            }
+        }
+        writeln!(w)
+    }
+
+    /// Flush everything written so far (the host's final call).
+    pub fn finish(&mut self) -> io::Result<()> {
+        self.w.flush()
+    }
+}
+
+impl Drop for Log {
+    fn drop(&mut self) {
+        let _ = self.w.flush();
+    }
+}

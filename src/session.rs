@@ -1,1 +1,364 @@
-//! One turbine. (in progress)
+//! One turbine: the fixed order of a call, shared by the DLL and the harness.
+//!
+//! Owns one baseline controller, one actuator (ideal, or the three-blade hydraulic plant with
+//! its fault schedule), the e_IEBP bookkeeping and the log. It reads and writes the avrSWAP
+//! array only through [`Swap`]; it never touches raw pointers or the instance registry.
+//!
+//! Order of a status-1 call at host time t_k (stated in `docs/abi.md`):
+//! 1. read and check the records;
+//! 2. hydraulic only: compare the host's measured pitch with the actuator's own angle (warn
+//!    once, aviFAIL = 1, when they differ by more than `actuator.host_pitch_tolerance_deg`);
+//! 3. hydraulic only: integrate the actuators from t_{k−1} to t_k, holding the previous command
+//!    β_C(t_{k−1}) and this call's M_A, with each interval split at fault onsets and ends;
+//! 4. run the baseline controller on the measured pitch: the host's (ideal) or the actuator's
+//!    actual angle β(t_k) (hydraulic);
+//! 5. write records 42–44: the new command (ideal) or the actual angle β(t_k) (hydraulic), so a
+//!    host with `PitchDOF = False` applies the actuator's angle; the command issued at t_k acts
+//!    on the actuator over the next interval (one-interval delay);
+//! 6. append a log row.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::actuator::{HydraulicBank, HydraulicParams};
+use crate::config::{ActuatorSetup, AeroMoment, Resolved};
+use crate::controller::{BaselineController, Demands, Measurements};
+use crate::faults::FaultSet;
+use crate::log::{BladeRow, Log, Row};
+use crate::swap::{CallInputs, CallOutputs, InputError, Swap};
+
+/// The hydraulic actuators of one turbine with their fault schedule and e_IEBP windows.
+/// The DLL (through [`Session`]) and the harness's `track` and `step` commands all advance
+/// the actuators through this one type.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HydraulicPlant {
+    pub params: Box<HydraulicParams>,
+    pub bank: HydraulicBank,
+    pub faults: FaultSet,
+    /// Time the plant has reached (s).
+    pub time_s: f64,
+    /// Start of each blade's e_IEBP window (s).
+    pub iebp_from_s: [f64; 3],
+    /// ∫(β−β_C)² dt at the start of each window, once reached.
+    iebp_base: [Option<f64>; 3],
+    /// Fault bitmask per blade over the last interval.
+    pub fault_codes: [u32; 3],
+}
+
+impl HydraulicPlant {
+    /// Actuators at rest at `beta0_rad` at time `t0_s`. `iebp_from_s` overrides the default
+    /// e_IEBP window start (first onset on the blade, else on any blade, else `t0_s`).
+    pub fn new(
+        params: Box<HydraulicParams>,
+        faults: FaultSet,
+        iebp_from_s: Option<f64>,
+        t0_s: f64,
+        beta0_rad: [f64; 3],
+        m_a_nm: [f64; 3],
+    ) -> Self {
+        let bank = HydraulicBank::new(&params, beta0_rad, m_a_nm);
+        let any = faults.first_onset_any();
+        let from = |b: usize| iebp_from_s.or(faults.first_onset(b)).or(any).unwrap_or(t0_s);
+        let iebp_from_s = [from(0), from(1), from(2)];
+        let mut plant = HydraulicPlant { params, bank, faults, time_s: t0_s, iebp_from_s, iebp_base: [None; 3], fault_codes: [0; 3] };
+        plant.mark_iebp();
+        plant.fault_codes = plant.faults.conditions_at(t0_s).1;
+        plant
+    }
+
+    fn mark_iebp(&mut self) {
+        for b in 0..3 {
+            if self.iebp_base[b].is_none() && self.time_s >= self.iebp_from_s[b] {
+                self.iebp_base[b] = Some(self.bank.blades[b].sq_err_integral_rad2s);
+            }
+        }
+    }
+
+    /// Advance to `t1_s` holding the command and M_A; intervals are split at fault events and
+    /// e_IEBP window starts so that each falls on a sub-step edge. Does not allocate.
+    pub fn advance_to(&mut self, t1_s: f64, beta_cmd_rad: [f64; 3], m_a_nm: [f64; 3]) {
+        let mut t = self.time_s;
+        while t < t1_s {
+            let mut seg_end = self.faults.next_event_in(t, t1_s).unwrap_or(t1_s);
+            for &w in &self.iebp_from_s {
+                if w > t && w < seg_end {
+                    seg_end = w;
+                }
+            }
+            let (cond, codes) = self.faults.conditions_at(t);
+            self.fault_codes = codes;
+            self.bank.advance(&self.params, seg_end - t, beta_cmd_rad, m_a_nm, &cond);
+            t = seg_end;
+            self.time_s = t;
+            self.mark_iebp();
+        }
+        self.time_s = t1_s.max(self.time_s);
+    }
+
+    /// e_IEBP (eq 22) per blade so far (rad²·s); 0 before the window opens.
+    pub fn e_iebp_rad2s(&self) -> [f64; 3] {
+        let mut e = [0.0; 3];
+        for (b, v) in e.iter_mut().enumerate() {
+            if let Some(base) = self.iebp_base[b] {
+                *v = self.bank.blades[b].sq_err_integral_rad2s - base;
+            }
+        }
+        e
+    }
+
+    /// Log values per blade (SI).
+    pub fn blade_rows(&self, m_a_nm: [f64; 3]) -> [BladeRow; 3] {
+        let e = self.e_iebp_rad2s();
+        let mut rows = [BladeRow::default(); 3];
+        for (b, r) in rows.iter_mut().enumerate() {
+            let s = &self.bank.blades[b];
+            *r = BladeRow {
+                beta_rad: s.beta_rad,
+                beta_dot_radps: s.beta_dot_radps,
+                x_vs_m: s.x_vs_m,
+                u_v: s.u_v,
+                p_a_pa: s.p_a_pa,
+                p_b_pa: s.p_b_pa,
+                x_p_m: self.params.x_p_m(s.beta_rad),
+                m_a_nm: m_a_nm[b],
+                fault_code: self.fault_codes[b],
+                e_iebp_rad2s: e[b],
+            };
+        }
+        rows
+    }
+}
+
+/// The actuator behind the controller.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Plant {
+    Ideal,
+    Hydraulic(Box<HydraulicPlant>),
+}
+
+/// What went wrong in a call after initialisation.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CallError {
+    Input(InputError),
+    TimeBackwards { previous_s: f64, now_s: f64 },
+}
+
+impl std::fmt::Display for CallError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CallError::Input(e) => write!(f, "{e}"),
+            CallError::TimeBackwards { previous_s, now_s } => {
+                write!(f, "avrSWAP record 2 (time) = {now_s}: time went backwards from {previous_s} s")
+            }
+        }
+    }
+}
+
+impl From<InputError> for CallError {
+    fn from(e: InputError) -> Self {
+        CallError::Input(e)
+    }
+}
+
+/// A call that succeeded, possibly with a one-time warning for the host (aviFAIL = 1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CallOk {
+    pub outputs: CallOutputs,
+    pub warning: Option<String>,
+}
+
+/// One turbine.
+#[derive(Debug, Serialize, Deserialize)]
+pub struct Session {
+    pub resolved: Resolved,
+    pub controller: BaselineController,
+    pub plant: Plant,
+    /// Host time of the last call (s).
+    pub last_time_s: f64,
+    /// Last command β_C issued by the controller (rad).
+    pub command_rad: [f64; 3],
+    pub last_outputs: CallOutputs,
+    last_gen_speed_radps: f64,
+    warned_host_pitch: bool,
+    #[serde(skip)]
+    log: Option<Log>,
+}
+
+impl Session {
+    /// A status-0 call: build the turbine from a resolved configuration and this call's
+    /// records, run the controller's first update and write the demands.
+    /// `outname` is the host's `avcOUTNAME` (names the default log), `config_file` is used in
+    /// the log header only. A log that cannot be created is an error (the message names it).
+    pub fn start(resolved: Resolved, outname: &str, config_file: &Path, swap: &mut Swap) -> Result<(Session, CallOk), String> {
+        let inp = swap.read_inputs(0).map_err(|e| e.to_string())?;
+        let m_a = read_aero_moment(&resolved.aero_moment, swap).map_err(|e| e.to_string())?;
+        let mut controller = BaselineController::new(resolved.variant, resolved.rate_limit_from);
+        let plant = match &resolved.actuator {
+            ActuatorSetup::Ideal => Plant::Ideal,
+            ActuatorSetup::Hydraulic(p) => Plant::Hydraulic(Box::new(HydraulicPlant::new(
+                p.clone(),
+                resolved.faults.clone(),
+                resolved.log.iebp_from_s,
+                inp.time_s,
+                inp.pitch_rad,
+                m_a,
+            ))),
+        };
+        let d = controller.initialise(&Measurements { time_s: inp.time_s, gen_speed_radps: inp.gen_speed_radps, pitch_rad: inp.pitch_rad });
+        let log = if resolved.log.enabled {
+            let path = log_path(&resolved, outname);
+            let header = vec![
+                format!("hydropitch {} log for turbine '{}' (config: {})", crate::VERSION, outname, config_file.display()),
+                format!(
+                    "controller: {:?}, pitch rate limit from {:?}; actuator: {}",
+                    resolved.variant,
+                    resolved.rate_limit_from,
+                    match &resolved.actuator {
+                        ActuatorSetup::Ideal => "ideal".to_string(),
+                        ActuatorSetup::Hydraulic(_) => "hydraulic".to_string(),
+                    }
+                ),
+            ];
+            let hydraulic = matches!(resolved.actuator, ActuatorSetup::Hydraulic(_));
+            Some(Log::create(&path, hydraulic, &header).map_err(|e| format!("log file '{}': cannot create: {e} (set \"log\": {{\"enabled\": false}} or \"log.path\")", path.display()))?)
+        } else {
+            None
+        };
+        let mut s = Session {
+            resolved,
+            controller,
+            plant,
+            last_time_s: inp.time_s,
+            command_rad: d.pitch_rad,
+            last_outputs: CallOutputs::default(),
+            last_gen_speed_radps: inp.gen_speed_radps,
+            warned_host_pitch: false,
+            log,
+        };
+        let out = s.outputs(&d, &inp);
+        s.last_outputs = out;
+        swap.write_outputs(&out);
+        s.log_row(&inp, &d, m_a);
+        Ok((s, CallOk { outputs: out, warning: None }))
+    }
+
+    fn outputs(&self, d: &Demands, inp: &CallInputs) -> CallOutputs {
+        let _ = inp;
+        match &self.plant {
+            Plant::Ideal => CallOutputs { pitch_rad: d.pitch_rad, gen_torque_nm: d.gen_torque_nm },
+            Plant::Hydraulic(h) => CallOutputs { pitch_rad: h.bank.pitch_rad(), gen_torque_nm: d.gen_torque_nm },
+        }
+    }
+
+    /// A status-1 call.
+    pub fn step(&mut self, swap: &mut Swap) -> Result<CallOk, CallError> {
+        let inp = swap.read_inputs(1)?;
+        if inp.time_s < self.last_time_s {
+            return Err(CallError::TimeBackwards { previous_s: self.last_time_s, now_s: inp.time_s });
+        }
+        let m_a = read_aero_moment(&self.resolved.aero_moment, swap)?;
+        let mut warning = None;
+        let measured = match &mut self.plant {
+            Plant::Ideal => inp.pitch_rad,
+            Plant::Hydraulic(h) => {
+                if !self.warned_host_pitch {
+                    let own = h.bank.pitch_rad();
+                    for b in 0..3 {
+                        // The host echoes the float32 angle we returned last call.
+                        let diff = (inp.pitch_rad[b] - own[b]).abs();
+                        if diff > self.resolved.host_pitch_tolerance_rad {
+                            self.warned_host_pitch = true;
+                            warning = Some(format!(
+                                "hydropitch: at t = {} s the host's pitch of blade {} ({:.4} deg) differs from the hydraulic actuator's angle ({:.4} deg) by more than actuator.host_pitch_tolerance_deg = {}; the host may run its own pitch actuator (OpenFAST: ElastoDyn PitchDOF = False expected). Warned once; the actuator's angle is used.",
+                                inp.time_s,
+                                b + 1,
+                                inp.pitch_rad[b].to_degrees(),
+                                own[b].to_degrees(),
+                                self.resolved.host_pitch_tolerance_rad.to_degrees()
+                            ));
+                            break;
+                        }
+                    }
+                }
+                h.advance_to(inp.time_s, self.command_rad, m_a);
+                h.bank.pitch_rad()
+            }
+        };
+        let d = self.controller.step(&Measurements { time_s: inp.time_s, gen_speed_radps: inp.gen_speed_radps, pitch_rad: measured });
+        self.command_rad = d.pitch_rad;
+        self.last_time_s = inp.time_s;
+        self.last_gen_speed_radps = inp.gen_speed_radps;
+        let out = self.outputs(&d, &inp);
+        self.last_outputs = out;
+        swap.write_outputs(&out);
+        self.log_row(&inp, &d, m_a);
+        Ok(CallOk { outputs: out, warning })
+    }
+
+    fn log_row(&mut self, inp: &CallInputs, d: &Demands, m_a: [f64; 3]) {
+        let Some(log) = self.log.as_mut() else { return };
+        let blades = match &self.plant {
+            Plant::Ideal => None,
+            Plant::Hydraulic(h) => Some(h.blade_rows(m_a)),
+        };
+        let row = Row { time_s: inp.time_s, gen_speed_radps: inp.gen_speed_radps, gen_torque_nm: d.gen_torque_nm, beta_cmd_rad: d.pitch_rad, beta_meas_rad: inp.pitch_rad, blades };
+        if log.write_row(&row).is_err() {
+            // A full disk must not stop the turbine: stop logging, keep controlling.
+            self.log = None;
+        }
+    }
+
+    /// The final (status −1) call: flush and close the log.
+    pub fn finish(&mut self) -> std::io::Result<()> {
+        if let Some(mut log) = self.log.take() {
+            log.finish()?;
+        }
+        Ok(())
+    }
+
+    /// Where the log goes (None when off).
+    pub fn log_path(&self) -> Option<&Path> {
+        self.log.as_ref().map(|l| l.path())
+    }
+
+    /// e_IEBP per blade so far (hydraulic), rad²·s.
+    pub fn e_iebp_rad2s(&self) -> Option<[f64; 3]> {
+        match &self.plant {
+            Plant::Ideal => None,
+            Plant::Hydraulic(h) => Some(h.e_iebp_rad2s()),
+        }
+    }
+}
+
+/// The default log path: `log.path`, else `<avcOUTNAME>.hydropitch.out`, else
+/// `hydropitch.out` in the host's working directory.
+pub fn log_path(r: &Resolved, outname: &str) -> PathBuf {
+    if let Some(p) = &r.log.path {
+        return PathBuf::from(p);
+    }
+    let o = outname.trim();
+    if o.is_empty() {
+        PathBuf::from("hydropitch.out")
+    } else {
+        PathBuf::from(format!("{o}.hydropitch.out"))
+    }
+}
+
+/// M_A per blade for this call, from the configured source (N·m).
+pub fn read_aero_moment(src: &AeroMoment, swap: &Swap) -> Result<[f64; 3], InputError> {
+    Ok(match *src {
+        AeroMoment::Zero => [0.0; 3],
+        AeroMoment::Constant(m) => [m; 3],
+        AeroMoment::Records(r, scale) => {
+            let mut m = [0.0; 3];
+            for b in 0..3 {
+                if r[b] > swap.len() {
+                    return Err(InputError { record: r[b], name: "aero_moment", value: 0.0, reason: "record lies beyond the host's avrSWAP array" });
+                }
+                m[b] = scale * swap.read_finite(r[b], "aero_moment")?;
+            }
+            m
+        }
+    })
+}

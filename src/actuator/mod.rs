@@ -53,7 +53,12 @@ impl HydraulicConfig {
 
 /// Resolved SI parameters of one actuator (all three blades share them).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct HydraulicParams {}
+pub struct HydraulicParams {
+    pub x_vs_max_m: f64,
+    pub omega_vs_radps: f64,
+    pub k_u_m_per_v: f64,
+    pub u_max_v: f64,
+}
 
 impl HydraulicParams {
     /// Piston position x_p(β) (m), eq 8.

@@ -1,1 +1,352 @@
-//! The JSON parameter file named by `accINFILE` → validated parameters. (in progress)
+//! The JSON parameter file named by `accINFILE`, and its validation into resolved parameters.
+//!
+//! Owns the file format (top-level keys `controller`, `actuator`, `faults`, `aero_moment`,
+//! `log`; unknown keys rejected at every level; units in key names, degrees only where a key
+//! says `_deg`) and the messages that name the file, key and value when something is wrong.
+//! An empty file name means built-in defaults. Runs once per initialisation, never per call.
+//! Every key, unit, default and source is documented in `docs/configuration.md`.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::actuator::{HydraulicConfig, HydraulicParams};
+use crate::controller::{RateLimitFrom, Variant};
+use crate::error::ConfigError;
+use crate::faults::{FaultEntry, FaultLimits, FaultSet};
+use crate::swap::{MAX_USER_RECORD, MIN_SWAP_LEN};
+
+/// The whole file.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    pub controller: ControllerConfig,
+    pub actuator: ActuatorConfig,
+    pub faults: Vec<FaultEntry>,
+    pub aero_moment: AeroMomentConfig,
+    pub log: LogConfig,
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerConfig {
+    pub variant: Variant,
+    pub pitch_rate_limit_from: RateLimitFrom,
+}
+
+/// Which actuator sits between the controller's command and the blade.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ActuatorModel {
+    /// Demand = command: the DLL is a pure baseline controller.
+    #[serde(rename = "ideal")]
+    Ideal,
+    /// Three hydraulic actuators of Cho et al. 2020 (default).
+    #[default]
+    #[serde(rename = "hydraulic")]
+    Hydraulic,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ActuatorConfig {
+    pub model: ActuatorModel,
+    /// Warn once (aviFAIL = 1) when the host's measured pitch differs from the actuator's
+    /// own angle by more than this (deg). Hydraulic model only.
+    pub host_pitch_tolerance_deg: f64,
+    pub hydraulic: HydraulicConfig,
+}
+
+impl Default for ActuatorConfig {
+    fn default() -> Self {
+        ActuatorConfig { model: ActuatorModel::default(), host_pitch_tolerance_deg: 0.1, hydraulic: HydraulicConfig::default() }
+    }
+}
+
+/// Source of the aerodynamic pitching moment M_A of eq 10 (positive toward feather).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "source", deny_unknown_fields)]
+pub enum AeroMomentConfig {
+    /// M_A = 0 (default; OpenFAST sends no pitching moment).
+    #[default]
+    #[serde(rename = "zero")]
+    Zero,
+    /// The same constant M_A on every blade (N·m).
+    #[serde(rename = "constant")]
+    Constant { m_a_nm: f64 },
+    /// M_A of blades 1–3 read from these avrSWAP records (1-based), times `scale`.
+    #[serde(rename = "records")]
+    Records {
+        records: [usize; 3],
+        #[serde(default = "one")]
+        scale: f64,
+    },
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LogConfig {
+    /// Write the per-turbine log (default true).
+    pub enabled: bool,
+    /// Log file path; default `<avcOUTNAME>.hydropitch.out` (or `hydropitch.out` when the host
+    /// gives no name). A relative path is taken from the host's working directory.
+    pub path: Option<String>,
+    /// Start of the e_IEBP window (eq 22), s. Default: the first fault onset on that blade, else
+    /// the first onset on any blade, else 0.
+    pub iebp_from_s: Option<f64>,
+}
+
+impl Default for LogConfig {
+    fn default() -> Self {
+        LogConfig { enabled: true, path: None, iebp_from_s: None }
+    }
+}
+
+/// M_A source, validated.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum AeroMoment {
+    Zero,
+    Constant(f64),
+    Records([usize; 3], f64),
+}
+
+/// The actuator, resolved.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum ActuatorSetup {
+    Ideal,
+    Hydraulic(Box<HydraulicParams>),
+}
+
+/// A validated configuration, ready to build a session.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Resolved {
+    pub variant: Variant,
+    pub rate_limit_from: RateLimitFrom,
+    pub actuator: ActuatorSetup,
+    pub host_pitch_tolerance_rad: f64,
+    pub faults: FaultSet,
+    pub aero_moment: AeroMoment,
+    pub log: LogConfig,
+}
+
+/// Anything that stops a configuration from loading.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LoadError {
+    /// The file cannot be read.
+    Io { file: PathBuf, message: String },
+    /// Not JSON.
+    Syntax { file: PathBuf, line: usize, column: usize, message: String },
+    /// JSON, but a key is unknown, misspelt or of the wrong type.
+    Schema { file: PathBuf, key: String, message: String },
+    /// A value is out of range.
+    Value { file: PathBuf, error: ConfigError },
+}
+
+impl fmt::Display for LoadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            LoadError::Io { file, message } => write!(f, "config file '{}': cannot read: {message}", file.display()),
+            LoadError::Syntax { file, line, column, message } => {
+                write!(f, "config file '{}': malformed JSON at line {line}, column {column}: {message}", file.display())
+            }
+            LoadError::Schema { file, key, message } => write!(f, "config file '{}': key `{key}`: {message}", file.display()),
+            LoadError::Value { file, error } => write!(f, "config file '{}': {error}", file.display()),
+        }
+    }
+}
+
+impl std::error::Error for LoadError {}
+
+const DEFAULTS: &str = "(built-in defaults)";
+
+impl Config {
+    /// Parse a JSON text. `file` is used only in messages.
+    pub fn from_json(text: &str, file: &Path) -> Result<Config, LoadError> {
+        // First pass: syntax, so that a syntax error reports line and column.
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| LoadError::Syntax {
+            file: file.to_path_buf(),
+            line: e.line(),
+            column: e.column(),
+            message: e.to_string(),
+        })?;
+        // Second pass: schema, with the dotted path of the offending key.
+        serde_path_to_error::deserialize(value).map_err(|e| {
+            let key = e.path().to_string();
+            let message = e.into_inner().to_string();
+            LoadError::Schema { file: file.to_path_buf(), key, message }
+        })
+    }
+
+    /// Load the file; an empty or blank name means built-in defaults.
+    pub fn load(file: &str) -> Result<(Config, PathBuf), LoadError> {
+        let name = file.trim();
+        if name.is_empty() {
+            return Ok((Config::default(), PathBuf::from(DEFAULTS)));
+        }
+        let path = PathBuf::from(name);
+        let text = std::fs::read_to_string(&path).map_err(|e| LoadError::Io { file: path.clone(), message: e.to_string() })?;
+        Ok((Config::from_json(&text, &path)?, path))
+    }
+
+    /// Validate every value and resolve the parameters. `file` is used only in messages.
+    pub fn resolve(&self, file: &Path) -> Result<Resolved, LoadError> {
+        self.resolve_inner().map_err(|error| LoadError::Value { file: file.to_path_buf(), error })
+    }
+
+    fn resolve_inner(&self) -> Result<Resolved, ConfigError> {
+        let tol = self.actuator.host_pitch_tolerance_deg;
+        if !tol.is_finite() || tol <= 0.0 {
+            return Err(ConfigError::new("actuator.host_pitch_tolerance_deg", tol, "must be finite and > 0"));
+        }
+        let actuator = match self.actuator.model {
+            ActuatorModel::Ideal => ActuatorSetup::Ideal,
+            ActuatorModel::Hydraulic => ActuatorSetup::Hydraulic(Box::new(self.actuator.hydraulic.resolve("actuator.hydraulic")?)),
+        };
+        let faults = match &actuator {
+            ActuatorSetup::Ideal => {
+                if !self.faults.is_empty() {
+                    return Err(ConfigError::new("faults", format!("[{} entries]", self.faults.len()), "valve faults need `actuator.model` = \"hydraulic\""));
+                }
+                FaultSet::default()
+            }
+            ActuatorSetup::Hydraulic(p) => FaultSet::from_entries(&self.faults, &fault_limits(p))?,
+        };
+        let aero_moment = match &self.aero_moment {
+            AeroMomentConfig::Zero => AeroMoment::Zero,
+            AeroMomentConfig::Constant { m_a_nm } => {
+                if !m_a_nm.is_finite() {
+                    return Err(ConfigError::new("aero_moment.m_a_nm", m_a_nm, "must be finite (N·m)"));
+                }
+                AeroMoment::Constant(*m_a_nm)
+            }
+            AeroMomentConfig::Records { records, scale } => {
+                for (i, &r) in records.iter().enumerate() {
+                    let written = crate::swap::RECORDS.iter().any(|x| x.index == r && x.dir == crate::swap::Dir::Out);
+                    let reserved = r <= MIN_SWAP_LEN && crate::swap::RECORDS.iter().any(|x| x.index == r);
+                    if r == 0 || r > MAX_USER_RECORD || written || reserved {
+                        return Err(ConfigError::new(
+                            format!("aero_moment.records[{i}]"),
+                            r,
+                            format!("must be a 1-based avrSWAP record in 1..={MAX_USER_RECORD} that hydropitch neither reads for its own inputs nor writes"),
+                        ));
+                    }
+                }
+                if !scale.is_finite() {
+                    return Err(ConfigError::new("aero_moment.scale", scale, "must be finite"));
+                }
+                AeroMoment::Records(*records, *scale)
+            }
+        };
+        if let Some(t) = self.log.iebp_from_s {
+            if !t.is_finite() || t < 0.0 {
+                return Err(ConfigError::new("log.iebp_from_s", t, "must be finite and >= 0 s"));
+            }
+        }
+        if let Some(p) = &self.log.path {
+            if p.trim().is_empty() {
+                return Err(ConfigError::new("log.path", "\"\"", "must not be empty (omit the key for the default path)"));
+            }
+        }
+        Ok(Resolved {
+            variant: self.controller.variant,
+            rate_limit_from: self.controller.pitch_rate_limit_from,
+            actuator,
+            host_pitch_tolerance_rad: tol.to_radians(),
+            faults,
+            aero_moment,
+            log: self.log.clone(),
+        })
+    }
+}
+
+/// Fault magnitude limits implied by the actuator parameters.
+pub fn fault_limits(p: &HydraulicParams) -> FaultLimits {
+    FaultLimits { spool_max_m: p.x_vs_max_m, max_drive_mps2: p.omega_vs_radps.powi(2) * p.k_u_m_per_v * p.u_max_v }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn schema_err(json: &str) -> (String, String) {
+        match Config::from_json(json, Path::new("t.json")).unwrap_err() {
+            LoadError::Schema { key, message, .. } => (key, message),
+            e => panic!("expected a schema error, got {e}"),
+        }
+    }
+
+    #[test]
+    fn empty_object_is_defaults() {
+        let c = Config::from_json("{}", Path::new("t.json")).unwrap();
+        assert_eq!(c, Config::default());
+        assert_eq!(c.controller.variant, Variant::Oc3Hywind);
+        assert_eq!(c.controller.pitch_rate_limit_from, RateLimitFrom::Command);
+    }
+
+    #[test]
+    fn unknown_key_is_named_with_its_path() {
+        let (key, msg) = schema_err(r#"{"controller": {"variant": "oc3-hywind", "gain": 2}}"#);
+        assert_eq!(key, "controller.gain");
+        assert!(msg.contains("unknown field `gain`"), "{msg}");
+        let (key, _) = schema_err(r#"{"contoller": {}}"#);
+        assert_eq!(key, "contoller");
+    }
+
+    #[test]
+    fn bad_enum_value_is_named() {
+        let (key, msg) = schema_err(r#"{"controller": {"pitch_rate_limit_from": "measure"}}"#);
+        assert_eq!(key, "controller.pitch_rate_limit_from");
+        assert!(msg.contains("measure"), "{msg}");
+        let (key, _) = schema_err(r#"{"actuator": {"model": "electric"}}"#);
+        assert_eq!(key, "actuator.model");
+    }
+
+    #[test]
+    fn malformed_json_reports_line_and_column() {
+        let e = Config::from_json("{\n  \"controller\": {,}\n}", Path::new("bad.json")).unwrap_err();
+        let s = e.to_string();
+        assert!(matches!(e, LoadError::Syntax { line: 2, .. }), "{s}");
+        assert!(s.contains("bad.json"), "{s}");
+    }
+
+    #[test]
+    fn aero_moment_sources_parse() {
+        let c = Config::from_json(r#"{"aero_moment": {"source": "constant", "m_a_nm": -20000}}"#, Path::new("t")).unwrap();
+        assert_eq!(c.aero_moment, AeroMomentConfig::Constant { m_a_nm: -20000.0 });
+        let c = Config::from_json(r#"{"aero_moment": {"source": "records", "records": [130, 131, 132]}}"#, Path::new("t")).unwrap();
+        assert_eq!(c.aero_moment, AeroMomentConfig::Records { records: [130, 131, 132], scale: 1.0 });
+        let (key, _) = schema_err(r#"{"aero_moment": {"source": "constant", "m_a": 1}}"#);
+        assert!(key.starts_with("aero_moment"), "{key}");
+    }
+
+    #[test]
+    fn aero_moment_record_that_hydropitch_writes_is_rejected() {
+        let mut c = Config::default();
+        c.actuator.model = ActuatorModel::Ideal;
+        c.aero_moment = AeroMomentConfig::Records { records: [130, 47, 132], scale: 1.0 };
+        match c.resolve(Path::new("x.json")).unwrap_err() {
+            LoadError::Value { error, .. } => {
+                assert_eq!(error.key, "aero_moment.records[1]");
+                assert_eq!(error.value, "47");
+            }
+            e => panic!("{e}"),
+        }
+    }
+
+    #[test]
+    fn faults_with_the_ideal_actuator_are_rejected() {
+        let c = Config::from_json(r#"{"actuator": {"model": "ideal"}, "faults": [{"blade": 1, "preset": "VCS", "t_on_s": 1}]}"#, Path::new("f.json")).unwrap();
+        let s = c.resolve(Path::new("f.json")).unwrap_err().to_string();
+        assert!(s.contains("f.json") && s.contains("`faults`"), "{s}");
+    }
+
+    #[test]
+    fn missing_file_names_the_file() {
+        let s = Config::load("/nonexistent/dir/hp.json").unwrap_err().to_string();
+        assert!(s.contains("/nonexistent/dir/hp.json") && s.contains("cannot read"), "{s}");
+    }
+}
