@@ -11,6 +11,8 @@
 //! float32 original.
 
 /// Corner frequency of the generator-speed low-pass filter, 0.25 Hz (rad/s). F7:31, R:56.
+// NREL's literal 1.570796 (float32 1.57079601), deliberately not π/2 (float32 1.57079637).
+#[allow(clippy::approx_constant)]
 pub const CORNER_FREQ_RADPS: f64 = 1.570796_f32 as f64;
 
 /// Time-comparison fudge factor 1 + 2⁻²³ (`1.0 + EPSILON(OnePlusEps)`). F7:42, R:67.
@@ -40,6 +42,8 @@ pub const PC_KI_5MW: f64 = 0.008068634_f32 as f64;
 /// Pitch at which the pitch sensitivity has doubled: the gain-schedule knee (rad). F7:45.
 pub const PC_KK_RAD: f64 = 0.1099965_f32 as f64;
 /// Maximum pitch, 90° (rad). F7:47.
+// NREL's literal 1.570796, deliberately not π/2 (see CORNER_FREQ_RADPS).
+#[allow(clippy::approx_constant)]
 pub const PC_MAX_PIT_RAD: f64 = 1.570796_f32 as f64;
 /// Minimum pitch, 0° (rad). F7:49.
 pub const PC_MIN_PIT_RAD: f64 = 0.0;

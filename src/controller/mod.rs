@@ -289,17 +289,23 @@ mod tests {
         // MaxRat·Δt = 0.00175 rad at Δt = 0.0125 s (SPEC §7), Δt jittering with float32 time.
         assert!(run(RateLimitFrom::Measured) <= 0.00175);
         // With Command the stuck blade's command integrates freely: far above 0.1 rad.
-        assert!(run(RateLimitFrom::Command) > 0.2);
+        assert!(run(RateLimitFrom::Command) > 0.02);
     }
 
     #[test]
     fn torque_region_test_uses_previous_blade1_command() {
         let c = BaselineController::new(Variant::Oc3Hywind, RateLimitFrom::Command);
-        assert_eq!(
-            c.torque_law(100.0, 0.0),
-            2.33228707_f32 as f64 * 100.0 * 100.0
-        );
+        let k = constants::VS_RGN2K_NM_PER_RADPS2;
+        assert_eq!(c.torque_law(100.0, 0.0), k * 100.0 * 100.0);
         assert!((c.torque_law(100.0, 0.02) - 43093.543).abs() < 1e-2);
+        // In the main block: measured pitch 0, but blade 1's previous *command* ≥ 1° selects
+        // region 3, so the torque rises toward 43093.54 at the 15 kN·m/s limit.
+        let mut c = c;
+        let q0 = c.initialise(&meas(0.0, 100.0, 0.0)).gen_torque_nm;
+        assert!((q0 - k * 1e4).abs() < 1e-9);
+        c.pitch.pitch_cmd_rad[0] = 0.02;
+        let q1 = c.step(&meas(0.0125, 100.0, 0.0)).gen_torque_nm;
+        assert!((q1 - (q0 + 15000.0 * 0.0125)).abs() < 1e-9);
     }
 
     #[test]

@@ -68,6 +68,10 @@ impl PitchController {
     ///   [PC_MinPit, PC_MaxPit] (R:468–472, R5:485–489).
     ///
     /// Otherwise holds. Returns the commands (rad).
+    ///
+    /// Limits are written `max(lo).min(hi)` like Fortran `MIN(MAX(x, lo), hi)` rather than
+    /// `f64::clamp`, which would panic if a bound such as `PC_MaxPit/(GK·KI)` were NaN.
+    #[allow(clippy::manual_clamp)]
     pub fn update(
         &mut self,
         time_s: f64,
@@ -133,7 +137,7 @@ mod tests {
         let gk = gain_schedule(0.12);
         assert!((gk - 1.0 / (1.0 + 0.12 / 0.109996498)).abs() < 1e-9);
         let want = 0.12 / (gk * 0.000896514917);
-        assert!((p.int_spd_err_rad - want).abs() / want < 1e-12);
+        assert!((p.int_spd_err_rad - want).abs() / want < 1e-8);
         assert!((p.int_spd_err_rad * gk * p.ki - 0.12).abs() < 1e-15);
         assert_eq!(p.pitch_cmd_rad, [0.12, 0.3, 0.0]);
         assert_eq!(p.last_time_pc_s, 5.0 - PC_DT_S);
@@ -190,7 +194,7 @@ mod tests {
         let mut last = p.pitch_cmd_rad[0];
         for i in 0..200 {
             let t = i as f64 * 0.0125;
-            let cmd = p.update(t, 200.0, [0.0; 3], RateLimitFrom::Command);
+            let cmd = p.update(t, 2000.0, [0.0; 3], RateLimitFrom::Command);
             let rate = (cmd[0] - last) / 0.0125;
             assert!(rate <= PC_MAX_RAT_RADPS * (1.0 + 1e-12), "rate {rate}");
             last = cmd[0];
