@@ -12,8 +12,10 @@
 //!
 //! Numerics (SPEC §8): internals are f64; inputs are float32 host values widened exactly;
 //! constants are the float32 values of NREL's `REAL(4), PARAMETER`s ([`constants`]).
-//! Against the float32 original the replay tests in this module measure the deviations
-//! reported in `replay_tests`.
+//! Replaying the FAST v7 reference trace (`fixtures/nrel-baseline/above_rated_600s.*`, 48 001
+//! calls) gives max deviations of 2.5e-7 rad pitch / 8.4e-4 N·m torque with file pitch fed
+//! back (`csvpitch`, [`RateLimitFrom::Measured`]) and 5.5e-7 rad / 0.19 N·m with own demands
+//! fed back (`echopitch`, either base), against SPEC §8 tolerances of 2e-5 rad / 0.5 N·m.
 
 pub mod constants;
 pub mod filter;
@@ -112,6 +114,8 @@ fn interval_elapsed(time_s: f64, last_update_s: f64, dt_s: f64) -> bool {
 }
 
 impl BaselineController {
+    /// An uninitialised controller: derived constants and gains of `variant`, all other state
+    /// zero. Changing `variant` afterwards takes effect at the next [`Self::initialise`].
     pub fn new(variant: Variant, rate_limit_from: RateLimitFrom) -> Self {
         BaselineController {
             variant,
