@@ -1,0 +1,65 @@
+//! Unit tests that need the test-only panic switch (compiled only under `cfg(test)`).
+
+use super::*;
+
+pub const PANIC_NAME: &str = "hydropitch-test-panic";
+
+fn swap0() -> Vec<f32> {
+    let mut a = vec![0.0f32; 300];
+    a[rec::DT - 1] = 0.0125;
+    a[rec::GEN_SPEED - 1] = 122.9;
+    a[rec::NUM_BLADES - 1] = 3.0;
+    a[rec::MSG_LEN - 1] = 200.0;
+    for r in [rec::PITCH1, rec::PITCH2, rec::PITCH3] {
+        a[r - 1] = 0.1;
+    }
+    a
+}
+
+#[test]
+fn injected_panic_is_caught_reported_and_only_that_instance_stops() {
+    let cfg = std::env::temp_dir().join("hydropitch-panic-test.json");
+    std::fs::write(&cfg, r#"{"actuator": {"model": "ideal"}, "log": {"enabled": false}}"#).unwrap();
+    let infile = std::ffi::CString::new(cfg.to_str().unwrap()).unwrap();
+    let mut msg = vec![0 as c_char; 200];
+    let mut fail: c_int = 99;
+    let call = |a: &mut Vec<f32>, name: &str, fail: &mut c_int, msg: &mut Vec<c_char>| {
+        let mut n = std::ffi::CString::new(name).unwrap().into_bytes_with_nul();
+        // SAFETY: valid buffers of the announced sizes.
+        unsafe { DISCON(a.as_mut_ptr(), fail, infile.as_ptr(), n.as_mut_ptr().cast(), msg.as_mut_ptr()) };
+        // SAFETY: DISCON NUL-terminates within the buffer.
+        unsafe { std::ffi::CStr::from_ptr(msg.as_ptr()) }.to_string_lossy().into_owned()
+    };
+    for name in [PANIC_NAME, "healthy-neighbour"] {
+        let mut a = swap0();
+        call(&mut a, name, &mut fail, &mut msg);
+        assert_eq!(fail, 0, "{name} starts");
+    }
+    let mut a = swap0();
+    a[0] = 1.0;
+    a[1] = 0.0125;
+    let text = call(&mut a, PANIC_NAME, &mut fail, &mut msg);
+    assert_eq!(fail, -1);
+    assert!(text.contains("internal error") && text.contains(PANIC_NAME), "{text}");
+    // The stopped instance keeps failing, politely.
+    let text = call(&mut a, PANIC_NAME, &mut fail, &mut msg);
+    assert_eq!(fail, -1);
+    assert!(text.contains("stopped"), "{text}");
+    // Its neighbour is untouched.
+    let mut b = swap0();
+    b[0] = 1.0;
+    b[1] = 0.0125;
+    call(&mut b, "healthy-neighbour", &mut fail, &mut msg);
+    assert_eq!(fail, 0);
+    assert!(b[rec::GEN_TORQUE_DEM - 1] > 0.0);
+    // Status 0 restarts the stopped one, status -1 releases both.
+    let mut a = swap0();
+    call(&mut a, PANIC_NAME, &mut fail, &mut msg);
+    assert_eq!(fail, 0);
+    for name in [PANIC_NAME, "healthy-neighbour"] {
+        let mut a = swap0();
+        a[0] = -1.0;
+        call(&mut a, name, &mut fail, &mut msg);
+        assert_eq!(fail, 0);
+    }
+}

@@ -1,0 +1,113 @@
+//! Shared helpers for the integration tests: fixture readers and a raw-buffer DISCON driver
+//! that calls the exported symbol exactly as a C host would.
+#![allow(dead_code)]
+
+use std::ffi::{CStr, CString};
+use std::io::{BufRead, BufReader};
+use std::os::raw::{c_char, c_int};
+use std::path::{Path, PathBuf};
+
+pub fn fixture(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures").join(rel)
+}
+
+/// A CSV (optionally gzipped) with a header row: column names and rows of f64.
+pub struct Table {
+    pub names: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Table {
+    pub fn read(path: &Path) -> Table {
+        let f = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let r: Box<dyn std::io::Read> = if path.extension().is_some_and(|e| e == "gz") { Box::new(flate2::read::GzDecoder::new(f)) } else { Box::new(f) };
+        let mut lines = BufReader::new(r).lines();
+        let names: Vec<String> = lines.next().unwrap().unwrap().split(',').map(|s| s.trim().to_string()).collect();
+        let rows = lines
+            .map(|l| l.unwrap())
+            .filter(|l| !l.trim().is_empty())
+            .map(|l| l.split(',').map(|v| v.trim().parse::<f64>().unwrap()).collect())
+            .collect();
+        Table { names, rows }
+    }
+    pub fn col(&self, name: &str) -> usize {
+        self.names.iter().position(|n| n == name).unwrap_or_else(|| panic!("no column {name}"))
+    }
+}
+
+/// One turbine as a host drives it: its own avrSWAP array kept across calls, its name and
+/// parameter file, message buffer of record-49 bytes.
+pub struct Host {
+    pub swap: Vec<f32>,
+    pub outname: Vec<u8>,
+    pub infile: CString,
+    pub msg: Vec<c_char>,
+    pub fail: c_int,
+    /// Fill records 28, 49–51 and 129 as OpenFAST does (false: only what SIMA's wrapper fills).
+    pub openfast_records: bool,
+}
+
+impl Host {
+    pub fn new(outname: &str, infile: &str, openfast_records: bool) -> Host {
+        let mut h = Host {
+            swap: vec![0.0; 3300],
+            outname: CString::new(outname).unwrap().into_bytes_with_nul(),
+            infile: CString::new(infile).unwrap(),
+            msg: vec![0; 8197],
+            fail: 0,
+            openfast_records,
+        };
+        h.set(61, 3.0);
+        h.set(10, 0.0);
+        if openfast_records {
+            h.set(28, 1.0);
+            h.set(49, 8197.0);
+            h.set(50, (infile.len() + 1) as f32);
+            h.set(51, h.outname.len() as f32);
+            h.set(129, 3300.0);
+        }
+        h
+    }
+    pub fn set(&mut self, rec: usize, v: f32) {
+        self.swap[rec - 1] = v;
+    }
+    pub fn get(&self, rec: usize) -> f32 {
+        self.swap[rec - 1]
+    }
+    /// One call with the given status, time, DT, generator speed and measured pitch.
+    pub fn call(&mut self, status: i32, time_s: f32, dt_s: f32, gen_speed: f32, pitch: [f32; 3]) -> c_int {
+        self.set(1, status as f32);
+        self.set(2, time_s);
+        self.set(3, dt_s);
+        self.set(4, pitch[0]);
+        self.set(33, pitch[1]);
+        self.set(34, pitch[2]);
+        self.set(20, gen_speed);
+        self.set(21, gen_speed / 97.0);
+        self.raw_call()
+    }
+    pub fn raw_call(&mut self) -> c_int {
+        self.fail = 12345;
+        // SAFETY: every buffer is valid and of the size announced in records 49–51.
+        unsafe {
+            hydropitch::ffi::DISCON(self.swap.as_mut_ptr(), &mut self.fail, self.infile.as_ptr(), self.outname.as_mut_ptr().cast(), self.msg.as_mut_ptr());
+        }
+        self.fail
+    }
+    pub fn message(&self) -> String {
+        // SAFETY: DISCON NUL-terminates within the buffer.
+        unsafe { CStr::from_ptr(self.msg.as_ptr()) }.to_string_lossy().into_owned()
+    }
+    pub fn pitch_demands(&self) -> [f32; 3] {
+        [self.get(42), self.get(43), self.get(44)]
+    }
+}
+
+/// Write a config file into a fresh temporary directory and return its path.
+pub fn config_file(tag: &str, json: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("hydropitch-test-{}-{tag}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("hydropitch.json");
+    std::fs::write(&p, json).unwrap();
+    p
+}
