@@ -100,7 +100,11 @@ impl Log {
         let units: Vec<&str> = ch.iter().map(|c| c.1).collect();
         writeln!(w, "{}", names.join("\t"))?;
         writeln!(w, "{}", units.join("\t"))?;
-        Ok(Log { path: path.to_path_buf(), w, hydraulic })
+        Ok(Log {
+            path: path.to_path_buf(),
+            w,
+            hydraulic,
+        })
     }
 
     pub fn path(&self) -> &Path {
@@ -110,7 +114,11 @@ impl Log {
     /// Append one row (buffered).
     pub fn write_row(&mut self, r: &Row) -> io::Result<()> {
         let w = &mut self.w;
-        write!(w, "{:.6}\t{:.6e}\t{:.6e}", r.time_s, r.gen_speed_radps, r.gen_torque_nm)?;
+        write!(
+            w,
+            "{:.6}\t{:.6e}\t{:.6e}",
+            r.time_s, r.gen_speed_radps, r.gen_torque_nm
+        )?;
         for v in r.beta_cmd_rad {
             write!(w, "\t{v:.8e}")?;
         }

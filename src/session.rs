@@ -59,9 +59,22 @@ impl HydraulicPlant {
     ) -> Self {
         let bank = HydraulicBank::new(&params, beta0_rad, m_a_nm);
         let any = faults.first_onset_any();
-        let from = |b: usize| iebp_from_s.or(faults.first_onset(b)).or(any).unwrap_or(t0_s);
+        let from = |b: usize| {
+            iebp_from_s
+                .or(faults.first_onset(b))
+                .or(any)
+                .unwrap_or(t0_s)
+        };
         let iebp_from_s = [from(0), from(1), from(2)];
-        let mut plant = HydraulicPlant { params, bank, faults, time_s: t0_s, iebp_from_s, iebp_base: [None; 3], fault_codes: [0; 3] };
+        let mut plant = HydraulicPlant {
+            params,
+            bank,
+            faults,
+            time_s: t0_s,
+            iebp_from_s,
+            iebp_base: [None; 3],
+            fault_codes: [0; 3],
+        };
         plant.mark_iebp();
         plant.fault_codes = plant.faults.conditions_at(t0_s).1;
         plant
@@ -88,7 +101,8 @@ impl HydraulicPlant {
             }
             let (cond, codes) = self.faults.conditions_at(t);
             self.fault_codes = codes;
-            self.bank.advance(&self.params, seg_end - t, beta_cmd_rad, m_a_nm, &cond);
+            self.bank
+                .advance(&self.params, seg_end - t, beta_cmd_rad, m_a_nm, &cond);
             t = seg_end;
             self.time_s = t;
             self.mark_iebp();
@@ -149,7 +163,10 @@ impl std::fmt::Display for CallError {
         match self {
             CallError::Input(e) => write!(f, "{e}"),
             CallError::TimeBackwards { previous_s, now_s } => {
-                write!(f, "avrSWAP record 2 (time) = {now_s}: time went backwards from {previous_s} s")
+                write!(
+                    f,
+                    "avrSWAP record 2 (time) = {now_s}: time went backwards from {previous_s} s"
+                )
             }
         }
     }
@@ -190,7 +207,12 @@ impl Session {
     /// records, run the controller's first update and write the demands.
     /// `outname` is the host's `avcOUTNAME` (names the default log), `config_file` is used in
     /// the log header only. A log that cannot be created is an error (the message names it).
-    pub fn start(resolved: Resolved, outname: &str, config_file: &Path, swap: &mut Swap) -> Result<(Session, CallOk), String> {
+    pub fn start(
+        resolved: Resolved,
+        outname: &str,
+        config_file: &Path,
+        swap: &mut Swap,
+    ) -> Result<(Session, CallOk), String> {
         let inp = swap.read_inputs(0).map_err(|e| e.to_string())?;
         let m_a = read_aero_moment(&resolved.aero_moment, swap).map_err(|e| e.to_string())?;
         let mut controller = BaselineController::new(resolved.variant, resolved.rate_limit_from);
@@ -205,11 +227,20 @@ impl Session {
                 m_a,
             ))),
         };
-        let d = controller.initialise(&Measurements { time_s: inp.time_s, gen_speed_radps: inp.gen_speed_radps, pitch_rad: inp.pitch_rad });
+        let d = controller.initialise(&Measurements {
+            time_s: inp.time_s,
+            gen_speed_radps: inp.gen_speed_radps,
+            pitch_rad: inp.pitch_rad,
+        });
         let log = if resolved.log.enabled {
             let path = log_path(&resolved, outname);
             let header = vec![
-                format!("hydropitch {} log for turbine '{}' (config: {})", crate::VERSION, outname, config_file.display()),
+                format!(
+                    "hydropitch {} log for turbine '{}' (config: {})",
+                    crate::VERSION,
+                    outname,
+                    config_file.display()
+                ),
                 format!(
                     "controller: {:?}, pitch rate limit from {:?}; actuator: {}",
                     resolved.variant,
@@ -240,14 +271,26 @@ impl Session {
         s.last_outputs = out;
         swap.write_outputs(&out);
         s.log_row(&inp, &d, m_a);
-        Ok((s, CallOk { outputs: out, warning: None }))
+        Ok((
+            s,
+            CallOk {
+                outputs: out,
+                warning: None,
+            },
+        ))
     }
 
     fn outputs(&self, d: &Demands, inp: &CallInputs) -> CallOutputs {
         let _ = inp;
         match &self.plant {
-            Plant::Ideal => CallOutputs { pitch_rad: d.pitch_rad, gen_torque_nm: d.gen_torque_nm },
-            Plant::Hydraulic(h) => CallOutputs { pitch_rad: h.bank.pitch_rad(), gen_torque_nm: d.gen_torque_nm },
+            Plant::Ideal => CallOutputs {
+                pitch_rad: d.pitch_rad,
+                gen_torque_nm: d.gen_torque_nm,
+            },
+            Plant::Hydraulic(h) => CallOutputs {
+                pitch_rad: h.bank.pitch_rad(),
+                gen_torque_nm: d.gen_torque_nm,
+            },
         }
     }
 
@@ -255,7 +298,10 @@ impl Session {
     pub fn step(&mut self, swap: &mut Swap) -> Result<CallOk, CallError> {
         let inp = swap.read_inputs(1)?;
         if inp.time_s < self.last_time_s {
-            return Err(CallError::TimeBackwards { previous_s: self.last_time_s, now_s: inp.time_s });
+            return Err(CallError::TimeBackwards {
+                previous_s: self.last_time_s,
+                now_s: inp.time_s,
+            });
         }
         let m_a = read_aero_moment(&self.resolved.aero_moment, swap)?;
         let mut warning = None;
@@ -285,7 +331,11 @@ impl Session {
                 h.bank.pitch_rad()
             }
         };
-        let d = self.controller.step(&Measurements { time_s: inp.time_s, gen_speed_radps: inp.gen_speed_radps, pitch_rad: measured });
+        let d = self.controller.step(&Measurements {
+            time_s: inp.time_s,
+            gen_speed_radps: inp.gen_speed_radps,
+            pitch_rad: measured,
+        });
         self.command_rad = d.pitch_rad;
         self.last_time_s = inp.time_s;
         self.last_gen_speed_radps = inp.gen_speed_radps;
@@ -293,7 +343,10 @@ impl Session {
         self.last_outputs = out;
         swap.write_outputs(&out);
         self.log_row(&inp, &d, m_a);
-        Ok(CallOk { outputs: out, warning })
+        Ok(CallOk {
+            outputs: out,
+            warning,
+        })
     }
 
     fn log_row(&mut self, inp: &CallInputs, d: &Demands, m_a: [f64; 3]) {
@@ -302,7 +355,14 @@ impl Session {
             Plant::Ideal => None,
             Plant::Hydraulic(h) => Some(h.blade_rows(m_a)),
         };
-        let row = Row { time_s: inp.time_s, gen_speed_radps: inp.gen_speed_radps, gen_torque_nm: d.gen_torque_nm, beta_cmd_rad: d.pitch_rad, beta_meas_rad: inp.pitch_rad, blades };
+        let row = Row {
+            time_s: inp.time_s,
+            gen_speed_radps: inp.gen_speed_radps,
+            gen_torque_nm: d.gen_torque_nm,
+            beta_cmd_rad: d.pitch_rad,
+            beta_meas_rad: inp.pitch_rad,
+            blades,
+        };
         if log.write_row(&row).is_err() {
             // A full disk must not stop the turbine: stop logging, keep controlling.
             self.log = None;
@@ -354,7 +414,12 @@ pub fn read_aero_moment(src: &AeroMoment, swap: &Swap) -> Result<[f64; 3], Input
             let mut m = [0.0; 3];
             for b in 0..3 {
                 if r[b] > swap.len() {
-                    return Err(InputError { record: r[b], name: "aero_moment", value: 0.0, reason: "record lies beyond the host's avrSWAP array" });
+                    return Err(InputError {
+                        record: r[b],
+                        name: "aero_moment",
+                        value: 0.0,
+                        reason: "record lies beyond the host's avrSWAP array",
+                    });
                 }
                 m[b] = scale * swap.read_finite(r[b], "aero_moment")?;
             }

@@ -22,13 +22,42 @@ struct Replay {
     outputs: Vec<[f32; 4]>,
 }
 
-fn replay(name: &str, rate_from: &str, fb: Feedback, openfast_records: bool, reference: Option<&Table>) -> Replay {
-    let cfg = config_file(name, &format!(r#"{{"controller": {{"variant": "oc3-hywind", "pitch_rate_limit_from": "{rate_from}"}}, "actuator": {{"model": "ideal"}}, "log": {{"enabled": false}}}}"#));
+fn replay(
+    name: &str,
+    rate_from: &str,
+    fb: Feedback,
+    openfast_records: bool,
+    reference: Option<&Table>,
+) -> Replay {
+    let cfg = config_file(
+        name,
+        &format!(
+            r#"{{"controller": {{"variant": "oc3-hywind", "pitch_rate_limit_from": "{rate_from}"}}, "actuator": {{"model": "ideal"}}, "log": {{"enabled": false}}}}"#
+        ),
+    );
     let input = Table::read(&fixture("nrel-baseline/above_rated_600s.in.csv.gz"));
-    let (ct, cg, p1, p2, p3, cw) = (input.col("time_s"), input.col("genspeed_radps"), input.col("pitch1_rad"), input.col("pitch2_rad"), input.col("pitch3_rad"), input.col("wind_mps"));
+    let (ct, cg, p1, p2, p3, cw) = (
+        input.col("time_s"),
+        input.col("genspeed_radps"),
+        input.col("pitch1_rad"),
+        input.col("pitch2_rad"),
+        input.col("pitch3_rad"),
+        input.col("wind_mps"),
+    );
     let mut host = Host::new(name, cfg.to_str().unwrap(), openfast_records);
-    let mut out = Replay { max_pitch_err: 0.0, max_torque_err: 0.0, outputs: Vec::new() };
-    let cols = reference.map(|r| [r.col("r42_pitch1_dem_rad"), r.col("r43_pitch2_dem_rad"), r.col("r44_pitch3_dem_rad"), r.col("r47_gen_torque_dem_Nm")]);
+    let mut out = Replay {
+        max_pitch_err: 0.0,
+        max_torque_err: 0.0,
+        outputs: Vec::new(),
+    };
+    let cols = reference.map(|r| {
+        [
+            r.col("r42_pitch1_dem_rad"),
+            r.col("r43_pitch2_dem_rad"),
+            r.col("r44_pitch3_dem_rad"),
+            r.col("r47_gen_torque_dem_Nm"),
+        ]
+    });
     for (i, row) in input.rows.iter().enumerate() {
         let pitch = match (fb, i) {
             (Feedback::Echo, i) if i > 0 => host.pitch_demands(),
@@ -39,7 +68,13 @@ fn replay(name: &str, rate_from: &str, fb: Feedback, openfast_records: bool, ref
         let fail = host.call(status, row[ct] as f32, 0.0125, row[cg] as f32, pitch);
         // Choice documented in docs/abi.md: the first call returns 0 (an informational message,
         // no warning code); NREL's original returns 1 with its banner.
-        assert_eq!(fail, 0, "call {i} at t = {}: aviFAIL {fail}: {}", row[ct], host.message());
+        assert_eq!(
+            fail,
+            0,
+            "call {i} at t = {}: aviFAIL {fail}: {}",
+            row[ct],
+            host.message()
+        );
         let o = [host.get(42), host.get(43), host.get(44), host.get(47)];
         out.outputs.push(o);
         if let (Some(r), Some(c)) = (reference, cols) {
@@ -48,21 +83,44 @@ fn replay(name: &str, rate_from: &str, fb: Feedback, openfast_records: bool, ref
             for b in 0..3 {
                 let e = (o[b] as f64 - rr[c[b]]).abs();
                 out.max_pitch_err = out.max_pitch_err.max(e);
-                assert!(e <= PITCH_TOL_RAD, "call {i} t = {} blade {}: pitch {} vs reference {}", row[ct], b + 1, o[b], rr[c[b]]);
+                assert!(
+                    e <= PITCH_TOL_RAD,
+                    "call {i} t = {} blade {}: pitch {} vs reference {}",
+                    row[ct],
+                    b + 1,
+                    o[b],
+                    rr[c[b]]
+                );
             }
             let e = (o[3] as f64 - rr[c[3]]).abs();
             out.max_torque_err = out.max_torque_err.max(e);
-            assert!(e <= TORQUE_TOL_NM, "call {i} t = {}: torque {} vs reference {}", row[ct], o[3], rr[c[3]]);
+            assert!(
+                e <= TORQUE_TOL_NM,
+                "call {i} t = {}: torque {} vs reference {}",
+                row[ct],
+                o[3],
+                rr[c[3]]
+            );
         }
     }
     // The final call (status -1) writes nothing: the outputs stay those of the last step,
     // as the reference's last row shows.
     let before = host.swap.clone();
     let last = input.rows.last().unwrap();
-    let fail = host.call(-1, last[ct] as f32, 0.0125, last[cg] as f32, host.pitch_demands());
+    let fail = host.call(
+        -1,
+        last[ct] as f32,
+        0.0125,
+        last[cg] as f32,
+        host.pitch_demands(),
+    );
     assert_eq!(fail, 0, "{}", host.message());
     for r in [35, 36, 41, 42, 43, 44, 45, 46, 47, 48, 55, 56, 65] {
-        assert_eq!(host.get(r), before[r - 1], "record {r} changed on the final call");
+        assert_eq!(
+            host.get(r),
+            before[r - 1],
+            "record {r} changed on the final call"
+        );
     }
     if let (Some(r), Some(c)) = (reference, cols) {
         let fin = r.rows.last().unwrap();
@@ -77,21 +135,41 @@ fn replay(name: &str, rate_from: &str, fb: Feedback, openfast_records: bool, ref
 }
 
 fn reference(mode: &str) -> Table {
-    Table::read(&fixture(&format!("nrel-baseline/above_rated_600s.oc3hywind_v7.{mode}.out.csv.gz")))
+    Table::read(&fixture(&format!(
+        "nrel-baseline/above_rated_600s.oc3hywind_v7.{mode}.out.csv.gz"
+    )))
 }
 
 #[test]
 fn csvpitch_measured_matches_fast_v7_through_discon() {
-    let r = replay("csv-measured", "measured", Feedback::Csv, true, Some(&reference("csvpitch")));
-    eprintln!("csvpitch/measured: max |Δpitch| = {:.3e} rad, max |Δtorque| = {:.3e} N·m", r.max_pitch_err, r.max_torque_err);
+    let r = replay(
+        "csv-measured",
+        "measured",
+        Feedback::Csv,
+        true,
+        Some(&reference("csvpitch")),
+    );
+    eprintln!(
+        "csvpitch/measured: max |Δpitch| = {:.3e} rad, max |Δtorque| = {:.3e} N·m",
+        r.max_pitch_err, r.max_torque_err
+    );
 }
 
 #[test]
 fn echopitch_matches_fast_v7_with_either_rate_limit_base() {
     let t = reference("echopitch");
     for from in ["measured", "command"] {
-        let r = replay(&format!("echo-{from}"), from, Feedback::Echo, true, Some(&t));
-        eprintln!("echopitch/{from}: max |Δpitch| = {:.3e} rad, max |Δtorque| = {:.3e} N·m", r.max_pitch_err, r.max_torque_err);
+        let r = replay(
+            &format!("echo-{from}"),
+            from,
+            Feedback::Echo,
+            true,
+            Some(&t),
+        );
+        eprintln!(
+            "echopitch/{from}: max |Δpitch| = {:.3e} rad, max |Δtorque| = {:.3e} N·m",
+            r.max_pitch_err, r.max_torque_err
+        );
     }
 }
 
@@ -102,7 +180,12 @@ fn command_base_departs_from_fast_v7_when_a_blade_sticks() {
     let t = reference("csvpitch");
     let r = replay("csv-command", "command", Feedback::Csv, true, None);
     let c = t.col("r44_pitch3_dem_rad");
-    let max = r.outputs.iter().zip(&t.rows).map(|(o, rr)| (o[2] as f64 - rr[c]).abs()).fold(0.0, f64::max);
+    let max = r
+        .outputs
+        .iter()
+        .zip(&t.rows)
+        .map(|(o, rr)| (o[2] as f64 - rr[c]).abs())
+        .fold(0.0, f64::max);
     assert!(max > 1e-2, "max blade-3 difference only {max} rad");
 }
 
@@ -120,10 +203,15 @@ fn sima_records_only_give_the_same_run_as_openfast_records() {
 fn two_turbines_on_two_threads_match_their_solo_runs() {
     let solo_a = replay("solo-a", "measured", Feedback::Csv, true, None).outputs;
     let solo_b = replay("solo-b", "command", Feedback::Echo, true, None).outputs;
-    let ta = std::thread::spawn(|| replay("thread-a", "measured", Feedback::Csv, true, None).outputs);
-    let tb = std::thread::spawn(|| replay("thread-b", "command", Feedback::Echo, true, None).outputs);
+    let ta =
+        std::thread::spawn(|| replay("thread-a", "measured", Feedback::Csv, true, None).outputs);
+    let tb =
+        std::thread::spawn(|| replay("thread-b", "command", Feedback::Echo, true, None).outputs);
     let (pa, pb) = (ta.join().unwrap(), tb.join().unwrap());
     assert_eq!(pa, solo_a);
     assert_eq!(pb, solo_b);
-    assert_ne!(solo_a, solo_b, "the two inputs must differ for this test to mean anything");
+    assert_ne!(
+        solo_a, solo_b,
+        "the two inputs must differ for this test to mean anything"
+    );
 }

@@ -113,6 +113,10 @@ impl HydraulicBank {
     }
 
     pub fn pitch_rad(&self) -> [f64; 3] {
-        [self.blades[0].beta_rad, self.blades[1].beta_rad, self.blades[2].beta_rad]
+        [
+            self.blades[0].beta_rad,
+            self.blades[1].beta_rad,
+            self.blades[2].beta_rad,
+        ]
     }
 }

@@ -59,7 +59,11 @@ pub struct ActuatorConfig {
 
 impl Default for ActuatorConfig {
     fn default() -> Self {
-        ActuatorConfig { model: ActuatorModel::default(), host_pitch_tolerance_deg: 0.1, hydraulic: HydraulicConfig::default() }
+        ActuatorConfig {
+            model: ActuatorModel::default(),
+            host_pitch_tolerance_deg: 0.1,
+            hydraulic: HydraulicConfig::default(),
+        }
     }
 }
 
@@ -102,7 +106,11 @@ pub struct LogConfig {
 
 impl Default for LogConfig {
     fn default() -> Self {
-        LogConfig { enabled: true, path: None, iebp_from_s: None }
+        LogConfig {
+            enabled: true,
+            path: None,
+            iebp_from_s: None,
+        }
     }
 }
 
@@ -139,9 +147,18 @@ pub enum LoadError {
     /// The file cannot be read.
     Io { file: PathBuf, message: String },
     /// Not JSON.
-    Syntax { file: PathBuf, line: usize, column: usize, message: String },
+    Syntax {
+        file: PathBuf,
+        line: usize,
+        column: usize,
+        message: String,
+    },
     /// JSON, but a key is unknown, misspelt or of the wrong type.
-    Schema { file: PathBuf, key: String, message: String },
+    Schema {
+        file: PathBuf,
+        key: String,
+        message: String,
+    },
     /// A value is out of range.
     Value { file: PathBuf, error: ConfigError },
 }
@@ -149,12 +166,31 @@ pub enum LoadError {
 impl fmt::Display for LoadError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            LoadError::Io { file, message } => write!(f, "config file '{}': cannot read: {message}", file.display()),
-            LoadError::Syntax { file, line, column, message } => {
-                write!(f, "config file '{}': malformed JSON at line {line}, column {column}: {message}", file.display())
+            LoadError::Io { file, message } => write!(
+                f,
+                "config file '{}': cannot read: {message}",
+                file.display()
+            ),
+            LoadError::Syntax {
+                file,
+                line,
+                column,
+                message,
+            } => {
+                write!(
+                    f,
+                    "config file '{}': malformed JSON at line {line}, column {column}: {message}",
+                    file.display()
+                )
             }
-            LoadError::Schema { file, key, message } => write!(f, "config file '{}': key `{key}`: {message}", file.display()),
-            LoadError::Value { file, error } => write!(f, "config file '{}': {error}", file.display()),
+            LoadError::Schema { file, key, message } => write!(
+                f,
+                "config file '{}': key `{key}`: {message}",
+                file.display()
+            ),
+            LoadError::Value { file, error } => {
+                write!(f, "config file '{}': {error}", file.display())
+            }
         }
     }
 }
@@ -167,17 +203,22 @@ impl Config {
     /// Parse a JSON text. `file` is used only in messages.
     pub fn from_json(text: &str, file: &Path) -> Result<Config, LoadError> {
         // First pass: syntax, so that a syntax error reports line and column.
-        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| LoadError::Syntax {
-            file: file.to_path_buf(),
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
-        })?;
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| LoadError::Syntax {
+                file: file.to_path_buf(),
+                line: e.line(),
+                column: e.column(),
+                message: e.to_string(),
+            })?;
         // Second pass: schema, with the dotted path of the offending key.
         serde_path_to_error::deserialize(value).map_err(|e| {
             let key = e.path().to_string();
             let message = e.into_inner().to_string();
-            LoadError::Schema { file: file.to_path_buf(), key, message }
+            LoadError::Schema {
+                file: file.to_path_buf(),
+                key,
+                message,
+            }
         })
     }
 
@@ -188,28 +229,44 @@ impl Config {
             return Ok((Config::default(), PathBuf::from(DEFAULTS)));
         }
         let path = PathBuf::from(name);
-        let text = std::fs::read_to_string(&path).map_err(|e| LoadError::Io { file: path.clone(), message: e.to_string() })?;
+        let text = std::fs::read_to_string(&path).map_err(|e| LoadError::Io {
+            file: path.clone(),
+            message: e.to_string(),
+        })?;
         Ok((Config::from_json(&text, &path)?, path))
     }
 
     /// Validate every value and resolve the parameters. `file` is used only in messages.
     pub fn resolve(&self, file: &Path) -> Result<Resolved, LoadError> {
-        self.resolve_inner().map_err(|error| LoadError::Value { file: file.to_path_buf(), error })
+        self.resolve_inner().map_err(|error| LoadError::Value {
+            file: file.to_path_buf(),
+            error,
+        })
     }
 
     fn resolve_inner(&self) -> Result<Resolved, ConfigError> {
         let tol = self.actuator.host_pitch_tolerance_deg;
         if !tol.is_finite() || tol <= 0.0 {
-            return Err(ConfigError::new("actuator.host_pitch_tolerance_deg", tol, "must be finite and > 0"));
+            return Err(ConfigError::new(
+                "actuator.host_pitch_tolerance_deg",
+                tol,
+                "must be finite and > 0",
+            ));
         }
         let actuator = match self.actuator.model {
             ActuatorModel::Ideal => ActuatorSetup::Ideal,
-            ActuatorModel::Hydraulic => ActuatorSetup::Hydraulic(Box::new(self.actuator.hydraulic.resolve("actuator.hydraulic")?)),
+            ActuatorModel::Hydraulic => ActuatorSetup::Hydraulic(Box::new(
+                self.actuator.hydraulic.resolve("actuator.hydraulic")?,
+            )),
         };
         let faults = match &actuator {
             ActuatorSetup::Ideal => {
                 if !self.faults.is_empty() {
-                    return Err(ConfigError::new("faults", format!("[{} entries]", self.faults.len()), "valve faults need `actuator.model` = \"hydraulic\""));
+                    return Err(ConfigError::new(
+                        "faults",
+                        format!("[{} entries]", self.faults.len()),
+                        "valve faults need `actuator.model` = \"hydraulic\"",
+                    ));
                 }
                 FaultSet::default()
             }
@@ -219,14 +276,21 @@ impl Config {
             AeroMomentConfig::Zero => AeroMoment::Zero,
             AeroMomentConfig::Constant { m_a_nm } => {
                 if !m_a_nm.is_finite() {
-                    return Err(ConfigError::new("aero_moment.m_a_nm", m_a_nm, "must be finite (N·m)"));
+                    return Err(ConfigError::new(
+                        "aero_moment.m_a_nm",
+                        m_a_nm,
+                        "must be finite (N·m)",
+                    ));
                 }
                 AeroMoment::Constant(*m_a_nm)
             }
             AeroMomentConfig::Records { records, scale } => {
                 for (i, &r) in records.iter().enumerate() {
-                    let written = crate::swap::RECORDS.iter().any(|x| x.index == r && x.dir == crate::swap::Dir::Out);
-                    let reserved = r <= MIN_SWAP_LEN && crate::swap::RECORDS.iter().any(|x| x.index == r);
+                    let written = crate::swap::RECORDS
+                        .iter()
+                        .any(|x| x.index == r && x.dir == crate::swap::Dir::Out);
+                    let reserved =
+                        r <= MIN_SWAP_LEN && crate::swap::RECORDS.iter().any(|x| x.index == r);
                     if r == 0 || r > MAX_USER_RECORD || written || reserved {
                         return Err(ConfigError::new(
                             format!("aero_moment.records[{i}]"),
@@ -236,19 +300,31 @@ impl Config {
                     }
                 }
                 if !scale.is_finite() {
-                    return Err(ConfigError::new("aero_moment.scale", scale, "must be finite"));
+                    return Err(ConfigError::new(
+                        "aero_moment.scale",
+                        scale,
+                        "must be finite",
+                    ));
                 }
                 AeroMoment::Records(*records, *scale)
             }
         };
         if let Some(t) = self.log.iebp_from_s {
             if !t.is_finite() || t < 0.0 {
-                return Err(ConfigError::new("log.iebp_from_s", t, "must be finite and >= 0 s"));
+                return Err(ConfigError::new(
+                    "log.iebp_from_s",
+                    t,
+                    "must be finite and >= 0 s",
+                ));
             }
         }
         if let Some(p) = &self.log.path {
             if p.trim().is_empty() {
-                return Err(ConfigError::new("log.path", "\"\"", "must not be empty (omit the key for the default path)"));
+                return Err(ConfigError::new(
+                    "log.path",
+                    "\"\"",
+                    "must not be empty (omit the key for the default path)",
+                ));
             }
         }
         Ok(Resolved {
@@ -265,7 +341,10 @@ impl Config {
 
 /// Fault magnitude limits implied by the actuator parameters.
 pub fn fault_limits(p: &HydraulicParams) -> FaultLimits {
-    FaultLimits { spool_max_m: p.x_vs_max_m, max_drive_mps2: p.omega_vs_radps.powi(2) * p.k_u_m_per_v * p.u_max_v }
+    FaultLimits {
+        spool_max_m: p.x_vs_max_m,
+        max_drive_mps2: p.omega_vs_radps.powi(2) * p.k_u_m_per_v * p.u_max_v,
+    }
 }
 
 #[cfg(test)]
@@ -307,7 +386,8 @@ mod tests {
 
     #[test]
     fn malformed_json_reports_line_and_column() {
-        let e = Config::from_json("{\n  \"controller\": {,}\n}", Path::new("bad.json")).unwrap_err();
+        let e =
+            Config::from_json("{\n  \"controller\": {,}\n}", Path::new("bad.json")).unwrap_err();
         let s = e.to_string();
         assert!(matches!(e, LoadError::Syntax { line: 2, .. }), "{s}");
         assert!(s.contains("bad.json"), "{s}");
@@ -315,10 +395,27 @@ mod tests {
 
     #[test]
     fn aero_moment_sources_parse() {
-        let c = Config::from_json(r#"{"aero_moment": {"source": "constant", "m_a_nm": -20000}}"#, Path::new("t")).unwrap();
-        assert_eq!(c.aero_moment, AeroMomentConfig::Constant { m_a_nm: -20000.0 });
-        let c = Config::from_json(r#"{"aero_moment": {"source": "records", "records": [130, 131, 132]}}"#, Path::new("t")).unwrap();
-        assert_eq!(c.aero_moment, AeroMomentConfig::Records { records: [130, 131, 132], scale: 1.0 });
+        let c = Config::from_json(
+            r#"{"aero_moment": {"source": "constant", "m_a_nm": -20000}}"#,
+            Path::new("t"),
+        )
+        .unwrap();
+        assert_eq!(
+            c.aero_moment,
+            AeroMomentConfig::Constant { m_a_nm: -20000.0 }
+        );
+        let c = Config::from_json(
+            r#"{"aero_moment": {"source": "records", "records": [130, 131, 132]}}"#,
+            Path::new("t"),
+        )
+        .unwrap();
+        assert_eq!(
+            c.aero_moment,
+            AeroMomentConfig::Records {
+                records: [130, 131, 132],
+                scale: 1.0
+            }
+        );
         let (key, _) = schema_err(r#"{"aero_moment": {"source": "constant", "m_a": 1}}"#);
         assert!(key.starts_with("aero_moment"), "{key}");
     }
@@ -327,7 +424,10 @@ mod tests {
     fn aero_moment_record_that_hydropitch_writes_is_rejected() {
         let mut c = Config::default();
         c.actuator.model = ActuatorModel::Ideal;
-        c.aero_moment = AeroMomentConfig::Records { records: [130, 47, 132], scale: 1.0 };
+        c.aero_moment = AeroMomentConfig::Records {
+            records: [130, 47, 132],
+            scale: 1.0,
+        };
         match c.resolve(Path::new("x.json")).unwrap_err() {
             LoadError::Value { error, .. } => {
                 assert_eq!(error.key, "aero_moment.records[1]");
@@ -346,7 +446,12 @@ mod tests {
 
     #[test]
     fn missing_file_names_the_file() {
-        let s = Config::load("/nonexistent/dir/hp.json").unwrap_err().to_string();
-        assert!(s.contains("/nonexistent/dir/hp.json") && s.contains("cannot read"), "{s}");
+        let s = Config::load("/nonexistent/dir/hp.json")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            s.contains("/nonexistent/dir/hp.json") && s.contains("cannot read"),
+            "{s}"
+        );
     }
 }

@@ -164,20 +164,35 @@ pub struct FaultSet {
 
 impl FaultSet {
     /// Validate the `faults` list. Each error names the entry (`faults[i]`), key and value.
-    pub fn from_entries(entries: &[FaultEntry], limits: &FaultLimits) -> Result<FaultSet, ConfigError> {
+    pub fn from_entries(
+        entries: &[FaultEntry],
+        limits: &FaultLimits,
+    ) -> Result<FaultSet, ConfigError> {
         let mut faults = Vec::with_capacity(entries.len());
         for (i, e) in entries.iter().enumerate() {
             let key = |k: &str| format!("faults[{i}].{k}");
             if !(1..=3).contains(&e.blade) {
-                return Err(ConfigError::new(key("blade"), e.blade, "blade must be 1, 2 or 3"));
+                return Err(ConfigError::new(
+                    key("blade"),
+                    e.blade,
+                    "blade must be 1, 2 or 3",
+                ));
             }
             if !e.t_on_s.is_finite() || e.t_on_s < 0.0 {
-                return Err(ConfigError::new(key("t_on_s"), e.t_on_s, "onset time must be finite and >= 0 s"));
+                return Err(ConfigError::new(
+                    key("t_on_s"),
+                    e.t_on_s,
+                    "onset time must be finite and >= 0 s",
+                ));
             }
             let t_off_s = match e.t_off_s {
                 None => f64::INFINITY,
                 Some(t) if t.is_nan() || t <= e.t_on_s => {
-                    return Err(ConfigError::new(key("t_off_s"), t, format!("end time must be later than t_on_s = {}", e.t_on_s)));
+                    return Err(ConfigError::new(
+                        key("t_off_s"),
+                        t,
+                        format!("end time must be later than t_on_s = {}", e.t_on_s),
+                    ));
                 }
                 Some(t) => t,
             };
@@ -188,18 +203,36 @@ impl FaultSet {
             ];
             let (effect, label) = match (&e.kind, &e.preset) {
                 (Some(_), Some(p)) => {
-                    return Err(ConfigError::new(key("preset"), format!("\"{p}\""), "give either `kind` with its magnitude or `preset`, not both"));
+                    return Err(ConfigError::new(
+                        key("preset"),
+                        format!("\"{p}\""),
+                        "give either `kind` with its magnitude or `preset`, not both",
+                    ));
                 }
                 (None, None) => {
-                    return Err(ConfigError::new(key("kind"), "(missing)", "each fault needs `kind` (VEF, VSL, VWV, VCS) or `preset`"));
+                    return Err(ConfigError::new(
+                        key("kind"),
+                        "(missing)",
+                        "each fault needs `kind` (VEF, VSL, VWV, VCS) or `preset`",
+                    ));
                 }
                 (None, Some(p)) => {
-                    let Some(&(name, kind, mag)) = PRESETS.iter().find(|(n, _, _)| *n == p.as_str()) else {
+                    let Some(&(name, kind, mag)) =
+                        PRESETS.iter().find(|(n, _, _)| *n == p.as_str())
+                    else {
                         let names: Vec<&str> = PRESETS.iter().map(|p| p.0).collect();
-                        return Err(ConfigError::new(key("preset"), format!("\"{p}\""), format!("unknown preset; known: {}", names.join(", "))));
+                        return Err(ConfigError::new(
+                            key("preset"),
+                            format!("\"{p}\""),
+                            format!("unknown preset; known: {}", names.join(", ")),
+                        ));
                     };
                     if let Some((k, _, _)) = magnitude_keys.iter().find(|m| m.1) {
-                        return Err(ConfigError::new(key(k), "(set)", format!("a preset fixes its magnitude; remove `{k}` or use `kind`")));
+                        return Err(ConfigError::new(
+                            key(k),
+                            "(set)",
+                            format!("a preset fixes its magnitude; remove `{k}` or use `kind`"),
+                        ));
                     }
                     let effect = match kind {
                         FaultKind::Vef => FaultEffect::Friction { friction_mps2: mag },
@@ -212,29 +245,64 @@ impl FaultSet {
                 (Some(kind), None) => {
                     for (k, set, owner) in magnitude_keys {
                         if set && owner != *kind {
-                            return Err(ConfigError::new(key(k), "(set)", format!("`{k}` belongs to {} faults, not {}", owner.name(), kind.name())));
+                            return Err(ConfigError::new(
+                                key(k),
+                                "(set)",
+                                format!(
+                                    "`{k}` belongs to {} faults, not {}",
+                                    owner.name(),
+                                    kind.name()
+                                ),
+                            ));
                         }
                     }
                     let effect = match kind {
                         FaultKind::Vef => {
-                            let f = e.friction_mps2.ok_or_else(|| ConfigError::new(key("friction_mps2"), "(missing)", "a VEF fault needs its friction in m/s²"))?;
+                            let f = e.friction_mps2.ok_or_else(|| {
+                                ConfigError::new(
+                                    key("friction_mps2"),
+                                    "(missing)",
+                                    "a VEF fault needs its friction in m/s²",
+                                )
+                            })?;
                             if !f.is_finite() || f < 0.0 || f >= limits.max_drive_mps2 {
                                 return Err(ConfigError::new(key("friction_mps2"), f, format!("friction must be >= 0 and below the solenoid's maximum drive {:.1} m/s² (at or above it the spool is seized: use VSL)", limits.max_drive_mps2)));
                             }
                             FaultEffect::Friction { friction_mps2: f }
                         }
                         FaultKind::Vsl => match e.spool_m {
-                            None => return Err(ConfigError::new(key("spool_m"), "(missing)", "a VSL fault needs `spool_m`: a position in m or \"hold\"")),
-                            Some(SpoolSpec::Word(HoldWord::Hold)) => FaultEffect::SpoolLock(SpoolLock::Hold),
+                            None => {
+                                return Err(ConfigError::new(
+                                    key("spool_m"),
+                                    "(missing)",
+                                    "a VSL fault needs `spool_m`: a position in m or \"hold\"",
+                                ))
+                            }
+                            Some(SpoolSpec::Word(HoldWord::Hold)) => {
+                                FaultEffect::SpoolLock(SpoolLock::Hold)
+                            }
                             Some(SpoolSpec::Position(x)) => {
                                 if !x.is_finite() || x.abs() > limits.spool_max_m {
-                                    return Err(ConfigError::new(key("spool_m"), x, format!("spool position must lie within ±{} m", limits.spool_max_m)));
+                                    return Err(ConfigError::new(
+                                        key("spool_m"),
+                                        x,
+                                        format!(
+                                            "spool position must lie within ±{} m",
+                                            limits.spool_max_m
+                                        ),
+                                    ));
                                 }
                                 FaultEffect::SpoolLock(SpoolLock::At(x))
                             }
                         },
                         FaultKind::Vwv => {
-                            let k = e.k_u_m_per_v.ok_or_else(|| ConfigError::new(key("k_u_m_per_v"), "(missing)", "a VWV fault needs its voltage gain in m/V"))?;
+                            let k = e.k_u_m_per_v.ok_or_else(|| {
+                                ConfigError::new(
+                                    key("k_u_m_per_v"),
+                                    "(missing)",
+                                    "a VWV fault needs its voltage gain in m/V",
+                                )
+                            })?;
                             if !k.is_finite() || k <= 0.0 {
                                 return Err(ConfigError::new(key("k_u_m_per_v"), k, "voltage gain must be finite and > 0 (use VCS for zero voltage)"));
                             }
@@ -245,14 +313,28 @@ impl FaultSet {
                     (effect, kind.name().to_string())
                 }
             };
-            let f = Fault { blade: (e.blade - 1) as usize, effect, t_on_s: e.t_on_s, t_off_s, label: label_bytes(&label) };
+            let f = Fault {
+                blade: (e.blade - 1) as usize,
+                effect,
+                t_on_s: e.t_on_s,
+                t_off_s,
+                label: label_bytes(&label),
+            };
             for (j, g) in faults.iter().enumerate() {
                 let g: &Fault = g;
-                if g.blade == f.blade && g.effect.kind() == f.effect.kind() && f.t_on_s < g.t_off_s && g.t_on_s < f.t_off_s {
+                if g.blade == f.blade
+                    && g.effect.kind() == f.effect.kind()
+                    && f.t_on_s < g.t_off_s
+                    && g.t_on_s < f.t_off_s
+                {
                     return Err(ConfigError::new(
                         key("t_on_s"),
                         f.t_on_s,
-                        format!("overlaps faults[{j}], a {} fault on the same blade active from {} s", g.effect.kind().name(), g.t_on_s),
+                        format!(
+                            "overlaps faults[{j}], a {} fault on the same blade active from {} s",
+                            g.effect.kind().name(),
+                            g.t_on_s
+                        ),
                     ));
                 }
             }
@@ -301,7 +383,11 @@ impl FaultSet {
 
     /// Earliest onset on blade `b` (0-based), if any.
     pub fn first_onset(&self, b: usize) -> Option<f64> {
-        self.faults.iter().filter(|f| f.blade == b).map(|f| f.t_on_s).reduce(f64::min)
+        self.faults
+            .iter()
+            .filter(|f| f.blade == b)
+            .map(|f| f.t_on_s)
+            .reduce(f64::min)
     }
 
     /// Earliest onset on any blade.
@@ -314,7 +400,10 @@ impl FaultSet {
 mod tests {
     use super::*;
 
-    const LIM: FaultLimits = FaultLimits { spool_max_m: 0.02, max_drive_mps2: 397.62 };
+    const LIM: FaultLimits = FaultLimits {
+        spool_max_m: 0.02,
+        max_drive_mps2: 397.62,
+    };
 
     fn parse(json: &str) -> Result<FaultSet, ConfigError> {
         let e: Vec<FaultEntry> = serde_json::from_str(json).unwrap();
@@ -335,7 +424,10 @@ mod tests {
 
     #[test]
     fn intermittent_fault_ends_at_t_off() {
-        let s = parse(r#"[{"blade": 1, "kind": "VEF", "friction_mps2": 100, "t_on_s": 10, "t_off_s": 20}]"#).unwrap();
+        let s = parse(
+            r#"[{"blade": 1, "kind": "VEF", "friction_mps2": 100, "t_on_s": 10, "t_off_s": 20}]"#,
+        )
+        .unwrap();
         assert_eq!(s.conditions_at(15.0).0[0].friction_mps2, 100.0);
         assert_eq!(s.conditions_at(20.0).0[0].friction_mps2, 0.0);
         assert_eq!(s.next_event_in(9.99, 10.01), Some(10.0));
@@ -357,7 +449,9 @@ mod tests {
 
     #[test]
     fn blade_outside_one_to_three_is_rejected_by_entry() {
-        let e = err(r#"[{"blade": 3, "preset": "VCS", "t_on_s": 1}, {"blade": 4, "preset": "VCS", "t_on_s": 1}]"#);
+        let e = err(
+            r#"[{"blade": 3, "preset": "VCS", "t_on_s": 1}, {"blade": 4, "preset": "VCS", "t_on_s": 1}]"#,
+        );
         assert_eq!(e.key, "faults[1].blade");
         assert_eq!(e.value, "4");
         let e = err(r#"[{"blade": 0, "preset": "VCS", "t_on_s": 1}]"#);
@@ -374,32 +468,54 @@ mod tests {
 
     #[test]
     fn unknown_kind_is_rejected_by_serde() {
-        let r: Result<Vec<FaultEntry>, _> = serde_json::from_str(r#"[{"blade": 1, "kind": "VXX", "t_on_s": 1}]"#);
+        let r: Result<Vec<FaultEntry>, _> =
+            serde_json::from_str(r#"[{"blade": 1, "kind": "VXX", "t_on_s": 1}]"#);
         assert!(r.unwrap_err().to_string().contains("VXX"));
     }
 
     #[test]
     fn negative_or_nan_or_too_large_friction_is_rejected() {
         let e = err(r#"[{"blade": 1, "kind": "VEF", "friction_mps2": -1, "t_on_s": 1}]"#);
-        assert_eq!((e.key.as_str(), e.value.as_str()), ("faults[0].friction_mps2", "-1"));
+        assert_eq!(
+            (e.key.as_str(), e.value.as_str()),
+            ("faults[0].friction_mps2", "-1")
+        );
         let e = err(r#"[{"blade": 1, "kind": "VEF", "friction_mps2": 400, "t_on_s": 1}]"#);
         assert!(e.reason.contains("maximum drive"), "{e}");
         // JSON has no NaN literal; a NaN can only reach us from code, which the same check catches.
-        let entries = vec![FaultEntry { blade: 1, kind: Some(FaultKind::Vef), preset: None, t_on_s: 1.0, t_off_s: None, friction_mps2: Some(f64::NAN), spool_m: None, k_u_m_per_v: None }];
+        let entries = vec![FaultEntry {
+            blade: 1,
+            kind: Some(FaultKind::Vef),
+            preset: None,
+            t_on_s: 1.0,
+            t_off_s: None,
+            friction_mps2: Some(f64::NAN),
+            spool_m: None,
+            k_u_m_per_v: None,
+        }];
         let e = FaultSet::from_entries(&entries, &LIM).unwrap_err();
-        assert_eq!((e.key.as_str(), e.value.as_str()), ("faults[0].friction_mps2", "NaN"));
+        assert_eq!(
+            (e.key.as_str(), e.value.as_str()),
+            ("faults[0].friction_mps2", "NaN")
+        );
     }
 
     #[test]
     fn negative_voltage_gain_is_rejected() {
         let e = err(r#"[{"blade": 2, "kind": "VWV", "k_u_m_per_v": -0.001, "t_on_s": 1}]"#);
-        assert_eq!((e.key.as_str(), e.value.as_str()), ("faults[0].k_u_m_per_v", "-0.001"));
+        assert_eq!(
+            (e.key.as_str(), e.value.as_str()),
+            ("faults[0].k_u_m_per_v", "-0.001")
+        );
     }
 
     #[test]
     fn spool_outside_travel_is_rejected_and_hold_accepted() {
         let e = err(r#"[{"blade": 1, "kind": "VSL", "spool_m": 0.03, "t_on_s": 1}]"#);
-        assert_eq!((e.key.as_str(), e.value.as_str()), ("faults[0].spool_m", "0.03"));
+        assert_eq!(
+            (e.key.as_str(), e.value.as_str()),
+            ("faults[0].spool_m", "0.03")
+        );
         let s = parse(r#"[{"blade": 1, "kind": "VSL", "spool_m": "hold", "t_on_s": 1}]"#).unwrap();
         assert_eq!(s.conditions_at(2.0).0[0].spool_lock, SpoolLock::Hold);
     }
@@ -407,13 +523,21 @@ mod tests {
     #[test]
     fn t_off_not_after_t_on_is_rejected() {
         let e = err(r#"[{"blade": 1, "preset": "VCS", "t_on_s": 10, "t_off_s": 10}]"#);
-        assert_eq!((e.key.as_str(), e.value.as_str()), ("faults[0].t_off_s", "10"));
+        assert_eq!(
+            (e.key.as_str(), e.value.as_str()),
+            ("faults[0].t_off_s", "10")
+        );
     }
 
     #[test]
     fn overlapping_faults_of_one_kind_on_one_blade_are_rejected() {
-        let e = err(r#"[{"blade": 1, "preset": "VEF-M1", "t_on_s": 10, "t_off_s": 50}, {"blade": 1, "preset": "VEF-M2", "t_on_s": 40}]"#);
-        assert_eq!((e.key.as_str(), e.value.as_str()), ("faults[1].t_on_s", "40"));
+        let e = err(
+            r#"[{"blade": 1, "preset": "VEF-M1", "t_on_s": 10, "t_off_s": 50}, {"blade": 1, "preset": "VEF-M2", "t_on_s": 40}]"#,
+        );
+        assert_eq!(
+            (e.key.as_str(), e.value.as_str()),
+            ("faults[1].t_on_s", "40")
+        );
         assert!(e.reason.contains("faults[0]"));
         // Same kind, other blade, or back to back: fine.
         parse(r#"[{"blade": 1, "preset": "VEF-M1", "t_on_s": 10, "t_off_s": 50}, {"blade": 2, "preset": "VEF-M2", "t_on_s": 40}, {"blade": 1, "preset": "VEF-M3", "t_on_s": 50}]"#).unwrap();

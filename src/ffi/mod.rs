@@ -71,7 +71,11 @@ pub unsafe extern "C" fn DISCON(
     let head = unsafe { std::slice::from_raw_parts_mut(avrSWAP, MIN_SWAP_LEN) };
     let lens = {
         let s = Swap::new(head);
-        [s.get(rec::MSG_LEN), s.get(rec::INFILE_LEN), s.get(rec::OUTNAME_LEN)]
+        [
+            s.get(rec::MSG_LEN),
+            s.get(rec::INFILE_LEN),
+            s.get(rec::OUTNAME_LEN),
+        ]
     };
     if let Some(n) = strings::announced_len(lens[0]) {
         msg = strings::MsgBuf::new(avcMSG, n);
@@ -79,7 +83,8 @@ pub unsafe extern "C" fn DISCON(
     // SAFETY: null is handled inside; otherwise a host string of the announced size.
     let infile = unsafe { strings::read_c_str(accINFILE, strings::announced_len(lens[1])) };
     // SAFETY: as above.
-    let outname = unsafe { strings::read_c_str(avcOUTNAME.cast_const(), strings::announced_len(lens[2])) };
+    let outname =
+        unsafe { strings::read_c_str(avcOUTNAME.cast_const(), strings::announced_len(lens[2])) };
     let name = String::from_utf8_lossy(outname);
     let name = name.trim_end();
     let file = String::from_utf8_lossy(infile);

@@ -35,10 +35,16 @@ pub struct Reply {
 
 impl Reply {
     fn ok() -> Self {
-        Reply { code: 0, message: None }
+        Reply {
+            code: 0,
+            message: None,
+        }
     }
     fn err(m: String) -> Self {
-        Reply { code: -1, message: Some(m) }
+        Reply {
+            code: -1,
+            message: Some(m),
+        }
     }
 }
 
@@ -50,7 +56,10 @@ fn lookup(name: &str) -> Option<Slot> {
 /// Replace an instance's slot by a stopped one (after a panic).
 pub fn poison(name: &str, why: &str) {
     let mut map = REGISTRY.write().unwrap_or_else(|e| e.into_inner());
-    map.insert(name.to_string(), Arc::new(Mutex::new(Instance::Poisoned(why.to_string()))));
+    map.insert(
+        name.to_string(),
+        Arc::new(Mutex::new(Instance::Poisoned(why.to_string()))),
+    );
 }
 
 /// Remove an instance (status −1), flushing its log.
@@ -114,11 +123,24 @@ fn start(name: &str, infile: &str, swap_for: &mut dyn FnMut(usize) -> Swap<'stat
     let mut swap = swap_for(needed_len(&resolved));
     match Session::start(resolved, name, Path::new(&path), &mut swap) {
         Ok((session, _)) => {
-            let log = session.log_path().map(|p| p.display().to_string()).unwrap_or_else(|| "off".into());
-            let msg = format!("hydropitch {}: turbine '{name}' initialised from {} (log: {log})", crate::VERSION, path.display());
+            let log = session
+                .log_path()
+                .map(|p| p.display().to_string())
+                .unwrap_or_else(|| "off".into());
+            let msg = format!(
+                "hydropitch {}: turbine '{name}' initialised from {} (log: {log})",
+                crate::VERSION,
+                path.display()
+            );
             let mut map = REGISTRY.write().unwrap_or_else(|e| e.into_inner());
-            map.insert(name.to_string(), Arc::new(Mutex::new(Instance::Live(Box::new(session)))));
-            Reply { code: 0, message: Some(msg) }
+            map.insert(
+                name.to_string(),
+                Arc::new(Mutex::new(Instance::Live(Box::new(session)))),
+            );
+            Reply {
+                code: 0,
+                message: Some(msg),
+            }
         }
         Err(e) => Reply::err(format!("hydropitch: turbine '{name}': {e}")),
     }
@@ -148,7 +170,10 @@ fn step(name: &str, swap_for: &mut dyn FnMut(usize) -> Swap<'static>) -> Reply {
             let mut swap = swap_for(needed_len(&s.resolved));
             match s.step(&mut swap) {
                 Ok(ok) => match ok.warning {
-                    Some(w) => Reply { code: 1, message: Some(w) },
+                    Some(w) => Reply {
+                        code: 1,
+                        message: Some(w),
+                    },
                     None => Reply::ok(),
                 },
                 Err(e) => Reply::err(format!("hydropitch: turbine '{name}': {e}")),
@@ -156,4 +181,3 @@ fn step(name: &str, swap_for: &mut dyn FnMut(usize) -> Swap<'static>) -> Reply {
         }
     }
 }
-

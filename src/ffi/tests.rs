@@ -19,16 +19,30 @@ fn swap0() -> Vec<f32> {
 #[test]
 fn injected_panic_is_caught_reported_and_only_that_instance_stops() {
     let cfg = std::env::temp_dir().join("hydropitch-panic-test.json");
-    std::fs::write(&cfg, r#"{"actuator": {"model": "ideal"}, "log": {"enabled": false}}"#).unwrap();
+    std::fs::write(
+        &cfg,
+        r#"{"actuator": {"model": "ideal"}, "log": {"enabled": false}}"#,
+    )
+    .unwrap();
     let infile = std::ffi::CString::new(cfg.to_str().unwrap()).unwrap();
     let mut msg = vec![0 as c_char; 200];
     let mut fail: c_int = 99;
     let call = |a: &mut Vec<f32>, name: &str, fail: &mut c_int, msg: &mut Vec<c_char>| {
         let mut n = std::ffi::CString::new(name).unwrap().into_bytes_with_nul();
         // SAFETY: valid buffers of the announced sizes.
-        unsafe { DISCON(a.as_mut_ptr(), fail, infile.as_ptr(), n.as_mut_ptr().cast(), msg.as_mut_ptr()) };
+        unsafe {
+            DISCON(
+                a.as_mut_ptr(),
+                fail,
+                infile.as_ptr(),
+                n.as_mut_ptr().cast(),
+                msg.as_mut_ptr(),
+            )
+        };
         // SAFETY: DISCON NUL-terminates within the buffer.
-        unsafe { std::ffi::CStr::from_ptr(msg.as_ptr()) }.to_string_lossy().into_owned()
+        unsafe { std::ffi::CStr::from_ptr(msg.as_ptr()) }
+            .to_string_lossy()
+            .into_owned()
     };
     for name in [PANIC_NAME, "healthy-neighbour"] {
         let mut a = swap0();
@@ -40,7 +54,10 @@ fn injected_panic_is_caught_reported_and_only_that_instance_stops() {
     a[1] = 0.0125;
     let text = call(&mut a, PANIC_NAME, &mut fail, &mut msg);
     assert_eq!(fail, -1);
-    assert!(text.contains("internal error") && text.contains(PANIC_NAME), "{text}");
+    assert!(
+        text.contains("internal error") && text.contains(PANIC_NAME),
+        "{text}"
+    );
     // The stopped instance keeps failing, politely.
     let text = call(&mut a, PANIC_NAME, &mut fail, &mut msg);
     assert_eq!(fail, -1);

@@ -112,7 +112,11 @@ pub struct InputError {
 
 impl fmt::Display for InputError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "avrSWAP record {} ({}) = {}: {}", self.record, self.name, self.value, self.reason)
+        write!(
+            f,
+            "avrSWAP record {} ({}) = {}: {}",
+            self.record, self.name, self.value, self.reason
+        )
     }
 }
 
@@ -174,7 +178,12 @@ impl<'a> Swap<'a> {
     pub fn status(&self) -> Result<i32, InputError> {
         let v = self.get(rec::STATUS);
         if !v.is_finite() || v.abs() > 1.0e6 {
-            return Err(InputError { record: rec::STATUS, name: "status", value: v, reason: "not a valid status" });
+            return Err(InputError {
+                record: rec::STATUS,
+                name: "status",
+                value: v,
+                reason: "not a valid status",
+            });
         }
         Ok(v.round() as i32)
     }
@@ -186,13 +195,23 @@ impl<'a> Swap<'a> {
             if v.is_finite() {
                 Ok(v as f64)
             } else {
-                Err(InputError { record: n, name, value: v, reason: "not a finite number" })
+                Err(InputError {
+                    record: n,
+                    name,
+                    value: v,
+                    reason: "not a finite number",
+                })
             }
         };
         let time_s = finite(rec::TIME, "time")?;
         let dt_s = finite(rec::DT, "dt")?;
         if dt_s <= 0.0 {
-            return Err(InputError { record: rec::DT, name: "dt", value: self.get(rec::DT), reason: "the communication interval must be > 0" });
+            return Err(InputError {
+                record: rec::DT,
+                name: "dt",
+                value: self.get(rec::DT),
+                reason: "the communication interval must be > 0",
+            });
         }
         let gen_speed_radps = finite(rec::GEN_SPEED, "gen_speed")?;
         let pitch_rad = [
@@ -204,18 +223,39 @@ impl<'a> Swap<'a> {
             // A pitch beyond ±2π is no pitch angle: a unit error (degrees) or garbage.
             if p.abs() > 2.0 * std::f64::consts::PI {
                 let n = [rec::PITCH1, rec::PITCH2, rec::PITCH3][i];
-                return Err(InputError { record: n, name: ["pitch1", "pitch2", "pitch3"][i], value: p as f32, reason: "outside ±2π rad (degrees sent instead of radians?)" });
+                return Err(InputError {
+                    record: n,
+                    name: ["pitch1", "pitch2", "pitch3"][i],
+                    value: p as f32,
+                    reason: "outside ±2π rad (degrees sent instead of radians?)",
+                });
             }
         }
         let nb = self.get(rec::NUM_BLADES);
         if nb.round() != 3.0 {
-            return Err(InputError { record: rec::NUM_BLADES, name: "num_blades", value: nb, reason: "hydropitch models exactly 3 blades" });
+            return Err(InputError {
+                record: rec::NUM_BLADES,
+                name: "num_blades",
+                value: nb,
+                reason: "hydropitch models exactly 3 blades",
+            });
         }
         let at = self.get(rec::PITCH_ACTUATOR_TYPE);
         if at.round() != 0.0 {
-            return Err(InputError { record: rec::PITCH_ACTUATOR_TYPE, name: "pitch_actuator_type", value: at, reason: "pitch angle actuator not requested (must be 0, position)" });
+            return Err(InputError {
+                record: rec::PITCH_ACTUATOR_TYPE,
+                name: "pitch_actuator_type",
+                value: at,
+                reason: "pitch angle actuator not requested (must be 0, position)",
+            });
         }
-        Ok(CallInputs { status, time_s, dt_s, gen_speed_radps, pitch_rad })
+        Ok(CallInputs {
+            status,
+            time_s,
+            dt_s,
+            gen_speed_radps,
+            pitch_rad,
+        })
     }
 
     /// Read a user-named record as a finite f64.
@@ -224,7 +264,12 @@ impl<'a> Swap<'a> {
         if v.is_finite() {
             Ok(v as f64)
         } else {
-            Err(InputError { record: n, name, value: v, reason: "not a finite number" })
+            Err(InputError {
+                record: n,
+                name,
+                value: v,
+                reason: "not a finite number",
+            })
         }
     }
 
@@ -275,10 +320,16 @@ mod tests {
     fn zero_dt_and_two_blades_are_rejected() {
         let mut a = vec![0.0f32; 100];
         a[rec::NUM_BLADES - 1] = 3.0;
-        assert_eq!(Swap::new(&mut a).read_inputs(1).unwrap_err().record, rec::DT);
+        assert_eq!(
+            Swap::new(&mut a).read_inputs(1).unwrap_err().record,
+            rec::DT
+        );
         a[rec::DT - 1] = 0.0125;
         a[rec::NUM_BLADES - 1] = 2.0;
-        assert_eq!(Swap::new(&mut a).read_inputs(1).unwrap_err().record, rec::NUM_BLADES);
+        assert_eq!(
+            Swap::new(&mut a).read_inputs(1).unwrap_err().record,
+            rec::NUM_BLADES
+        );
     }
 
     #[test]

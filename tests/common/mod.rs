@@ -8,7 +8,9 @@ use std::os::raw::{c_char, c_int};
 use std::path::{Path, PathBuf};
 
 pub fn fixture(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures").join(rel)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures")
+        .join(rel)
 }
 
 /// A CSV (optionally gzipped) with a header row: column names and rows of f64.
@@ -20,18 +22,35 @@ pub struct Table {
 impl Table {
     pub fn read(path: &Path) -> Table {
         let f = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let r: Box<dyn std::io::Read> = if path.extension().is_some_and(|e| e == "gz") { Box::new(flate2::read::GzDecoder::new(f)) } else { Box::new(f) };
+        let r: Box<dyn std::io::Read> = if path.extension().is_some_and(|e| e == "gz") {
+            Box::new(flate2::read::GzDecoder::new(f))
+        } else {
+            Box::new(f)
+        };
         let mut lines = BufReader::new(r).lines();
-        let names: Vec<String> = lines.next().unwrap().unwrap().split(',').map(|s| s.trim().to_string()).collect();
+        let names: Vec<String> = lines
+            .next()
+            .unwrap()
+            .unwrap()
+            .split(',')
+            .map(|s| s.trim().to_string())
+            .collect();
         let rows = lines
             .map(|l| l.unwrap())
             .filter(|l| !l.trim().is_empty())
-            .map(|l| l.split(',').map(|v| v.trim().parse::<f64>().unwrap()).collect())
+            .map(|l| {
+                l.split(',')
+                    .map(|v| v.trim().parse::<f64>().unwrap())
+                    .collect()
+            })
             .collect();
         Table { names, rows }
     }
     pub fn col(&self, name: &str) -> usize {
-        self.names.iter().position(|n| n == name).unwrap_or_else(|| panic!("no column {name}"))
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .unwrap_or_else(|| panic!("no column {name}"))
     }
 }
 
@@ -75,7 +94,14 @@ impl Host {
         self.swap[rec - 1]
     }
     /// One call with the given status, time, DT, generator speed and measured pitch.
-    pub fn call(&mut self, status: i32, time_s: f32, dt_s: f32, gen_speed: f32, pitch: [f32; 3]) -> c_int {
+    pub fn call(
+        &mut self,
+        status: i32,
+        time_s: f32,
+        dt_s: f32,
+        gen_speed: f32,
+        pitch: [f32; 3],
+    ) -> c_int {
         self.set(1, status as f32);
         self.set(2, time_s);
         self.set(3, dt_s);
@@ -90,13 +116,21 @@ impl Host {
         self.fail = 12345;
         // SAFETY: every buffer is valid and of the size announced in records 49–51.
         unsafe {
-            hydropitch::ffi::DISCON(self.swap.as_mut_ptr(), &mut self.fail, self.infile.as_ptr(), self.outname.as_mut_ptr().cast(), self.msg.as_mut_ptr());
+            hydropitch::ffi::DISCON(
+                self.swap.as_mut_ptr(),
+                &mut self.fail,
+                self.infile.as_ptr(),
+                self.outname.as_mut_ptr().cast(),
+                self.msg.as_mut_ptr(),
+            );
         }
         self.fail
     }
     pub fn message(&self) -> String {
         // SAFETY: DISCON NUL-terminates within the buffer.
-        unsafe { CStr::from_ptr(self.msg.as_ptr()) }.to_string_lossy().into_owned()
+        unsafe { CStr::from_ptr(self.msg.as_ptr()) }
+            .to_string_lossy()
+            .into_owned()
     }
     pub fn pitch_demands(&self) -> [f32; 3] {
         [self.get(42), self.get(43), self.get(44)]
