@@ -22,12 +22,15 @@
 #![deny(unsafe_code)]
 
 pub mod actuator;
+pub mod analysis;
 pub mod config;
 pub mod controller;
 pub mod error;
 pub mod faults;
 pub mod ffi;
+pub mod harness;
 pub mod log;
+pub mod plot;
 pub mod session;
 pub mod swap;
 

@@ -18,6 +18,7 @@
 #![allow(unsafe_code)]
 
 pub mod guard;
+pub mod host;
 pub mod registry;
 pub mod strings;
 
