@@ -1,0 +1,213 @@
+//! The three-blade bank: per-blade state ([`BladeState`]), initialisation at static balance,
+//! and the per-call [`HydraulicBank::advance`] that maps a [`ValveCondition`] to model inputs,
+//! splits the interval into equal sub-steps and accumulates ∫(β − β_C)² dt (eq 22).
+//!
+//! Owns per-blade state only. It must not allocate on the per-call path, read fault schedules
+//! or know about avrSWAP; a fault reaches it only as the condition of the current interval.
+
+use serde::{Deserialize, Serialize};
+
+use super::integrate;
+use super::model::{self, Mode, StepInput, IX_BETA, IX_OMEGA, IX_PA, IX_PB, IX_V, IX_X, IX_Z, Y};
+use super::params::HydraulicParams;
+use super::{SpoolLock, ValveCondition};
+
+/// State of one blade's actuator (SI).
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub struct BladeState {
+    pub x_vs_m: f64,
+    pub v_vs_mps: f64,
+    pub p_a_pa: f64,
+    pub p_b_pa: f64,
+    pub beta_rad: f64,
+    pub beta_dot_radps: f64,
+    /// Valve voltage u_vs at the end of the last interval (V), after faults.
+    pub u_v: f64,
+    /// ∫(β − β_C)² dt since reset (rad²·s), for e_IEBP (eq 22).
+    pub sq_err_integral_rad2s: f64,
+    /// ∫e dt of the spool PI (m·s or rad·s, by `pi_error`).
+    pub pi_integral: f64,
+    /// Discrete modes (stiction, spool hard stop, pitch end stop, flow branch).
+    pub mode: Mode,
+    /// Spool position latched when a `SpoolLock::Hold` began (m); `None` when free.
+    pub lock_latch_m: Option<f64>,
+    /// Events located in the last interval (diagnostic).
+    pub events_last: u32,
+}
+
+impl BladeState {
+    /// Blade at rest at `beta0_rad` (clamped to the end stops), spool centred, pressures at
+    /// [`model::null_pressures`] for `m_a_nm`, PI integrator zero (so u = 0 with β_C = β0).
+    pub fn at_rest(p: &HydraulicParams, beta0_rad: f64, m_a_nm: f64) -> Self {
+        let beta = beta0_rad.clamp(p.beta_min_rad, p.beta_max_rad);
+        let (pa, pb) = model::null_pressures(p, beta, m_a_nm);
+        BladeState {
+            p_a_pa: pa,
+            p_b_pa: pb,
+            beta_rad: beta,
+            mode: Mode {
+                slide: 1,
+                branch: 1,
+                ..Mode::default()
+            },
+            ..BladeState::default()
+        }
+    }
+
+    fn y(&self) -> Y {
+        [
+            self.x_vs_m,
+            self.v_vs_mps,
+            self.p_a_pa,
+            self.p_b_pa,
+            self.beta_rad,
+            self.beta_dot_radps,
+            self.pi_integral,
+        ]
+    }
+
+    fn set_y(&mut self, y: &Y) {
+        self.x_vs_m = y[IX_X];
+        self.v_vs_mps = y[IX_V];
+        self.p_a_pa = y[IX_PA];
+        self.p_b_pa = y[IX_PB];
+        self.beta_rad = y[IX_BETA];
+        self.beta_dot_radps = y[IX_OMEGA];
+        self.pi_integral = y[IX_Z];
+    }
+
+    /// Piston force F (N), eq 7.
+    pub fn piston_force_n(&self, p: &HydraulicParams) -> f64 {
+        model::piston_force_n(p, self.p_a_pa, self.p_b_pa)
+    }
+
+    /// Hydraulic moment on the blade M_T = F·r_p·g(β) (N·m), eq 9.
+    pub fn hydraulic_moment_nm(&self, p: &HydraulicParams) -> f64 {
+        self.piston_force_n(p) * p.dx_p_dbeta_m(self.beta_rad)
+    }
+
+    /// Advance this blade by `dt_s` in `n` equal sub-steps with the condition held.
+    pub fn advance(
+        &mut self,
+        p: &HydraulicParams,
+        dt_s: f64,
+        n: u32,
+        beta_cmd_rad: f64,
+        m_a_nm: f64,
+        valve: &ValveCondition,
+    ) {
+        let locked_at_m = match valve.spool_lock {
+            SpoolLock::Free => {
+                self.lock_latch_m = None;
+                None
+            }
+            SpoolLock::At(x) => {
+                self.lock_latch_m = None;
+                Some(x.clamp(-p.x_vs_max_m, p.x_vs_max_m))
+            }
+            SpoolLock::Hold => Some(*self.lock_latch_m.get_or_insert(self.x_vs_m)),
+        };
+        let inp = StepInput {
+            beta_cmd_rad,
+            m_a_nm,
+            friction_mps2: valve.friction_mps2.max(0.0),
+            k_u_m_per_v: valve.k_u_m_per_v.unwrap_or(p.k_u_m_per_v),
+            voltage_short: valve.voltage_short,
+            locked_at_m,
+        };
+        let mut y = self.y();
+        if let Some(x) = locked_at_m {
+            y[IX_X] = x;
+            y[IX_V] = 0.0;
+            self.mode.spool_stuck = false;
+            self.mode.spool_limit = 0;
+            if x != 0.0 {
+                self.mode.branch = if x > 0.0 { 1 } else { -1 };
+            }
+        }
+        self.events_last = 0;
+        if dt_s > 0.0 && n > 0 {
+            let h = dt_s / f64::from(n);
+            let mut e0 = y[IX_BETA] - beta_cmd_rad;
+            for _ in 0..n {
+                self.events_last += integrate::substep(p, &inp, &mut self.mode, &mut y, h);
+                let e1 = y[IX_BETA] - beta_cmd_rad;
+                self.sq_err_integral_rad2s += 0.5 * h * (e0 * e0 + e1 * e1);
+                e0 = e1;
+            }
+        }
+        self.u_v = model::valve_voltage(p, &inp, &y);
+        self.set_y(&y);
+    }
+}
+
+/// The three blade actuators of one turbine.
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub struct HydraulicBank {
+    pub blades: [BladeState; 3],
+}
+
+/// Number of equal sub-steps for an interval: ⌈dt / h_max⌉ (at least 1).
+pub fn substeps_for(p: &HydraulicParams, dt_s: f64) -> u32 {
+    let n = (dt_s / p.substep_max_s * (1.0 - 1e-12)).ceil();
+    if n.is_finite() && n >= 1.0 {
+        n.min(1.0e7) as u32
+    } else {
+        1
+    }
+}
+
+impl HydraulicBank {
+    /// Blades at rest at `beta0_rad`, pressures balancing `m_a_nm`, PI integrators set so the
+    /// spool is at rest.
+    pub fn new(p: &HydraulicParams, beta0_rad: [f64; 3], m_a_nm: [f64; 3]) -> Self {
+        HydraulicBank {
+            blades: [
+                BladeState::at_rest(p, beta0_rad[0], m_a_nm[0]),
+                BladeState::at_rest(p, beta0_rad[1], m_a_nm[1]),
+                BladeState::at_rest(p, beta0_rad[2], m_a_nm[2]),
+            ],
+        }
+    }
+
+    /// Advance all three blades by `dt_s` with the command, aerodynamic moment and valve
+    /// condition held over the interval. Sub-steps of at most the configured size, equal,
+    /// aligned to the interval. Must not allocate.
+    pub fn advance(
+        &mut self,
+        p: &HydraulicParams,
+        dt_s: f64,
+        beta_cmd_rad: [f64; 3],
+        m_a_nm: [f64; 3],
+        valve: &[ValveCondition; 3],
+    ) {
+        let n = substeps_for(p, dt_s);
+        for (i, b) in self.blades.iter_mut().enumerate() {
+            b.advance(p, dt_s, n, beta_cmd_rad[i], m_a_nm[i], &valve[i]);
+        }
+    }
+
+    pub fn pitch_rad(&self) -> [f64; 3] {
+        [
+            self.blades[0].beta_rad,
+            self.blades[1].beta_rad,
+            self.blades[2].beta_rad,
+        ]
+    }
+
+    /// Piston positions x_p(β) (m), eq 8, for a logger.
+    pub fn x_p_m(&self, p: &HydraulicParams) -> [f64; 3] {
+        [
+            p.x_p_m(self.blades[0].beta_rad),
+            p.x_p_m(self.blades[1].beta_rad),
+            p.x_p_m(self.blades[2].beta_rad),
+        ]
+    }
+
+    /// Reset the e_IEBP accumulators (eq 22) to zero.
+    pub fn reset_sq_err(&mut self) {
+        for b in self.blades.iter_mut() {
+            b.sq_err_integral_rad2s = 0.0;
+        }
+    }
+}

@@ -1,0 +1,201 @@
+//! The right-hand side of one blade's actuator ODE: valve spool (eq 1, 17), orifice flows
+//! (eq 2a/2b, signed regularised root), chamber pressures (eqs 5–6), piston force and moment
+//! (eqs 7–9), pitch dynamics (eq 10) and the PI spool controller (eq 11), for a fixed set of
+//! discrete [`Mode`]s (spool stuck / at a limit, blade at an end stop, flow branch).
+//!
+//! Owns pure functions of (parameters, per-step inputs, mode, state). It must not change modes,
+//! step time or allocate: event handling lives in `integrate`.
+
+use super::params::HydraulicParams;
+
+/// Index of each component in the state vector.
+pub const IX_X: usize = 0;
+pub const IX_V: usize = 1;
+pub const IX_PA: usize = 2;
+pub const IX_PB: usize = 3;
+pub const IX_BETA: usize = 4;
+pub const IX_OMEGA: usize = 5;
+pub const IX_Z: usize = 6;
+/// State length: x_vs, v_vs, p_A, p_B, β, β̇, ∫e.
+pub const N: usize = 7;
+pub type Y = [f64; N];
+
+/// Inputs held constant over one interval (after the fault schedule has been applied).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepInput {
+    pub beta_cmd_rad: f64,
+    pub m_a_nm: f64,
+    /// Coulomb friction as a spool acceleration (m/s²).
+    pub friction_mps2: f64,
+    /// Voltage gain in force (m/V).
+    pub k_u_m_per_v: f64,
+    pub voltage_short: bool,
+    /// Seized spool at this position (m).
+    pub locked_at_m: Option<f64>,
+}
+
+/// Discrete modes of one blade, constant within an RK4 step.
+#[derive(Clone, Copy, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct Mode {
+    /// Spool held by static friction (VEF stiction).
+    pub spool_stuck: bool,
+    /// Direction of sliding friction: friction acts as −F_C·slide (±1).
+    pub slide: i8,
+    /// Spool against its hard stop: +1 at +x_max, −1 at −x_max, 0 free.
+    pub spool_limit: i8,
+    /// Blade at an end stop: −1 at β_min, +1 at β_max, 0 free.
+    pub pitch_stop: i8,
+    /// Orifice branch of eq 2: +1 uses eq 2a (x_vs > 0), −1 eq 2b.
+    pub branch: i8,
+}
+
+/// Signed square root sign(Δ)·√|Δ|, replaced below |Δ| < δ by the odd cubic
+/// (5/4)·Δ/√δ − Δ³/(4 δ^{5/2}), which matches value and slope at |Δ| = δ and is finite-sloped
+/// at 0. A reversed pressure drop gives reversed flow (no check-valve behaviour, no NaN).
+#[inline]
+pub fn sroot(dp: f64, delta: f64) -> f64 {
+    let a = dp.abs();
+    if a >= delta {
+        dp.signum() * a.sqrt()
+    } else {
+        let sd = delta.sqrt();
+        1.25 * dp / sd - dp * dp * dp / (4.0 * delta * delta * sd)
+    }
+}
+
+/// Orifice flows (q_A, q_B) into the chambers (m³/s), eq 2a (branch > 0) / 2b.
+#[inline]
+pub fn flows(p: &HydraulicParams, branch: i8, x_vs_m: f64, p_a_pa: f64, p_b_pa: f64) -> (f64, f64) {
+    let kq = p.k_q_m2_per_s_per_sqrt_pa;
+    let d = p.sqrt_reg_pa;
+    if branch >= 0 {
+        (
+            -kq * x_vs_m * sroot(p_a_pa - p.p_r_pa, d),
+            kq * x_vs_m * sroot(p.p_s_pa - p_b_pa, d),
+        )
+    } else {
+        (
+            -kq * x_vs_m * sroot(p.p_s_pa - p_a_pa, d),
+            kq * x_vs_m * sroot(p_b_pa - p.p_r_pa, d),
+        )
+    }
+}
+
+/// PI output before and after the ±u_max saturation (V).
+#[inline]
+pub fn pi_voltage(p: &HydraulicParams, inp: &StepInput, y: &Y) -> (f64, f64, f64) {
+    let e = p.pi_error_of(y[IX_BETA], inp.beta_cmd_rad);
+    let u = p.kp * (e + y[IX_Z] / p.ti_s);
+    (e, u, u.clamp(-p.u_max_v, p.u_max_v))
+}
+
+/// Voltage reaching the solenoid (V): the saturated PI output, or 0 under a short (eq 21).
+#[inline]
+pub fn valve_voltage(p: &HydraulicParams, inp: &StepInput, y: &Y) -> f64 {
+    if inp.voltage_short {
+        0.0
+    } else {
+        pi_voltage(p, inp, y).2
+    }
+}
+
+/// Solenoid-and-spring drive of the spool at v = 0, ω²(k_u·u − x_vs) (m/s²), eq 1.
+#[inline]
+pub fn spool_drive(p: &HydraulicParams, inp: &StepInput, y: &Y) -> f64 {
+    let w = p.omega_vs_radps;
+    w * w * (inp.k_u_m_per_v * valve_voltage(p, inp, y) - y[IX_X])
+}
+
+/// Piston force F = p_A A_A − p_B A_B (N), eq 7.
+#[inline]
+pub fn piston_force_n(p: &HydraulicParams, p_a_pa: f64, p_b_pa: f64) -> f64 {
+    p_a_pa * p.a_a_m2 - p_b_pa * p.a_b_m2
+}
+
+/// Net moment on the blade without damping, M_T + M_A (N·m), eqs 9–10.
+#[inline]
+pub fn net_moment_nm(p: &HydraulicParams, inp: &StepInput, y: &Y) -> f64 {
+    piston_force_n(p, y[IX_PA], y[IX_PB]) * p.dx_p_dbeta_m(y[IX_BETA]) + inp.m_a_nm
+}
+
+/// The state derivative for fixed modes.
+pub fn deriv(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> Y {
+    let mut dy = [0.0; N];
+    let (e, u_unsat, u_sat) = pi_voltage(p, inp, y);
+    let u = if inp.voltage_short { 0.0 } else { u_sat };
+
+    // Spool (eq 1 / eq 17 with stiction), hard stop at ±x_max, or seized (eq 19).
+    let spool_free = inp.locked_at_m.is_none() && mode.spool_limit == 0 && !mode.spool_stuck;
+    if spool_free {
+        let w = p.omega_vs_radps;
+        let mut a = w * w * (inp.k_u_m_per_v * u - y[IX_X]) - 2.0 * p.zeta_vs * w * y[IX_V];
+        if inp.friction_mps2 > 0.0 {
+            a -= inp.friction_mps2 * f64::from(mode.slide);
+        }
+        dy[IX_X] = y[IX_V];
+        dy[IX_V] = a;
+    }
+
+    // Pitch (eq 10), or held by an end stop.
+    let beta = y[IX_BETA];
+    let dxdb = p.dx_p_dbeta_m(beta);
+    let xp = p.x_p_m(beta);
+    let xp_dot = if mode.pitch_stop == 0 {
+        let m = piston_force_n(p, y[IX_PA], y[IX_PB]) * dxdb + inp.m_a_nm;
+        dy[IX_BETA] = y[IX_OMEGA];
+        dy[IX_OMEGA] = (m - p.b_bp_nms_per_rad * y[IX_OMEGA]) / p.j_bp_kgm2;
+        dxdb * y[IX_OMEGA]
+    } else {
+        0.0
+    };
+
+    // Chambers (eqs 5–6) with relief and anti-cavitation as limits.
+    let (qa, qb) = flows(p, mode.branch, y[IX_X], y[IX_PA], y[IX_PB]);
+    let (va, vb) = p.volumes_m3(xp);
+    let mut dpa = p.e_eff_pa / va * (qa - p.a_a_m2 * xp_dot);
+    let mut dpb = p.e_eff_pa / vb * (qb + p.a_b_m2 * xp_dot);
+    if (y[IX_PA] >= p.relief_pa && dpa > 0.0) || (y[IX_PA] <= p.p_min_pa && dpa < 0.0) {
+        dpa = 0.0;
+    }
+    if (y[IX_PB] >= p.relief_pa && dpb > 0.0) || (y[IX_PB] <= p.p_min_pa && dpb < 0.0) {
+        dpb = 0.0;
+    }
+    dy[IX_PA] = dpa;
+    dy[IX_PB] = dpb;
+
+    // PI integrator (eq 11), optional conditional integration.
+    let windup = p.anti_windup && u_unsat.abs() > p.u_max_v && e * u_unsat > 0.0;
+    dy[IX_Z] = if windup { 0.0 } else { e };
+    dy
+}
+
+/// The pressures (p_A, p_B) at which the piston force balances `m_a_nm` at `beta_rad`
+/// (F·dx_p/dβ + M_A = 0) and a small symmetric spool oscillation about null adds no net oil
+/// to the chambers: (√(p_S−p_A) − √(p_A−p_R))/A_A + (√(p_S−p_B) − √(p_B−p_R))/A_B = 0.
+/// With M_A = 0 and A_A = A_B this is the classical p_A = p_B = (p_S + p_R)/2.
+pub fn null_pressures(p: &HydraulicParams, beta_rad: f64, m_a_nm: f64) -> (f64, f64) {
+    let f0 = -m_a_nm / p.dx_p_dbeta_m(beta_rad);
+    let d = p.sqrt_reg_pa;
+    let pa_of = |pb: f64| (f0 + pb * p.a_b_m2) / p.a_a_m2;
+    let h = |pb: f64| {
+        let pa = pa_of(pb);
+        (sroot(p.p_s_pa - pa, d) - sroot(pa - p.p_r_pa, d)) / p.a_a_m2
+            + (sroot(p.p_s_pa - pb, d) - sroot(pb - p.p_r_pa, d)) / p.a_b_m2
+    };
+    // h decreases monotonically in p_B; bracket wide and bisect.
+    let (mut lo, mut hi) = (
+        p.p_min_pa - p.p_s_pa,
+        2.0 * p.relief_pa + f0.abs() / p.a_b_m2,
+    );
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if h(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let pb = (0.5 * (lo + hi)).clamp(p.p_min_pa, p.relief_pa);
+    let pa = pa_of(pb).clamp(p.p_min_pa, p.relief_pa);
+    (pa, pb)
+}

@@ -1,0 +1,551 @@
+//! Actuator parameters: the user-facing [`HydraulicConfig`] (bar, degrees and units in the
+//! key names), its validation, the two presets, and the resolved SI [`HydraulicParams`] with
+//! the cylinder geometry of eq 8–9.
+//!
+//! Owns only parameter values and pure geometry functions of them. It must not hold state,
+//! integrate anything, or read files; the PI gains are obtained by calling [`super::tune`]
+//! once during [`HydraulicConfig::resolve`].
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::ConfigError;
+
+/// One bar in pascal.
+pub const PA_PER_BAR: f64 = 1.0e5;
+
+/// Largest admissible sub-step (s). With the blade stalled against an end stop and the valve
+/// open, the stiffest pressure mode of the default set is ≈ −3000 s⁻¹; explicit RK4 is stable
+/// for |λ·h| ≤ 2.78, i.e. h ≤ 0.93 ms. 0.8 ms leaves a margin.
+pub const SUBSTEP_MAX_LIMIT_S: f64 = 0.0008;
+
+/// Default sub-step (s): 25 equal sub-steps per 12.5-ms call.
+pub const SUBSTEP_DEFAULT_S: f64 = 0.0005;
+
+/// Which parameter set the defaults come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Preset {
+    /// Table 3 k_q, piston-position error in metres (eq 11 as printed), gains by
+    /// Ziegler–Nichols on this plant.
+    #[default]
+    Default,
+    /// k_q raised so that the critical gain is the paper's 139.2 V/rad with the error in pitch
+    /// radians.
+    PaperGains,
+}
+
+/// The error fed to the spool PI (eq 11).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PiError {
+    /// e = x_p(β) − x_p(β_C) in metres (eq 11); k_p in V/m.
+    PistonM,
+    /// e = β_C − β in radians; k_p in V/rad.
+    PitchRad,
+}
+
+impl PiError {
+    /// Unit of k_p for this error.
+    pub fn gain_unit(self) -> &'static str {
+        match self {
+            PiError::PistonM => "V/m",
+            PiError::PitchRad => "V/rad",
+        }
+    }
+}
+
+/// k_q of Table 3 (m²/s/√bar): q [m³/s] = k_q · x_vs [m] · √(Δp [bar]).
+pub const K_Q_TABLE3_M2_PER_S_PER_SQRT_BAR: f64 = 0.0233;
+
+/// k_q of the paper-gains preset (m²/s/√bar). The loop gain of the linearised plant is
+/// proportional to k_q while T_c does not depend on it, so the critical gain scales as 1/k_q:
+/// k_q = 0.0233 · k_crit(0.0233, rad) / 139.2, rounded to three figures (see
+/// docs/actuator-model.md for the number this project computes).
+pub const K_Q_PAPER_GAINS_M2_PER_S_PER_SQRT_BAR: f64 = 0.0640;
+
+/// User-facing hydraulic configuration (the `actuator.hydraulic` object of the JSON file).
+/// Every physical key is optional and overrides the preset; the unit is in the key name.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HydraulicConfig {
+    pub preset: Preset,
+    /// Largest sub-step (s), 0 < h ≤ 0.0008.
+    pub substep_max_s: f64,
+    /// Conditional integration in the spool PI (off: the paper's behaviour).
+    pub anti_windup: bool,
+    /// Override of the PI error definition (`"piston_m"` | `"pitch_rad"`).
+    pub pi_error: Option<PiError>,
+    pub p_s_bar: Option<f64>,
+    pub p_r_bar: Option<f64>,
+    pub relief_bar: Option<f64>,
+    pub p_min_bar: Option<f64>,
+    pub bore_m: Option<f64>,
+    pub rod_m: Option<f64>,
+    pub v_a0_m3: Option<f64>,
+    pub v_b0_m3: Option<f64>,
+    pub k_q_m2_per_s_per_sqrt_bar: Option<f64>,
+    pub sqrt_reg_bar: Option<f64>,
+    pub k_u_m_per_v: Option<f64>,
+    pub omega_vs_radps: Option<f64>,
+    pub zeta_vs: Option<f64>,
+    pub x_vs_max_m: Option<f64>,
+    pub u_max_v: Option<f64>,
+    pub e_eff_bar: Option<f64>,
+    pub j_bp_kgm2: Option<f64>,
+    pub b_bp_nms_per_rad: Option<f64>,
+    pub rod_length_m: Option<f64>,
+    pub torque_arm_m: Option<f64>,
+    pub pin_center_m: Option<f64>,
+    pub alpha0_rad: Option<f64>,
+    pub beta_min_deg: Option<f64>,
+    pub beta_max_deg: Option<f64>,
+    /// Proportional gain (V/m or V/rad, by `pi_error`); with `ti_s` skips Ziegler–Nichols.
+    pub kp: Option<f64>,
+    /// Integral time (s).
+    pub ti_s: Option<f64>,
+}
+
+impl Default for HydraulicConfig {
+    fn default() -> Self {
+        HydraulicConfig {
+            preset: Preset::Default,
+            substep_max_s: SUBSTEP_DEFAULT_S,
+            anti_windup: false,
+            pi_error: None,
+            p_s_bar: None,
+            p_r_bar: None,
+            relief_bar: None,
+            p_min_bar: None,
+            bore_m: None,
+            rod_m: None,
+            v_a0_m3: None,
+            v_b0_m3: None,
+            k_q_m2_per_s_per_sqrt_bar: None,
+            sqrt_reg_bar: None,
+            k_u_m_per_v: None,
+            omega_vs_radps: None,
+            zeta_vs: None,
+            x_vs_max_m: None,
+            u_max_v: None,
+            e_eff_bar: None,
+            j_bp_kgm2: None,
+            b_bp_nms_per_rad: None,
+            rod_length_m: None,
+            torque_arm_m: None,
+            pin_center_m: None,
+            alpha0_rad: None,
+            beta_min_deg: None,
+            beta_max_deg: None,
+            kp: None,
+            ti_s: None,
+        }
+    }
+}
+
+/// Resolved SI parameters of one actuator (all three blades share them).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HydraulicParams {
+    /// Supply pressure p_S (Pa), §2.3.1: 250 bar.
+    pub p_s_pa: f64,
+    /// Return pressure p_R (Pa), assumed 2 bar back-pressure.
+    pub p_r_pa: f64,
+    /// Chamber relief pressure (Pa), assumed 300 bar.
+    pub relief_pa: f64,
+    /// Anti-cavitation floor of the chamber pressures (Pa gauge), assumed 0.
+    pub p_min_pa: f64,
+    /// Piston bore and rod diameters (m), ISO 3320 pair 200/125 mm.
+    pub bore_m: f64,
+    pub rod_m: f64,
+    /// Piston areas (m²): A_A = π D²/4 (cap side), A_B = π (D² − d²)/4 (rod side).
+    pub a_a_m2: f64,
+    pub a_b_m2: f64,
+    /// Dead volumes (m³) of eq 6.
+    pub v_a0_m3: f64,
+    pub v_b0_m3: f64,
+    /// Valve flow gain in SI: q [m³/s] = k_q · x_vs [m] · √(Δp [Pa]).
+    pub k_q_m2_per_s_per_sqrt_pa: f64,
+    /// Half-width δ of the regularised signed square root (Pa).
+    pub sqrt_reg_pa: f64,
+    /// Valve (eq 1, Table 3).
+    pub k_u_m_per_v: f64,
+    pub omega_vs_radps: f64,
+    pub zeta_vs: f64,
+    pub x_vs_max_m: f64,
+    pub u_max_v: f64,
+    /// Effective bulk modulus (Pa), Table 4: 18 000 bar.
+    pub e_eff_pa: f64,
+    /// Pitch inertia and viscous damping (Table 4).
+    pub j_bp_kgm2: f64,
+    pub b_bp_nms_per_rad: f64,
+    /// Geometry of eq 8 (Table 4): rod length l_p, torque arm r_p, pin-to-centre L_p, α_0.
+    pub rod_length_m: f64,
+    pub torque_arm_m: f64,
+    pub pin_center_m: f64,
+    pub alpha0_rad: f64,
+    /// Pitch end stops (rad).
+    pub beta_min_rad: f64,
+    pub beta_max_rad: f64,
+    /// PI of eq 11.
+    pub pi_error: PiError,
+    pub kp: f64,
+    pub ti_s: f64,
+    pub anti_windup: bool,
+    /// Largest sub-step (s).
+    pub substep_max_s: f64,
+}
+
+impl HydraulicParams {
+    /// The default preset with placeholder gains (k_p = 0, T_i = 1 s) — gains not yet tuned.
+    /// Use [`HydraulicConfig::resolve`] for a ready set.
+    pub fn untuned(preset: Preset) -> Self {
+        let bore_m = 0.200;
+        let rod_m = 0.125;
+        let (k_q_bar, pi_error) = match preset {
+            Preset::Default => (K_Q_TABLE3_M2_PER_S_PER_SQRT_BAR, PiError::PistonM),
+            Preset::PaperGains => (K_Q_PAPER_GAINS_M2_PER_S_PER_SQRT_BAR, PiError::PitchRad),
+        };
+        HydraulicParams {
+            p_s_pa: 250.0 * PA_PER_BAR, // §2.3.1
+            p_r_pa: 2.0 * PA_PER_BAR,   // assumed
+            relief_pa: 300.0 * PA_PER_BAR,
+            p_min_pa: 0.0,
+            bore_m,
+            rod_m,
+            a_a_m2: std::f64::consts::PI * bore_m * bore_m / 4.0,
+            a_b_m2: std::f64::consts::PI * (bore_m * bore_m - rod_m * rod_m) / 4.0,
+            v_a0_m3: 1.00e-3, // ζ_p(90°) = 0.2 (eq 14), docs/actuator-model.md
+            v_b0_m3: 0.81e-3, // T_c = 0.3012 s at β = 0°, docs/actuator-model.md
+            k_q_m2_per_s_per_sqrt_pa: k_q_bar / PA_PER_BAR.sqrt(),
+            sqrt_reg_pa: 0.1 * PA_PER_BAR,
+            k_u_m_per_v: 0.002,              // Table 3
+            omega_vs_radps: 141.0,           // Table 3
+            zeta_vs: 0.74,                   // Table 3
+            x_vs_max_m: 0.02,                // Table 3
+            u_max_v: 10.0,                   // Table 3
+            e_eff_pa: 18_000.0 * PA_PER_BAR, // Table 4
+            j_bp_kgm2: 28_600.0,             // Table 4
+            b_bp_nms_per_rad: 8.545e5,       // Table 4
+            rod_length_m: 2.0,               // Table 4
+            torque_arm_m: 1.0,               // Table 4
+            pin_center_m: 1.7,               // Table 4
+            alpha0_rad: 2.5128,              // Table 4
+            beta_min_rad: 0.0,
+            beta_max_rad: 90f64.to_radians(),
+            pi_error,
+            kp: 0.0,
+            ti_s: 1.0,
+            anti_windup: false,
+            substep_max_s: SUBSTEP_DEFAULT_S,
+        }
+    }
+
+    /// Recompute the areas from bore and rod.
+    pub fn set_bore_rod(&mut self, bore_m: f64, rod_m: f64) {
+        self.bore_m = bore_m;
+        self.rod_m = rod_m;
+        self.a_a_m2 = std::f64::consts::PI * bore_m * bore_m / 4.0;
+        self.a_b_m2 = std::f64::consts::PI * (bore_m * bore_m - rod_m * rod_m) / 4.0;
+    }
+
+    /// Piston position x_p(β) (m), eq 8.
+    pub fn x_p_m(&self, beta_rad: f64) -> f64 {
+        self.geom_root(beta_rad) - self.rod_length_m / 2.0
+    }
+
+    fn geom_root(&self, beta_rad: f64) -> f64 {
+        let (l, r) = (self.pin_center_m, self.torque_arm_m);
+        (l * l + r * r - 2.0 * l * r * (self.alpha0_rad - beta_rad).cos()).sqrt()
+    }
+
+    /// dx_p/dβ (m/rad) = r_p·g(β) (eq 9); negative over 0…90° with Table 4.
+    pub fn dx_p_dbeta_m(&self, beta_rad: f64) -> f64 {
+        let (l, r) = (self.pin_center_m, self.torque_arm_m);
+        -l * r * (self.alpha0_rad - beta_rad).sin() / self.geom_root(beta_rad)
+    }
+
+    /// d²x_p/dβ² (m/rad²).
+    pub fn d2x_p_dbeta2_m(&self, beta_rad: f64) -> f64 {
+        let (l, r) = (self.pin_center_m, self.torque_arm_m);
+        let s = self.geom_root(beta_rad);
+        let c = (self.alpha0_rad - beta_rad).cos();
+        let a = self.dx_p_dbeta_m(beta_rad);
+        (l * r * c - a * a) / s
+    }
+
+    /// Force factor g(β) = (1/r_p) dx_p/dβ (eq 9, dimensionless).
+    pub fn g(&self, beta_rad: f64) -> f64 {
+        self.dx_p_dbeta_m(beta_rad) / self.torque_arm_m
+    }
+
+    /// Chamber volumes (m³) at piston position x_p (eq 6).
+    pub fn volumes_m3(&self, x_p_m: f64) -> (f64, f64) {
+        (
+            self.v_a0_m3 + self.a_a_m2 * x_p_m,
+            self.v_b0_m3 + self.a_b_m2 * (self.rod_length_m - x_p_m),
+        )
+    }
+
+    /// PI error e for actual pitch β and command β_C (metres or radians, eq 11).
+    #[inline]
+    pub fn pi_error_of(&self, beta_rad: f64, beta_cmd_rad: f64) -> f64 {
+        match self.pi_error {
+            PiError::PistonM => self.x_p_m(beta_rad) - self.x_p_m(beta_cmd_rad),
+            PiError::PitchRad => beta_cmd_rad - beta_rad,
+        }
+    }
+
+    /// de/dβ at fixed command (m/rad or 1).
+    pub fn pi_error_slope(&self, beta_rad: f64) -> f64 {
+        match self.pi_error {
+            PiError::PistonM => self.dx_p_dbeta_m(beta_rad),
+            PiError::PitchRad => -1.0,
+        }
+    }
+}
+
+struct Checker<'a> {
+    prefix: &'a str,
+}
+
+impl Checker<'_> {
+    fn err(&self, key: &str, value: impl std::fmt::Display, reason: &str) -> ConfigError {
+        let k = if self.prefix.is_empty() {
+            key.to_string()
+        } else {
+            format!("{}.{}", self.prefix, key)
+        };
+        ConfigError::new(k, value, reason)
+    }
+
+    /// A finite value within [lo, hi] (open at `lo` if `open_lo`).
+    fn range(
+        &self,
+        key: &str,
+        v: Option<f64>,
+        default: f64,
+        lo: f64,
+        hi: f64,
+        open_lo: bool,
+    ) -> Result<f64, ConfigError> {
+        let Some(x) = v else { return Ok(default) };
+        if !x.is_finite() {
+            return Err(self.err(key, x, "must be a finite number"));
+        }
+        let below = if open_lo { x <= lo } else { x < lo };
+        if below || x > hi {
+            let reason = if open_lo {
+                format!("must be > {lo} and ≤ {hi}")
+            } else {
+                format!("must be within [{lo}, {hi}]")
+            };
+            return Err(self.err(key, x, &reason));
+        }
+        Ok(x)
+    }
+}
+
+impl HydraulicConfig {
+    /// Validate and resolve to SI parameters (including the PI gains). `key_prefix` is the
+    /// dotted path of this object, used in error keys (e.g. `actuator.hydraulic`).
+    pub fn resolve(&self, key_prefix: &str) -> Result<HydraulicParams, ConfigError> {
+        let c = Checker { prefix: key_prefix };
+        let mut p = HydraulicParams::untuned(self.preset);
+        const INF: f64 = f64::INFINITY;
+        let bar = PA_PER_BAR;
+
+        p.substep_max_s = c.range(
+            "substep_max_s",
+            Some(self.substep_max_s),
+            0.0,
+            0.0,
+            SUBSTEP_MAX_LIMIT_S,
+            true,
+        )?;
+        p.anti_windup = self.anti_windup;
+        if let Some(e) = self.pi_error {
+            p.pi_error = e;
+        }
+        p.p_s_pa = c.range("p_s_bar", self.p_s_bar, p.p_s_pa / bar, 0.0, 1000.0, true)? * bar;
+        p.p_r_pa = c.range("p_r_bar", self.p_r_bar, p.p_r_pa / bar, 0.0, 1000.0, false)? * bar;
+        p.relief_pa = c.range(
+            "relief_bar",
+            self.relief_bar,
+            p.relief_pa / bar,
+            0.0,
+            2000.0,
+            true,
+        )? * bar;
+        p.p_min_pa = c.range(
+            "p_min_bar",
+            self.p_min_bar,
+            p.p_min_pa / bar,
+            -1.0,
+            1000.0,
+            false,
+        )? * bar;
+        if p.p_r_pa >= p.p_s_pa {
+            return Err(c.err("p_r_bar", p.p_r_pa / bar, "must be below p_s_bar"));
+        }
+        if p.relief_pa <= p.p_s_pa {
+            return Err(c.err("relief_bar", p.relief_pa / bar, "must be above p_s_bar"));
+        }
+        if p.p_min_pa > p.p_r_pa {
+            return Err(c.err("p_min_bar", p.p_min_pa / bar, "must not exceed p_r_bar"));
+        }
+        let bore = c.range("bore_m", self.bore_m, p.bore_m, 0.0, 2.0, true)?;
+        let rod = c.range("rod_m", self.rod_m, p.rod_m, 0.0, 2.0, true)?;
+        if rod >= bore {
+            return Err(c.err("rod_m", rod, "must be smaller than bore_m"));
+        }
+        p.set_bore_rod(bore, rod);
+        p.v_a0_m3 = c.range("v_a0_m3", self.v_a0_m3, p.v_a0_m3, 0.0, 10.0, true)?;
+        p.v_b0_m3 = c.range("v_b0_m3", self.v_b0_m3, p.v_b0_m3, 0.0, 10.0, true)?;
+        let kq_bar = c.range(
+            "k_q_m2_per_s_per_sqrt_bar",
+            self.k_q_m2_per_s_per_sqrt_bar,
+            p.k_q_m2_per_s_per_sqrt_pa * bar.sqrt(),
+            0.0,
+            100.0,
+            true,
+        )?;
+        p.k_q_m2_per_s_per_sqrt_pa = kq_bar / bar.sqrt();
+        p.sqrt_reg_pa = c.range(
+            "sqrt_reg_bar",
+            self.sqrt_reg_bar,
+            p.sqrt_reg_pa / bar,
+            0.0,
+            10.0,
+            true,
+        )? * bar;
+        p.k_u_m_per_v = c.range(
+            "k_u_m_per_v",
+            self.k_u_m_per_v,
+            p.k_u_m_per_v,
+            0.0,
+            1.0,
+            true,
+        )?;
+        p.omega_vs_radps = c.range(
+            "omega_vs_radps",
+            self.omega_vs_radps,
+            p.omega_vs_radps,
+            0.0,
+            1.0e4,
+            true,
+        )?;
+        p.zeta_vs = c.range("zeta_vs", self.zeta_vs, p.zeta_vs, 0.0, 10.0, true)?;
+        p.x_vs_max_m = c.range("x_vs_max_m", self.x_vs_max_m, p.x_vs_max_m, 0.0, 1.0, true)?;
+        p.u_max_v = c.range("u_max_v", self.u_max_v, p.u_max_v, 0.0, 1000.0, true)?;
+        p.e_eff_pa = c.range(
+            "e_eff_bar",
+            self.e_eff_bar,
+            p.e_eff_pa / bar,
+            0.0,
+            1.0e5,
+            true,
+        )? * bar;
+        p.j_bp_kgm2 = c.range("j_bp_kgm2", self.j_bp_kgm2, p.j_bp_kgm2, 0.0, 1.0e8, true)?;
+        p.b_bp_nms_per_rad = c.range(
+            "b_bp_nms_per_rad",
+            self.b_bp_nms_per_rad,
+            p.b_bp_nms_per_rad,
+            0.0,
+            1.0e10,
+            false,
+        )?;
+        p.rod_length_m = c.range(
+            "rod_length_m",
+            self.rod_length_m,
+            p.rod_length_m,
+            0.0,
+            100.0,
+            true,
+        )?;
+        p.torque_arm_m = c.range(
+            "torque_arm_m",
+            self.torque_arm_m,
+            p.torque_arm_m,
+            0.0,
+            100.0,
+            true,
+        )?;
+        p.pin_center_m = c.range(
+            "pin_center_m",
+            self.pin_center_m,
+            p.pin_center_m,
+            0.0,
+            100.0,
+            true,
+        )?;
+        p.alpha0_rad = c.range(
+            "alpha0_rad",
+            self.alpha0_rad,
+            p.alpha0_rad,
+            0.0,
+            std::f64::consts::PI,
+            true,
+        )?;
+        let bmin = c.range(
+            "beta_min_deg",
+            self.beta_min_deg,
+            p.beta_min_rad.to_degrees(),
+            -45.0,
+            135.0,
+            false,
+        )?;
+        let bmax = c.range(
+            "beta_max_deg",
+            self.beta_max_deg,
+            p.beta_max_rad.to_degrees(),
+            -45.0,
+            135.0,
+            false,
+        )?;
+        if bmax <= bmin {
+            return Err(c.err("beta_max_deg", bmax, "must exceed beta_min_deg"));
+        }
+        p.beta_min_rad = bmin.to_radians();
+        p.beta_max_rad = bmax.to_radians();
+        // Geometry must be monotone (dx_p/dβ ≠ 0) and keep the piston inside its stroke.
+        for &b in &[p.beta_min_rad, p.beta_max_rad] {
+            let ang = p.alpha0_rad - b;
+            if ang <= 0.0 || ang >= std::f64::consts::PI {
+                return Err(c.err(
+                    "alpha0_rad",
+                    p.alpha0_rad,
+                    "α0 − β must stay within (0, π) over the pitch range (eq 8 monotone)",
+                ));
+            }
+            let xp = p.x_p_m(b);
+            if !(0.0..=p.rod_length_m).contains(&xp) {
+                return Err(c.err(
+                    "rod_length_m",
+                    p.rod_length_m,
+                    "piston x_p(β) leaves [0, l_p] over the pitch range",
+                ));
+            }
+        }
+        let kp = c
+            .range("kp", self.kp, 0.0, 0.0, INF, true)
+            .map(|v| self.kp.map(|_| v))?;
+        let ti = c
+            .range("ti_s", self.ti_s, 0.0, 0.0, INF, true)
+            .map(|v| self.ti_s.map(|_| v))?;
+        if kp.is_none() || ti.is_none() {
+            let rep = super::tune::tune(&p);
+            if !(rep.k_crit.is_finite() && rep.k_crit > 0.0) {
+                return Err(c.err(
+                    "kp",
+                    "none",
+                    "Ziegler–Nichols tuning found no finite critical gain; give kp and ti_s",
+                ));
+            }
+            p.kp = kp.unwrap_or(rep.kp);
+            p.ti_s = ti.unwrap_or(rep.ti_s);
+        } else {
+            p.kp = kp.unwrap_or(0.0);
+            p.ti_s = ti.unwrap_or(1.0);
+        }
+        Ok(p)
+    }
+}

@@ -1,0 +1,150 @@
+//! Stand-alone experiments on one parameter set: the pitch step response of Figure 8 (for the
+//! CLI `hydropitch step`) and the closed-form full-spool pitch rate of the steady orifice /
+//! damping balance.
+//!
+//! Owns nothing persistent; allocation is fine (not on the per-call path). It must not alter
+//! the parameters or model.
+
+use super::bank::HydraulicBank;
+use super::params::HydraulicParams;
+use super::ValveCondition;
+
+/// One sample of a step response (blade 1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepSample {
+    pub t_s: f64,
+    pub beta_cmd_rad: f64,
+    pub beta_rad: f64,
+    pub x_vs_m: f64,
+    pub u_v: f64,
+    pub p_a_pa: f64,
+    pub p_b_pa: f64,
+}
+
+/// Step-response metrics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepMetrics {
+    /// 10 %→90 % rise time (s).
+    pub rise_time_s: f64,
+    /// Peak overshoot beyond the target, in % of the step.
+    pub overshoot_pct: f64,
+    /// Time after which |β − β_C| stays within 2 % of the step (s); ∞ if never.
+    pub settling_time_s: f64,
+    /// Largest |x_vs| (m) and |u_v| (V) at the samples.
+    pub peak_spool_m: f64,
+    pub peak_voltage_v: f64,
+    /// Time (s) for which |u_v| stays at its limit, summed over samples.
+    pub voltage_saturated_s: f64,
+}
+
+/// A step response with its samples.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepResponse {
+    pub samples: Vec<StepSample>,
+    pub metrics: StepMetrics,
+}
+
+/// Step the command from `from_rad` to `to_rad` at t = 0 with M_A = 0 and a healthy valve,
+/// sampling every `call_dt_s` (the host's call interval) for `duration_s`.
+pub fn step_response(
+    p: &HydraulicParams,
+    from_rad: f64,
+    to_rad: f64,
+    duration_s: f64,
+    call_dt_s: f64,
+) -> StepResponse {
+    let mut bank = HydraulicBank::new(p, [from_rad; 3], [0.0; 3]);
+    let valve = [ValveCondition::default(); 3];
+    let n = (duration_s / call_dt_s).round().max(1.0) as usize;
+    let mut samples = Vec::with_capacity(n + 1);
+    let sample = |t: f64, b: &HydraulicBank, cmd: f64| {
+        let s = &b.blades[0];
+        StepSample {
+            t_s: t,
+            beta_cmd_rad: cmd,
+            beta_rad: s.beta_rad,
+            x_vs_m: s.x_vs_m,
+            u_v: s.u_v,
+            p_a_pa: s.p_a_pa,
+            p_b_pa: s.p_b_pa,
+        }
+    };
+    samples.push(sample(0.0, &bank, to_rad));
+    for i in 1..=n {
+        bank.advance(p, call_dt_s, [to_rad; 3], [0.0; 3], &valve);
+        samples.push(sample(i as f64 * call_dt_s, &bank, to_rad));
+    }
+    let metrics = step_metrics(&samples, from_rad, to_rad, p.u_max_v, call_dt_s);
+    StepResponse { samples, metrics }
+}
+
+fn step_metrics(s: &[StepSample], from: f64, to: f64, u_max: f64, dt: f64) -> StepMetrics {
+    let step = to - from;
+    let frac = |x: &StepSample| (x.beta_rad - from) / step;
+    let cross = |level: f64| -> f64 {
+        for w in s.windows(2) {
+            let (f0, f1) = (frac(&w[0]), frac(&w[1]));
+            if f0 < level && f1 >= level {
+                return w[0].t_s + (level - f0) / (f1 - f0) * (w[1].t_s - w[0].t_s);
+            }
+        }
+        f64::INFINITY
+    };
+    let rise_time_s = cross(0.9) - cross(0.1);
+    let overshoot_pct = s
+        .iter()
+        .map(|x| (frac(x) - 1.0) * 100.0)
+        .fold(f64::NEG_INFINITY, f64::max)
+        .max(0.0);
+    let band = 0.02;
+    let settling_time_s = match s.iter().rposition(|x| (frac(x) - 1.0).abs() > band) {
+        None => 0.0,
+        Some(i) if i + 1 < s.len() => s[i + 1].t_s,
+        Some(_) => f64::INFINITY,
+    };
+    StepMetrics {
+        rise_time_s,
+        overshoot_pct,
+        settling_time_s,
+        peak_spool_m: s.iter().map(|x| x.x_vs_m.abs()).fold(0.0, f64::max),
+        peak_voltage_v: s.iter().map(|x| x.u_v.abs()).fold(0.0, f64::max),
+        voltage_saturated_s: s
+            .iter()
+            .filter(|x| x.u_v.abs() >= u_max * (1.0 - 1e-9))
+            .count() as f64
+            * dt,
+    }
+}
+
+/// Steady pitch rate (rad/s) with the spool held fully open (`dir` = +1: x_vs = +x_max,
+/// pitching up; −1: −x_max, pitching down) at `beta_rad` under `m_a_nm`, from the steady
+/// balance of eq 2 (un-regularised roots), eq 5 with ṗ = 0 (q_A = A_A ẋ_p, q_B = −A_B ẋ_p),
+/// and eq 10 with β̈ = 0. With s = |ẋ_p| and c = (A_A³ + A_B³)/(k_q x_max)²:
+///   up:   F = A_A p_R − A_B p_S + c s²,   down: F = A_A p_S − A_B p_R − c s²,
+/// and F·a + B_bp β̇ ... i.e. F·a − B_bp β̇ + M_A = 0 with β̇ = −dir·s/a... solved for s > 0.
+pub fn full_spool_rate_radps(p: &HydraulicParams, beta_rad: f64, m_a_nm: f64, dir: i8) -> f64 {
+    let a = p.dx_p_dbeta_m(beta_rad);
+    let kx = p.k_q_m2_per_s_per_sqrt_pa * p.x_vs_max_m;
+    let c = (p.a_a_m2.powi(3) + p.a_b_m2.powi(3)) / (kx * kx);
+    let b = p.b_bp_nms_per_rad;
+    // β̇ = −d·s/a with d = dir; moment: a·F − B β̇ + M_A = 0.
+    let d = f64::from(dir.signum());
+    let f0 = if d > 0.0 {
+        p.a_a_m2 * p.p_r_pa - p.a_b_m2 * p.p_s_pa
+    } else {
+        p.a_a_m2 * p.p_s_pa - p.a_b_m2 * p.p_r_pa
+    };
+    // a(f0 + d c s²) + B d s / a + M_A = 0  →  (a d c) s² + (B d / a) s + (a f0 + M_A) = 0
+    let qa = a * d * c;
+    let qb = b * d / a;
+    let qc = a * f0 + m_a_nm;
+    let disc = (qb * qb - 4.0 * qa * qc).max(0.0).sqrt();
+    let r1 = (-qb + disc) / (2.0 * qa);
+    let r2 = (-qb - disc) / (2.0 * qa);
+    let s = if r1 > 0.0 && (r2 <= 0.0 || r1 < r2) {
+        r1
+    } else {
+        r2.max(0.0)
+    };
+    -d * s / a
+}
