@@ -10,7 +10,10 @@ fn params() -> HydraulicParams {
 }
 
 fn locked(x: f64) -> [ValveCondition; 3] {
-    [ValveCondition { spool_lock: SpoolLock::At(x), ..Default::default() }; 3]
+    [ValveCondition {
+        spool_lock: SpoolLock::At(x),
+        ..Default::default()
+    }; 3]
 }
 
 #[test]
@@ -21,9 +24,20 @@ fn initial_state_is_at_static_balance_and_stays_at_rest() {
         let mut bank = HydraulicBank::new(&p, [b0; 3], [ma; 3]);
         let s = &bank.blades[0];
         assert!((s.hydraulic_moment_nm(&p) + ma).abs() < 1e-6 * ma.abs());
-        assert!(s.p_a_pa > p.p_r_pa && s.p_a_pa < p.p_s_pa && s.p_b_pa > p.p_r_pa && s.p_b_pa < p.p_s_pa);
+        assert!(
+            s.p_a_pa > p.p_r_pa
+                && s.p_a_pa < p.p_s_pa
+                && s.p_b_pa > p.p_r_pa
+                && s.p_b_pa < p.p_s_pa
+        );
         for _ in 0..80 {
-            bank.advance(&p, CALL_S, [b0; 3], [ma; 3], &[ValveCondition::default(); 3]);
+            bank.advance(
+                &p,
+                CALL_S,
+                [b0; 3],
+                [ma; 3],
+                &[ValveCondition::default(); 3],
+            );
         }
         assert!((bank.blades[0].beta_rad - b0).abs() < 1e-9, "{beta_deg}");
     }
@@ -36,7 +50,13 @@ fn held_blade_settles_where_hydraulic_moment_balances_aerodynamic_moment() {
     for ma in [-4.0e4, 4.0e4] {
         let mut bank = HydraulicBank::new(&p, [b0; 3], [0.0; 3]);
         for _ in 0..(8.0 / CALL_S) as usize {
-            bank.advance(&p, CALL_S, [b0; 3], [ma; 3], &[ValveCondition::default(); 3]);
+            bank.advance(
+                &p,
+                CALL_S,
+                [b0; 3],
+                [ma; 3],
+                &[ValveCondition::default(); 3],
+            );
         }
         let s = &bank.blades[0];
         // eq 10 at rest: F·r_p·g(β) + M_A = 0; the PI integral returns β to the command.
@@ -103,7 +123,12 @@ fn full_spool_rate_matches_steady_orifice_balance() {
         for (from, dir) in [(1.0f64, 1i8), (9.0, -1)] {
             let (b, rate) = simulated_rate(&p, from.to_radians(), 5f64.to_radians(), dir, ma);
             let expect = full_spool_rate_radps(&p, b, ma, dir);
-            assert!((rate - expect).abs() < 0.02 * expect.abs(), "dir {dir} ma {ma}: {} vs {} deg/s", rate.to_degrees(), expect.to_degrees());
+            assert!(
+                (rate - expect).abs() < 0.02 * expect.abs(),
+                "dir {dir} ma {ma}: {} vs {} deg/s",
+                rate.to_degrees(),
+                expect.to_degrees()
+            );
         }
     }
     // Faster down than up: the cap side (A) is filled from supply with the larger area.

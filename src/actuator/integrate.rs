@@ -173,6 +173,16 @@ pub fn make_consistent(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y:
     if mode.branch == 0 {
         mode.branch = sgn(y[IX_X], 1);
     }
+    // A spool at rest whose drive does not exceed static friction is stuck (stiction).
+    if inp.friction_mps2 > 0.0
+        && inp.locked_at_m.is_none()
+        && mode.spool_limit == 0
+        && !mode.spool_stuck
+        && y[IX_V] == 0.0
+        && model::spool_drive(p, inp, y).abs() <= inp.friction_mps2
+    {
+        mode.spool_stuck = true;
+    }
     for _ in 0..8 {
         let mut changed = false;
         for &ev in EVENTS.iter() {
