@@ -296,3 +296,64 @@ fn locate(
     }
     b
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::actuator::model::IX_Z;
+    use crate::actuator::HydraulicConfig;
+
+    fn inp(beta_cmd_rad: f64) -> StepInput {
+        StepInput {
+            beta_cmd_rad,
+            m_a_nm: 0.0,
+            friction_mps2: 0.0,
+            k_u_m_per_v: 0.002,
+            voltage_short: false,
+            locked_at_m: None,
+        }
+    }
+
+    #[test]
+    fn spool_hard_stop_is_located_and_holds_while_pushed_outward() {
+        let p = HydraulicConfig::default().resolve("a").unwrap();
+        let mut y = [0.0; N];
+        y[IX_PA] = 90e5;
+        y[IX_PB] = 148e5;
+        y[IX_BETA] = 0.2;
+        let i = inp(0.6); // far above: voltage saturated at +10 V
+        let mut mode = Mode {
+            slide: 1,
+            branch: 1,
+            ..Mode::default()
+        };
+        for _ in 0..200 {
+            substep(&p, &i, &mut mode, &mut y, 5e-4);
+            assert!(y[IX_X] <= p.x_vs_max_m);
+        }
+        assert_eq!(mode.spool_limit, 1);
+        assert_eq!((y[IX_X], y[IX_V]), (p.x_vs_max_m, 0.0));
+        assert!(y[IX_Z] > 0.0 || p.pi_error_of(0.2, 0.6) < 0.0);
+    }
+
+    #[test]
+    fn pitch_stop_contact_is_exact_and_velocity_zeroed() {
+        let p = HydraulicConfig::default().resolve("a").unwrap();
+        let mut y = [0.0; N];
+        y[IX_PA] = 90e5;
+        y[IX_PB] = 148e5;
+        y[IX_BETA] = 0.01;
+        let i = inp(-0.2);
+        let mut mode = Mode {
+            slide: 1,
+            branch: 1,
+            ..Mode::default()
+        };
+        for _ in 0..2000 {
+            substep(&p, &i, &mut mode, &mut y, 5e-4);
+            assert!(y[IX_BETA] >= p.beta_min_rad);
+        }
+        assert_eq!(mode.pitch_stop, -1);
+        assert_eq!((y[IX_BETA], y[IX_OMEGA]), (p.beta_min_rad, 0.0));
+    }
+}

@@ -199,3 +199,58 @@ pub fn null_pressures(p: &HydraulicParams, beta_rad: f64, m_a_nm: f64) -> (f64, 
     let pa = pa_of(pb).clamp(p.p_min_pa, p.relief_pa);
     (pa, pb)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::actuator::HydraulicConfig;
+
+    #[test]
+    fn signed_root_is_odd_smooth_and_exact_outside_the_band() {
+        let d = 1.0e4;
+        for &x in &[2.0e4, 1.0e5, 2.5e7] {
+            assert!((sroot(x, d) - x.sqrt()).abs() < 1e-12 * x.sqrt());
+            assert_eq!(sroot(-x, d), -sroot(x, d));
+        }
+        // Value and slope continuous at |Δp| = δ, finite slope at 0, monotone.
+        let eps = 1e-6 * d;
+        let cubic_at_delta = 1.25 * d / d.sqrt() - d * d * d / (4.0 * d * d * d.sqrt());
+        assert!((cubic_at_delta - d.sqrt()).abs() < 1e-12 * d.sqrt());
+        assert!((sroot(d - eps, d) - sroot(d + eps, d)).abs() < 2.1 * eps * 0.5 / d.sqrt());
+        let slope = |x: f64| (sroot(x + eps, d) - sroot(x - eps, d)) / (2.0 * eps);
+        assert!((slope(d) - 0.5 / d.sqrt()).abs() < 1e-3 / d.sqrt());
+        let mut prev = sroot(-2.0 * d, d);
+        for i in -199..=200 {
+            let v = sroot(i as f64 * 0.01 * d, d);
+            assert!(v > prev && v.is_finite());
+            prev = v;
+        }
+    }
+
+    #[test]
+    fn reversed_pressure_drop_reverses_flow_instead_of_nan() {
+        let p = HydraulicConfig::default().resolve("a").unwrap();
+        // Chamber A below return with the spool positive: oil flows from return into A.
+        let (qa, qb) = flows(&p, 1, 0.01, 0.5 * p.p_r_pa, 0.5 * p.p_s_pa);
+        assert!(qa > 0.0 && qb > 0.0 && qa.is_finite());
+    }
+
+    #[test]
+    fn null_pressures_balance_the_moment_and_lie_between_return_and_supply() {
+        let p = HydraulicConfig::default().resolve("a").unwrap();
+        for (b, ma) in [(0.0, 0.0), (0.5, -4.0e4), (1.2, 3.0e4)] {
+            let (pa, pb) = null_pressures(&p, b, ma);
+            assert!(
+                (piston_force_n(&p, pa, pb) * p.dx_p_dbeta_m(b) + ma).abs()
+                    < 1e-6 * (1.0 + ma.abs())
+            );
+            assert!(pa > p.p_r_pa && pa < p.p_s_pa && pb > p.p_r_pa && pb < p.p_s_pa);
+        }
+        // Symmetric cylinder without load: both chambers at (p_S + p_R)/2.
+        let mut q = p.clone();
+        q.a_b_m2 = q.a_a_m2;
+        let (pa, pb) = null_pressures(&q, 0.3, 0.0);
+        let mid = 0.5 * (q.p_s_pa + q.p_r_pa);
+        assert!((pa - mid).abs() < 1.0 && (pb - mid).abs() < 1.0);
+    }
+}

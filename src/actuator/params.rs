@@ -549,3 +549,104 @@ impl HydraulicConfig {
         Ok(p)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_config_resolves_to_table_values_in_si() {
+        let p = HydraulicConfig::default().resolve("a").unwrap();
+        assert_eq!(p.p_s_pa, 250.0e5);
+        assert!((p.k_q_m2_per_s_per_sqrt_pa - 7.368e-5).abs() < 1e-8);
+        assert!((p.a_a_m2 - 314.16e-4).abs() < 1e-6 && (p.a_b_m2 - 191.44e-4).abs() < 1e-6);
+        assert_eq!(p.pi_error, PiError::PistonM);
+        assert!(!p.anti_windup);
+        assert!(p.kp > 0.0 && p.ti_s > 0.0);
+    }
+
+    #[test]
+    fn bad_values_are_reported_with_the_dotted_key() {
+        let bad = [
+            HydraulicConfig {
+                substep_max_s: 0.0,
+                ..Default::default()
+            },
+            HydraulicConfig {
+                substep_max_s: 0.01,
+                ..Default::default()
+            },
+            HydraulicConfig {
+                p_s_bar: Some(f64::NAN),
+                ..Default::default()
+            },
+            HydraulicConfig {
+                p_r_bar: Some(300.0),
+                ..Default::default()
+            },
+            HydraulicConfig {
+                relief_bar: Some(200.0),
+                ..Default::default()
+            },
+            HydraulicConfig {
+                rod_m: Some(0.3),
+                ..Default::default()
+            },
+            HydraulicConfig {
+                beta_max_deg: Some(-5.0),
+                ..Default::default()
+            },
+            HydraulicConfig {
+                zeta_vs: Some(-1.0),
+                ..Default::default()
+            },
+            HydraulicConfig {
+                kp: Some(0.0),
+                ..Default::default()
+            },
+        ];
+        let keys = [
+            "substep_max_s",
+            "substep_max_s",
+            "p_s_bar",
+            "p_r_bar",
+            "relief_bar",
+            "rod_m",
+            "beta_max_deg",
+            "zeta_vs",
+            "kp",
+        ];
+        for (c, k) in bad.iter().zip(keys) {
+            let e = c.resolve("actuator.hydraulic").unwrap_err();
+            assert_eq!(e.key, format!("actuator.hydraulic.{k}"), "{e}");
+        }
+    }
+
+    #[test]
+    fn json_keys_are_checked_and_units_converted() {
+        let c: HydraulicConfig = serde_json::from_str(
+            r#"{"preset":"paper-gains","p_s_bar":200,"beta_max_deg":85,"anti_windup":true}"#,
+        )
+        .unwrap();
+        let p = c.resolve("a").unwrap();
+        assert_eq!(p.p_s_pa, 200.0e5);
+        assert!((p.beta_max_rad - 85f64.to_radians()).abs() < 1e-15);
+        assert_eq!(p.pi_error, PiError::PitchRad);
+        assert!(serde_json::from_str::<HydraulicConfig>(r#"{"p_s_pa":2e7}"#).is_err());
+        assert!(serde_json::from_str::<HydraulicConfig>(r#"{"preset":"paper"}"#).is_err());
+    }
+
+    #[test]
+    fn force_factor_is_derivative_of_piston_position() {
+        let p = HydraulicParams::untuned(Preset::Default);
+        for i in 0..=9 {
+            let b = (10.0 * i as f64).to_radians();
+            let h = 1e-6;
+            let fd = (p.x_p_m(b + h) - p.x_p_m(b - h)) / (2.0 * h);
+            assert!((fd - p.dx_p_dbeta_m(b)).abs() < 1e-8);
+            let fd2 = (p.dx_p_dbeta_m(b + h) - p.dx_p_dbeta_m(b - h)) / (2.0 * h);
+            assert!((fd2 - p.d2x_p_dbeta2_m(b)).abs() < 1e-6);
+        }
+        assert!((p.g(90f64.to_radians()) + 1.0).abs() < 1e-3);
+    }
+}
