@@ -120,8 +120,8 @@ fn step_metrics(s: &[StepSample], from: f64, to: f64, u_max: f64, dt: f64) -> St
 /// pitching up; −1: −x_max, pitching down) at `beta_rad` under `m_a_nm`, from the steady
 /// balance of eq 2 (un-regularised roots), eq 5 with ṗ = 0 (q_A = A_A ẋ_p, q_B = −A_B ẋ_p),
 /// and eq 10 with β̈ = 0. With s = |ẋ_p| and c = (A_A³ + A_B³)/(k_q x_max)²:
-///   up:   F = A_A p_R − A_B p_S + c s²,   down: F = A_A p_S − A_B p_R − c s²,
-/// and F·a + B_bp β̇ ... i.e. F·a − B_bp β̇ + M_A = 0 with β̇ = −dir·s/a... solved for s > 0.
+/// up: F = A_A p_R − A_B p_S + c s²; down: F = A_A p_S − A_B p_R − c s²; then
+/// F·dx_p/dβ − B_bp β̇ + M_A = 0 with β̇ = −dir·s/(dx_p/dβ) is a quadratic in s > 0.
 pub fn full_spool_rate_radps(p: &HydraulicParams, beta_rad: f64, m_a_nm: f64, dir: i8) -> f64 {
     let a = p.dx_p_dbeta_m(beta_rad);
     let kx = p.k_q_m2_per_s_per_sqrt_pa * p.x_vs_max_m;
