@@ -17,7 +17,8 @@ use crate::ffi::host::Host;
 use crate::session::HydraulicPlant;
 
 /// The built-in controller input: NREL's above-rated 600-s trace (see `fixtures/README.md`).
-pub const BUILTIN_TRACE_GZ: &[u8] = include_bytes!("../fixtures/nrel-baseline/above_rated_600s.in.csv.gz");
+pub const BUILTIN_TRACE_GZ: &[u8] =
+    include_bytes!("../fixtures/nrel-baseline/above_rated_600s.in.csv.gz");
 
 /// A CSV table: header names and numeric rows.
 pub struct Table {
@@ -29,7 +30,10 @@ impl Table {
     /// Parse CSV text (comma separated, one header row). `what` names the source in errors.
     pub fn parse(reader: impl Read, what: &str) -> Result<Table, String> {
         let mut lines = BufReader::new(reader).lines();
-        let header = lines.next().ok_or_else(|| format!("{what}: empty file"))?.map_err(|e| format!("{what}: {e}"))?;
+        let header = lines
+            .next()
+            .ok_or_else(|| format!("{what}: empty file"))?
+            .map_err(|e| format!("{what}: {e}"))?;
         let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
         let mut rows = Vec::new();
         for (i, l) in lines.enumerate() {
@@ -40,14 +44,32 @@ impl Table {
             let row: Result<Vec<f64>, String> = l
                 .split(',')
                 .enumerate()
-                .map(|(j, v)| v.trim().parse::<f64>().map_err(|_| format!("{what}: line {}: column `{}` = \"{}\" is not a number", i + 2, names.get(j).map(String::as_str).unwrap_or("?"), v.trim())))
+                .map(|(j, v)| {
+                    v.trim().parse::<f64>().map_err(|_| {
+                        format!(
+                            "{what}: line {}: column `{}` = \"{}\" is not a number",
+                            i + 2,
+                            names.get(j).map(String::as_str).unwrap_or("?"),
+                            v.trim()
+                        )
+                    })
+                })
                 .collect();
             let row = row?;
             if row.len() != names.len() {
-                return Err(format!("{what}: line {}: {} values for {} columns", i + 2, row.len(), names.len()));
+                return Err(format!(
+                    "{what}: line {}: {} values for {} columns",
+                    i + 2,
+                    row.len(),
+                    names.len()
+                ));
             }
             if let Some((j, v)) = row.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-                return Err(format!("{what}: line {}: column `{}` = {v} is not finite", i + 2, names[j]));
+                return Err(format!(
+                    "{what}: line {}: column `{}` = {v} is not finite",
+                    i + 2,
+                    names[j]
+                ));
             }
             rows.push(row);
         }
@@ -66,7 +88,12 @@ impl Table {
     }
 
     pub fn col(&self, name: &str, what: &str) -> Result<usize, String> {
-        self.names.iter().position(|n| n == name).ok_or_else(|| format!("{what}: no column `{name}` (columns: {})", self.names.join(", ")))
+        self.names.iter().position(|n| n == name).ok_or_else(|| {
+            format!(
+                "{what}: no column `{name}` (columns: {})",
+                self.names.join(", ")
+            )
+        })
     }
 }
 
@@ -82,17 +109,32 @@ pub struct TraceRow {
 /// Read a controller-input trace: columns `time_s`, `genspeed_radps`, `pitch1_rad`,
 /// `pitch2_rad`, `pitch3_rad`, and optionally `wind_mps`.
 pub fn trace_from_table(t: &Table, what: &str) -> Result<Vec<TraceRow>, String> {
-    let c = [t.col("time_s", what)?, t.col("genspeed_radps", what)?, t.col("pitch1_rad", what)?, t.col("pitch2_rad", what)?, t.col("pitch3_rad", what)?];
+    let c = [
+        t.col("time_s", what)?,
+        t.col("genspeed_radps", what)?,
+        t.col("pitch1_rad", what)?,
+        t.col("pitch2_rad", what)?,
+        t.col("pitch3_rad", what)?,
+    ];
     let w = t.col("wind_mps", what).ok();
     Ok(t.rows
         .iter()
-        .map(|r| TraceRow { time_s: r[c[0]], gen_speed_radps: r[c[1]], pitch_rad: [r[c[2]], r[c[3]], r[c[4]]], wind_mps: w.map(|w| r[w]).unwrap_or(0.0) })
+        .map(|r| TraceRow {
+            time_s: r[c[0]],
+            gen_speed_radps: r[c[1]],
+            pitch_rad: [r[c[2]], r[c[3]], r[c[4]]],
+            wind_mps: w.map(|w| r[w]).unwrap_or(0.0),
+        })
         .collect())
 }
 
 /// The built-in trace.
 pub fn builtin_trace() -> Vec<TraceRow> {
-    let t = Table::parse(flate2::read::GzDecoder::new(BUILTIN_TRACE_GZ), "built-in trace").expect("built-in trace parses");
+    let t = Table::parse(
+        flate2::read::GzDecoder::new(BUILTIN_TRACE_GZ),
+        "built-in trace",
+    )
+    .expect("built-in trace parses");
     trace_from_table(&t, "built-in trace").expect("built-in trace has its columns")
 }
 
@@ -126,9 +168,18 @@ pub struct Replay {
 /// final −1 call. `config` is the parameter file ("" for built-in defaults); `outname` the
 /// turbine name (the log goes to `<outname>.hydropitch.out` unless the config says otherwise).
 /// Stops at the first call that returns aviFAIL < 0, as OpenFAST does.
-pub fn replay(trace: &[TraceRow], config: &str, outname: &str, dt_s: f64, feedback: Feedback) -> Result<Replay, String> {
+pub fn replay(
+    trace: &[TraceRow],
+    config: &str,
+    outname: &str,
+    dt_s: f64,
+    feedback: Feedback,
+) -> Result<Replay, String> {
     let mut h = Host::new(config, outname)?;
-    let mut out = Replay { rows: Vec::with_capacity(trace.len()), messages: Vec::new() };
+    let mut out = Replay {
+        rows: Vec::with_capacity(trace.len()),
+        messages: Vec::new(),
+    };
     for (i, r) in trace.iter().enumerate() {
         let status = if i == 0 { 0 } else { 1 };
         h.set(1, status as f32);
@@ -136,7 +187,11 @@ pub fn replay(trace: &[TraceRow], config: &str, outname: &str, dt_s: f64, feedba
         h.set(3, dt_s as f32);
         let pitch = match feedback {
             Feedback::Echo if i > 0 => [h.get(42), h.get(43), h.get(44)],
-            _ => [r.pitch_rad[0] as f32, r.pitch_rad[1] as f32, r.pitch_rad[2] as f32],
+            _ => [
+                r.pitch_rad[0] as f32,
+                r.pitch_rad[1] as f32,
+                r.pitch_rad[2] as f32,
+            ],
         };
         h.set(4, pitch[0]);
         h.set(33, pitch[1]);
@@ -151,7 +206,10 @@ pub fn replay(trace: &[TraceRow], config: &str, outname: &str, dt_s: f64, feedba
         if fail < 0 {
             h.set(1, -1.0);
             h.call();
-            return Err(format!("call {i} at t = {} s: aviFAIL = {fail}: {text}", r.time_s));
+            return Err(format!(
+                "call {i} at t = {} s: aviFAIL = {fail}: {text}",
+                r.time_s
+            ));
         }
         out.rows.push(ReplayRow {
             time_s: r.time_s,
@@ -171,12 +229,28 @@ pub fn replay(trace: &[TraceRow], config: &str, outname: &str, dt_s: f64, feedba
 
 /// Write replay results as CSV: `time_s,status,aviFAIL,pitch1_rad,pitch2_rad,pitch3_rad,gen_torque_Nm`.
 pub fn write_replay_csv(path: &Path, r: &Replay) -> Result<(), String> {
-    let f = std::fs::File::create(path).map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
+    let f = std::fs::File::create(path)
+        .map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
     let mut w = std::io::BufWriter::new(f);
     let io = |e: std::io::Error| format!("{}: {e}", path.display());
-    writeln!(w, "time_s,status,aviFAIL,pitch1_rad,pitch2_rad,pitch3_rad,gen_torque_Nm").map_err(io)?;
+    writeln!(
+        w,
+        "time_s,status,aviFAIL,pitch1_rad,pitch2_rad,pitch3_rad,gen_torque_Nm"
+    )
+    .map_err(io)?;
     for x in &r.rows {
-        writeln!(w, "{},{},{},{:.9e},{:.9e},{:.9e},{:.6}", x.time_s, x.status, x.avi_fail, x.pitch_rad[0], x.pitch_rad[1], x.pitch_rad[2], x.gen_torque_nm).map_err(io)?;
+        writeln!(
+            w,
+            "{},{},{},{:.9e},{:.9e},{:.9e},{:.6}",
+            x.time_s,
+            x.status,
+            x.avi_fail,
+            x.pitch_rad[0],
+            x.pitch_rad[1],
+            x.pitch_rad[2],
+            x.gen_torque_nm
+        )
+        .map_err(io)?;
     }
     w.flush().map_err(io)
 }
@@ -193,14 +267,29 @@ pub struct CommandRow {
 pub fn read_commands(path: &Path) -> Result<Vec<CommandRow>, String> {
     let what = path.display().to_string();
     let t = Table::read(path)?;
-    let (ct, cb, cm) = (t.col("t", &what)?, t.col("beta_cmd", &what)?, t.col("M_A", &what)?);
-    let rows: Vec<CommandRow> = t.rows.iter().map(|r| CommandRow { t_s: r[ct], beta_cmd_rad: r[cb], m_a_nm: r[cm] }).collect();
+    let (ct, cb, cm) = (
+        t.col("t", &what)?,
+        t.col("beta_cmd", &what)?,
+        t.col("M_A", &what)?,
+    );
+    let rows: Vec<CommandRow> = t
+        .rows
+        .iter()
+        .map(|r| CommandRow {
+            t_s: r[ct],
+            beta_cmd_rad: r[cb],
+            m_a_nm: r[cm],
+        })
+        .collect();
     if rows.len() < 2 {
         return Err(format!("{what}: need at least two rows"));
     }
     for w in rows.windows(2) {
         if w[1].t_s <= w[0].t_s {
-            return Err(format!("{what}: column `t` must increase strictly (t = {} then {})", w[0].t_s, w[1].t_s));
+            return Err(format!(
+                "{what}: column `t` must increase strictly (t = {} then {})",
+                w[0].t_s, w[1].t_s
+            ));
         }
     }
     Ok(rows)
@@ -240,11 +329,27 @@ fn sample(p: &HydraulicPlant, beta_cmd_rad: f64, m_a_nm: f64) -> TrackRow {
 /// Drive all three actuators with a command series. Each sample is held until the next
 /// (zero-order hold, as the DLL holds the controller's command over a call interval); the
 /// actuators start at rest at the first command under the first M_A.
-pub fn track(params: Box<HydraulicParams>, faults: FaultSet, iebp_from_s: Option<f64>, cmds: &[CommandRow]) -> (Vec<TrackRow>, [f64; 3]) {
+pub fn track(
+    params: Box<HydraulicParams>,
+    faults: FaultSet,
+    iebp_from_s: Option<f64>,
+    cmds: &[CommandRow],
+) -> (Vec<TrackRow>, [f64; 3]) {
     let c0 = cmds[0];
-    let mut plant = HydraulicPlant::new(params, faults, iebp_from_s, c0.t_s, [c0.beta_cmd_rad; 3], [c0.m_a_nm; 3]);
+    let plant = HydraulicPlant::new(
+        params,
+        faults,
+        iebp_from_s,
+        c0.t_s,
+        [c0.beta_cmd_rad; 3],
+        [c0.m_a_nm; 3],
+    );
+    drive(plant, cmds)
+}
+
+fn drive(mut plant: HydraulicPlant, cmds: &[CommandRow]) -> (Vec<TrackRow>, [f64; 3]) {
     let mut rows = Vec::with_capacity(cmds.len());
-    rows.push(sample(&plant, c0.beta_cmd_rad, c0.m_a_nm));
+    rows.push(sample(&plant, cmds[0].beta_cmd_rad, cmds[0].m_a_nm));
     for w in cmds.windows(2) {
         let (held, next) = (w[0], w[1]);
         plant.advance_to(next.t_s, [held.beta_cmd_rad; 3], [held.m_a_nm; 3]);
@@ -254,29 +359,42 @@ pub fn track(params: Box<HydraulicParams>, faults: FaultSet, iebp_from_s: Option
     (rows, e)
 }
 
-/// A step of the pitch command from `from_rad` to `to_rad` at t = 0 with M_A = `m_a_nm`,
-/// sampled every `sample_s` for `duration_s` (the paper's Figure 8 test).
-pub fn step(params: Box<HydraulicParams>, from_rad: f64, to_rad: f64, m_a_nm: f64, duration_s: f64, sample_s: f64) -> Vec<TrackRow> {
+/// A step of the pitch command from `from_rad` to `to_rad` at t = 0 with M_A = `m_a_nm`:
+/// the actuators start at rest at `from_rad` and see `to_rad` from t = 0; sampled every
+/// `sample_s` for `duration_s` (the paper's Figure 8 test).
+pub fn step(
+    params: Box<HydraulicParams>,
+    from_rad: f64,
+    to_rad: f64,
+    m_a_nm: f64,
+    duration_s: f64,
+    sample_s: f64,
+) -> Vec<TrackRow> {
     let n = (duration_s / sample_s).round() as usize;
-    let mut cmds = Vec::with_capacity(n + 2);
-    cmds.push(CommandRow { t_s: 0.0, beta_cmd_rad: from_rad, m_a_nm });
-    for k in 1..=n {
-        cmds.push(CommandRow { t_s: k as f64 * sample_s, beta_cmd_rad: to_rad, m_a_nm });
-    }
-    // The first interval already holds the new command: the step happens at t = 0.
-    cmds[0].beta_cmd_rad = to_rad;
-    let (mut rows, _) = track(params, FaultSet::default(), None, &cmds);
-    // Report the initial state against the old command, which is what it was at rest under.
-    rows[0].beta_rad = [from_rad; 3];
-    rows[0].beta_cmd_rad = from_rad;
-    rows
+    let cmds: Vec<CommandRow> = (0..=n)
+        .map(|k| CommandRow {
+            t_s: k as f64 * sample_s,
+            beta_cmd_rad: to_rad,
+            m_a_nm,
+        })
+        .collect();
+    let plant = HydraulicPlant::new(
+        params,
+        FaultSet::default(),
+        None,
+        0.0,
+        [from_rad; 3],
+        [m_a_nm; 3],
+    );
+    drive(plant, &cmds).0
 }
 
 /// Write actuator results as CSV, SI units. Columns: `t`, then per blade `beta{b}`,
 /// `x_vs{b}`, `u{b}`, `p_A{b}`, `p_B{b}` (the documented contract), then `beta_cmd`, `M_A`,
 /// `fault{b}` and `e_iebp{b}` (additions, documented in `docs/harness.md`).
 pub fn write_track_csv(path: &Path, rows: &[TrackRow]) -> Result<(), String> {
-    let f = std::fs::File::create(path).map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
+    let f = std::fs::File::create(path)
+        .map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
     let mut w = std::io::BufWriter::new(f);
     let io = |e: std::io::Error| format!("{}: {e}", path.display());
     let mut h = vec!["t".to_string()];
@@ -310,4 +428,57 @@ pub fn write_track_csv(path: &Path, rows: &[TrackRow]) -> Result<(), String> {
         writeln!(w).map_err(io)?;
     }
     w.flush().map_err(io)
+}
+
+/// e_IEBP of one fault case in a preset campaign.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseResult {
+    /// `fault-free` or the preset name.
+    pub name: String,
+    /// e_IEBP per blade (rad²·s) from `t_on_s` to the end.
+    pub e_iebp_rad2s: [f64; 3],
+}
+
+/// The paper's Table 7 experiment on a stand-alone actuator: the command series run fault-free
+/// and with each named preset on `blade` (1–3) from `t_on_s`, e_IEBP from `t_on_s` to the end.
+/// Cases run on parallel threads; each is an independent plant.
+pub fn preset_campaign(
+    params: &HydraulicParams,
+    cmds: &[CommandRow],
+    blade: i64,
+    t_on_s: f64,
+) -> Result<Vec<CaseResult>, String> {
+    let limits = crate::config::fault_limits(params);
+    let mut cases: Vec<(String, FaultSet)> = vec![("fault-free".to_string(), FaultSet::default())];
+    for (name, _, _) in crate::faults::PRESETS {
+        let e = crate::faults::FaultEntry {
+            blade,
+            kind: None,
+            preset: Some(name.to_string()),
+            t_on_s,
+            t_off_s: None,
+            friction_mps2: None,
+            spool_m: None,
+            k_u_m_per_v: None,
+        };
+        let set = FaultSet::from_entries(&[e], &limits).map_err(|e| e.to_string())?;
+        cases.push((name.to_string(), set));
+    }
+    let results: Vec<CaseResult> = std::thread::scope(|s| {
+        let handles: Vec<_> = cases
+            .into_iter()
+            .map(|(name, set)| {
+                let p = Box::new(params.clone());
+                s.spawn(move || CaseResult {
+                    name,
+                    e_iebp_rad2s: track(p, set, Some(t_on_s), cmds).1,
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("campaign case panicked"))
+            .collect()
+    });
+    Ok(results)
 }

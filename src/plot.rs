@@ -19,7 +19,14 @@ pub struct Panel<'a> {
     pub series: Vec<Series<'a>>,
 }
 
-const COLOURS: [RGBColor; 6] = [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(214, 39, 40), RGBColor(148, 103, 189), RGBColor(90, 90, 90)];
+const COLOURS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(90, 90, 90),
+];
 
 fn range(it: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -38,12 +45,19 @@ fn range(it: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 /// Draw `panels` stacked vertically into an SVG file.
-pub fn panels(path: &std::path::Path, title: &str, x_label: &str, panels: &[Panel]) -> Result<(), String> {
+pub fn panels(
+    path: &std::path::Path,
+    title: &str,
+    x_label: &str,
+    panels: &[Panel],
+) -> Result<(), String> {
     let h = 260 * panels.len() as u32 + 40;
     let root = SVGBackend::new(path, (900, h)).into_drawing_area();
     let err = |e: &dyn std::fmt::Display| format!("plot '{}': {e}", path.display());
     root.fill(&WHITE).map_err(|e| err(&e))?;
-    let root = root.titled(title, ("sans-serif", 20)).map_err(|e| err(&e))?;
+    let root = root
+        .titled(title, ("sans-serif", 20))
+        .map_err(|e| err(&e))?;
     let areas = root.split_evenly((panels.len(), 1));
     for (area, p) in areas.iter().zip(panels) {
         let (x0, x1) = range(p.series.iter().flat_map(|s| s.x.iter().copied()));
@@ -54,7 +68,12 @@ pub fn panels(path: &std::path::Path, title: &str, x_label: &str, panels: &[Pane
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(|e| err(&e))?;
-        chart.configure_mesh().x_desc(x_label).y_desc(p.y_label).draw().map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(p.y_label)
+            .draw()
+            .map_err(|e| err(&e))?;
         for (i, s) in p.series.iter().enumerate() {
             let c = COLOURS[i % COLOURS.len()];
             // Thin long series so the SVG stays small: at most ~4000 points per curve.
@@ -64,9 +83,16 @@ pub fn panels(path: &std::path::Path, title: &str, x_label: &str, panels: &[Pane
                 .draw_series(LineSeries::new(pts, c.stroke_width(2)))
                 .map_err(|e| err(&e))?
                 .label(s.name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
+                });
         }
-        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| err(&e))?;
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))?;
     Ok(())

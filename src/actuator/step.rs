@@ -78,7 +78,8 @@ pub fn step_response(
     StepResponse { samples, metrics }
 }
 
-fn step_metrics(s: &[StepSample], from: f64, to: f64, u_max: f64, dt: f64) -> StepMetrics {
+/// Metrics of sampled step-response data (blade 1 samples, uniform interval `dt`).
+pub fn step_metrics(s: &[StepSample], from: f64, to: f64, u_max: f64, dt: f64) -> StepMetrics {
     let step = to - from;
     let frac = |x: &StepSample| (x.beta_rad - from) / step;
     let cross = |level: f64| -> f64 {

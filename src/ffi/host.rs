@@ -19,9 +19,17 @@ pub struct Host {
 impl Host {
     /// A host that fills records 28, 49–51, 61 and 129 as OpenFAST does.
     pub fn new(config: &str, outname: &str) -> Result<Host, String> {
-        let infile = CString::new(config).map_err(|_| "config path contains a NUL byte".to_string())?;
-        let outname = CString::new(outname).map_err(|_| "turbine name contains a NUL byte".to_string())?.into_bytes_with_nul();
-        let mut h = Host { swap: vec![0.0; SWAP_LEN], infile, outname, msg: vec![0; 8197] };
+        let infile =
+            CString::new(config).map_err(|_| "config path contains a NUL byte".to_string())?;
+        let outname = CString::new(outname)
+            .map_err(|_| "turbine name contains a NUL byte".to_string())?
+            .into_bytes_with_nul();
+        let mut h = Host {
+            swap: vec![0.0; SWAP_LEN],
+            infile,
+            outname,
+            msg: vec![0; 8197],
+        };
         h.swap[28 - 1] = 1.0;
         h.swap[49 - 1] = h.msg.len() as f32;
         h.swap[50 - 1] = (config.len() + 1) as f32;
@@ -48,10 +56,18 @@ impl Host {
         // SAFETY: every buffer is owned here and valid for the sizes announced in records
         // 49–51 and 129; DISCON keeps no pointer after it returns.
         unsafe {
-            super::DISCON(self.swap.as_mut_ptr(), &mut fail, self.infile.as_ptr(), self.outname.as_mut_ptr().cast(), self.msg.as_mut_ptr());
+            super::DISCON(
+                self.swap.as_mut_ptr(),
+                &mut fail,
+                self.infile.as_ptr(),
+                self.outname.as_mut_ptr().cast(),
+                self.msg.as_mut_ptr(),
+            );
         }
         // SAFETY: DISCON NUL-terminates within the buffer (or leaves our NUL at byte 0).
-        let text = unsafe { CStr::from_ptr(self.msg.as_ptr()) }.to_string_lossy().into_owned();
+        let text = unsafe { CStr::from_ptr(self.msg.as_ptr()) }
+            .to_string_lossy()
+            .into_owned();
         (fail, text)
     }
 }
