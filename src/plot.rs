@@ -76,8 +76,8 @@ pub fn panels(
             .map_err(|e| err(&e))?;
         for (i, s) in p.series.iter().enumerate() {
             let c = COLOURS[i % COLOURS.len()];
-            // Thin long series so the SVG stays small: at most ~4000 points per curve.
-            let stride = (s.x.len() / 4000).max(1);
+            // Thin long series so the SVG stays small: at most ~2000 points per curve.
+            let stride = (s.x.len() / 2000).max(1);
             let pts = s.x.iter().zip(s.y).step_by(stride).map(|(&x, &y)| (x, y));
             chart
                 .draw_series(LineSeries::new(pts, c.stroke_width(2)))

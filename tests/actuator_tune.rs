@@ -63,7 +63,7 @@ fn ziegler_nichols_gains_are_applied_by_resolve() {
 #[test]
 fn gain_overrides_skip_tuning() {
     let cfg = HydraulicConfig {
-        kp: Some(123.0),
+        kp_v_per_m: Some(123.0),
         ti_s: Some(0.5),
         ..Default::default()
     };

@@ -99,8 +99,10 @@ pub struct HydraulicConfig {
     pub alpha0_rad: Option<f64>,
     pub beta_min_deg: Option<f64>,
     pub beta_max_deg: Option<f64>,
-    /// Proportional gain (V/m or V/rad, by `pi_error`); with `ti_s` skips Ziegler–Nichols.
-    pub kp: Option<f64>,
+    /// Proportional gain (V/m) with `pi_error = "piston_m"`; with `ti_s` skips Ziegler–Nichols.
+    pub kp_v_per_m: Option<f64>,
+    /// Proportional gain (V/rad) with `pi_error = "pitch_rad"`; with `ti_s` skips Ziegler–Nichols.
+    pub kp_v_per_rad: Option<f64>,
     /// Integral time (s).
     pub ti_s: Option<f64>,
 }
@@ -136,7 +138,8 @@ impl Default for HydraulicConfig {
             alpha0_rad: None,
             beta_min_deg: None,
             beta_max_deg: None,
-            kp: None,
+            kp_v_per_m: None,
+            kp_v_per_rad: None,
             ti_s: None,
         }
     }
@@ -525,9 +528,34 @@ impl HydraulicConfig {
                 ));
             }
         }
+        // The gain's unit follows the error definition: only the matching key is accepted.
+        let (kp_key, kp_given, other_key, other_given) = match p.pi_error {
+            PiError::PistonM => (
+                "kp_v_per_m",
+                self.kp_v_per_m,
+                "kp_v_per_rad",
+                self.kp_v_per_rad,
+            ),
+            PiError::PitchRad => (
+                "kp_v_per_rad",
+                self.kp_v_per_rad,
+                "kp_v_per_m",
+                self.kp_v_per_m,
+            ),
+        };
+        if let Some(v) = other_given {
+            return Err(c.err(
+                other_key,
+                v,
+                &format!(
+                    "this gain's unit does not match the PI error in use ({}); give `{kp_key}`",
+                    p.pi_error.gain_unit()
+                ),
+            ));
+        }
         let kp = c
-            .range("kp", self.kp, 0.0, 0.0, INF, true)
-            .map(|v| self.kp.map(|_| v))?;
+            .range(kp_key, kp_given, 0.0, 0.0, INF, true)
+            .map(|v| kp_given.map(|_| v))?;
         let ti = c
             .range("ti_s", self.ti_s, 0.0, 0.0, INF, true)
             .map(|v| self.ti_s.map(|_| v))?;
@@ -535,9 +563,9 @@ impl HydraulicConfig {
             let rep = super::tune::tune(&p);
             if !(rep.k_crit.is_finite() && rep.k_crit > 0.0) {
                 return Err(c.err(
-                    "kp",
+                    kp_key,
                     "none",
-                    "Ziegler–Nichols tuning found no finite critical gain; give kp and ti_s",
+                    "Ziegler–Nichols tuning found no finite critical gain; give the gain and ti_s",
                 ));
             }
             p.kp = kp.unwrap_or(rep.kp);
@@ -601,7 +629,11 @@ mod tests {
                 ..Default::default()
             },
             HydraulicConfig {
-                kp: Some(0.0),
+                kp_v_per_m: Some(0.0),
+                ..Default::default()
+            },
+            HydraulicConfig {
+                kp_v_per_rad: Some(60.0),
                 ..Default::default()
             },
         ];
@@ -614,7 +646,8 @@ mod tests {
             "rod_m",
             "beta_max_deg",
             "zeta_vs",
-            "kp",
+            "kp_v_per_m",
+            "kp_v_per_rad",
         ];
         for (c, k) in bad.iter().zip(keys) {
             let e = c.resolve("actuator.hydraulic").unwrap_err();
