@@ -1,0 +1,88 @@
+//! Once a turbine is initialised, a DISCON step must not touch the heap: a counting global
+//! allocator in this test binary counts every allocation made during steady-state calls.
+
+mod common;
+use common::*;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+struct Counting;
+
+static COUNT: AtomicUsize = AtomicUsize::new(0);
+static ARMED: AtomicBool = AtomicBool::new(false);
+
+// SAFETY: forwards to the system allocator; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        if ARMED.load(Ordering::Relaxed) {
+            COUNT.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        if ARMED.load(Ordering::Relaxed) {
+            COUNT.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn steady_state_allocations(tag: &str, json: &str) -> usize {
+    let cfg = config_file(tag, json);
+    let mut h = Host::new(&format!("noalloc-{tag}"), cfg.to_str().unwrap(), true);
+    let mut total = 0;
+    for k in 0..2000 {
+        let t = k as f32 * 0.0125;
+        let p = if k == 0 { [0.12; 3] } else { h.pitch_demands() };
+        h.set(1, if k == 0 { 0.0 } else { 1.0 });
+        h.set(2, t);
+        h.set(3, 0.0125);
+        h.set(4, p[0]);
+        h.set(33, p[1]);
+        h.set(34, p[2]);
+        h.set(20, 122.9 + 3.0 * (0.4 * t).sin());
+        for r in [130, 131, 132] {
+            h.set(r, -20000.0);
+        }
+        let armed = k >= 10;
+        COUNT.store(0, Ordering::SeqCst);
+        ARMED.store(armed, Ordering::SeqCst);
+        let fail = h.raw_call();
+        ARMED.store(false, Ordering::SeqCst);
+        assert!(fail >= 0, "{}", h.message());
+        if armed {
+            total += COUNT.load(Ordering::SeqCst);
+        }
+    }
+    total
+}
+
+#[test]
+fn a_step_does_not_allocate() {
+    // One test function so that no other test allocates while the counter is armed.
+    let dir = std::env::temp_dir().join(format!("hydropitch-noalloc-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let log = dir.join("x.out");
+    let cases = [
+        ("ideal", r#"{"actuator": {"model": "ideal"}, "log": {"enabled": false}}"#.to_string()),
+        (
+            "hydraulic-faults",
+            r#"{"faults": [{"blade": 3, "preset": "VEF-M2", "t_on_s": 5}, {"blade": 1, "kind": "VSL", "spool_m": "hold", "t_on_s": 10, "t_off_s": 12}], "aero_moment": {"source": "records", "records": [130, 131, 132]}, "log": {"enabled": false}}"#.to_string(),
+        ),
+        ("hydraulic-log", format!(r#"{{"log": {{"path": "{}"}}}}"#, log.display())),
+    ];
+    for (tag, json) in cases {
+        let n = steady_state_allocations(tag, &json);
+        assert_eq!(n, 0, "{tag}: {n} allocations in 1990 steady-state calls");
+    }
+}
