@@ -19,9 +19,13 @@ fn per_call_us(cfg: &str, name: &str, calls: usize, reps: usize) -> f64 {
     for _ in 0..reps {
         let mut h = Host::new(cfg, name).unwrap();
         h.set(3, 0.0125);
-        let mut run = |k: usize, h: &mut Host| {
+        let run = |k: usize, h: &mut Host| {
             let t = k as f32 * 0.0125;
-            let p = if k == 0 { [0.12; 3] } else { [h.get(42), h.get(43), h.get(44)] };
+            let p = if k == 0 {
+                [0.12; 3]
+            } else {
+                [h.get(42), h.get(43), h.get(44)]
+            };
             h.set(1, if k == 0 { 0.0 } else { 1.0 });
             h.set(2, t);
             h.set(4, p[0]);

@@ -267,7 +267,7 @@ impl Session {
             warned_host_pitch: false,
             log,
         };
-        let out = s.outputs(&d, &inp);
+        let out = s.outputs(&d);
         s.last_outputs = out;
         swap.write_outputs(&out);
         s.log_row(&inp, &d, m_a);
@@ -280,8 +280,7 @@ impl Session {
         ))
     }
 
-    fn outputs(&self, d: &Demands, inp: &CallInputs) -> CallOutputs {
-        let _ = inp;
+    fn outputs(&self, d: &Demands) -> CallOutputs {
         match &self.plant {
             Plant::Ideal => CallOutputs {
                 pitch_rad: d.pitch_rad,
@@ -310,9 +309,9 @@ impl Session {
             Plant::Hydraulic(h) => {
                 if !self.warned_host_pitch {
                     let own = h.bank.pitch_rad();
-                    for b in 0..3 {
+                    for (b, own_b) in own.iter().enumerate() {
                         // The host echoes the float32 angle we returned last call.
-                        let diff = (inp.pitch_rad[b] - own[b]).abs();
+                        let diff = (inp.pitch_rad[b] - own_b).abs();
                         if diff > self.resolved.host_pitch_tolerance_rad {
                             self.warned_host_pitch = true;
                             warning = Some(format!(
@@ -320,7 +319,7 @@ impl Session {
                                 inp.time_s,
                                 b + 1,
                                 inp.pitch_rad[b].to_degrees(),
-                                own[b].to_degrees(),
+                                own_b.to_degrees(),
                                 self.resolved.host_pitch_tolerance_rad.to_degrees()
                             ));
                             break;
@@ -339,7 +338,7 @@ impl Session {
         self.command_rad = d.pitch_rad;
         self.last_time_s = inp.time_s;
         self.last_gen_speed_radps = inp.gen_speed_radps;
-        let out = self.outputs(&d, &inp);
+        let out = self.outputs(&d);
         self.last_outputs = out;
         swap.write_outputs(&out);
         self.log_row(&inp, &d, m_a);

@@ -58,7 +58,7 @@ fn hydraulic_pitch_follows_ideal_demands_with_a_short_lag() {
     );
     // At least the one-interval delay of the call order (12.5 ms); at most a few closed-loop
     // time constants of the spool PI (T_i = 0.25 s, crossover near 1/T_c ≈ 3 Hz): 100 ms.
-    assert!(lag >= 0.0125 && lag <= 0.1, "lag {lag} s");
+    assert!((0.0125..=0.1).contains(&lag), "lag {lag} s");
     // The actuator follows: RMS well below the controller's own pitch excursion (σ ≈ 1°).
     assert!(rms.to_degrees() < 0.2, "RMS {} deg", rms.to_degrees());
     // The controller still regulates: torque stays at the OC3 constant in region 3.

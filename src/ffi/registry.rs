@@ -76,12 +76,11 @@ pub fn instance_count() -> usize {
 /// One DISCON call for turbine `name`. `swap_for(n)` gives a view of the host's array holding
 /// at least `n` records.
 pub fn call(name: &str, infile: &str, swap_for: &mut dyn FnMut(usize) -> Swap<'static>) -> Reply {
-    let head = swap_for(0);
-    let status = match head.status() {
+    // The view used to read the status ends here, before any other view of the array exists.
+    let status = match swap_for(0).status() {
         Ok(s) => s,
         Err(e) => return Reply::err(format!("hydropitch: {e}")),
     };
-    drop(head);
     match status {
         0 => start(name, infile, swap_for),
         1 => step(name, swap_for),

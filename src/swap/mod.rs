@@ -291,9 +291,37 @@ impl<'a> Swap<'a> {
     }
 }
 
+/// The record table as the Markdown that `docs/abi.md` carries (checked by a test).
+pub fn records_markdown() -> String {
+    let mut s =
+        String::from("| record | name | unit | direction | meaning |\n|---|---|---|---|---|\n");
+    for r in RECORDS {
+        let dir = match r.dir {
+            Dir::In => "read",
+            Dir::Out => "written",
+        };
+        s.push_str(&format!(
+            "| {} | `{}` | {} | {} | {} |\n",
+            r.index, r.name, r.unit, dir, r.meaning
+        ));
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn docs_abi_carries_the_record_table() {
+        let doc =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/abi.md")).unwrap();
+        let table = records_markdown();
+        assert!(
+            doc.contains(&table),
+            "docs/abi.md is out of date; its record table must be:\n{table}"
+        );
+    }
 
     #[test]
     fn table_is_sorted_unique_and_within_min_len() {
