@@ -3,32 +3,17 @@
 //! parameter set. The checks are orderings (more friction, less gain: more error), the stiction
 //! law itself, the spool-opening bound k_u·u_max, and convergence in the sub-step.
 
+mod common;
+use common::{cmd_500s as commands, hydraulic_setup as resolve};
+
 use std::path::Path;
 use std::sync::OnceLock;
 
-use hydropitch::actuator::HydraulicParams;
-use hydropitch::config::{fault_limits, ActuatorSetup, Config};
-use hydropitch::faults::{FaultSet, PRESETS};
-use hydropitch::harness::{preset_campaign, read_commands, track, CaseResult, CommandRow};
+use hydropitch::config::{fault_limits, Config};
+use hydropitch::faults::PRESETS;
+use hydropitch::harness::{preset_campaign, track, CaseResult};
 
 const T_ON: f64 = 100.0;
-
-fn commands() -> &'static [CommandRow] {
-    static C: OnceLock<Vec<CommandRow>> = OnceLock::new();
-    C.get_or_init(|| {
-        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/hydraulic/cmd_500s.csv.gz");
-        read_commands(&p).unwrap()
-    })
-}
-
-fn resolve(json: &str) -> (Box<HydraulicParams>, FaultSet) {
-    let f = Path::new("test.json");
-    let r = Config::from_json(json, f).unwrap().resolve(f).unwrap();
-    let ActuatorSetup::Hydraulic(p) = r.actuator else {
-        panic!("default actuator must be hydraulic")
-    };
-    (p, r.faults)
-}
 
 /// The Table-7 campaign (fault-free and every preset on blade 3 from 100 s), run once for
 /// all tests of this file.

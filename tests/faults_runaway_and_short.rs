@@ -10,32 +10,18 @@
 //!   decay envelope; once the spool is closed the chambers are locked, so the blade can only
 //!   move by the oil that passed while the spool closed and by the oil's compressibility.
 
-use std::path::Path;
+mod common;
+use common::{cmd_500s as commands, hydraulic_setup as resolve};
 
 use hydropitch::actuator::{full_spool_rate_radps, HydraulicParams};
-use hydropitch::config::{ActuatorSetup, Config, Resolved};
-use hydropitch::faults::{FaultSet, VSL_PRESET_SPOOL_M};
-use hydropitch::harness::{read_commands, track, CommandRow, TrackRow};
+use hydropitch::faults::VSL_PRESET_SPOOL_M;
+use hydropitch::harness::{track, CommandRow, TrackRow};
 use hydropitch::session::HydraulicPlant;
 
 const T_ON: f64 = 100.0;
 
-fn commands() -> Vec<CommandRow> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/hydraulic/cmd_500s.csv.gz");
-    read_commands(&p).unwrap()
-}
-
-fn resolve(json: &str) -> (Box<HydraulicParams>, FaultSet, Resolved) {
-    let f = Path::new("test.json");
-    let r = Config::from_json(json, f).unwrap().resolve(f).unwrap();
-    let ActuatorSetup::Hydraulic(p) = &r.actuator else {
-        panic!("default actuator must be hydraulic")
-    };
-    (p.clone(), r.faults.clone(), r)
-}
-
 fn run(json: &str, cmds: &[CommandRow]) -> (Box<HydraulicParams>, Vec<TrackRow>, [f64; 3]) {
-    let (p, faults, _) = resolve(json);
+    let (p, faults) = resolve(json);
     let (rows, e) = track(p.clone(), faults, Some(T_ON), cmds);
     (p, rows, e)
 }
@@ -64,11 +50,11 @@ fn assert_healthy_blades_unchanged(e: [f64; 3], free: f64) {
 #[test]
 fn stuck_spool_runs_blade_to_its_stop_at_the_steady_orifice_rate_of_the_stuck_opening() {
     let cmds = commands();
-    let free = fault_free_e(&cmds);
+    let free = fault_free_e(cmds);
     for (preset, dir) in [("VSL+", 1i8), ("VSL-", -1i8)] {
         let (p, rows, e) = run(
             &format!(r#"{{"faults": [{{"blade": 3, "preset": "{preset}", "t_on_s": {T_ON}}}]}}"#),
-            &cmds,
+            cmds,
         );
         assert_healthy_blades_unchanged(e, free);
         assert!(e[2] > 100.0 * free, "{preset}: e_IEBP {}", e[2]);
@@ -143,9 +129,9 @@ fn locked_stiffness(p: &HydraulicParams, beta: f64) -> (f64, f64) {
 #[test]
 fn short_circuit_centres_the_spool_within_the_valve_decay_and_locks_the_blade() {
     let cmds = commands();
-    let free = fault_free_e(&cmds);
+    let free = fault_free_e(cmds);
     let json = format!(r#"{{"faults": [{{"blade": 3, "preset": "VCS", "t_on_s": {T_ON}}}]}}"#);
-    let (p, faults, _) = resolve(&json);
+    let (p, faults) = resolve(&json);
     let c0 = cmds[0];
     let mut plant = HydraulicPlant::new(
         p.clone(),

@@ -2,31 +2,14 @@
 //! blades, and the default e_IEBP window. Command fixture `fixtures/hydraulic/cmd_500s.csv.gz`,
 //! default parameter set.
 
-use std::path::Path;
+mod common;
+use common::{cmd_500s as commands, hydraulic_setup as resolve};
+
 use std::sync::OnceLock;
 
 use hydropitch::actuator::{BladeState, HydraulicParams};
-use hydropitch::config::{ActuatorSetup, Config};
-use hydropitch::faults::FaultSet;
-use hydropitch::harness::{read_commands, track, CommandRow, TrackRow};
+use hydropitch::harness::{track, CommandRow, TrackRow};
 use hydropitch::session::HydraulicPlant;
-
-fn commands() -> &'static [CommandRow] {
-    static C: OnceLock<Vec<CommandRow>> = OnceLock::new();
-    C.get_or_init(|| {
-        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/hydraulic/cmd_500s.csv.gz");
-        read_commands(&p).unwrap()
-    })
-}
-
-fn resolve(json: &str) -> (Box<HydraulicParams>, FaultSet) {
-    let f = Path::new("test.json");
-    let r = Config::from_json(json, f).unwrap().resolve(f).unwrap();
-    let ActuatorSetup::Hydraulic(p) = r.actuator else {
-        panic!("default actuator must be hydraulic")
-    };
-    (p, r.faults)
-}
 
 fn faults_json(entries: &str) -> String {
     format!(r#"{{"faults": [{entries}]}}"#)

@@ -218,7 +218,7 @@ pub fn substep(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y: &mut Y,
                 };
                 if g0 >= 0.0 && g1 < 0.0 {
                     let tau = locate(p, inp, mode, ev, y, remaining, g0, g1);
-                    if best.map_or(true, |(t, _)| tau < t) {
+                    if best.is_none_or(|(t, _)| tau < t) {
                         best = Some((tau, ev));
                     }
                 }

@@ -145,3 +145,30 @@ pub fn config_file(tag: &str, json: &str) -> PathBuf {
     std::fs::write(&p, json).unwrap();
     p
 }
+
+/// The 500-s command fixture (`fixtures/hydraulic/cmd_500s.csv.gz`), read once per test binary.
+pub fn cmd_500s() -> &'static [hydropitch::harness::CommandRow] {
+    static C: std::sync::OnceLock<Vec<hydropitch::harness::CommandRow>> =
+        std::sync::OnceLock::new();
+    C.get_or_init(|| {
+        hydropitch::harness::read_commands(&fixture("hydraulic/cmd_500s.csv.gz")).unwrap()
+    })
+}
+
+/// Resolve a config text that must select the hydraulic actuator: its parameters and faults.
+pub fn hydraulic_setup(
+    json: &str,
+) -> (
+    Box<hydropitch::actuator::HydraulicParams>,
+    hydropitch::faults::FaultSet,
+) {
+    let f = Path::new("test.json");
+    let r = hydropitch::config::Config::from_json(json, f)
+        .unwrap()
+        .resolve(f)
+        .unwrap();
+    let hydropitch::config::ActuatorSetup::Hydraulic(p) = r.actuator else {
+        panic!("the config must select the hydraulic actuator")
+    };
+    (p, r.faults)
+}
