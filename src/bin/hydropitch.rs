@@ -252,7 +252,15 @@ fn cmd_run(a: &Args) -> Result<(), String> {
     let tq_h: Vec<f64> = run.rows.iter().map(|x| x.gen_torque_nm * 1e-3).collect();
     let tq_i: Vec<f64> = base.rows.iter().map(|x| x.gen_torque_nm * 1e-3).collect();
     let (h1, i1) = (deg(&hyd[0]), deg(&idl[0]));
-    let (h3, i3) = (deg(&hyd[2]), deg(&idl[2]));
+    let diff: Vec<Vec<f64>> = (0..3)
+        .map(|b| {
+            hyd[b]
+                .iter()
+                .zip(&idl[b])
+                .map(|(h, i)| (h - i).to_degrees())
+                .collect()
+        })
+        .collect();
     plot::panels(
         &dir.join("run.svg"),
         "Built-in NREL trace through DISCON: hydraulic vs ideal actuator",
@@ -274,19 +282,14 @@ fn cmd_run(a: &Args) -> Result<(), String> {
                 ],
             },
             Panel {
-                y_label: "pitch blade 3 (deg)",
-                series: vec![
-                    Series {
-                        name: "ideal",
+                y_label: "configured − ideal (deg)",
+                series: (0..3)
+                    .map(|b| Series {
+                        name: ["blade 1", "blade 2", "blade 3"][b],
                         x: &t,
-                        y: &i3,
-                    },
-                    Series {
-                        name: "configured actuator",
-                        x: &t,
-                        y: &h3,
-                    },
-                ],
+                        y: &diff[b],
+                    })
+                    .collect(),
             },
             Panel {
                 y_label: "generator torque (kN·m)",
