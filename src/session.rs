@@ -151,11 +151,30 @@ pub enum Plant {
     Hydraulic(Box<HydraulicPlant>),
 }
 
+/// Largest interval between two calls that the actuators integrate over (s). Hosts call every
+/// few to 100 ms; a longer gap means a restart or a broken time record.
+pub const MAX_CALL_INTERVAL_S: f64 = 1.0;
+
+/// Largest |M_A| accepted from avrSWAP records (N·m); the 5-MW blade sees tens of kN·m.
+pub const MAX_AERO_MOMENT_NM: f64 = 1.0e8;
+
 /// What went wrong in a call after initialisation.
 #[derive(Debug, Clone, PartialEq)]
 pub enum CallError {
     Input(InputError),
-    TimeBackwards { previous_s: f64, now_s: f64 },
+    TimeBackwards {
+        previous_s: f64,
+        now_s: f64,
+    },
+    TimeJump {
+        previous_s: f64,
+        now_s: f64,
+    },
+    /// The model produced a non-finite demand (never expected; reported rather than sent).
+    NonFinite {
+        what: &'static str,
+        time_s: f64,
+    },
 }
 
 impl std::fmt::Display for CallError {
@@ -168,6 +187,15 @@ impl std::fmt::Display for CallError {
                     "avrSWAP record 2 (time) = {now_s}: time went backwards from {previous_s} s"
                 )
             }
+            CallError::TimeJump { previous_s, now_s } => write!(
+                f,
+                "avrSWAP record 2 (time) = {now_s}: {} s since the previous call at {previous_s} s, more than the {MAX_CALL_INTERVAL_S} s the actuators integrate over (restart without status 0?)",
+                now_s - previous_s
+            ),
+            CallError::NonFinite { what, time_s } => write!(
+                f,
+                "internal error at t = {time_s} s: the {what} became non-finite; no demand was written"
+            ),
         }
     }
 }
@@ -302,6 +330,12 @@ impl Session {
                 now_s: inp.time_s,
             });
         }
+        if inp.time_s - self.last_time_s > MAX_CALL_INTERVAL_S {
+            return Err(CallError::TimeJump {
+                previous_s: self.last_time_s,
+                now_s: inp.time_s,
+            });
+        }
         let m_a = read_aero_moment(&self.resolved.aero_moment, swap)?;
         let mut warning = None;
         let measured = match &mut self.plant {
@@ -421,6 +455,14 @@ pub fn read_aero_moment(src: &AeroMoment, swap: &Swap) -> Result<[f64; 3], Input
                     });
                 }
                 m[b] = scale * swap.read_finite(r[b], "aero_moment")?;
+                if m[b].abs() > MAX_AERO_MOMENT_NM {
+                    return Err(InputError {
+                        record: r[b],
+                        name: "aero_moment",
+                        value: swap.get(r[b]),
+                        reason: "|M_A| above 1e8 N·m (after scale): not a blade pitching moment",
+                    });
+                }
             }
             m
         }

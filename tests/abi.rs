@@ -272,6 +272,32 @@ fn status_zero_again_fully_reinitialises() {
 }
 
 #[test]
+fn out_of_range_speed_and_time_jump_are_errors() {
+    let cfg = ideal_cfg("range");
+    let mut h = Host::new("abi-range", &cfg, true);
+    assert_eq!(h.call(0, 0.0, 0.0125, 122.9, [0.1; 3]), 0);
+    // 1173.7 rpm sent as if it were rad/s is fine (a fast generator), 11737 is not.
+    assert_eq!(h.call(1, 0.0125, 0.0125, 11737.0, [0.1; 3]), -1);
+    assert!(
+        h.message().contains("record 20") && h.message().contains("11737"),
+        "{}",
+        h.message()
+    );
+    assert_eq!(h.call(1, 5.0, 0.0125, 122.9, [0.1; 3]), -1);
+    assert!(
+        h.message().contains("record 2") && h.message().contains("previous call"),
+        "{}",
+        h.message()
+    );
+    assert_eq!(
+        h.call(1, 0.025, 0.0125, 122.9, [0.1; 3]),
+        0,
+        "{}",
+        h.message()
+    );
+}
+
+#[test]
 fn time_going_backwards_is_an_error() {
     let cfg = ideal_cfg("backwards");
     let mut h = Host::new("abi-back", &cfg, true);

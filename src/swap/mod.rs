@@ -98,6 +98,9 @@ pub const RECORDS: &[Record] = &[
 /// come on top). The FFI layer assumes the host's array holds at least this many.
 pub const MIN_SWAP_LEN: usize = 65;
 
+/// Largest generator speed magnitude accepted (rad/s); the 5-MW rated speed is 122.9 rad/s.
+pub const MAX_GEN_SPEED_RADPS: f64 = 1.0e4;
+
 /// Highest record a user may name in the configuration.
 pub const MAX_USER_RECORD: usize = 3300;
 
@@ -214,6 +217,14 @@ impl<'a> Swap<'a> {
             });
         }
         let gen_speed_radps = finite(rec::GEN_SPEED, "gen_speed")?;
+        if gen_speed_radps.abs() > MAX_GEN_SPEED_RADPS {
+            return Err(InputError {
+                record: rec::GEN_SPEED,
+                name: "gen_speed",
+                value: self.get(rec::GEN_SPEED),
+                reason: "outside ±10 000 rad/s (rpm sent instead of rad/s?)",
+            });
+        }
         let pitch_rad = [
             finite(rec::PITCH1, "pitch1")?,
             finite(rec::PITCH2, "pitch2")?,
