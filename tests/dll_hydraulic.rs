@@ -224,5 +224,9 @@ fn aero_moment_from_records_equals_the_same_constant_and_rejects_nan() {
     assert!(h.message().contains("record 131"), "{}", h.message());
     h.set(131, 1.0e9);
     assert_eq!(h.call(1, 0.0125, 0.0125, 122.9, [0.1; 3]), -1);
-    assert!(h.message().contains("record 131") && h.message().contains("1e8"), "{}", h.message());
+    assert!(
+        h.message().contains("record 131") && h.message().contains("1e8"),
+        "{}",
+        h.message()
+    );
 }
