@@ -389,6 +389,30 @@ pub fn step(
     drive(plant, &cmds).0
 }
 
+/// Step-response metrics of one blade of a [`step`] run (samples every `sample_s`).
+pub fn step_metrics(
+    rows: &[TrackRow],
+    blade: usize,
+    from_rad: f64,
+    to_rad: f64,
+    u_max_v: f64,
+    sample_s: f64,
+) -> crate::actuator::StepMetrics {
+    let samples: Vec<crate::actuator::StepSample> = rows
+        .iter()
+        .map(|r| crate::actuator::StepSample {
+            t_s: r.t_s,
+            beta_cmd_rad: r.beta_cmd_rad,
+            beta_rad: r.beta_rad[blade],
+            x_vs_m: r.x_vs_m[blade],
+            u_v: r.u_v[blade],
+            p_a_pa: r.p_a_pa[blade],
+            p_b_pa: r.p_b_pa[blade],
+        })
+        .collect();
+    crate::actuator::step_metrics(&samples, from_rad, to_rad, u_max_v, sample_s)
+}
+
 /// Write actuator results as CSV, SI units. Columns: `t`, then per blade `beta{b}`,
 /// `x_vs{b}`, `u{b}`, `p_A{b}`, `p_B{b}` (the documented contract), then `beta_cmd`, `M_A`,
 /// `fault{b}` and `e_iebp{b}` (additions, documented in `docs/harness.md`).

@@ -13,8 +13,18 @@ fn params(anti_windup: bool) -> HydraulicParams {
     .unwrap()
 }
 
-fn step(p: &HydraulicParams) -> StepResponse {
-    step_response(p, 0.0, 15f64.to_radians(), 8.0, 0.0125)
+/// The step as the CLI's `hydropitch step` runs it (the session's plant), sampled at the
+/// 12.5-ms call interval, blade 1.
+struct Step {
+    rows: Vec<hydropitch::harness::TrackRow>,
+    metrics: StepMetrics,
+}
+
+fn step(p: &HydraulicParams) -> Step {
+    let to = 15f64.to_radians();
+    let rows = hydropitch::harness::step(Box::new(p.clone()), 0.0, to, 0.0, 8.0, 0.0125);
+    let metrics = hydropitch::harness::step_metrics(&rows, 0, 0.0, to, p.u_max_v, 0.0125);
+    Step { rows, metrics }
 }
 
 /// 10 %→90 % rise time if the blade moved at the full-spool rate: ∫ dβ / rate(β).
@@ -72,8 +82,10 @@ fn step_with_anti_windup_settles_quickly_with_small_overshoot() {
 fn step_ends_at_target_and_at_rest() {
     for aw in [false, true] {
         let r = step(&params(aw));
-        let last = r.samples.last().unwrap();
-        assert!((last.beta_rad - 15f64.to_radians()).abs() < 0.02 * 15f64.to_radians());
-        assert!(last.x_vs_m.abs() < 1e-3);
+        let last = r.rows.last().unwrap();
+        for b in 0..3 {
+            assert!((last.beta_rad[b] - 15f64.to_radians()).abs() < 0.02 * 15f64.to_radians());
+            assert!(last.x_vs_m[b].abs() < 1e-3);
+        }
     }
 }

@@ -20,9 +20,7 @@ pub mod tune;
 pub use bank::{substeps_for, BladeState, HydraulicBank};
 pub use model::{null_pressures, Mode, StepInput};
 pub use params::{HydraulicConfig, HydraulicParams, PiError, Preset, PA_PER_BAR};
-pub use step::{
-    full_spool_rate_radps, step_metrics, step_response, StepMetrics, StepResponse, StepSample,
-};
+pub use step::{full_spool_rate_radps, step_metrics, StepMetrics, StepSample};
 pub use tune::{tune, TuneReport, TuneRow};
 
 /// How the spool is seized (VSL, eq 19).

@@ -1,13 +1,10 @@
-//! Stand-alone experiments on one parameter set: the pitch step response of Figure 8 (for the
-//! CLI `hydropitch step`) and the closed-form full-spool pitch rate of the steady orifice /
-//! damping balance.
+//! Step-response metrics (for the Figure 8 test, run by `harness::step` on the session's plant)
+//! and the closed-form full-spool pitch rate of the steady orifice / damping balance.
 //!
 //! Owns nothing persistent; allocation is fine (not on the per-call path). It must not alter
 //! the parameters or model.
 
-use super::bank::HydraulicBank;
 use super::params::HydraulicParams;
-use super::ValveCondition;
 
 /// One sample of a step response (blade 1).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,47 +32,6 @@ pub struct StepMetrics {
     pub peak_voltage_v: f64,
     /// Time (s) for which |u_v| stays at its limit, summed over samples.
     pub voltage_saturated_s: f64,
-}
-
-/// A step response with its samples.
-#[derive(Clone, Debug, PartialEq)]
-pub struct StepResponse {
-    pub samples: Vec<StepSample>,
-    pub metrics: StepMetrics,
-}
-
-/// Step the command from `from_rad` to `to_rad` at t = 0 with M_A = 0 and a healthy valve,
-/// sampling every `call_dt_s` (the host's call interval) for `duration_s`.
-pub fn step_response(
-    p: &HydraulicParams,
-    from_rad: f64,
-    to_rad: f64,
-    duration_s: f64,
-    call_dt_s: f64,
-) -> StepResponse {
-    let mut bank = HydraulicBank::new(p, [from_rad; 3], [0.0; 3]);
-    let valve = [ValveCondition::default(); 3];
-    let n = (duration_s / call_dt_s).round().max(1.0) as usize;
-    let mut samples = Vec::with_capacity(n + 1);
-    let sample = |t: f64, b: &HydraulicBank, cmd: f64| {
-        let s = &b.blades[0];
-        StepSample {
-            t_s: t,
-            beta_cmd_rad: cmd,
-            beta_rad: s.beta_rad,
-            x_vs_m: s.x_vs_m,
-            u_v: s.u_v,
-            p_a_pa: s.p_a_pa,
-            p_b_pa: s.p_b_pa,
-        }
-    };
-    samples.push(sample(0.0, &bank, to_rad));
-    for i in 1..=n {
-        bank.advance(p, call_dt_s, [to_rad; 3], [0.0; 3], &valve);
-        samples.push(sample(i as f64 * call_dt_s, &bank, to_rad));
-    }
-    let metrics = step_metrics(&samples, from_rad, to_rad, p.u_max_v, call_dt_s);
-    StepResponse { samples, metrics }
 }
 
 /// Metrics of sampled step-response data (blade 1 samples, uniform interval `dt`).

@@ -400,20 +400,7 @@ fn cmd_step(a: &Args) -> Result<(), String> {
     let u_max = p.u_max_v;
     let rows = harness::step(p, from.to_radians(), to.to_radians(), m_a, dur, dt);
     harness::write_track_csv(&out, &rows)?;
-    let samples: Vec<hydropitch::actuator::StepSample> = rows
-        .iter()
-        .map(|r| hydropitch::actuator::StepSample {
-            t_s: r.t_s,
-            beta_cmd_rad: r.beta_cmd_rad,
-            beta_rad: r.beta_rad[0],
-            x_vs_m: r.x_vs_m[0],
-            u_v: r.u_v[0],
-            p_a_pa: r.p_a_pa[0],
-            p_b_pa: r.p_b_pa[0],
-        })
-        .collect();
-    let m =
-        hydropitch::actuator::step_metrics(&samples, from.to_radians(), to.to_radians(), u_max, dt);
+    let m = harness::step_metrics(&rows, 0, from.to_radians(), to.to_radians(), u_max, dt);
     println!("step {from}° -> {to}° (M_A = {m_a} N·m), blade 1:");
     println!("  rise time 10-90 %   {:.3} s", m.rise_time_s);
     println!("  overshoot           {:.1} %", m.overshoot_pct);
