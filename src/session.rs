@@ -223,8 +223,6 @@ pub struct Session {
     pub last_time_s: f64,
     /// Last command β_C issued by the controller (rad).
     pub command_rad: [f64; 3],
-    pub last_outputs: CallOutputs,
-    last_gen_speed_radps: f64,
     warned_host_pitch: bool,
     #[serde(skip)]
     log: Option<Log>,
@@ -290,13 +288,10 @@ impl Session {
             plant,
             last_time_s: inp.time_s,
             command_rad: d.pitch_rad,
-            last_outputs: CallOutputs::default(),
-            last_gen_speed_radps: inp.gen_speed_radps,
             warned_host_pitch: false,
             log,
         };
         let out = s.outputs(&d);
-        s.last_outputs = out;
         swap.write_outputs(&out);
         s.log_row(&inp, &d, m_a);
         Ok((
@@ -371,9 +366,7 @@ impl Session {
         });
         self.command_rad = d.pitch_rad;
         self.last_time_s = inp.time_s;
-        self.last_gen_speed_radps = inp.gen_speed_radps;
         let out = self.outputs(&d);
-        self.last_outputs = out;
         swap.write_outputs(&out);
         self.log_row(&inp, &d, m_a);
         Ok(CallOk {
