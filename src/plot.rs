@@ -13,6 +13,15 @@ pub struct Series<'a> {
     pub y: &'a [f64],
 }
 
+/// One curve per blade, named "blade 1" … "blade 3".
+pub fn per_blade<'a>(x: &'a [f64], ys: &'a [Vec<f64>]) -> Vec<Series<'a>> {
+    const NAMES: [&str; 3] = ["blade 1", "blade 2", "blade 3"];
+    ys.iter()
+        .zip(NAMES)
+        .map(|(y, name)| Series { name, x, y })
+        .collect()
+}
+
 /// One panel: y-axis label and its curves.
 pub struct Panel<'a> {
     pub y_label: &'a str,

@@ -58,14 +58,7 @@ impl HydraulicPlant {
         m_a_nm: [f64; 3],
     ) -> Self {
         let bank = HydraulicBank::new(&params, beta0_rad, m_a_nm);
-        let any = faults.first_onset_any();
-        let from = |b: usize| {
-            iebp_from_s
-                .or(faults.first_onset(b))
-                .or(any)
-                .unwrap_or(t0_s)
-        };
-        let iebp_from_s = [from(0), from(1), from(2)];
+        let iebp_from_s = Self::iebp_window_starts(&faults, iebp_from_s, t0_s);
         let mut plant = HydraulicPlant {
             params,
             bank,
@@ -78,6 +71,19 @@ impl HydraulicPlant {
         plant.mark_iebp();
         plant.fault_codes = plant.faults.conditions_at(t0_s).1;
         plant
+    }
+
+    /// Start of each blade's e_IEBP window (s): `iebp_from_s` if given, else the first fault
+    /// onset on that blade, else on any blade, else `t0_s`.
+    pub fn iebp_window_starts(faults: &FaultSet, iebp_from_s: Option<f64>, t0_s: f64) -> [f64; 3] {
+        let any = faults.first_onset_any();
+        let from = |b: usize| {
+            iebp_from_s
+                .or(faults.first_onset(b))
+                .or(any)
+                .unwrap_or(t0_s)
+        };
+        [from(0), from(1), from(2)]
     }
 
     fn mark_iebp(&mut self) {

@@ -118,19 +118,12 @@ fn actuator_plot(path: &Path, title: &str, rows: &[TrackRow]) -> Result<(), Stri
     let u: Vec<Vec<f64>> = (0..3).map(|b| col(&|r| r.u_v[b])).collect();
     let pa: Vec<Vec<f64>> = (0..3).map(|b| col(&|r| r.p_a_pa[b] * 1e-5)).collect();
     let pb: Vec<Vec<f64>> = (0..3).map(|b| col(&|r| r.p_b_pa[b] * 1e-5)).collect();
-    let names = ["blade 1", "blade 2", "blade 3"];
     let mut pitch = vec![Series {
         name: "command",
         x: &t,
         y: &cmd,
     }];
-    for b in 0..3 {
-        pitch.push(Series {
-            name: names[b],
-            x: &t,
-            y: &beta[b],
-        });
-    }
+    pitch.extend(plot::per_blade(&t, &beta));
     let panels = vec![
         Panel {
             y_label: "pitch β (deg)",
@@ -138,23 +131,11 @@ fn actuator_plot(path: &Path, title: &str, rows: &[TrackRow]) -> Result<(), Stri
         },
         Panel {
             y_label: "spool x_vs (mm)",
-            series: (0..3)
-                .map(|b| Series {
-                    name: names[b],
-                    x: &t,
-                    y: &xvs[b],
-                })
-                .collect(),
+            series: plot::per_blade(&t, &xvs),
         },
         Panel {
             y_label: "valve voltage u (V)",
-            series: (0..3)
-                .map(|b| Series {
-                    name: names[b],
-                    x: &t,
-                    y: &u[b],
-                })
-                .collect(),
+            series: plot::per_blade(&t, &u),
         },
         Panel {
             y_label: "pressure (bar)",
@@ -283,13 +264,7 @@ fn cmd_run(a: &Args) -> Result<(), String> {
             },
             Panel {
                 y_label: "configured − ideal (deg)",
-                series: (0..3)
-                    .map(|b| Series {
-                        name: ["blade 1", "blade 2", "blade 3"][b],
-                        x: &t,
-                        y: &diff[b],
-                    })
-                    .collect(),
+                series: plot::per_blade(&t, &diff),
             },
             Panel {
                 y_label: "generator torque (kN·m)",
@@ -362,13 +337,7 @@ fn cmd_replay(a: &Args) -> Result<(), String> {
             &[
                 Panel {
                     y_label: "pitch (deg)",
-                    series: (0..3)
-                        .map(|b| Series {
-                            name: ["blade 1", "blade 2", "blade 3"][b],
-                            x: &tt,
-                            y: &p_deg[b],
-                        })
-                        .collect(),
+                    series: plot::per_blade(&tt, &p_deg),
                 },
                 Panel {
                     y_label: "generator torque (kN·m)",
@@ -442,16 +411,8 @@ fn cmd_track(a: &Args) -> Result<(), String> {
         rows.last().unwrap().t_s - rows[0].t_s,
         r.faults.faults.len()
     );
-    let plant_from = {
-        let any = r.faults.first_onset_any();
-        (0..3)
-            .map(|b| {
-                from.or(r.faults.first_onset(b))
-                    .or(any)
-                    .unwrap_or(cmds[0].t_s)
-            })
-            .collect::<Vec<_>>()
-    };
+    let plant_from =
+        hydropitch::session::HydraulicPlant::iebp_window_starts(&r.faults, from, cmds[0].t_s);
     println!("e_IEBP (eq 22), rad²·s:");
     for b in 0..3 {
         println!(
