@@ -29,6 +29,7 @@ pub mod error;
 pub mod faults;
 pub mod ffi;
 pub mod harness;
+pub mod integrate;
 pub mod log;
 pub mod plot;
 pub mod session;

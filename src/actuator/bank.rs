@@ -7,10 +7,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::integrate;
+use super::integrate::Blade;
 use super::model::{self, Mode, StepInput, IX_BETA, IX_OMEGA, IX_PA, IX_PB, IX_V, IX_X, IX_Z, Y};
 use super::params::HydraulicParams;
 use super::{SpoolLock, ValveCondition};
+use crate::integrate::{self, Method, Stats, Stepper};
 
 /// State of one blade's actuator (SI).
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
@@ -31,8 +32,16 @@ pub struct BladeState {
     pub mode: Mode,
     /// Spool position latched when a `SpoolLock::Hold` began (m); `None` when free.
     pub lock_latch_m: Option<f64>,
-    /// Events located in the last interval (diagnostic).
-    pub events_last: u32,
+    /// Integrator counters since the blade was created.
+    #[serde(default)]
+    pub stats: Stats,
+    /// Step size the adaptive integrator tries first in the next interval (s); 0 = none yet.
+    #[serde(default)]
+    pub h_next_s: f64,
+    /// Last integrator failure (state turned non-finite); the state is left at its last
+    /// finite value.
+    #[serde(default, skip)]
+    pub error: Option<integrate::Error>,
 }
 
 impl BladeState {
@@ -86,12 +95,11 @@ impl BladeState {
         self.piston_force_n(p) * p.dx_p_dbeta_m(self.beta_rad)
     }
 
-    /// Advance this blade by `dt_s` in `n` equal sub-steps with the condition held.
+    /// Advance this blade by `dt_s` with the condition held, by the configured integrator.
     pub fn advance(
         &mut self,
         p: &HydraulicParams,
         dt_s: f64,
-        n: u32,
         beta_cmd_rad: f64,
         m_a_nm: f64,
         valve: &ValveCondition,
@@ -125,19 +133,55 @@ impl BladeState {
                 self.mode.branch = if x > 0.0 { 1 } else { -1 };
             }
         }
-        self.events_last = 0;
-        if dt_s > 0.0 && n > 0 {
-            let h = dt_s / f64::from(n);
-            let mut e0 = y[IX_BETA] - beta_cmd_rad;
-            for _ in 0..n {
-                self.events_last += integrate::substep(p, &inp, &mut self.mode, &mut y, h);
-                let e1 = y[IX_BETA] - beta_cmd_rad;
-                self.sq_err_integral_rad2s += 0.5 * h * (e0 * e0 + e1 * e1);
-                e0 = e1;
+        if dt_s > 0.0 {
+            let method = method_of(p);
+            let hermite = !matches!(method, Method::Rk4Fixed { .. });
+            let mut stepper = Stepper {
+                method,
+                h_next_s: self.h_next_s,
+                stats: self.stats,
+            };
+            let mut sq = self.sq_err_integral_rad2s;
+            let r = stepper.advance(
+                &Blade { p, inp: &inp },
+                &mut self.mode,
+                &mut y,
+                dt_s,
+                |pc| {
+                    sq += sq_err_piece(pc.h_s, pc.y0, pc.y1, beta_cmd_rad, hermite);
+                },
+            );
+            self.sq_err_integral_rad2s = sq;
+            self.stats = stepper.stats;
+            self.h_next_s = stepper.h_next_s;
+            if let Err(e) = r {
+                self.error = Some(e);
             }
         }
         self.u_v = model::valve_voltage(p, &inp, &y);
         self.set_y(&y);
+    }
+}
+
+/// The integrator the parameters select.
+pub fn method_of(p: &HydraulicParams) -> Method {
+    Method::Rk4Fixed {
+        h_max_s: p.substep_max_s,
+    }
+}
+
+/// ∫(β − β_C)² dt over one step piece of length h. Fixed RK4 sub-steps: the trapezoid rule on
+/// the end values. Adaptive steps (long): Simpson's rule with the midpoint error from the cubic
+/// Hermite interpolant of β (end values and slopes β̇), exact for a cubic β.
+#[inline]
+fn sq_err_piece(h: f64, y0: &Y, y1: &Y, beta_cmd_rad: f64, hermite: bool) -> f64 {
+    let e0 = y0[IX_BETA] - beta_cmd_rad;
+    let e1 = y1[IX_BETA] - beta_cmd_rad;
+    if hermite {
+        let em = 0.5 * (e0 + e1) + 0.125 * h * (y0[IX_OMEGA] - y1[IX_OMEGA]);
+        h / 6.0 * (e0 * e0 + 4.0 * em * em + e1 * e1)
+    } else {
+        0.5 * h * (e0 * e0 + e1 * e1)
     }
 }
 
@@ -147,14 +191,9 @@ pub struct HydraulicBank {
     pub blades: [BladeState; 3],
 }
 
-/// Number of equal sub-steps for an interval: ⌈dt / h_max⌉ (at least 1).
+/// Number of equal fixed RK4 sub-steps for an interval: ⌈dt / h_max⌉ (at least 1).
 pub fn substeps_for(p: &HydraulicParams, dt_s: f64) -> u32 {
-    let n = (dt_s / p.substep_max_s * (1.0 - 1e-12)).ceil();
-    if n.is_finite() && n >= 1.0 {
-        n.min(1.0e7) as u32
-    } else {
-        1
-    }
+    integrate::fixed::substeps_for(p.substep_max_s, dt_s)
 }
 
 impl HydraulicBank {
@@ -171,8 +210,8 @@ impl HydraulicBank {
     }
 
     /// Advance all three blades by `dt_s` with the command, aerodynamic moment and valve
-    /// condition held over the interval. Sub-steps of at most the configured size, equal,
-    /// aligned to the interval. Must not allocate.
+    /// condition held over the interval, by the configured integrator (fixed RK4: sub-steps of
+    /// at most the configured size, equal, aligned to the interval). Must not allocate.
     pub fn advance(
         &mut self,
         p: &HydraulicParams,
@@ -181,9 +220,8 @@ impl HydraulicBank {
         m_a_nm: [f64; 3],
         valve: &[ValveCondition; 3],
     ) {
-        let n = substeps_for(p, dt_s);
         for (i, b) in self.blades.iter_mut().enumerate() {
-            b.advance(p, dt_s, n, beta_cmd_rad[i], m_a_nm[i], &valve[i]);
+            b.advance(p, dt_s, beta_cmd_rad[i], m_a_nm[i], &valve[i]);
         }
     }
 

@@ -1,38 +1,17 @@
-//! Fixed-step classical RK4 for one blade, with event location for the mode changes (spool
-//! stiction, spool hard stops, orifice branch at x_vs = 0, pitch end stops): a trial step that
-//! crosses an event surface is cut at the crossing (Illinois regula falsi on the step length),
-//! the mode is switched with the state projected onto the constraint, and the rest of the
-//! sub-step is integrated in the new mode.
+//! One blade's actuator as an [`integrate::System`]: the right-hand side from `model`, the
+//! event guards of the mode changes (spool stiction, spool hard stops, orifice branch at
+//! x_vs = 0, pitch end stops), their transitions with the state projected onto the
+//! constraint, and the hard bounds kept after each step. The stepping itself (fixed RK4 or
+//! the adaptive pair, event location) is [`crate::integrate`]'s.
 //!
-//! Owns only the stepping of a state vector; no allocation, no parameters or fault logic of
-//! its own. Mode semantics and the right-hand side come from `model`.
+//! Owns no state and does not allocate. Mode semantics and the right-hand side come from
+//! `model`.
 
-use super::model::{self, Mode, StepInput, IX_BETA, IX_OMEGA, IX_PA, IX_PB, IX_V, IX_X, N, Y};
+use super::model::{
+    self, Mode, StepInput, IX_BETA, IX_OMEGA, IX_PA, IX_PB, IX_V, IX_X, IX_Z, N, Y,
+};
 use super::params::HydraulicParams;
-
-/// One classical RK4 step of length h in a fixed mode.
-#[inline]
-pub fn rk4(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y, h: f64) -> Y {
-    let k1 = model::deriv(p, inp, mode, y);
-    let mut t = [0.0; N];
-    for i in 0..N {
-        t[i] = y[i] + 0.5 * h * k1[i];
-    }
-    let k2 = model::deriv(p, inp, mode, &t);
-    for i in 0..N {
-        t[i] = y[i] + 0.5 * h * k2[i];
-    }
-    let k3 = model::deriv(p, inp, mode, &t);
-    for i in 0..N {
-        t[i] = y[i] + h * k3[i];
-    }
-    let k4 = model::deriv(p, inp, mode, &t);
-    let mut out = [0.0; N];
-    for i in 0..N {
-        out[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-    }
-    out
-}
+use crate::integrate::{self, fixed, Stats};
 
 /// Event kinds; each has a guard function that is ≥ 0 while the current mode is valid.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -161,9 +140,64 @@ fn project(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &mut Y) {
     }
 }
 
-/// Bring the mode in line with the state before stepping (after an input change, e.g. a new
-/// command or fault onset, a guard may already be negative): apply those transitions at once.
-pub fn make_consistent(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y: &mut Y) {
+/// One blade over one interval: parameters and the inputs held over it.
+#[derive(Clone, Copy, Debug)]
+pub struct Blade<'a> {
+    pub p: &'a HydraulicParams,
+    pub inp: &'a StepInput,
+}
+
+impl integrate::System<N> for Blade<'_> {
+    type Mode = Mode;
+    const GUARDS: usize = EVENTS.len();
+
+    #[inline]
+    fn deriv(&self, mode: &Mode, y: &Y) -> Y {
+        model::deriv(self.p, self.inp, mode, y)
+    }
+
+    #[inline]
+    fn guard(&self, mode: &Mode, i: usize, y: &Y) -> Option<f64> {
+        guard(self.p, self.inp, mode, EVENTS[i], y)
+    }
+
+    fn transition(&self, mode: &mut Mode, i: usize, y: &mut Y) {
+        transition(self.p, self.inp, mode, EVENTS[i], y)
+    }
+
+    #[inline]
+    fn project(&self, mode: &Mode, y: &mut Y) {
+        project(self.p, self.inp, mode, y)
+    }
+
+    fn prepare(&self, mode: &mut Mode, y: &mut Y) {
+        prepare(self.p, self.inp, mode, y)
+    }
+
+    /// x_vs,max; ω_vs·x_vs,max; p_S; p_S; 1 rad; 1 rad/s; the PI integral that alone drives
+    /// the voltage to its limit, T_i·u_max/k_p.
+    fn scale(&self) -> Y {
+        let p = self.p;
+        let mut s = [0.0; N];
+        s[IX_X] = p.x_vs_max_m;
+        s[IX_V] = p.omega_vs_radps * p.x_vs_max_m;
+        s[IX_PA] = p.p_s_pa;
+        s[IX_PB] = p.p_s_pa;
+        s[IX_BETA] = 1.0;
+        s[IX_OMEGA] = 1.0;
+        s[IX_Z] = if p.kp > 0.0 {
+            p.ti_s * p.u_max_v / p.kp
+        } else {
+            1.0
+        };
+        s
+    }
+}
+
+/// Mode fields that follow from the state and input rather than from a guard sign: friction
+/// gone → not stuck; unset slide/branch signs from v and x; a spool at rest whose drive does
+/// not exceed static friction is stuck (stiction).
+fn prepare(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y: &mut Y) {
     if inp.friction_mps2 <= 0.0 {
         mode.spool_stuck = false;
     }
@@ -173,7 +207,6 @@ pub fn make_consistent(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y:
     if mode.branch == 0 {
         mode.branch = sgn(y[IX_X], 1);
     }
-    // A spool at rest whose drive does not exceed static friction is stuck (stiction).
     if inp.friction_mps2 > 0.0
         && inp.locked_at_m.is_none()
         && mode.spool_limit == 0
@@ -183,124 +216,23 @@ pub fn make_consistent(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y:
     {
         mode.spool_stuck = true;
     }
-    for _ in 0..8 {
-        let mut changed = false;
-        for &ev in EVENTS.iter() {
-            if let Some(g) = guard(p, inp, mode, ev, y) {
-                if g < 0.0 {
-                    transition(p, inp, mode, ev, y);
-                    changed = true;
-                }
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
 }
 
-/// Advance one sub-step of length h with event location. Returns the number of events.
+/// Bring the mode in line with the state before stepping (after an input change, e.g. a new
+/// command or fault onset, a guard may already be negative): apply those transitions at once.
+pub fn make_consistent(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y: &mut Y) {
+    integrate::events::make_consistent(&Blade { p, inp }, mode, y);
+}
+
+/// Advance one fixed RK4 sub-step of length h with event location. Returns the number of
+/// events.
 pub fn substep(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y: &mut Y, h: f64) -> u32 {
-    let mut remaining = h;
-    let mut events = 0u32;
-    make_consistent(p, inp, mode, y);
-    while remaining > 0.0 {
-        let trial = rk4(p, inp, mode, y, remaining);
-        // Earliest crossing among the triggered guards.
-        let mut best: Option<(f64, Ev)> = None;
-        if events < 16 {
-            for &ev in EVENTS.iter() {
-                let Some(g0) = guard(p, inp, mode, ev, y) else {
-                    continue;
-                };
-                let Some(g1) = guard(p, inp, mode, ev, &trial) else {
-                    continue;
-                };
-                if g0 >= 0.0 && g1 < 0.0 {
-                    let tau = locate(p, inp, mode, ev, y, remaining, g0, g1);
-                    if best.is_none_or(|(t, _)| tau < t) {
-                        best = Some((tau, ev));
-                    }
-                }
-            }
-        }
-        match best {
-            None => {
-                *y = trial;
-                project(p, inp, mode, y);
-                remaining = 0.0;
-            }
-            Some((tau, ev)) => {
-                if tau > 0.0 {
-                    *y = rk4(p, inp, mode, y, tau);
-                }
-                transition(p, inp, mode, ev, y);
-                project(p, inp, mode, y);
-                make_consistent(p, inp, mode, y);
-                remaining -= tau;
-                events += 1;
-                if remaining <= 1e-12 * h {
-                    remaining = 0.0;
-                }
-            }
-        }
-    }
-    events
-}
-
-/// Step length τ ∈ [0, h] at which the guard of `ev` crosses zero (Illinois regula falsi on
-/// g(RK4(y, τ))). Returns the bracket end on the violated side, so the transition is applied
-/// at or just past the surface.
-#[allow(clippy::too_many_arguments)]
-fn locate(
-    p: &HydraulicParams,
-    inp: &StepInput,
-    mode: &Mode,
-    ev: Ev,
-    y: &Y,
-    h: f64,
-    g0: f64,
-    g1: f64,
-) -> f64 {
-    let (mut a, mut ga, mut b, mut gb) = (0.0, g0, h, g1);
-    let mut side = 0i8;
-    for _ in 0..40 {
-        if b - a <= 1e-9 * h {
-            break;
-        }
-        let t = if ga - gb != 0.0 {
-            b - gb * (b - a) / (gb - ga)
-        } else {
-            0.5 * (a + b)
-        };
-        let t = t.clamp(a + 1e-3 * (b - a), b - 1e-3 * (b - a));
-        let gt = guard(p, inp, mode, ev, &rk4(p, inp, mode, y, t)).unwrap_or(0.0);
-        if gt >= 0.0 {
-            a = t;
-            ga = gt;
-            if side == 1 {
-                gb *= 0.5;
-            }
-            side = 1;
-        } else {
-            b = t;
-            gb = gt;
-            if side == -1 {
-                ga *= 0.5;
-            }
-            side = -1;
-        }
-        if gt.abs() == 0.0 {
-            break;
-        }
-    }
-    b
+    fixed::substep(&Blade { p, inp }, mode, y, h, &mut Stats::default())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::actuator::model::IX_Z;
     use crate::actuator::HydraulicConfig;
 
     fn inp(beta_cmd_rad: f64) -> StepInput {

@@ -1,0 +1,193 @@
+//! Integrators for piecewise-smooth ODE systems with discrete modes: y' = f(mode, y), with
+//! guard functions g_i(mode, y) that are ≥ 0 while the mode is valid. A step whose trial end
+//! makes an active guard negative is cut at the crossing (Illinois regula falsi on the step
+//! length, [`events::locate`]), the system switches mode and projects the state
+//! ([`System::transition`]), and the rest of the interval is integrated in the new mode.
+//!
+//! Owns step sizes, stage buffers (fixed arrays on the stack), counters ([`Stats`]) and its
+//! errors ([`Error`]). Knows no physics: the derivative, the guards and the mode logic come
+//! from the [`System`]. Never allocates.
+//!
+//! Two steppers share the event logic: [`fixed`] (classical RK4 on equal sub-steps aligned with
+//! the interval, the reference) and [`adaptive`] (an embedded Runge–Kutta pair with error
+//! control). [`Method`] selects one; [`Stepper`] carries the per-trajectory memory (next step
+//! size, counters).
+
+pub mod adaptive;
+pub mod events;
+pub mod fixed;
+
+use serde::{Deserialize, Serialize};
+
+/// A piecewise-smooth system of `N` states with discrete modes and guard functions.
+pub trait System<const N: usize> {
+    /// The discrete state, constant within a step.
+    type Mode: Copy;
+    /// Number of guard functions (indices 0..GUARDS).
+    const GUARDS: usize;
+
+    /// y' in `mode` at `y`.
+    fn deriv(&self, mode: &Self::Mode, y: &[f64; N]) -> [f64; N];
+
+    /// Guard `i` in `mode` at `y`: ≥ 0 while the mode is valid, `None` when guard `i` is not
+    /// active in this mode.
+    fn guard(&self, mode: &Self::Mode, i: usize, y: &[f64; N]) -> Option<f64>;
+
+    /// Guard `i` has crossed zero at `y`: switch the mode and project the state onto the new
+    /// constraint.
+    fn transition(&self, mode: &mut Self::Mode, i: usize, y: &mut [f64; N]);
+
+    /// Keep the state inside hard bounds after every accepted step (round-off, clamps).
+    fn project(&self, _mode: &Self::Mode, _y: &mut [f64; N]) {}
+
+    /// Called before the guards are checked for consistency (see
+    /// [`events::make_consistent`]): set up mode fields that depend on the state or input
+    /// rather than on a guard sign.
+    fn prepare(&self, _mode: &mut Self::Mode, _y: &mut [f64; N]) {}
+
+    /// Natural magnitude of each component, for the adaptive error norm: the absolute
+    /// tolerance of component j is `atol · scale[j]`.
+    fn scale(&self) -> [f64; N] {
+        [1.0; N]
+    }
+}
+
+/// Which stepper, with its parameters (validated by the configuration).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Method {
+    /// Classical RK4 on n = ⌈dt/h_max⌉ equal sub-steps per interval.
+    Rk4Fixed { h_max_s: f64 },
+    /// Bogacki–Shampine 3(2) with error control (see [`adaptive`]).
+    Bs32 { rtol: f64, atol: f64, h_max_s: f64 },
+}
+
+/// Largest number of events handled within one fixed sub-step or one adaptive interval
+/// before further guard crossings are ignored for the rest of it (Zeno protection); counted
+/// in [`Stats::event_cap_hits`].
+pub const MAX_EVENTS_PER_STEP: u32 = 16;
+
+/// Counters of one trajectory (cumulative).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Stats {
+    /// Accepted steps (fixed: sub-step pieces; adaptive: accepted trial steps).
+    pub steps: u64,
+    /// Rejected adaptive trial steps (error too large).
+    pub rejected: u64,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: u64,
+    /// Located events (mode transitions at a crossing).
+    pub events: u64,
+    /// Regula-falsi iterations spent locating them.
+    pub locate_iters: u64,
+    /// Times the event cap [`MAX_EVENTS_PER_STEP`] was reached.
+    pub event_cap_hits: u64,
+    /// Adaptive steps accepted at the minimum step size although the error test failed.
+    pub forced_min_steps: u64,
+}
+
+/// What an integrator can report.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Error {
+    /// The state became non-finite; the state is left at the last finite value.
+    NonFinite { t_s: f64 },
+    /// The interval is not a finite positive length.
+    BadInterval { dt_s: f64 },
+}
+
+impl std::fmt::Display for Error {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Error::NonFinite { t_s } => {
+                write!(
+                    f,
+                    "integrator: state became non-finite {t_s} s into the interval"
+                )
+            }
+            Error::BadInterval { dt_s } => write!(f, "integrator: bad interval length {dt_s} s"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// One accepted piece of the trajectory, for quadratures carried outside the state.
+#[derive(Clone, Copy, Debug)]
+pub struct Piece<'a, const N: usize> {
+    /// Length (s).
+    pub h_s: f64,
+    /// State at its start and end (after projection).
+    pub y0: &'a [f64; N],
+    pub y1: &'a [f64; N],
+}
+
+/// Per-trajectory memory of a stepper: the method, the adaptive step-size proposal carried
+/// between intervals, and the counters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Stepper {
+    pub method: Method,
+    /// Next adaptive step size to try (s); 0 = choose from the derivative.
+    pub h_next_s: f64,
+    pub stats: Stats,
+}
+
+impl Stepper {
+    pub fn new(method: Method) -> Self {
+        Stepper {
+            method,
+            h_next_s: 0.0,
+            stats: Stats::default(),
+        }
+    }
+
+    /// Advance `y` (in `mode`) over an interval of `dt_s`. `on_piece` is called for each
+    /// accepted piece: each fixed sub-step (not split at events) or each adaptive step
+    /// piece. Returns `Err` if the state turned non-finite (left at its last finite value).
+    pub fn advance<S: System<N>, const N: usize>(
+        &mut self,
+        sys: &S,
+        mode: &mut S::Mode,
+        y: &mut [f64; N],
+        dt_s: f64,
+        on_piece: impl FnMut(Piece<'_, N>),
+    ) -> Result<(), Error> {
+        if !(dt_s.is_finite() && dt_s > 0.0) {
+            return Err(Error::BadInterval { dt_s });
+        }
+        match self.method {
+            Method::Rk4Fixed { h_max_s } => {
+                let n = fixed::substeps_for(h_max_s, dt_s);
+                fixed::advance(sys, mode, y, dt_s, n, &mut self.stats, on_piece)
+            }
+            Method::Bs32 {
+                rtol,
+                atol,
+                h_max_s,
+            } => {
+                let ctl = adaptive::Control {
+                    rtol,
+                    atol,
+                    h_max_s,
+                };
+                adaptive::advance(
+                    sys,
+                    mode,
+                    y,
+                    dt_s,
+                    &ctl,
+                    &mut self.h_next_s,
+                    &mut self.stats,
+                    on_piece,
+                )
+            }
+        }
+    }
+}
+
+#[inline]
+pub(crate) fn all_finite<const N: usize>(y: &[f64; N]) -> bool {
+    y.iter().all(|v| v.is_finite())
+}
+
+#[cfg(test)]
+mod tests;
