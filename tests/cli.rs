@@ -157,3 +157,83 @@ fn bad_usage_fails_with_a_message() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("/no/such.json"));
 }
+
+#[test]
+fn every_command_has_its_own_help() {
+    for (cmd, flags) in [
+        ("run", &["--config", "--out-dir"][..]),
+        (
+            "replay",
+            &["--input", "--config", "--feedback", "--dt-s", "--out", "--plot"][..],
+        ),
+        ("tune", &["--config"][..]),
+        (
+            "step",
+            &[
+                "--to-deg",
+                "--from-deg",
+                "--config",
+                "--duration-s",
+                "--sample-s",
+                "--m-a-nm",
+                "--out",
+                "--plot",
+            ][..],
+        ),
+        (
+            "track",
+            &["--command", "--config", "--iebp-from-s", "--out", "--plot"][..],
+        ),
+        ("faults", &["--command", "--config", "--blade", "--t-on-s"][..]),
+    ] {
+        let out = run_ok(bin().args([cmd, "--help"]));
+        assert!(out.contains(&format!("hydropitch {cmd}")), "{out}");
+        for f in flags {
+            assert!(out.contains(f), "`{cmd} --help` does not name {f}:\n{out}");
+        }
+    }
+    let out = run_ok(bin().arg("help"));
+    for cmd in ["run", "replay", "tune", "step", "track", "faults"] {
+        assert!(out.contains(cmd), "{out}");
+    }
+}
+
+/// A usage error: non-zero exit, the message on stderr naming `needle`, nothing on stdout,
+/// no panic or backtrace.
+fn usage_fails(args: &[&str], needle: &str) {
+    let o = bin().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{args:?} succeeded");
+    assert!(err.contains(needle), "{args:?}: `{needle}` not in stderr:\n{err}");
+    assert!(o.stdout.is_empty(), "{args:?} printed to stdout");
+    assert!(!err.contains("panicked") && !err.contains("backtrace"), "{err}");
+}
+
+#[test]
+fn a_repeated_flag_is_an_error_not_an_override() {
+    usage_fails(
+        &["tune", "--config", "/no/such.json", "--config", ""],
+        "--config",
+    );
+    usage_fails(
+        &["step", "--to-deg", "5", "--to-deg", "10", "--out", "x.csv"],
+        "--to-deg",
+    );
+}
+
+#[test]
+fn values_are_typed_and_checked_before_anything_runs() {
+    usage_fails(&["faults", "--command", "x.csv", "--blade", "4"], "--blade");
+    usage_fails(&["faults", "--command", "x.csv", "--blade", "2.5"], "--blade");
+    usage_fails(&["step", "--to-deg", "nan", "--out", "x.csv"], "--to-deg");
+    usage_fails(
+        &["step", "--to-deg", "5", "--sample-s", "0", "--out", "x.csv"],
+        "--sample-s",
+    );
+    usage_fails(
+        &["replay", "--input", "x.csv", "--out", "y.csv", "--feedback", "both"],
+        "--feedback",
+    );
+    usage_fails(&["step", "--out", "x.csv"], "--to-deg");
+    usage_fails(&["launch"], "launch");
+}

@@ -16,7 +16,7 @@ use common::{cmd_500s as commands, hydraulic_setup as resolve};
 use hydropitch::actuator::{full_spool_rate_radps, HydraulicParams};
 use hydropitch::faults::VSL_PRESET_SPOOL_M;
 use hydropitch::harness::{track, CommandRow, TrackRow};
-use hydropitch::session::HydraulicPlant;
+use hydropitch::actuator::HydraulicPlant;
 
 const T_ON: f64 = 100.0;
 

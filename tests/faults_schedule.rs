@@ -9,7 +9,7 @@ use std::sync::OnceLock;
 
 use hydropitch::actuator::{BladeState, HydraulicParams};
 use hydropitch::harness::{track, CommandRow, TrackRow};
-use hydropitch::session::HydraulicPlant;
+use hydropitch::actuator::HydraulicPlant;
 
 fn faults_json(entries: &str) -> String {
     format!(r#"{{"faults": [{entries}]}}"#)

@@ -35,14 +35,14 @@ fn replay(
             r#"{{"controller": {{"variant": "oc3-hywind", "pitch_rate_limit_from": "{rate_from}"}}, "actuator": {{"model": "ideal"}}, "log": {{"enabled": false}}}}"#
         ),
     );
-    let input = Table::read(&fixture("nrel-baseline/above_rated_600s.in.csv.gz"));
+    let input = read_table(&fixture("nrel-baseline/above_rated_600s.in.csv.gz"));
     let (ct, cg, p1, p2, p3, cw) = (
-        input.col("time_s"),
-        input.col("genspeed_radps"),
-        input.col("pitch1_rad"),
-        input.col("pitch2_rad"),
-        input.col("pitch3_rad"),
-        input.col("wind_mps"),
+        input.col("time_s").unwrap(),
+        input.col("genspeed_radps").unwrap(),
+        input.col("pitch1_rad").unwrap(),
+        input.col("pitch2_rad").unwrap(),
+        input.col("pitch3_rad").unwrap(),
+        input.col("wind_mps").unwrap(),
     );
     let mut host = Host::new(name, cfg.to_str().unwrap(), openfast_records);
     let mut out = Replay {
@@ -52,10 +52,10 @@ fn replay(
     };
     let cols = reference.map(|r| {
         [
-            r.col("r42_pitch1_dem_rad"),
-            r.col("r43_pitch2_dem_rad"),
-            r.col("r44_pitch3_dem_rad"),
-            r.col("r47_gen_torque_dem_Nm"),
+            r.col("r42_pitch1_dem_rad").unwrap(),
+            r.col("r43_pitch2_dem_rad").unwrap(),
+            r.col("r44_pitch3_dem_rad").unwrap(),
+            r.col("r47_gen_torque_dem_Nm").unwrap(),
         ]
     });
     for (i, row) in input.rows.iter().enumerate() {
@@ -79,7 +79,7 @@ fn replay(
         out.outputs.push(o);
         if let (Some(r), Some(c)) = (reference, cols) {
             let rr = &r.rows[i];
-            assert_eq!(rr[r.col("status")] as i32, status);
+            assert_eq!(rr[r.col("status").unwrap()] as i32, status);
             for b in 0..3 {
                 let e = (o[b] as f64 - rr[c[b]]).abs();
                 out.max_pitch_err = out.max_pitch_err.max(e);
@@ -124,7 +124,7 @@ fn replay(
     }
     if let (Some(r), Some(c)) = (reference, cols) {
         let fin = r.rows.last().unwrap();
-        assert_eq!(fin[r.col("status")] as i32, -1);
+        assert_eq!(fin[r.col("status").unwrap()] as i32, -1);
         assert!((host.get(47) as f64 - fin[c[3]]).abs() <= TORQUE_TOL_NM);
     }
     // Once released, the instance is gone: a status-1 call for it is an error.
@@ -135,7 +135,7 @@ fn replay(
 }
 
 fn reference(mode: &str) -> Table {
-    Table::read(&fixture(&format!(
+    read_table(&fixture(&format!(
         "nrel-baseline/above_rated_600s.oc3hywind_v7.{mode}.out.csv.gz"
     )))
 }
@@ -179,7 +179,7 @@ fn command_base_departs_from_fast_v7_when_a_blade_sticks() {
     // previous command lets the commands integrate freely: they must differ from FAST v7.
     let t = reference("csvpitch");
     let r = replay("csv-command", "command", Feedback::Csv, true, None);
-    let c = t.col("r44_pitch3_dem_rad");
+    let c = t.col("r44_pitch3_dem_rad").unwrap();
     let max = r
         .outputs
         .iter()

@@ -3,10 +3,10 @@
 //! force factor (eqs 8–9), pitch dynamics (eq 10), PI spool-position control (eq 11), the
 //! fixed-step integrator with events, and the linearised tuning (eqs 12–16, Ziegler–Nichols).
 //!
-//! Owns actuator parameters and per-blade state; knows nothing of avrSWAP, files or fault
-//! schedules: a fault reaches it only as a [`ValveCondition`] for the current interval.
-//! CONTRACT (filled in by the actuator work): the public items below must keep these names
-//! and signatures; internals and further items are free.
+//! Owns actuator parameters and per-blade state; knows nothing of avrSWAP or files. The model,
+//! integrator and bank see a fault only as a [`ValveCondition`] for the current interval;
+//! [`HydraulicPlant`] (in [`plant`]) is the one place that turns a fault schedule into those
+//! conditions and keeps the e_IEBP windows.
 
 use serde::{Deserialize, Serialize};
 
@@ -14,12 +14,14 @@ pub mod bank;
 pub mod integrate;
 pub mod model;
 pub mod params;
+pub mod plant;
 pub mod step;
 pub mod tune;
 
 pub use bank::{substeps_for, BladeState, HydraulicBank};
 pub use model::{null_pressures, Mode, StepInput};
 pub use params::{HydraulicConfig, HydraulicParams, PiError, Preset, PA_PER_BAR};
+pub use plant::HydraulicPlant;
 pub use step::{full_spool_rate_radps, step_metrics, StepMetrics, StepSample};
 pub use tune::{tune, TuneReport, TuneRow};
 

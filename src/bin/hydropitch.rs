@@ -2,90 +2,176 @@
 //! `DISCON` for controller replays, the session's hydraulic plant for actuator runs), writes
 //! CSV results and SVG plots, and prints what it measured. See `docs/harness.md`.
 
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use hydropitch::analysis;
 use hydropitch::config::{ActuatorModel, ActuatorSetup, Config, Resolved};
 use hydropitch::harness::{self, Feedback, TrackRow};
 use hydropitch::plot::{self, Panel, Series};
 
-const USAGE: &str = "\
-hydropitch — NREL 5-MW baseline controller with hydraulic pitch actuators (Cho et al. 2020)
-
-USAGE:
-  hydropitch run    [--config F] [--out-dir DIR]
-        The main job: replay the built-in NREL above-rated trace (generator speed, 600 s)
-        through DISCON with the configured actuator (built-in default: hydraulic) and with
-        the ideal actuator; write DIR/run.csv, DIR/run-ideal.csv, the turbine log
-        DIR/run.hydropitch.out and DIR/run.svg; print the pitch lag. DIR defaults to `out`.
-  hydropitch replay --input F.csv[.gz] [--config F] [--feedback echo|trace] [--dt-s S]
-                    --out F.csv [--plot F.svg]
-        Replay recorded controller inputs (columns time_s, genspeed_radps, pitch1_rad,
-        pitch2_rad, pitch3_rad[, wind_mps]) through DISCON. `echo` (default) feeds the
-        returned pitch back as OpenFAST does; `trace` sends the file's pitch.
-  hydropitch tune   [--config F]
-        Print ω_p, ζ_p, critical gain and period over β and the resulting PI gains.
-  hydropitch step   --to-deg D [--from-deg D0] [--config F] [--duration-s T]
-                    [--sample-s S] [--m-a-nm M] --out F.csv [--plot F.svg]
-        The paper's Figure 8 step test on all three actuators.
-  hydropitch track  --command F.csv[.gz] [--config F] [--iebp-from-s T] --out F.csv
-                    [--plot F.svg]
-        Drive the three actuators with a command series (columns t [s], beta_cmd [rad],
-        M_A [N·m]) under the config's faults; print e_IEBP per blade.
-  hydropitch faults --command F.csv[.gz] [--config F] [--blade B] [--t-on-s T]
-        Table 7 on the stand-alone actuators: e_IEBP fault-free and for every named preset
-        (VEF-M1..M3, VWV-M1..M3, VSL+, VSL-, VCS) on blade B (default 3) from T (default
-        100 s) to the end; the config's own `faults` list is ignored.
-  hydropitch help
-";
-
-struct Args {
-    flags: HashMap<String, String>,
+/// NREL 5-MW baseline controller with hydraulic pitch actuators (Cho et al. 2020).
+///
+/// Every command runs the library's own code paths; see `docs/harness.md`.
+#[derive(Parser, Debug)]
+#[command(name = "hydropitch", version, arg_required_else_help = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
 }
 
-impl Args {
-    fn parse(args: &[String], allowed: &[&str]) -> Result<Args, String> {
-        let mut flags = HashMap::new();
-        let mut it = args.iter();
-        while let Some(a) = it.next() {
-            let Some(name) = a.strip_prefix("--") else {
-                return Err(format!("unexpected argument `{a}`"));
-            };
-            if !allowed.contains(&name) {
-                return Err(format!(
-                    "unknown option `--{name}` (allowed: {})",
-                    allowed
-                        .iter()
-                        .map(|s| format!("--{s}"))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ));
-            }
-            let v = it
-                .next()
-                .ok_or_else(|| format!("option `--{name}` needs a value"))?;
-            flags.insert(name.to_string(), v.clone());
-        }
-        Ok(Args { flags })
-    }
-    fn get(&self, k: &str) -> Option<&str> {
-        self.flags.get(k).map(String::as_str)
-    }
-    fn need(&self, k: &str) -> Result<&str, String> {
-        self.get(k)
-            .ok_or_else(|| format!("option `--{k}` is required"))
-    }
-    fn num(&self, k: &str, default: Option<f64>) -> Result<f64, String> {
-        match self.get(k) {
-            None => default.ok_or_else(|| format!("option `--{k}` is required")),
-            Some(v) => v
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| format!("option `--{k}` = \"{v}\": not a finite number")),
-        }
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// The main job: replay the built-in NREL above-rated trace (generator speed, 600 s)
+    /// through DISCON with the configured actuator (built-in default: hydraulic) and with the
+    /// ideal actuator; write DIR/run.csv, DIR/run-ideal.csv, the turbine log
+    /// DIR/run.hydropitch.out and DIR/run.svg; print the pitch lag.
+    Run(RunArgs),
+    /// Replay recorded controller inputs (columns time_s, genspeed_radps, pitch1_rad,
+    /// pitch2_rad, pitch3_rad[, wind_mps]) through DISCON.
+    Replay(ReplayArgs),
+    /// Print ω_p, ζ_p, critical gain and period over β and the resulting PI gains.
+    Tune(TuneArgs),
+    /// The paper's Figure 8 step test on all three actuators.
+    Step(StepArgs),
+    /// Drive the three actuators with a command series (columns t [s], beta_cmd [rad],
+    /// M_A [N·m]) under the config's faults; print e_IEBP per blade.
+    Track(TrackArgs),
+    /// Table 7 on the stand-alone actuators: e_IEBP fault-free and for every named preset
+    /// (VEF-M1..M3, VWV-M1..M3, VSL+, VSL-, VCS) on one blade from a time to the end; the
+    /// config's own `faults` list is ignored.
+    Faults(FaultsArgs),
+}
+
+/// The parameter file (JSON); built-in defaults when absent.
+#[derive(Args, Debug)]
+struct ConfigArg {
+    /// JSON parameter file (default: built-in defaults)
+    #[arg(long, value_name = "F")]
+    config: Option<String>,
+}
+
+#[derive(Args, Debug)]
+struct RunArgs {
+    #[command(flatten)]
+    config: ConfigArg,
+    /// Output directory
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out_dir: PathBuf,
+}
+
+#[derive(Args, Debug)]
+struct ReplayArgs {
+    /// Controller inputs, CSV (optionally .gz)
+    #[arg(long, value_name = "F.csv[.gz]")]
+    input: PathBuf,
+    #[command(flatten)]
+    config: ConfigArg,
+    /// `echo` feeds the returned pitch back as OpenFAST does; `trace` sends the file's pitch
+    #[arg(long, value_enum, default_value_t = FeedbackArg::Echo)]
+    feedback: FeedbackArg,
+    /// Call interval (s)
+    #[arg(long, value_name = "S", default_value_t = 0.0125, value_parser = positive)]
+    dt_s: f64,
+    /// Results CSV (the turbine log goes beside it)
+    #[arg(long, value_name = "F.csv")]
+    out: PathBuf,
+    /// SVG plot
+    #[arg(long, value_name = "F.svg")]
+    plot: Option<PathBuf>,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug)]
+enum FeedbackArg {
+    Echo,
+    Trace,
+}
+
+#[derive(Args, Debug)]
+struct TuneArgs {
+    #[command(flatten)]
+    config: ConfigArg,
+}
+
+#[derive(Args, Debug)]
+struct StepArgs {
+    /// Target pitch (deg)
+    #[arg(long, value_name = "D", value_parser = finite)]
+    to_deg: f64,
+    /// Initial pitch (deg)
+    #[arg(long, value_name = "D0", default_value_t = 0.0, value_parser = finite)]
+    from_deg: f64,
+    #[command(flatten)]
+    config: ConfigArg,
+    /// Duration (s)
+    #[arg(long, value_name = "T", default_value_t = 8.0, value_parser = positive)]
+    duration_s: f64,
+    /// Sample interval (s)
+    #[arg(long, value_name = "S", default_value_t = 0.001, value_parser = positive)]
+    sample_s: f64,
+    /// Aerodynamic pitching moment M_A on every blade (N·m)
+    #[arg(long, value_name = "M", default_value_t = 0.0, value_parser = finite)]
+    m_a_nm: f64,
+    /// Results CSV
+    #[arg(long, value_name = "F.csv")]
+    out: PathBuf,
+    /// SVG plot
+    #[arg(long, value_name = "F.svg")]
+    plot: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+struct TrackArgs {
+    /// Command series CSV (optionally .gz): columns t, beta_cmd, M_A
+    #[arg(long, value_name = "F.csv[.gz]")]
+    command: PathBuf,
+    #[command(flatten)]
+    config: ConfigArg,
+    /// Start of the e_IEBP window (s; default: log.iebp_from_s, else the first fault onset)
+    #[arg(long, value_name = "T", value_parser = finite)]
+    iebp_from_s: Option<f64>,
+    /// Results CSV
+    #[arg(long, value_name = "F.csv")]
+    out: PathBuf,
+    /// SVG plot
+    #[arg(long, value_name = "F.svg")]
+    plot: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+struct FaultsArgs {
+    /// Command series CSV (optionally .gz): columns t, beta_cmd, M_A
+    #[arg(long, value_name = "F.csv[.gz]")]
+    command: PathBuf,
+    #[command(flatten)]
+    config: ConfigArg,
+    /// Faulty blade
+    #[arg(long, value_name = "B", default_value_t = 3,
+          value_parser = clap::value_parser!(u8).range(1..=3))]
+    blade: u8,
+    /// Fault onset, also the start of the e_IEBP window (s)
+    #[arg(long, value_name = "T", default_value_t = 100.0, value_parser = finite)]
+    t_on_s: f64,
+}
+
+/// A finite number.
+fn finite(s: &str) -> Result<f64, String> {
+    s.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|x| x.is_finite())
+        .ok_or_else(|| format!("\"{s}\": not a finite number"))
+}
+
+/// A finite number above zero.
+fn positive(s: &str) -> Result<f64, String> {
+    let x = finite(s)?;
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(format!("{x}: must be above zero"))
     }
 }
 
@@ -166,13 +252,13 @@ fn actuator_plot(path: &Path, title: &str, rows: &[TrackRow]) -> Result<(), Stri
     plot::panels(path, title, "time (s)", &panels)
 }
 
-fn cmd_run(a: &Args) -> Result<(), String> {
-    let (cfg, path, r) = load(a.get("config"))?;
-    let dir = PathBuf::from(a.get("out-dir").unwrap_or("out"));
+fn cmd_run(a: &RunArgs) -> Result<(), String> {
+    let (cfg, path, r) = load(a.config.config.as_deref())?;
+    let dir = a.out_dir.clone();
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
     let trace = harness::builtin_trace();
     let name = dir.join("run");
-    let main_cfg = if a.get("config").is_some() {
+    let main_cfg = if a.config.config.is_some() {
         path.display().to_string()
     } else {
         String::new()
@@ -298,25 +384,22 @@ fn cmd_run(a: &Args) -> Result<(), String> {
     Ok(())
 }
 
-fn cmd_replay(a: &Args) -> Result<(), String> {
-    let input = PathBuf::from(a.need("input")?);
-    let out = PathBuf::from(a.need("out")?);
-    let (_, path, _) = load(a.get("config"))?;
-    let feedback = match a.get("feedback").unwrap_or("echo") {
-        "echo" => Feedback::Echo,
-        "trace" => Feedback::Trace,
-        v => {
-            return Err(format!(
-                "option `--feedback` = \"{v}\": expected `echo` or `trace`"
-            ))
-        }
+fn cmd_replay(a: &ReplayArgs) -> Result<(), String> {
+    let input = &a.input;
+    let out = &a.out;
+    let (_, path, _) = load(a.config.config.as_deref())?;
+    let feedback = match a.feedback {
+        FeedbackArg::Echo => Feedback::Echo,
+        FeedbackArg::Trace => Feedback::Trace,
     };
-    let dt = a.num("dt-s", Some(0.0125))?;
+    let dt = a.dt_s;
     let t = harness::Table::read(&input)?;
-    let trace = harness::trace_from_table(&t, &input.display().to_string())?;
+    let trace = harness::trace_from_table(&t)?;
     let name = out.with_extension("");
     let cfg = a
-        .get("config")
+        .config
+        .config
+        .as_ref()
         .map(|_| path.display().to_string())
         .unwrap_or_default();
     let r = harness::replay(&trace, &cfg, name.to_str().unwrap(), dt, feedback)?;
@@ -324,7 +407,7 @@ fn cmd_replay(a: &Args) -> Result<(), String> {
     for (i, f, m) in r.messages.iter().filter(|(_, f, _)| *f != 0) {
         println!("call {i}: aviFAIL {f}: {m}");
     }
-    if let Some(p) = a.get("plot") {
+    if let Some(p) = &a.plot {
         let tt: Vec<f64> = r.rows.iter().map(|x| x.time_s).collect();
         let p_deg: Vec<Vec<f64>> = (0..3)
             .map(|b| r.rows.iter().map(|x| x.pitch_rad[b].to_degrees()).collect())
@@ -354,18 +437,14 @@ fn cmd_replay(a: &Args) -> Result<(), String> {
     Ok(())
 }
 
-fn cmd_step(a: &Args) -> Result<(), String> {
-    let (_, _, r) = load(a.get("config"))?;
+fn cmd_step(a: &StepArgs) -> Result<(), String> {
+    let (_, _, r) = load(a.config.config.as_deref())?;
     let p = hydraulic(&r, "step")?;
-    let to = a.num("to-deg", None)?;
-    let from = a.num("from-deg", Some(0.0))?;
-    let dur = a.num("duration-s", Some(8.0))?;
-    let dt = a.num("sample-s", Some(0.001))?;
-    let m_a = a.num("m-a-nm", Some(0.0))?;
-    if dur <= 0.0 || dt <= 0.0 || dt > dur {
+    let (to, from, dur, dt, m_a) = (a.to_deg, a.from_deg, a.duration_s, a.sample_s, a.m_a_nm);
+    if dt > dur {
         return Err("need 0 < --sample-s <= --duration-s".into());
     }
-    let out = PathBuf::from(a.need("out")?);
+    let out = &a.out;
     let u_max = p.u_max_v;
     let rows = harness::step(p, from.to_radians(), to.to_radians(), m_a, dur, dt);
     harness::write_track_csv(&out, &rows)?;
@@ -383,9 +462,9 @@ fn cmd_step(a: &Args) -> Result<(), String> {
         "  peak |voltage|      {:.2} V (at the limit for {:.3} s)",
         m.peak_voltage_v, m.voltage_saturated_s
     );
-    if let Some(pl) = a.get("plot") {
+    if let Some(pl) = &a.plot {
         actuator_plot(
-            Path::new(pl),
+            pl,
             &format!("{from}° → {to}° pitch step (Cho et al. 2020 Figure 8 test)"),
             &rows,
         )?;
@@ -394,15 +473,12 @@ fn cmd_step(a: &Args) -> Result<(), String> {
     Ok(())
 }
 
-fn cmd_track(a: &Args) -> Result<(), String> {
-    let (_, _, r) = load(a.get("config"))?;
+fn cmd_track(a: &TrackArgs) -> Result<(), String> {
+    let (_, _, r) = load(a.config.config.as_deref())?;
     let p = hydraulic(&r, "track")?;
-    let cmds = harness::read_commands(Path::new(a.need("command")?))?;
-    let out = PathBuf::from(a.need("out")?);
-    let from = match a.get("iebp-from-s") {
-        Some(_) => Some(a.num("iebp-from-s", None)?),
-        None => r.log.iebp_from_s,
-    };
+    let cmds = harness::read_commands(&a.command)?;
+    let out = &a.out;
+    let from = a.iebp_from_s.or(r.log.iebp_from_s);
     let (rows, e) = harness::track(p, r.faults.clone(), from, &cmds);
     harness::write_track_csv(&out, &rows)?;
     println!(
@@ -412,7 +488,7 @@ fn cmd_track(a: &Args) -> Result<(), String> {
         r.faults.faults.len()
     );
     let plant_from =
-        hydropitch::session::HydraulicPlant::iebp_window_starts(&r.faults, from, cmds[0].t_s);
+        hydropitch::actuator::HydraulicPlant::iebp_window_starts(&r.faults, from, cmds[0].t_s);
     println!("e_IEBP (eq 22), rad²·s:");
     for b in 0..3 {
         println!(
@@ -422,27 +498,23 @@ fn cmd_track(a: &Args) -> Result<(), String> {
             plant_from[b]
         );
     }
-    if let Some(pl) = a.get("plot") {
-        actuator_plot(Path::new(pl), "pitch command tracking", &rows)?;
+    if let Some(pl) = &a.plot {
+        actuator_plot(pl, "pitch command tracking", &rows)?;
     }
     println!("wrote {}", out.display());
     Ok(())
 }
 
-fn cmd_faults(a: &Args) -> Result<(), String> {
-    let (_, path, r) = load(a.get("config"))?;
+fn cmd_faults(a: &FaultsArgs) -> Result<(), String> {
+    let (_, path, r) = load(a.config.config.as_deref())?;
     let p = hydraulic(&r, "faults")?;
-    let cmds = harness::read_commands(Path::new(a.need("command")?))?;
-    let blade = a.num("blade", Some(3.0))?;
-    if blade.fract() != 0.0 || !(1.0..=3.0).contains(&blade) {
-        return Err(format!("option `--blade` = {blade}: must be 1, 2 or 3"));
-    }
-    let t_on = a.num("t-on-s", Some(100.0))?;
-    let res = harness::preset_campaign(&p, &cmds, blade as i64, t_on)?;
+    let cmds = harness::read_commands(&a.command)?;
+    let (blade, t_on) = (a.blade, a.t_on_s);
+    let res = harness::preset_campaign(&p, &cmds, i64::from(blade), t_on)?;
     println!(
         "config: {}; command: {}; fault on blade {blade} from t = {t_on} s",
         path.display(),
-        a.need("command")?
+        a.command.display()
     );
     println!("e_IEBP (eq 22) from t = {t_on} s to the end, rad²·s:");
     println!(
@@ -458,8 +530,8 @@ fn cmd_faults(a: &Args) -> Result<(), String> {
     Ok(())
 }
 
-fn cmd_tune(a: &Args) -> Result<(), String> {
-    let (_, path, r) = load(a.get("config"))?;
+fn cmd_tune(a: &TuneArgs) -> Result<(), String> {
+    let (_, path, r) = load(a.config.config.as_deref())?;
     let p = hydraulic(&r, "tune")?;
     println!("config: {}", path.display());
     print!("{}", hydropitch::actuator::tune(&p));
@@ -467,43 +539,17 @@ fn cmd_tune(a: &Args) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
-    let argv: Vec<String> = std::env::args().skip(1).collect();
-    let Some(cmd) = argv.first() else {
-        eprint!("{USAGE}");
-        return ExitCode::from(2);
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => return usage_error(e),
     };
-    let rest = &argv[1..];
-    let result = match cmd.as_str() {
-        "run" => Args::parse(rest, &["config", "out-dir"]).and_then(|a| cmd_run(&a)),
-        "replay" => Args::parse(
-            rest,
-            &["input", "config", "feedback", "dt-s", "out", "plot"],
-        )
-        .and_then(|a| cmd_replay(&a)),
-        "tune" => Args::parse(rest, &["config"]).and_then(|a| cmd_tune(&a)),
-        "step" => Args::parse(
-            rest,
-            &[
-                "to-deg",
-                "from-deg",
-                "config",
-                "duration-s",
-                "sample-s",
-                "m-a-nm",
-                "out",
-                "plot",
-            ],
-        )
-        .and_then(|a| cmd_step(&a)),
-        "track" => Args::parse(rest, &["command", "config", "iebp-from-s", "out", "plot"])
-            .and_then(|a| cmd_track(&a)),
-        "faults" => Args::parse(rest, &["command", "config", "blade", "t-on-s"])
-            .and_then(|a| cmd_faults(&a)),
-        "help" | "--help" | "-h" => {
-            print!("{USAGE}");
-            return ExitCode::SUCCESS;
-        }
-        c => Err(format!("unknown command `{c}`\n\n{USAGE}")),
+    let result = match cli.command {
+        Command::Run(a) => cmd_run(&a),
+        Command::Replay(a) => cmd_replay(&a),
+        Command::Tune(a) => cmd_tune(&a),
+        Command::Step(a) => cmd_step(&a),
+        Command::Track(a) => cmd_track(&a),
+        Command::Faults(a) => cmd_faults(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -512,4 +558,20 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// Help and version go to stdout with success; usage errors to stderr with exit code 2.
+fn usage_error(e: clap::Error) -> ExitCode {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    if !e.use_stderr() {
+        let _ = e.print();
+        return ExitCode::SUCCESS;
+    }
+    if e.kind() == ErrorKind::UnknownArgument {
+        if let Some(ContextValue::String(a)) = e.get(ContextKind::InvalidArg) {
+            eprintln!("hydropitch: unknown option `{a}`");
+        }
+    }
+    let _ = e.print();
+    ExitCode::from(2)
 }

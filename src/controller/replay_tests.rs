@@ -2,12 +2,8 @@
 //! NREL's compiled Fortran) through [`BaselineController`] directly, in both pitch-feedback
 //! modes (SPEC §7, fixtures/README.md).
 //!
-//! Owns only test code: it reads the gzipped fixtures with `flate2` and must not read
-//! anything outside `fixtures/` nor go through the DLL layers.
-
-use std::io::{BufRead, BufReader};
-
-use flate2::read::GzDecoder;
+//! Owns only test code: it reads the gzipped fixtures through the harness's table reader and
+//! must not read anything outside `fixtures/` nor go through the DLL layers.
 
 use super::*;
 
@@ -15,29 +11,14 @@ use super::*;
 const PITCH_TOL_RAD: f64 = 2e-5;
 const TORQUE_TOL_NM: f64 = 0.5;
 
+/// A fixture through the harness's one table reader: header names and rows.
 fn read_csv(name: &str) -> (Vec<String>, Vec<Vec<f64>>) {
     let path = format!(
         "{}/fixtures/nrel-baseline/{name}",
         env!("CARGO_MANIFEST_DIR")
     );
-    let file = std::fs::File::open(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let mut lines = BufReader::new(GzDecoder::new(file)).lines();
-    let header: Vec<String> = lines
-        .next()
-        .unwrap()
-        .unwrap()
-        .split(',')
-        .map(str::to_owned)
-        .collect();
-    let rows = lines
-        .map(|l| {
-            l.unwrap()
-                .split(',')
-                .map(|v| v.parse::<f64>().unwrap())
-                .collect()
-        })
-        .collect();
-    (header, rows)
+    let t = crate::harness::Table::read(&path).unwrap_or_else(|e| panic!("{e}"));
+    (t.names, t.rows)
 }
 
 fn col(header: &[String], name: &str) -> usize {

@@ -3,7 +3,6 @@
 #![allow(dead_code)]
 
 use std::ffi::{CStr, CString};
-use std::io::{BufRead, BufReader};
 use std::os::raw::{c_char, c_int};
 use std::path::{Path, PathBuf};
 
@@ -13,45 +12,11 @@ pub fn fixture(rel: &str) -> PathBuf {
         .join(rel)
 }
 
-/// A CSV (optionally gzipped) with a header row: column names and rows of f64.
-pub struct Table {
-    pub names: Vec<String>,
-    pub rows: Vec<Vec<f64>>,
-}
+pub use hydropitch::harness::Table;
 
-impl Table {
-    pub fn read(path: &Path) -> Table {
-        let f = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let r: Box<dyn std::io::Read> = if path.extension().is_some_and(|e| e == "gz") {
-            Box::new(flate2::read::GzDecoder::new(f))
-        } else {
-            Box::new(f)
-        };
-        let mut lines = BufReader::new(r).lines();
-        let names: Vec<String> = lines
-            .next()
-            .unwrap()
-            .unwrap()
-            .split(',')
-            .map(|s| s.trim().to_string())
-            .collect();
-        let rows = lines
-            .map(|l| l.unwrap())
-            .filter(|l| !l.trim().is_empty())
-            .map(|l| {
-                l.split(',')
-                    .map(|v| v.trim().parse::<f64>().unwrap())
-                    .collect()
-            })
-            .collect();
-        Table { names, rows }
-    }
-    pub fn col(&self, name: &str) -> usize {
-        self.names
-            .iter()
-            .position(|n| n == name)
-            .unwrap_or_else(|| panic!("no column {name}"))
-    }
+/// Read a CSV fixture (optionally gzipped) through the harness's one table reader.
+pub fn read_table(path: &Path) -> Table {
+    Table::read(path).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// One turbine as a host drives it: its own avrSWAP array kept across calls, its name and

@@ -1,0 +1,254 @@
+//! Inputs and outputs of the harness: the one CSV/table reader (the harness and the tests
+//! read every CSV file and fixture through [`Table`]), the controller-input traces and
+//! pitch-command series built on it, and the CSV writers of the replay and actuator runs.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::path::Path;
+
+use super::replay::Replay;
+use super::track::TrackRow;
+
+/// The built-in controller input: NREL's above-rated 600-s trace (see `fixtures/README.md`).
+pub const BUILTIN_TRACE_GZ: &[u8] =
+    include_bytes!("../../fixtures/nrel-baseline/above_rated_600s.in.csv.gz");
+
+/// A CSV table: header names and numeric rows, every value finite.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Table {
+    /// What the table was read from (a path, or a name such as `built-in trace`); errors
+    /// name it.
+    pub source: String,
+    pub names: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Table {
+    /// Parse CSV text (comma separated, one header row). `what` names the source in errors.
+    pub fn parse(reader: impl Read, what: &str) -> Result<Table, String> {
+        let mut lines = BufReader::new(reader).lines();
+        let header = lines
+            .next()
+            .ok_or_else(|| format!("{what}: empty file"))?
+            .map_err(|e| format!("{what}: {e}"))?;
+        let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
+        let mut rows = Vec::new();
+        for (i, l) in lines.enumerate() {
+            let l = l.map_err(|e| format!("{what}: {e}"))?;
+            if l.trim().is_empty() {
+                continue;
+            }
+            let row: Result<Vec<f64>, String> = l
+                .split(',')
+                .enumerate()
+                .map(|(j, v)| {
+                    v.trim().parse::<f64>().map_err(|_| {
+                        format!(
+                            "{what}: line {}: column `{}` = \"{}\" is not a number",
+                            i + 2,
+                            names.get(j).map(String::as_str).unwrap_or("?"),
+                            v.trim()
+                        )
+                    })
+                })
+                .collect();
+            let row = row?;
+            if row.len() != names.len() {
+                return Err(format!(
+                    "{what}: line {}: {} values for {} columns",
+                    i + 2,
+                    row.len(),
+                    names.len()
+                ));
+            }
+            if let Some((j, v)) = row.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(format!(
+                    "{what}: line {}: column `{}` = {v} is not finite",
+                    i + 2,
+                    names[j]
+                ));
+            }
+            rows.push(row);
+        }
+        Ok(Table {
+            source: what.to_string(),
+            names,
+            rows,
+        })
+    }
+
+    /// Read a CSV file; `.gz` files are decompressed.
+    pub fn read(path: impl AsRef<Path>) -> Result<Table, String> {
+        let path = path.as_ref();
+        let what = path.display().to_string();
+        let f = std::fs::File::open(path).map_err(|e| format!("{what}: cannot read: {e}"))?;
+        if path.extension().is_some_and(|e| e == "gz") {
+            Table::parse(flate2::read::GzDecoder::new(f), &what)
+        } else {
+            Table::parse(f, &what)
+        }
+    }
+
+    /// Index of the column called `name`.
+    pub fn col(&self, name: &str) -> Result<usize, String> {
+        self.names.iter().position(|n| n == name).ok_or_else(|| {
+            format!(
+                "{}: no column `{name}` (columns: {})",
+                self.source,
+                self.names.join(", ")
+            )
+        })
+    }
+
+    /// The values of column `name`.
+    pub fn column(&self, name: &str) -> Result<Vec<f64>, String> {
+        let c = self.col(name)?;
+        Ok(self.rows.iter().map(|r| r[c]).collect())
+    }
+}
+
+/// One row of controller input.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceRow {
+    pub time_s: f64,
+    pub gen_speed_radps: f64,
+    pub pitch_rad: [f64; 3],
+    pub wind_mps: f64,
+}
+
+/// Read a controller-input trace: columns `time_s`, `genspeed_radps`, `pitch1_rad`,
+/// `pitch2_rad`, `pitch3_rad`, and optionally `wind_mps`.
+pub fn trace_from_table(t: &Table) -> Result<Vec<TraceRow>, String> {
+    let c = [
+        t.col("time_s")?,
+        t.col("genspeed_radps")?,
+        t.col("pitch1_rad")?,
+        t.col("pitch2_rad")?,
+        t.col("pitch3_rad")?,
+    ];
+    let w = t.col("wind_mps").ok();
+    Ok(t.rows
+        .iter()
+        .map(|r| TraceRow {
+            time_s: r[c[0]],
+            gen_speed_radps: r[c[1]],
+            pitch_rad: [r[c[2]], r[c[3]], r[c[4]]],
+            wind_mps: w.map(|w| r[w]).unwrap_or(0.0),
+        })
+        .collect())
+}
+
+/// The built-in trace.
+pub fn builtin_trace() -> Vec<TraceRow> {
+    let t = Table::parse(
+        flate2::read::GzDecoder::new(BUILTIN_TRACE_GZ),
+        "built-in trace",
+    )
+    .expect("built-in trace parses");
+    trace_from_table(&t).expect("built-in trace has its columns")
+}
+
+/// One sample of a pitch command series: `t` (s), `beta_cmd` (rad), `M_A` (N·m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CommandRow {
+    pub t_s: f64,
+    pub beta_cmd_rad: f64,
+    pub m_a_nm: f64,
+}
+
+/// Read a command series (CSV, header row, columns `t`, `beta_cmd`, `M_A`; `.gz` allowed).
+pub fn read_commands(path: &Path) -> Result<Vec<CommandRow>, String> {
+    let what = path.display().to_string();
+    let t = Table::read(path)?;
+    let (ct, cb, cm) = (t.col("t")?, t.col("beta_cmd")?, t.col("M_A")?);
+    let rows: Vec<CommandRow> = t
+        .rows
+        .iter()
+        .map(|r| CommandRow {
+            t_s: r[ct],
+            beta_cmd_rad: r[cb],
+            m_a_nm: r[cm],
+        })
+        .collect();
+    if rows.len() < 2 {
+        return Err(format!("{what}: need at least two rows"));
+    }
+    for w in rows.windows(2) {
+        if w[1].t_s <= w[0].t_s {
+            return Err(format!(
+                "{what}: column `t` must increase strictly (t = {} then {})",
+                w[0].t_s, w[1].t_s
+            ));
+        }
+    }
+    Ok(rows)
+}
+
+/// Write replay results as CSV: `time_s,status,aviFAIL,pitch1_rad,pitch2_rad,pitch3_rad,gen_torque_Nm`.
+pub fn write_replay_csv(path: &Path, r: &Replay) -> Result<(), String> {
+    let f = std::fs::File::create(path)
+        .map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
+    let mut w = std::io::BufWriter::new(f);
+    let io = |e: std::io::Error| format!("{}: {e}", path.display());
+    writeln!(
+        w,
+        "time_s,status,aviFAIL,pitch1_rad,pitch2_rad,pitch3_rad,gen_torque_Nm"
+    )
+    .map_err(io)?;
+    for x in &r.rows {
+        writeln!(
+            w,
+            "{},{},{},{:.9e},{:.9e},{:.9e},{:.6}",
+            x.time_s,
+            x.status,
+            x.avi_fail,
+            x.pitch_rad[0],
+            x.pitch_rad[1],
+            x.pitch_rad[2],
+            x.gen_torque_nm
+        )
+        .map_err(io)?;
+    }
+    w.flush().map_err(io)
+}
+
+/// Write actuator results as CSV, SI units. Columns: `t`, then per blade `beta{b}`,
+/// `x_vs{b}`, `u{b}`, `p_A{b}`, `p_B{b}` (the documented contract), then `beta_cmd`, `M_A`,
+/// `fault{b}` and `e_iebp{b}` (additions, documented in `docs/harness.md`).
+pub fn write_track_csv(path: &Path, rows: &[TrackRow]) -> Result<(), String> {
+    let f = std::fs::File::create(path)
+        .map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
+    let mut w = std::io::BufWriter::new(f);
+    let io = |e: std::io::Error| format!("{}: {e}", path.display());
+    let mut h = vec!["t".to_string()];
+    for n in ["beta", "x_vs", "u", "p_A", "p_B"] {
+        for b in 1..=3 {
+            h.push(format!("{n}{b}"));
+        }
+    }
+    h.push("beta_cmd".into());
+    h.push("M_A".into());
+    for n in ["fault", "e_iebp"] {
+        for b in 1..=3 {
+            h.push(format!("{n}{b}"));
+        }
+    }
+    writeln!(w, "{}", h.join(",")).map_err(io)?;
+    for r in rows {
+        write!(w, "{:.6}", r.t_s).map_err(io)?;
+        for a in [&r.beta_rad, &r.x_vs_m, &r.u_v, &r.p_a_pa, &r.p_b_pa] {
+            for v in a {
+                write!(w, ",{v:.9e}").map_err(io)?;
+            }
+        }
+        write!(w, ",{:.9e},{:.6e}", r.beta_cmd_rad, r.m_a_nm).map_err(io)?;
+        for v in r.fault {
+            write!(w, ",{v}").map_err(io)?;
+        }
+        for v in r.e_iebp_rad2s {
+            write!(w, ",{v:.6e}").map_err(io)?;
+        }
+        writeln!(w).map_err(io)?;
+    }
+    w.flush().map_err(io)
+}
+

@@ -1,0 +1,26 @@
+//! The command-line harness's engine, in the library so that tests run exactly what the
+//! `hydropitch` binary runs. Owns input parsing and CSV output; no physics of its own.
+//!
+//! - [`io`]: the one CSV/table reader (optionally gzipped) used by the harness and the tests,
+//!   controller traces, command series, and the CSV writers.
+//! - [`replay`]: recorded or synthetic controller inputs driven through the exported `DISCON`
+//!   symbol itself, with an avrSWAP array kept across calls as OpenFAST does.
+//! - [`track`]: the three hydraulic actuators driven by a command series or a step, through
+//!   [`HydraulicPlant`](crate::actuator::HydraulicPlant), the type the DLL's session advances.
+//! - [`presets`]: the Table 7 preset campaign on the stand-alone actuators.
+//!
+//! Further drivers (the closed-loop `simulate`, fault `campaign`s) go beside these as
+//! `src/harness/<name>.rs`.
+
+pub mod io;
+pub mod presets;
+pub mod replay;
+pub mod track;
+
+pub use io::{
+    builtin_trace, read_commands, trace_from_table, write_replay_csv, write_track_csv,
+    CommandRow, Table, TraceRow, BUILTIN_TRACE_GZ,
+};
+pub use presets::{preset_campaign, CaseResult};
+pub use replay::{replay, Feedback, Replay, ReplayRow};
+pub use track::{step, step_metrics, track, TrackRow};

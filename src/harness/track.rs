@@ -1,0 +1,127 @@
+//! The three hydraulic actuators driven by a pitch-command series ([`track`]) or a step
+//! ([`step`], the paper's Figure 8 test), through [`HydraulicPlant`], the same type the DLL's
+//! session advances.
+
+use crate::actuator::{HydraulicParams, HydraulicPlant};
+use crate::faults::FaultSet;
+
+use super::io::CommandRow;
+
+/// One output sample of the actuator runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackRow {
+    pub t_s: f64,
+    pub beta_cmd_rad: f64,
+    pub m_a_nm: f64,
+    pub beta_rad: [f64; 3],
+    pub x_vs_m: [f64; 3],
+    pub u_v: [f64; 3],
+    pub p_a_pa: [f64; 3],
+    pub p_b_pa: [f64; 3],
+    pub fault: [u32; 3],
+    pub e_iebp_rad2s: [f64; 3],
+}
+
+fn sample(p: &HydraulicPlant, beta_cmd_rad: f64, m_a_nm: f64) -> TrackRow {
+    let b = &p.bank.blades;
+    TrackRow {
+        t_s: p.time_s,
+        beta_cmd_rad,
+        m_a_nm,
+        beta_rad: [b[0].beta_rad, b[1].beta_rad, b[2].beta_rad],
+        x_vs_m: [b[0].x_vs_m, b[1].x_vs_m, b[2].x_vs_m],
+        u_v: [b[0].u_v, b[1].u_v, b[2].u_v],
+        p_a_pa: [b[0].p_a_pa, b[1].p_a_pa, b[2].p_a_pa],
+        p_b_pa: [b[0].p_b_pa, b[1].p_b_pa, b[2].p_b_pa],
+        fault: p.fault_codes,
+        e_iebp_rad2s: p.e_iebp_rad2s(),
+    }
+}
+
+/// Drive all three actuators with a command series. Each sample is held until the next
+/// (zero-order hold, as the DLL holds the controller's command over a call interval); the
+/// actuators start at rest at the first command under the first M_A.
+pub fn track(
+    params: Box<HydraulicParams>,
+    faults: FaultSet,
+    iebp_from_s: Option<f64>,
+    cmds: &[CommandRow],
+) -> (Vec<TrackRow>, [f64; 3]) {
+    let c0 = cmds[0];
+    let plant = HydraulicPlant::new(
+        params,
+        faults,
+        iebp_from_s,
+        c0.t_s,
+        [c0.beta_cmd_rad; 3],
+        [c0.m_a_nm; 3],
+    );
+    drive(plant, cmds)
+}
+
+fn drive(mut plant: HydraulicPlant, cmds: &[CommandRow]) -> (Vec<TrackRow>, [f64; 3]) {
+    let mut rows = Vec::with_capacity(cmds.len());
+    rows.push(sample(&plant, cmds[0].beta_cmd_rad, cmds[0].m_a_nm));
+    for w in cmds.windows(2) {
+        let (held, next) = (w[0], w[1]);
+        plant.advance_to(next.t_s, [held.beta_cmd_rad; 3], [held.m_a_nm; 3]);
+        rows.push(sample(&plant, next.beta_cmd_rad, next.m_a_nm));
+    }
+    let e = plant.e_iebp_rad2s();
+    (rows, e)
+}
+
+/// A step of the pitch command from `from_rad` to `to_rad` at t = 0 with M_A = `m_a_nm`:
+/// the actuators start at rest at `from_rad` and see `to_rad` from t = 0; sampled every
+/// `sample_s` for `duration_s` (the paper's Figure 8 test).
+pub fn step(
+    params: Box<HydraulicParams>,
+    from_rad: f64,
+    to_rad: f64,
+    m_a_nm: f64,
+    duration_s: f64,
+    sample_s: f64,
+) -> Vec<TrackRow> {
+    let n = (duration_s / sample_s).round() as usize;
+    let cmds: Vec<CommandRow> = (0..=n)
+        .map(|k| CommandRow {
+            t_s: k as f64 * sample_s,
+            beta_cmd_rad: to_rad,
+            m_a_nm,
+        })
+        .collect();
+    let plant = HydraulicPlant::new(
+        params,
+        FaultSet::default(),
+        None,
+        0.0,
+        [from_rad; 3],
+        [m_a_nm; 3],
+    );
+    drive(plant, &cmds).0
+}
+
+/// Step-response metrics of one blade of a [`step`] run (samples every `sample_s`).
+pub fn step_metrics(
+    rows: &[TrackRow],
+    blade: usize,
+    from_rad: f64,
+    to_rad: f64,
+    u_max_v: f64,
+    sample_s: f64,
+) -> crate::actuator::StepMetrics {
+    let samples: Vec<crate::actuator::StepSample> = rows
+        .iter()
+        .map(|r| crate::actuator::StepSample {
+            t_s: r.t_s,
+            beta_cmd_rad: r.beta_cmd_rad,
+            beta_rad: r.beta_rad[blade],
+            x_vs_m: r.x_vs_m[blade],
+            u_v: r.u_v[blade],
+            p_a_pa: r.p_a_pa[blade],
+            p_b_pa: r.p_b_pa[blade],
+        })
+        .collect();
+    crate::actuator::step_metrics(&samples, from_rad, to_rad, u_max_v, sample_s)
+}
+
