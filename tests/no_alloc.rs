@@ -1,21 +1,30 @@
 //! Once a turbine is initialised, a DISCON step must not touch the heap: a counting global
-//! allocator in this test binary counts every allocation made during steady-state calls.
+//! allocator in this test binary counts every allocation made during steady-state calls on
+//! the calling thread (the test runner's own threads may allocate at any time).
 
 mod common;
 use common::*;
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
 
 static COUNT: AtomicUsize = AtomicUsize::new(0);
-static ARMED: AtomicBool = AtomicBool::new(false);
+thread_local! {
+    /// Counting is on for this thread only.
+    static ARMED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn armed() -> bool {
+    ARMED.try_with(Cell::get).unwrap_or(false)
+}
 
 // SAFETY: forwards to the system allocator; only counts.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        if ARMED.load(Ordering::Relaxed) {
+        if armed() {
             COUNT.fetch_add(1, Ordering::Relaxed);
         }
         // SAFETY: same contract as the caller's.
@@ -26,7 +35,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        if ARMED.load(Ordering::Relaxed) {
+        if armed() {
             COUNT.fetch_add(1, Ordering::Relaxed);
         }
         // SAFETY: same contract as the caller's.
@@ -56,9 +65,9 @@ fn steady_state_allocations(tag: &str, json: &str) -> usize {
         }
         let armed = k >= 10;
         COUNT.store(0, Ordering::SeqCst);
-        ARMED.store(armed, Ordering::SeqCst);
+        ARMED.with(|a| a.set(armed));
         let fail = h.raw_call();
-        ARMED.store(false, Ordering::SeqCst);
+        ARMED.with(|a| a.set(false));
         assert!(fail >= 0, "{}", h.message());
         if armed {
             total += COUNT.load(Ordering::SeqCst);
