@@ -393,7 +393,7 @@ fn cmd_replay(a: &ReplayArgs) -> Result<(), String> {
         FeedbackArg::Trace => Feedback::Trace,
     };
     let dt = a.dt_s;
-    let t = harness::Table::read(&input)?;
+    let t = harness::Table::read(input)?;
     let trace = harness::trace_from_table(&t)?;
     let name = out.with_extension("");
     let cfg = a
@@ -403,7 +403,7 @@ fn cmd_replay(a: &ReplayArgs) -> Result<(), String> {
         .map(|_| path.display().to_string())
         .unwrap_or_default();
     let r = harness::replay(&trace, &cfg, name.to_str().unwrap(), dt, feedback)?;
-    harness::write_replay_csv(&out, &r)?;
+    harness::write_replay_csv(out, &r)?;
     for (i, f, m) in r.messages.iter().filter(|(_, f, _)| *f != 0) {
         println!("call {i}: aviFAIL {f}: {m}");
     }
@@ -447,7 +447,7 @@ fn cmd_step(a: &StepArgs) -> Result<(), String> {
     let out = &a.out;
     let u_max = p.u_max_v;
     let rows = harness::step(p, from.to_radians(), to.to_radians(), m_a, dur, dt);
-    harness::write_track_csv(&out, &rows)?;
+    harness::write_track_csv(out, &rows)?;
     let m = harness::step_metrics(&rows, 0, from.to_radians(), to.to_radians(), u_max, dt);
     println!("step {from}° -> {to}° (M_A = {m_a} N·m), blade 1:");
     println!("  rise time 10-90 %   {:.3} s", m.rise_time_s);
@@ -480,7 +480,7 @@ fn cmd_track(a: &TrackArgs) -> Result<(), String> {
     let out = &a.out;
     let from = a.iebp_from_s.or(r.log.iebp_from_s);
     let (rows, e) = harness::track(p, r.faults.clone(), from, &cmds);
-    harness::write_track_csv(&out, &rows)?;
+    harness::write_track_csv(out, &rows)?;
     println!(
         "{} samples, {:.1} s; {} fault(s)",
         rows.len(),
