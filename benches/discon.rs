@@ -1,11 +1,29 @@
-//! Per-call cost of DISCON, measured through the exported symbol with an in-process host.
-//! Prints time per call for each configuration and its ratio to the ideal-actuator baseline
-//! run in the same process (the baseline is the NREL controller alone). Run with
-//! `cargo bench --bench discon`. Not a test: nothing is asserted.
-
-use std::time::Instant;
+//! Per-call cost of DISCON through the exported C symbol with an in-process host, steady
+//! above rated after a warm-up: (a) ideal actuator, (b) hydraulic default, (c) (b) with
+//! logging, (d) (b) with VEF-M3 on blade 3 and VSL− on blade 2 active; at DT = 12.5 ms and
+//! 5 ms; and the ratios b/a, c/b, d/b, all measured in this one process. Times are the
+//! thread's CPU time (on a shared machine wall time also counts the waits for a core), median
+//! of 5 runs. Run with `cargo bench --bench discon`. Not a test: nothing is asserted.
+//!
+//! `cargo bench --bench discon -- profile CASE [DT]` (CASE = a|b|c|d) runs one case only,
+//! for `valgrind --tool=callgrind --toggle-collect='*steady*'` (docs/performance.md): the
+//! steady calls only, 4000 of them.
 
 use hydropitch::ffi::host::Host;
+
+/// CPU time of the calling thread (s).
+fn thread_cpu_s() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid timespec for the call to write.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+/// Simulated time before timing starts (s): the faults of (d) are on from 1 s and 20 s.
+const WARM_UP_S: f64 = 30.0;
 
 fn config(dir: &std::path::Path, tag: &str, json: &str) -> String {
     let p = dir.join(format!("{tag}.json"));
@@ -13,34 +31,46 @@ fn config(dir: &std::path::Path, tag: &str, json: &str) -> String {
     p.display().to_string()
 }
 
-/// Median over `reps` runs of the time per call (µs) of `calls` steady-state calls.
-fn per_call_us(cfg: &str, name: &str, calls: usize, reps: usize) -> f64 {
+/// One call at step k of interval dt: the host echoes the returned pitch (as OpenFAST does)
+/// and sends a generator speed above rated with slow and fast variation.
+fn call(h: &mut Host, k: usize, dt: f64) {
+    let t = (k as f64 * dt) as f32;
+    let p = if k == 0 {
+        [0.12; 3]
+    } else {
+        [h.get(42), h.get(43), h.get(44)]
+    };
+    h.set(1, if k == 0 { 0.0 } else { 1.0 });
+    h.set(2, t);
+    h.set(3, dt as f32);
+    h.set(4, p[0]);
+    h.set(33, p[1]);
+    h.set(34, p[2]);
+    h.set(20, 122.9 + 4.0 * (0.25 * t).sin() + 0.5 * (7.5 * t).sin());
+    let (fail, m) = h.call();
+    assert!(fail >= 0, "{m}");
+}
+
+/// The timed calls k0..=k1 (a separate symbol for `callgrind --toggle-collect=*steady*`).
+#[inline(never)]
+fn steady(h: &mut Host, k0: usize, k1: usize, dt: f64) {
+    for k in k0..=k1 {
+        call(h, k, dt);
+    }
+}
+
+/// CPU ns per call of `calls` steady calls after the warm-up, median of `reps` runs.
+fn per_call_ns(cfg: &str, name: &str, dt: f64, calls: usize, reps: usize) -> f64 {
+    let warm = (WARM_UP_S / dt).round() as usize;
     let mut times = Vec::new();
-    for _ in 0..reps {
-        let mut h = Host::new(cfg, name).unwrap();
-        h.set(3, 0.0125);
-        let run = |k: usize, h: &mut Host| {
-            let t = k as f32 * 0.0125;
-            let p = if k == 0 {
-                [0.12; 3]
-            } else {
-                [h.get(42), h.get(43), h.get(44)]
-            };
-            h.set(1, if k == 0 { 0.0 } else { 1.0 });
-            h.set(2, t);
-            h.set(4, p[0]);
-            h.set(33, p[1]);
-            h.set(34, p[2]);
-            h.set(20, 122.9 + 4.0 * (0.25 * t).sin() + 0.5 * (7.5 * t).sin());
-            let (fail, m) = h.call();
-            assert!(fail >= 0, "{m}");
-        };
-        run(0, &mut h);
-        let t0 = Instant::now();
-        for k in 1..=calls {
-            run(k, &mut h);
+    for r in 0..reps {
+        let mut h = Host::new(cfg, &format!("{name}-{r}")).unwrap();
+        for k in 0..=warm {
+            call(&mut h, k, dt);
         }
-        times.push(t0.elapsed().as_secs_f64() * 1e6 / calls as f64);
+        let t0 = thread_cpu_s();
+        steady(&mut h, warm + 1, warm + calls, dt);
+        times.push((thread_cpu_s() - t0) * 1e9 / calls as f64);
         h.set(1, -1.0);
         h.call();
     }
@@ -53,19 +83,46 @@ fn main() {
     std::fs::create_dir_all(&dir).unwrap();
     let log = dir.join("bench.out");
     let cases = [
-        ("ideal actuator (baseline)", r#"{"actuator": {"model": "ideal"}, "log": {"enabled": false}}"#.to_string()),
-        ("hydraulic, log off", r#"{"log": {"enabled": false}}"#.to_string()),
-        ("hydraulic, log on", format!(r#"{{"log": {{"path": "{}"}}}}"#, log.display())),
-        ("hydraulic, VEF-M3 + VSL- faults, log off", r#"{"faults": [{"blade": 3, "preset": "VEF-M3", "t_on_s": 1}, {"blade": 2, "preset": "VSL-", "t_on_s": 20}], "log": {"enabled": false}}"#.to_string()),
-        ("hydraulic, substep 0.25 ms, log off", r#"{"actuator": {"hydraulic": {"substep_max_s": 0.00025}}, "log": {"enabled": false}}"#.to_string()),
+        ("a", "ideal actuator", r#"{"actuator": {"model": "ideal"}, "log": {"enabled": false}}"#.to_string()),
+        ("b", "hydraulic default, log off", r#"{"log": {"enabled": false}}"#.to_string()),
+        ("c", "(b) with logging", format!(r#"{{"log": {{"path": "{}"}}}}"#, log.display())),
+        ("d", "(b) with VEF-M3 + VSL- active", r#"{"faults": [{"blade": 3, "preset": "VEF-M3", "t_on_s": 1}, {"blade": 2, "preset": "VSL-", "t_on_s": 20}], "log": {"enabled": false}}"#.to_string()),
+        ("e", "(b) with rk4-fixed 0.5 ms (previous default)", r#"{"actuator": {"hydraulic": {"integrator": "rk4-fixed"}}, "log": {"enabled": false}}"#.to_string()),
     ];
-    let calls = 8000;
-    println!("DISCON per-call cost, {calls} calls of 12.5 ms, median of 5 runs");
-    let mut base = None;
-    for (i, (label, json)) in cases.iter().enumerate() {
-        let cfg = config(&dir, &format!("c{i}"), json);
-        let us = per_call_us(&cfg, &format!("bench-{i}"), calls, 5);
-        let b = *base.get_or_insert(us);
-        println!("{label:<44} {us:>9.2} µs/call   x{:.1} baseline", us / b);
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if let Some(i) = args.iter().position(|a| a == "profile") {
+        let which = args.get(i + 1).map(String::as_str).unwrap_or("b");
+        let dt: f64 = args
+            .get(i + 2)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(0.0125);
+        let (_, label, json) = cases.iter().find(|c| c.0 == which).expect("case a|b|c|d|e");
+        let cfg = config(&dir, "profile", json);
+        let ns = per_call_ns(&cfg, "profile", dt, 4000, 1);
+        println!("profile {which} ({label}), DT {dt} s: {ns:.0} ns/call");
+        return;
     }
+    let calls = 8000;
+    println!("DISCON per-call cost through the C ABI: thread CPU ns per call, {calls} steady calls after {WARM_UP_S} s, median of 5 runs");
+    for dt in [0.0125, 0.005] {
+        println!();
+        println!("DT = {} ms", dt * 1e3);
+        let mut ns = std::collections::HashMap::new();
+        for (i, (tag, label, json)) in cases.iter().enumerate() {
+            let cfg = config(&dir, &format!("c{i}"), json);
+            let v = per_call_ns(&cfg, &format!("bench-{i}"), dt, calls, 5);
+            ns.insert(*tag, v);
+            println!("({tag}) {label:<46} {v:>9.0} ns/call");
+        }
+        println!(
+            "ratios: b/a = {:.2}   c/b = {:.2}   d/b = {:.2}   e/b = {:.2}",
+            ns["b"] / ns["a"],
+            ns["c"] / ns["b"],
+            ns["d"] / ns["b"],
+            ns["e"] / ns["b"]
+        );
+    }
+    println!();
+    println!("simulated s per wall s of the default `hydropitch simulate`: pending (the simulate command is not on main yet)");
+    let _ = std::fs::remove_dir_all(&dir);
 }

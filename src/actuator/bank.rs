@@ -11,7 +11,7 @@ use super::integrate::Blade;
 use super::model::{self, Mode, StepInput, IX_BETA, IX_OMEGA, IX_PA, IX_PB, IX_V, IX_X, IX_Z, Y};
 use super::params::HydraulicParams;
 use super::{SpoolLock, ValveCondition};
-use crate::integrate::{self, Method, Stats, Stepper};
+use crate::integrate::{self, Kind, Method, Stats, Stepper};
 
 /// State of one blade's actuator (SI).
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
@@ -115,14 +115,15 @@ impl BladeState {
             }
             SpoolLock::Hold => Some(*self.lock_latch_m.get_or_insert(self.x_vs_m)),
         };
-        let inp = StepInput {
+        let inp = StepInput::new(
+            p,
             beta_cmd_rad,
             m_a_nm,
-            friction_mps2: valve.friction_mps2.max(0.0),
-            k_u_m_per_v: valve.k_u_m_per_v.unwrap_or(p.k_u_m_per_v),
-            voltage_short: valve.voltage_short,
+            valve.friction_mps2.max(0.0),
+            valve.k_u_m_per_v.unwrap_or(p.k_u_m_per_v),
+            valve.voltage_short,
             locked_at_m,
-        };
+        );
         let mut y = self.y();
         if let Some(x) = locked_at_m {
             y[IX_X] = x;
@@ -165,8 +166,15 @@ impl BladeState {
 
 /// The integrator the parameters select.
 pub fn method_of(p: &HydraulicParams) -> Method {
-    Method::Rk4Fixed {
-        h_max_s: p.substep_max_s,
+    match p.integrator {
+        Kind::Rk4Fixed => Method::Rk4Fixed {
+            h_max_s: p.substep_max_s,
+        },
+        Kind::Bs32Adaptive => Method::Bs32 {
+            rtol: p.rtol,
+            atol: p.atol,
+            h_max_s: p.step_max_s,
+        },
     }
 }
 

@@ -236,14 +236,8 @@ mod tests {
     use crate::actuator::HydraulicConfig;
 
     fn inp(beta_cmd_rad: f64) -> StepInput {
-        StepInput {
-            beta_cmd_rad,
-            m_a_nm: 0.0,
-            friction_mps2: 0.0,
-            k_u_m_per_v: 0.002,
-            voltage_short: false,
-            locked_at_m: None,
-        }
+        let p = HydraulicConfig::default().resolve("a").unwrap();
+        StepInput::new(&p, beta_cmd_rad, 0.0, 0.0, 0.002, false, None)
     }
 
     #[test]

@@ -6,7 +6,7 @@
 //! Owns pure functions of (parameters, per-step inputs, mode, state). It must not change modes,
 //! step time or allocate: event handling lives in `integrate`.
 
-use super::params::HydraulicParams;
+use super::params::{HydraulicParams, PiError};
 
 /// Index of each component in the state vector.
 pub const IX_X: usize = 0;
@@ -24,6 +24,8 @@ pub type Y = [f64; N];
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepInput {
     pub beta_cmd_rad: f64,
+    /// x_p(β_C) (m), eq 8, computed once per interval by [`StepInput::new`] for the PI error.
+    pub x_p_cmd_m: f64,
     pub m_a_nm: f64,
     /// Coulomb friction as a spool acceleration (m/s²).
     pub friction_mps2: f64,
@@ -32,6 +34,39 @@ pub struct StepInput {
     pub voltage_short: bool,
     /// Seized spool at this position (m).
     pub locked_at_m: Option<f64>,
+}
+
+impl StepInput {
+    /// Inputs for one interval (x_p(β_C) filled in from `beta_cmd_rad`).
+    pub fn new(
+        p: &HydraulicParams,
+        beta_cmd_rad: f64,
+        m_a_nm: f64,
+        friction_mps2: f64,
+        k_u_m_per_v: f64,
+        voltage_short: bool,
+        locked_at_m: Option<f64>,
+    ) -> Self {
+        StepInput {
+            beta_cmd_rad,
+            x_p_cmd_m: p.x_p_m(beta_cmd_rad),
+            m_a_nm,
+            friction_mps2,
+            k_u_m_per_v,
+            voltage_short,
+            locked_at_m,
+        }
+    }
+}
+
+/// PI error e (eq 11) from x_p(β) already at hand; the same value as
+/// [`HydraulicParams::pi_error_of`] bit for bit.
+#[inline]
+fn pi_error(p: &HydraulicParams, inp: &StepInput, beta_rad: f64, x_p_m: f64) -> f64 {
+    match p.pi_error {
+        PiError::PistonM => x_p_m - inp.x_p_cmd_m,
+        PiError::PitchRad => inp.beta_cmd_rad - beta_rad,
+    }
 }
 
 /// Discrete modes of one blade, constant within an RK4 step.
@@ -84,7 +119,16 @@ pub fn flows(p: &HydraulicParams, branch: i8, x_vs_m: f64, p_a_pa: f64, p_b_pa: 
 /// PI output before and after the ±u_max saturation (V).
 #[inline]
 pub fn pi_voltage(p: &HydraulicParams, inp: &StepInput, y: &Y) -> (f64, f64, f64) {
-    let e = p.pi_error_of(y[IX_BETA], inp.beta_cmd_rad);
+    let x_p = match p.pi_error {
+        PiError::PistonM => p.x_p_m(y[IX_BETA]),
+        PiError::PitchRad => 0.0,
+    };
+    pi_voltage_with(p, inp, y, x_p)
+}
+
+#[inline]
+fn pi_voltage_with(p: &HydraulicParams, inp: &StepInput, y: &Y, x_p_m: f64) -> (f64, f64, f64) {
+    let e = pi_error(p, inp, y[IX_BETA], x_p_m);
     let u = p.kp * (e + y[IX_Z] / p.ti_s);
     (e, u, u.clamp(-p.u_max_v, p.u_max_v))
 }
@@ -119,9 +163,13 @@ pub fn net_moment_nm(p: &HydraulicParams, inp: &StepInput, y: &Y) -> f64 {
 }
 
 /// The state derivative for fixed modes.
+#[inline]
 pub fn deriv(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> Y {
     let mut dy = [0.0; N];
-    let (e, u_unsat, u_sat) = pi_voltage(p, inp, y);
+    let beta = y[IX_BETA];
+    // One root, one sine and one cosine for x_p, dx_p/dβ and the PI error.
+    let (xp, dxdb) = p.x_p_and_slope_m(beta);
+    let (e, u_unsat, u_sat) = pi_voltage_with(p, inp, y, xp);
     let u = if inp.voltage_short { 0.0 } else { u_sat };
 
     // Spool (eq 1 / eq 17 with stiction), hard stop at ±x_max, or seized (eq 19).
@@ -137,9 +185,6 @@ pub fn deriv(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> Y {
     }
 
     // Pitch (eq 10), or held by an end stop.
-    let beta = y[IX_BETA];
-    let dxdb = p.dx_p_dbeta_m(beta);
-    let xp = p.x_p_m(beta);
     let xp_dot = if mode.pitch_stop == 0 {
         let m = piston_force_n(p, y[IX_PA], y[IX_PB]) * dxdb + inp.m_a_nm;
         dy[IX_BETA] = y[IX_OMEGA];

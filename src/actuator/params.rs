@@ -9,6 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::ConfigError;
+pub use crate::integrate::Kind as IntegratorKind;
 
 /// One bar in pascal.
 pub const PA_PER_BAR: f64 = 1.0e5;
@@ -20,6 +21,16 @@ pub const SUBSTEP_MAX_LIMIT_S: f64 = 0.0008;
 
 /// Default sub-step (s): 25 equal sub-steps per 12.5-ms call.
 pub const SUBSTEP_DEFAULT_S: f64 = 0.0005;
+
+/// Defaults of the adaptive integrator (`integrator = "bs32-adaptive"`), chosen from the
+/// accuracy–cost table in docs/performance.md: relative tolerance, absolute tolerance (in
+/// units of each state's natural scale, see `actuator::integrate::Blade`), largest step (s).
+pub const RTOL_DEFAULT: f64 = 1e-4;
+pub const ATOL_DEFAULT: f64 = 1e-6;
+pub const STEP_MAX_DEFAULT_S: f64 = 0.0125;
+
+/// Upper bound of `step_max_s` (s).
+pub const STEP_MAX_LIMIT_S: f64 = 0.1;
 
 /// Which parameter set the defaults come from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -69,8 +80,17 @@ pub const K_Q_PAPER_GAINS_M2_PER_S_PER_SQRT_BAR: f64 = 0.0640;
 #[serde(deny_unknown_fields, default)]
 pub struct HydraulicConfig {
     pub preset: Preset,
-    /// Largest sub-step (s), 0 < h ≤ 0.0008.
+    /// Largest sub-step (s), 0 < h ≤ 0.0008, of the fixed-step integrator.
     pub substep_max_s: f64,
+    /// `"bs32-adaptive"` (default) or `"rk4-fixed"` (the reference).
+    pub integrator: IntegratorKind,
+    /// Relative tolerance of the adaptive integrator, 0 ≤ rtol ≤ 0.01.
+    pub rtol: Option<f64>,
+    /// Absolute tolerance of the adaptive integrator in units of each state's scale,
+    /// 0 < atol ≤ 0.01.
+    pub atol: Option<f64>,
+    /// Largest step of the adaptive integrator (s), 0 < h ≤ 0.1.
+    pub step_max_s: Option<f64>,
     /// Conditional integration in the spool PI (off: the paper's behaviour).
     pub anti_windup: bool,
     /// Override of the PI error definition (`"piston_m"` | `"pitch_rad"`).
@@ -112,6 +132,10 @@ impl Default for HydraulicConfig {
         HydraulicConfig {
             preset: Preset::Default,
             substep_max_s: SUBSTEP_DEFAULT_S,
+            integrator: IntegratorKind::default(),
+            rtol: None,
+            atol: None,
+            step_max_s: None,
             anti_windup: false,
             pi_error: None,
             p_s_bar: None,
@@ -193,8 +217,13 @@ pub struct HydraulicParams {
     pub kp: f64,
     pub ti_s: f64,
     pub anti_windup: bool,
-    /// Largest sub-step (s).
+    /// Largest sub-step (s) of the fixed-step integrator.
     pub substep_max_s: f64,
+    /// The integrator and the adaptive one's tolerances and largest step (s).
+    pub integrator: IntegratorKind,
+    pub rtol: f64,
+    pub atol: f64,
+    pub step_max_s: f64,
 }
 
 impl HydraulicParams {
@@ -239,6 +268,10 @@ impl HydraulicParams {
             ti_s: 1.0,
             anti_windup: false,
             substep_max_s: SUBSTEP_DEFAULT_S,
+            integrator: IntegratorKind::default(),
+            rtol: RTOL_DEFAULT,
+            atol: ATOL_DEFAULT,
+            step_max_s: STEP_MAX_DEFAULT_S,
         }
     }
 
@@ -255,9 +288,22 @@ impl HydraulicParams {
         self.geom_root(beta_rad) - self.rod_length_m / 2.0
     }
 
+    #[inline]
     fn geom_root(&self, beta_rad: f64) -> f64 {
         let (l, r) = (self.pin_center_m, self.torque_arm_m);
         (l * l + r * r - 2.0 * l * r * (self.alpha0_rad - beta_rad).cos()).sqrt()
+    }
+
+    /// (x_p(β), dx_p/dβ) together (m, m/rad), eqs 8–9, sharing the root and the angle: the
+    /// same values as [`Self::x_p_m`] and [`Self::dx_p_dbeta_m`] bit for bit.
+    #[inline]
+    pub fn x_p_and_slope_m(&self, beta_rad: f64) -> (f64, f64) {
+        let root = self.geom_root(beta_rad);
+        let (l, r) = (self.pin_center_m, self.torque_arm_m);
+        (
+            root - self.rod_length_m / 2.0,
+            -l * r * (self.alpha0_rad - beta_rad).sin() / root,
+        )
     }
 
     /// dx_p/dβ (m/rad) = r_p·g(β) (eq 9); negative over 0…90° with Table 4.
@@ -362,6 +408,17 @@ impl HydraulicConfig {
             0.0,
             0.0,
             SUBSTEP_MAX_LIMIT_S,
+            true,
+        )?;
+        p.integrator = self.integrator;
+        p.rtol = c.range("rtol", self.rtol, RTOL_DEFAULT, 0.0, 0.01, false)?;
+        p.atol = c.range("atol", self.atol, ATOL_DEFAULT, 0.0, 0.01, true)?;
+        p.step_max_s = c.range(
+            "step_max_s",
+            self.step_max_s,
+            STEP_MAX_DEFAULT_S,
+            0.0,
+            STEP_MAX_LIMIT_S,
             true,
         )?;
         p.anti_windup = self.anti_windup;
@@ -652,6 +709,32 @@ mod tests {
         for (c, k) in bad.iter().zip(keys) {
             let e = c.resolve("actuator.hydraulic").unwrap_err();
             assert_eq!(e.key, format!("actuator.hydraulic.{k}"), "{e}");
+        }
+    }
+
+    #[test]
+    fn integrator_keys_are_read_and_checked() {
+        let c: HydraulicConfig = serde_json::from_str(
+            r#"{"integrator":"rk4-fixed","rtol":1e-4,"atol":1e-6,"step_max_s":0.005}"#,
+        )
+        .unwrap();
+        let p = c.resolve("a").unwrap();
+        assert_eq!(p.integrator, IntegratorKind::Rk4Fixed);
+        assert_eq!((p.rtol, p.atol, p.step_max_s), (1e-4, 1e-6, 0.005));
+        let d = HydraulicConfig::default().resolve("a").unwrap();
+        assert_eq!(d.integrator, IntegratorKind::Bs32Adaptive);
+        assert_eq!((d.rtol, d.atol), (RTOL_DEFAULT, ATOL_DEFAULT));
+        assert!(serde_json::from_str::<HydraulicConfig>(r#"{"integrator":"rk45"}"#).is_err());
+        for (json, key) in [
+            (r#"{"rtol":-1e-6}"#, "rtol"),
+            (r#"{"rtol":0.5}"#, "rtol"),
+            (r#"{"atol":0}"#, "atol"),
+            (r#"{"step_max_s":0}"#, "step_max_s"),
+            (r#"{"step_max_s":1.0}"#, "step_max_s"),
+        ] {
+            let c: HydraulicConfig = serde_json::from_str(json).unwrap();
+            let e = c.resolve("actuator.hydraulic").unwrap_err();
+            assert_eq!(e.key, format!("actuator.hydraulic.{key}"), "{e}");
         }
     }
 

@@ -251,4 +251,3 @@ pub fn write_track_csv(path: &Path, rows: &[TrackRow]) -> Result<(), String> {
     }
     w.flush().map_err(io)
 }
-

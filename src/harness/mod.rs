@@ -8,18 +8,20 @@
 //! - [`track`]: the three hydraulic actuators driven by a command series or a step, through
 //!   [`HydraulicPlant`](crate::actuator::HydraulicPlant), the type the DLL's session advances.
 //! - [`presets`]: the Table 7 preset campaign on the stand-alone actuators.
+//! - [`accuracy`]: an integrator setting against a fine fixed-step reference (docs/performance.md).
 //!
 //! Further drivers (the closed-loop `simulate`, fault `campaign`s) go beside these as
 //! `src/harness/<name>.rs`.
 
+pub mod accuracy;
 pub mod io;
 pub mod presets;
 pub mod replay;
 pub mod track;
 
 pub use io::{
-    builtin_trace, read_commands, trace_from_table, write_replay_csv, write_track_csv,
-    CommandRow, Table, TraceRow, BUILTIN_TRACE_GZ,
+    builtin_trace, read_commands, trace_from_table, write_replay_csv, write_track_csv, CommandRow,
+    Table, TraceRow, BUILTIN_TRACE_GZ,
 };
 pub use presets::{preset_campaign, CaseResult};
 pub use replay::{replay, Feedback, Replay, ReplayRow};

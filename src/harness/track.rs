@@ -4,6 +4,7 @@
 
 use crate::actuator::{HydraulicParams, HydraulicPlant};
 use crate::faults::FaultSet;
+use crate::integrate::Stats;
 
 use super::io::CommandRow;
 
@@ -47,6 +48,17 @@ pub fn track(
     iebp_from_s: Option<f64>,
     cmds: &[CommandRow],
 ) -> (Vec<TrackRow>, [f64; 3]) {
+    let (rows, e, _) = track_with_stats(params, faults, iebp_from_s, cmds);
+    (rows, e)
+}
+
+/// [`track`], also returning the integrator counters summed over the three blades.
+pub fn track_with_stats(
+    params: Box<HydraulicParams>,
+    faults: FaultSet,
+    iebp_from_s: Option<f64>,
+    cmds: &[CommandRow],
+) -> (Vec<TrackRow>, [f64; 3], Stats) {
     let c0 = cmds[0];
     let plant = HydraulicPlant::new(
         params,
@@ -59,7 +71,7 @@ pub fn track(
     drive(plant, cmds)
 }
 
-fn drive(mut plant: HydraulicPlant, cmds: &[CommandRow]) -> (Vec<TrackRow>, [f64; 3]) {
+fn drive(mut plant: HydraulicPlant, cmds: &[CommandRow]) -> (Vec<TrackRow>, [f64; 3], Stats) {
     let mut rows = Vec::with_capacity(cmds.len());
     rows.push(sample(&plant, cmds[0].beta_cmd_rad, cmds[0].m_a_nm));
     for w in cmds.windows(2) {
@@ -68,7 +80,11 @@ fn drive(mut plant: HydraulicPlant, cmds: &[CommandRow]) -> (Vec<TrackRow>, [f64
         rows.push(sample(&plant, next.beta_cmd_rad, next.m_a_nm));
     }
     let e = plant.e_iebp_rad2s();
-    (rows, e)
+    let mut s = Stats::default();
+    for b in &plant.bank.blades {
+        s.add(&b.stats);
+    }
+    (rows, e, s)
 }
 
 /// A step of the pitch command from `from_rad` to `to_rad` at t = 0 with M_A = `m_a_nm`:
@@ -124,4 +140,3 @@ pub fn step_metrics(
         .collect();
     crate::actuator::step_metrics(&samples, from_rad, to_rad, u_max_v, sample_s)
 }
-

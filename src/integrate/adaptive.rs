@@ -10,7 +10,8 @@
 //!
 //! Error test: max_j |y₁ − ŷ₁|_j / (atol·scale_j + rtol·max(|y₀_j|, |y₁_j|)) ≤ 1, scale from
 //! [`System::scale`]. New step h·min(5, max(0.2, 0.9·err^(−1/3))). The last step of an interval
-//! is clipped to end on the interval boundary; the proposal is carried to the next interval.
+//! is clipped to end on the interval boundary. Each interval begins after an input change, so
+//! the first step of the next interval tries what this interval's first step proposed.
 //! Events: an accepted step whose end makes an active guard negative is cut at the crossing
 //! located on the same BS32 step of length τ (two new stages per locator iteration), as the
 //! fixed stepper does on RK4.
@@ -68,7 +69,8 @@ fn end_point<S: System<N>, const N: usize>(
     (y1, k2, k3)
 }
 
-/// Advance over `dt_s`. `h_next` carries the step proposal between intervals (0: start at
+/// Advance over `dt_s`. `h_next` carries the first step to try between intervals: the step
+/// the error estimate of this interval's first step proposes for it (0: start at
 /// min(h_max, dt)/16).
 #[allow(clippy::too_many_arguments)]
 pub fn advance<S: System<N>, const N: usize>(
@@ -91,6 +93,10 @@ pub fn advance<S: System<N>, const N: usize>(
     .max(H_MIN_S);
     let mut t = 0.0;
     let mut chained_events = 0u32;
+    // Every interval starts after an input change (a new command), so the step that suits
+    // the start of this one is the best first try for the next, rather than the proposal
+    // left at the smooth end of this one.
+    let mut h_first: Option<f64> = None;
     make_consistent(sys, mode, y);
     let mut k1 = sys.deriv(mode, y);
     stats.rhs_evals += 1;
@@ -123,7 +129,7 @@ pub fn advance<S: System<N>, const N: usize>(
         if err > 1.0 && h > H_MIN_S {
             stats.rejected += 1;
             let fac = if err.is_finite() {
-                (0.9 * err.powf(-1.0 / 3.0)).max(0.2)
+                (0.9 / err.cbrt()).max(0.2)
             } else {
                 0.2
             };
@@ -151,10 +157,13 @@ pub fn advance<S: System<N>, const N: usize>(
             None
         };
         let fac = if err > 0.0 {
-            (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 5.0)
+            (0.9 / err.cbrt()).clamp(0.2, 5.0)
         } else {
             5.0
         };
+        if h_first.is_none() {
+            h_first = Some((h * fac).clamp(H_MIN_S, ctl.h_max_s));
+        }
         match best {
             None => {
                 *y = y1;
@@ -200,6 +209,6 @@ pub fn advance<S: System<N>, const N: usize>(
             }
         }
     }
-    *h_next = h_try;
+    *h_next = h_first.unwrap_or(h_try);
     Ok(())
 }

@@ -47,13 +47,17 @@ pub fn earliest_crossing<S: System<N>, const N: usize>(
 ) -> Option<(f64, usize)> {
     let mut best: Option<(f64, usize)> = None;
     for i in 0..S::GUARDS {
-        let Some(g0) = sys.guard(mode, i, y0) else {
-            continue;
-        };
+        // The end first: a guard still ≥ 0 there needs no value at the start.
         let Some(g1) = sys.guard(mode, i, y1) else {
             continue;
         };
-        if g0 >= 0.0 && g1 < 0.0 {
+        if g1 >= 0.0 || g1.is_nan() {
+            continue;
+        }
+        let Some(g0) = sys.guard(mode, i, y0) else {
+            continue;
+        };
+        if g0 >= 0.0 {
             let (tau, iters) = locate(h, g0, g1, |t| sys.guard(mode, i, &trial(t)));
             stats.locate_iters += u64::from(iters);
             if best.is_none_or(|(t, _)| tau < t) {

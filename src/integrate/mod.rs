@@ -52,6 +52,18 @@ pub trait System<const N: usize> {
     }
 }
 
+/// Which stepper the configuration names (`actuator.hydraulic.integrator`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Kind {
+    /// Fixed-step classical RK4, the reference.
+    #[serde(rename = "rk4-fixed")]
+    Rk4Fixed,
+    /// Bogacki–Shampine 3(2) with error control.
+    #[default]
+    #[serde(rename = "bs32-adaptive")]
+    Bs32Adaptive,
+}
+
 /// Which stepper, with its parameters (validated by the configuration).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Method {
@@ -84,6 +96,19 @@ pub struct Stats {
     pub event_cap_hits: u64,
     /// Adaptive steps accepted at the minimum step size although the error test failed.
     pub forced_min_steps: u64,
+}
+
+impl Stats {
+    /// Add another trajectory's counters.
+    pub fn add(&mut self, o: &Stats) {
+        self.steps += o.steps;
+        self.rejected += o.rejected;
+        self.rhs_evals += o.rhs_evals;
+        self.events += o.events;
+        self.locate_iters += o.locate_iters;
+        self.event_cap_hits += o.event_cap_hits;
+        self.forced_min_steps += o.forced_min_steps;
+    }
 }
 
 /// What an integrator can report.
