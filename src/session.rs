@@ -12,7 +12,9 @@
 //!    β_C(t_{k−1}) and this call's M_A, with each interval split at fault onsets and ends;
 //! 4. run the baseline controller on the measured pitch: the host's (ideal) or the actuator's
 //!    actual angle β(t_k) (hydraulic);
-//! 5. write records 42–44: the new command (ideal) or the actual angle β(t_k) (hydraulic), so a
+//! 5. check every demand (records 42–47) is a finite float32 (else report
+//!    [`CallError::NonFinite`] and write nothing, log nothing);
+//!    write records 42–44: the new command (ideal) or the actual angle β(t_k) (hydraulic), so a
 //!    host with `PitchDOF = False` applies the actuator's angle; the command issued at t_k acts
 //!    on the actuator over the next interval (one-interval delay);
 //! 6. append a log row.
@@ -53,7 +55,8 @@ pub enum CallError {
         previous_s: f64,
         now_s: f64,
     },
-    /// The model produced a non-finite demand (never expected; reported rather than sent).
+    /// A demand (records 42–47) is not a finite float32 (never expected; reported rather than
+    /// sent: no record is written).
     NonFinite {
         what: &'static str,
         time_s: f64,
@@ -77,7 +80,7 @@ impl std::fmt::Display for CallError {
             ),
             CallError::NonFinite { what, time_s } => write!(
                 f,
-                "internal error at t = {time_s} s: the {what} became non-finite; no demand was written"
+                "internal error at t = {time_s} s: the {what} became non-finite (as the host's float32); no demand was written"
             ),
         }
     }
@@ -175,6 +178,7 @@ impl Session {
             log,
         };
         let out = s.outputs(&d);
+        check_demands(&out, inp.time_s).map_err(|e| e.to_string())?;
         swap.write_outputs(&out);
         s.log_row(&inp, &d, m_a);
         Ok((
@@ -247,9 +251,10 @@ impl Session {
             gen_speed_radps: inp.gen_speed_radps,
             pitch_rad: measured,
         });
+        let out = self.outputs(&d);
+        check_demands(&out, inp.time_s)?;
         self.command_rad = d.pitch_rad;
         self.last_time_s = inp.time_s;
-        let out = self.outputs(&d);
         swap.write_outputs(&out);
         self.log_row(&inp, &d, m_a);
         Ok(CallOk {
@@ -298,6 +303,29 @@ impl Session {
             Plant::Hydraulic(h) => Some(h.e_iebp_rad2s()),
         }
     }
+}
+
+/// Every demand (records 42–47) as the host will read it, a float32, must be finite: a value
+/// that is NaN, infinite or beyond the float32 range is reported and no record is written.
+/// Records 45 (= 42) and 46 (0) follow from the checked values.
+fn check_demands(out: &CallOutputs, time_s: f64) -> Result<(), CallError> {
+    const PITCH: [&str; 3] = [
+        "pitch demand of blade 1 (record 42)",
+        "pitch demand of blade 2 (record 43)",
+        "pitch demand of blade 3 (record 44)",
+    ];
+    for (what, v) in PITCH.iter().zip(out.pitch_rad) {
+        if !(v as f32).is_finite() {
+            return Err(CallError::NonFinite { what, time_s });
+        }
+    }
+    if !(out.gen_torque_nm as f32).is_finite() {
+        return Err(CallError::NonFinite {
+            what: "generator torque demand (record 47)",
+            time_s,
+        });
+    }
+    Ok(())
 }
 
 /// The default log path: `log.path`, else `<avcOUTNAME>.hydropitch.out`, else
@@ -365,4 +393,87 @@ fn blade_rows(plant: &HydraulicPlant, m_a_nm: [f64; 3]) -> [BladeRow; 3] {
         };
     }
     rows
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+
+    const SENTINEL: f32 = 777.0;
+
+    /// An ideal-actuator turbine after a good status-0 call, on a host array `data`.
+    fn started(data: &mut [f32]) -> Session {
+        let f = Path::new("test.json");
+        let r = Config::from_json(
+            r#"{"actuator": {"model": "ideal"}, "log": {"enabled": false}}"#,
+            f,
+        )
+        .unwrap()
+        .resolve(f)
+        .unwrap();
+        data[0] = 0.0; // status
+        data[2] = 0.0125; // DT
+        data[3] = 0.1;
+        data[32] = 0.1;
+        data[33] = 0.1;
+        data[19] = 122.9; // generator speed
+        data[60] = 3.0; // blades
+        let mut swap = Swap::new(data);
+        Session::start(r, "t", f, &mut swap).unwrap().0
+    }
+
+    /// A status-1 call at t = 0.0125 s with records 35–48 preset to a sentinel.
+    fn call(s: &mut Session, data: &mut [f32]) -> Result<CallOk, CallError> {
+        data[0] = 1.0;
+        data[1] = 0.0125;
+        for v in &mut data[34..48] {
+            *v = SENTINEL;
+        }
+        s.step(&mut Swap::new(data))
+    }
+
+    fn untouched(data: &[f32]) {
+        for (i, v) in data[34..48].iter().enumerate() {
+            assert_eq!(*v, SENTINEL, "record {} was written", i + 35);
+        }
+    }
+
+    #[test]
+    fn a_non_finite_pitch_demand_is_reported_and_nothing_is_written() {
+        let mut data = vec![0.0f32; 200];
+        let mut s = started(&mut data);
+        // Hold the pitch controller's command (no update due) and make blade 2's non-finite.
+        s.controller.pitch.last_time_pc_s = f64::INFINITY;
+        s.controller.pitch.pitch_cmd_rad[1] = f64::NAN;
+        let e = call(&mut s, &mut data).unwrap_err();
+        assert!(
+            matches!(e, CallError::NonFinite { what, .. } if what.contains("record 43")),
+            "{e}"
+        );
+        untouched(&data);
+    }
+
+    #[test]
+    fn a_torque_demand_beyond_float32_is_reported_and_nothing_is_written() {
+        let mut data = vec![0.0f32; 200];
+        let mut s = started(&mut data);
+        // Finite in f64, infinite as the host's float32 record.
+        s.controller.torque.last_time_vs_s = f64::INFINITY;
+        s.controller.torque.last_gen_torque_nm = 1e39;
+        let e = call(&mut s, &mut data).unwrap_err();
+        assert!(
+            matches!(e, CallError::NonFinite { what, .. } if what.contains("record 47")),
+            "{e}"
+        );
+        untouched(&data);
+    }
+
+    #[test]
+    fn finite_demands_are_written() {
+        let mut data = vec![0.0f32; 200];
+        let mut s = started(&mut data);
+        call(&mut s, &mut data).unwrap();
+        assert!(data[41..47].iter().all(|v| v.is_finite() && *v != SENTINEL));
+    }
 }
