@@ -117,8 +117,6 @@ pub struct Fault {
     pub effect: FaultEffect,
     pub t_on_s: f64,
     pub t_off_s: f64,
-    /// The name a user would recognise (`VSL-`, or the kind for custom magnitudes).
-    pub label: [u8; 8],
 }
 
 /// Spool position (m) of the `VSL+` / `VSL-` presets. The paper gives no number (§3.1, Figure
@@ -148,12 +146,53 @@ pub struct FaultLimits {
     pub max_drive_mps2: f64,
 }
 
-fn label_bytes(s: &str) -> [u8; 8] {
-    let mut b = [0u8; 8];
-    for (d, c) in b.iter_mut().zip(s.bytes()) {
-        *d = c;
+/// A fault's kind and magnitude as given (by a preset or by `kind` and its key), before
+/// validation.
+#[derive(Clone, Copy, Debug)]
+enum Spec {
+    Friction(f64),
+    Spool(SpoolSpec),
+    Gain(f64),
+    Short,
+}
+
+impl Spec {
+    /// The magnitude checks every fault gets. An error is the magnitude key, its value and
+    /// what was expected.
+    fn validate(self, limits: &FaultLimits) -> Result<FaultEffect, (&'static str, String, String)> {
+        match self {
+            Spec::Friction(f) => {
+                if !f.is_finite() || f < 0.0 || f >= limits.max_drive_mps2 {
+                    return Err(("friction_mps2", f.to_string(), format!("friction must be >= 0 and below the solenoid's maximum drive {:.1} m/s² (at or above it the spool is seized: use VSL)", limits.max_drive_mps2)));
+                }
+                Ok(FaultEffect::Friction { friction_mps2: f })
+            }
+            Spec::Spool(SpoolSpec::Word(HoldWord::Hold)) => {
+                Ok(FaultEffect::SpoolLock(SpoolLock::Hold))
+            }
+            Spec::Spool(SpoolSpec::Position(x)) => {
+                if !x.is_finite() || x.abs() > limits.spool_max_m {
+                    return Err((
+                        "spool_m",
+                        x.to_string(),
+                        format!("spool position must lie within ±{} m", limits.spool_max_m),
+                    ));
+                }
+                Ok(FaultEffect::SpoolLock(SpoolLock::At(x)))
+            }
+            Spec::Gain(k) => {
+                if !k.is_finite() || k <= 0.0 {
+                    return Err((
+                        "k_u_m_per_v",
+                        k.to_string(),
+                        "voltage gain must be finite and > 0 (use VCS for zero voltage)".into(),
+                    ));
+                }
+                Ok(FaultEffect::VoltageGain { k_u_m_per_v: k })
+            }
+            Spec::Short => Ok(FaultEffect::VoltageShort),
+        }
     }
-    b
 }
 
 /// All faults of one turbine, validated.
@@ -201,7 +240,8 @@ impl FaultSet {
                 ("spool_m", e.spool_m.is_some(), FaultKind::Vsl),
                 ("k_u_m_per_v", e.k_u_m_per_v.is_some(), FaultKind::Vwv),
             ];
-            let (effect, label) = match (&e.kind, &e.preset) {
+            // 1. Resolve the entry to a kind and magnitude: a preset's, or `kind` with its key.
+            let (spec, preset) = match (&e.kind, &e.preset) {
                 (Some(_), Some(p)) => {
                     return Err(ConfigError::new(
                         key("preset"),
@@ -234,13 +274,13 @@ impl FaultSet {
                             format!("a preset fixes its magnitude; remove `{k}` or use `kind`"),
                         ));
                     }
-                    let effect = match kind {
-                        FaultKind::Vef => FaultEffect::Friction { friction_mps2: mag },
-                        FaultKind::Vsl => FaultEffect::SpoolLock(SpoolLock::At(mag)),
-                        FaultKind::Vwv => FaultEffect::VoltageGain { k_u_m_per_v: mag },
-                        FaultKind::Vcs => FaultEffect::VoltageShort,
+                    let spec = match kind {
+                        FaultKind::Vef => Spec::Friction(mag),
+                        FaultKind::Vsl => Spec::Spool(SpoolSpec::Position(mag)),
+                        FaultKind::Vwv => Spec::Gain(mag),
+                        FaultKind::Vcs => Spec::Short,
                     };
-                    (effect, name.to_string())
+                    (spec, Some(name))
                 }
                 (Some(kind), None) => {
                     for (k, set, owner) in magnitude_keys {
@@ -256,69 +296,40 @@ impl FaultSet {
                             ));
                         }
                     }
-                    let effect = match kind {
-                        FaultKind::Vef => {
-                            let f = e.friction_mps2.ok_or_else(|| {
-                                ConfigError::new(
-                                    key("friction_mps2"),
-                                    "(missing)",
-                                    "a VEF fault needs its friction in m/s²",
-                                )
-                            })?;
-                            if !f.is_finite() || f < 0.0 || f >= limits.max_drive_mps2 {
-                                return Err(ConfigError::new(key("friction_mps2"), f, format!("friction must be >= 0 and below the solenoid's maximum drive {:.1} m/s² (at or above it the spool is seized: use VSL)", limits.max_drive_mps2)));
-                            }
-                            FaultEffect::Friction { friction_mps2: f }
-                        }
-                        FaultKind::Vsl => match e.spool_m {
-                            None => {
-                                return Err(ConfigError::new(
-                                    key("spool_m"),
-                                    "(missing)",
-                                    "a VSL fault needs `spool_m`: a position in m or \"hold\"",
-                                ))
-                            }
-                            Some(SpoolSpec::Word(HoldWord::Hold)) => {
-                                FaultEffect::SpoolLock(SpoolLock::Hold)
-                            }
-                            Some(SpoolSpec::Position(x)) => {
-                                if !x.is_finite() || x.abs() > limits.spool_max_m {
-                                    return Err(ConfigError::new(
-                                        key("spool_m"),
-                                        x,
-                                        format!(
-                                            "spool position must lie within ±{} m",
-                                            limits.spool_max_m
-                                        ),
-                                    ));
-                                }
-                                FaultEffect::SpoolLock(SpoolLock::At(x))
-                            }
-                        },
-                        FaultKind::Vwv => {
-                            let k = e.k_u_m_per_v.ok_or_else(|| {
-                                ConfigError::new(
-                                    key("k_u_m_per_v"),
-                                    "(missing)",
-                                    "a VWV fault needs its voltage gain in m/V",
-                                )
-                            })?;
-                            if !k.is_finite() || k <= 0.0 {
-                                return Err(ConfigError::new(key("k_u_m_per_v"), k, "voltage gain must be finite and > 0 (use VCS for zero voltage)"));
-                            }
-                            FaultEffect::VoltageGain { k_u_m_per_v: k }
-                        }
-                        FaultKind::Vcs => FaultEffect::VoltageShort,
+                    let missing = |k: &str, what: &str| {
+                        ConfigError::new(key(k), "(missing)", format!("a {} fault needs {what}", kind.name()))
                     };
-                    (effect, kind.name().to_string())
+                    let spec = match kind {
+                        FaultKind::Vef => Spec::Friction(
+                            e.friction_mps2
+                                .ok_or_else(|| missing("friction_mps2", "its friction in m/s²"))?,
+                        ),
+                        FaultKind::Vsl => Spec::Spool(e.spool_m.ok_or_else(|| {
+                            missing("spool_m", "`spool_m`: a position in m or \"hold\"")
+                        })?),
+                        FaultKind::Vwv => Spec::Gain(
+                            e.k_u_m_per_v
+                                .ok_or_else(|| missing("k_u_m_per_v", "its voltage gain in m/V"))?,
+                        ),
+                        FaultKind::Vcs => Spec::Short,
+                    };
+                    (spec, None)
                 }
             };
+            // 2. One validation of the magnitude, whichever way it was given.
+            let effect = spec.validate(limits).map_err(|(k, value, reason)| match preset {
+                Some(name) => ConfigError::new(
+                    key("preset"),
+                    format!("\"{name}\""),
+                    format!("the preset's {k} = {value}: {reason}"),
+                ),
+                None => ConfigError::new(key(k), value, reason),
+            })?;
             let f = Fault {
                 blade: (e.blade - 1) as usize,
                 effect,
                 t_on_s: e.t_on_s,
                 t_off_s,
-                label: label_bytes(&label),
             };
             for (j, g) in faults.iter().enumerate() {
                 let g: &Fault = g;
@@ -551,5 +562,54 @@ mod tests {
         assert_eq!(e.key, "faults[0].friction_mps2");
         let e = err(r#"[{"blade": 1, "t_on_s": 1}]"#);
         assert_eq!(e.key, "faults[0].kind");
+    }
+
+    #[test]
+    fn presets_get_the_same_magnitude_checks_as_custom_faults() {
+        // A slow solenoid: maximum drive 100 m/s², below VEF-M3's 260 m/s².
+        let slow = FaultLimits {
+            spool_max_m: 0.02,
+            max_drive_mps2: 100.0,
+        };
+        let entries = |json: &str| -> Vec<FaultEntry> { serde_json::from_str(json).unwrap() };
+        let custom = FaultSet::from_entries(
+            &entries(r#"[{"blade": 1, "kind": "VEF", "friction_mps2": 260, "t_on_s": 1}]"#),
+            &slow,
+        )
+        .unwrap_err();
+        assert_eq!(custom.key, "faults[0].friction_mps2");
+        let preset = FaultSet::from_entries(
+            &entries(r#"[{"blade": 1, "preset": "VEF-M3", "t_on_s": 1}]"#),
+            &slow,
+        )
+        .unwrap_err();
+        assert_eq!(
+            (preset.key.as_str(), preset.value.as_str()),
+            ("faults[0].preset", "\"VEF-M3\"")
+        );
+        assert!(preset.reason.contains("maximum drive"), "{preset}");
+        // VEF-M1 (45 m/s²) stays below that drive.
+        FaultSet::from_entries(
+            &entries(r#"[{"blade": 1, "preset": "VEF-M1", "t_on_s": 1}]"#),
+            &slow,
+        )
+        .unwrap();
+    }
+
+    #[test]
+    fn a_vsl_preset_beyond_the_spool_travel_is_rejected_not_clamped() {
+        let short = FaultLimits {
+            spool_max_m: 0.004,
+            max_drive_mps2: 397.62,
+        };
+        for name in ["VSL+", "VSL-"] {
+            let e: Vec<FaultEntry> = serde_json::from_str(&format!(
+                r#"[{{"blade": 2, "preset": "{name}", "t_on_s": 1}}]"#
+            ))
+            .unwrap();
+            let err = FaultSet::from_entries(&e, &short).unwrap_err();
+            assert_eq!(err.key, "faults[0].preset", "{err}");
+            assert!(err.reason.contains("0.004"), "{err}");
+        }
     }
 }
