@@ -295,14 +295,6 @@ impl Session {
     pub fn log_path(&self) -> Option<&Path> {
         self.log.as_ref().map(|l| l.path())
     }
-
-    /// e_IEBP per blade so far (hydraulic), rad²·s.
-    pub fn e_iebp_rad2s(&self) -> Option<[f64; 3]> {
-        match &self.plant {
-            Plant::Ideal => None,
-            Plant::Hydraulic(h) => Some(h.e_iebp_rad2s()),
-        }
-    }
 }
 
 /// Every demand (records 42–47) as the host will read it, a float32, must be finite: a value

@@ -194,20 +194,4 @@ impl HydraulicBank {
             self.blades[2].beta_rad,
         ]
     }
-
-    /// Piston positions x_p(β) (m), eq 8, for a logger.
-    pub fn x_p_m(&self, p: &HydraulicParams) -> [f64; 3] {
-        [
-            p.x_p_m(self.blades[0].beta_rad),
-            p.x_p_m(self.blades[1].beta_rad),
-            p.x_p_m(self.blades[2].beta_rad),
-        ]
-    }
-
-    /// Reset the e_IEBP accumulators (eq 22) to zero.
-    pub fn reset_sq_err(&mut self) {
-        for b in self.blades.iter_mut() {
-            b.sq_err_integral_rad2s = 0.0;
-        }
-    }
 }

@@ -3,7 +3,7 @@
 //! the cylinder geometry of eq 8–9.
 //!
 //! Owns only parameter values and pure geometry functions of them. It must not hold state,
-//! integrate anything, or read files; the PI gains are obtained by calling [`super::tune`]
+//! integrate anything, or read files; the PI gains are obtained by calling [`super::tune()`]
 //! once during [`HydraulicConfig::resolve`].
 
 use serde::{Deserialize, Serialize};
@@ -54,7 +54,7 @@ impl PiError {
     }
 }
 
-/// k_q of Table 3 (m²/s/√bar): q [m³/s] = k_q · x_vs [m] · √(Δp [bar]).
+/// k_q of Table 3 (m²/s/√bar): q (m³/s) = k_q · x_vs (m) · √(Δp (bar)).
 pub const K_Q_TABLE3_M2_PER_S_PER_SQRT_BAR: f64 = 0.0233;
 
 /// k_q of the paper-gains preset (m²/s/√bar). The loop gain of the linearised plant is
@@ -165,7 +165,7 @@ pub struct HydraulicParams {
     /// Dead volumes (m³) of eq 6.
     pub v_a0_m3: f64,
     pub v_b0_m3: f64,
-    /// Valve flow gain in SI: q [m³/s] = k_q · x_vs [m] · √(Δp [Pa]).
+    /// Valve flow gain in SI: q (m³/s) = k_q · x_vs (m) · √(Δp (Pa)).
     pub k_q_m2_per_s_per_sqrt_pa: f64,
     /// Half-width δ of the regularised signed square root (Pa).
     pub sqrt_reg_pa: f64,

@@ -1,4 +1,4 @@
-//! The NREL 5-MW baseline controller's parameters (SPEC §2), as f64 copies of the float32
+//! The NREL 5-MW baseline controller's parameters, as f64 copies of the float32
 //! values the Fortran uses, plus the gate and interval constants.
 //!
 //! Owns only compile-time constants; it holds no state and must not compute anything that
@@ -7,8 +7,8 @@
 //!
 //! Every constant is written as `<literal>_f32 as f64`: the literal is the one in NREL's
 //! source (F7 lines cited per item), rounded to float32 as the `REAL(4), PARAMETER` is, then
-//! widened exactly. This keeps an f64 implementation within the SPEC §8 tolerances of the
-//! float32 original.
+//! widened exactly. This keeps an f64 implementation within the replay tolerances of the
+//! float32 original (2e-5 rad, 0.5 N·m; `docs/controller.md`).
 
 /// Corner frequency of the generator-speed low-pass filter, 0.25 Hz (rad/s). F7:31, R:56.
 // NREL's literal 1.570796 (float32 1.57079601), deliberately not π/2 (float32 1.57079637).
@@ -23,7 +23,7 @@ pub const ONE_PLUS_EPS: f64 = 1.0 + f32::EPSILON as f64;
 /// 0.00125 s is the value of F7 and F7b (FAST v7, both OC3-Hywind and onshore 5MW, F7:43),
 /// V8-OC3 and R. It is used here for **both** variants. Note that the later 5MW copies V8 and
 /// R5 use 0.000125 s (R5:70); with those the first call's pitch step and integral increment
-/// are ten times smaller (SPEC §7), which is not reproduced here.
+/// are ten times smaller, which is not reproduced here.
 pub const PC_DT_S: f64 = 0.00125_f32 as f64;
 
 /// Torque-controller update interval (s); equal to [`PC_DT_S`] (F7:62, R:87), with the same
@@ -76,8 +76,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn constants_equal_the_float32_values_listed_in_spec_section_2() {
-        // SPEC §2 "Float32 values, as the code uses them" (9 significant digits).
+    fn constants_equal_the_float32_values_of_nrels_parameters() {
+        // The float32 values of NREL's `REAL(4), PARAMETER`s, to 9 significant digits.
         let cases = [
             (PC_KP_OC3_S, 0.00627560401),
             (PC_KI_OC3, 0.000896514917),

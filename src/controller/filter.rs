@@ -1,4 +1,4 @@
-//! The generator-speed low-pass filter (SPEC §5.6, F7:323–328, R:338–343): a first-order
+//! The generator-speed low-pass filter (F7:323–328, R:338–343): a first-order
 //! exponential smoother whose step is the time since the previous call.
 //!
 //! Owns the filtered speed and the time of the previous call (`LastTime`). It runs on every
@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::constants::CORNER_FREQ_RADPS;
 
-/// Smoothing factor α = e^(−ωc·Δt) for a step of `dt_s` seconds (SPEC §5.6).
+/// Smoothing factor α = e^(−ωc·Δt) for a step of `dt_s` seconds.
 pub fn alpha(dt_s: f64) -> f64 {
     (-dt_s * CORNER_FREQ_RADPS).exp()
 }
@@ -30,7 +30,7 @@ impl SpeedFilter {
     }
 
     /// One main-block call: `GenSpeedF = (1−α)·GenSpeed + α·GenSpeedF` with
-    /// α = e^((LastTime − Time)·ωc), then `LastTime = Time` (SPEC §5.6, §5.11; F7:492).
+    /// α = e^((LastTime − Time)·ωc), then `LastTime = Time` (F7:492).
     /// Returns the new filtered speed (rad/s).
     pub fn update(&mut self, time_s: f64, gen_speed_radps: f64) -> f64 {
         // Written as in F7:325 (EXP((LastTime - Time)*CornerFreq)).
@@ -47,8 +47,7 @@ mod tests {
 
     #[test]
     fn alpha_at_host_step_12p5ms_is_0p980556548() {
-        // SPEC §5.6.
-        // The SPEC value is the float32 result; f64 agrees to well within one float32 ulp.
+        // The reference value is NREL's float32 result; f64 agrees to well within one float32 ulp.
         assert!((alpha(0.0125) - 0.980556548).abs() < 3e-8);
         assert_eq!(alpha(0.0), 1.0);
     }

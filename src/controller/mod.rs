@@ -2,20 +2,20 @@
 //! OC3-Hywind changes (Jonkman 2010, NREL/TP-500-47535): generator-speed filter, five-region
 //! torque law, gain-scheduled PI collective pitch with integral saturation, rate and angle
 //! limits, update-interval gating and first-call initialisation, reproduced as NREL's
-//! compiled FAST v7 Fortran (`DISCON_OC3Hywind.f90`, "F7") behaves (SPEC §5).
+//! compiled FAST v7 Fortran (`DISCON_OC3Hywind.f90`, "F7") behaves.
 //!
 //! Owns only controller state, split by block: [`filter::SpeedFilter`],
 //! [`torque::TorqueController`], [`pitch::PitchController`]; [`BaselineController`] composes
-//! them in the Fortran order (filter → torque → pitch, SPEC §5.6–§5.11). It knows nothing of
+//! them in the Fortran order (filter → torque → pitch). It knows nothing of
 //! avrSWAP, status −1, files, messages or the actuator, allocates nothing, does no I/O and
 //! has no globals.
 //!
-//! Numerics (SPEC §8): internals are f64; inputs are float32 host values widened exactly;
+//! Numerics: internals are f64; inputs are float32 host values widened exactly;
 //! constants are the float32 values of NREL's `REAL(4), PARAMETER`s ([`constants`]).
 //! Replaying the FAST v7 reference trace (`fixtures/nrel-baseline/above_rated_600s.*`, 48 001
 //! calls) gives max deviations of 2.5e-7 rad pitch / 8.4e-4 N·m torque with file pitch fed
 //! back (`csvpitch`, [`RateLimitFrom::Measured`]) and 5.5e-7 rad / 0.19 N·m with own demands
-//! fed back (`echopitch`, either base), against SPEC §8 tolerances of 2e-5 rad / 0.5 N·m.
+//! fed back (`echopitch`, either base), against tolerances of 2e-5 rad / 0.5 N·m.
 
 pub mod constants;
 pub mod filter;
@@ -57,7 +57,7 @@ impl Variant {
     }
 }
 
-/// Where the per-blade pitch-rate limit starts from (SPEC §5.9, §7, §10.1).
+/// Where the per-blade pitch-rate limit starts from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum RateLimitFrom {
     /// From the previous command PitCom(K), then clamped to [PC_MinPit, PC_MaxPit] after the
@@ -108,7 +108,7 @@ pub struct BaselineController {
     pub pitch: PitchController,
 }
 
-/// The update gate `Time·OnePlusEps − LastTimeXX ≥ XX_DT` (F7:340, F7:405; SPEC §5.7, §5.9).
+/// The update gate `Time·OnePlusEps − LastTimeXX ≥ XX_DT` (F7:340, F7:405).
 fn interval_elapsed(time_s: f64, last_update_s: f64, dt_s: f64) -> bool {
     time_s * constants::ONE_PLUS_EPS - last_update_s >= dt_s
 }
@@ -129,10 +129,10 @@ impl BaselineController {
     /// Status-0 call: initialise from the measurements and run the first update, exactly as
     /// NREL's code does (ElapTime = PC_DT on this call). Re-initialises fully when called again.
     ///
-    /// SPEC §5.2 (F7:151–158, 271–278): derived constants and gains from `self.variant`;
+    /// F7:151–158, 271–278: derived constants and gains from `self.variant`;
     /// filtered speed = measured speed; commands = measured pitch; integral =
     /// θ₁/(GK·PC_KI) from blade 1's measured pitch; `LastTimePC/VS = Time − PC_DT/VS_DT`.
-    /// Then the main block (§5.6–§5.11) with the torque not rate limited (F7:371). The
+    /// Then the main block with the torque not rate limited (F7:371). The
     /// returned demands are this call's outputs (records 42–45 and 47 on status 0).
     pub fn initialise(&mut self, m: &Measurements) -> Demands {
         self.filter.initialise(m.time_s, m.gen_speed_radps);
@@ -143,7 +143,7 @@ impl BaselineController {
 
     /// Status ≥ 1 call.
     ///
-    /// SPEC §5.6–§5.11: the filter runs on every call; torque and pitch update only when at
+    /// The filter runs on every call; torque and pitch update only when at
     /// least VS_DT / PC_DT has passed since their last update and hold otherwise.
     pub fn step(&mut self, m: &Measurements) -> Demands {
         self.main_block(m, false)
@@ -155,7 +155,7 @@ impl BaselineController {
         self.torque.law.torque_nm(gen_speed_f_radps, pitch_cmd1_rad)
     }
 
-    /// Filter → torque (with blade 1's *previous* command, SPEC §10.6) → pitch.
+    /// Filter → torque (with blade 1's *previous* command) → pitch.
     fn main_block(&mut self, m: &Measurements, first_call: bool) -> Demands {
         let speed_f = self.filter.update(m.time_s, m.gen_speed_radps);
         let gen_torque_nm =
@@ -262,7 +262,7 @@ mod tests {
             }
             prev = d;
         }
-        // 1.5 ms ≥ 1.25 ms after the previous update: calls 3, 6, 9, … (SPEC §10.3).
+        // 1.5 ms ≥ 1.25 ms after the previous update: calls 3, 6, 9, ….
         assert_eq!(updates, (1..=10).map(|k| 3 * k).collect::<Vec<_>>());
     }
 
@@ -290,7 +290,7 @@ mod tests {
             }
             max_gap
         };
-        // MaxRat·Δt = 0.00175 rad at Δt = 0.0125 s (SPEC §7), Δt jittering with float32 time.
+        // MaxRat·Δt = 0.00175 rad at Δt = 0.0125 s, Δt jittering with float32 time.
         assert!(run(RateLimitFrom::Measured) <= 0.00175);
         // With Command the stuck blade's command integrates freely: far above 0.1 rad.
         assert!(run(RateLimitFrom::Command) > 0.02);

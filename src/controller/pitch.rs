@@ -1,4 +1,4 @@
-//! The gain-scheduled PI collective-pitch controller (SPEC §5.2, §5.9, §5.10; F7:271–274,
+//! The gain-scheduled PI collective-pitch controller (F7:271–274,
 //! F7:403–484): gain schedule, integral with saturation of the integral state, collective
 //! angle limits, per-blade rate limit and the update-interval gate.
 //!
@@ -58,7 +58,7 @@ impl PitchController {
         self.last_time_pc_s = time_s - PC_DT_S;
     }
 
-    /// One main-block call (SPEC §5.9). If at least PC_DT has passed since the last update:
+    /// One main-block call. If at least PC_DT has passed since the last update:
     /// PI on filtered speed with GK from blade 1's previous command, integral clamped to
     /// [PC_MinPit, PC_MaxPit]/(GK·KI), collective demand clamped to [PC_MinPit, PC_MaxPit],
     /// then per blade a ±PC_MaxRat rate limit from `rate_limit_from`'s base:

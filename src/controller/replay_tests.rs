@@ -1,13 +1,13 @@
 //! Replays of the FAST v7 OC3-Hywind reference trace (`fixtures/nrel-baseline/`, produced by
 //! NREL's compiled Fortran) through [`BaselineController`] directly, in both pitch-feedback
-//! modes (SPEC §7, fixtures/README.md).
+//! modes (fixtures/README.md).
 //!
 //! Owns only test code: it reads the gzipped fixtures through the harness's table reader and
 //! must not read anything outside `fixtures/` nor go through the DLL layers.
 
 use super::*;
 
-/// SPEC §8 suggested oracle tolerances for an f64 implementation.
+/// Tolerances for an f64 implementation against the float32 original (`docs/controller.md`).
 const PITCH_TOL_RAD: f64 = 2e-5;
 const TORQUE_TOL_NM: f64 = 0.5;
 
@@ -121,7 +121,7 @@ fn replay_echopitch_measured_base_matches_fast_v7_within_tolerance() {
 
 #[test]
 fn replay_echopitch_command_base_matches_fast_v7_within_tolerance() {
-    // With an ideal actuator the two rate-limit bases coincide (SPEC §7).
+    // With an ideal actuator the two rate-limit bases coincide.
     replay(
         true,
         RateLimitFrom::Command,

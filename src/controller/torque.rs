@@ -1,4 +1,4 @@
-//! The variable-speed generator-torque controller (SPEC §3, §5.7, §5.8; F7:151–158,
+//! The variable-speed generator-torque controller (F7:151–158,
 //! F7:338–393): the five-region torque–speed law, the maximum-torque clamp, the torque-rate
 //! limit and the update-interval gate.
 //!
@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::constants::*;
 use super::{interval_elapsed, Variant};
 
-/// Which part of the torque–speed curve applies (SPEC §5.7).
+/// Which part of the torque–speed curve applies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Region {
     /// Below cut-in speed: zero torque.
@@ -26,7 +26,7 @@ pub enum Region {
     Region3,
 }
 
-/// The torque–speed law of one variant with its derived constants (SPEC §3, F7:151–158).
+/// The torque–speed law of one variant with its derived constants (F7:151–158).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TorqueLaw {
     /// Gain set and region-3 law.
@@ -110,7 +110,7 @@ impl TorqueLaw {
 pub struct TorqueController {
     /// The torque–speed law (derived constants are SAVEd state in the Fortran).
     pub law: TorqueLaw,
-    /// Last torque demand `LastGenTrq` (N·m); what record 47 carries (SPEC §5.8).
+    /// Last torque demand `LastGenTrq` (N·m); what record 47 carries.
     pub last_gen_torque_nm: f64,
     /// Time of the last torque update `LastTimeVS` (s).
     pub last_time_vs_s: f64,
@@ -127,7 +127,7 @@ impl TorqueController {
     }
 
     /// First call (F7:278): `LastTimeVS = Time − VS_DT`, which forces an update on this call
-    /// with ElapTime = VS_DT. `LastGenTrq` is set by that update (SPEC §5.2), so it is only
+    /// with ElapTime = VS_DT. `LastGenTrq` is set by that update, so it is only
     /// zeroed here.
     pub fn initialise(&mut self, variant: Variant, time_s: f64) {
         self.law = TorqueLaw::new(variant);
@@ -135,7 +135,7 @@ impl TorqueController {
         self.last_time_vs_s = time_s - VS_DT_S;
     }
 
-    /// One main-block call (SPEC §5.7). If at least VS_DT has passed since the last update,
+    /// One main-block call. If at least VS_DT has passed since the last update,
     /// evaluates the law, rate-limits it to ±VS_MaxRat from the last demand (not on the first
     /// call, F7:371) and stores it; otherwise holds. Returns `LastGenTrq` (N·m).
     pub fn update(
@@ -175,7 +175,7 @@ mod tests {
     fn derived_constants_match_spec_section_3_for_both_variants() {
         let oc3 = TorqueLaw::new(Variant::Oc3Hywind);
         let onshore = TorqueLaw::new(Variant::Nrel5mw);
-        // The SPEC values are the float32 results; f64 evaluation agrees to a few float32 ulps.
+        // The reference values are NREL's float32 results; f64 evaluation agrees to a few float32 ulps.
         for l in [oc3, onshore] {
             close(l.sy_sp_radps, 110.618629, 1e-7);
             close(l.slope15_nm_per_radps, 921.830261, 1e-7);
@@ -220,7 +220,7 @@ mod tests {
             close(l.torque_nm(100.0, 0.0), 23322.8707, 1e-8);
             assert_eq!(l.region(l.tr_gn_sp_radps, 0.0), Region::Region2Half);
         }
-        // Torque at the transition: 33090.1 (OC3) and 33035.1 (5MW) N·m (SPEC §3).
+        // Torque at the transition: 33090.1 (OC3) and 33035.1 (5MW) N·m.
         let oc3 = TorqueLaw::new(Variant::Oc3Hywind);
         close(oc3.torque_nm(oc3.tr_gn_sp_radps - 1e-9, 0.0), 33090.1, 2e-6);
         let onshore = TorqueLaw::new(Variant::Nrel5mw);
@@ -238,7 +238,7 @@ mod tests {
         assert_eq!(oc3.region(w, 0.0), Region::Region2Half);
         let line = oc3.slope25_nm_per_radps * (120.0 - oc3.sy_sp_radps);
         assert_eq!(oc3.torque_nm(w, 0.0), line);
-        // SPEC §3 float32 constants: 3895.68457 · (120 − 110.618629).
+        // Float32 constants: 3895.68457 · (120 − 110.618629).
         close(line, 3895.68457 * (120.0 - 110.618629), 3e-7);
         let below_rated = VS_RT_GN_SP_RADPS - 1e-9;
         close(oc3.torque_nm(below_rated, 0.0), 43093.54, 1e-6);
@@ -277,7 +277,7 @@ mod tests {
     fn max_torque_clamp_is_47402p91() {
         assert!((VS_MAX_TQ_NM - 47402.9102).abs() < 1e-3);
         let onshore = TorqueLaw::new(Variant::Nrel5mw);
-        // VS_RtPwr/ω reaches VS_MaxTq at 111.736 rad/s (SPEC §3).
+        // VS_RtPwr/ω reaches VS_MaxTq at 111.736 rad/s.
         assert_eq!(onshore.torque_nm(111.7, 0.05), VS_MAX_TQ_NM);
         assert!(onshore.torque_nm(111.8, 0.05) < VS_MAX_TQ_NM);
     }

@@ -3,8 +3,9 @@
 //! name the entry, key and value, and their effect at time t as a [`ValveCondition`] per blade.
 //!
 //! Everything here is a pure function of the spec and the time; it owns no actuator state and
-//! never integrates anything. The actuator applies a condition; the session splits each call
-//! interval at the [`FaultSet::breakpoints`] so that onsets and ends fall on sub-step edges.
+//! never integrates anything. The actuator applies a condition; the plant
+//! ([`HydraulicPlant`](crate::actuator::HydraulicPlant)) splits each call
+//! interval at [`FaultSet::next_event_in`] so that onsets and ends fall on sub-step edges.
 
 use serde::{Deserialize, Serialize};
 

@@ -1,5 +1,9 @@
-//! The panic boundary: every exported body runs inside [`catch`]. A panic becomes an error
-//! message; the turbine instance it happened in is stopped, the host is not.
+//! The panic boundary: the turbine's work in `DISCON` (the registry call: config, session,
+//! controller, actuators, log) runs inside [`catch`]. A panic becomes an error message; the
+//! turbine instance it happened in is stopped, the host is not. What `DISCON` does before
+//! and after it — null checks, reading records 49–51, copying the two strings in and the
+//! message out — runs outside the guard; it has no panicking path (every read and write is
+//! bounded by a checked length, and nothing there indexes or unwraps).
 
 use std::panic::{self, AssertUnwindSafe};
 

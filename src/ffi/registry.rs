@@ -62,15 +62,11 @@ pub fn poison(name: &str, why: &str) {
     );
 }
 
-/// Remove an instance (status −1), flushing its log.
+/// Take an instance out of the registry. The caller flushes its log ([`Session::finish`]);
+/// one dropped without that is flushed by the log's `Drop`, errors unreported.
 fn release(name: &str) -> Option<Slot> {
     let mut map = REGISTRY.write().unwrap_or_else(|e| e.into_inner());
     map.remove(name)
-}
-
-/// Number of live or stopped instances (for tests and diagnostics).
-pub fn instance_count() -> usize {
-    REGISTRY.read().unwrap_or_else(|e| e.into_inner()).len()
 }
 
 /// One DISCON call for turbine `name`. `swap_for(n)` gives a view of the host's array holding

@@ -3,9 +3,9 @@
 //!
 //! - [`io`]: the one CSV/table reader (optionally gzipped) used by the harness and the tests,
 //!   controller traces, command series, and the CSV writers.
-//! - [`replay`]: recorded or synthetic controller inputs driven through the exported `DISCON`
+//! - [`replay`](mod@replay): recorded or synthetic controller inputs driven through the exported `DISCON`
 //!   symbol itself, with an avrSWAP array kept across calls as OpenFAST does.
-//! - [`track`]: the three hydraulic actuators driven by a command series or a step, through
+//! - [`track`](mod@track): the three hydraulic actuators driven by a command series or a step, through
 //!   [`HydraulicPlant`](crate::actuator::HydraulicPlant), the type the DLL's session advances.
 //! - [`presets`]: the Table 7 preset campaign on the stand-alone actuators.
 //!
