@@ -23,6 +23,7 @@
 
 pub mod actuator;
 pub mod analysis;
+pub mod campaign;
 pub mod config;
 pub mod controller;
 pub mod error;

@@ -38,6 +38,10 @@ USAGE:
         Table 7 on the stand-alone actuators: e_IEBP fault-free and for every named preset
         (VEF-M1..M3, VWV-M1..M3, VSL+, VSL-, VCS) on blade B (default 3) from T (default
         100 s) to the end; the config's own `faults` list is ignored.
+  hydropitch campaign plan|run|collect --matrix F.json --out DIR [--jobs N] [--slurm]
+                    [--engine builtin|openfast]
+        A fault campaign (docs/campaign.md): cases of a matrix, run on a worker pool or SLURM,
+        resumable, summarised into DIR/summary.csv, summary.md and figures.
   hydropitch help
 ";
 
@@ -473,6 +477,9 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     };
     let rest = &argv[1..];
+    if cmd == "campaign" {
+        return hydropitch::campaign::cli::main_from(rest);
+    }
     let result = match cmd.as_str() {
         "run" => Args::parse(rest, &["config", "out-dir"]).and_then(|a| cmd_run(&a)),
         "replay" => Args::parse(

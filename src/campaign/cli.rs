@@ -1,0 +1,336 @@
+//! `hydropitch campaign plan|run|collect|run-case`: the command line (clap derive).
+//!
+//! Exit status: 0 when everything asked for finished; 1 when a case failed or is unfinished
+//! (the summary then holds only the checked cases and lists the others); 2 for bad input (the
+//! matrix, the engine's setup, usage).
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use super::engine::{self, Engine, EngineKind};
+use super::matrix::{fmt_num, Matrix};
+use super::runner;
+use super::slurm;
+use super::summary;
+
+/// Options shared by `plan`, `run` and `collect`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Common {
+    /// The matrix file (JSON; every key optional, see docs/campaign.md).
+    #[arg(long, value_name = "F.json")]
+    pub matrix: PathBuf,
+    /// The campaign folder: cases/<id>/ per case, summary.csv, summary.md, figures.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Worker threads for local runs (default: all cores).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub jobs: Option<u32>,
+    /// Run on SLURM: write DIR/slurm/array.sh and collect.sh, and submit them (`plan` writes
+    /// them without submitting).
+    #[arg(long)]
+    pub slurm: bool,
+    /// The engine: the built-in rotor or OpenFAST.
+    #[arg(long, value_enum, default_value = "builtin")]
+    pub engine: EngineKind,
+}
+
+/// Options of `run-case`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct RunCaseArgs {
+    #[arg(long, value_name = "F.json")]
+    pub matrix: PathBuf,
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    #[arg(long, value_enum, default_value = "builtin")]
+    pub engine: EngineKind,
+    /// The case's 0-based position in the matrix (as a SLURM array index)...
+    #[arg(long, conflicts_with = "case", required_unless_present = "case")]
+    pub index: Option<usize>,
+    /// ...or its id.
+    #[arg(long)]
+    pub case: Option<String>,
+}
+
+#[derive(clap::Subcommand, Debug, Clone)]
+pub enum Action {
+    /// Print the cases, their count and the estimated cost; run nothing.
+    Plan(Common),
+    /// Run every unfinished case (skipping finished ones), then collect.
+    Run(Common),
+    /// Summarise the finished cases into summary.csv, summary.md and figures.
+    Collect(Common),
+    /// Run one case (what each SLURM array task does); skips it when finished.
+    RunCase(RunCaseArgs),
+}
+
+/// `hydropitch campaign`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct CampaignArgs {
+    #[command(subcommand)]
+    pub action: Action,
+}
+
+/// For the hand-written dispatcher: parse `args` (after `campaign`) and run.
+#[derive(clap::Parser, Debug)]
+#[command(name = "hydropitch campaign", about = "Run a fault campaign (docs/campaign.md)")]
+struct Standalone {
+    #[command(subcommand)]
+    action: Action,
+}
+
+pub fn main_from(args: &[String]) -> ExitCode {
+    use clap::Parser;
+    match Standalone::try_parse_from(
+        std::iter::once("hydropitch campaign".to_string()).chain(args.iter().cloned()),
+    ) {
+        Ok(s) => run(CampaignArgs { action: s.action }),
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            ExitCode::from(code)
+        }
+    }
+}
+
+enum Fail {
+    Input(String),
+    Cases(String),
+}
+
+pub fn run(a: CampaignArgs) -> ExitCode {
+    let r = match a.action {
+        Action::Plan(c) => plan(&c),
+        Action::Run(c) => run_cmd(&c),
+        Action::Collect(c) => collect(&c),
+        Action::RunCase(c) => run_case(&c),
+    };
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Fail::Input(m)) => {
+            eprintln!("error: {m}");
+            ExitCode::from(2)
+        }
+        Err(Fail::Cases(m)) => {
+            eprintln!("error: {m}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn load(p: &Path) -> Result<Matrix, Fail> {
+    Matrix::load(p).map_err(|e| Fail::Input(e.to_string()))
+}
+
+fn need_out(c: &Common, what: &str) -> Result<PathBuf, Fail> {
+    c.out
+        .clone()
+        .ok_or_else(|| Fail::Input(format!("`campaign {what}` needs `--out DIR`")))
+}
+
+fn abs(p: &Path) -> PathBuf {
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        std::env::current_dir()
+            .map(|d| d.join(p))
+            .unwrap_or_else(|_| p.to_path_buf())
+    }
+}
+
+fn jobs(c: &Common) -> usize {
+    c.jobs.map(|j| j as usize).unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    })
+}
+
+fn hms(s: f64) -> String {
+    let s = s.max(0.0).round() as u64;
+    format!("{}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60)
+}
+
+fn make_engine(kind: EngineKind, m: &Matrix) -> Result<Box<dyn Engine>, Fail> {
+    engine::make(kind, &m.spec).map_err(Fail::Input)
+}
+
+fn plan(c: &Common) -> Result<(), Fail> {
+    let m = load(&c.matrix)?;
+    let e = make_engine(c.engine, &m)?;
+    let j = jobs(c);
+    println!(
+        "{:<28} {:>3} {:>6} {:>4} {:>5} {:>6} {:<10} {:>5} {:>7}  done",
+        "case", "LC", "U(m/s)", "turb", "Hs(m)", "Tp(s)", "fault", "seed", "T(s)"
+    );
+    let mut finished = 0;
+    let mut todo = Vec::new();
+    for (i, k) in m.cases.iter().enumerate() {
+        let done = c
+            .out
+            .as_ref()
+            .is_some_and(|o| runner::finished(o, k, e.name()).is_some());
+        if done {
+            finished += 1;
+        } else {
+            todo.push(i);
+        }
+        let opt = |x: Option<f64>| x.map(fmt_num).unwrap_or_else(|| "-".into());
+        println!(
+            "{:<28} {:>3} {:>6} {:>4} {:>5} {:>6} {:<10} {:>5} {:>7}  {}",
+            k.id,
+            k.load_case,
+            fmt_num(k.wind_mps),
+            k.turbulence.name(),
+            opt(k.hs_m),
+            opt(k.tp_s),
+            k.fault,
+            k.seed,
+            fmt_num(k.duration_s),
+            if done { "yes" } else { "no" }
+        );
+    }
+    let sim_s: f64 = todo.iter().map(|&i| m.cases[i].duration_s).sum();
+    let cpu_s = sim_s * e.cost_s_per_sim_s();
+    println!(
+        "{} cases ({} load cases x {} faults x {} seeds), {} finished, {} to run",
+        m.cases.len(),
+        m.spec.load_cases.len(),
+        m.spec.faults.len(),
+        m.spec.seeds.list().len(),
+        finished,
+        todo.len()
+    );
+    println!(
+        "estimated cost ({} engine, {} CPU-s per simulated s): {:.1} simulated hours, {} CPU time, about {} wall on {} workers",
+        e.name(),
+        e.cost_s_per_sim_s(),
+        sim_s / 3600.0,
+        hms(cpu_s),
+        hms(cpu_s / j.min(todo.len().max(1)) as f64),
+        j
+    );
+    if c.slurm {
+        let out = abs(&need_out(c, "plan --slurm")?);
+        let est = m.cases.first().map(|k| k.duration_s).unwrap_or(0.0) * e.cost_s_per_sim_s();
+        let exe = std::env::current_exe().map_err(|e| Fail::Input(e.to_string()))?;
+        let s = slurm::write_scripts(&m, &abs(&c.matrix), &out, c.engine, &exe, &todo, est)
+            .map_err(Fail::Input)?;
+        println!(
+            "SLURM scripts written (not submitted): {} ({} tasks), {}",
+            s.array.display(),
+            s.indices.len(),
+            s.collect.display()
+        );
+    }
+    Ok(())
+}
+
+fn write_summary(m: &Matrix, out: &Path, engine: &str) -> Result<summary::Summary, Fail> {
+    let s = summary::collect(m, out, engine);
+    let figs = s.write(m, out).map_err(Fail::Input)?;
+    println!(
+        "summary: {} of {} cases in {} (and summary_by_fault.csv, summary.md; figures: {})",
+        s.rows.len(),
+        m.cases.len(),
+        out.join("summary.csv").display(),
+        if figs.is_empty() { "none".to_string() } else { figs.join(", ") }
+    );
+    Ok(s)
+}
+
+fn run_cmd(c: &Common) -> Result<(), Fail> {
+    let m = load(&c.matrix)?;
+    let out = abs(&need_out(c, "run")?);
+    let e = make_engine(c.engine, &m)?;
+    e.prepare().map_err(Fail::Input)?;
+    std::fs::create_dir_all(&out)
+        .map_err(|er| Fail::Input(format!("cannot create '{}': {er}", out.display())))?;
+    if c.slurm {
+        let todo: Vec<usize> = m
+            .cases
+            .iter()
+            .enumerate()
+            .filter(|(_, k)| runner::finished(&out, k, e.name()).is_none())
+            .map(|(i, _)| i)
+            .collect();
+        let est = m.cases.first().map(|k| k.duration_s).unwrap_or(0.0) * e.cost_s_per_sim_s();
+        let exe = std::env::current_exe().map_err(|er| Fail::Input(er.to_string()))?;
+        let s = slurm::write_scripts(&m, &abs(&c.matrix), &out, c.engine, &exe, &todo, est)
+            .map_err(Fail::Input)?;
+        let (array, collect) = slurm::submit(&s, &out).map_err(Fail::Input)?;
+        println!(
+            "submitted: array job {} ({} of {} cases; {} finished earlier), collect job {collect} after it; results in {}",
+            array.as_deref().unwrap_or("-"),
+            todo.len(),
+            m.cases.len(),
+            m.cases.len() - todo.len(),
+            out.display()
+        );
+        return Ok(());
+    }
+    let r = runner::run_all(e.as_ref(), &m.cases, &out, jobs(c));
+    println!(
+        "{} cases: {} run now, {} finished earlier (skipped), {} failed; wall {:.1} s",
+        m.cases.len(),
+        r.done.len(),
+        r.skipped.len(),
+        r.failed.len(),
+        r.wall.as_secs_f64()
+    );
+    let s = write_summary(&m, &out, e.name())?;
+    if !r.failed.is_empty() || !s.missing.is_empty() {
+        let ids: Vec<&str> = r.failed.iter().map(|f| f.0.as_str()).collect();
+        return Err(Fail::Cases(format!(
+            "{} case(s) failed: {} (the summary holds only the finished cases; rerun to retry)",
+            ids.len(),
+            ids.join(", ")
+        )));
+    }
+    Ok(())
+}
+
+fn collect(c: &Common) -> Result<(), Fail> {
+    let m = load(&c.matrix)?;
+    let out = abs(&need_out(c, "collect")?);
+    if !out.is_dir() {
+        return Err(Fail::Input(format!("no campaign folder '{}'", out.display())));
+    }
+    let s = write_summary(&m, &out, c.engine.name())?;
+    if !s.missing.is_empty() {
+        return Err(Fail::Cases(format!(
+            "{} of {} cases not finished: {} (listed in {})",
+            s.missing.len(),
+            m.cases.len(),
+            s.missing.join(", "),
+            out.join("unfinished.txt").display()
+        )));
+    }
+    Ok(())
+}
+
+fn run_case(a: &RunCaseArgs) -> Result<(), Fail> {
+    let m = load(&a.matrix)?;
+    let k = match (&a.index, &a.case) {
+        (Some(i), _) => m.cases.get(*i).ok_or_else(|| {
+            Fail::Input(format!(
+                "--index {i}: the matrix has {} cases (0..{})",
+                m.cases.len(),
+                m.cases.len().saturating_sub(1)
+            ))
+        })?,
+        (None, Some(id)) => m
+            .case(id)
+            .ok_or_else(|| Fail::Input(format!("--case {id}: no such case in the matrix")))?,
+        (None, None) => return Err(Fail::Input("give --index or --case".into())),
+    };
+    let out = abs(&a.out);
+    let e = make_engine(a.engine, &m)?;
+    if runner::finished(&out, k, e.name()).is_some() {
+        println!("case {}: finished earlier, skipped", k.id);
+        return Ok(());
+    }
+    e.prepare().map_err(Fail::Input)?;
+    let r = runner::run_case(e.as_ref(), &out, k).map_err(Fail::Cases)?;
+    println!("case {}: finished in {:.1} s", k.id, r.wall_s);
+    Ok(())
+}

@@ -1,0 +1,63 @@
+//! One case interface for every engine: given a case and an empty folder, run it and name the
+//! response `.out` and the file holding actual and commanded pitch (for e_IEBP).
+
+use std::path::{Path, PathBuf};
+
+use super::matrix::{Case, MatrixFile};
+
+/// The files a finished run left in its folder.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseOutputs {
+    /// Response channels in OpenFAST's names and units (`RotSpeed`, `GenPwr`, `RotThrust`, …).
+    pub out: PathBuf,
+    /// Actual and commanded pitch per blade (may be the same file as `out`).
+    pub pitch: PathBuf,
+}
+
+/// A simulator that runs campaign cases. Engines are shared by the worker threads.
+pub trait Engine: Sync {
+    /// `builtin` or `openfast`.
+    fn name(&self) -> &'static str;
+    /// CPU seconds per simulated second, for the plan's estimate.
+    fn cost_s_per_sim_s(&self) -> f64;
+    /// Checks before any case runs (executables, template files); a message naming what is
+    /// missing.
+    fn prepare(&self) -> Result<(), String> {
+        Ok(())
+    }
+    /// Run `case` in `dir` (exists, empty except the runner's `hydropitch.json`, the case's DLL
+    /// config). Errors need not name the case: the runner adds it.
+    fn run(&self, case: &Case, dir: &Path) -> Result<CaseOutputs, String>;
+    /// Channels its `.out` must have for the case to count as finished.
+    fn required_channels(&self) -> Vec<&'static str> {
+        super::metrics::REQUIRED_CHANNELS.to_vec()
+    }
+    /// The last `.out` row must lie within this of the case's duration (s).
+    fn end_tolerance_s(&self) -> f64 {
+        0.1
+    }
+}
+
+/// Which engine the command line asked for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+pub enum EngineKind {
+    Builtin,
+    Openfast,
+}
+
+impl EngineKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            EngineKind::Builtin => "builtin",
+            EngineKind::Openfast => "openfast",
+        }
+    }
+}
+
+/// Build the engine for a matrix.
+pub fn make(kind: EngineKind, m: &MatrixFile) -> Result<Box<dyn Engine>, String> {
+    Ok(match kind {
+        EngineKind::Builtin => Box::new(super::builtin::Builtin::new(m)),
+        EngineKind::Openfast => Box::new(super::openfast::OpenFast::new(&m.openfast)?),
+    })
+}

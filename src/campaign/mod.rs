@@ -1,0 +1,26 @@
+//! `hydropitch campaign`: the paper's fault study (Cho et al. 2020 §4) as a matrix of cases run
+//! by an engine (the built-in rotor or OpenFAST), locally on a worker pool or as a SLURM job
+//! array, resumable, and summarised into the paper's metrics and figures. See
+//! `docs/campaign.md`.
+//!
+//! - [`matrix`]: the matrix file (every key optional, defaults = the paper's study) → cases;
+//! - [`engine`]: the one case interface both engines implement; [`builtin`], [`openfast`];
+//! - [`runner`]: case folders, the worker pool, "finished" = output complete and checked;
+//! - [`outfile`], [`metrics`]: reading a `.out`, per-case statistics after the fault time;
+//! - [`summary`], [`figures`]: eqs 22–24, expected maxima, spread over seeds, SVG bars;
+//! - [`slurm`]: job-array scripts and submission; [`cli`]: the command line.
+
+pub mod builtin;
+pub mod cli;
+pub mod engine;
+pub mod figures;
+pub mod matrix;
+pub mod metrics;
+pub mod openfast;
+pub mod outfile;
+pub mod runner;
+pub mod slurm;
+pub mod summary;
+
+pub use engine::{CaseOutputs, Engine, EngineKind};
+pub use matrix::{Case, Matrix, MatrixError};

@@ -1,0 +1,494 @@
+//! The OpenFAST engine: each case gets its own folder with copies of only the input files it
+//! changes, runs the named OpenFAST executable there, checks its exit status and log, and
+//! reads its text `.out`.
+//!
+//! ## Keyword lines
+//! OpenFAST input files are line oriented: a value first, then the keyword, then a free
+//! comment (`          60   TMax            - Total run time (s)`). A value is one token or a
+//! quoted string (which may contain spaces). [`keyword_value`] finds the one line whose second
+//! field is the keyword and returns its value; [`set_keyword`] replaces that value and keeps
+//! the rest of the line byte for byte. A keyword found zero or several times is an error
+//! naming the file and keyword. Tables (airfoil lists, OutList) are never edited.
+//!
+//! ## What a case changes
+//! - primary `.fst`: `TMax` = the case duration, `OutFileFmt` = 1 (text), every input-file
+//!   keyword made absolute (pointing into the template) except the copies below;
+//! - ServoDyn: `PCMode` = 5, `VSContrl` = 5, `DLL_FileName` = our library (absolute),
+//!   `DLL_InFile` = the case's JSON config (absolute), `Ptch_Cntrl` = 1;
+//! - InflowWind: `WindType` = 1 and `HWindSpeed` for steady wind, or `WindType` = 3 and
+//!   `FileName_BTS` = the case's `.bts` from `bts_dir` for turbulent wind;
+//! - SeaState (or HydroDyn when the deck has no SeaState): `WaveHs`, `WaveTp`, `WaveSeed(1)` =
+//!   the case seed, `WaveTMax` raised to the duration when shorter;
+//! - any file named in `openfast.overrides`.
+//!
+//! ElastoDyn `PitchDOF` is read and a warning printed when it is not False. Relative file names
+//! inside a copied file are made absolute against the template's folder.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use super::engine::{CaseOutputs, Engine};
+use super::matrix::{bts_name, Case, OpenFastConfig, Turbulence};
+
+/// The value of a keyword line: (0-based line, value text without quotes).
+pub fn keyword_value(text: &str, key: &str, file: &str) -> Result<(usize, String), String> {
+    let hits: Vec<(usize, String)> = text
+        .lines()
+        .enumerate()
+        .filter_map(|(i, l)| split_line(l).and_then(|(v, k, _)| (k == key).then_some((i, v))))
+        .map(|(i, v)| (i, unquote(&v)))
+        .collect();
+    match hits.len() {
+        1 => Ok(hits.into_iter().next().expect("one")),
+        0 => Err(format!("{file}: keyword `{key}` not found")),
+        n => Err(format!("{file}: keyword `{key}` found {n} times")),
+    }
+}
+
+/// Replace a keyword's value; the keyword and comment stay as they were.
+pub fn set_keyword(text: &str, key: &str, value: &str, file: &str) -> Result<String, String> {
+    let (line, _) = keyword_value(text, key, file)?;
+    let mut out = String::with_capacity(text.len() + value.len());
+    for (i, l) in text.split_inclusive('\n').enumerate() {
+        if i == line {
+            let (_, _, rest_at) = split_line(l).expect("line was parsed");
+            let indent = &l[..l.len() - l.trim_start().len()];
+            out.push_str(indent);
+            out.push_str(value);
+            out.push_str(&l[rest_at..]);
+        } else {
+            out.push_str(l);
+        }
+    }
+    Ok(out)
+}
+
+/// Quote a string value as OpenFAST writes them.
+pub fn quoted(s: &str) -> String {
+    format!("\"{s}\"")
+}
+
+fn unquote(v: &str) -> String {
+    v.strip_prefix('"')
+        .and_then(|v| v.strip_suffix('"'))
+        .unwrap_or(v)
+        .to_string()
+}
+
+/// (value as written, keyword, byte offset where the value ends) of a keyword line.
+fn split_line(l: &str) -> Option<(String, String, usize)> {
+    let start = l.len() - l.trim_start().len();
+    let s = &l[start..];
+    let vlen = if let Some(rest) = s.strip_prefix('"') {
+        rest.find('"')? + 2
+    } else {
+        s.find(char::is_whitespace)?
+    };
+    let value = &s[..vlen];
+    let after = &s[vlen..];
+    let key = after.split_whitespace().next()?;
+    if !after.starts_with(char::is_whitespace) {
+        return None;
+    }
+    Some((value.to_string(), key.to_string(), start + vlen))
+}
+
+/// Every keyword line whose value is a quoted relative path that names an existing file (or a
+/// root name in an existing folder, like HydroDyn's `PotFile`) in `base`: made absolute.
+pub fn absolutise(text: &str, base: &Path) -> String {
+    let mut out = String::with_capacity(text.len());
+    for l in text.split_inclusive('\n') {
+        let mut done = false;
+        if let Some((v, _k, end)) = split_line(l) {
+            if v.starts_with('"') {
+                let p = unquote(&v);
+                let rel = Path::new(&p);
+                let looks_like_path = p.contains('/') || p.contains('.');
+                if !p.is_empty() && rel.is_relative() && looks_like_path {
+                    let full = base.join(rel);
+                    let ok = full.is_file()
+                        || (p.contains('/') && full.parent().is_some_and(|d| d.is_dir()));
+                    if ok {
+                        let indent = &l[..l.len() - l.trim_start().len()];
+                        out.push_str(indent);
+                        out.push_str(&quoted(&normalise(&full).to_string_lossy()));
+                        out.push_str(&l[end..]);
+                        done = true;
+                    }
+                }
+            }
+        }
+        if !done {
+            out.push_str(l);
+        }
+    }
+    out
+}
+
+fn normalise(p: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for c in p.components() {
+        match c {
+            std::path::Component::ParentDir => {
+                out.pop();
+            }
+            std::path::Component::CurDir => {}
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// The `.fst` keywords naming module input files: (keyword, module name for overrides,
+/// the feature switch that must be non-zero for the file to be needed).
+pub const FST_FILES: &[(&str, &str, Option<&str>)] = &[
+    ("EDFile", "ElastoDyn", None),
+    ("InflowFile", "InflowWind", Some("CompInflow")),
+    ("AeroFile", "AeroDyn", Some("CompAero")),
+    ("ServoFile", "ServoDyn", Some("CompServo")),
+    ("SeaStFile", "SeaState", Some("CompSeaSt")),
+    ("HydroFile", "HydroDyn", Some("CompHydro")),
+    ("SubFile", "SubDyn", Some("CompSub")),
+    ("MooringFile", "Mooring", Some("CompMooring")),
+];
+
+/// The OpenFAST engine.
+pub struct OpenFast {
+    pub exe: PathBuf,
+    pub fst: PathBuf,
+    pub library: PathBuf,
+    pub bts_dir: Option<PathBuf>,
+    pub overrides: std::collections::BTreeMap<String, std::collections::BTreeMap<String, String>>,
+    pub cost: f64,
+}
+
+fn abs(p: &Path) -> PathBuf {
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        std::env::current_dir()
+            .map(|d| d.join(p))
+            .unwrap_or_else(|_| p.to_path_buf())
+    }
+}
+
+/// The library beside the running executable (`target/<profile>/libhydropitch.so`).
+pub fn default_library() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("HYDROPITCH_LIBRARY") {
+        return Some(PathBuf::from(p));
+    }
+    let exe = std::env::current_exe().ok()?;
+    let dir = exe.parent()?;
+    let name = format!(
+        "{}hydropitch{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_SUFFIX
+    );
+    [dir.join(&name), dir.join("..").join(&name)]
+        .into_iter()
+        .find(|p| p.is_file())
+}
+
+impl OpenFast {
+    pub fn new(c: &OpenFastConfig) -> Result<OpenFast, String> {
+        let exe = c
+            .executable
+            .clone()
+            .or_else(|| std::env::var_os("HYDROPITCH_OPENFAST").map(PathBuf::from))
+            .ok_or("the openfast engine needs `openfast.executable` in the matrix or env HYDROPITCH_OPENFAST")?;
+        let fst = c
+            .template_fst
+            .clone()
+            .ok_or("the openfast engine needs `openfast.template_fst` (the template deck's .fst)")?;
+        let library = c
+            .library
+            .clone()
+            .or_else(default_library)
+            .ok_or("cannot find libhydropitch beside the executable: set `openfast.library` or env HYDROPITCH_LIBRARY")?;
+        Ok(OpenFast {
+            exe: abs(&exe),
+            fst: abs(&fst),
+            library: abs(&library),
+            bts_dir: c.bts_dir.as_deref().map(abs),
+            overrides: c.overrides.clone(),
+            cost: c.cost_s_per_sim_s.unwrap_or(3.0),
+        })
+    }
+
+    fn template_dir(&self) -> PathBuf {
+        self.fst.parent().map(Path::to_path_buf).unwrap_or_default()
+    }
+
+    fn read(p: &Path) -> Result<String, String> {
+        std::fs::read_to_string(p).map_err(|e| format!("deck file '{}': cannot read: {e}", p.display()))
+    }
+
+    /// The module files of the template deck: (keyword, module, absolute path, needed).
+    fn modules(&self, fst_text: &str) -> Result<Vec<(String, String, PathBuf, bool)>, String> {
+        let f = self.fst.display().to_string();
+        let mut v = Vec::new();
+        for (key, module, switch) in FST_FILES {
+            let Ok((_, val)) = keyword_value(fst_text, key, &f) else {
+                continue;
+            };
+            let needed = match switch {
+                None => true,
+                Some(s) => keyword_value(fst_text, s, &f)
+                    .map(|(_, x)| x.trim() != "0")
+                    .unwrap_or(false),
+            };
+            let p = normalise(&self.template_dir().join(&val));
+            v.push((key.to_string(), module.to_string(), p, needed));
+        }
+        Ok(v)
+    }
+
+    /// Write the case's deck into `dir`; returns the case `.fst` and warnings.
+    pub fn write_deck(&self, case: &Case, dir: &Path) -> Result<(PathBuf, Vec<String>), String> {
+        let fname = self.fst.display().to_string();
+        let mut fst = Self::read(&self.fst)?;
+        let mods = self.modules(&fst)?;
+        // Template-relative names first; the case's own copies are set by name below.
+        fst = absolutise(&fst, &self.template_dir());
+        let mut warnings = Vec::new();
+        for (key, _, p, needed) in &mods {
+            if *needed && !p.is_file() {
+                return Err(format!(
+                    "deck file '{}' ({key} in '{fname}') does not exist",
+                    p.display()
+                ));
+            }
+        }
+        let waves_in = if mods.iter().any(|m| m.0 == "SeaStFile" && m.3) {
+            "SeaState"
+        } else {
+            "HydroDyn"
+        };
+        let mut changed: Vec<String> = vec!["ServoDyn".into(), "InflowWind".into()];
+        if case.hs_m.is_some() || case.tp_s.is_some() {
+            changed.push(waves_in.into());
+        }
+        for m in self.overrides.keys() {
+            if m != "fst" && !changed.contains(m) {
+                if !mods.iter().any(|x| &x.1 == m) {
+                    let known: Vec<&str> = mods.iter().map(|x| x.1.as_str()).collect();
+                    return Err(format!(
+                        "openfast.overrides: no module `{m}` in '{fname}' (known: fst, {})",
+                        known.join(", ")
+                    ));
+                }
+                changed.push(m.clone());
+            }
+        }
+        let cfg = dir.join(super::runner::CONFIG_FILE);
+        for (key, module, path, needed) in &mods {
+            let val = if changed.contains(module) {
+                if !needed {
+                    return Err(format!(
+                        "'{fname}': the case changes {module} but {key}'s module is switched off"
+                    ));
+                }
+                let what = path.display().to_string();
+                let mut t = Self::read(path)?;
+                let base = path.parent().unwrap_or(Path::new("."));
+                t = absolutise(&t, base);
+                match module.as_str() {
+                    "ServoDyn" => {
+                        t = set_keyword(&t, "PCMode", "5", &what)?;
+                        t = set_keyword(&t, "VSContrl", "5", &what)?;
+                        t = set_keyword(&t, "DLL_FileName", &quoted(&self.library.to_string_lossy()), &what)?;
+                        t = set_keyword(&t, "DLL_InFile", &quoted(&cfg.to_string_lossy()), &what)?;
+                        t = set_keyword(&t, "Ptch_Cntrl", "1", &what)?;
+                    }
+                    "InflowWind" => {
+                        if case.turbulence == Turbulence::None {
+                            t = set_keyword(&t, "WindType", "1", &what)?;
+                            t = set_keyword(&t, "HWindSpeed", &format!("{}", case.wind_mps), &what)?;
+                        } else {
+                            let d = self.bts_dir.as_ref().ok_or_else(|| {
+                                "turbulent wind needs `openfast.bts_dir`, a folder of TurbSim .bts files".to_string()
+                            })?;
+                            let b = d.join(bts_name(case));
+                            if !b.is_file() {
+                                return Err(format!(
+                                    "wind file '{}' does not exist (bts_dir holds one .bts per wind speed, class and seed)",
+                                    b.display()
+                                ));
+                            }
+                            t = set_keyword(&t, "WindType", "3", &what)?;
+                            t = set_keyword(&t, "FileName_BTS", &quoted(&b.to_string_lossy()), &what)?;
+                        }
+                    }
+                    _ => {}
+                }
+                if module == waves_in {
+                    if let Some(h) = case.hs_m {
+                        t = set_keyword(&t, "WaveHs", &format!("{h}"), &what)?;
+                    }
+                    if let Some(tp) = case.tp_s {
+                        t = set_keyword(&t, "WaveTp", &format!("{tp}"), &what)?;
+                    }
+                    t = set_keyword(&t, "WaveSeed(1)", &format!("{}", case.seed), &what)?;
+                    if let Ok((_, w)) = keyword_value(&t, "WaveTMax", &what) {
+                        if w.parse::<f64>().map(|w| w < case.duration_s).unwrap_or(false) {
+                            t = set_keyword(&t, "WaveTMax", &format!("{}", case.duration_s), &what)?;
+                        }
+                    }
+                }
+                if let Some(ov) = self.overrides.get(module) {
+                    for (k, v) in ov {
+                        t = set_keyword(&t, k, v, &what)
+                            .map_err(|e| format!("openfast.overrides.{module}: {e}"))?;
+                    }
+                }
+                let name = path
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| format!("{module}.dat"));
+                std::fs::write(dir.join(&name), t)
+                    .map_err(|e| format!("cannot write '{}': {e}", dir.join(&name).display()))?;
+                quoted(&name)
+            } else {
+                quoted(&path.to_string_lossy())
+            };
+            fst = set_keyword(&fst, key, &val, &fname)?;
+        }
+        // ElastoDyn PitchDOF, as the case will run it (the copy when the case changes it).
+        if let Some((_, _, ed, _)) = mods.iter().find(|m| m.0 == "EDFile") {
+            let used = if changed.iter().any(|m| m == "ElastoDyn") {
+                dir.join(ed.file_name().unwrap_or_default())
+            } else {
+                ed.clone()
+            };
+            let t = Self::read(&used)?;
+            match keyword_value(&t, "PitchDOF", &used.display().to_string()) {
+                Ok((_, v)) if v.eq_ignore_ascii_case("false") || v.eq_ignore_ascii_case("f") => {}
+                Ok((_, v)) => warnings.push(format!(
+                    "ElastoDyn '{}': PitchDOF = {v}; hydropitch returns each actuator's actual angle and expects PitchDOF = False",
+                    used.display()
+                )),
+                Err(e) => warnings.push(e),
+            }
+        }
+        fst = set_keyword(&fst, "TMax", &format!("{}", case.duration_s), &fname)?;
+        fst = set_keyword(&fst, "OutFileFmt", "1", &fname)?;
+        if let Some(ov) = self.overrides.get("fst") {
+            for (k, v) in ov {
+                fst = set_keyword(&fst, k, v, &fname)
+                    .map_err(|e| format!("openfast.overrides.fst: {e}"))?;
+            }
+        }
+        let name = self
+            .fst
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "case.fst".into());
+        let out = dir.join(&name);
+        std::fs::write(&out, fst).map_err(|e| format!("cannot write '{}': {e}", out.display()))?;
+        Ok((out, warnings))
+    }
+}
+
+/// The DLL's own log in a case folder (e_IEBP comes from its actual and commanded pitch).
+pub const DLL_LOG: &str = "dll.hydropitch.out";
+
+impl Engine for OpenFast {
+    fn name(&self) -> &'static str {
+        "openfast"
+    }
+    fn cost_s_per_sim_s(&self) -> f64 {
+        self.cost
+    }
+    fn prepare(&self) -> Result<(), String> {
+        if !self.exe.is_file() {
+            return Err(format!("OpenFAST executable '{}' does not exist", self.exe.display()));
+        }
+        if !self.library.is_file() {
+            return Err(format!("library '{}' does not exist", self.library.display()));
+        }
+        let text = Self::read(&self.fst)?;
+        for (key, _, p, needed) in self.modules(&text)? {
+            if needed && !p.is_file() {
+                return Err(format!(
+                    "deck file '{}' ({key} in '{}') does not exist",
+                    p.display(),
+                    self.fst.display()
+                ));
+            }
+        }
+        Ok(())
+    }
+    fn run(&self, case: &Case, dir: &Path) -> Result<CaseOutputs, String> {
+        // The case config, with the DLL's log in the case folder.
+        let mut cfg = case.config.clone();
+        cfg["log"]["path"] = serde_json::Value::String(dir.join(DLL_LOG).to_string_lossy().into_owned());
+        std::fs::write(
+            dir.join(super::runner::CONFIG_FILE),
+            serde_json::to_string_pretty(&cfg).expect("config serialises"),
+        )
+        .map_err(|e| e.to_string())?;
+        let (fst, warnings) = self.write_deck(case, dir)?;
+        for w in &warnings {
+            eprintln!("warning: case {}: {w}", case.id);
+        }
+        let root = fst.with_extension("");
+        let log = root.with_extension("log");
+        let logf = std::fs::File::create(&log).map_err(|e| format!("cannot create '{}': {e}", log.display()))?;
+        let status = Command::new(&self.exe)
+            .arg(&fst)
+            .current_dir(dir)
+            .stdout(logf.try_clone().map_err(|e| e.to_string())?)
+            .stderr(logf)
+            .status()
+            .map_err(|e| format!("cannot start OpenFAST '{}': {e}", self.exe.display()))?;
+        let text = std::fs::read_to_string(&log).unwrap_or_default();
+        let tail = || {
+            let lines: Vec<&str> = text
+                .split(['\n', '\r'])
+                .filter(|l| !l.trim().is_empty() && !l.contains(" of "))
+                .collect();
+            lines[lines.len().saturating_sub(6)..].join(" | ")
+        };
+        if !status.success() {
+            return Err(format!(
+                "OpenFAST exited with {status} (log '{}': {})",
+                log.display(),
+                tail()
+            ));
+        }
+        if !text.contains("OpenFAST terminated normally") {
+            return Err(format!(
+                "OpenFAST log '{}' does not say it terminated normally: {}",
+                log.display(),
+                tail()
+            ));
+        }
+        Ok(CaseOutputs {
+            out: root.with_extension("out"),
+            pitch: dir.join(DLL_LOG),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const T: &str = "------- header\n          60   TMax            - Total run time (s)\n\"../a b/x.dat\"    EDFile  - file\n\"unused\"      SubFile         - none\n  123  WaveSeed(1)  - seed\n";
+
+    #[test]
+    fn keyword_lines_read_and_write() {
+        assert_eq!(keyword_value(T, "TMax", "f").unwrap(), (1, "60".into()));
+        assert_eq!(keyword_value(T, "EDFile", "f").unwrap().1, "../a b/x.dat");
+        assert_eq!(keyword_value(T, "WaveSeed(1)", "f").unwrap().1, "123");
+        let e = keyword_value(T, "DT", "f.fst").unwrap_err();
+        assert!(e.contains("f.fst") && e.contains("`DT`"), "{e}");
+        let t = set_keyword(T, "TMax", "3600", "f").unwrap();
+        assert!(t.contains("          3600   TMax            - Total run time (s)\n"), "{t}");
+        let t = set_keyword(&t, "EDFile", "\"ed.dat\"", "f").unwrap();
+        assert!(t.contains("\"ed.dat\"    EDFile  - file\n"), "{t}");
+        assert_eq!(t.lines().count(), T.lines().count());
+        let twice = format!("{T}  5  TMax - again\n");
+        assert!(keyword_value(&twice, "TMax", "f").unwrap_err().contains("2 times"));
+    }
+}

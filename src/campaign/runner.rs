@@ -1,0 +1,208 @@
+//! Running cases: one folder per case under `DIR/cases/<id>/`, a worker pool of threads, and
+//! resuming. A case is finished only when its `result.json` exists, records this very case and
+//! engine, and names an output whose size still matches; `result.json` is written (atomically,
+//! by rename) only after the `.out` was read back and checked complete. Anything else in a case
+//! folder is an unfinished run: it is deleted and run again.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use serde::{Deserialize, Serialize};
+
+use super::engine::Engine;
+use super::matrix::Case;
+use super::metrics::{case_metrics, CaseMetrics};
+use super::outfile::OutFile;
+
+/// The record of a finished, checked case.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CaseResult {
+    pub case: Case,
+    pub engine: String,
+    /// Response `.out`, relative to the case folder.
+    pub out_file: String,
+    pub out_bytes: u64,
+    pub metrics: CaseMetrics,
+    /// Wall time of the run (s); informative only, never compared.
+    pub wall_s: f64,
+}
+
+pub const RESULT_FILE: &str = "result.json";
+pub const CONFIG_FILE: &str = "hydropitch.json";
+
+pub fn case_dir(out: &Path, c: &Case) -> PathBuf {
+    out.join("cases").join(&c.id)
+}
+
+/// The case's result if it is finished (see the module docs), else `None`.
+pub fn finished(out: &Path, c: &Case, engine: &str) -> Option<CaseResult> {
+    let dir = case_dir(out, c);
+    let text = std::fs::read_to_string(dir.join(RESULT_FILE)).ok()?;
+    let r: CaseResult = serde_json::from_str(&text).ok()?;
+    if r.case != *c || r.engine != engine {
+        return None;
+    }
+    let len = std::fs::metadata(dir.join(&r.out_file)).ok()?.len();
+    (len == r.out_bytes).then_some(r)
+}
+
+/// Write `text` to `path` so that a reader sees the old file or the whole new one.
+pub fn write_atomic(path: &Path, text: &str) -> Result<(), String> {
+    let tmp = path.with_extension("tmp~");
+    std::fs::write(&tmp, text).map_err(|e| format!("cannot write '{}': {e}", tmp.display()))?;
+    std::fs::rename(&tmp, path).map_err(|e| format!("cannot write '{}': {e}", path.display()))
+}
+
+fn rel(dir: &Path, p: &Path) -> String {
+    p.strip_prefix(dir)
+        .unwrap_or(p)
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// Run one case from scratch in its folder and record it. Errors name the case.
+pub fn run_case(engine: &dyn Engine, out: &Path, c: &Case) -> Result<CaseResult, String> {
+    let tag = |e: String| format!("case {}: {e}", c.id);
+    let dir = case_dir(out, c);
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir)
+            .map_err(|e| tag(format!("cannot clear '{}': {e}", dir.display())))?;
+    }
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| tag(format!("cannot create '{}': {e}", dir.display())))?;
+    let cfg = serde_json::to_string_pretty(&c.config).expect("config serialises");
+    std::fs::write(dir.join(CONFIG_FILE), cfg).map_err(|e| tag(e.to_string()))?;
+    let t0 = Instant::now();
+    let outputs = engine.run(c, &dir).map_err(tag)?;
+    let wall_s = t0.elapsed().as_secs_f64();
+    let o = OutFile::read(&outputs.out).map_err(tag)?;
+    let what = outputs.out.display().to_string();
+    o.check_complete(
+        c.duration_s,
+        engine.end_tolerance_s(),
+        &engine.required_channels(),
+        &what,
+    )
+    .map_err(tag)?;
+    let pitch = if outputs.pitch == outputs.out {
+        o.clone()
+    } else {
+        let p = OutFile::read(&outputs.pitch).map_err(tag)?;
+        p.check_complete(
+            c.duration_s,
+            engine.end_tolerance_s(),
+            &[],
+            &outputs.pitch.display().to_string(),
+        )
+        .map_err(tag)?;
+        p
+    };
+    let metrics = case_metrics(&o, &pitch, c.t_fault_s);
+    let b = (c.blade - 1) as usize;
+    if metrics.e_iebp_rad2s[b].is_none() {
+        return Err(tag(format!(
+            "'{}' has no actual and commanded pitch channels of blade {} for e_IEBP",
+            outputs.pitch.display(),
+            c.blade
+        )));
+    }
+    let out_bytes = std::fs::metadata(&outputs.out)
+        .map_err(|e| tag(e.to_string()))?
+        .len();
+    let r = CaseResult {
+        case: c.clone(),
+        engine: engine.name().to_string(),
+        out_file: rel(&dir, &outputs.out),
+        out_bytes,
+        metrics,
+        wall_s,
+    };
+    let text = serde_json::to_string_pretty(&r).expect("result serialises");
+    write_atomic(&dir.join(RESULT_FILE), &text).map_err(tag)?;
+    Ok(r)
+}
+
+/// What a run did.
+#[derive(Debug, Default)]
+pub struct RunReport {
+    /// Cases found finished and not run again.
+    pub skipped: Vec<String>,
+    /// Cases run now and finished.
+    pub done: Vec<String>,
+    /// Cases that failed, with the message (naming the case).
+    pub failed: Vec<(String, String)>,
+    pub wall: Duration,
+}
+
+/// Run every unfinished case of `cases` on `jobs` worker threads, with a progress bar on a
+/// terminal (nothing when stderr is not a terminal; failures are always printed).
+pub fn run_all(engine: &dyn Engine, cases: &[Case], out: &Path, jobs: usize) -> RunReport {
+    let t0 = Instant::now();
+    let mut report = RunReport::default();
+    let mut todo = Vec::new();
+    for c in cases {
+        if finished(out, c, engine.name()).is_some() {
+            report.skipped.push(c.id.clone());
+        } else {
+            todo.push(c);
+        }
+    }
+    let bar = if std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::new(todo.len() as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} cases done, {msg}, {eta} left",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_message("0 failed");
+    bar.enable_steady_tick(Duration::from_millis(500));
+    let next = AtomicUsize::new(0);
+    let (tx, rx) = mpsc::channel::<(usize, Result<CaseResult, String>)>();
+    std::thread::scope(|s| {
+        for _ in 0..jobs.max(1).min(todo.len().max(1)) {
+            let tx = tx.clone();
+            let (todo, next) = (&todo, &next);
+            s.spawn(move || loop {
+                let i = next.fetch_add(1, Ordering::SeqCst);
+                let Some(c) = todo.get(i) else { break };
+                let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    run_case(engine, out, c)
+                }))
+                .unwrap_or_else(|p| {
+                    let m = p
+                        .downcast_ref::<String>()
+                        .cloned()
+                        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                        .unwrap_or_default();
+                    Err(format!("case {}: the engine panicked: {m}", c.id))
+                });
+                if tx.send((i, r)).is_err() {
+                    break;
+                }
+            });
+        }
+        drop(tx);
+        for (i, r) in rx {
+            match r {
+                Ok(_) => report.done.push(todo[i].id.clone()),
+                Err(e) => {
+                    bar.suspend(|| eprintln!("error: {e}"));
+                    report.failed.push((todo[i].id.clone(), e));
+                    bar.set_message(format!("{} failed", report.failed.len()));
+                }
+            }
+            bar.inc(1);
+        }
+    });
+    bar.finish_and_clear();
+    report.wall = t0.elapsed();
+    report
+}

@@ -1,0 +1,430 @@
+//! The campaign's results: `summary.csv` (one row per finished case), `summary_by_fault.csv`
+//! (per load case and fault, mean and spread over seeds), `summary.md` (both, readable) and the
+//! figures. Only checked cases enter; unfinished or failed ones are listed, never guessed.
+//!
+//! Metrics (Cho et al. 2020 §4.2–4.3): e_IEBP of the faulty blade from TF (eq 22); NRMS, the
+//! RMS after TF divided by the fault-free case of the same load case and seed (eq 23); the
+//! blade-root imbalance of eq 24, (mean over blades of the fault-free RMS − RMS of the faulty
+//! blade) / that mean, per root-moment axis, when the engine gives blade-root moments; the
+//! normalised expected maximum NEM = mean over seeds of the per-run maxima of |x| after TF,
+//! divided by the same mean of the fault-free runs. Spread = sample standard deviation over
+//! seeds (n − 1), empty for one seed.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::matrix::{fmt_num, Matrix};
+use super::metrics::RESPONSE_CHANNELS;
+use super::runner::{finished, write_atomic, CaseResult};
+
+/// Channels whose NRMS is a column of `summary.csv` when any case has them, in this order.
+pub const NRMS_CHANNELS: &[&str] = &[
+    "RotSpeed",
+    "GenPwr",
+    "RotThrust",
+    "PtfmRoll",
+    "PtfmPitch",
+    "PtfmYaw",
+    "TwrBsMxt",
+    "TwrBsMyt",
+    "TwrBsMzt",
+];
+
+/// Blade-root axes of eq 24: channel stem and the paper's name.
+pub const ROOT_AXES: &[(&str, &str)] = &[
+    ("RootMzc", "torsion"),
+    ("RootMyc", "flap"),
+    ("RootMxc", "edge"),
+];
+
+/// A value as text: 6 significant digits, shortest form; empty for `None`.
+pub fn num(x: Option<f64>) -> String {
+    match x {
+        Some(v) if v.is_finite() => {
+            let r: f64 = format!("{v:.5e}").parse().expect("own format parses");
+            format!("{r}")
+        }
+        _ => String::new(),
+    }
+}
+
+/// One row of `summary.csv`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    pub result: CaseResult,
+    /// Column name → value, in column order.
+    pub values: Vec<(String, Option<f64>)>,
+}
+
+impl Row {
+    pub fn get(&self, col: &str) -> Option<f64> {
+        self.values.iter().find(|v| v.0 == col).and_then(|v| v.1)
+    }
+}
+
+/// Everything `collect` found.
+#[derive(Debug)]
+pub struct Summary {
+    pub rows: Vec<Row>,
+    /// Columns after the fixed ones (`case`, `load_case`, `wind_mps`, `turbulence`, `fault`,
+    /// `blade`, `seed`).
+    pub columns: Vec<String>,
+    /// Cases of the matrix with no checked result.
+    pub missing: Vec<String>,
+    /// Faulty cases whose fault-free reference is missing (their normalised values are empty).
+    pub no_reference: Vec<String>,
+}
+
+fn rms_of(r: &CaseResult, ch: &str) -> Option<f64> {
+    r.metrics.rms.get(ch).copied()
+}
+
+/// Gather the checked results of the matrix's cases under `out` and form the metrics.
+pub fn collect(m: &Matrix, out: &Path, engine: &str) -> Summary {
+    let mut results = Vec::new();
+    let mut missing = Vec::new();
+    for c in &m.cases {
+        match finished(out, c, engine) {
+            Some(r) => results.push(r),
+            None => missing.push(c.id.clone()),
+        }
+    }
+    let has = |ch: &str| results.iter().any(|r| r.metrics.rms.contains_key(ch));
+    let nrms: Vec<&str> = NRMS_CHANNELS.iter().copied().filter(|c| has(c)).collect();
+    let axes: Vec<(&str, &str)> = ROOT_AXES
+        .iter()
+        .copied()
+        .filter(|(s, _)| (1..=3).all(|b| has(&format!("{s}{b}"))))
+        .collect();
+    let maxima: Vec<&str> = RESPONSE_CHANNELS
+        .iter()
+        .copied()
+        .filter(|c| nrms.contains(c))
+        .collect();
+    let mut columns = vec!["e_iebp".to_string()];
+    columns.extend(nrms.iter().map(|c| format!("nrms_{c}")));
+    columns.extend(axes.iter().map(|(s, _)| format!("bri_{s}")));
+    columns.extend(nrms.iter().map(|c| format!("rms_{c}")));
+    columns.extend(maxima.iter().map(|c| format!("max_{c}")));
+    let mut rows = Vec::new();
+    let mut no_reference = Vec::new();
+    for r in &results {
+        let c = &r.case;
+        let reference = results.iter().find(|f| {
+            f.case.is_fault_free() && f.case.load_case == c.load_case && f.case.seed == c.seed
+        });
+        if reference.is_none() && !c.is_fault_free() {
+            no_reference.push(c.id.clone());
+        }
+        let b = (c.blade - 1) as usize;
+        let mut v: Vec<(String, Option<f64>)> =
+            vec![("e_iebp".into(), r.metrics.e_iebp_rad2s[b])];
+        for ch in &nrms {
+            let x = rms_of(r, ch);
+            let f = reference.and_then(|f| rms_of(f, ch));
+            v.push((
+                format!("nrms_{ch}"),
+                match (x, f) {
+                    (Some(x), Some(f)) if f != 0.0 => Some(x / f),
+                    _ => None,
+                },
+            ));
+        }
+        for (s, _) in &axes {
+            let val = reference.and_then(|f| {
+                let mean: f64 = (1..=3)
+                    .map(|k| rms_of(f, &format!("{s}{k}")))
+                    .sum::<Option<f64>>()?
+                    / 3.0;
+                let own = rms_of(r, &format!("{s}{}", c.blade))?;
+                (mean != 0.0).then(|| (mean - own) / mean)
+            });
+            v.push((format!("bri_{s}"), val));
+        }
+        for ch in &nrms {
+            v.push((format!("rms_{ch}"), rms_of(r, ch)));
+        }
+        for ch in &maxima {
+            v.push((format!("max_{ch}"), r.metrics.max_abs.get(*ch).copied()));
+        }
+        rows.push(Row {
+            result: r.clone(),
+            values: v,
+        });
+    }
+    Summary {
+        rows,
+        columns,
+        missing,
+        no_reference,
+    }
+}
+
+fn mean_std(x: &[f64]) -> (Option<f64>, Option<f64>) {
+    if x.is_empty() {
+        return (None, None);
+    }
+    let n = x.len() as f64;
+    let m = x.iter().sum::<f64>() / n;
+    if x.len() < 2 {
+        return (Some(m), None);
+    }
+    let v = x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (Some(m), Some(v.sqrt()))
+}
+
+/// One row of `summary_by_fault.csv`: a load case and fault over its seeds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Group {
+    pub load_case: usize,
+    pub wind_mps: f64,
+    pub fault: String,
+    pub seeds: usize,
+    /// Column → (mean, std over seeds).
+    pub values: Vec<(String, (Option<f64>, Option<f64>))>,
+}
+
+impl Group {
+    pub fn get(&self, col: &str) -> (Option<f64>, Option<f64>) {
+        self.values
+            .iter()
+            .find(|v| v.0 == col)
+            .map(|v| v.1)
+            .unwrap_or((None, None))
+    }
+}
+
+impl Summary {
+    /// Per load case and fault (matrix order): mean and spread over seeds of e_IEBP, NRMS and
+    /// eq 24, and the NEM of each channel with its spread (std of per-run maxima over the
+    /// fault-free expected maximum).
+    pub fn groups(&self) -> Vec<Group> {
+        let mut keys: Vec<(usize, String)> = Vec::new();
+        for r in &self.rows {
+            let k = (r.result.case.load_case, r.result.case.fault.clone());
+            if !keys.contains(&k) {
+                keys.push(k);
+            }
+        }
+        let mut out = Vec::new();
+        for (lc, fault) in keys {
+            let rows: Vec<&Row> = self
+                .rows
+                .iter()
+                .filter(|r| r.result.case.load_case == lc && r.result.case.fault == fault)
+                .collect();
+            let seeds: Vec<u64> = rows.iter().map(|r| r.result.case.seed).collect();
+            let free: Vec<&Row> = self
+                .rows
+                .iter()
+                .filter(|r| {
+                    r.result.case.load_case == lc
+                        && r.result.case.is_fault_free()
+                        && seeds.contains(&r.result.case.seed)
+                })
+                .collect();
+            let mut values = Vec::new();
+            for col in &self.columns {
+                if col.starts_with("rms_") || col.starts_with("max_") {
+                    continue;
+                }
+                let xs: Vec<f64> = rows.iter().filter_map(|r| r.get(col)).collect();
+                values.push((col.clone(), mean_std(&xs)));
+            }
+            for col in self.columns.iter().filter(|c| c.starts_with("max_")) {
+                let ch = &col[4..];
+                let xs: Vec<f64> = rows.iter().filter_map(|r| r.get(col)).collect();
+                let fs: Vec<f64> = free.iter().filter_map(|r| r.get(col)).collect();
+                let v = match (mean_std(&xs), mean_std(&fs).0) {
+                    ((Some(m), s), Some(f)) if f != 0.0 && fs.len() == xs.len() => {
+                        (Some(m / f), s.map(|s| s / f))
+                    }
+                    _ => (None, None),
+                };
+                values.push((format!("nem_{ch}"), v));
+            }
+            let first = rows[0];
+            out.push(Group {
+                load_case: lc,
+                wind_mps: first.result.case.wind_mps,
+                fault,
+                seeds: rows.len(),
+                values,
+            });
+        }
+        out
+    }
+
+    pub fn csv(&self) -> String {
+        let mut s = String::from("case,load_case,wind_mps,turbulence,fault,blade,seed");
+        for c in &self.columns {
+            s.push(',');
+            s.push_str(c);
+        }
+        s.push('\n');
+        for r in &self.rows {
+            let c = &r.result.case;
+            write!(
+                s,
+                "{},{},{},{},{},{},{}",
+                c.id,
+                c.load_case,
+                fmt_num(c.wind_mps),
+                c.turbulence.name(),
+                c.fault,
+                c.blade,
+                c.seed
+            )
+            .unwrap();
+            for (_, v) in &r.values {
+                s.push(',');
+                s.push_str(&num(*v));
+            }
+            s.push('\n');
+        }
+        s
+    }
+
+    pub fn groups_csv(&self, groups: &[Group]) -> String {
+        let mut s = String::from("load_case,wind_mps,fault,seeds");
+        if let Some(g) = groups.first() {
+            for (c, _) in &g.values {
+                write!(s, ",{c}_mean,{c}_std").unwrap();
+            }
+        }
+        s.push('\n');
+        for g in groups {
+            write!(
+                s,
+                "{},{},{},{}",
+                g.load_case,
+                fmt_num(g.wind_mps),
+                g.fault,
+                g.seeds
+            )
+            .unwrap();
+            for (_, (m, sd)) in &g.values {
+                write!(s, ",{},{}", num(*m), num(*sd)).unwrap();
+            }
+            s.push('\n');
+        }
+        s
+    }
+
+    pub fn markdown(&self, m: &Matrix, groups: &[Group]) -> String {
+        let mut s = String::new();
+        writeln!(s, "# Campaign summary\n").unwrap();
+        writeln!(
+            s,
+            "Matrix `{}`: {} cases, {} finished and checked.\n",
+            m.file.display(),
+            m.cases.len(),
+            self.rows.len()
+        )
+        .unwrap();
+        writeln!(
+            s,
+            "e_iebp: eq 22 on the faulty blade from TF (rad²·s). nrms_X: RMS of X after TF over the \
+             fault-free case of the same load case and seed (eq 23). bri_X: eq 24 for root moment X \
+             (torsion RootMzc, flap RootMyc, edge RootMxc). nem_X: mean over seeds of the per-run \
+             maxima of |X| after TF over the same for the fault-free runs. ± is the sample standard \
+             deviation over seeds.\n"
+        )
+        .unwrap();
+        if !self.missing.is_empty() {
+            writeln!(
+                s,
+                "**Not finished ({}):** {}\n",
+                self.missing.len(),
+                self.missing.join(", ")
+            )
+            .unwrap();
+        }
+        if !self.no_reference.is_empty() {
+            writeln!(
+                s,
+                "**No fault-free reference (normalised values empty):** {}\n",
+                self.no_reference.join(", ")
+            )
+            .unwrap();
+        }
+        writeln!(s, "## By load case and fault\n").unwrap();
+        if let Some(g) = groups.first() {
+            write!(s, "| LC | wind (m/s) | fault | seeds |").unwrap();
+            for (c, _) in &g.values {
+                write!(s, " {c} |").unwrap();
+            }
+            write!(s, "\n|---|---|---|---|").unwrap();
+            for _ in &g.values {
+                write!(s, "---|").unwrap();
+            }
+            s.push('\n');
+        }
+        for g in groups {
+            write!(
+                s,
+                "| {} | {} | {} | {} |",
+                g.load_case,
+                fmt_num(g.wind_mps),
+                g.fault,
+                g.seeds
+            )
+            .unwrap();
+            for (_, (m, sd)) in &g.values {
+                match (m, sd) {
+                    (Some(_), Some(_)) => write!(s, " {} ± {} |", num(*m), num(*sd)).unwrap(),
+                    _ => write!(s, " {} |", num(*m)).unwrap(),
+                }
+            }
+            s.push('\n');
+        }
+        writeln!(s, "\n## Cases\n").unwrap();
+        write!(s, "| case | fault | seed |").unwrap();
+        for c in &self.columns {
+            write!(s, " {c} |").unwrap();
+        }
+        write!(s, "\n|---|---|---|").unwrap();
+        for _ in &self.columns {
+            write!(s, "---|").unwrap();
+        }
+        s.push('\n');
+        for r in &self.rows {
+            let c = &r.result.case;
+            write!(s, "| {} | {} | {} |", c.id, c.fault, c.seed).unwrap();
+            for (_, v) in &r.values {
+                write!(s, " {} |", num(*v)).unwrap();
+            }
+            s.push('\n');
+        }
+        s
+    }
+
+    /// Write the CSVs, the Markdown and the figures into `out` (each file atomically).
+    pub fn write(&self, m: &Matrix, out: &Path) -> Result<Vec<String>, String> {
+        let groups = self.groups();
+        write_atomic(&out.join("summary.csv"), &self.csv())?;
+        write_atomic(&out.join("summary_by_fault.csv"), &self.groups_csv(&groups))?;
+        write_atomic(&out.join("summary.md"), &self.markdown(m, &groups))?;
+        let failures: String = self.missing.iter().map(|id| format!("{id}\n")).collect();
+        let fpath = out.join("unfinished.txt");
+        if failures.is_empty() {
+            let _ = std::fs::remove_file(&fpath);
+        } else {
+            write_atomic(&fpath, &failures)?;
+        }
+        super::figures::write_all(&groups, out)
+    }
+}
+
+/// Group rows by load case for figures: load case → (wind, groups in matrix order).
+pub fn by_load_case(groups: &[Group]) -> BTreeMap<usize, (f64, Vec<&Group>)> {
+    let mut m: BTreeMap<usize, (f64, Vec<&Group>)> = BTreeMap::new();
+    for g in groups {
+        m.entry(g.load_case)
+            .or_insert((g.wind_mps, Vec::new()))
+            .1
+            .push(g);
+    }
+    m
+}
