@@ -70,28 +70,6 @@ pub struct CampaignArgs {
     pub action: Action,
 }
 
-/// For the hand-written dispatcher: parse `args` (after `campaign`) and run.
-#[derive(clap::Parser, Debug)]
-#[command(name = "hydropitch campaign", about = "Run a fault campaign (docs/campaign.md)")]
-struct Standalone {
-    #[command(subcommand)]
-    action: Action,
-}
-
-pub fn main_from(args: &[String]) -> ExitCode {
-    use clap::Parser;
-    match Standalone::try_parse_from(
-        std::iter::once("hydropitch campaign".to_string()).chain(args.iter().cloned()),
-    ) {
-        Ok(s) => run(CampaignArgs { action: s.action }),
-        Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
-            let _ = e.print();
-            ExitCode::from(code)
-        }
-    }
-}
-
 enum Fail {
     Input(String),
     Cases(String),
