@@ -14,10 +14,10 @@ pub struct Builtin {
 pub const MEASURED_COST_S_PER_SIM_S: f64 = 0.01;
 
 impl Builtin {
-    pub fn new(m: &MatrixFile) -> Builtin {
-        Builtin {
+    pub fn new(m: &MatrixFile) -> Result<Builtin, String> {
+        Ok(Builtin {
             cost: m.builtin_cost_s_per_sim_s.unwrap_or(MEASURED_COST_S_PER_SIM_S),
-        }
+        })
     }
 }
 

@@ -12,6 +12,9 @@ pub struct CaseOutputs {
     pub out: PathBuf,
     /// Actual and commanded pitch per blade (may be the same file as `out`).
     pub pitch: PathBuf,
+    /// e_IEBP per blade from TF as the engine measured it at every integration step (the
+    /// built-in engine: the DLL's own integral); `None`: computed from `pitch`'s rows.
+    pub e_iebp_rad2s: Option<[f64; 3]>,
 }
 
 /// A simulator that runs campaign cases. Engines are shared by the worker threads.
@@ -57,7 +60,7 @@ impl EngineKind {
 /// Build the engine for a matrix.
 pub fn make(kind: EngineKind, m: &MatrixFile) -> Result<Box<dyn Engine>, String> {
     Ok(match kind {
-        EngineKind::Builtin => Box::new(super::builtin::Builtin::new(m)),
+        EngineKind::Builtin => Box::new(super::builtin::Builtin::new(m)?),
         EngineKind::Openfast => Box::new(super::openfast::OpenFast::new(&m.openfast)?),
     })
 }

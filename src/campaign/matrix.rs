@@ -170,6 +170,9 @@ pub struct MatrixFile {
     /// Built-in engine: CPU seconds per simulated second, for `plan`'s estimate (default: the
     /// figure measured on the development machine, see docs/campaign.md).
     pub builtin_cost_s_per_sim_s: Option<f64>,
+    /// Built-in engine: output interval of each case's `.out` (s, default 0.05; the metrics
+    /// use these rows, e_IEBP the DLL's own integral over every step).
+    pub builtin_dt_out_s: Option<f64>,
 }
 
 impl Default for MatrixFile {
@@ -185,6 +188,7 @@ impl Default for MatrixFile {
             slurm: SlurmConfig::default(),
             openfast: OpenFastConfig::default(),
             builtin_cost_s_per_sim_s: None,
+            builtin_dt_out_s: None,
         }
     }
 }

@@ -466,6 +466,7 @@ impl Engine for OpenFast {
         Ok(CaseOutputs {
             out: root.with_extension("out"),
             pitch: dir.join(DLL_LOG),
+            e_iebp_rad2s: None,
         })
     }
 }

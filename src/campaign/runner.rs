@@ -100,7 +100,10 @@ pub fn run_case(engine: &dyn Engine, out: &Path, c: &Case) -> Result<CaseResult,
         .map_err(tag)?;
         p
     };
-    let metrics = case_metrics(&o, &pitch, c.t_fault_s);
+    let mut metrics = case_metrics(&o, &pitch, c.t_fault_s);
+    if let Some(e) = outputs.e_iebp_rad2s {
+        metrics.e_iebp_rad2s = e.map(Some);
+    }
     let b = (c.blade - 1) as usize;
     if metrics.e_iebp_rad2s[b].is_none() {
         return Err(tag(format!(

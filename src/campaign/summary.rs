@@ -161,7 +161,7 @@ pub fn collect(m: &Matrix, out: &Path, engine: &str) -> Summary {
     }
 }
 
-fn mean_std(x: &[f64]) -> (Option<f64>, Option<f64>) {
+fn mean_std(x: &[f64]) -> MeanStd {
     if x.is_empty() {
         return (None, None);
     }
@@ -174,6 +174,9 @@ fn mean_std(x: &[f64]) -> (Option<f64>, Option<f64>) {
     (Some(m), Some(v.sqrt()))
 }
 
+/// (mean, sample standard deviation) over seeds; `None` where undefined.
+pub type MeanStd = (Option<f64>, Option<f64>);
+
 /// One row of `summary_by_fault.csv`: a load case and fault over its seeds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Group {
@@ -182,11 +185,11 @@ pub struct Group {
     pub fault: String,
     pub seeds: usize,
     /// Column → (mean, std over seeds).
-    pub values: Vec<(String, (Option<f64>, Option<f64>))>,
+    pub values: Vec<(String, MeanStd)>,
 }
 
 impl Group {
-    pub fn get(&self, col: &str) -> (Option<f64>, Option<f64>) {
+    pub fn get(&self, col: &str) -> MeanStd {
         self.values
             .iter()
             .find(|v| v.0 == col)
