@@ -84,10 +84,10 @@ fn main() {
     let log = dir.join("bench.out");
     let cases = [
         ("a", "ideal actuator", r#"{"actuator": {"model": "ideal"}, "log": {"enabled": false}}"#.to_string()),
-        ("b", "hydraulic default, log off", r#"{"log": {"enabled": false}}"#.to_string()),
+        ("b", "hydraulic default (rk4-fixed 0.5 ms), log off", r#"{"log": {"enabled": false}}"#.to_string()),
         ("c", "(b) with logging", format!(r#"{{"log": {{"path": "{}"}}}}"#, log.display())),
         ("d", "(b) with VEF-M3 + VSL- active", r#"{"faults": [{"blade": 3, "preset": "VEF-M3", "t_on_s": 1}, {"blade": 2, "preset": "VSL-", "t_on_s": 20}], "log": {"enabled": false}}"#.to_string()),
-        ("e", "(b) with rk4-fixed 0.5 ms (previous default)", r#"{"actuator": {"hydraulic": {"integrator": "rk4-fixed"}}, "log": {"enabled": false}}"#.to_string()),
+        ("e", "(b) with bs32-adaptive at its default tolerances", r#"{"actuator": {"hydraulic": {"integrator": "bs32-adaptive"}}, "log": {"enabled": false}}"#.to_string()),
     ];
     let args: Vec<String> = std::env::args().skip(1).collect();
     if let Some(i) = args.iter().position(|a| a == "profile") {

@@ -1,6 +1,6 @@
-//! The default integrator setting against the 0.05-ms fixed-step RK4 reference, on shorter
+//! The adaptive integrator at its default tolerances against the 0.05-ms fixed-step RK4 reference, on shorter
 //! runs than the accuracy–cost table of docs/performance.md (`cargo bench --bench accuracy`):
-//! the claims made there for the default must hold here.
+//! the claims made there for it must hold here.
 
 mod common;
 
@@ -13,9 +13,9 @@ fn no_clock() -> f64 {
 }
 
 #[test]
-fn default_integrator_tracks_the_reference_within_the_stated_errors() {
-    let p = HydraulicConfig::default().resolve("t").unwrap();
-    assert_eq!(p.integrator, IntegratorKind::Bs32Adaptive);
+fn adaptive_integrator_tracks_the_reference_within_the_stated_errors() {
+    let mut p = HydraulicConfig::default().resolve("t").unwrap();
+    p.integrator = IntegratorKind::Bs32Adaptive;
     let mut r = p.clone();
     r.integrator = IntegratorKind::Rk4Fixed;
     r.substep_max_s = REFERENCE_STEP_S;
@@ -32,8 +32,9 @@ fn default_integrator_tracks_the_reference_within_the_stated_errors() {
 }
 
 #[test]
-fn default_integrator_keeps_fault_preset_e_iebp_within_one_percent() {
-    let p = HydraulicConfig::default().resolve("t").unwrap();
+fn adaptive_integrator_keeps_fault_preset_e_iebp_within_one_percent() {
+    let mut p = HydraulicConfig::default().resolve("t").unwrap();
+    p.integrator = IntegratorKind::Bs32Adaptive;
     let mut r = p.clone();
     r.integrator = IntegratorKind::Rk4Fixed;
     r.substep_max_s = REFERENCE_STEP_S;

@@ -82,7 +82,7 @@ pub struct HydraulicConfig {
     pub preset: Preset,
     /// Largest sub-step (s), 0 < h ≤ 0.0008, of the fixed-step integrator.
     pub substep_max_s: f64,
-    /// `"bs32-adaptive"` (default) or `"rk4-fixed"` (the reference).
+    /// `"rk4-fixed"` (the reference, default) or `"bs32-adaptive"`.
     pub integrator: IntegratorKind,
     /// Relative tolerance of the adaptive integrator, 0 ≤ rtol ≤ 0.01.
     pub rtol: Option<f64>,
@@ -715,14 +715,14 @@ mod tests {
     #[test]
     fn integrator_keys_are_read_and_checked() {
         let c: HydraulicConfig = serde_json::from_str(
-            r#"{"integrator":"rk4-fixed","rtol":1e-4,"atol":1e-6,"step_max_s":0.005}"#,
+            r#"{"integrator":"bs32-adaptive","rtol":1e-4,"atol":1e-6,"step_max_s":0.005}"#,
         )
         .unwrap();
         let p = c.resolve("a").unwrap();
-        assert_eq!(p.integrator, IntegratorKind::Rk4Fixed);
+        assert_eq!(p.integrator, IntegratorKind::Bs32Adaptive);
         assert_eq!((p.rtol, p.atol, p.step_max_s), (1e-4, 1e-6, 0.005));
         let d = HydraulicConfig::default().resolve("a").unwrap();
-        assert_eq!(d.integrator, IntegratorKind::Bs32Adaptive);
+        assert_eq!(d.integrator, IntegratorKind::Rk4Fixed);
         assert_eq!((d.rtol, d.atol), (RTOL_DEFAULT, ATOL_DEFAULT));
         assert!(serde_json::from_str::<HydraulicConfig>(r#"{"integrator":"rk45"}"#).is_err());
         for (json, key) in [

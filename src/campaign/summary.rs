@@ -118,8 +118,7 @@ pub fn collect(m: &Matrix, out: &Path, engine: &str) -> Summary {
             no_reference.push(c.id.clone());
         }
         let b = (c.blade - 1) as usize;
-        let mut v: Vec<(String, Option<f64>)> =
-            vec![("e_iebp".into(), r.metrics.e_iebp_rad2s[b])];
+        let mut v: Vec<(String, Option<f64>)> = vec![("e_iebp".into(), r.metrics.e_iebp_rad2s[b])];
         for ch in &nrms {
             let x = rms_of(r, ch);
             let f = reference.and_then(|f| rms_of(f, ch));

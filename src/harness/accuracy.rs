@@ -3,7 +3,7 @@
 //! `cargo bench --bench accuracy`) and of the test that holds the default to its claims
 //! (`tests/integrator_accuracy.rs`).
 //!
-//! Two experiments on the stand-alone actuators ([`track`], the DLL's plant type):
+//! Two experiments on the stand-alone actuators ([`track`](super::track::track), the DLL's plant type):
 //! - a tracking run: [`tracking_commands`], a deterministic band-limited command (sum of five
 //!   sines, 0.05–0.47 Hz, mean 10°, σ ≈ 0.9°) with M_A = −20 ± 10 kN·m on the 12.5-ms grid;
 //! - the fault presets: every named preset on blade 3 from `t_on_s` over a command series
