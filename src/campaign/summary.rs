@@ -431,3 +431,86 @@ pub fn by_load_case(groups: &[Group]) -> BTreeMap<usize, (f64, Vec<&Group>)> {
     }
     m
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::campaign::metrics::CaseMetrics;
+    use crate::campaign::runner::{case_dir, RESULT_FILE};
+
+    /// Records of finished cases with chosen statistics, as the runner would leave them.
+    fn fake_results(out: &Path, m: &Matrix, f: impl Fn(&crate::campaign::Case) -> CaseMetrics) {
+        for c in &m.cases {
+            let d = case_dir(out, c);
+            std::fs::create_dir_all(&d).unwrap();
+            std::fs::write(d.join("x.out"), "12345").unwrap();
+            let r = CaseResult {
+                case: c.clone(),
+                engine: "test".into(),
+                out_file: "x.out".into(),
+                out_bytes: 5,
+                metrics: f(c),
+                wall_s: 0.0,
+            };
+            std::fs::write(d.join(RESULT_FILE), serde_json::to_string(&r).unwrap()).unwrap();
+        }
+    }
+
+    #[test]
+    fn eq23_eq24_and_expected_maxima_by_hand() {
+        let m = Matrix::from_json(
+            r#"{"load_cases": [{"wind_mps": 17}], "faults": ["none", "VSL-"], "seeds": [1, 2]}"#,
+            Path::new("m.json"),
+        )
+        .unwrap();
+        let out = std::env::temp_dir().join(format!("hp-summary-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&out);
+        fake_results(&out, &m, |c| {
+            let s = c.seed as f64;
+            let faulty = !c.is_fault_free();
+            let mut x = CaseMetrics::default();
+            x.e_iebp_rad2s = [Some(0.0), Some(0.0), Some(if faulty { 2.0 * s } else { 0.1 })];
+            x.rms.insert("RotSpeed".into(), if faulty { 11.0 } else { 12.0 });
+            x.rms.insert("GenPwr".into(), 5000.0);
+            x.rms.insert("RotThrust".into(), if faulty { 800.0 * s } else { 400.0 * s });
+            // Root flap moments: fault-free 10, 11, 12 (mean 11); faulty blade 3 at 33.
+            for (b, v) in [(1, 10.0), (2, 11.0), (3, if faulty { 33.0 } else { 12.0 })] {
+                x.rms.insert(format!("RootMyc{b}"), v);
+            }
+            for ch in ["RotSpeed", "GenPwr", "RotThrust"] {
+                x.max_abs.insert(ch.into(), if faulty { 3.0 * s } else { 1.0 + s });
+            }
+            x
+        });
+        let s = collect(&m, &out, "test");
+        assert!(s.missing.is_empty());
+        let row = |id: &str| s.rows.iter().find(|r| r.result.case.id == id).unwrap();
+        let f1 = row("lc1-17mps-VSL--s1");
+        assert_eq!(f1.get("nrms_RotSpeed"), Some(11.0 / 12.0));
+        assert_eq!(f1.get("nrms_RotThrust"), Some(2.0));
+        assert_eq!(f1.get("e_iebp"), Some(2.0));
+        // eq 24: (11 - 33) / 11 = -2.
+        assert_eq!(f1.get("bri_RootMyc"), Some(-2.0));
+        assert_eq!(row("lc1-17mps-none-s2").get("bri_RootMyc"), Some((11.0 - 12.0) / 11.0));
+        // Only flap moments for all three blades: no torsion or edge column.
+        assert!(!s.columns.iter().any(|c| c == "bri_RootMzc"));
+        let g = s.groups();
+        let v = g.iter().find(|g| g.fault == "VSL-").unwrap();
+        // e_iebp over seeds 1, 2: 2 and 4 -> mean 3, sample std sqrt(2).
+        assert_eq!(v.get("e_iebp"), (Some(3.0), Some(2f64.sqrt())));
+        // NEM: mean of maxima 3, 6 -> 4.5 over fault-free mean of 2, 3 -> 2.5.
+        let (nem, sd) = v.get("nem_RotSpeed");
+        assert!((nem.unwrap() - 1.8).abs() < 1e-12);
+        assert!((sd.unwrap() - 4.5f64.sqrt() / 2.5).abs() < 1e-12);
+        // A missing fault-free case empties the normalised values of its seed, never guesses.
+        std::fs::remove_file(case_dir(&out, m.case("lc1-17mps-none-s2").unwrap()).join(RESULT_FILE))
+            .unwrap();
+        let s = collect(&m, &out, "test");
+        assert_eq!(s.missing, ["lc1-17mps-none-s2"]);
+        assert_eq!(s.no_reference, ["lc1-17mps-VSL--s2"]);
+        let r2 = s.rows.iter().find(|r| r.result.case.id == "lc1-17mps-VSL--s2").unwrap();
+        assert_eq!(r2.get("nrms_RotSpeed"), None);
+        assert!(s.csv().lines().all(|l| !l.contains("NaN")));
+        let _ = std::fs::remove_dir_all(&out);
+    }
+}
