@@ -468,8 +468,10 @@ mod tests {
         fake_results(&out, &m, |c| {
             let s = c.seed as f64;
             let faulty = !c.is_fault_free();
-            let mut x = CaseMetrics::default();
-            x.e_iebp_rad2s = [Some(0.0), Some(0.0), Some(if faulty { 2.0 * s } else { 0.1 })];
+            let mut x = CaseMetrics {
+                e_iebp_rad2s: [Some(0.0), Some(0.0), Some(if faulty { 2.0 * s } else { 0.1 })],
+                ..Default::default()
+            };
             x.rms.insert("RotSpeed".into(), if faulty { 11.0 } else { 12.0 });
             x.rms.insert("GenPwr".into(), 5000.0);
             x.rms.insert("RotThrust".into(), if faulty { 800.0 * s } else { 400.0 * s });
