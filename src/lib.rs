@@ -25,6 +25,7 @@ pub mod actuator;
 pub mod analysis;
 pub mod config;
 pub mod controller;
+pub mod detect;
 pub mod error;
 pub mod faults;
 pub mod ffi;

@@ -1,0 +1,234 @@
+//! The physical sensors of each pitch system, and the [`Monitor`] that feeds the detector.
+//!
+//! This is the one part of `detect` that reads the actuator's true state, as a real LVDT,
+//! pressure transducer and pitch encoder do. Each reading = truth + bias + noise: the bias is
+//! drawn once per sensor, uniformly within ±bias; the noise is white Gaussian with the given
+//! standard deviation, per call. Defaults are typical data-sheet figures (docs/detection.md):
+//! LVDT 1 % of the ±20 mm stroke (0.2 mm), pressure transducer 0.5 bar, pitch encoder 0.05°.
+//! Draws come from a seeded generator (SplitMix64 + Box–Muller): the same seed gives the same
+//! readings. The readings go only to the detector; the controller keeps the actuator's angle.
+
+use serde::{Deserialize, Serialize};
+
+use super::{BladeReading, Detector, DetectorConfig, ValveDesign};
+use crate::actuator::{HydraulicParams, HydraulicPlant};
+use crate::error::ConfigError;
+
+/// `detector.sensors`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorConfig {
+    /// Add noise and bias (false: ideal sensors).
+    pub noise: bool,
+    /// LVDT noise standard deviation and bias bound (m).
+    pub spool_noise_m: f64,
+    pub spool_bias_m: f64,
+    /// Pressure transducers (bar).
+    pub pressure_noise_bar: f64,
+    pub pressure_bias_bar: f64,
+    /// Pitch encoder (deg).
+    pub pitch_noise_deg: f64,
+    pub pitch_bias_deg: f64,
+}
+
+impl Default for SensorConfig {
+    fn default() -> Self {
+        SensorConfig {
+            noise: true,
+            spool_noise_m: 2.0e-4,
+            spool_bias_m: 2.0e-4,
+            pressure_noise_bar: 0.5,
+            pressure_bias_bar: 0.5,
+            pitch_noise_deg: 0.05,
+            pitch_bias_deg: 0.05,
+        }
+    }
+}
+
+impl SensorConfig {
+    pub fn check(&self) -> Result<(), ConfigError> {
+        for (k, v) in [
+            ("spool_noise_m", self.spool_noise_m),
+            ("spool_bias_m", self.spool_bias_m),
+            ("pressure_noise_bar", self.pressure_noise_bar),
+            ("pressure_bias_bar", self.pressure_bias_bar),
+            ("pitch_noise_deg", self.pitch_noise_deg),
+            ("pitch_bias_deg", self.pitch_bias_deg),
+        ] {
+            if !v.is_finite() || v < 0.0 {
+                return Err(ConfigError::new(
+                    format!("detector.sensors.{k}"),
+                    v,
+                    "must be finite and >= 0",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// SplitMix64 (Steele, Lea, Flood 2014) with Box–Muller normals.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Rng {
+    state: u64,
+    spare: Option<f64>,
+}
+
+impl Rng {
+    fn new(seed: u64) -> Self {
+        Rng {
+            state: seed ^ 0x6a09_e667_f3bc_c909,
+            spare: None,
+        }
+    }
+    fn next_u64(&mut self) -> u64 {
+        self.state = self.state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    /// Uniform in (0, 1).
+    fn uniform(&mut self) -> f64 {
+        ((self.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    fn normal(&mut self) -> f64 {
+        if let Some(s) = self.spare.take() {
+            return s;
+        }
+        let r = (-2.0 * self.uniform().ln()).sqrt();
+        let t = std::f64::consts::TAU * self.uniform();
+        self.spare = Some(r * t.sin());
+        r * t.cos()
+    }
+}
+
+/// Noise σ and bias of one sensor channel.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+struct Channel {
+    sigma: f64,
+    bias: f64,
+}
+
+/// The four sensors of the three blades.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sensors {
+    rng: Rng,
+    /// Per blade: pitch, spool, p_A, p_B.
+    ch: [[Channel; 4]; 3],
+}
+
+impl Sensors {
+    pub fn new(cfg: &SensorConfig, seed: u64) -> Self {
+        let mut rng = Rng::new(seed);
+        let mut ch = [[Channel::default(); 4]; 3];
+        if cfg.noise {
+            let spec = [
+                (cfg.pitch_noise_deg.to_radians(), cfg.pitch_bias_deg.to_radians()),
+                (cfg.spool_noise_m, cfg.spool_bias_m),
+                (cfg.pressure_noise_bar * 1e5, cfg.pressure_bias_bar * 1e5),
+                (cfg.pressure_noise_bar * 1e5, cfg.pressure_bias_bar * 1e5),
+            ];
+            for blade in ch.iter_mut() {
+                for (c, (sigma, bias)) in blade.iter_mut().zip(spec) {
+                    c.sigma = sigma;
+                    c.bias = bias * (2.0 * rng.uniform() - 1.0);
+                }
+            }
+        }
+        Sensors { rng, ch }
+    }
+
+    fn read(&mut self, b: usize, i: usize, truth: f64) -> f64 {
+        let c = self.ch[b][i];
+        if c.sigma == 0.0 && c.bias == 0.0 {
+            return truth;
+        }
+        truth + c.bias + c.sigma * self.rng.normal()
+    }
+
+    /// (β, x_vs, p_A, p_B) as the sensors of blade `b` read them.
+    pub fn measure(&mut self, b: usize, beta_rad: f64, x_vs_m: f64, p_a_pa: f64, p_b_pa: f64) -> [f64; 4] {
+        [
+            self.read(b, 0, beta_rad),
+            self.read(b, 1, x_vs_m),
+            self.read(b, 2, p_a_pa),
+            self.read(b, 3, p_b_pa),
+        ]
+    }
+}
+
+/// The valve voltage the pitch controller sends (V): the PI of eq 11 on the actuator's angle
+/// and integrator, saturated. This is the controller's own output, not a fault-side value:
+/// under VCS the solenoid gets 0 V, but the controller still sends this.
+pub fn sent_voltage(p: &HydraulicParams, beta_rad: f64, pi_integral: f64, beta_cmd_rad: f64) -> f64 {
+    let e = p.pi_error_of(beta_rad, beta_cmd_rad);
+    (p.kp * (e + pi_integral / p.ti_s)).clamp(-p.u_max_v, p.u_max_v)
+}
+
+/// The valve design data the detector may know.
+pub fn valve_design(p: &HydraulicParams) -> ValveDesign {
+    ValveDesign {
+        omega_vs_radps: p.omega_vs_radps,
+        zeta_vs: p.zeta_vs,
+        k_u_m_per_v: p.k_u_m_per_v,
+        x_vs_max_m: p.x_vs_max_m,
+        u_max_v: p.u_max_v,
+    }
+}
+
+/// Sensors and detector of one turbine, fed from a [`HydraulicPlant`] at each call: the glue
+/// the session (and the tests) use. Call [`Monitor::observe`] after the plant has reached t_k
+/// under the command held over the interval, then [`Monitor::command_issued`] with the new
+/// command.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Monitor {
+    pub sensors: Sensors,
+    pub detector: Detector,
+    last_time_s: f64,
+    /// Voltage sent at the start of the current interval (after the last command).
+    u_start_v: [f64; 3],
+    pub last_readings: [BladeReading; 3],
+}
+
+impl Monitor {
+    pub fn new(cfg: &DetectorConfig, p: &HydraulicParams, plant: &HydraulicPlant, command_rad: [f64; 3]) -> Self {
+        let mut m = Monitor {
+            sensors: Sensors::new(&cfg.sensors, cfg.seed),
+            detector: Detector::new(cfg, valve_design(p), 0.0125),
+            last_time_s: plant.time_s,
+            u_start_v: [0.0; 3],
+            last_readings: [BladeReading::default(); 3],
+        };
+        m.command_issued(plant, command_rad);
+        m
+    }
+
+    /// The plant has reached its time under `held_cmd_rad`: read the sensors, run the detector.
+    pub fn observe(&mut self, plant: &HydraulicPlant, held_cmd_rad: [f64; 3]) -> [Option<super::Alarm>; 3] {
+        let p = &plant.params;
+        let mut r = [BladeReading::default(); 3];
+        for (b, rb) in r.iter_mut().enumerate() {
+            let s = &plant.bank.blades[b];
+            let u_end = sent_voltage(p, s.beta_rad, s.pi_integral, held_cmd_rad[b]);
+            let [beta, x, pa, pb] = self.sensors.measure(b, s.beta_rad, s.x_vs_m, s.p_a_pa, s.p_b_pa);
+            *rb = BladeReading::new(held_cmd_rad[b], self.u_start_v[b], u_end, beta, x, pa, pb);
+        }
+        let dt = plant.time_s - self.last_time_s;
+        self.last_time_s = plant.time_s;
+        self.last_readings = r;
+        if dt <= 0.0 {
+            return [None; 3];
+        }
+        self.detector.update(plant.time_s, dt, &r)
+    }
+
+    /// The controller has issued `command_rad` at the plant's current time.
+    pub fn command_issued(&mut self, plant: &HydraulicPlant, command_rad: [f64; 3]) {
+        let p = &plant.params;
+        for b in 0..3 {
+            let s = &plant.bank.blades[b];
+            self.u_start_v[b] = sent_voltage(p, s.beta_rad, s.pi_integral, command_rad[b]);
+        }
+    }
+}

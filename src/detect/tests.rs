@@ -1,0 +1,240 @@
+//! The detector against the stand-alone HydraulicPlant driven by the recorded command series
+//! (`fixtures/hydraulic/cmd_500s.csv.gz`), sensor noise and bias on.
+
+use std::path::Path;
+
+use super::*;
+use crate::actuator::{HydraulicParams, HydraulicPlant};
+use crate::config::{ActuatorSetup, Config};
+use crate::faults::FaultSet;
+use crate::harness::CommandRow;
+
+fn commands() -> &'static [CommandRow] {
+    static C: std::sync::OnceLock<Vec<CommandRow>> = std::sync::OnceLock::new();
+    C.get_or_init(|| {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/hydraulic/cmd_500s.csv.gz");
+        crate::harness::read_commands(&p).unwrap()
+    })
+}
+
+fn setup(faults_json: &str) -> (Box<HydraulicParams>, FaultSet) {
+    let f = Path::new("t.json");
+    let r = Config::from_json(&format!("{{\"faults\": {faults_json}}}"), f)
+        .unwrap()
+        .resolve(f)
+        .unwrap();
+    let ActuatorSetup::Hydraulic(p) = r.actuator else { panic!() };
+    (p, r.faults)
+}
+
+/// Outcome of one monitored run.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Run {
+    pub alarms: [Option<Alarm>; 3],
+    pub estimates: [Estimates; 3],
+    pub max_fraction: [f64; 3],
+    pub residual_rms_m: [f64; 3],
+    pub crossed_s: [Option<f64>; 3],
+}
+
+/// Drive the plant with the fixture from `t0` to `t1` (s) under `faults_json`, monitored.
+pub(super) fn run(faults_json: &str, cfg: &DetectorConfig, t0: f64, t1: f64) -> Run {
+    let (p, faults) = setup(faults_json);
+    let cmds: Vec<CommandRow> = commands()
+        .iter()
+        .copied()
+        .filter(|c| c.t_s >= t0 - 1e-9 && c.t_s <= t1 + 1e-9)
+        .collect();
+    let c0 = cmds[0];
+    let mut plant = HydraulicPlant::new(p.clone(), faults, None, c0.t_s, [c0.beta_cmd_rad; 3], [c0.m_a_nm; 3]);
+    let mut mon = Monitor::new(cfg, &p, &plant, [c0.beta_cmd_rad; 3]);
+    let mut alarms = [None; 3];
+    let mut sq = [0.0; 3];
+    let mut n = 0.0;
+    for w in cmds.windows(2) {
+        let (held, next) = (w[0], w[1]);
+        plant.advance_to(next.t_s, [held.beta_cmd_rad; 3], [held.m_a_nm; 3]);
+        let a = mon.observe(&plant, [held.beta_cmd_rad; 3]);
+        for b in 0..3 {
+            if alarms[b].is_none() {
+                alarms[b] = a[b];
+            }
+            let r = mon.detector.blades[b].residual_m;
+            sq[b] += r * r;
+        }
+        n += 1.0;
+        mon.command_issued(&plant, [next.beta_cmd_rad; 3]);
+    }
+    let d = &mon.detector.blades;
+    Run {
+        alarms,
+        estimates: [d[0].estimates, d[1].estimates, d[2].estimates],
+        max_fraction: [d[0].max_stat_fraction, d[1].max_stat_fraction, d[2].max_stat_fraction],
+        crossed_s: [d[0].crossed_s, d[1].crossed_s, d[2].crossed_s],
+        residual_rms_m: [(sq[0] / n).sqrt(), (sq[1] / n).sqrt(), (sq[2] / n).sqrt()],
+    }
+}
+
+fn cfg_seed(seed: u64) -> DetectorConfig {
+    DetectorConfig {
+        seed,
+        ..DetectorConfig::default()
+    }
+}
+
+fn fault(blade: usize, preset: &str, t_on: f64) -> String {
+    format!("[{{\"blade\": {blade}, \"preset\": \"{preset}\", \"t_on_s\": {t_on}}}]")
+}
+
+/// Onsets used by the tests: the command fixture's spool is near the centre at 100 s and open
+/// at 211.7 s.
+const ONSETS: [f64; 2] = [100.0, 211.7];
+
+/// Run `preset` on `blade` (1–3) from `t_on − 10 s` to `t_on + after`; the alarm must be on that
+/// blade only, with `class`, within `limit_s`. Returns the delay and the estimates.
+fn check(blade: usize, preset: &str, t_on: f64, class: FaultClassBits, limit_s: f64, after: f64, seed: u64) -> (f64, Estimates) {
+    let r = run(&fault(blade, preset, t_on), &cfg_seed(seed), t_on - 10.0, t_on + after);
+    for b in 0..3 {
+        if b + 1 != blade {
+            assert!(r.alarms[b].is_none(), "{preset} on blade {blade}: false alarm on blade {} {:?}", b + 1, r.alarms[b]);
+        }
+    }
+    let a = r.alarms[blade - 1].unwrap_or_else(|| panic!("{preset} at {t_on} s on blade {blade}: no alarm"));
+    let delay = a.time_s - t_on;
+    assert_eq!(a.class, class, "{preset} at {t_on} s: class {} after {delay} s", a.class.name());
+    assert!(delay >= 0.0 && delay <= limit_s, "{preset} at {t_on} s: delay {delay} s > {limit_s} s");
+    (delay, r.estimates[blade - 1])
+}
+
+#[test]
+fn reading_holds_the_seven_sensor_values_and_nothing_else() {
+    // β_C, u at the start and end of the interval, β, x_vs, p_A, p_B: seven f64s, no room for
+    // a fault list, a condition, a state reference or anything else.
+    assert_eq!(std::mem::size_of::<BladeReading>(), 7 * std::mem::size_of::<f64>());
+    let r = BladeReading::new(0.1, 1.0, 2.0, 0.11, 0.001, 9.0e6, 1.5e7);
+    assert_eq!(
+        [r.beta_cmd_rad(), r.u_start_v(), r.u_end_v(), r.beta_meas_rad(), r.x_vs_meas_m(), r.p_a_meas_pa(), r.p_b_meas_pa()],
+        [0.1, 1.0, 2.0, 0.11, 0.001, 9.0e6, 1.5e7]
+    );
+}
+
+#[test]
+fn detector_core_sees_no_fault_or_plant_state() {
+    // The detector's own sources (everything in src/detect/ except the sensors, which stand
+    // for the physical transducers, and these tests) name no fault or actuator-state type.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/detect");
+    for f in ["mod.rs", "blade.rs", "spool.rs", "reading.rs"] {
+        let text = std::fs::read_to_string(dir.join(f)).unwrap();
+        let code: String = text.lines().filter(|l| !l.trim_start().starts_with("//")).collect::<Vec<_>>().join("\n");
+        for banned in ["crate::faults", "FaultSet", "ValveCondition", "SpoolLock", "BladeState", "HydraulicPlant", "HydraulicBank", "fault_codes", "pi_integral"] {
+            assert!(!code.contains(banned), "src/detect/{f} uses `{banned}`");
+        }
+    }
+}
+
+#[test]
+fn nominal_spool_matches_the_healthy_valve_to_far_below_the_model_error_floor() {
+    let mut quiet = DetectorConfig::default();
+    quiet.sensors.noise = false;
+    let r = run("[]", &quiet, 60.0, 160.0);
+    for b in 0..3 {
+        assert!(r.alarms[b].is_none());
+        assert!(r.residual_rms_m[b] < 0.1 * quiet.model_error_m, "blade {}: {} m", b + 1, r.residual_rms_m[b]);
+    }
+}
+
+#[test]
+fn fault_free_with_noise_stays_below_half_the_threshold() {
+    // The threshold (10 σ) is at least twice the largest fault-free statistic.
+    for seed in 1..=3 {
+        let r = run("[]", &cfg_seed(seed), 0.0, 150.0);
+        for b in 0..3 {
+            assert!(r.alarms[b].is_none(), "seed {seed} blade {}", b + 1);
+            assert!(r.max_fraction[b] < 0.5, "seed {seed} blade {}: {}", b + 1, r.max_fraction[b]);
+            // Residual ≈ the LVDT noise (0.2 mm): the model adds nothing visible.
+            assert!((r.residual_rms_m[b] / 2.0e-4 - 1.0).abs() < 0.05, "{}", r.residual_rms_m[b]);
+        }
+    }
+}
+
+#[test]
+fn seized_spool_is_found_within_eight_calls_with_its_position() {
+    for t_on in ONSETS {
+        for (preset, x) in [("VSL+", 0.005), ("VSL-", -0.005)] {
+            let (_, e) = check(3, preset, t_on, FaultClassBits::VSL, 0.1, 1.0, 1);
+            assert!((e.spool_m - x).abs() < 2.0e-4, "{preset}: {} m", e.spool_m);
+        }
+    }
+}
+
+#[test]
+fn short_circuit_is_found_within_eight_calls_when_the_spool_is_open() {
+    check(3, "VCS", 211.7, FaultClassBits::VCS, 0.1, 1.0, 1);
+}
+
+#[test]
+fn short_circuit_with_the_spool_at_centre_waits_until_friction_is_ruled_out() {
+    // At 100 s the spool is at the centre: a spool held there by friction looks the same until
+    // the drive exceeds what any VEF can hold. Bounded by max_wait_s.
+    check(3, "VCS", 100.0, FaultClassBits::VCS, 10.0, 11.0, 1);
+}
+
+#[test]
+fn wrong_voltage_gain_is_found_within_a_second_with_its_gain() {
+    for t_on in ONSETS {
+        for (preset, k) in [("VWV-M1", 5.0e-4), ("VWV-M2", 3.0e-4), ("VWV-M3", 2.3e-4)] {
+            let (_, e) = check(3, preset, t_on, FaultClassBits::VWV, 1.0, 1.5, 2);
+            assert!((e.k_u_m_per_v / k - 1.0).abs() < 0.05, "{preset}: {} m/V", e.k_u_m_per_v);
+        }
+    }
+}
+
+#[test]
+fn excessive_friction_is_found_within_six_seconds_with_its_level() {
+    for t_on in ONSETS {
+        for (preset, f) in [("VEF-M1", 45.0), ("VEF-M2", 155.0), ("VEF-M3", 260.0)] {
+            let (_, e) = check(3, preset, t_on, FaultClassBits::VEF, 6.0, 6.5, 3);
+            assert!((e.friction_mps2 / f - 1.0).abs() < 0.35, "{preset}: {} m/s²", e.friction_mps2);
+        }
+    }
+}
+
+#[test]
+fn isolation_holds_on_blades_one_and_two() {
+    check(1, "VSL-", 211.7, FaultClassBits::VSL, 0.1, 1.0, 4);
+    check(2, "VSL+", 211.7, FaultClassBits::VSL, 0.1, 1.0, 5);
+    check(1, "VWV-M2", 211.7, FaultClassBits::VWV, 1.0, 1.5, 6);
+    check(2, "VEF-M1", 100.0, FaultClassBits::VEF, 6.0, 6.5, 7);
+    check(2, "VCS", 211.7, FaultClassBits::VCS, 0.1, 1.0, 8);
+}
+
+#[test]
+#[ignore]
+fn explore() {
+    let mut quiet = DetectorConfig::default();
+    quiet.sensors.noise = false;
+    let r = run("[]", &quiet, 0.0, 500.0);
+    println!("noise-free fault-free: {r:?}");
+    for seed in 1..=1 {
+        let r = run("[]", &cfg_seed(seed), 0.0, 500.0);
+        println!("seed {seed} fault-free: {:?} {:?}", r.max_fraction, r.residual_rms_m);
+    }
+    for preset in ["VSL+", "VSL-", "VCS", "VWV-M1", "VWV-M2", "VWV-M3", "VEF-M1", "VEF-M2", "VEF-M3"] {
+        for t_on in [100.0, 137.3, 211.7, 300.1, 403.9] {
+            for seed in 1..=1 {
+                let f = format!("[{{\"blade\": 3, \"preset\": \"{preset}\", \"t_on_s\": {t_on}}}]");
+                let r = run(&f, &cfg_seed(seed), t_on - 60.0, t_on + 15.0);
+                let a = r.alarms[2];
+                println!(
+                    "{preset:7} t_on {t_on} seed {seed}: {:?} cross {:?} delay {:?} est {:?} others {:?} {:?}",
+                    a.map(|a| a.class.name()),
+                    r.crossed_s[2].map(|t| t - t_on),
+                    a.map(|a| a.time_s - t_on),
+                    r.estimates[2],
+                    r.alarms[0].map(|a| a.class.name()),
+                    r.alarms[1].map(|a| a.class.name())
+                );
+            }
+        }
+    }
+}
