@@ -25,6 +25,32 @@ pub struct BladeRow {
     pub e_iebp_rad2s: f64,
 }
 
+/// The detector's values of one blade for one row (SI), `docs/detection.md`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DetectorRow {
+    /// Spool residual x_vs,measured − bias − x̂_vs (m).
+    pub residual_m: f64,
+    /// CUSUM statistic as a fraction of its threshold.
+    pub stat_fraction: f64,
+    pub alarm: u32,
+    /// Isolated class, the bits of `Fault<b>`.
+    pub fault_class: u32,
+    pub est_spool_m: f64,
+    pub est_k_u_m_per_v: f64,
+    pub est_friction_mps2: f64,
+}
+
+/// Detector channels per blade, appended after all blade channels when the detector runs.
+pub const DETECTOR_CHANNELS: [(&str, &str); 7] = [
+    ("ResXvs", "(m)"),
+    ("DetStat", "(-)"),
+    ("Alarm", "(-)"),
+    ("FaultClass", "(-)"),
+    ("EstXvs", "(m)"),
+    ("EstKu", "(m/V)"),
+    ("EstFc", "(m/s^2)"),
+];
+
 /// One row.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Row {
@@ -36,6 +62,8 @@ pub struct Row {
     pub beta_meas_rad: [f64; 3],
     /// `Some` for the hydraulic actuator.
     pub blades: Option<[BladeRow; 3]>,
+    /// `Some` when the detector runs (hydraulic only).
+    pub detector: Option<[DetectorRow; 3]>,
 }
 
 /// Channel names and units, in column order.
@@ -77,6 +105,7 @@ pub struct Log {
     path: PathBuf,
     w: BufWriter<File>,
     hydraulic: bool,
+    detector: bool,
 }
 
 impl std::fmt::Debug for Log {
@@ -88,6 +117,18 @@ impl std::fmt::Debug for Log {
 impl Log {
     /// Create (truncate) the file and write the header.
     pub fn create(path: &Path, hydraulic: bool, header: &[String]) -> io::Result<Log> {
+        Self::create_with_detector(path, hydraulic, false, header)
+    }
+
+    /// As [`Log::create`], with the detector's channels ([`DETECTOR_CHANNELS`]) appended per
+    /// blade when `detector` (hydraulic only).
+    pub fn create_with_detector(
+        path: &Path,
+        hydraulic: bool,
+        detector: bool,
+        header: &[String],
+    ) -> io::Result<Log> {
+        let detector = detector && hydraulic;
         let f = File::create(path)?;
         let mut w = BufWriter::with_capacity(1 << 16, f);
         for h in header {
@@ -96,8 +137,18 @@ impl Log {
         if hydraulic {
             writeln!(w, "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far.")?;
         }
+        if detector {
+            writeln!(w, "Alarm<b>/FaultClass<b>: online detector (docs/detection.md); FaultClass uses the Fault<b> bits; Est*: magnitude of the isolated class, 0 if none.")?;
+        }
         writeln!(w)?;
-        let ch = channels(hydraulic);
+        let mut ch = channels(hydraulic);
+        if detector {
+            for b in 1..=3 {
+                for (n, u) in DETECTOR_CHANNELS {
+                    ch.push((format!("{n}{b}"), u));
+                }
+            }
+        }
         let names: Vec<&str> = ch.iter().map(|c| c.0.as_str()).collect();
         let units: Vec<&str> = ch.iter().map(|c| c.1).collect();
         writeln!(w, "{}", names.join("\t"))?;
@@ -106,6 +157,7 @@ impl Log {
             path: path.to_path_buf(),
             w,
             hydraulic,
+            detector,
         })
     }
 
@@ -138,6 +190,16 @@ impl Log {
                 for v in r.beta_meas_rad {
                     write!(w, "\t{v:.8e}")?;
                 }
+            }
+        }
+        if self.detector {
+            let d = r.detector.unwrap_or_default();
+            for b in &d {
+                write!(
+                    w,
+                    "\t{:.6e}\t{:.4}\t{}\t{}\t{:.6e}\t{:.6e}\t{:.6e}",
+                    b.residual_m, b.stat_fraction, b.alarm, b.fault_class, b.est_spool_m, b.est_k_u_m_per_v, b.est_friction_mps2
+                )?;
             }
         }
         writeln!(w)

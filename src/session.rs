@@ -26,7 +26,8 @@ use serde::{Deserialize, Serialize};
 use crate::actuator::HydraulicPlant;
 use crate::config::{ActuatorSetup, AeroMoment, Resolved};
 use crate::controller::{BaselineController, Demands, Measurements};
-use crate::log::{BladeRow, Log, Row};
+use crate::detect::Monitor;
+use crate::log::{BladeRow, DetectorRow, Log, Row};
 use crate::swap::{CallInputs, CallOutputs, InputError, Swap};
 
 /// The actuator behind the controller.
@@ -112,6 +113,9 @@ pub struct Session {
     warned_host_pitch: bool,
     #[serde(skip)]
     log: Option<Log>,
+    /// Sensors and fault detector (hydraulic, `detector.enabled`); monitoring only.
+    #[serde(skip)]
+    monitor: Option<Box<Monitor>>,
 }
 
 impl Session {
@@ -164,9 +168,21 @@ impl Session {
                 ),
             ];
             let hydraulic = matches!(resolved.actuator, ActuatorSetup::Hydraulic(_));
-            Some(Log::create(&path, hydraulic, &header).map_err(|e| format!("log file '{}': cannot create: {e} (set \"log\": {{\"enabled\": false}} or \"log.path\")", path.display()))?)
+            let detector = hydraulic && resolved.detector.enabled;
+            Some(Log::create_with_detector(&path, hydraulic, detector, &header).map_err(|e| format!("log file '{}': cannot create: {e} (set \"log\": {{\"enabled\": false}} or \"log.path\")", path.display()))?)
         } else {
             None
+        };
+        let monitor = match &plant {
+            Plant::Hydraulic(h) if resolved.detector.enabled => {
+                if let Some(r) = resolved.detector.swap_record {
+                    if r > swap.len() {
+                        return Err(format!("detector.swap_record = {r}: the host's avrSWAP array holds only {} records", swap.len()));
+                    }
+                }
+                Some(Box::new(Monitor::new(&resolved.detector, &h.params, h, d.pitch_rad)))
+            }
+            _ => None,
         };
         let mut s = Session {
             resolved,
@@ -176,10 +192,12 @@ impl Session {
             command_rad: d.pitch_rad,
             warned_host_pitch: false,
             log,
+            monitor,
         };
         let out = s.outputs(&d);
         check_demands(&out, inp.time_s).map_err(|e| e.to_string())?;
         swap.write_outputs(&out);
+        s.write_detector_record(swap);
         s.log_row(&inp, &d, m_a);
         Ok((
             s,
@@ -220,6 +238,7 @@ impl Session {
         }
         let m_a = read_aero_moment(&self.resolved.aero_moment, swap)?;
         let mut warning = None;
+        let mut alarms = [None; 3];
         let measured = match &mut self.plant {
             Plant::Ideal => inp.pitch_rad,
             Plant::Hydraulic(h) => {
@@ -243,6 +262,9 @@ impl Session {
                     }
                 }
                 h.advance_to(inp.time_s, self.command_rad, m_a);
+                if let Some(m) = self.monitor.as_mut() {
+                    alarms = m.observe(h, self.command_rad);
+                }
                 h.bank.pitch_rad()
             }
         };
@@ -255,7 +277,25 @@ impl Session {
         check_demands(&out, inp.time_s)?;
         self.command_rad = d.pitch_rad;
         self.last_time_s = inp.time_s;
+        if let (Some(m), Plant::Hydraulic(h)) = (self.monitor.as_mut(), &self.plant) {
+            m.command_issued(h, d.pitch_rad);
+        }
         swap.write_outputs(&out);
+        self.write_detector_record(swap);
+        for (b, a) in alarms.iter().enumerate() {
+            if let Some(a) = a {
+                let msg = format!(
+                    "hydropitch: fault detected: blade {} {} at t = {:.3} s",
+                    b + 1,
+                    a.class.name(),
+                    a.time_s
+                );
+                warning = Some(match warning {
+                    Some(w) => format!("{w} | {msg}"),
+                    None => msg,
+                });
+            }
+        }
         self.log_row(&inp, &d, m_a);
         Ok(CallOk {
             outputs: out,
@@ -269,6 +309,7 @@ impl Session {
             Plant::Ideal => None,
             Plant::Hydraulic(h) => Some(blade_rows(h, m_a)),
         };
+        let detector = self.monitor.as_ref().map(|m| detector_rows(m));
         let row = Row {
             time_s: inp.time_s,
             gen_speed_radps: inp.gen_speed_radps,
@@ -276,11 +317,26 @@ impl Session {
             beta_cmd_rad: d.pitch_rad,
             beta_meas_rad: inp.pitch_rad,
             blades,
+            detector,
         };
         if log.write_row(&row).is_err() {
             // A full disk must not stop the turbine: stop logging, keep controlling.
             self.log = None;
         }
+    }
+
+    /// The detector's state in `detector.swap_record`: Σ_b FaultClass_b · 16^(b−1).
+    fn write_detector_record(&self, swap: &mut Swap) {
+        if let (Some(m), Some(r)) = (self.monitor.as_ref(), self.resolved.detector.swap_record) {
+            if r <= swap.len() {
+                swap.set(r, m.detector.state_code() as f32);
+            }
+        }
+    }
+
+    /// The detector (None when off or with the ideal actuator).
+    pub fn monitor(&self) -> Option<&Monitor> {
+        self.monitor.as_deref()
     }
 
     /// The final (status −1) call: flush and close the log.
@@ -371,6 +427,24 @@ pub fn read_aero_moment(src: &AeroMoment, swap: &Swap) -> Result<[f64; 3], Input
             m
         }
     })
+}
+
+/// The detector's log values per blade.
+fn detector_rows(m: &Monitor) -> [DetectorRow; 3] {
+    let d = &m.detector;
+    let mut rows = [DetectorRow::default(); 3];
+    for (r, b) in rows.iter_mut().zip(d.blades.iter()) {
+        *r = DetectorRow {
+            residual_m: b.residual_m,
+            stat_fraction: b.stat_fraction(&d.settings),
+            alarm: u32::from(b.alarm.is_some()),
+            fault_class: b.alarm.map_or(0, |a| a.class.0),
+            est_spool_m: b.estimates.spool_m,
+            est_k_u_m_per_v: b.estimates.k_u_m_per_v,
+            est_friction_mps2: b.estimates.friction_mps2,
+        };
+    }
+    rows
 }
 
 /// Log values per blade (SI).

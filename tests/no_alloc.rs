@@ -46,10 +46,14 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn steady_state_allocations(tag: &str, json: &str) -> usize {
+/// Allocations in steady-state calls that return aviFAIL = 0, and the number of calls that
+/// returned a message (aviFAIL = 1: a one-off event such as a detector alarm, whose message
+/// string may allocate).
+fn steady_state_allocations(tag: &str, json: &str) -> (usize, usize) {
     let cfg = config_file(tag, json);
     let mut h = Host::new(&format!("noalloc-{tag}"), cfg.to_str().unwrap(), true);
     let mut total = 0;
+    let mut warned = 0;
     for k in 0..2000 {
         let t = k as f32 * 0.0125;
         let p = if k == 0 { [0.12; 3] } else { h.pitch_demands() };
@@ -69,11 +73,14 @@ fn steady_state_allocations(tag: &str, json: &str) -> usize {
         let fail = h.raw_call();
         ARMED.with(|a| a.set(false));
         assert!(fail >= 0, "{}", h.message());
-        if armed {
+        if armed && fail == 0 {
             total += COUNT.load(Ordering::SeqCst);
         }
+        if armed && fail == 1 {
+            warned += 1;
+        }
     }
-    total
+    (total, warned)
 }
 
 #[test]
@@ -91,7 +98,10 @@ fn a_step_does_not_allocate() {
         ("hydraulic-log", format!(r#"{{"log": {{"path": "{}"}}}}"#, log.display())),
     ];
     for (tag, json) in cases {
-        let n = steady_state_allocations(tag, &json);
+        let (n, warned) = steady_state_allocations(tag, &json);
         assert_eq!(n, 0, "{tag}: {n} allocations in 1990 steady-state calls");
+        // Only the detector's alarms (one per faulty blade) return a message here.
+        let expected = if tag == "hydraulic-faults" { 2 } else { 0 };
+        assert_eq!(warned, expected, "{tag}: {warned} calls with aviFAIL = 1");
     }
 }

@@ -26,6 +26,8 @@ pub struct Config {
     pub faults: Vec<FaultEntry>,
     pub aero_moment: AeroMomentConfig,
     pub log: LogConfig,
+    /// Online fault detection (`docs/detection.md`).
+    pub detector: crate::detect::DetectorConfig,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -139,6 +141,7 @@ pub struct Resolved {
     pub faults: FaultSet,
     pub aero_moment: AeroMoment,
     pub log: LogConfig,
+    pub detector: crate::detect::DetectorConfig,
 }
 
 /// Anything that stops a configuration from loading.
@@ -327,6 +330,18 @@ impl Config {
                 ));
             }
         }
+        self.detector.check()?;
+        if let Some(r) = self.detector.swap_record {
+            let used = crate::swap::RECORDS.iter().any(|x| x.index == r)
+                || matches!(aero_moment, AeroMoment::Records(a, _) if a.contains(&r));
+            if r == 0 || r > MAX_USER_RECORD || used {
+                return Err(ConfigError::new(
+                    "detector.swap_record",
+                    r,
+                    format!("must be a 1-based avrSWAP record in 1..={MAX_USER_RECORD} that hydropitch does not otherwise read or write"),
+                ));
+            }
+        }
         Ok(Resolved {
             variant: self.controller.variant,
             rate_limit_from: self.controller.pitch_rate_limit_from,
@@ -335,6 +350,7 @@ impl Config {
             faults,
             aero_moment,
             log: self.log.clone(),
+            detector: self.detector.clone(),
         })
     }
 }

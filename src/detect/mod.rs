@@ -68,6 +68,10 @@ pub struct DetectorConfig {
     /// Longest wait for the isolation to separate the classes after the threshold is crossed
     /// before the best-fitting class is reported (s).
     pub max_wait_s: f64,
+    /// avrSWAP record (1-based) that receives the state each call: Σ_b FaultClass_b · 16^(b−1)
+    /// (0 = no alarm). None: not written.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub swap_record: Option<usize>,
 }
 
 impl Default for DetectorConfig {
@@ -80,6 +84,7 @@ impl Default for DetectorConfig {
             threshold_sigma: 10.0,
             model_error_m: 5.0e-5,
             max_wait_s: 10.0,
+            swap_record: None,
         }
     }
 }
@@ -159,6 +164,15 @@ impl Detector {
             step: SpoolStep::new(&valve, dt_s),
             blades: [BladeDetector::new(); 3],
         }
+    }
+
+    /// Σ_b FaultClass_b · 16^(b−1): 0 = no alarm; blade 3 VSL = 2·256 = 512.
+    pub fn state_code(&self) -> u32 {
+        self.blades
+            .iter()
+            .enumerate()
+            .map(|(b, d)| d.alarm.map_or(0, |a| a.class.0) << (4 * b))
+            .sum()
     }
 
     /// One call: `dt_s` since the previous reading. Returns the blades that alarmed on this

@@ -226,9 +226,8 @@ impl Monitor {
     /// The controller has issued `command_rad` at the plant's current time.
     pub fn command_issued(&mut self, plant: &HydraulicPlant, command_rad: [f64; 3]) {
         let p = &plant.params;
-        for b in 0..3 {
-            let s = &plant.bank.blades[b];
-            self.u_start_v[b] = sent_voltage(p, s.beta_rad, s.pi_integral, command_rad[b]);
+        for ((u, s), &c) in self.u_start_v.iter_mut().zip(&plant.bank.blades).zip(&command_rad) {
+            *u = sent_voltage(p, s.beta_rad, s.pi_integral, c);
         }
     }
 }
