@@ -55,6 +55,7 @@ fn main() {
     let cases = [
         ("ideal actuator (baseline)", r#"{"actuator": {"model": "ideal"}, "log": {"enabled": false}}"#.to_string()),
         ("hydraulic, log off", r#"{"log": {"enabled": false}}"#.to_string()),
+        ("hydraulic, detector off, log off", r#"{"detector": {"enabled": false}, "log": {"enabled": false}}"#.to_string()),
         ("hydraulic, log on", format!(r#"{{"log": {{"path": "{}"}}}}"#, log.display())),
         ("hydraulic, VEF-M3 + VSL- faults, log off", r#"{"faults": [{"blade": 3, "preset": "VEF-M3", "t_on_s": 1}, {"blade": 2, "preset": "VSL-", "t_on_s": 20}], "log": {"enabled": false}}"#.to_string()),
         ("hydraulic, substep 0.25 ms, log off", r#"{"actuator": {"hydraulic": {"substep_max_s": 0.00025}}, "log": {"enabled": false}}"#.to_string()),
@@ -62,10 +63,14 @@ fn main() {
     let calls = 8000;
     println!("DISCON per-call cost, {calls} calls of 12.5 ms, median of 5 runs");
     let mut base = None;
+    let mut us_of = Vec::new();
     for (i, (label, json)) in cases.iter().enumerate() {
         let cfg = config(&dir, &format!("c{i}"), json);
         let us = per_call_us(&cfg, &format!("bench-{i}"), calls, 5);
         let b = *base.get_or_insert(us);
         println!("{label:<44} {us:>9.2} µs/call   x{:.1} baseline", us / b);
+        us_of.push(us);
     }
+    // The fault detector (on by default) against the same hydraulic run without it.
+    println!("detector cost: x{:.3} of the hydraulic call without it (target <= 1.20)", us_of[1] / us_of[2]);
 }
