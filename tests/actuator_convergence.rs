@@ -2,6 +2,7 @@
 //! tracking run, a run into both end stops, and the VEF stiction model.
 
 use hydropitch::actuator::*;
+use hydropitch::config::HydraulicConfig;
 
 const CALL_S: f64 = 0.0125;
 

@@ -2,6 +2,7 @@
 //! (eqs 17–18), VWV (eq 20).
 
 use hydropitch::actuator::*;
+use hydropitch::config::HydraulicConfig;
 
 const CALL_S: f64 = 0.0125;
 
@@ -151,7 +152,7 @@ fn friction_holds_spool_until_drive_exceeds_it() {
         }
         if moved_at.is_none() {
             assert!(
-                drive.abs() <= fc * 1.01 + w2k * p.kp * 1e-4,
+                drive.abs() <= fc * 1.01 + w2k * p.pi.kp * 1e-4,
                 "drive {drive} with spool at rest"
             );
         }

@@ -2,6 +2,7 @@
 //! sign conventions, and the full-spool pitch rate of the steady orifice/damping balance.
 
 use hydropitch::actuator::*;
+use hydropitch::config::HydraulicConfig;
 
 const CALL_S: f64 = 0.0125;
 

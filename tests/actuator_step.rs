@@ -3,6 +3,7 @@
 //! blade moves at the full-spool rate of the steady orifice/damping balance.
 
 use hydropitch::actuator::*;
+use hydropitch::config::HydraulicConfig;
 
 fn params(anti_windup: bool) -> HydraulicParams {
     HydraulicConfig {

@@ -2,6 +2,7 @@
 //! and against an independent simulation of the nonlinear loop.
 
 use hydropitch::actuator::*;
+use hydropitch::config::HydraulicConfig;
 
 fn default_params() -> HydraulicParams {
     HydraulicConfig::default()
@@ -14,7 +15,7 @@ fn least_damping_ratio_is_paper_design_value_at_feather() {
     // §2.4: B_bp was sized (eq 14) for a minimum damping ratio of 0.2; with r_p = 1 m and
     // |g(90°)| = 1 the least damped position is β = 90°.
     let p = default_params();
-    let rep = tune(&p);
+    let rep = tune(&p, p.pi.error);
     let last = rep.rows.last().unwrap();
     assert!((last.beta_rad.to_degrees() - 90.0).abs() < 1e-9);
     assert!(
@@ -34,7 +35,7 @@ fn least_damping_ratio_is_paper_design_value_at_feather() {
 fn critical_period_matches_paper_at_critical_position() {
     // §2.4: T_c = 0.3012 s.
     let p = default_params();
-    let rep = tune(&p);
+    let rep = tune(&p, p.pi.error);
     assert!(
         (rep.t_c_s - 0.3012).abs() <= 0.02 * 0.3012,
         "T_c = {}",
@@ -54,10 +55,10 @@ fn critical_period_matches_paper_at_critical_position() {
 #[test]
 fn ziegler_nichols_gains_are_applied_by_resolve() {
     let p = default_params();
-    let rep = tune(&p);
-    assert!((p.kp - 0.45 * rep.k_crit).abs() < 1e-9 * p.kp);
-    assert!((p.ti_s - rep.t_c_s / 1.2).abs() < 1e-12);
-    assert!((rep.kp - p.kp).abs() < 1e-9 * p.kp);
+    let rep = tune(&p, p.pi.error);
+    assert!((p.pi.kp - 0.45 * rep.k_crit).abs() < 1e-9 * p.pi.kp);
+    assert!((p.pi.ti_s - rep.t_c_s / 1.2).abs() < 1e-12);
+    assert!((rep.kp - p.pi.kp).abs() < 1e-9 * p.pi.kp);
 }
 
 #[test]
@@ -68,7 +69,7 @@ fn gain_overrides_skip_tuning() {
         ..Default::default()
     };
     let p = cfg.resolve("x").unwrap();
-    assert_eq!((p.kp, p.ti_s), (123.0, 0.5));
+    assert_eq!((p.pi.kp, p.pi.ti_s), (123.0, 0.5));
 }
 
 #[test]
@@ -80,8 +81,8 @@ fn paper_gains_preset_reproduces_paper_critical_gain() {
     }
     .resolve("a")
     .unwrap();
-    assert_eq!(p.pi_error, PiError::PitchRad);
-    let rep = tune(&p);
+    assert_eq!(p.pi.error, PiError::PitchRad);
+    let rep = tune(&p, p.pi.error);
     assert!(
         (rep.k_crit - 139.2).abs() <= 0.03 * 139.2,
         "k_crit = {}",
@@ -97,8 +98,8 @@ fn critical_gain_scales_inversely_with_flow_gain_and_period_does_not_change() {
     let mut q = p.clone();
     q.k_q_m2_per_s_per_sqrt_pa *= 2.0;
     let b = 20f64.to_radians();
-    let (k1, t1) = tune::critical_gain(&p, b);
-    let (k2, t2) = tune::critical_gain(&q, b);
+    let (k1, t1) = tune::critical_gain(&p, p.pi.error, b);
+    let (k2, t2) = tune::critical_gain(&q, q.pi.error, b);
     assert!((k1 / k2 - 2.0).abs() < 1e-6, "{k1} {k2}");
     assert!((t1 - t2).abs() < 1e-6 * t1);
 }
@@ -108,18 +109,18 @@ fn rad_and_metre_critical_gains_differ_by_the_geometry_slope() {
     // e_m = x_p(β) − x_p(β_C) ≈ (dx_p/dβ)·(β − β_C): k_crit[V/rad] = |dx_p/dβ|·k_crit[V/m].
     let p = default_params();
     let mut q = p.clone();
-    q.pi_error = PiError::PitchRad;
+    q.pi.error = PiError::PitchRad;
     let b = 30f64.to_radians();
-    let (km, _) = tune::critical_gain(&p, b);
-    let (kr, _) = tune::critical_gain(&q, b);
+    let (km, _) = tune::critical_gain(&p, p.pi.error, b);
+    let (kr, _) = tune::critical_gain(&q, q.pi.error, b);
     assert!((kr - km * p.dx_p_dbeta_m(b).abs()).abs() < 1e-6 * kr);
 }
 
 /// Largest |β − β_C| in consecutive 1-s windows of a P-only run after a 0.002° command step.
 fn p_only_envelope(p: &HydraulicParams, beta0: f64, kp: f64) -> Vec<f64> {
     let mut q = p.clone();
-    q.kp = kp;
-    q.ti_s = 1.0e9; // integral action negligible: P-only
+    q.pi.kp = kp;
+    q.pi.ti_s = 1.0e9; // integral action negligible: P-only
     let mut bank = HydraulicBank::new(&q, [beta0; 3], [0.0; 3]);
     let cmd = beta0 + 0.002f64.to_radians();
     let healthy = [ValveCondition::default(); 3];
@@ -144,7 +145,7 @@ fn nonlinear_loop_is_stable_below_and_unstable_above_critical_gain() {
     let p = default_params();
     for beta_deg in [3.0f64, 45.0] {
         let b = beta_deg.to_radians();
-        let (kc, _) = tune::critical_gain(&p, b);
+        let (kc, _) = tune::critical_gain(&p, p.pi.error, b);
         let lo = p_only_envelope(&p, b, 0.95 * kc);
         let hi = p_only_envelope(&p, b, 1.05 * kc);
         assert!(lo[4] < 0.7 * lo[1], "{beta_deg} deg, 0.95 k_crit: {lo:?}");
@@ -172,7 +173,7 @@ fn dead_volume_a_follows_from_paper_damping_ratio() {
 
 #[test]
 fn report_prints_a_table() {
-    let s = tune(&default_params()).to_string();
+    let s = tune(&default_params(), default_params().pi.error).to_string();
     assert!(s.contains("k_crit") && s.contains("T_c") && s.contains("V/m"));
     assert!(s.lines().count() >= 20);
 }

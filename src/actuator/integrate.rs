@@ -185,8 +185,8 @@ impl integrate::System<N> for Blade<'_> {
         s[IX_PB] = p.p_s_pa;
         s[IX_BETA] = 1.0;
         s[IX_OMEGA] = 1.0;
-        s[IX_Z] = if p.kp > 0.0 {
-            p.ti_s * p.u_max_v / p.kp
+        s[IX_Z] = if p.pi.kp > 0.0 {
+            p.pi.ti_s * p.u_max_v / p.pi.kp
         } else {
             1.0
         };
@@ -233,7 +233,7 @@ pub fn substep(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y: &mut Y,
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::actuator::HydraulicConfig;
+    use crate::config::HydraulicConfig;
 
     fn inp(beta_cmd_rad: f64) -> StepInput {
         StepInput {

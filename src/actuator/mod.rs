@@ -20,7 +20,7 @@ pub mod tune;
 
 pub use bank::{substeps_for, BladeState, HydraulicBank};
 pub use model::{null_pressures, Mode, StepInput};
-pub use params::{HydraulicConfig, HydraulicParams, PiError, Preset, PA_PER_BAR};
+pub use params::{HydraulicParams, PiError, PlantParams, Preset, SpoolPi, PA_PER_BAR};
 pub use plant::HydraulicPlant;
 pub use step::{full_spool_rate_radps, step_metrics, StepMetrics, StepSample};
 pub use tune::{tune, TuneReport, TuneRow};

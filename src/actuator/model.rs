@@ -6,7 +6,7 @@
 //! Owns pure functions of (parameters, per-step inputs, mode, state). It must not change modes,
 //! step time or allocate: event handling lives in `integrate`.
 
-use super::params::HydraulicParams;
+use super::params::{HydraulicParams, PlantParams};
 
 /// Index of each component in the state vector.
 pub const IX_X: usize = 0;
@@ -85,7 +85,7 @@ pub fn flows(p: &HydraulicParams, branch: i8, x_vs_m: f64, p_a_pa: f64, p_b_pa: 
 #[inline]
 pub fn pi_voltage(p: &HydraulicParams, inp: &StepInput, y: &Y) -> (f64, f64, f64) {
     let e = p.pi_error_of(y[IX_BETA], inp.beta_cmd_rad);
-    let u = p.kp * (e + y[IX_Z] / p.ti_s);
+    let u = p.pi.kp * (e + y[IX_Z] / p.pi.ti_s);
     (e, u, u.clamp(-p.u_max_v, p.u_max_v))
 }
 
@@ -164,7 +164,7 @@ pub fn deriv(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> Y {
     dy[IX_PB] = dpb;
 
     // PI integrator (eq 11), optional conditional integration.
-    let windup = p.anti_windup && u_unsat.abs() > p.u_max_v && e * u_unsat > 0.0;
+    let windup = p.pi.anti_windup && u_unsat.abs() > p.u_max_v && e * u_unsat > 0.0;
     dy[IX_Z] = if windup { 0.0 } else { e };
     dy
 }
@@ -173,7 +173,7 @@ pub fn deriv(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> Y {
 /// (F·dx_p/dβ + M_A = 0) and a small symmetric spool oscillation about null adds no net oil
 /// to the chambers: (√(p_S−p_A) − √(p_A−p_R))/A_A + (√(p_S−p_B) − √(p_B−p_R))/A_B = 0.
 /// With M_A = 0 and A_A = A_B this is the classical p_A = p_B = (p_S + p_R)/2.
-pub fn null_pressures(p: &HydraulicParams, beta_rad: f64, m_a_nm: f64) -> (f64, f64) {
+pub fn null_pressures(p: &PlantParams, beta_rad: f64, m_a_nm: f64) -> (f64, f64) {
     let f0 = -m_a_nm / p.dx_p_dbeta_m(beta_rad);
     let d = p.sqrt_reg_pa;
     let pa_of = |pb: f64| (f0 + pb * p.a_b_m2) / p.a_a_m2;
@@ -203,7 +203,7 @@ pub fn null_pressures(p: &HydraulicParams, beta_rad: f64, m_a_nm: f64) -> (f64, 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::actuator::HydraulicConfig;
+    use crate::config::HydraulicConfig;
 
     #[test]
     fn signed_root_is_odd_smooth_and_exact_outside_the_band() {

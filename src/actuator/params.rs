@@ -1,14 +1,13 @@
-//! Actuator parameters: the user-facing [`HydraulicConfig`] (bar, degrees and units in the
-//! key names), its validation, the two presets, and the resolved SI [`HydraulicParams`] with
-//! the cylinder geometry of eq 8–9.
+//! Actuator parameters in SI: the plant's [`PlantParams`] (valve, cylinder, pitch dynamics,
+//! the cylinder geometry of eq 8–9) with the two presets, the spool PI's [`SpoolPi`] (eq 11),
+//! and [`HydraulicParams`], a plant with its tuned PI: it can only be built with gains.
 //!
 //! Owns only parameter values and pure geometry functions of them. It must not hold state,
-//! integrate anything, or read files; the PI gains are obtained by calling [`super::tune()`]
-//! once during [`HydraulicConfig::resolve`].
+//! integrate anything, or read files. The user-facing keys and their validation live in
+//! [`crate::config::HydraulicConfig`]; the PI gains come from [`super::tune()`], which takes
+//! plant parameters and returns gains.
 
 use serde::{Deserialize, Serialize};
-
-use crate::error::ConfigError;
 
 /// One bar in pascal.
 pub const PA_PER_BAR: f64 = 1.0e5;
@@ -34,6 +33,16 @@ pub enum Preset {
     PaperGains,
 }
 
+impl Preset {
+    /// The PI error the preset's gains are defined on.
+    pub fn pi_error(self) -> PiError {
+        match self {
+            Preset::Default => PiError::PistonM,
+            Preset::PaperGains => PiError::PitchRad,
+        }
+    }
+}
+
 /// The error fed to the spool PI (eq 11).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -45,6 +54,23 @@ pub enum PiError {
 }
 
 impl PiError {
+    /// The PI error e for actual pitch β and command β_C (metres or radians, eq 11).
+    #[inline]
+    pub fn of(self, p: &PlantParams, beta_rad: f64, beta_cmd_rad: f64) -> f64 {
+        match self {
+            PiError::PistonM => p.x_p_m(beta_rad) - p.x_p_m(beta_cmd_rad),
+            PiError::PitchRad => beta_cmd_rad - beta_rad,
+        }
+    }
+
+    /// de/dβ at fixed command (m/rad or 1).
+    pub fn slope(self, p: &PlantParams, beta_rad: f64) -> f64 {
+        match self {
+            PiError::PistonM => p.dx_p_dbeta_m(beta_rad),
+            PiError::PitchRad => -1.0,
+        }
+    }
+
     /// Unit of k_p for this error.
     pub fn gain_unit(self) -> &'static str {
         match self {
@@ -63,91 +89,10 @@ pub const K_Q_TABLE3_M2_PER_S_PER_SQRT_BAR: f64 = 0.0233;
 /// docs/actuator-model.md for the number this project computes).
 pub const K_Q_PAPER_GAINS_M2_PER_S_PER_SQRT_BAR: f64 = 0.0640;
 
-/// User-facing hydraulic configuration (the `actuator.hydraulic` object of the JSON file).
-/// Every physical key is optional and overrides the preset; the unit is in the key name.
+/// The plant of one actuator in SI (all three blades share it): what the linearised tuning
+/// needs, and no controller gains.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct HydraulicConfig {
-    pub preset: Preset,
-    /// Largest sub-step (s), 0 < h ≤ 0.0008.
-    pub substep_max_s: f64,
-    /// Conditional integration in the spool PI (off: the paper's behaviour).
-    pub anti_windup: bool,
-    /// Override of the PI error definition (`"piston_m"` | `"pitch_rad"`).
-    pub pi_error: Option<PiError>,
-    pub p_s_bar: Option<f64>,
-    pub p_r_bar: Option<f64>,
-    pub relief_bar: Option<f64>,
-    pub p_min_bar: Option<f64>,
-    pub bore_m: Option<f64>,
-    pub rod_m: Option<f64>,
-    pub v_a0_m3: Option<f64>,
-    pub v_b0_m3: Option<f64>,
-    pub k_q_m2_per_s_per_sqrt_bar: Option<f64>,
-    pub sqrt_reg_bar: Option<f64>,
-    pub k_u_m_per_v: Option<f64>,
-    pub omega_vs_radps: Option<f64>,
-    pub zeta_vs: Option<f64>,
-    pub x_vs_max_m: Option<f64>,
-    pub u_max_v: Option<f64>,
-    pub e_eff_bar: Option<f64>,
-    pub j_bp_kgm2: Option<f64>,
-    pub b_bp_nms_per_rad: Option<f64>,
-    pub rod_length_m: Option<f64>,
-    pub torque_arm_m: Option<f64>,
-    pub pin_center_m: Option<f64>,
-    pub alpha0_rad: Option<f64>,
-    pub beta_min_deg: Option<f64>,
-    pub beta_max_deg: Option<f64>,
-    /// Proportional gain (V/m) with `pi_error = "piston_m"`; with `ti_s` skips Ziegler–Nichols.
-    pub kp_v_per_m: Option<f64>,
-    /// Proportional gain (V/rad) with `pi_error = "pitch_rad"`; with `ti_s` skips Ziegler–Nichols.
-    pub kp_v_per_rad: Option<f64>,
-    /// Integral time (s).
-    pub ti_s: Option<f64>,
-}
-
-impl Default for HydraulicConfig {
-    fn default() -> Self {
-        HydraulicConfig {
-            preset: Preset::Default,
-            substep_max_s: SUBSTEP_DEFAULT_S,
-            anti_windup: false,
-            pi_error: None,
-            p_s_bar: None,
-            p_r_bar: None,
-            relief_bar: None,
-            p_min_bar: None,
-            bore_m: None,
-            rod_m: None,
-            v_a0_m3: None,
-            v_b0_m3: None,
-            k_q_m2_per_s_per_sqrt_bar: None,
-            sqrt_reg_bar: None,
-            k_u_m_per_v: None,
-            omega_vs_radps: None,
-            zeta_vs: None,
-            x_vs_max_m: None,
-            u_max_v: None,
-            e_eff_bar: None,
-            j_bp_kgm2: None,
-            b_bp_nms_per_rad: None,
-            rod_length_m: None,
-            torque_arm_m: None,
-            pin_center_m: None,
-            alpha0_rad: None,
-            beta_min_deg: None,
-            beta_max_deg: None,
-            kp_v_per_m: None,
-            kp_v_per_rad: None,
-            ti_s: None,
-        }
-    }
-}
-
-/// Resolved SI parameters of one actuator (all three blades share them).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct HydraulicParams {
+pub struct PlantParams {
     /// Supply pressure p_S (Pa), §2.3.1: 250 bar.
     pub p_s_pa: f64,
     /// Return pressure p_R (Pa), assumed 2 bar back-pressure.
@@ -188,26 +133,20 @@ pub struct HydraulicParams {
     /// Pitch end stops (rad).
     pub beta_min_rad: f64,
     pub beta_max_rad: f64,
-    /// PI of eq 11.
-    pub pi_error: PiError,
-    pub kp: f64,
-    pub ti_s: f64,
-    pub anti_windup: bool,
-    /// Largest sub-step (s).
+    /// Largest sub-step (s) of the integrator.
     pub substep_max_s: f64,
 }
 
-impl HydraulicParams {
-    /// The default preset with placeholder gains (k_p = 0, T_i = 1 s) — gains not yet tuned.
-    /// Use [`HydraulicConfig::resolve`] for a ready set.
-    pub fn untuned(preset: Preset) -> Self {
+impl PlantParams {
+    /// The plant of a preset, before any configured override.
+    pub fn preset(preset: Preset) -> Self {
         let bore_m = 0.200;
         let rod_m = 0.125;
-        let (k_q_bar, pi_error) = match preset {
-            Preset::Default => (K_Q_TABLE3_M2_PER_S_PER_SQRT_BAR, PiError::PistonM),
-            Preset::PaperGains => (K_Q_PAPER_GAINS_M2_PER_S_PER_SQRT_BAR, PiError::PitchRad),
+        let k_q_bar = match preset {
+            Preset::Default => K_Q_TABLE3_M2_PER_S_PER_SQRT_BAR,
+            Preset::PaperGains => K_Q_PAPER_GAINS_M2_PER_S_PER_SQRT_BAR,
         };
-        HydraulicParams {
+        PlantParams {
             p_s_pa: 250.0 * PA_PER_BAR, // §2.3.1
             p_r_pa: 2.0 * PA_PER_BAR,   // assumed
             relief_pa: 300.0 * PA_PER_BAR,
@@ -234,10 +173,6 @@ impl HydraulicParams {
             alpha0_rad: 2.5128,              // Table 4
             beta_min_rad: 0.0,
             beta_max_rad: 90f64.to_radians(),
-            pi_error,
-            kp: 0.0,
-            ti_s: 1.0,
-            anti_windup: false,
             substep_max_s: SUBSTEP_DEFAULT_S,
         }
     }
@@ -287,294 +222,45 @@ impl HydraulicParams {
             self.v_b0_m3 + self.a_b_m2 * (self.rod_length_m - x_p_m),
         )
     }
+}
 
+/// The spool PI of eq 11: the error it closes on and its gains.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SpoolPi {
+    pub error: PiError,
+    /// Proportional gain k_p (V/m or V/rad, by `error`), > 0.
+    pub kp: f64,
+    /// Integral time T_i (s), > 0.
+    pub ti_s: f64,
+    /// Conditional integration (off: the paper's behaviour).
+    pub anti_windup: bool,
+}
+
+/// One actuator ready to run: its plant and its spool PI. Dereferences to the plant.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HydraulicParams {
+    pub plant: PlantParams,
+    pub pi: SpoolPi,
+}
+
+impl std::ops::Deref for HydraulicParams {
+    type Target = PlantParams;
+    fn deref(&self) -> &PlantParams {
+        &self.plant
+    }
+}
+
+impl std::ops::DerefMut for HydraulicParams {
+    fn deref_mut(&mut self) -> &mut PlantParams {
+        &mut self.plant
+    }
+}
+
+impl HydraulicParams {
     /// PI error e for actual pitch β and command β_C (metres or radians, eq 11).
     #[inline]
     pub fn pi_error_of(&self, beta_rad: f64, beta_cmd_rad: f64) -> f64 {
-        match self.pi_error {
-            PiError::PistonM => self.x_p_m(beta_rad) - self.x_p_m(beta_cmd_rad),
-            PiError::PitchRad => beta_cmd_rad - beta_rad,
-        }
-    }
-
-    /// de/dβ at fixed command (m/rad or 1).
-    pub fn pi_error_slope(&self, beta_rad: f64) -> f64 {
-        match self.pi_error {
-            PiError::PistonM => self.dx_p_dbeta_m(beta_rad),
-            PiError::PitchRad => -1.0,
-        }
-    }
-}
-
-struct Checker<'a> {
-    prefix: &'a str,
-}
-
-impl Checker<'_> {
-    fn err(&self, key: &str, value: impl std::fmt::Display, reason: &str) -> ConfigError {
-        let k = if self.prefix.is_empty() {
-            key.to_string()
-        } else {
-            format!("{}.{}", self.prefix, key)
-        };
-        ConfigError::new(k, value, reason)
-    }
-
-    /// A finite value within [lo, hi] (open at `lo` if `open_lo`).
-    fn range(
-        &self,
-        key: &str,
-        v: Option<f64>,
-        default: f64,
-        lo: f64,
-        hi: f64,
-        open_lo: bool,
-    ) -> Result<f64, ConfigError> {
-        let Some(x) = v else { return Ok(default) };
-        if !x.is_finite() {
-            return Err(self.err(key, x, "must be a finite number"));
-        }
-        let below = if open_lo { x <= lo } else { x < lo };
-        if below || x > hi {
-            let reason = if open_lo {
-                format!("must be > {lo} and ≤ {hi}")
-            } else {
-                format!("must be within [{lo}, {hi}]")
-            };
-            return Err(self.err(key, x, &reason));
-        }
-        Ok(x)
-    }
-}
-
-impl HydraulicConfig {
-    /// Validate and resolve to SI parameters (including the PI gains). `key_prefix` is the
-    /// dotted path of this object, used in error keys (e.g. `actuator.hydraulic`).
-    pub fn resolve(&self, key_prefix: &str) -> Result<HydraulicParams, ConfigError> {
-        let c = Checker { prefix: key_prefix };
-        let mut p = HydraulicParams::untuned(self.preset);
-        const INF: f64 = f64::INFINITY;
-        let bar = PA_PER_BAR;
-
-        p.substep_max_s = c.range(
-            "substep_max_s",
-            Some(self.substep_max_s),
-            0.0,
-            0.0,
-            SUBSTEP_MAX_LIMIT_S,
-            true,
-        )?;
-        p.anti_windup = self.anti_windup;
-        if let Some(e) = self.pi_error {
-            p.pi_error = e;
-        }
-        p.p_s_pa = c.range("p_s_bar", self.p_s_bar, p.p_s_pa / bar, 0.0, 1000.0, true)? * bar;
-        p.p_r_pa = c.range("p_r_bar", self.p_r_bar, p.p_r_pa / bar, 0.0, 1000.0, false)? * bar;
-        p.relief_pa = c.range(
-            "relief_bar",
-            self.relief_bar,
-            p.relief_pa / bar,
-            0.0,
-            2000.0,
-            true,
-        )? * bar;
-        p.p_min_pa = c.range(
-            "p_min_bar",
-            self.p_min_bar,
-            p.p_min_pa / bar,
-            -1.0,
-            1000.0,
-            false,
-        )? * bar;
-        if p.p_r_pa >= p.p_s_pa {
-            return Err(c.err("p_r_bar", p.p_r_pa / bar, "must be below p_s_bar"));
-        }
-        if p.relief_pa <= p.p_s_pa {
-            return Err(c.err("relief_bar", p.relief_pa / bar, "must be above p_s_bar"));
-        }
-        if p.p_min_pa > p.p_r_pa {
-            return Err(c.err("p_min_bar", p.p_min_pa / bar, "must not exceed p_r_bar"));
-        }
-        let bore = c.range("bore_m", self.bore_m, p.bore_m, 0.0, 2.0, true)?;
-        let rod = c.range("rod_m", self.rod_m, p.rod_m, 0.0, 2.0, true)?;
-        if rod >= bore {
-            return Err(c.err("rod_m", rod, "must be smaller than bore_m"));
-        }
-        p.set_bore_rod(bore, rod);
-        p.v_a0_m3 = c.range("v_a0_m3", self.v_a0_m3, p.v_a0_m3, 0.0, 10.0, true)?;
-        p.v_b0_m3 = c.range("v_b0_m3", self.v_b0_m3, p.v_b0_m3, 0.0, 10.0, true)?;
-        let kq_bar = c.range(
-            "k_q_m2_per_s_per_sqrt_bar",
-            self.k_q_m2_per_s_per_sqrt_bar,
-            p.k_q_m2_per_s_per_sqrt_pa * bar.sqrt(),
-            0.0,
-            100.0,
-            true,
-        )?;
-        p.k_q_m2_per_s_per_sqrt_pa = kq_bar / bar.sqrt();
-        p.sqrt_reg_pa = c.range(
-            "sqrt_reg_bar",
-            self.sqrt_reg_bar,
-            p.sqrt_reg_pa / bar,
-            0.0,
-            10.0,
-            true,
-        )? * bar;
-        p.k_u_m_per_v = c.range(
-            "k_u_m_per_v",
-            self.k_u_m_per_v,
-            p.k_u_m_per_v,
-            0.0,
-            1.0,
-            true,
-        )?;
-        p.omega_vs_radps = c.range(
-            "omega_vs_radps",
-            self.omega_vs_radps,
-            p.omega_vs_radps,
-            0.0,
-            1.0e4,
-            true,
-        )?;
-        p.zeta_vs = c.range("zeta_vs", self.zeta_vs, p.zeta_vs, 0.0, 10.0, true)?;
-        p.x_vs_max_m = c.range("x_vs_max_m", self.x_vs_max_m, p.x_vs_max_m, 0.0, 1.0, true)?;
-        p.u_max_v = c.range("u_max_v", self.u_max_v, p.u_max_v, 0.0, 1000.0, true)?;
-        p.e_eff_pa = c.range(
-            "e_eff_bar",
-            self.e_eff_bar,
-            p.e_eff_pa / bar,
-            0.0,
-            1.0e5,
-            true,
-        )? * bar;
-        p.j_bp_kgm2 = c.range("j_bp_kgm2", self.j_bp_kgm2, p.j_bp_kgm2, 0.0, 1.0e8, true)?;
-        p.b_bp_nms_per_rad = c.range(
-            "b_bp_nms_per_rad",
-            self.b_bp_nms_per_rad,
-            p.b_bp_nms_per_rad,
-            0.0,
-            1.0e10,
-            false,
-        )?;
-        p.rod_length_m = c.range(
-            "rod_length_m",
-            self.rod_length_m,
-            p.rod_length_m,
-            0.0,
-            100.0,
-            true,
-        )?;
-        p.torque_arm_m = c.range(
-            "torque_arm_m",
-            self.torque_arm_m,
-            p.torque_arm_m,
-            0.0,
-            100.0,
-            true,
-        )?;
-        p.pin_center_m = c.range(
-            "pin_center_m",
-            self.pin_center_m,
-            p.pin_center_m,
-            0.0,
-            100.0,
-            true,
-        )?;
-        p.alpha0_rad = c.range(
-            "alpha0_rad",
-            self.alpha0_rad,
-            p.alpha0_rad,
-            0.0,
-            std::f64::consts::PI,
-            true,
-        )?;
-        let bmin = c.range(
-            "beta_min_deg",
-            self.beta_min_deg,
-            p.beta_min_rad.to_degrees(),
-            -45.0,
-            135.0,
-            false,
-        )?;
-        let bmax = c.range(
-            "beta_max_deg",
-            self.beta_max_deg,
-            p.beta_max_rad.to_degrees(),
-            -45.0,
-            135.0,
-            false,
-        )?;
-        if bmax <= bmin {
-            return Err(c.err("beta_max_deg", bmax, "must exceed beta_min_deg"));
-        }
-        p.beta_min_rad = bmin.to_radians();
-        p.beta_max_rad = bmax.to_radians();
-        // Geometry must be monotone (dx_p/dβ ≠ 0) and keep the piston inside its stroke.
-        for &b in &[p.beta_min_rad, p.beta_max_rad] {
-            let ang = p.alpha0_rad - b;
-            if ang <= 0.0 || ang >= std::f64::consts::PI {
-                return Err(c.err(
-                    "alpha0_rad",
-                    p.alpha0_rad,
-                    "α0 − β must stay within (0, π) over the pitch range (eq 8 monotone)",
-                ));
-            }
-            let xp = p.x_p_m(b);
-            if !(0.0..=p.rod_length_m).contains(&xp) {
-                return Err(c.err(
-                    "rod_length_m",
-                    p.rod_length_m,
-                    "piston x_p(β) leaves [0, l_p] over the pitch range",
-                ));
-            }
-        }
-        // The gain's unit follows the error definition: only the matching key is accepted.
-        let (kp_key, kp_given, other_key, other_given) = match p.pi_error {
-            PiError::PistonM => (
-                "kp_v_per_m",
-                self.kp_v_per_m,
-                "kp_v_per_rad",
-                self.kp_v_per_rad,
-            ),
-            PiError::PitchRad => (
-                "kp_v_per_rad",
-                self.kp_v_per_rad,
-                "kp_v_per_m",
-                self.kp_v_per_m,
-            ),
-        };
-        if let Some(v) = other_given {
-            return Err(c.err(
-                other_key,
-                v,
-                &format!(
-                    "this gain's unit does not match the PI error in use ({}); give `{kp_key}`",
-                    p.pi_error.gain_unit()
-                ),
-            ));
-        }
-        let kp = c
-            .range(kp_key, kp_given, 0.0, 0.0, INF, true)
-            .map(|v| kp_given.map(|_| v))?;
-        let ti = c
-            .range("ti_s", self.ti_s, 0.0, 0.0, INF, true)
-            .map(|v| self.ti_s.map(|_| v))?;
-        if kp.is_none() || ti.is_none() {
-            let rep = super::tune::tune(&p);
-            if !(rep.k_crit.is_finite() && rep.k_crit > 0.0) {
-                return Err(c.err(
-                    kp_key,
-                    "none",
-                    "Ziegler–Nichols tuning found no finite critical gain; give the gain and ti_s",
-                ));
-            }
-            p.kp = kp.unwrap_or(rep.kp);
-            p.ti_s = ti.unwrap_or(rep.ti_s);
-        } else {
-            p.kp = kp.unwrap_or(0.0);
-            p.ti_s = ti.unwrap_or(1.0);
-        }
-        Ok(p)
+        self.pi.error.of(&self.plant, beta_rad, beta_cmd_rad)
     }
 }
 
@@ -583,95 +269,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn default_config_resolves_to_table_values_in_si() {
-        let p = HydraulicConfig::default().resolve("a").unwrap();
-        assert_eq!(p.p_s_pa, 250.0e5);
-        assert!((p.k_q_m2_per_s_per_sqrt_pa - 7.368e-5).abs() < 1e-8);
-        assert!((p.a_a_m2 - 314.16e-4).abs() < 1e-6 && (p.a_b_m2 - 191.44e-4).abs() < 1e-6);
-        assert_eq!(p.pi_error, PiError::PistonM);
-        assert!(!p.anti_windup);
-        assert!(p.kp > 0.0 && p.ti_s > 0.0);
-    }
-
-    #[test]
-    fn bad_values_are_reported_with_the_dotted_key() {
-        let bad = [
-            HydraulicConfig {
-                substep_max_s: 0.0,
-                ..Default::default()
-            },
-            HydraulicConfig {
-                substep_max_s: 0.01,
-                ..Default::default()
-            },
-            HydraulicConfig {
-                p_s_bar: Some(f64::NAN),
-                ..Default::default()
-            },
-            HydraulicConfig {
-                p_r_bar: Some(300.0),
-                ..Default::default()
-            },
-            HydraulicConfig {
-                relief_bar: Some(200.0),
-                ..Default::default()
-            },
-            HydraulicConfig {
-                rod_m: Some(0.3),
-                ..Default::default()
-            },
-            HydraulicConfig {
-                beta_max_deg: Some(-5.0),
-                ..Default::default()
-            },
-            HydraulicConfig {
-                zeta_vs: Some(-1.0),
-                ..Default::default()
-            },
-            HydraulicConfig {
-                kp_v_per_m: Some(0.0),
-                ..Default::default()
-            },
-            HydraulicConfig {
-                kp_v_per_rad: Some(60.0),
-                ..Default::default()
-            },
-        ];
-        let keys = [
-            "substep_max_s",
-            "substep_max_s",
-            "p_s_bar",
-            "p_r_bar",
-            "relief_bar",
-            "rod_m",
-            "beta_max_deg",
-            "zeta_vs",
-            "kp_v_per_m",
-            "kp_v_per_rad",
-        ];
-        for (c, k) in bad.iter().zip(keys) {
-            let e = c.resolve("actuator.hydraulic").unwrap_err();
-            assert_eq!(e.key, format!("actuator.hydraulic.{k}"), "{e}");
-        }
-    }
-
-    #[test]
-    fn json_keys_are_checked_and_units_converted() {
-        let c: HydraulicConfig = serde_json::from_str(
-            r#"{"preset":"paper-gains","p_s_bar":200,"beta_max_deg":85,"anti_windup":true}"#,
-        )
-        .unwrap();
-        let p = c.resolve("a").unwrap();
-        assert_eq!(p.p_s_pa, 200.0e5);
-        assert!((p.beta_max_rad - 85f64.to_radians()).abs() < 1e-15);
-        assert_eq!(p.pi_error, PiError::PitchRad);
-        assert!(serde_json::from_str::<HydraulicConfig>(r#"{"p_s_pa":2e7}"#).is_err());
-        assert!(serde_json::from_str::<HydraulicConfig>(r#"{"preset":"paper"}"#).is_err());
-    }
-
-    #[test]
     fn force_factor_is_derivative_of_piston_position() {
-        let p = HydraulicParams::untuned(Preset::Default);
+        let p = PlantParams::preset(Preset::Default);
         for i in 0..=9 {
             let b = (10.0 * i as f64).to_radians();
             let h = 1e-6;

@@ -11,7 +11,7 @@ use std::fmt;
 use nalgebra::SMatrix;
 
 use super::model::{null_pressures, sroot};
-use super::params::{HydraulicParams, PiError};
+use super::params::{PiError, PlantParams};
 
 /// One pitch angle of the tuning sweep.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,7 +46,7 @@ type M6 = SMatrix<f64, 6, 6>;
 /// Small-signal flow gains ∂q_A/∂x_vs, ∂q_B/∂x_vs (m²/s) at the null pressures: the mean of
 /// the eq 2a and eq 2b slopes, which is the first-harmonic (describing-function) gain of the
 /// kinked flow law for a small symmetric spool oscillation about x_vs = 0.
-pub fn null_flow_gains(p: &HydraulicParams, p_a_pa: f64, p_b_pa: f64) -> (f64, f64) {
+pub fn null_flow_gains(p: &PlantParams, p_a_pa: f64, p_b_pa: f64) -> (f64, f64) {
     let (kq, d) = (p.k_q_m2_per_s_per_sqrt_pa, p.sqrt_reg_pa);
     let ka = -kq * 0.5 * (sroot(p_a_pa - p.p_r_pa, d) + sroot(p.p_s_pa - p_a_pa, d));
     let kb = kq * 0.5 * (sroot(p.p_s_pa - p_b_pa, d) + sroot(p_b_pa - p.p_r_pa, d));
@@ -56,7 +56,13 @@ pub fn null_flow_gains(p: &HydraulicParams, p_a_pa: f64, p_b_pa: f64) -> (f64, f
 /// Closed-loop system matrix with P-only control u = k·e about β at static balance with
 /// `m_a_nm`. States: x_vs, v_vs, p_A, p_B, β, β̇. The mean-pressure mode is a zero eigenvalue
 /// (∂q/∂p = 0 at x_vs = 0), which is neutral and excluded from the stability test.
-pub fn closed_loop_matrix(p: &HydraulicParams, beta_rad: f64, m_a_nm: f64, k: f64) -> M6 {
+pub fn closed_loop_matrix(
+    p: &PlantParams,
+    error: PiError,
+    beta_rad: f64,
+    m_a_nm: f64,
+    k: f64,
+) -> M6 {
     let (pa, pb) = null_pressures(p, beta_rad, m_a_nm);
     let (ka, kb) = null_flow_gains(p, pa, pb);
     let a = p.dx_p_dbeta_m(beta_rad);
@@ -65,7 +71,7 @@ pub fn closed_loop_matrix(p: &HydraulicParams, beta_rad: f64, m_a_nm: f64, k: f6
     let (va, vb) = p.volumes_m3(p.x_p_m(beta_rad));
     let w = p.omega_vs_radps;
     let (e, j) = (p.e_eff_pa, p.j_bp_kgm2);
-    let c = p.pi_error_slope(beta_rad);
+    let c = error.slope(p, beta_rad);
     let mut m = M6::zeros();
     m[(0, 1)] = 1.0;
     m[(1, 0)] = -w * w;
@@ -97,7 +103,7 @@ fn oscillatory_abscissa(m: &M6) -> (f64, f64) {
 }
 
 /// Hydraulic natural frequency and damping ratio at β (eq 14 with g²; see docs).
-pub fn omega_zeta_p(p: &HydraulicParams, beta_rad: f64) -> (f64, f64) {
+pub fn omega_zeta_p(p: &PlantParams, beta_rad: f64) -> (f64, f64) {
     let (va, vb) = p.volumes_m3(p.x_p_m(beta_rad));
     let a = p.dx_p_dbeta_m(beta_rad);
     let kh = p.e_eff_pa * (p.a_a_m2 * p.a_a_m2 / va + p.a_b_m2 * p.a_b_m2 / vb);
@@ -107,8 +113,8 @@ pub fn omega_zeta_p(p: &HydraulicParams, beta_rad: f64) -> (f64, f64) {
 
 /// Critical P gain and period at β (M_A = 0): bisection on k for the oscillatory abscissa
 /// crossing zero. Returns (∞, NaN) if no instability is found below 1e12.
-pub fn critical_gain(p: &HydraulicParams, beta_rad: f64) -> (f64, f64) {
-    let stable = |k: f64| oscillatory_abscissa(&closed_loop_matrix(p, beta_rad, 0.0, k)).0 < 0.0;
+pub fn critical_gain(p: &PlantParams, error: PiError, beta_rad: f64) -> (f64, f64) {
+    let stable = |k: f64| oscillatory_abscissa(&closed_loop_matrix(p, error, beta_rad, 0.0, k)).0 < 0.0;
     let mut hi = 1.0;
     while stable(hi) {
         hi *= 2.0;
@@ -129,14 +135,14 @@ pub fn critical_gain(p: &HydraulicParams, beta_rad: f64) -> (f64, f64) {
         }
     }
     let k = 0.5 * (lo + hi);
-    let (_, im) = oscillatory_abscissa(&closed_loop_matrix(p, beta_rad, 0.0, k));
+    let (_, im) = oscillatory_abscissa(&closed_loop_matrix(p, error, beta_rad, 0.0, k));
     (k, 2.0 * std::f64::consts::PI / im)
 }
 
 /// One row of the sweep.
-pub fn tune_row(p: &HydraulicParams, beta_rad: f64) -> TuneRow {
+pub fn tune_row(p: &PlantParams, error: PiError, beta_rad: f64) -> TuneRow {
     let (wp, zp) = omega_zeta_p(p, beta_rad);
-    let (k, tc) = critical_gain(p, beta_rad);
+    let (k, tc) = critical_gain(p, error, beta_rad);
     TuneRow {
         beta_rad,
         omega_p_radps: wp,
@@ -148,17 +154,17 @@ pub fn tune_row(p: &HydraulicParams, beta_rad: f64) -> TuneRow {
 
 /// Sweep β over the pitch range in ≤ 5° rows (reported) and 0.5° steps (searched), then
 /// refine the least critical gain by golden section between its neighbours.
-pub fn tune(p: &HydraulicParams) -> TuneReport {
+pub fn tune(p: &PlantParams, error: PiError) -> TuneReport {
     let (b0, b1) = (p.beta_min_rad, p.beta_max_rad);
     let n_rows = ((b1 - b0).to_degrees() / 5.0).ceil().max(1.0) as usize;
     let rows: Vec<TuneRow> = (0..=n_rows)
-        .map(|i| tune_row(p, b0 + (b1 - b0) * i as f64 / n_rows as f64))
+        .map(|i| tune_row(p, error, b0 + (b1 - b0) * i as f64 / n_rows as f64))
         .collect();
     let n_fine = ((b1 - b0).to_degrees() / 0.5).ceil().max(1.0) as usize;
     let beta_i = |i: usize| b0 + (b1 - b0) * i as f64 / n_fine as f64;
     let (mut imin, mut kmin) = (0, f64::INFINITY);
     for i in 0..=n_fine {
-        let k = critical_gain(p, beta_i(i)).0;
+        let k = critical_gain(p, error, beta_i(i)).0;
         if k < kmin {
             imin = i;
             kmin = k;
@@ -169,7 +175,7 @@ pub fn tune(p: &HydraulicParams) -> TuneReport {
         beta_i((imin + 1).min(n_fine)),
     );
     let gr = 0.5 * (5f64.sqrt() - 1.0);
-    let f = |b: f64| critical_gain(p, b).0;
+    let f = |b: f64| critical_gain(p, error, b).0;
     let (mut c, mut d) = (hi - gr * (hi - lo), lo + gr * (hi - lo));
     let (mut fc, mut fd) = (f(c), f(d));
     for _ in 0..40 {
@@ -189,16 +195,16 @@ pub fn tune(p: &HydraulicParams) -> TuneReport {
     }
     // Compare the refined interior point with the grid ends (the minimum may be at a stop).
     let mut beta_crit = 0.5 * (lo + hi);
-    let mut best = critical_gain(p, beta_crit);
+    let mut best = critical_gain(p, error, beta_crit);
     for b in [beta_i(imin), b0, b1] {
-        let r = critical_gain(p, b);
+        let r = critical_gain(p, error, b);
         if r.0 < best.0 {
             best = r;
             beta_crit = b;
         }
     }
     TuneReport {
-        pi_error: p.pi_error,
+        pi_error: error,
         rows,
         k_crit: best.0,
         t_c_s: best.1,

@@ -534,7 +534,7 @@ fn cmd_tune(a: &TuneArgs) -> Result<(), String> {
     let (_, path, r) = load(a.config.config.as_deref())?;
     let p = hydraulic(&r, "tune")?;
     println!("config: {}", path.display());
-    print!("{}", hydropitch::actuator::tune(&p));
+    print!("{}", hydropitch::actuator::tune(&p, p.pi.error));
     Ok(())
 }
 

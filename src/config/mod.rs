@@ -11,11 +11,14 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::actuator::{HydraulicConfig, HydraulicParams};
+use crate::actuator::HydraulicParams;
 use crate::controller::{RateLimitFrom, Variant};
 use crate::error::ConfigError;
 use crate::faults::{FaultEntry, FaultLimits, FaultSet};
 use crate::swap::{MAX_USER_RECORD, MIN_SWAP_LEN};
+
+pub mod hydraulic;
+pub use hydraulic::HydraulicConfig;
 
 /// The whole file.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
