@@ -43,6 +43,9 @@ enum Command {
     /// (VEF-M1..M3, VWV-M1..M3, VSL+, VSL-, VCS) on one blade from a time to the end; the
     /// config's own `faults` list is ignored.
     Faults(FaultsArgs),
+    /// A fault campaign (docs/campaign.md): the cases of a matrix, run on a worker pool or
+    /// SLURM, resumable, summarised into DIR/summary.csv, summary.md and figures.
+    Campaign(hydropitch::campaign::cli::CampaignArgs),
 }
 
 /// The parameter file (JSON); built-in defaults when absent.
@@ -550,6 +553,7 @@ fn main() -> ExitCode {
         Command::Step(a) => cmd_step(&a),
         Command::Track(a) => cmd_track(&a),
         Command::Faults(a) => cmd_faults(&a),
+        Command::Campaign(a) => return hydropitch::campaign::cli::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
