@@ -58,6 +58,48 @@ fn max_diff(a: &[[f64; 3]], b: &[[f64; 3]]) -> (f64, f64) {
     (db, dp)
 }
 
+/// A number as the docs print it: `6.8·10⁻¹²` or `239`.
+fn doc_value(cell: &str) -> f64 {
+    let cell = cell.split_whitespace().next().unwrap();
+    let Some((m, e)) = cell.split_once("·10") else {
+        return cell.parse().unwrap();
+    };
+    let sup = |c: char| "⁰¹²³⁴⁵⁶⁷⁸⁹".chars().position(|d| d == c).map(|d| d as i32);
+    let neg = e.starts_with('⁻');
+    let exp = e
+        .chars()
+        .filter_map(sup)
+        .fold(0, |acc, d| 10 * acc + d);
+    m.parse::<f64>().unwrap() * 10f64.powi(if neg { -exp } else { exp })
+}
+
+/// The convergence table of `docs/actuator-model.md` §7 quotes what these tests print
+/// (`cargo test --test actuator_convergence -- --nocapture`). The differences are round-off
+/// and truncation residues, so the stated tolerance is the order of magnitude: within a
+/// factor of 3 either way.
+fn doc_row_agrees(row: &str, db_rad: f64, dp_pa: f64) {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/docs/actuator-model.md"
+    ))
+    .unwrap();
+    let cells: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with('|'))
+        .map(|l| l.trim_matches('|').split('|').map(str::trim).collect::<Vec<_>>())
+        .find(|c| c[0].starts_with(row))
+        .unwrap_or_else(|| panic!("docs/actuator-model.md: no convergence row `{row}`"));
+    for (what, quoted, v) in [
+        ("max |Δβ|", doc_value(cells[1]), db_rad),
+        ("max |Δp|", doc_value(cells[2]), dp_pa),
+    ] {
+        assert!(
+            v <= 3.0 * quoted && v >= quoted / 3.0,
+            "docs/actuator-model.md, convergence, `{row}`, {what}: quoted {quoted:e}, measured {v:e}"
+        );
+    }
+}
+
 #[test]
 fn tracking_run_converges_with_step_size() {
     let b0 = 10f64.to_radians();
@@ -70,8 +112,10 @@ fn tracking_run_converges_with_step_size() {
         ValveCondition::default(),
     );
     let (db, dp) = max_diff(&a, &b);
+    eprintln!("60-s band-limited tracking: max |Δβ| = {db:.1e} rad, max |Δp| = {dp:.2} Pa");
     assert!(db < 1e-6, "pitch differs by {db} rad");
     assert!(dp < 1e4, "pressure differs by {dp} Pa");
+    doc_row_agrees("60-s band-limited tracking", db, dp);
     // Normal tracking with a small aerodynamic moment keeps both chambers between return
     // and supply (quasi-steady orifice flow in the normal direction).
     let p = HydraulicConfig::default().resolve("a").unwrap();
@@ -113,8 +157,11 @@ fn end_stop_run_converges_with_step_size() {
     let b0 = 86f64.to_radians();
     let (c, _) = run(0.0005, 6.0, b0, &into_high_stop, ValveCondition::default());
     let (d, _) = run(0.00025, 6.0, b0, &into_high_stop, ValveCondition::default());
-    let (db, dp) = max_diff(&c, &d);
-    assert!(db < 1e-6 && dp < 5e3, "high stop: {db} rad, {dp} Pa");
+    let (db2, dp2) = max_diff(&c, &d);
+    assert!(db2 < 1e-6 && dp2 < 5e3, "high stop: {db2} rad, {dp2} Pa");
+    let (db, dp) = (db.max(db2), dp.max(dp2));
+    eprintln!("into the 0° and 90° stops: max |Δβ| = {db:.1e} rad, max |Δp| = {dp:.0} Pa");
+    doc_row_agrees("into the 0° and 90° stops", db, dp);
     assert!(c.iter().any(|x| x[0] == 90f64.to_radians()));
     a.extend_from_slice(&c);
     let p = HydraulicConfig::default().resolve("a").unwrap();

@@ -2,14 +2,11 @@
 //! document as printed and must agree with the code within half a unit of its last printed
 //! digit (or the tolerance stated beside the table).
 
-use std::path::Path;
+mod common;
+use common::*;
 
+use hydropitch::config::HydraulicConfig;
 use hydropitch::controller::{TorqueLaw, Variant};
-
-fn doc(name: &str) -> String {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs").join(name);
-    std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
 
 /// The first number printed right after an occurrence of `before` in `text` (spaces
 /// between digit groups allowed), with half a unit of its last digit.
@@ -43,5 +40,45 @@ fn oc3_region_3_torque_as_quoted_in_the_docs() {
             (v - q).abs() <= tol,
             "docs/{file} quotes {v} N·m after `{before}`; the code gives {q:.4} N·m"
         );
+    }
+}
+
+/// `docs/actuator-model.md` §7, the 15° step table: every cell as `hydropitch step --to-deg 15
+/// --sample-s 0.0125` prints it (with the row's config), within one unit of its last digit.
+#[test]
+fn step_table_is_what_the_step_command_prints() {
+    let text = doc("actuator-model.md");
+    let dt = 0.0125;
+    let to = 15f64.to_radians();
+    for (row, json) in [
+        ("default, no anti-windup", r#"{}"#),
+        ("default, anti-windup", r#"{"anti_windup": true}"#),
+        ("paper-gains, no anti-windup", r#"{"preset": "paper-gains"}"#),
+        (
+            "paper-gains, anti-windup",
+            r#"{"preset": "paper-gains", "anti_windup": true}"#,
+        ),
+    ] {
+        let cfg: HydraulicConfig = serde_json::from_str(json).unwrap();
+        let p = cfg.resolve("actuator.hydraulic").unwrap();
+        let u_max = p.u_max_v;
+        let rows = hydropitch::harness::step(Box::new(p), 0.0, to, 0.0, 8.0, dt);
+        let m = hydropitch::harness::step_metrics(&rows, 0, 0.0, to, u_max, dt);
+        let cells = doc_row(&text, row);
+        let measured = [
+            ("rise", m.rise_time_s),
+            ("overshoot", m.overshoot_pct),
+            ("settling", m.settling_time_s),
+            ("peak spool", m.peak_spool_m),
+            ("peak voltage", m.peak_voltage_v),
+            ("time at 10 V", m.voltage_saturated_s),
+        ];
+        for (k, (what, v)) in measured.iter().enumerate() {
+            let (quoted, unit) = doc_number(&cells[k + 1]);
+            assert!(
+                (quoted - v).abs() <= unit,
+                "docs/actuator-model.md, step table, `{row}`, {what}: quoted {quoted}, measured {v}"
+            );
+        }
     }
 }

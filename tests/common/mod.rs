@@ -137,3 +137,38 @@ pub fn hydraulic_setup(
     };
     (p, r.faults)
 }
+
+/// A file of `docs/`.
+pub fn doc(name: &str) -> String {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs").join(name);
+    std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// The cells of the Markdown table row of `text` whose first cell is `first`.
+pub fn doc_row(text: &str, first: &str) -> Vec<String> {
+    text.lines()
+        .filter(|l| l.starts_with('|'))
+        .map(|l| {
+            l.trim_matches('|')
+                .split('|')
+                .map(|c| c.trim().to_string())
+                .collect::<Vec<_>>()
+        })
+        .find(|c| c[0] == first)
+        .unwrap_or_else(|| panic!("no table row `{first}`"))
+}
+
+/// The first number printed in `cell` and its resolution (one unit of its last digit).
+pub fn doc_number(cell: &str) -> (f64, f64) {
+    let s: String = cell
+        .chars()
+        .skip_while(|c| !c.is_ascii_digit())
+        .take_while(|c| c.is_ascii_digit() || *c == '.')
+        .collect();
+    let s = s.trim_end_matches('.');
+    let v = s
+        .parse::<f64>()
+        .unwrap_or_else(|_| panic!("no number in `{cell}`"));
+    let decimals = s.split('.').nth(1).map_or(0, str::len);
+    (v, 10f64.powi(-(decimals as i32)))
+}
