@@ -163,7 +163,7 @@ impl Sensors {
 /// under VCS the solenoid gets 0 V, but the controller still sends this.
 pub fn sent_voltage(p: &HydraulicParams, beta_rad: f64, pi_integral: f64, beta_cmd_rad: f64) -> f64 {
     let e = p.pi_error_of(beta_rad, beta_cmd_rad);
-    (p.kp * (e + pi_integral / p.ti_s)).clamp(-p.u_max_v, p.u_max_v)
+    (p.pi.kp * (e + pi_integral / p.pi.ti_s)).clamp(-p.u_max_v, p.u_max_v)
 }
 
 /// The valve design data the detector may know.
