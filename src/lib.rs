@@ -32,6 +32,7 @@ pub mod harness;
 pub mod log;
 pub mod plot;
 pub mod session;
+pub mod sim;
 pub mod swap;
 
 /// Library version, as reported in the first-call message and in log headers.

@@ -1,0 +1,304 @@
+//! The NREL 5-MW rotor performance surfaces C_p, C_t, C_q(λ, β) and their bilinear
+//! interpolation.
+//!
+//! The table is ROSCO's `Cp_Ct_Cq.NREL5MW.txt` (see `fixtures/README.md`), embedded in the
+//! binary so that `simulate` needs no file at run time. Pitch is read in degrees (the file's
+//! unit) and kept in radians; tip-speed ratio λ = Ω R / V is dimensionless.
+//!
+//! Outside the tabulated range (β from −5° to 30°, λ from 2 to 14.5) the value at the nearest
+//! edge is used (clamping, no extrapolation); `docs/simulator.md` says where this matters.
+
+use once_cell::sync::Lazy;
+
+/// The embedded NREL 5-MW table text.
+pub const NREL5MW_TABLE_TEXT: &str = include_str!("../../fixtures/rotor/Cp_Ct_Cq.NREL5MW.txt");
+
+static NREL5MW: Lazy<RotorTable> = Lazy::new(|| {
+    RotorTable::parse(NREL5MW_TABLE_TEXT, "built-in Cp_Ct_Cq.NREL5MW.txt")
+        .expect("the embedded NREL 5-MW table parses")
+});
+
+/// One of the three coefficient surfaces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Coefficient {
+    Power,
+    Thrust,
+    Torque,
+}
+
+/// Rotor coefficient surfaces on a (λ, β) grid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RotorTable {
+    /// Blade pitch grid (rad), increasing.
+    pub pitch_rad: Vec<f64>,
+    /// Tip-speed-ratio grid (–), increasing.
+    pub tsr: Vec<f64>,
+    /// Row-major [tsr][pitch].
+    cp: Vec<f64>,
+    ct: Vec<f64>,
+    cq: Vec<f64>,
+}
+
+fn numbers(line: &str, what: &str, lineno: usize) -> Result<Vec<f64>, String> {
+    line.split_whitespace()
+        .map(|s| {
+            s.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| format!("{what}: line {lineno}: \"{s}\" is not a finite number"))
+        })
+        .collect()
+}
+
+impl RotorTable {
+    /// The built-in NREL 5-MW table.
+    pub fn nrel5mw() -> &'static RotorTable {
+        &NREL5MW
+    }
+
+    /// Parse ROSCO's text format: `#` comment lines name the blocks (pitch vector, TSR
+    /// vector, wind speed, then the power, thrust and torque matrices, rows = TSR, columns =
+    /// pitch). `what` names the source in errors.
+    pub fn parse(text: &str, what: &str) -> Result<RotorTable, String> {
+        #[derive(PartialEq)]
+        enum Block {
+            None,
+            Pitch,
+            Tsr,
+            Wind,
+            Matrix(usize),
+        }
+        let mut block = Block::None;
+        let mut pitch_deg: Option<Vec<f64>> = None;
+        let mut tsr: Option<Vec<f64>> = None;
+        let mut mats: [Vec<Vec<f64>>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+        for (i, line) in text.lines().enumerate() {
+            let l = line.trim();
+            if let Some(c) = l.strip_prefix('#') {
+                let c = c.to_ascii_lowercase();
+                block = if c.contains("pitch angle vector") {
+                    Block::Pitch
+                } else if c.contains("tsr vector") {
+                    Block::Tsr
+                } else if c.contains("wind speed vector") {
+                    Block::Wind
+                } else if c.contains("power coefficient") {
+                    Block::Matrix(0)
+                } else if c.contains("thrust coefficient") {
+                    Block::Matrix(1)
+                } else if c.contains("torque coefficient") {
+                    Block::Matrix(2)
+                } else {
+                    block
+                };
+                continue;
+            }
+            if l.is_empty() {
+                continue;
+            }
+            let v = numbers(l, what, i + 1)?;
+            match block {
+                Block::Pitch => pitch_deg = Some(v),
+                Block::Tsr => tsr = Some(v),
+                Block::Wind => {}
+                Block::Matrix(k) => mats[k].push(v),
+                Block::None => {
+                    return Err(format!(
+                        "{what}: line {}: numbers before any block header",
+                        i + 1
+                    ))
+                }
+            }
+        }
+        let pitch_deg = pitch_deg.ok_or_else(|| format!("{what}: no pitch angle vector"))?;
+        let tsr = tsr.ok_or_else(|| format!("{what}: no TSR vector"))?;
+        for (name, g) in [("pitch", &pitch_deg), ("TSR", &tsr)] {
+            if g.len() < 2 || g.windows(2).any(|w| w[1] <= w[0]) {
+                return Err(format!(
+                    "{what}: the {name} vector must have at least two strictly increasing entries"
+                ));
+            }
+        }
+        let names = ["power", "thrust", "torque"];
+        let mut flat: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+        for k in 0..3 {
+            if mats[k].len() != tsr.len() {
+                return Err(format!(
+                    "{what}: {} coefficient matrix has {} rows for {} TSR values",
+                    names[k],
+                    mats[k].len(),
+                    tsr.len()
+                ));
+            }
+            for (r, row) in mats[k].iter().enumerate() {
+                if row.len() != pitch_deg.len() {
+                    return Err(format!(
+                        "{what}: {} coefficient matrix row {} has {} values for {} pitch angles",
+                        names[k],
+                        r + 1,
+                        row.len(),
+                        pitch_deg.len()
+                    ));
+                }
+                flat[k].extend_from_slice(row);
+            }
+        }
+        let [cp, ct, cq] = flat;
+        Ok(RotorTable {
+            pitch_rad: pitch_deg.iter().map(|d| d.to_radians()).collect(),
+            tsr,
+            cp,
+            ct,
+            cq,
+        })
+    }
+
+    /// Bilinear interpolation of one surface at (λ, β), clamped to the grid edges.
+    pub fn coefficient(&self, c: Coefficient, tsr: f64, pitch_rad: f64) -> f64 {
+        let m = match c {
+            Coefficient::Power => &self.cp,
+            Coefficient::Thrust => &self.ct,
+            Coefficient::Torque => &self.cq,
+        };
+        let (i, fi) = locate(&self.tsr, tsr);
+        let (j, fj) = locate(&self.pitch_rad, pitch_rad);
+        let n = self.pitch_rad.len();
+        let at = |r: usize, c: usize| m[r * n + c];
+        let lo = at(i, j) * (1.0 - fj) + at(i, j + 1) * fj;
+        let hi = at(i + 1, j) * (1.0 - fj) + at(i + 1, j + 1) * fj;
+        lo * (1.0 - fi) + hi * fi
+    }
+
+    pub fn cp(&self, tsr: f64, pitch_rad: f64) -> f64 {
+        self.coefficient(Coefficient::Power, tsr, pitch_rad)
+    }
+    pub fn ct(&self, tsr: f64, pitch_rad: f64) -> f64 {
+        self.coefficient(Coefficient::Thrust, tsr, pitch_rad)
+    }
+    pub fn cq(&self, tsr: f64, pitch_rad: f64) -> f64 {
+        self.coefficient(Coefficient::Torque, tsr, pitch_rad)
+    }
+
+    /// The tabulated value at grid node (tsr index, pitch index), for tests.
+    pub fn node(&self, c: Coefficient, i_tsr: usize, j_pitch: usize) -> f64 {
+        let m = match c {
+            Coefficient::Power => &self.cp,
+            Coefficient::Thrust => &self.ct,
+            Coefficient::Torque => &self.cq,
+        };
+        m[i_tsr * self.pitch_rad.len() + j_pitch]
+    }
+}
+
+/// Cell index and fraction of `x` on the increasing grid `g`, clamped to the edges.
+fn locate(g: &[f64], x: f64) -> (usize, f64) {
+    let n = g.len();
+    if x.is_nan() || x <= g[0] {
+        // NaN falls to the first cell.
+        return (0, 0.0);
+    }
+    if x >= g[n - 1] {
+        return (n - 2, 1.0);
+    }
+    // partition_point: first index with g[k] > x; the cell is k-1.
+    let k = g.partition_point(|&v| v <= x);
+    let i = k - 1;
+    (i, (x - g[i]) / (g[i + 1] - g[i]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_table_has_the_documented_grid() {
+        let t = RotorTable::nrel5mw();
+        assert_eq!(t.pitch_rad.len(), 36);
+        assert_eq!(t.tsr.len(), 26);
+        assert!((t.pitch_rad[0].to_degrees() + 5.0).abs() < 1e-12);
+        assert!((t.pitch_rad[35].to_degrees() - 30.0).abs() < 1e-12);
+        assert_eq!(t.tsr[0], 2.0);
+        assert_eq!(t.tsr[25], 14.5);
+    }
+
+    #[test]
+    fn interpolation_hits_nodes_and_is_linear_between_them() {
+        let t = RotorTable::nrel5mw();
+        // Node (TSR 7.5, pitch 0 deg) is row 11, column 5 of the file's power matrix: 0.465861.
+        let cp = t.cp(7.5, 0.0);
+        assert!((cp - 0.465861).abs() < 1e-12, "{cp}");
+        // Midway in both directions = mean of the four corners.
+        let (i, j) = (10, 17);
+        let mid = t.cq(
+            0.5 * (t.tsr[i] + t.tsr[i + 1]),
+            0.5 * (t.pitch_rad[j] + t.pitch_rad[j + 1]),
+        );
+        let want = 0.25
+            * (t.node(Coefficient::Torque, i, j)
+                + t.node(Coefficient::Torque, i + 1, j)
+                + t.node(Coefficient::Torque, i, j + 1)
+                + t.node(Coefficient::Torque, i + 1, j + 1));
+        assert!((mid - want).abs() < 1e-12);
+    }
+
+    #[test]
+    fn outside_the_grid_the_edge_value_is_used() {
+        let t = RotorTable::nrel5mw();
+        let edge = t.cq(5.0, 30f64.to_radians());
+        assert_eq!(t.cq(5.0, 80f64.to_radians()), edge);
+        assert_eq!(t.ct(20.0, 0.0), t.ct(14.5, 0.0));
+        assert_eq!(t.ct(f64::NAN, 0.0), t.ct(2.0, 0.0));
+    }
+
+    #[test]
+    fn the_surfaces_are_consistent_cp_equals_tsr_times_cq() {
+        // C_p = λ C_q holds for the source data to its printed precision (6 decimals on C_q,
+        // so relative 0.2 %, or 1e-4 for |C_p| < 0.05).
+        let t = RotorTable::nrel5mw();
+        let mut worst = 0.0f64;
+        for (i, &l) in t.tsr.iter().enumerate() {
+            for j in 0..t.pitch_rad.len() {
+                let cp = t.node(Coefficient::Power, i, j);
+                let cq = t.node(Coefficient::Torque, i, j);
+                worst = worst.max((cp - l * cq).abs() / cp.abs().max(0.05));
+            }
+        }
+        assert!(worst < 2e-3, "max |Cp - λ Cq| / max(|Cp|, 0.05) = {worst}");
+    }
+
+    #[test]
+    fn peak_power_coefficient_is_the_published_one() {
+        // Jonkman et al. 2009 (NREL/TP-500-38060) §9: peak C_p 0.482 at λ = 7.55, β = 0.
+        let t = RotorTable::nrel5mw();
+        let mut best = (0.0, 0.0, 0.0);
+        let mut l = 6.0;
+        while l < 9.0 {
+            let mut b = -2.0f64;
+            while b < 2.0 {
+                let cp = t.cp(l, b.to_radians());
+                if cp > best.0 {
+                    best = (cp, l, b);
+                }
+                b += 0.25;
+            }
+            l += 0.05;
+        }
+        println!("peak Cp {:.4} at λ {:.2}, β {:.2}°", best.0, best.1, best.2);
+        assert!((best.0 - 0.482).abs() < 0.02 && (best.1 - 7.55).abs() < 0.6);
+    }
+
+    #[test]
+    fn malformed_tables_are_rejected_with_the_line() {
+        let e = RotorTable::parse("# Pitch angle vector\n0 1 x\n", "t.txt").unwrap_err();
+        assert!(
+            e.contains("t.txt") && e.contains("line 2") && e.contains("\"x\""),
+            "{e}"
+        );
+        let e = RotorTable::parse(
+            "# Pitch angle vector\n0 1\n# TSR vector\n2 3\n# Power coefficient\n1 2\n",
+            "t.txt",
+        )
+        .unwrap_err();
+        assert!(e.contains("power coefficient matrix has 1 rows"), "{e}");
+    }
+}
