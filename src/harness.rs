@@ -8,6 +8,8 @@
 //!
 //! Owns input parsing (CSV, optionally gzipped) and CSV output; no physics of its own.
 
+pub mod simulate;
+
 use std::io::{BufRead, BufReader, Read, Write};
 use std::path::Path;
 

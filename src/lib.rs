@@ -30,6 +30,7 @@ pub mod faults;
 pub mod ffi;
 pub mod harness;
 pub mod log;
+pub mod outfile;
 pub mod plot;
 pub mod session;
 pub mod sim;

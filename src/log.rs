@@ -1,6 +1,7 @@
-//! The per-turbine log: one row per call in the OpenFAST text `.out` layout (header lines, a
-//! channel-name row starting with `Time`, a units row in parentheses, tab separated), so that
-//! the readers engineers already use for OpenFAST output read it unchanged.
+//! The per-turbine log: one row per call in the OpenFAST text `.out` layout
+//! ([`crate::outfile`]: channel names on line 7, units on line 8, tab separated) and OpenFAST's
+//! units (rpm, kN-m, deg; bar and mm for the actuator), so that the readers engineers already
+//! use for OpenFAST output read it unchanged. SI inside; converted here, at the edge.
 //!
 //! Owns the file and its buffer; writes buffered, flushes on [`Log::finish`] (the host's final
 //! call) and on drop. Rows are formatted straight into the buffer: no allocation per row. It
@@ -38,40 +39,45 @@ pub struct Row {
     pub blades: Option<[BladeRow; 3]>,
 }
 
-/// Channel names and units, in column order.
+/// Channel names and units (ASCII, without parentheses), in column order. Names and units
+/// follow OpenFAST where OpenFAST has the quantity (`GenSpeed` rpm, `GenTq` kN-m,
+/// `BlPitchC<b>` and `BldPitch<b>` deg); the actuator channels use deg, mm, bar and kN-m.
 pub fn channels(hydraulic: bool) -> Vec<(String, &'static str)> {
     let mut c: Vec<(String, &'static str)> = vec![
-        ("Time".into(), "(s)"),
-        ("GenSpeed".into(), "(rad/s)"),
-        ("GenTq".into(), "(N·m)"),
+        ("Time".into(), "s"),
+        ("GenSpeed".into(), "rpm"),
+        ("GenTq".into(), "kN-m"),
     ];
     for b in 1..=3 {
-        c.push((format!("BetaC{b}"), "(rad)"));
+        c.push((format!("BlPitchC{b}"), "deg"));
     }
     if hydraulic {
         for b in 1..=3 {
             for (n, u) in [
-                ("Beta", "(rad)"),
-                ("BetaDot", "(rad/s)"),
-                ("Xvs", "(m)"),
-                ("U", "(V)"),
-                ("PA", "(Pa)"),
-                ("PB", "(Pa)"),
-                ("Xp", "(m)"),
-                ("MA", "(N·m)"),
-                ("Fault", "(-)"),
-                ("EIEBP", "(rad^2·s)"),
+                ("BldPitch", "deg"),
+                ("BetaDot", "deg/s"),
+                ("Xvs", "mm"),
+                ("U", "V"),
+                ("PA", "bar"),
+                ("PB", "bar"),
+                ("Xp", "mm"),
+                ("MA", "kN-m"),
+                ("Fault", "-"),
+                ("EIEBP", "deg^2-s"),
             ] {
                 c.push((format!("{n}{b}"), u));
             }
         }
     } else {
         for b in 1..=3 {
-            c.push((format!("Beta{b}"), "(rad)"));
+            c.push((format!("BldPitch{b}"), "deg"));
         }
     }
     c
 }
+
+/// rad/s → rpm.
+pub const RPM_PER_RADPS: f64 = 30.0 / std::f64::consts::PI;
 
 pub struct Log {
     path: PathBuf,
@@ -90,16 +96,17 @@ impl Log {
     pub fn create(path: &Path, hydraulic: bool, header: &[String]) -> io::Result<Log> {
         let f = File::create(path)?;
         let mut w = BufWriter::with_capacity(1 << 16, f);
-        for h in header {
-            writeln!(w, "{h}")?;
-        }
-        writeln!(w, "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far.")?;
-        writeln!(w)?;
         let ch = channels(hydraulic);
         let names: Vec<&str> = ch.iter().map(|c| c.0.as_str()).collect();
         let units: Vec<&str> = ch.iter().map(|c| c.1).collect();
-        writeln!(w, "{}", names.join("\t"))?;
-        writeln!(w, "{}", units.join("\t"))?;
+        let line = |i: usize| header.get(i).map(String::as_str).unwrap_or("");
+        crate::outfile::write_header(
+            &mut w,
+            [line(0), line(1)],
+            "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far (deg^2-s).",
+            &names,
+            &units,
+        )?;
         Ok(Log {
             path: path.to_path_buf(),
             w,
@@ -114,13 +121,16 @@ impl Log {
     /// Append one row (buffered).
     pub fn write_row(&mut self, r: &Row) -> io::Result<()> {
         let w = &mut self.w;
+        let deg = f64::to_degrees;
         write!(
             w,
             "{:.6}\t{:.6e}\t{:.6e}",
-            r.time_s, r.gen_speed_radps, r.gen_torque_nm
+            r.time_s,
+            r.gen_speed_radps * RPM_PER_RADPS,
+            r.gen_torque_nm * 1e-3
         )?;
         for v in r.beta_cmd_rad {
-            write!(w, "\t{v:.8e}")?;
+            write!(w, "\t{:.8e}", deg(v))?;
         }
         match (&r.blades, self.hydraulic) {
             (Some(bl), true) => {
@@ -128,13 +138,22 @@ impl Log {
                     write!(
                         w,
                         "\t{:.8e}\t{:.6e}\t{:.6e}\t{:.6e}\t{:.6e}\t{:.6e}\t{:.8e}\t{:.6e}\t{}\t{:.6e}",
-                        b.beta_rad, b.beta_dot_radps, b.x_vs_m, b.u_v, b.p_a_pa, b.p_b_pa, b.x_p_m, b.m_a_nm, b.fault_code, b.e_iebp_rad2s
+                        deg(b.beta_rad),
+                        deg(b.beta_dot_radps),
+                        b.x_vs_m * 1e3,
+                        b.u_v,
+                        b.p_a_pa * 1e-5,
+                        b.p_b_pa * 1e-5,
+                        b.x_p_m * 1e3,
+                        b.m_a_nm * 1e-3,
+                        b.fault_code,
+                        deg(deg(b.e_iebp_rad2s))
                     )?;
                 }
             }
             _ => {
                 for v in r.beta_meas_rad {
-                    write!(w, "\t{v:.8e}")?;
+                    write!(w, "\t{:.8e}", deg(v))?;
                 }
             }
         }

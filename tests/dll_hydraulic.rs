@@ -126,17 +126,17 @@ fn log_has_the_openfast_layout_and_is_flushed_on_the_final_call() {
     assert!(h.call(-1, 2.0, 0.0125, 124.0, h.pitch_demands()) == 0);
     let text = std::fs::read_to_string(dir.join("turbine.SrvD.hydropitch.out")).unwrap();
     let lines: Vec<&str> = text.lines().collect();
-    let i = lines
-        .iter()
-        .position(|l| l.starts_with("Time\t"))
-        .expect("channel row");
+    // OpenFAST's layout: channel names on line 7, units on line 8, ASCII only.
+    assert!(text.is_ascii());
+    let i = 6;
+    assert!(lines[i].starts_with("Time\t"), "line 7: {}", lines[i]);
     let names: Vec<&str> = lines[i].split('\t').collect();
     let units: Vec<&str> = lines[i + 1].split('\t').collect();
     assert_eq!(names.len(), units.len());
     assert!(units.iter().all(|u| u.starts_with('(') && u.ends_with(')')));
     for c in [
-        "Time", "BetaC1", "Beta1", "BetaDot2", "Xvs3", "U1", "PA2", "PB3", "Xp1", "MA2", "Fault2",
-        "EIEBP3",
+        "Time", "GenSpeed", "GenTq", "BlPitchC1", "BldPitch1", "BetaDot2", "Xvs3", "U1", "PA2", "PB3",
+        "Xp1", "MA2", "Fault2", "EIEBP3",
     ] {
         assert!(names.contains(&c), "missing channel {c}");
     }
@@ -160,7 +160,12 @@ fn log_has_the_openfast_layout_and_is_flushed_on_the_final_call() {
     assert_eq!(rows.last().unwrap()[col("U2")], 0.0);
     // Logged pitch is what the DLL returned.
     let last = rows.last().unwrap();
-    assert!((last[col("Beta1")] as f32 - h.get(42)).abs() < 1e-6);
+    // Logged pitch is in degrees (OpenFAST's unit), the record in radians.
+    assert_eq!(units[col("BldPitch1")], "(deg)");
+    assert_eq!(units[col("GenSpeed")], "(rpm)");
+    assert_eq!(units[col("PA2")], "(bar)");
+    assert!((last[col("BldPitch1")].to_radians() as f32 - h.get(42)).abs() < 1e-6);
+    assert!((last[col("GenSpeed")] - 124.0 * 30.0 / std::f64::consts::PI).abs() < 1e-3);
 }
 
 #[test]

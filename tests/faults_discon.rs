@@ -82,10 +82,10 @@ fn stuck_negative_spool_on_blade_three_sends_it_to_fine_pitch_through_discon() {
     let (ct, cf3, cb3, cbc3, cb1, cbc1) = (
         c("Time"),
         c("Fault3"),
-        c("Beta3"),
-        c("BetaC3"),
-        c("Beta1"),
-        c("BetaC1"),
+        c("BldPitch3"),
+        c("BlPitchC3"),
+        c("BldPitch1"),
+        c("BlPitchC1"),
     );
     assert_eq!(rows.len(), trace.len());
     let mut lag1 = 0.0f64;
@@ -98,20 +98,18 @@ fn stuck_negative_spool_on_blade_three_sends_it_to_fine_pitch_through_discon() {
             assert_eq!(r[c("Fault1")], 0.0);
         }
         if t >= T_ON + 5.0 {
-            assert_eq!(r[cb3], 0.0, "Beta3 at {t}");
+            assert_eq!(r[cb3], 0.0, "BldPitch3 at {t}");
             // The controller still asks for pitch: the blade does not follow.
             lag1 = lag1.max((r[cb1] - r[cbc1]).abs());
         }
     }
     let ask = rows.last().unwrap()[cbc3];
     eprintln!(
-        "VSL- through DISCON: final BetaC3 = {:.3}°, Beta3 = 0; max |Beta1 − BetaC1| after onset + 5 s = {:.4}°",
-        ask.to_degrees(),
-        lag1.to_degrees()
+        "VSL- through DISCON: final BlPitchC3 = {ask:.3}°, BldPitch3 = 0; max |BldPitch1 − BlPitchC1| after onset + 5 s = {lag1:.4}° (log channels in deg)"
     );
-    assert!(ask > 1f64.to_radians());
+    assert!(ask > 1.0);
     // Blade 1 tracks its command (one-interval delay plus actuator lag) to well under a degree.
-    assert!(lag1 < 1f64.to_radians());
+    assert!(lag1 < 1.0);
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -1,0 +1,219 @@
+//! `simulate`: the closed loop around the DLL's own [`Session`] on the built-in NREL 5-MW
+//! rotor ([`crate::sim`]).
+//!
+//! Each controller interval (DT = 0.0125 s, OpenFAST's step for the OC3-Hywind deck) the
+//! loop does what a host does with ElastoDyn `PitchDOF = False`:
+//! 1. fill the avrSWAP records (status, time, DT, the pitch returned by the previous call in
+//!    4/33/34, generator and rotor speed, hub-height wind, number of blades; the M_A records
+//!    when the configured `aero_moment` source is `"records"`);
+//! 2. call the session (status 0 on the first call, then 1) exactly as `DISCON` does;
+//! 3. integrate the rotor over the next interval with the returned pitch (records 42–44) and
+//!    generator torque (record 47) held.
+//!
+//! Owns no physics (that is `sim`) and no file formats (the CLI writes the `.out`).
+
+use std::path::Path;
+
+use crate::config::{AeroMoment, Resolved};
+use crate::ffi::host::SWAP_LEN;
+use crate::log::BladeRow;
+use crate::session::{Plant, Session};
+use crate::sim::rotor::{electrical_power_w, operating_point};
+use crate::sim::{Turbine, Wind};
+use crate::swap::{rec, Swap};
+
+/// Controller interval (s).
+pub const SIM_DT_S: f64 = 0.0125;
+
+/// M_A the simulator writes into the records when `aero_moment.source` is `"records"` (N·m,
+/// positive toward feather): −20 kN·m on every blade, the mean of the project's
+/// `fixtures/hydraulic/cmd_500s.csv.gz` series (the built-in rotor has no blade-pitching-moment
+/// model; `docs/simulator.md`).
+pub const SIM_RECORDS_M_A_NM: f64 = -20_000.0;
+
+/// What to simulate.
+pub struct SimSpec<'a> {
+    pub wind: &'a Wind,
+    pub duration_s: f64,
+    /// Turbine name (the session's log goes to `<outname>.hydropitch.out` unless the config
+    /// moves or disables it).
+    pub outname: &'a str,
+    /// Config file, for the log header.
+    pub config_file: &'a Path,
+}
+
+/// One row per controller call.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimRow {
+    pub time_s: f64,
+    /// Hub-height point wind (m/s).
+    pub wind_hub_mps: f64,
+    /// Rotor-effective wind (m/s).
+    pub wind_rotor_mps: f64,
+    pub rotor_speed_radps: f64,
+    pub gen_speed_radps: f64,
+    /// Generator torque demand, record 47 (N·m, HSS).
+    pub gen_torque_nm: f64,
+    /// Electrical power (W).
+    pub power_w: f64,
+    /// Aerodynamic torque (N·m, LSS) and thrust (N) at this time.
+    pub aero_torque_nm: f64,
+    pub thrust_n: f64,
+    /// Pitch the DLL returned (records 42–44), rad.
+    pub pitch_rad: [f64; 3],
+    /// Pitch command issued by the controller at this call, rad.
+    pub pitch_cmd_rad: [f64; 3],
+    /// Hydraulic actuator values (None with the ideal actuator).
+    pub blades: Option<[BladeRow; 3]>,
+}
+
+/// The result of a simulation.
+pub struct SimResult {
+    pub rows: Vec<SimRow>,
+    /// e_IEBP per blade at the end (rad²·s); None with the ideal actuator.
+    pub e_iebp_rad2s: Option<[f64; 3]>,
+    /// Warnings the DLL gave (aviFAIL = 1), with the call time.
+    pub warnings: Vec<(f64, String)>,
+    /// Where the DLL's own log went (None when off).
+    pub log_path: Option<std::path::PathBuf>,
+}
+
+fn fill(buf: &mut [f32], status: i32, t: f64, gen_speed: f64, pitch: [f64; 3], wind: f64) {
+    buf[rec::STATUS - 1] = status as f32;
+    buf[rec::TIME - 1] = t as f32;
+    buf[rec::DT - 1] = SIM_DT_S as f32;
+    buf[rec::PITCH1 - 1] = pitch[0] as f32;
+    buf[rec::PITCH2 - 1] = pitch[1] as f32;
+    buf[rec::PITCH3 - 1] = pitch[2] as f32;
+    buf[rec::GEN_SPEED - 1] = gen_speed as f32;
+    buf[rec::ROTOR_SPEED - 1] = (gen_speed / 97.0) as f32;
+    buf[rec::WIND_SPEED - 1] = wind as f32;
+}
+
+/// Run the closed loop for `spec.duration_s` from the steady operating point of the initial
+/// rotor-effective wind. `progress` is told the simulated time after each call.
+pub fn simulate(
+    resolved: Resolved,
+    spec: &SimSpec,
+    progress: &mut dyn FnMut(f64),
+) -> Result<SimResult, String> {
+    if !(spec.duration_s.is_finite() && spec.duration_s > 0.0) {
+        return Err(format!(
+            "duration = {} s: must be finite and > 0",
+            spec.duration_s
+        ));
+    }
+    let m_a_records = match resolved.aero_moment {
+        AeroMoment::Records(r, scale) => Some((r, scale)),
+        _ => None,
+    };
+    let variant = resolved.variant;
+    let mut buf = vec![0.0f32; SWAP_LEN];
+    buf[rec::NUM_BLADES - 1] = 3.0;
+    buf[rec::MSG_LEN - 1] = 1024.0;
+    buf[129 - 1] = SWAP_LEN as f32;
+    let write_m_a = |buf: &mut [f32]| {
+        if let Some((r, scale)) = m_a_records {
+            for rb in r {
+                buf[rb - 1] = if scale != 0.0 {
+                    (SIM_RECORDS_M_A_NM / scale) as f32
+                } else {
+                    0.0
+                };
+            }
+        }
+    };
+    let (w0_hub, w0_rot) = spec.wind.at(0.0);
+    let tb0 = Turbine::new(0.0, 0.0);
+    let op = operating_point(tb0.table, &tb0.params, variant, w0_rot);
+    let mut tb = Turbine::new(op.rotor_speed_radps, 0.0);
+
+    fill(&mut buf, 0, 0.0, tb.gen_speed_radps(), [op.pitch_rad; 3], w0_hub);
+    write_m_a(&mut buf);
+    let (mut session, ok) = {
+        let mut sw = Swap::new(&mut buf);
+        Session::start(resolved, spec.outname, spec.config_file, &mut sw)?
+    };
+    let steps = (spec.duration_s / SIM_DT_S).round() as usize;
+    let mut rows = Vec::with_capacity(steps + 1);
+    let mut warnings = Vec::new();
+    let mut pitch = ok.outputs.pitch_rad;
+    let mut torque = ok.outputs.gen_torque_nm;
+    let record = |tb: &Turbine, session: &Session, pitch: [f64; 3], torque: f64| {
+        let (wh, wr) = spec.wind.at(tb.time_s);
+        let loads = tb.loads(spec.wind, pitch);
+        let blades = match &session.plant {
+            Plant::Ideal => None,
+            Plant::Hydraulic(h) => {
+                let m = match session.resolved.aero_moment {
+                    AeroMoment::Zero => [0.0; 3],
+                    AeroMoment::Constant(m) => [m; 3],
+                    AeroMoment::Records(..) => [SIM_RECORDS_M_A_NM; 3],
+                };
+                Some(h.blade_rows(m))
+            }
+        };
+        SimRow {
+            time_s: tb.time_s,
+            wind_hub_mps: wh,
+            wind_rotor_mps: wr,
+            rotor_speed_radps: tb.rotor_speed_radps,
+            gen_speed_radps: tb.gen_speed_radps(),
+            gen_torque_nm: torque,
+            power_w: electrical_power_w(&tb.params, torque, tb.gen_speed_radps()),
+            aero_torque_nm: loads.torque_nm,
+            thrust_n: loads.thrust_n,
+            pitch_rad: pitch,
+            pitch_cmd_rad: session.command_rad,
+            blades,
+        }
+    };
+    rows.push(record(&tb, &session, pitch, torque));
+    for k in 1..=steps {
+        tb.advance(SIM_DT_S, spec.wind, pitch, torque);
+        // Keep the time on the grid (no drift from repeated addition).
+        tb.time_s = k as f64 * SIM_DT_S;
+        let (wh, _) = spec.wind.at(tb.time_s);
+        fill(&mut buf, 1, tb.time_s, tb.gen_speed_radps(), pitch, wh);
+        write_m_a(&mut buf);
+        let res = {
+            let mut sw = Swap::new(&mut buf);
+            session.step(&mut sw)
+        };
+        let ok = res.map_err(|e| format!("DLL call at t = {} s failed: {e}", tb.time_s))?;
+        if let Some(w) = ok.warning {
+            warnings.push((tb.time_s, w));
+        }
+        pitch = ok.outputs.pitch_rad;
+        torque = ok.outputs.gen_torque_nm;
+        if !(tb.rotor_speed_radps.is_finite() && torque.is_finite()) {
+            return Err(format!(
+                "t = {} s: the simulation became non-finite",
+                tb.time_s
+            ));
+        }
+        rows.push(record(&tb, &session, pitch, torque));
+        progress(tb.time_s);
+    }
+    let e = session.e_iebp_rad2s();
+    let log_path = session.log_path().map(|p| p.to_path_buf());
+    session
+        .finish()
+        .map_err(|e| format!("DLL log: cannot flush: {e}"))?;
+    Ok(SimResult {
+        rows,
+        e_iebp_rad2s: e,
+        warnings,
+        log_path,
+    })
+}
+
+/// Mean, standard deviation and maximum.
+pub fn stats(v: impl Iterator<Item = f64>) -> (f64, f64, f64) {
+    let v: Vec<f64> = v.collect();
+    let n = v.len().max(1) as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
+    let max = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    (mean, var.sqrt(), max)
+}
