@@ -9,6 +9,7 @@
 //! Owns input parsing (CSV, optionally gzipped) and CSV output; no physics of its own.
 
 pub mod simulate;
+pub mod synth;
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::path::Path;

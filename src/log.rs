@@ -53,18 +53,7 @@ pub fn channels(hydraulic: bool) -> Vec<(String, &'static str)> {
     }
     if hydraulic {
         for b in 1..=3 {
-            for (n, u) in [
-                ("BldPitch", "deg"),
-                ("BetaDot", "deg/s"),
-                ("Xvs", "mm"),
-                ("U", "V"),
-                ("PA", "bar"),
-                ("PB", "bar"),
-                ("Xp", "mm"),
-                ("MA", "kN-m"),
-                ("Fault", "-"),
-                ("EIEBP", "deg^2-s"),
-            ] {
+            for (n, u) in BLADE_CHANNELS {
                 c.push((format!("{n}{b}"), u));
             }
         }
@@ -74,6 +63,38 @@ pub fn channels(hydraulic: bool) -> Vec<(String, &'static str)> {
         }
     }
     c
+}
+
+/// The per-blade channels of the hydraulic actuator (name prefix, unit), in the order of
+/// [`blade_values`]; the blade number follows the prefix.
+pub const BLADE_CHANNELS: [(&str, &str); 10] = [
+    ("BldPitch", "deg"),
+    ("BetaDot", "deg/s"),
+    ("Xvs", "mm"),
+    ("U", "V"),
+    ("PA", "bar"),
+    ("PB", "bar"),
+    ("Xp", "mm"),
+    ("MA", "kN-m"),
+    ("Fault", "-"),
+    ("EIEBP", "deg^2-s"),
+];
+
+/// One blade's values in the units of [`BLADE_CHANNELS`].
+pub fn blade_values(b: &BladeRow) -> [f64; 10] {
+    let deg = f64::to_degrees;
+    [
+        deg(b.beta_rad),
+        deg(b.beta_dot_radps),
+        b.x_vs_m * 1e3,
+        b.u_v,
+        b.p_a_pa * 1e-5,
+        b.p_b_pa * 1e-5,
+        b.x_p_m * 1e3,
+        b.m_a_nm * 1e-3,
+        b.fault_code as f64,
+        deg(deg(b.e_iebp_rad2s)),
+    ]
 }
 
 /// rad/s → rpm.
@@ -135,20 +156,9 @@ impl Log {
         match (&r.blades, self.hydraulic) {
             (Some(bl), true) => {
                 for b in bl {
-                    write!(
-                        w,
-                        "\t{:.8e}\t{:.6e}\t{:.6e}\t{:.6e}\t{:.6e}\t{:.6e}\t{:.8e}\t{:.6e}\t{}\t{:.6e}",
-                        deg(b.beta_rad),
-                        deg(b.beta_dot_radps),
-                        b.x_vs_m * 1e3,
-                        b.u_v,
-                        b.p_a_pa * 1e-5,
-                        b.p_b_pa * 1e-5,
-                        b.x_p_m * 1e3,
-                        b.m_a_nm * 1e-3,
-                        b.fault_code,
-                        deg(deg(b.e_iebp_rad2s))
-                    )?;
+                    for v in blade_values(b) {
+                        write!(w, "\t{v:.8e}")?;
+                    }
                 }
             }
             _ => {

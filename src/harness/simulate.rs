@@ -217,3 +217,93 @@ pub fn stats(v: impl Iterator<Item = f64>) -> (f64, f64, f64) {
     let max = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     (mean, var.sqrt(), max)
 }
+
+/// Channels of `simulate.out` before the per-blade actuator channels (name, unit). OpenFAST's
+/// names and units: InflowWind `Wind1VelX`, AeroDyn `RtVAvgxh`, `RtTSR`, `RtAeroMxh`,
+/// ElastoDyn `RotSpeed`, `GenSpeed`, `RotThrust`, `BldPitch<b>`, ServoDyn `GenTq`, `GenPwr`,
+/// `BlPitchC<b>`.
+pub const SIM_CHANNELS: [(&str, &str); 15] = [
+    ("Time", "s"),
+    ("Wind1VelX", "m/s"),
+    ("RtVAvgxh", "m/s"),
+    ("RotSpeed", "rpm"),
+    ("GenSpeed", "rpm"),
+    ("GenTq", "kN-m"),
+    ("GenPwr", "kW"),
+    ("RotThrust", "kN"),
+    ("RtAeroMxh", "N-m"),
+    ("BldPitch1", "deg"),
+    ("BldPitch2", "deg"),
+    ("BldPitch3", "deg"),
+    ("BlPitchC1", "deg"),
+    ("BlPitchC2", "deg"),
+    ("BlPitchC3", "deg"),
+];
+
+fn row_values(r: &SimRow) -> [f64; 15] {
+    let rpm = crate::log::RPM_PER_RADPS;
+    let d = f64::to_degrees;
+    [
+        r.time_s,
+        r.wind_hub_mps,
+        r.wind_rotor_mps,
+        r.rotor_speed_radps * rpm,
+        r.gen_speed_radps * rpm,
+        r.gen_torque_nm * 1e-3,
+        r.power_w * 1e-3,
+        r.thrust_n * 1e-3,
+        r.aero_torque_nm,
+        d(r.pitch_rad[0]),
+        d(r.pitch_rad[1]),
+        d(r.pitch_rad[2]),
+        d(r.pitch_cmd_rad[0]),
+        d(r.pitch_cmd_rad[1]),
+        d(r.pitch_cmd_rad[2]),
+    ]
+}
+
+/// Write the rows as an OpenFAST text `.out` (`crate::outfile` layout): [`SIM_CHANNELS`],
+/// then, with the hydraulic actuator, per blade the log's actuator channels
+/// ([`crate::log::BLADE_CHANNELS`] less `BldPitch`, already written).
+pub fn write_out(
+    path: &Path,
+    rows: &[SimRow],
+    provenance: [&str; 2],
+    description: &str,
+) -> Result<(), String> {
+    use std::io::Write;
+    let io = |e: std::io::Error| format!("{}: cannot write: {e}", path.display());
+    let f = std::fs::File::create(path)
+        .map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
+    let mut w = std::io::BufWriter::with_capacity(1 << 16, f);
+    let hydraulic = rows.first().is_some_and(|r| r.blades.is_some());
+    let mut names: Vec<String> = SIM_CHANNELS.iter().map(|c| c.0.to_string()).collect();
+    let mut units: Vec<&str> = SIM_CHANNELS.iter().map(|c| c.1).collect();
+    if hydraulic {
+        for b in 1..=3 {
+            for (n, u) in &crate::log::BLADE_CHANNELS[1..] {
+                names.push(format!("{n}{b}"));
+                units.push(u);
+            }
+        }
+    }
+    let names_ref: Vec<&str> = names.iter().map(String::as_str).collect();
+    crate::outfile::write_header(&mut w, provenance, description, &names_ref, &units)
+        .map_err(io)?;
+    for r in rows {
+        let v = row_values(r);
+        write!(w, "{:.4}", v[0]).map_err(io)?;
+        for x in &v[1..] {
+            write!(w, "\t{x:.6e}").map_err(io)?;
+        }
+        if let Some(bl) = &r.blades {
+            for b in bl {
+                for x in &crate::log::blade_values(b)[1..] {
+                    write!(w, "\t{x:.6e}").map_err(io)?;
+                }
+            }
+        }
+        writeln!(w).map_err(io)?;
+    }
+    w.flush().map_err(io)
+}

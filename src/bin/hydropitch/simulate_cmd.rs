@@ -1,0 +1,236 @@
+//! `hydropitch simulate`: the closed loop on the built-in NREL 5-MW rotor (the main job).
+//! Parses the wind options, runs `harness::simulate`, writes `DIR/simulate.out` (OpenFAST
+//! text layout), `DIR/simulate.svg` and prints a summary. See `docs/harness.md`.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use clap::{Args, ValueEnum};
+
+use hydropitch::config::{ActuatorSetup, Config};
+use hydropitch::harness::simulate::{self, SimResult, SimSpec};
+use hydropitch::plot::{self, Panel, Series};
+use hydropitch::sim::{RotorParams, Turbulence, TurbulenceClass, Wind};
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TurbulenceArg {
+    /// steady wind at --wind-mps
+    None,
+    A,
+    B,
+    C,
+}
+
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    /// JSON parameter file (default: built-in defaults, healthy hydraulic actuators)
+    #[arg(long, value_name = "F")]
+    pub config: Option<String>,
+    /// Mean hub-height wind speed (m/s), between cut-in 3 and cut-out 25
+    #[arg(long, value_name = "V", default_value_t = 17.0, value_parser = super::finite)]
+    pub wind_mps: f64,
+    /// IEC 61400-1 normal turbulence class (Kaimal), or `none` for steady wind
+    #[arg(long, value_enum, default_value_t = TurbulenceArg::C, ignore_case = true)]
+    pub turbulence: TurbulenceArg,
+    /// Turbulence seed
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub seed: u64,
+    /// Wind series instead (CSV with columns time_s, wind_mps); excludes --turbulence A|B|C
+    #[arg(long, value_name = "F.csv")]
+    pub wind_file: Option<PathBuf>,
+    /// Simulated time (s)
+    #[arg(long, value_name = "T", default_value_t = 600.0, value_parser = super::positive)]
+    pub duration_s: f64,
+    /// Output directory
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+}
+
+fn wind_from_args(a: &SimulateArgs, explicit_turbulence: bool) -> Result<(Wind, String), String> {
+    let p = RotorParams::NREL5MW;
+    let in_range = |v: f64, what: &str| -> Result<(), String> {
+        if v < p.cut_in_mps {
+            Err(format!("{what} = {v} m/s is below the cut-in wind speed {} m/s: the NREL 5-MW turbine would not operate", p.cut_in_mps))
+        } else if v > p.cut_out_mps {
+            Err(format!("{what} = {v} m/s is above the cut-out wind speed {} m/s: the NREL 5-MW turbine would be parked", p.cut_out_mps))
+        } else {
+            Ok(())
+        }
+    };
+    if let Some(f) = &a.wind_file {
+        if explicit_turbulence && a.turbulence != TurbulenceArg::None {
+            return Err("--wind-file cannot be combined with --turbulence A|B|C".into());
+        }
+        let what = f.display().to_string();
+        let t = hydropitch::harness::Table::read(f)?;
+        let (ct, cw) = (t.col("time_s", &what)?, t.col("wind_mps", &what)?);
+        let samples: Vec<(f64, f64)> = t.rows.iter().map(|r| (r[ct], r[cw])).collect();
+        let w = Wind::series(samples, &what)?;
+        let mean = t.rows.iter().map(|r| r[cw]).sum::<f64>() / t.rows.len() as f64;
+        in_range(mean, &format!("{what}: mean wind_mps"))?;
+        in_range(w.at(0.0).0, &format!("{what}: wind_mps at t = 0"))?;
+        return Ok((w, format!("wind from {what}")));
+    }
+    in_range(a.wind_mps, "--wind-mps")?;
+    Ok(match a.turbulence {
+        TurbulenceArg::None => (Wind::Steady(a.wind_mps), format!("steady {} m/s", a.wind_mps)),
+        c => {
+            let class = match c {
+                TurbulenceArg::A => TurbulenceClass::A,
+                TurbulenceArg::B => TurbulenceClass::B,
+                _ => TurbulenceClass::C,
+            };
+            let t = Turbulence::generate(a.wind_mps, class, a.seed, a.duration_s, p.hub_height_m, p.radius_m);
+            let d = format!(
+                "IEC 61400-1 NTM class {class:?} (Kaimal), mean {} m/s, sigma1 {:.3} m/s, seed {}",
+                a.wind_mps, t.sigma_target_mps, a.seed
+            );
+            (Wind::Turbulent(Box::new(t)), d)
+        }
+    })
+}
+
+fn summary(res: &SimResult, hydraulic: bool) {
+    let rpm = hydropitch::log::RPM_PER_RADPS;
+    let st = |f: &dyn Fn(&simulate::SimRow) -> f64| simulate::stats(res.rows.iter().map(f));
+    let line = |name: &str, unit: &str, (m, s, x): (f64, f64, f64)| {
+        println!("  {name:<22} {m:>10.3} {s:>10.3} {x:>10.3}  {unit}");
+    };
+    println!("  {:<22} {:>10} {:>10} {:>10}", "", "mean", "std", "max");
+    line("wind (hub height)", "m/s", st(&|r| r.wind_hub_mps));
+    line("rotor speed", "rpm", st(&|r| r.rotor_speed_radps * rpm));
+    line("generator speed", "rad/s", st(&|r| r.gen_speed_radps));
+    line("electrical power", "kW", st(&|r| r.power_w * 1e-3));
+    for b in 0..3 {
+        line(&format!("pitch blade {}", b + 1), "deg", st(&|r| r.pitch_rad[b].to_degrees()));
+    }
+    match (res.e_iebp_rad2s, hydraulic) {
+        (Some(e), true) => println!(
+            "  e_IEBP (eq 22): blade 1 {:.6}, blade 2 {:.6}, blade 3 {:.6} rad^2-s",
+            e[0], e[1], e[2]
+        ),
+        _ => println!("  e_IEBP: - (ideal actuator)"),
+    }
+}
+
+fn plot_sim(path: &Path, title: &str, res: &SimResult, faulty: usize) -> Result<(), String> {
+    let rows = &res.rows;
+    let rpm = hydropitch::log::RPM_PER_RADPS;
+    let col = |f: &dyn Fn(&simulate::SimRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
+    let t = col(&|r| r.time_s);
+    let wh = col(&|r| r.wind_hub_mps);
+    let wr = col(&|r| r.wind_rotor_mps);
+    let om = col(&|r| r.rotor_speed_radps * rpm);
+    let pw = col(&|r| r.power_w * 1e-3);
+    let beta: Vec<Vec<f64>> = (0..3).map(|b| col(&|r| r.pitch_rad[b].to_degrees())).collect();
+    let cmd: Vec<Vec<f64>> = (0..3).map(|b| col(&|r| r.pitch_cmd_rad[b].to_degrees())).collect();
+    const ACT: [&str; 3] = ["blade 1", "blade 2", "blade 3"];
+    const CMD: [&str; 3] = ["command 1", "command 2", "command 3"];
+    let mut pitch: Vec<Series> = Vec::new();
+    for b in 0..3 {
+        pitch.push(Series { name: ACT[b], x: &t, y: &beta[b] });
+    }
+    for b in 0..3 {
+        pitch.push(Series { name: CMD[b], x: &t, y: &cmd[b] });
+    }
+    let mut panels = vec![
+        Panel {
+            y_label: "wind (m/s)",
+            series: vec![
+                Series { name: "hub height (Wind1VelX)", x: &t, y: &wh },
+                Series { name: "rotor-effective (RtVAvgxh)", x: &t, y: &wr },
+            ],
+        },
+        Panel { y_label: "rotor speed (rpm)", series: vec![Series { name: "RotSpeed", x: &t, y: &om }] },
+        Panel { y_label: "power (kW)", series: vec![Series { name: "GenPwr", x: &t, y: &pw }] },
+        Panel { y_label: "pitch (deg)", series: pitch },
+    ];
+    let hyd = rows.first().is_some_and(|r| r.blades.is_some());
+    let (xvs, pa, pb);
+    let label_x = format!("spool blade {} (mm)", faulty + 1);
+    let label_p = format!("pressure blade {} (bar)", faulty + 1);
+    if hyd {
+        xvs = col(&|r| r.blades.unwrap()[faulty].x_vs_m * 1e3);
+        pa = col(&|r| r.blades.unwrap()[faulty].p_a_pa * 1e-5);
+        pb = col(&|r| r.blades.unwrap()[faulty].p_b_pa * 1e-5);
+        panels.push(Panel { y_label: &label_x, series: vec![Series { name: "x_vs", x: &t, y: &xvs }] });
+        panels.push(Panel {
+            y_label: &label_p,
+            series: vec![Series { name: "p_A", x: &t, y: &pa }, Series { name: "p_B", x: &t, y: &pb }],
+        });
+    }
+    plot::panels(path, title, "time (s)", &panels)
+}
+
+pub fn run(a: &SimulateArgs, explicit_turbulence: bool) -> Result<(), String> {
+    let (cfg, cfg_path) = Config::load(a.config.as_deref().unwrap_or("")).map_err(|e| e.to_string())?;
+    let resolved = cfg.resolve(&cfg_path).map_err(|e| e.to_string())?;
+    let (wind, wind_desc) = wind_from_args(a, explicit_turbulence)?;
+    std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: cannot create: {e}", a.out.display()))?;
+    let hydraulic = matches!(resolved.actuator, ActuatorSetup::Hydraulic(_));
+    let faulty = resolved.faults.faults.first().map(|f| f.blade).unwrap_or(0).min(2);
+    let n_faults = resolved.faults.faults.len();
+    let outname = a.out.join("simulate");
+    let outname_s = outname.to_str().ok_or("output directory is not valid UTF-8")?.to_string();
+    println!(
+        "simulate: built-in NREL 5-MW rotor, {wind_desc}, {} s; config {}; actuator {}, {} fault(s)",
+        a.duration_s,
+        cfg_path.display(),
+        if hydraulic { "hydraulic" } else { "ideal" },
+        n_faults
+    );
+    let bar = if std::io::stdout().is_terminal() {
+        let b = indicatif::ProgressBar::new(a.duration_s.ceil() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("  {bar:40} {pos}/{len} s simulated, {elapsed} elapsed, ETA {eta}")
+                .map_err(|e| e.to_string())?,
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let t0 = std::time::Instant::now();
+    let mut last = 0u64;
+    let res = simulate::simulate(
+        resolved,
+        &SimSpec { wind: &wind, duration_s: a.duration_s, outname: &outname_s, config_file: &cfg_path },
+        &mut |t| {
+            if let Some(b) = &bar {
+                let s = t as u64;
+                if s != last {
+                    last = s;
+                    b.set_position(s);
+                }
+            }
+        },
+    );
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let res = res?;
+    let wall = t0.elapsed().as_secs_f64();
+    for (t, w) in &res.warnings {
+        println!("  DLL warning at t = {t} s: {w}");
+    }
+    let out = a.out.join("simulate.out");
+    let svg = a.out.join("simulate.svg");
+    simulate::write_out(
+        &out,
+        &res.rows,
+        [
+            &format!("Predictions were generated by hydropitch {} simulate (built-in NREL 5-MW rotor, one rotational DOF)", hydropitch::VERSION),
+            &format!("config: {}; wind: {wind_desc}", cfg_path.display()),
+        ],
+        "Closed loop around the hydropitch DLL session; per-blade actuator channels: Fault<b> bitmask 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> e_IEBP so far.",
+    )?;
+    plot_sim(&svg, &format!("hydropitch simulate: {wind_desc}"), &res, faulty)?;
+    println!("{} calls in {wall:.1} s wall time", res.rows.len());
+    summary(&res, hydraulic);
+    println!(
+        "wrote {}, {}{}",
+        out.display(),
+        svg.display(),
+        res.log_path.as_ref().map(|p| format!(", DLL log {}", p.display())).unwrap_or_default()
+    );
+    Ok(())
+}
