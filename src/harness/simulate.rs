@@ -17,7 +17,7 @@ use std::path::Path;
 use crate::config::{AeroMoment, Resolved};
 use crate::ffi::host::SWAP_LEN;
 use crate::log::BladeRow;
-use crate::session::{Plant, Session};
+use crate::session::{blade_rows, Plant, Session};
 use crate::sim::rotor::{electrical_power_w, operating_point};
 use crate::sim::{Turbine, Wind};
 use crate::swap::{rec, Swap};
@@ -150,7 +150,7 @@ pub fn simulate(
                     AeroMoment::Constant(m) => [m; 3],
                     AeroMoment::Records(..) => [SIM_RECORDS_M_A_NM; 3],
                 };
-                Some(h.blade_rows(m))
+                Some(blade_rows(h, m))
             }
         };
         SimRow {

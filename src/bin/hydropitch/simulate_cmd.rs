@@ -16,8 +16,11 @@ use hydropitch::sim::{RotorParams, Turbulence, TurbulenceClass, Wind};
 pub enum TurbulenceArg {
     /// steady wind at --wind-mps
     None,
+    #[value(name = "A")]
     A,
+    #[value(name = "B")]
     B,
+    #[value(name = "C")]
     C,
 }
 
@@ -27,26 +30,27 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "F")]
     pub config: Option<String>,
     /// Mean hub-height wind speed (m/s), between cut-in 3 and cut-out 25
-    #[arg(long, value_name = "V", default_value_t = 17.0, value_parser = super::finite)]
+    #[arg(long, value_name = "V", default_value_t = 17.0, value_parser = super::finite, allow_hyphen_values = true)]
     pub wind_mps: f64,
-    /// IEC 61400-1 normal turbulence class (Kaimal), or `none` for steady wind
-    #[arg(long, value_enum, default_value_t = TurbulenceArg::C, ignore_case = true)]
-    pub turbulence: TurbulenceArg,
+    /// IEC 61400-1 normal turbulence class (Kaimal), or `none` for steady wind [default: C,
+    /// or none with --wind-file]
+    #[arg(long, value_enum, ignore_case = true)]
+    pub turbulence: Option<TurbulenceArg>,
     /// Turbulence seed
-    #[arg(long, value_name = "N", default_value_t = 1)]
+    #[arg(long, value_name = "N", default_value_t = 1, allow_hyphen_values = true)]
     pub seed: u64,
     /// Wind series instead (CSV with columns time_s, wind_mps); excludes --turbulence A|B|C
     #[arg(long, value_name = "F.csv")]
     pub wind_file: Option<PathBuf>,
     /// Simulated time (s)
-    #[arg(long, value_name = "T", default_value_t = 600.0, value_parser = super::positive)]
+    #[arg(long, value_name = "T", default_value_t = 600.0, value_parser = super::positive, allow_hyphen_values = true)]
     pub duration_s: f64,
     /// Output directory
     #[arg(long, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
 }
 
-fn wind_from_args(a: &SimulateArgs, explicit_turbulence: bool) -> Result<(Wind, String), String> {
+fn wind_from_args(a: &SimulateArgs) -> Result<(Wind, String), String> {
     let p = RotorParams::NREL5MW;
     let in_range = |v: f64, what: &str| -> Result<(), String> {
         if v < p.cut_in_mps {
@@ -58,12 +62,12 @@ fn wind_from_args(a: &SimulateArgs, explicit_turbulence: bool) -> Result<(Wind, 
         }
     };
     if let Some(f) = &a.wind_file {
-        if explicit_turbulence && a.turbulence != TurbulenceArg::None {
+        if matches!(a.turbulence, Some(t) if t != TurbulenceArg::None) {
             return Err("--wind-file cannot be combined with --turbulence A|B|C".into());
         }
         let what = f.display().to_string();
         let t = hydropitch::harness::Table::read(f)?;
-        let (ct, cw) = (t.col("time_s", &what)?, t.col("wind_mps", &what)?);
+        let (ct, cw) = (t.col("time_s")?, t.col("wind_mps")?);
         let samples: Vec<(f64, f64)> = t.rows.iter().map(|r| (r[ct], r[cw])).collect();
         let w = Wind::series(samples, &what)?;
         let mean = t.rows.iter().map(|r| r[cw]).sum::<f64>() / t.rows.len() as f64;
@@ -72,7 +76,7 @@ fn wind_from_args(a: &SimulateArgs, explicit_turbulence: bool) -> Result<(Wind, 
         return Ok((w, format!("wind from {what}")));
     }
     in_range(a.wind_mps, "--wind-mps")?;
-    Ok(match a.turbulence {
+    Ok(match a.turbulence.unwrap_or(TurbulenceArg::C) {
         TurbulenceArg::None => (Wind::Steady(a.wind_mps), format!("steady {} m/s", a.wind_mps)),
         c => {
             let class = match c {
@@ -106,7 +110,7 @@ fn summary(res: &SimResult, hydraulic: bool) {
     }
     match (res.e_iebp_rad2s, hydraulic) {
         (Some(e), true) => println!(
-            "  e_IEBP (eq 22): blade 1 {:.6}, blade 2 {:.6}, blade 3 {:.6} rad^2-s",
+            "  e_IEBP (eq 22): blade 1 {:.4e}, blade 2 {:.4e}, blade 3 {:.4e} rad^2-s",
             e[0], e[1], e[2]
         ),
         _ => println!("  e_IEBP: - (ideal actuator)"),
@@ -162,10 +166,10 @@ fn plot_sim(path: &Path, title: &str, res: &SimResult, faulty: usize) -> Result<
     plot::panels(path, title, "time (s)", &panels)
 }
 
-pub fn run(a: &SimulateArgs, explicit_turbulence: bool) -> Result<(), String> {
+pub fn run(a: &SimulateArgs) -> Result<(), String> {
     let (cfg, cfg_path) = Config::load(a.config.as_deref().unwrap_or("")).map_err(|e| e.to_string())?;
     let resolved = cfg.resolve(&cfg_path).map_err(|e| e.to_string())?;
-    let (wind, wind_desc) = wind_from_args(a, explicit_turbulence)?;
+    let (wind, wind_desc) = wind_from_args(a)?;
     std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: cannot create: {e}", a.out.display()))?;
     let hydraulic = matches!(resolved.actuator, ActuatorSetup::Hydraulic(_));
     let faulty = resolved.faults.faults.first().map(|f| f.blade).unwrap_or(0).min(2);
