@@ -102,13 +102,16 @@ impl OutFile {
                 .split_whitespace()
                 .enumerate()
                 .map(|(j, v)| {
-                    v.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| {
-                        format!(
-                            "{what}: line {}: channel `{}` = \"{v}\" is not a finite number",
-                            k + 1,
-                            names.get(j).map(String::as_str).unwrap_or("?")
-                        )
-                    })
+                    v.parse::<f64>()
+                        .ok()
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| {
+                            format!(
+                                "{what}: line {}: channel `{}` = \"{v}\" is not a finite number",
+                                k + 1,
+                                names.get(j).map(String::as_str).unwrap_or("?")
+                            )
+                        })
                 })
                 .collect::<Result<_, _>>()?;
             if row.len() != names.len() {
@@ -185,7 +188,10 @@ mod tests {
     fn bad_rows_and_missing_channels_are_named() {
         let text = "\n\n\n\n\n\nTime\tGenSpeed\n(s)\t(rpm)\n0\t1\n0.1\tx\n";
         let e = OutFile::parse(text, "a.out").unwrap_err();
-        assert!(e.contains("a.out") && e.contains("line 10") && e.contains("GenSpeed"), "{e}");
+        assert!(
+            e.contains("a.out") && e.contains("line 10") && e.contains("GenSpeed"),
+            "{e}"
+        );
         let f = OutFile::parse("Time A\n(s) (-)\n0 1\n", "b.out").unwrap();
         let e = f.need("BldPitch1", "b.out").unwrap_err();
         assert!(e.contains("`BldPitch1`") && e.contains("b.out"), "{e}");

@@ -135,8 +135,20 @@ fn log_has_the_openfast_layout_and_is_flushed_on_the_final_call() {
     assert_eq!(names.len(), units.len());
     assert!(units.iter().all(|u| u.starts_with('(') && u.ends_with(')')));
     for c in [
-        "Time", "GenSpeed", "GenTq", "BlPitchC1", "BldPitch1", "BetaDot2", "Xvs3", "U1", "PA2", "PB3",
-        "Xp1", "MA2", "Fault2", "EIEBP3",
+        "Time",
+        "GenSpeed",
+        "GenTq",
+        "BlPitchC1",
+        "BldPitch1",
+        "BetaDot2",
+        "Xvs3",
+        "U1",
+        "PA2",
+        "PB3",
+        "Xp1",
+        "MA2",
+        "Fault2",
+        "EIEBP3",
     ] {
         assert!(names.contains(&c), "missing channel {c}");
     }

@@ -23,7 +23,11 @@ fn python() -> Option<PathBuf> {
 
 fn read_with_openfast_io(py: &Path, out: &Path) -> serde_json::Value {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_out.py");
-    let o = Command::new(py).arg(&script).arg(out).output().expect("python runs");
+    let o = Command::new(py)
+        .arg(&script)
+        .arg(out)
+        .output()
+        .expect("python runs");
     assert!(
         o.status.success(),
         "read_out.py failed: {}",
@@ -74,9 +78,24 @@ fn openfast_io_reads_simulate_out_with_our_channels_and_statistics() {
     write_out(&out, &res.rows, ["test", "test"], "cross-check").unwrap();
     let j = read_with_openfast_io(&py, &out);
 
-    let names: Vec<&str> = j["names"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
-    let units: Vec<&str> = j["units"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
-    let unit = |n: &str| units[names.iter().position(|x| *x == n).unwrap_or_else(|| panic!("openfast-io did not find channel {n}: {names:?}"))];
+    let names: Vec<&str> = j["names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    let units: Vec<&str> = j["units"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    let unit = |n: &str| {
+        units[names
+            .iter()
+            .position(|x| *x == n)
+            .unwrap_or_else(|| panic!("openfast-io did not find channel {n}: {names:?}"))]
+    };
     assert_eq!(j["rows"].as_u64().unwrap() as usize, res.rows.len());
     for (n, u) in [
         ("Time", "s"),
@@ -94,7 +113,11 @@ fn openfast_io_reads_simulate_out_with_our_channels_and_statistics() {
         assert_eq!(unit(n), u, "unit of {n}");
     }
     let ours_pw = stats(res.rows.iter().map(|x| x.power_w * 1e-3));
-    let ours_rpm = stats(res.rows.iter().map(|x| x.rotor_speed_radps * 30.0 / std::f64::consts::PI));
+    let ours_rpm = stats(
+        res.rows
+            .iter()
+            .map(|x| x.rotor_speed_radps * 30.0 / std::f64::consts::PI),
+    );
     let ours_b3 = stats(res.rows.iter().map(|x| x.pitch_rad[2].to_degrees()));
     let theirs = |k: &str, n: &str| j[k][n].as_f64().unwrap();
     println!(
@@ -114,13 +137,28 @@ fn openfast_io_reads_simulate_out_with_our_channels_and_statistics() {
 
     // The DLL's own log, read by the same reader.
     let j = read_with_openfast_io(&py, &dir.join("dll.out"));
-    let names: Vec<&str> = j["names"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    let names: Vec<&str> = j["names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
     assert_eq!(names[0], "Time");
-    assert!(names.contains(&"BldPitch3") && names.contains(&"GenSpeed"), "{names:?}");
+    assert!(
+        names.contains(&"BldPitch3") && names.contains(&"GenSpeed"),
+        "{names:?}"
+    );
     let n_log = j["rows"].as_u64().unwrap() as usize;
     let log_gen_rpm = j["mean"]["GenSpeed"].as_f64().unwrap();
-    let ours_gen = stats(res.rows.iter().map(|x| x.gen_speed_radps * 30.0 / std::f64::consts::PI)).0;
-    println!("DLL log: {n_log} rows, mean GenSpeed {log_gen_rpm:.3} rpm (simulate: {ours_gen:.3} rpm)");
+    let ours_gen = stats(
+        res.rows
+            .iter()
+            .map(|x| x.gen_speed_radps * 30.0 / std::f64::consts::PI),
+    )
+    .0;
+    println!(
+        "DLL log: {n_log} rows, mean GenSpeed {log_gen_rpm:.3} rpm (simulate: {ours_gen:.3} rpm)"
+    );
     assert_eq!(n_log, res.rows.len());
     // The log holds the float32 records the DLL received.
     assert!((log_gen_rpm / ours_gen - 1.0).abs() < 1e-5);

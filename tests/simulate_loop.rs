@@ -79,19 +79,38 @@ fn healthy_turbulent_lc3_holds_rated_speed_on_average() {
     assert!(sd > 0.2);
 }
 
-fn mean_over(r: &SimResult, from: f64, to: f64, f: impl Fn(&hydropitch::harness::simulate::SimRow) -> f64) -> f64 {
-    stats(r.rows.iter().filter(|x| x.time_s >= from && x.time_s <= to).map(f)).0
+fn mean_over(
+    r: &SimResult,
+    from: f64,
+    to: f64,
+    f: impl Fn(&hydropitch::harness::simulate::SimRow) -> f64,
+) -> f64 {
+    stats(
+        r.rows
+            .iter()
+            .filter(|x| x.time_s >= from && x.time_s <= to)
+            .map(f),
+    )
+    .0
 }
 
 #[test]
 fn vsl_plus_on_blade_3_slows_the_rotor_while_blades_1_and_2_pitch_to_zero() {
     let wind = Wind::Steady(17.0);
-    let r = run(r#"{"faults": [{"blade": 3, "preset": "VSL+", "t_on_s": 100}]}"#, &wind, 300.0);
+    let r = run(
+        r#"{"faults": [{"blade": 3, "preset": "VSL+", "t_on_s": 100}]}"#,
+        &wind,
+        300.0,
+    );
     let before = mean_over(&r, 50.0, 100.0, |x| x.gen_speed_radps);
     let after = mean_over(&r, 250.0, 300.0, |x| x.gen_speed_radps);
     let p1_before = mean_over(&r, 50.0, 100.0, |x| x.pitch_rad[0]).to_degrees();
     let last = r.rows.last().unwrap();
-    let (p1, p2, p3) = (last.pitch_rad[0].to_degrees(), last.pitch_rad[1].to_degrees(), last.pitch_rad[2].to_degrees());
+    let (p1, p2, p3) = (
+        last.pitch_rad[0].to_degrees(),
+        last.pitch_rad[1].to_degrees(),
+        last.pitch_rad[2].to_degrees(),
+    );
     let pw_before = mean_over(&r, 50.0, 100.0, |x| x.power_w) * 1e-3;
     let pw_after = mean_over(&r, 250.0, 300.0, |x| x.power_w) * 1e-3;
     println!(
@@ -99,24 +118,46 @@ fn vsl_plus_on_blade_3_slows_the_rotor_while_blades_1_and_2_pitch_to_zero() {
     );
     assert!(after < 0.95 * before, "rotor slows");
     assert!(p3 > 80.0, "blade 3 runs to feather");
-    assert!(p1 < 1.0 && p2 < 1.0 && p1_before > 10.0, "blades 1-2 pitch to 0°");
+    assert!(
+        p1 < 1.0 && p2 < 1.0 && p1_before > 10.0,
+        "blades 1-2 pitch to 0°"
+    );
 }
 
 #[test]
 fn vsl_minus_on_blade_3_drives_it_to_zero_while_blades_1_and_2_pitch_up_at_rated_speed() {
     let wind = Wind::Steady(17.0);
-    let r = run(r#"{"faults": [{"blade": 3, "preset": "VSL-", "t_on_s": 100}]}"#, &wind, 300.0);
+    let r = run(
+        r#"{"faults": [{"blade": 3, "preset": "VSL-", "t_on_s": 100}]}"#,
+        &wind,
+        300.0,
+    );
     let after = mean_over(&r, 200.0, 300.0, |x| x.gen_speed_radps);
-    let max_dev = r.rows.iter().filter(|x| x.time_s >= 100.0).map(|x| (x.gen_speed_radps / RATED_GEN_RADPS - 1.0).abs()).fold(0.0, f64::max);
+    let max_dev = r
+        .rows
+        .iter()
+        .filter(|x| x.time_s >= 100.0)
+        .map(|x| (x.gen_speed_radps / RATED_GEN_RADPS - 1.0).abs())
+        .fold(0.0, f64::max);
     let p1_before = mean_over(&r, 50.0, 100.0, |x| x.pitch_rad[0]).to_degrees();
     let last = r.rows.last().unwrap();
-    let (p1, p2, p3) = (last.pitch_rad[0].to_degrees(), last.pitch_rad[1].to_degrees(), last.pitch_rad[2].to_degrees());
+    let (p1, p2, p3) = (
+        last.pitch_rad[0].to_degrees(),
+        last.pitch_rad[1].to_degrees(),
+        last.pitch_rad[2].to_degrees(),
+    );
     println!(
         "VSL- blade 3 at 100 s, steady 17 m/s: gen speed 200-300 s mean {after:.3} rad/s ({:+.2} % of rated), max deviation after onset {:.2} %; pitch 1 {p1_before:.2}° -> {p1:.2}°, 2 -> {p2:.2}°, 3 -> {p3:.3}°",
         100.0 * (after / RATED_GEN_RADPS - 1.0),
         100.0 * max_dev
     );
     assert!(p3.abs() < 0.01, "blade 3 at 0°");
-    assert!(p1 > p1_before + 2.0 && p2 > p1_before + 2.0, "blades 1-2 pitch up");
-    assert!((after / RATED_GEN_RADPS - 1.0).abs() < 0.02, "speed stays near rated");
+    assert!(
+        p1 > p1_before + 2.0 && p2 > p1_before + 2.0,
+        "blades 1-2 pitch up"
+    );
+    assert!(
+        (after / RATED_GEN_RADPS - 1.0).abs() < 0.02,
+        "speed stays near rated"
+    );
 }

@@ -12,6 +12,8 @@ use hydropitch::config::{ActuatorModel, ActuatorSetup, Config, Resolved};
 use hydropitch::harness::{self, Feedback, TrackRow};
 use hydropitch::plot::{self, Panel, Series};
 
+#[path = "hydropitch/inputs.rs"]
+mod inputs;
 #[path = "hydropitch/simulate_cmd.rs"]
 mod simulate_cmd;
 
@@ -72,9 +74,19 @@ struct RunArgs {
 
 #[derive(Args, Debug)]
 struct ReplayArgs {
-    /// Controller inputs, CSV (optionally .gz)
-    #[arg(long, value_name = "F.csv[.gz]")]
-    input: PathBuf,
+    /// Controller inputs: CSV (optionally .gz; optional per-blade m_a1_nm..m_a3_nm columns)
+    /// or an OpenFAST text .out (Time, GenSpeed or RotSpeed, BldPitch1..3, Wind1VelX and
+    /// RootMzc1..3 when present)
+    #[arg(
+        long,
+        value_name = "F.csv[.gz]|F.out",
+        required_unless_present = "synthetic",
+        conflicts_with = "synthetic"
+    )]
+    input: Option<PathBuf>,
+    /// Synthetic inputs instead of a file: a JSON file, or the JSON itself (see docs/harness.md)
+    #[arg(long, value_name = "SPEC.json|JSON")]
+    synthetic: Option<String>,
     #[command(flatten)]
     config: ConfigArg,
     /// `echo` feeds the returned pitch back as OpenFAST does; `trace` sends the file's pitch
@@ -133,8 +145,17 @@ struct StepArgs {
 #[derive(Args, Debug)]
 struct TrackArgs {
     /// Command series CSV (optionally .gz): columns t, beta_cmd, M_A
-    #[arg(long, value_name = "F.csv[.gz]")]
-    command: PathBuf,
+    #[arg(
+        long,
+        value_name = "F.csv[.gz]",
+        required_unless_present = "synthetic",
+        conflicts_with = "synthetic"
+    )]
+    command: Option<PathBuf>,
+    /// Synthetic command and per-blade M_A instead of a file: a JSON file, or the JSON itself
+    /// (`pitch_rad` is the command; see docs/harness.md)
+    #[arg(long, value_name = "SPEC.json|JSON")]
+    synthetic: Option<String>,
     #[command(flatten)]
     config: ConfigArg,
     /// Start of the e_IEBP window (s; default: log.iebp_from_s, else the first fault onset)
@@ -393,16 +414,14 @@ fn cmd_run(a: &RunArgs) -> Result<(), String> {
 }
 
 fn cmd_replay(a: &ReplayArgs) -> Result<(), String> {
-    let input = &a.input;
     let out = &a.out;
-    let (_, path, _) = load(a.config.config.as_deref())?;
+    let (cfg_full, path, resolved) = load(a.config.config.as_deref())?;
     let feedback = match a.feedback {
         FeedbackArg::Echo => Feedback::Echo,
         FeedbackArg::Trace => Feedback::Trace,
     };
     let dt = a.dt_s;
-    let t = harness::Table::read(input)?;
-    let trace = harness::trace_from_table(&t)?;
+    let (trace, moments, what) = inputs::replay_inputs(a.input.as_deref(), a.synthetic.as_deref())?;
     let name = out.with_extension("");
     let cfg = a
         .config
@@ -410,36 +429,75 @@ fn cmd_replay(a: &ReplayArgs) -> Result<(), String> {
         .as_ref()
         .map(|_| path.display().to_string())
         .unwrap_or_default();
-    let r = harness::replay(&trace, &cfg, name.to_str().unwrap(), dt, feedback)?;
+    let r = match &moments {
+        None => harness::replay(&trace, &cfg, name.to_str().unwrap(), dt, feedback)?,
+        Some(m) => {
+            let (cfg_m, records, scale, note) =
+                inputs::records_config(&cfg_full, &cfg, &inputs::derived_config_path(out))?;
+            if let Some(n) = note {
+                println!("{n}");
+            }
+            harness::replay_with_moments(
+                &trace,
+                Some(harness::MomentInput {
+                    m_a_nm: m,
+                    records,
+                    scale,
+                }),
+                &cfg_m,
+                name.to_str().unwrap(),
+                dt,
+                feedback,
+            )?
+        }
+    };
     harness::write_replay_csv(out, &r)?;
     for (i, f, m) in r.messages.iter().filter(|(_, f, _)| *f != 0) {
         println!("call {i}: aviFAIL {f}: {m}");
     }
     if let Some(p) = &a.plot {
-        let tt: Vec<f64> = r.rows.iter().map(|x| x.time_s).collect();
-        let p_deg: Vec<Vec<f64>> = (0..3)
-            .map(|b| r.rows.iter().map(|x| x.pitch_rad[b].to_degrees()).collect())
-            .collect();
-        let tq: Vec<f64> = r.rows.iter().map(|x| x.gen_torque_nm * 1e-3).collect();
-        plot::panels(
-            Path::new(p),
-            &format!("replay of {}", input.display()),
-            "time (s)",
-            &[
-                Panel {
-                    y_label: "pitch (deg)",
-                    series: plot::per_blade(&tt, &p_deg),
-                },
-                Panel {
-                    y_label: "generator torque (kN·m)",
-                    series: vec![Series {
-                        name: "demand",
-                        x: &tt,
-                        y: &tq,
-                    }],
-                },
-            ],
-        )?;
+        let log = resolved
+            .log
+            .enabled
+            .then(|| hydropitch::session::log_path(&resolved, name.to_str().unwrap()));
+        let faulty = resolved
+            .faults
+            .faults
+            .first()
+            .map(|f| f.blade)
+            .unwrap_or(0)
+            .min(2);
+        let title = format!("replay of {what}");
+        let drawn = match &log {
+            Some(l) if l.exists() => inputs::plot_from_log(p, &title, l, &trace, faulty)?,
+            _ => false,
+        };
+        if !drawn {
+            let tt: Vec<f64> = r.rows.iter().map(|x| x.time_s).collect();
+            let p_deg: Vec<Vec<f64>> = (0..3)
+                .map(|b| r.rows.iter().map(|x| x.pitch_rad[b].to_degrees()).collect())
+                .collect();
+            let tq: Vec<f64> = r.rows.iter().map(|x| x.gen_torque_nm * 1e-3).collect();
+            plot::panels(
+                Path::new(p),
+                &title,
+                "time (s)",
+                &[
+                    Panel {
+                        y_label: "pitch (deg)",
+                        series: plot::per_blade(&tt, &p_deg),
+                    },
+                    Panel {
+                        y_label: "generator torque (kN·m)",
+                        series: vec![Series {
+                            name: "demand",
+                            x: &tt,
+                            y: &tq,
+                        }],
+                    },
+                ],
+            )?;
+        }
     }
     println!("{} calls; wrote {}", r.rows.len(), out.display());
     Ok(())
@@ -484,10 +542,13 @@ fn cmd_step(a: &StepArgs) -> Result<(), String> {
 fn cmd_track(a: &TrackArgs) -> Result<(), String> {
     let (_, _, r) = load(a.config.config.as_deref())?;
     let p = hydraulic(&r, "track")?;
-    let cmds = harness::read_commands(&a.command)?;
+    let (cmds, moments) = inputs::track_inputs(a.command.as_deref(), a.synthetic.as_deref())?;
     let out = &a.out;
     let from = a.iebp_from_s.or(r.log.iebp_from_s);
-    let (rows, e) = harness::track(p, r.faults.clone(), from, &cmds);
+    let (rows, e) = match &moments {
+        None => harness::track(p, r.faults.clone(), from, &cmds),
+        Some(m) => harness::track_with_moments(p, r.faults.clone(), from, &cmds, m),
+    };
     harness::write_track_csv(out, &rows)?;
     println!(
         "{} samples, {:.1} s; {} fault(s)",

@@ -137,6 +137,111 @@ pub fn trace_from_table(t: &Table) -> Result<Vec<TraceRow>, String> {
         .collect())
 }
 
+/// Optional per-blade M_A columns `m_a1_nm`, `m_a2_nm`, `m_a3_nm` (N·m, positive toward
+/// feather): all three or none.
+pub fn moments_from_table(t: &Table) -> Result<Option<Vec<[f64; 3]>>, String> {
+    let c: Vec<Option<usize>> = (1..=3).map(|b| t.col(&format!("m_a{b}_nm")).ok()).collect();
+    match (c[0], c[1], c[2]) {
+        (None, None, None) => Ok(None),
+        (Some(a), Some(b), Some(d)) => {
+            Ok(Some(t.rows.iter().map(|r| [r[a], r[b], r[d]]).collect()))
+        }
+        _ => Err(format!(
+            "{}: per-blade M_A needs all three columns m_a1_nm, m_a2_nm, m_a3_nm (columns: {})",
+            t.source,
+            t.names.join(", ")
+        )),
+    }
+}
+
+/// A controller-input trace from an OpenFAST text `.out` ([`crate::outfile::OutFile`]):
+/// `Time` (s), `GenSpeed` (rpm, or rad/s) or else `RotSpeed` (rpm, × 97), `BldPitch1..3`
+/// (deg, or rad), `Wind1VelX` (m/s) when present, and per-blade M_A from `RootMzc1..3`
+/// (kN-m, or N-m) when all three are present, with **M_A = −RootMzc**: ElastoDyn's
+/// `RootMzc<b>` is the moment about the blade's pitch axis z_c (pointing to the tip), while
+/// pitching toward feather — the positive sense of M_A and of `BldPitch` — is taken as a
+/// rotation about −z_c (see `docs/harness.md`). Units are read from the file's units row; an
+/// unknown unit or a missing required channel is an error naming it.
+pub fn trace_from_out(
+    f: &crate::outfile::OutFile,
+    what: &str,
+) -> Result<(Vec<TraceRow>, Option<Vec<[f64; 3]>>), String> {
+    let unit_factor = |j: usize, allowed: &[(&str, f64)]| -> Result<f64, String> {
+        let u = f.units[j].to_ascii_lowercase();
+        allowed
+            .iter()
+            .find(|(n, _)| *n == u)
+            .map(|x| x.1)
+            .ok_or_else(|| {
+                format!(
+                    "{what}: channel `{}` has unit ({}); expected one of {}",
+                    f.names[j],
+                    f.units[j],
+                    allowed
+                        .iter()
+                        .map(|x| format!("({})", x.0))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })
+    };
+    let rpm = std::f64::consts::PI / 30.0;
+    let t = f.need("Time", what)?;
+    let (gs, gk) = match (f.find("GenSpeed"), f.find("RotSpeed")) {
+        (Some(j), _) => (j, unit_factor(j, &[("rpm", rpm), ("rad/s", 1.0)])?),
+        (None, Some(j)) => (j, 97.0 * unit_factor(j, &[("rpm", rpm), ("rad/s", 1.0)])?),
+        (None, None) => {
+            return Err(format!(
+                "{what}: required channel `GenSpeed` (or `RotSpeed`) is missing (channels: {})",
+                f.names.join(", ")
+            ))
+        }
+    };
+    let mut p = [0usize; 3];
+    let mut pk = [0.0; 3];
+    for b in 0..3 {
+        p[b] = f.need(&format!("BldPitch{}", b + 1), what)?;
+        pk[b] = unit_factor(p[b], &[("deg", std::f64::consts::PI / 180.0), ("rad", 1.0)])?;
+    }
+    let w = match f.find("Wind1VelX") {
+        Some(j) => Some((j, unit_factor(j, &[("m/s", 1.0)])?)),
+        None => None,
+    };
+    let trace = f
+        .rows
+        .iter()
+        .map(|r| TraceRow {
+            time_s: r[t],
+            gen_speed_radps: r[gs] * gk,
+            pitch_rad: [r[p[0]] * pk[0], r[p[1]] * pk[1], r[p[2]] * pk[2]],
+            wind_mps: w.map(|(j, k)| r[j] * k).unwrap_or(0.0),
+        })
+        .collect();
+    let mz: Vec<Option<usize>> = (1..=3).map(|b| f.find(&format!("RootMzc{b}"))).collect();
+    let moments = match (mz[0], mz[1], mz[2]) {
+        (None, None, None) => None,
+        (Some(a), Some(b), Some(c)) => {
+            let k = [
+                unit_factor(a, &[("kn-m", 1e3), ("n-m", 1.0)])?,
+                unit_factor(b, &[("kn-m", 1e3), ("n-m", 1.0)])?,
+                unit_factor(c, &[("kn-m", 1e3), ("n-m", 1.0)])?,
+            ];
+            Some(
+                f.rows
+                    .iter()
+                    .map(|r| [-r[a] * k[0], -r[b] * k[1], -r[c] * k[2]])
+                    .collect(),
+            )
+        }
+        _ => {
+            return Err(format!(
+                "{what}: per-blade M_A needs all three channels RootMzc1, RootMzc2, RootMzc3"
+            ))
+        }
+    };
+    Ok((trace, moments))
+}
+
 /// The built-in trace.
 pub fn builtin_trace() -> Vec<TraceRow> {
     let t = Table::parse(
@@ -251,4 +356,3 @@ pub fn write_track_csv(path: &Path, rows: &[TrackRow]) -> Result<(), String> {
     }
     w.flush().map_err(io)
 }
-

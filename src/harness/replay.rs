@@ -30,6 +30,16 @@ pub struct Replay {
     pub messages: Vec<(usize, i32, String)>,
 }
 
+/// Per-blade aerodynamic moments M_A (N·m, positive toward feather), one per trace row, handed
+/// to the DLL through its `"records"` source: each call writes M_A / `scale` into `records`
+/// (1-based), so that the DLL, which multiplies by `scale`, sees M_A.
+#[derive(Clone, Copy, Debug)]
+pub struct MomentInput<'a> {
+    pub m_a_nm: &'a [[f64; 3]],
+    pub records: [usize; 3],
+    pub scale: f64,
+}
+
 /// Replay `trace` through the exported `DISCON`, with one avrSWAP array kept for the whole
 /// run (records filled as OpenFAST fills them), status 0 on the first call, 1 after, and a
 /// final −1 call. `config` is the parameter file ("" for built-in defaults); `outname` the
@@ -42,6 +52,27 @@ pub fn replay(
     dt_s: f64,
     feedback: Feedback,
 ) -> Result<Replay, String> {
+    replay_with_moments(trace, None, config, outname, dt_s, feedback)
+}
+
+/// [`replay`] with per-blade M_A written into the configured records each call.
+pub fn replay_with_moments(
+    trace: &[TraceRow],
+    moments: Option<MomentInput>,
+    config: &str,
+    outname: &str,
+    dt_s: f64,
+    feedback: Feedback,
+) -> Result<Replay, String> {
+    if let Some(m) = &moments {
+        if m.m_a_nm.len() != trace.len() {
+            return Err(format!(
+                "{} M_A rows for {} trace rows",
+                m.m_a_nm.len(),
+                trace.len()
+            ));
+        }
+    }
     let mut h = Host::new(config, outname)?;
     let mut out = Replay {
         rows: Vec::with_capacity(trace.len()),
@@ -66,6 +97,16 @@ pub fn replay(
         h.set(20, r.gen_speed_radps as f32);
         h.set(21, (r.gen_speed_radps / 97.0) as f32);
         h.set(27, r.wind_mps as f32);
+        if let Some(m) = &moments {
+            for b in 0..3 {
+                let v = if m.scale != 0.0 {
+                    m.m_a_nm[i][b] / m.scale
+                } else {
+                    0.0
+                };
+                h.set(m.records[b], v as f32);
+            }
+        }
         let (fail, text) = h.call();
         if !text.is_empty() {
             out.messages.push((i, fail, text.clone()));
@@ -93,4 +134,3 @@ pub fn replay(
     }
     Ok(out)
 }
-

@@ -128,7 +128,14 @@ pub fn simulate(
     let op = operating_point(tb0.table, &tb0.params, variant, w0_rot);
     let mut tb = Turbine::new(op.rotor_speed_radps, 0.0);
 
-    fill(&mut buf, 0, 0.0, tb.gen_speed_radps(), [op.pitch_rad; 3], w0_hub);
+    fill(
+        &mut buf,
+        0,
+        0.0,
+        tb.gen_speed_radps(),
+        [op.pitch_rad; 3],
+        w0_hub,
+    );
     write_m_a(&mut buf);
     let (mut session, ok) = {
         let mut sw = Swap::new(&mut buf);

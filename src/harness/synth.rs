@@ -117,7 +117,8 @@ fn check(cond: bool, key: &str, value: f64, why: &str) -> Result<(), String> {
 
 impl Signal {
     fn validate(&self, key: &str) -> Result<(), String> {
-        let fin = |v: f64, k: &str| check(v.is_finite(), &format!("{key}.{k}"), v, "must be finite");
+        let fin =
+            |v: f64, k: &str| check(v.is_finite(), &format!("{key}.{k}"), v, "must be finite");
         fin(self.mean, "mean")?;
         for (i, s) in self.steps.iter().enumerate() {
             fin(s.t_s, &format!("steps[{i}].t_s"))?;
@@ -135,12 +136,25 @@ impl Signal {
         for (i, s) in self.sines.iter().enumerate() {
             fin(s.amplitude, &format!("sines[{i}].amplitude"))?;
             fin(s.phase_deg, &format!("sines[{i}].phase_deg"))?;
-            check(s.period_s.is_finite() && s.period_s > 0.0, &format!("{key}.sines[{i}].period_s"), s.period_s, "must be > 0")?;
+            check(
+                s.period_s.is_finite() && s.period_s > 0.0,
+                &format!("{key}.sines[{i}].period_s"),
+                s.period_s,
+                "must be > 0",
+            )?;
         }
         if let Some(n) = &self.noise {
-            check(n.std.is_finite() && n.std >= 0.0, &format!("{key}.noise.std"), n.std, "must be >= 0")?;
             check(
-                n.f_lo_hz.is_finite() && n.f_lo_hz >= 0.0 && n.f_hi_hz.is_finite() && n.f_hi_hz > n.f_lo_hz,
+                n.std.is_finite() && n.std >= 0.0,
+                &format!("{key}.noise.std"),
+                n.std,
+                "must be >= 0",
+            )?;
+            check(
+                n.f_lo_hz.is_finite()
+                    && n.f_lo_hz >= 0.0
+                    && n.f_hi_hz.is_finite()
+                    && n.f_hi_hz > n.f_lo_hz,
                 &format!("{key}.noise.f_hi_hz"),
                 n.f_hi_hz,
                 "need 0 <= f_lo_hz < f_hi_hz",
@@ -161,7 +175,8 @@ impl Signal {
             v += r.delta * ((t - r.t0_s) / (r.t1_s - r.t0_s)).clamp(0.0, 1.0);
         }
         for s in &self.sines {
-            v += s.amplitude * (2.0 * std::f64::consts::PI * t / s.period_s + s.phase_deg.to_radians()).sin();
+            v += s.amplitude
+                * (2.0 * std::f64::consts::PI * t / s.period_s + s.phase_deg.to_radians()).sin();
         }
         v
     }
@@ -214,26 +229,47 @@ impl SynthSpec {
     /// name to read.
     pub fn load(text_or_file: &str) -> Result<SynthSpec, String> {
         let (text, what) = if text_or_file.trim_start().starts_with('{') {
-            (text_or_file.to_string(), "synthetic input (inline JSON)".to_string())
+            (
+                text_or_file.to_string(),
+                "synthetic input (inline JSON)".to_string(),
+            )
         } else {
             let t = std::fs::read_to_string(text_or_file)
                 .map_err(|e| format!("synthetic input '{text_or_file}': cannot read: {e}"))?;
             (t, format!("synthetic input '{text_or_file}'"))
         };
-        let v: serde_json::Value = serde_json::from_str(&text)
-            .map_err(|e| format!("{what}: malformed JSON: {e}"))?;
-        let spec: SynthSpec = serde_path_to_error::deserialize(v).map_err(|e| {
-            format!("{what}: key `{}`: {}", e.path(), e.inner())
-        })?;
+        let v: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| format!("{what}: malformed JSON: {e}"))?;
+        let spec: SynthSpec = serde_path_to_error::deserialize(v)
+            .map_err(|e| format!("{what}: key `{}`: {}", e.path(), e.inner()))?;
         spec.validate()?;
         Ok(spec)
     }
 
     fn validate(&self) -> Result<(), String> {
-        check(self.duration_s.is_finite() && self.duration_s > 0.0, "duration_s", self.duration_s, "must be > 0")?;
-        check(self.dt_s.is_finite() && self.dt_s > 0.0 && self.dt_s <= 1.0, "dt_s", self.dt_s, "must be in (0, 1] s")?;
-        check(self.duration_s / self.dt_s <= 1.0e7, "duration_s", self.duration_s, "more than 10 million samples")?;
-        for (k, s) in [("gen_speed_radps", &self.gen_speed_radps), ("pitch_rad", &self.pitch_rad), ("wind_mps", &self.wind_mps)] {
+        check(
+            self.duration_s.is_finite() && self.duration_s > 0.0,
+            "duration_s",
+            self.duration_s,
+            "must be > 0",
+        )?;
+        check(
+            self.dt_s.is_finite() && self.dt_s > 0.0 && self.dt_s <= 1.0,
+            "dt_s",
+            self.dt_s,
+            "must be in (0, 1] s",
+        )?;
+        check(
+            self.duration_s / self.dt_s <= 1.0e7,
+            "duration_s",
+            self.duration_s,
+            "more than 10 million samples",
+        )?;
+        for (k, s) in [
+            ("gen_speed_radps", &self.gen_speed_radps),
+            ("pitch_rad", &self.pitch_rad),
+            ("wind_mps", &self.wind_mps),
+        ] {
             if let Some(s) = s {
                 s.validate(k)?;
             }
@@ -255,7 +291,12 @@ impl SynthSpec {
         let n = (self.duration_s / self.dt_s).round() as usize + 1;
         let dt = self.dt_s;
         let or = |s: &Option<Signal>, mean: f64| {
-            s.clone().unwrap_or(Signal { mean, ..Signal::default() }).series(n, dt)
+            s.clone()
+                .unwrap_or(Signal {
+                    mean,
+                    ..Signal::default()
+                })
+                .series(n, dt)
         };
         let m_a = match &self.m_a_nm {
             None => [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
@@ -267,7 +308,10 @@ impl SynthSpec {
         };
         SynthSeries {
             time_s: (0..n).map(|k| k as f64 * dt).collect(),
-            gen_speed_radps: or(&self.gen_speed_radps, crate::controller::constants::PC_REF_SPD_RADPS),
+            gen_speed_radps: or(
+                &self.gen_speed_radps,
+                crate::controller::constants::PC_REF_SPD_RADPS,
+            ),
             pitch_rad: or(&self.pitch_rad, 0.0),
             wind_mps: or(&self.wind_mps, 0.0),
             m_a_nm: m_a,
@@ -294,13 +338,26 @@ mod tests {
         // t = 0: mean + cos(0) = 101; t = 2: +5 step, sine cos(π/2) = 0; t = 5: ramp half.
         assert!((g(0.0) - 101.0).abs() < 1e-12);
         assert!((g(2.0) - 105.0).abs() < 1e-12);
-        assert!((g(5.0) - (105.0 + 1.0 + (2.0 * std::f64::consts::PI * 5.0 / 8.0 + std::f64::consts::FRAC_PI_2).sin())).abs() < 1e-12);
+        assert!(
+            (g(5.0)
+                - (105.0
+                    + 1.0
+                    + (2.0 * std::f64::consts::PI * 5.0 / 8.0 + std::f64::consts::FRAC_PI_2)
+                        .sin()))
+            .abs()
+                < 1e-12
+        );
         assert!(s.m_a_nm.iter().all(|v| v.iter().all(|&x| x == 0.0)));
     }
 
     #[test]
     fn noise_has_its_std_and_band_and_a_seed_repeats() {
-        let nz = Noise { std: 2.0, f_lo_hz: 0.1, f_hi_hz: 0.5, seed: 3 };
+        let nz = Noise {
+            std: 2.0,
+            f_lo_hz: 0.1,
+            f_hi_hz: 0.5,
+            seed: 3,
+        };
         let n = 1 << 14;
         let dt = 0.0125;
         let x = band_limited_noise(n, dt, &nz);
@@ -318,26 +375,54 @@ mod tests {
                 inside += p;
             }
         }
-        println!("noise: std {:.6}, power in band {:.6} of total", var.sqrt(), inside / total);
+        println!(
+            "noise: std {:.6}, power in band {:.6} of total",
+            var.sqrt(),
+            inside / total
+        );
         assert!(inside / total > 0.999999);
         assert_eq!(x, band_limited_noise(n, dt, &nz));
-        assert_ne!(x, band_limited_noise(n, dt, &Noise { seed: 4, ..nz.clone() }));
+        assert_ne!(
+            x,
+            band_limited_noise(
+                n,
+                dt,
+                &Noise {
+                    seed: 4,
+                    ..nz.clone()
+                }
+            )
+        );
     }
 
     #[test]
     fn per_blade_moments_and_bad_specs() {
-        let s = SynthSpec::load(r#"{"duration_s": 1, "m_a_nm": [{"mean": 1}, {"mean": 2}, {"mean": 3}]}"#)
-            .unwrap()
-            .generate();
-        assert_eq!((s.m_a_nm[0][0], s.m_a_nm[1][5], s.m_a_nm[2][80]), (1.0, 2.0, 3.0));
-        assert_eq!(s.gen_speed_radps[0], crate::controller::constants::PC_REF_SPD_RADPS);
+        let s = SynthSpec::load(
+            r#"{"duration_s": 1, "m_a_nm": [{"mean": 1}, {"mean": 2}, {"mean": 3}]}"#,
+        )
+        .unwrap()
+        .generate();
+        assert_eq!(
+            (s.m_a_nm[0][0], s.m_a_nm[1][5], s.m_a_nm[2][80]),
+            (1.0, 2.0, 3.0)
+        );
+        assert_eq!(
+            s.gen_speed_radps[0],
+            crate::controller::constants::PC_REF_SPD_RADPS
+        );
         let e = SynthSpec::load(r#"{"duration_s": -1}"#).unwrap_err();
         assert!(e.contains("`duration_s` = -1"), "{e}");
         let e = SynthSpec::load(r#"{"duration_s": 1, "gen_speed": {}}"#).unwrap_err();
         assert!(e.contains("gen_speed"), "{e}");
-        let e = SynthSpec::load(r#"{"duration_s": 1, "pitch_rad": {"sines": [{"amplitude": 1, "period_s": 0}]}}"#).unwrap_err();
+        let e = SynthSpec::load(
+            r#"{"duration_s": 1, "pitch_rad": {"sines": [{"amplitude": 1, "period_s": 0}]}}"#,
+        )
+        .unwrap_err();
         assert!(e.contains("pitch_rad.sines[0].period_s"), "{e}");
         let e = SynthSpec::load("/nonexistent/s.json").unwrap_err();
-        assert!(e.contains("/nonexistent/s.json") && e.contains("cannot read"), "{e}");
+        assert!(
+            e.contains("/nonexistent/s.json") && e.contains("cannot read"),
+            "{e}"
+        );
     }
 }

@@ -59,6 +59,36 @@ pub fn track(
     drive(plant, cmds)
 }
 
+/// [`track`] with a different M_A on each blade: `m_a_nm[k]` is held with `cmds[k]` (the
+/// commands' own `m_a_nm` is then only reported). Synthetic inputs (`harness::synth`) use it.
+pub fn track_with_moments(
+    params: Box<HydraulicParams>,
+    faults: FaultSet,
+    iebp_from_s: Option<f64>,
+    cmds: &[CommandRow],
+    m_a_nm: &[[f64; 3]],
+) -> (Vec<TrackRow>, [f64; 3]) {
+    assert_eq!(cmds.len(), m_a_nm.len(), "one M_A triple per command row");
+    let c0 = cmds[0];
+    let mut plant = HydraulicPlant::new(
+        params,
+        faults,
+        iebp_from_s,
+        c0.t_s,
+        [c0.beta_cmd_rad; 3],
+        m_a_nm[0],
+    );
+    let mut rows = Vec::with_capacity(cmds.len());
+    rows.push(sample(&plant, cmds[0].beta_cmd_rad, cmds[0].m_a_nm));
+    for k in 1..cmds.len() {
+        let (held, next) = (cmds[k - 1], cmds[k]);
+        plant.advance_to(next.t_s, [held.beta_cmd_rad; 3], m_a_nm[k - 1]);
+        rows.push(sample(&plant, next.beta_cmd_rad, next.m_a_nm));
+    }
+    let e = plant.e_iebp_rad2s();
+    (rows, e)
+}
+
 fn drive(mut plant: HydraulicPlant, cmds: &[CommandRow]) -> (Vec<TrackRow>, [f64; 3]) {
     let mut rows = Vec::with_capacity(cmds.len());
     rows.push(sample(&plant, cmds[0].beta_cmd_rad, cmds[0].m_a_nm));
@@ -124,4 +154,3 @@ pub fn step_metrics(
         .collect();
     crate::actuator::step_metrics(&samples, from_rad, to_rad, u_max_v, sample_s)
 }
-

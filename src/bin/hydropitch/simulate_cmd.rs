@@ -37,7 +37,12 @@ pub struct SimulateArgs {
     #[arg(long, value_enum, ignore_case = true)]
     pub turbulence: Option<TurbulenceArg>,
     /// Turbulence seed
-    #[arg(long, value_name = "N", default_value_t = 1, allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 1,
+        allow_hyphen_values = true
+    )]
     pub seed: u64,
     /// Wind series instead (CSV with columns time_s, wind_mps); excludes --turbulence A|B|C
     #[arg(long, value_name = "F.csv")]
@@ -77,14 +82,24 @@ fn wind_from_args(a: &SimulateArgs) -> Result<(Wind, String), String> {
     }
     in_range(a.wind_mps, "--wind-mps")?;
     Ok(match a.turbulence.unwrap_or(TurbulenceArg::C) {
-        TurbulenceArg::None => (Wind::Steady(a.wind_mps), format!("steady {} m/s", a.wind_mps)),
+        TurbulenceArg::None => (
+            Wind::Steady(a.wind_mps),
+            format!("steady {} m/s", a.wind_mps),
+        ),
         c => {
             let class = match c {
                 TurbulenceArg::A => TurbulenceClass::A,
                 TurbulenceArg::B => TurbulenceClass::B,
                 _ => TurbulenceClass::C,
             };
-            let t = Turbulence::generate(a.wind_mps, class, a.seed, a.duration_s, p.hub_height_m, p.radius_m);
+            let t = Turbulence::generate(
+                a.wind_mps,
+                class,
+                a.seed,
+                a.duration_s,
+                p.hub_height_m,
+                p.radius_m,
+            );
             let d = format!(
                 "IEC 61400-1 NTM class {class:?} (Kaimal), mean {} m/s, sigma1 {:.3} m/s, seed {}",
                 a.wind_mps, t.sigma_target_mps, a.seed
@@ -106,7 +121,11 @@ fn summary(res: &SimResult, hydraulic: bool) {
     line("generator speed", "rad/s", st(&|r| r.gen_speed_radps));
     line("electrical power", "kW", st(&|r| r.power_w * 1e-3));
     for b in 0..3 {
-        line(&format!("pitch blade {}", b + 1), "deg", st(&|r| r.pitch_rad[b].to_degrees()));
+        line(
+            &format!("pitch blade {}", b + 1),
+            "deg",
+            st(&|r| r.pitch_rad[b].to_degrees()),
+        );
     }
     match (res.e_iebp_rad2s, hydraulic) {
         (Some(e), true) => println!(
@@ -126,28 +145,65 @@ fn plot_sim(path: &Path, title: &str, res: &SimResult, faulty: usize) -> Result<
     let wr = col(&|r| r.wind_rotor_mps);
     let om = col(&|r| r.rotor_speed_radps * rpm);
     let pw = col(&|r| r.power_w * 1e-3);
-    let beta: Vec<Vec<f64>> = (0..3).map(|b| col(&|r| r.pitch_rad[b].to_degrees())).collect();
-    let cmd: Vec<Vec<f64>> = (0..3).map(|b| col(&|r| r.pitch_cmd_rad[b].to_degrees())).collect();
+    let beta: Vec<Vec<f64>> = (0..3)
+        .map(|b| col(&|r| r.pitch_rad[b].to_degrees()))
+        .collect();
+    let cmd: Vec<Vec<f64>> = (0..3)
+        .map(|b| col(&|r| r.pitch_cmd_rad[b].to_degrees()))
+        .collect();
     const ACT: [&str; 3] = ["blade 1", "blade 2", "blade 3"];
     const CMD: [&str; 3] = ["command 1", "command 2", "command 3"];
     let mut pitch: Vec<Series> = Vec::new();
     for b in 0..3 {
-        pitch.push(Series { name: ACT[b], x: &t, y: &beta[b] });
+        pitch.push(Series {
+            name: ACT[b],
+            x: &t,
+            y: &beta[b],
+        });
     }
     for b in 0..3 {
-        pitch.push(Series { name: CMD[b], x: &t, y: &cmd[b] });
+        pitch.push(Series {
+            name: CMD[b],
+            x: &t,
+            y: &cmd[b],
+        });
     }
     let mut panels = vec![
         Panel {
             y_label: "wind (m/s)",
             series: vec![
-                Series { name: "hub height (Wind1VelX)", x: &t, y: &wh },
-                Series { name: "rotor-effective (RtVAvgxh)", x: &t, y: &wr },
+                Series {
+                    name: "hub height (Wind1VelX)",
+                    x: &t,
+                    y: &wh,
+                },
+                Series {
+                    name: "rotor-effective (RtVAvgxh)",
+                    x: &t,
+                    y: &wr,
+                },
             ],
         },
-        Panel { y_label: "rotor speed (rpm)", series: vec![Series { name: "RotSpeed", x: &t, y: &om }] },
-        Panel { y_label: "power (kW)", series: vec![Series { name: "GenPwr", x: &t, y: &pw }] },
-        Panel { y_label: "pitch (deg)", series: pitch },
+        Panel {
+            y_label: "rotor speed (rpm)",
+            series: vec![Series {
+                name: "RotSpeed",
+                x: &t,
+                y: &om,
+            }],
+        },
+        Panel {
+            y_label: "power (kW)",
+            series: vec![Series {
+                name: "GenPwr",
+                x: &t,
+                y: &pw,
+            }],
+        },
+        Panel {
+            y_label: "pitch (deg)",
+            series: pitch,
+        },
     ];
     let hyd = rows.first().is_some_and(|r| r.blades.is_some());
     let (xvs, pa, pb);
@@ -157,25 +213,54 @@ fn plot_sim(path: &Path, title: &str, res: &SimResult, faulty: usize) -> Result<
         xvs = col(&|r| r.blades.unwrap()[faulty].x_vs_m * 1e3);
         pa = col(&|r| r.blades.unwrap()[faulty].p_a_pa * 1e-5);
         pb = col(&|r| r.blades.unwrap()[faulty].p_b_pa * 1e-5);
-        panels.push(Panel { y_label: &label_x, series: vec![Series { name: "x_vs", x: &t, y: &xvs }] });
+        panels.push(Panel {
+            y_label: &label_x,
+            series: vec![Series {
+                name: "x_vs",
+                x: &t,
+                y: &xvs,
+            }],
+        });
         panels.push(Panel {
             y_label: &label_p,
-            series: vec![Series { name: "p_A", x: &t, y: &pa }, Series { name: "p_B", x: &t, y: &pb }],
+            series: vec![
+                Series {
+                    name: "p_A",
+                    x: &t,
+                    y: &pa,
+                },
+                Series {
+                    name: "p_B",
+                    x: &t,
+                    y: &pb,
+                },
+            ],
         });
     }
     plot::panels(path, title, "time (s)", &panels)
 }
 
 pub fn run(a: &SimulateArgs) -> Result<(), String> {
-    let (cfg, cfg_path) = Config::load(a.config.as_deref().unwrap_or("")).map_err(|e| e.to_string())?;
+    let (cfg, cfg_path) =
+        Config::load(a.config.as_deref().unwrap_or("")).map_err(|e| e.to_string())?;
     let resolved = cfg.resolve(&cfg_path).map_err(|e| e.to_string())?;
     let (wind, wind_desc) = wind_from_args(a)?;
-    std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: cannot create: {e}", a.out.display()))?;
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| format!("{}: cannot create: {e}", a.out.display()))?;
     let hydraulic = matches!(resolved.actuator, ActuatorSetup::Hydraulic(_));
-    let faulty = resolved.faults.faults.first().map(|f| f.blade).unwrap_or(0).min(2);
+    let faulty = resolved
+        .faults
+        .faults
+        .first()
+        .map(|f| f.blade)
+        .unwrap_or(0)
+        .min(2);
     let n_faults = resolved.faults.faults.len();
     let outname = a.out.join("simulate");
-    let outname_s = outname.to_str().ok_or("output directory is not valid UTF-8")?.to_string();
+    let outname_s = outname
+        .to_str()
+        .ok_or("output directory is not valid UTF-8")?
+        .to_string();
     println!(
         "simulate: built-in NREL 5-MW rotor, {wind_desc}, {} s; config {}; actuator {}, {} fault(s)",
         a.duration_s,
@@ -186,8 +271,10 @@ pub fn run(a: &SimulateArgs) -> Result<(), String> {
     let bar = if std::io::stdout().is_terminal() {
         let b = indicatif::ProgressBar::new(a.duration_s.ceil() as u64);
         b.set_style(
-            indicatif::ProgressStyle::with_template("  {bar:40} {pos}/{len} s simulated, {elapsed} elapsed, ETA {eta}")
-                .map_err(|e| e.to_string())?,
+            indicatif::ProgressStyle::with_template(
+                "  {bar:40} {pos}/{len} s simulated, {elapsed} elapsed, ETA {eta}",
+            )
+            .map_err(|e| e.to_string())?,
         );
         Some(b)
     } else {
@@ -197,7 +284,12 @@ pub fn run(a: &SimulateArgs) -> Result<(), String> {
     let mut last = 0u64;
     let res = simulate::simulate(
         resolved,
-        &SimSpec { wind: &wind, duration_s: a.duration_s, outname: &outname_s, config_file: &cfg_path },
+        &SimSpec {
+            wind: &wind,
+            duration_s: a.duration_s,
+            outname: &outname_s,
+            config_file: &cfg_path,
+        },
         &mut |t| {
             if let Some(b) = &bar {
                 let s = t as u64;
@@ -227,14 +319,22 @@ pub fn run(a: &SimulateArgs) -> Result<(), String> {
         ],
         "Closed loop around the hydropitch DLL session; per-blade actuator channels: Fault<b> bitmask 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> e_IEBP so far.",
     )?;
-    plot_sim(&svg, &format!("hydropitch simulate: {wind_desc}"), &res, faulty)?;
+    plot_sim(
+        &svg,
+        &format!("hydropitch simulate: {wind_desc}"),
+        &res,
+        faulty,
+    )?;
     println!("{} calls in {wall:.1} s wall time", res.rows.len());
     summary(&res, hydraulic);
     println!(
         "wrote {}, {}{}",
         out.display(),
         svg.display(),
-        res.log_path.as_ref().map(|p| format!(", DLL log {}", p.display())).unwrap_or_default()
+        res.log_path
+            .as_ref()
+            .map(|p| format!(", DLL log {}", p.display()))
+            .unwrap_or_default()
     );
     Ok(())
 }
