@@ -124,7 +124,12 @@ impl Log {
         crate::outfile::write_header(
             &mut w,
             [line(0), line(1)],
-            "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far (deg^2-s).",
+            // The legend only where its columns are (an ideal-actuator log has neither).
+            if hydraulic {
+                "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far (deg^2-s)."
+            } else {
+                "Ideal actuator: BldPitch<b> is the host's measured pitch."
+            },
             &names,
             &units,
         )?;
@@ -179,5 +184,34 @@ impl Log {
 impl Drop for Log {
     fn drop(&mut self) {
         let _ = self.w.flush();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn header_of(hydraulic: bool) -> String {
+        let dir = std::env::temp_dir().join(format!("hydropitch-log-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(format!("h{hydraulic}.out"));
+        let mut log = Log::create(&path, hydraulic, &["title".to_string()]).unwrap();
+        log.finish().unwrap();
+        std::fs::read_to_string(&path).unwrap()
+    }
+
+    #[test]
+    fn the_legend_explains_only_columns_the_log_has() {
+        let ideal = header_of(false);
+        assert!(
+            !ideal.contains("Fault") && !ideal.contains("EIEBP"),
+            "ideal-actuator log explains columns it does not have:\n{ideal}"
+        );
+        let hyd = header_of(true);
+        assert!(hyd.contains("Fault<b> is a bitmask"), "{hyd}");
+        let names = channels(true);
+        for c in ["Fault1", "EIEBP3"] {
+            assert!(names.iter().any(|(n, _)| n == c), "{c}");
+        }
     }
 }
