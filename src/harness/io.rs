@@ -137,9 +137,12 @@ pub fn trace_from_table(t: &Table) -> Result<Vec<TraceRow>, String> {
         .collect())
 }
 
+/// Per-blade M_A, one triple per trace row (N·m, positive toward feather).
+pub type Moments = Vec<[f64; 3]>;
+
 /// Optional per-blade M_A columns `m_a1_nm`, `m_a2_nm`, `m_a3_nm` (N·m, positive toward
 /// feather): all three or none.
-pub fn moments_from_table(t: &Table) -> Result<Option<Vec<[f64; 3]>>, String> {
+pub fn moments_from_table(t: &Table) -> Result<Option<Moments>, String> {
     let c: Vec<Option<usize>> = (1..=3).map(|b| t.col(&format!("m_a{b}_nm")).ok()).collect();
     match (c[0], c[1], c[2]) {
         (None, None, None) => Ok(None),
@@ -165,7 +168,7 @@ pub fn moments_from_table(t: &Table) -> Result<Option<Vec<[f64; 3]>>, String> {
 pub fn trace_from_out(
     f: &crate::outfile::OutFile,
     what: &str,
-) -> Result<(Vec<TraceRow>, Option<Vec<[f64; 3]>>), String> {
+) -> Result<(Vec<TraceRow>, Option<Moments>), String> {
     let unit_factor = |j: usize, allowed: &[(&str, f64)]| -> Result<f64, String> {
         let u = f.units[j].to_ascii_lowercase();
         allowed

@@ -68,7 +68,7 @@ pub struct Signal {
 #[serde(untagged)]
 pub enum PerBlade {
     All(Signal),
-    Each([Signal; 3]),
+    Each(Box<[Signal; 3]>),
 }
 
 /// The whole description.

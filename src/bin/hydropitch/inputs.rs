@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use hydropitch::config::{AeroMomentConfig, Config};
 use hydropitch::harness::synth::SynthSpec;
-use hydropitch::harness::{self, CommandRow, TraceRow};
+use hydropitch::harness::{self, CommandRow, Moments, TraceRow};
 use hydropitch::outfile::OutFile;
 use hydropitch::plot::{self, Panel, Series};
 
@@ -17,7 +17,7 @@ pub const DEFAULT_MA_RECORDS: [usize; 3] = [130, 131, 132];
 pub fn replay_inputs(
     input: Option<&Path>,
     synthetic: Option<&str>,
-) -> Result<(Vec<TraceRow>, Option<Vec<[f64; 3]>>, String), String> {
+) -> Result<(Vec<TraceRow>, Option<Moments>, String), String> {
     if let Some(s) = synthetic {
         let spec = SynthSpec::load(s)?;
         let g = spec.generate();
@@ -72,7 +72,7 @@ fn check_trace(trace: &[TraceRow], what: &str) -> Result<(), String> {
 pub fn track_inputs(
     command: Option<&Path>,
     synthetic: Option<&str>,
-) -> Result<(Vec<CommandRow>, Option<Vec<[f64; 3]>>), String> {
+) -> Result<(Vec<CommandRow>, Option<Moments>), String> {
     if let Some(s) = synthetic {
         let spec = SynthSpec::load(s)?;
         let g = spec.generate();
