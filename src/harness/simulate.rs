@@ -202,7 +202,10 @@ pub fn simulate(
         rows.push(record(&tb, &session, pitch, torque));
         progress(tb.time_s);
     }
-    let e = session.e_iebp_rad2s();
+    let e = match &session.plant {
+        Plant::Ideal => None,
+        Plant::Hydraulic(h) => Some(h.e_iebp_rad2s()),
+    };
     let log_path = session.log_path().map(|p| p.to_path_buf());
     session
         .finish()
