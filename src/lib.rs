@@ -26,6 +26,7 @@ pub mod analysis;
 pub mod campaign;
 pub mod config;
 pub mod controller;
+pub mod detect;
 pub mod error;
 pub mod faults;
 pub mod ffi;
