@@ -33,8 +33,10 @@ pub mod ffi;
 pub mod harness;
 pub mod integrate;
 pub mod log;
+pub mod outfile;
 pub mod plot;
 pub mod session;
+pub mod sim;
 pub mod swap;
 
 /// Library version, as reported in the first-call message and in log headers.

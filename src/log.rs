@@ -1,6 +1,7 @@
-//! The per-turbine log: one row per call in the OpenFAST text `.out` layout (header lines, a
-//! channel-name row starting with `Time`, a units row in parentheses, tab separated), so that
-//! the readers engineers already use for OpenFAST output read it unchanged.
+//! The per-turbine log: one row per call in the OpenFAST text `.out` layout
+//! ([`crate::outfile`]: channel names on line 7, units on line 8, tab separated) and OpenFAST's
+//! units (rpm, kN-m, deg; bar and mm for the actuator), so that the readers engineers already
+//! use for OpenFAST output read it unchanged. SI inside; converted here, at the edge.
 //!
 //! Owns the file and its buffer; writes buffered, flushes on [`Log::finish`] (the host's final
 //! call) and on drop. Rows are formatted straight into the buffer: no allocation per row. It
@@ -66,40 +67,66 @@ pub struct Row {
     pub detector: Option<[DetectorRow; 3]>,
 }
 
-/// Channel names and units, in column order.
+/// Channel names and units (ASCII, without parentheses), in column order. Names and units
+/// follow OpenFAST where OpenFAST has the quantity (`GenSpeed` rpm, `GenTq` kN-m,
+/// `BlPitchC<b>` and `BldPitch<b>` deg); the actuator channels use deg, mm, bar and kN-m.
 pub fn channels(hydraulic: bool) -> Vec<(String, &'static str)> {
     let mut c: Vec<(String, &'static str)> = vec![
-        ("Time".into(), "(s)"),
-        ("GenSpeed".into(), "(rad/s)"),
-        ("GenTq".into(), "(N·m)"),
+        ("Time".into(), "s"),
+        ("GenSpeed".into(), "rpm"),
+        ("GenTq".into(), "kN-m"),
     ];
     for b in 1..=3 {
-        c.push((format!("BetaC{b}"), "(rad)"));
+        c.push((format!("BlPitchC{b}"), "deg"));
     }
     if hydraulic {
         for b in 1..=3 {
-            for (n, u) in [
-                ("Beta", "(rad)"),
-                ("BetaDot", "(rad/s)"),
-                ("Xvs", "(m)"),
-                ("U", "(V)"),
-                ("PA", "(Pa)"),
-                ("PB", "(Pa)"),
-                ("Xp", "(m)"),
-                ("MA", "(N·m)"),
-                ("Fault", "(-)"),
-                ("EIEBP", "(rad^2·s)"),
-            ] {
+            for (n, u) in BLADE_CHANNELS {
                 c.push((format!("{n}{b}"), u));
             }
         }
     } else {
         for b in 1..=3 {
-            c.push((format!("Beta{b}"), "(rad)"));
+            c.push((format!("BldPitch{b}"), "deg"));
         }
     }
     c
 }
+
+/// The per-blade channels of the hydraulic actuator (name prefix, unit), in the order of
+/// [`blade_values`]; the blade number follows the prefix.
+pub const BLADE_CHANNELS: [(&str, &str); 10] = [
+    ("BldPitch", "deg"),
+    ("BetaDot", "deg/s"),
+    ("Xvs", "mm"),
+    ("U", "V"),
+    ("PA", "bar"),
+    ("PB", "bar"),
+    ("Xp", "mm"),
+    ("MA", "kN-m"),
+    ("Fault", "-"),
+    ("EIEBP", "deg^2-s"),
+];
+
+/// One blade's values in the units of [`BLADE_CHANNELS`].
+pub fn blade_values(b: &BladeRow) -> [f64; 10] {
+    let deg = f64::to_degrees;
+    [
+        deg(b.beta_rad),
+        deg(b.beta_dot_radps),
+        b.x_vs_m * 1e3,
+        b.u_v,
+        b.p_a_pa * 1e-5,
+        b.p_b_pa * 1e-5,
+        b.x_p_m * 1e3,
+        b.m_a_nm * 1e-3,
+        b.fault_code as f64,
+        deg(deg(b.e_iebp_rad2s)),
+    ]
+}
+
+/// rad/s → rpm.
+pub const RPM_PER_RADPS: f64 = 30.0 / std::f64::consts::PI;
 
 pub struct Log {
     path: PathBuf,
@@ -131,16 +158,6 @@ impl Log {
         let detector = detector && hydraulic;
         let f = File::create(path)?;
         let mut w = BufWriter::with_capacity(1 << 16, f);
-        for h in header {
-            writeln!(w, "{h}")?;
-        }
-        if hydraulic {
-            writeln!(w, "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far.")?;
-        }
-        if detector {
-            writeln!(w, "Alarm<b>/FaultClass<b>: online detector (docs/detection.md); FaultClass uses the Fault<b> bits; Est*: magnitude of the isolated class, 0 if none.")?;
-        }
-        writeln!(w)?;
         let mut ch = channels(hydraulic);
         if detector {
             for b in 1..=3 {
@@ -150,9 +167,24 @@ impl Log {
             }
         }
         let names: Vec<&str> = ch.iter().map(|c| c.0.as_str()).collect();
-        let units: Vec<&str> = ch.iter().map(|c| c.1).collect();
-        writeln!(w, "{}", names.join("\t"))?;
-        writeln!(w, "{}", units.join("\t"))?;
+        // The detector's units carry their parentheses; the header adds them.
+        let units: Vec<&str> = ch
+            .iter()
+            .map(|c| c.1.trim_start_matches('(').trim_end_matches(')'))
+            .collect();
+        let line = |i: usize| header.get(i).map(String::as_str).unwrap_or("");
+        crate::outfile::write_header(
+            &mut w,
+            [line(0), line(1)],
+            // The legend only where its columns are (an ideal-actuator log has neither).
+            if hydraulic {
+                "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far (deg^2-s)."
+            } else {
+                "Ideal actuator: BldPitch<b> is the host's measured pitch."
+            },
+            &names,
+            &units,
+        )?;
         Ok(Log {
             path: path.to_path_buf(),
             w,
@@ -168,27 +200,28 @@ impl Log {
     /// Append one row (buffered).
     pub fn write_row(&mut self, r: &Row) -> io::Result<()> {
         let w = &mut self.w;
+        let deg = f64::to_degrees;
         write!(
             w,
             "{:.6}\t{:.6e}\t{:.6e}",
-            r.time_s, r.gen_speed_radps, r.gen_torque_nm
+            r.time_s,
+            r.gen_speed_radps * RPM_PER_RADPS,
+            r.gen_torque_nm * 1e-3
         )?;
         for v in r.beta_cmd_rad {
-            write!(w, "\t{v:.8e}")?;
+            write!(w, "\t{:.8e}", deg(v))?;
         }
         match (&r.blades, self.hydraulic) {
             (Some(bl), true) => {
                 for b in bl {
-                    write!(
-                        w,
-                        "\t{:.8e}\t{:.6e}\t{:.6e}\t{:.6e}\t{:.6e}\t{:.6e}\t{:.8e}\t{:.6e}\t{}\t{:.6e}",
-                        b.beta_rad, b.beta_dot_radps, b.x_vs_m, b.u_v, b.p_a_pa, b.p_b_pa, b.x_p_m, b.m_a_nm, b.fault_code, b.e_iebp_rad2s
-                    )?;
+                    for v in blade_values(b) {
+                        write!(w, "\t{v:.8e}")?;
+                    }
                 }
             }
             _ => {
                 for v in r.beta_meas_rad {
-                    write!(w, "\t{v:.8e}")?;
+                    write!(w, "\t{:.8e}", deg(v))?;
                 }
             }
         }

@@ -440,7 +440,7 @@ fn detector_rows(m: &Monitor) -> [DetectorRow; 3] {
 }
 
 /// Log values per blade (SI).
-fn blade_rows(plant: &HydraulicPlant, m_a_nm: [f64; 3]) -> [BladeRow; 3] {
+pub fn blade_rows(plant: &HydraulicPlant, m_a_nm: [f64; 3]) -> [BladeRow; 3] {
     let e = plant.e_iebp_rad2s();
     let mut rows = [BladeRow::default(); 3];
     for (b, r) in rows.iter_mut().enumerate() {
