@@ -72,5 +72,8 @@ fn main() {
         us_of.push(us);
     }
     // The fault detector (on by default) against the same hydraulic run without it.
-    println!("detector cost: x{:.3} of the hydraulic call without it (target <= 1.20)", us_of[1] / us_of[2]);
+    println!(
+        "detector cost: x{:.3} of the hydraulic call without it (target <= 1.20)",
+        us_of[1] / us_of[2]
+    );
 }

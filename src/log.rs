@@ -231,7 +231,13 @@ impl Log {
                 write!(
                     w,
                     "\t{:.6e}\t{:.4}\t{}\t{}\t{:.6e}\t{:.6e}\t{:.6e}",
-                    b.residual_m, b.stat_fraction, b.alarm, b.fault_class, b.est_spool_m, b.est_k_u_m_per_v, b.est_friction_mps2
+                    b.residual_m,
+                    b.stat_fraction,
+                    b.alarm,
+                    b.fault_class,
+                    b.est_spool_m,
+                    b.est_k_u_m_per_v,
+                    b.est_friction_mps2
                 )?;
             }
         }

@@ -180,7 +180,12 @@ impl Session {
                         return Err(format!("detector.swap_record = {r}: the host's avrSWAP array holds only {} records", swap.len()));
                     }
                 }
-                Some(Box::new(Monitor::new(&resolved.detector, &h.params, h, d.pitch_rad)))
+                Some(Box::new(Monitor::new(
+                    &resolved.detector,
+                    &h.params,
+                    h,
+                    d.pitch_rad,
+                )))
             }
             _ => None,
         };

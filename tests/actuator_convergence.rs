@@ -66,10 +66,7 @@ fn doc_value(cell: &str) -> f64 {
     };
     let sup = |c: char| "⁰¹²³⁴⁵⁶⁷⁸⁹".chars().position(|d| d == c).map(|d| d as i32);
     let neg = e.starts_with('⁻');
-    let exp = e
-        .chars()
-        .filter_map(sup)
-        .fold(0, |acc, d| 10 * acc + d);
+    let exp = e.chars().filter_map(sup).fold(0, |acc, d| 10 * acc + d);
     m.parse::<f64>().unwrap() * 10f64.powi(if neg { -exp } else { exp })
 }
 
@@ -86,7 +83,12 @@ fn doc_row_agrees(row: &str, db_rad: f64, dp_pa: f64) {
     let cells: Vec<&str> = text
         .lines()
         .filter(|l| l.starts_with('|'))
-        .map(|l| l.trim_matches('|').split('|').map(str::trim).collect::<Vec<_>>())
+        .map(|l| {
+            l.trim_matches('|')
+                .split('|')
+                .map(str::trim)
+                .collect::<Vec<_>>()
+        })
         .find(|c| c[0].starts_with(row))
         .unwrap_or_else(|| panic!("docs/actuator-model.md: no convergence row `{row}`"));
     for (what, quoted, v) in [

@@ -94,16 +94,33 @@ fn text(o: &Output) -> String {
 #[test]
 fn case_decks_change_only_what_the_case_needs() {
     let d = tmp("deck");
-    let m = matrix(&d, &template(), r#", "overrides": {"ElastoDyn": {"PitchDOF": "True"}}"#);
+    let m = matrix(
+        &d,
+        &template(),
+        r#", "overrides": {"ElastoDyn": {"PitchDOF": "True"}}"#,
+    );
     let out = d.join("c");
     let o = campaign(
-        &["run", "--matrix", m.to_str().unwrap(), "--out", out.to_str().unwrap(), "--engine", "openfast", "--jobs", "2"],
+        &[
+            "run",
+            "--matrix",
+            m.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--engine",
+            "openfast",
+            "--jobs",
+            "2",
+        ],
         "ok",
     );
     let t = text(&o);
     assert!(o.status.success(), "{t}");
     // The ElastoDyn override sets PitchDOF = True: the engine warns, naming the case.
-    assert!(t.contains("PitchDOF = True") && t.contains("case lc1-17mps-VSL-"), "{t}");
+    assert!(
+        t.contains("PitchDOF = True") && t.contains("case lc1-17mps-VSL-"),
+        "{t}"
+    );
     let case = out.join("cases/lc1-17mps-VSL--s1");
     let mut files: Vec<String> = std::fs::read_dir(&case)
         .unwrap()
@@ -140,19 +157,31 @@ fn case_decks_change_only_what_the_case_needs() {
     let fst = read("5MW_OC3Spar_DLL_WTurb_WavesIrr.fst");
     assert_eq!(kw(&fst, "TMax"), "20");
     assert_eq!(kw(&fst, "OutFileFmt"), "1");
-    assert_eq!(kw(&fst, "ServoFile"), "NRELOffshrBsline5MW_OC3Hywind_ServoDyn.dat");
-    assert_eq!(kw(&fst, "InflowFile"), "NRELOffshrBsline5MW_InflowWind_12mps.dat");
+    assert_eq!(
+        kw(&fst, "ServoFile"),
+        "NRELOffshrBsline5MW_OC3Hywind_ServoDyn.dat"
+    );
+    assert_eq!(
+        kw(&fst, "InflowFile"),
+        "NRELOffshrBsline5MW_InflowWind_12mps.dat"
+    );
     let ad = PathBuf::from(kw(&fst, "AeroFile"));
     assert!(ad.is_absolute() && ad.is_file(), "{}", ad.display());
     assert!(ad.starts_with(fixtures()), "{}", ad.display());
     let sd = read("NRELOffshrBsline5MW_OC3Hywind_ServoDyn.dat");
     assert_eq!(kw(&sd, "Ptch_Cntrl"), "1");
     assert_eq!(kw(&sd, "PCMode"), "5");
-    assert_eq!(kw(&sd, "DLL_InFile"), case.join("hydropitch.json").to_str().unwrap());
+    assert_eq!(
+        kw(&sd, "DLL_InFile"),
+        case.join("hydropitch.json").to_str().unwrap()
+    );
     let lib = PathBuf::from(kw(&sd, "DLL_FileName"));
     assert!(lib.is_absolute() && lib.is_file(), "{}", lib.display());
     let iw = read("NRELOffshrBsline5MW_InflowWind_12mps.dat");
-    assert_eq!((kw(&iw, "WindType").as_str(), kw(&iw, "HWindSpeed").as_str()), ("1", "17"));
+    assert_eq!(
+        (kw(&iw, "WindType").as_str(), kw(&iw, "HWindSpeed").as_str()),
+        ("1", "17")
+    );
     let ss = read("SeaState.dat");
     assert_eq!(kw(&ss, "WaveHs"), "4.2");
     assert_eq!(kw(&ss, "WaveTp"), "10.5");
@@ -170,7 +199,16 @@ fn case_decks_change_only_what_the_case_needs() {
     let rows: Vec<&str> = csv.lines().collect();
     assert_eq!(rows.len(), 4, "{csv}");
     let head: Vec<&str> = rows[0].split(',').collect();
-    for c in ["case", "wind_mps", "fault", "seed", "e_iebp", "nrms_RotSpeed", "nrms_GenPwr", "nrms_RotThrust"] {
+    for c in [
+        "case",
+        "wind_mps",
+        "fault",
+        "seed",
+        "e_iebp",
+        "nrms_RotSpeed",
+        "nrms_GenPwr",
+        "nrms_RotThrust",
+    ] {
         assert!(head.contains(&c), "{c} missing in {}", rows[0]);
     }
     let col = |r: &str, c: &str| -> f64 {
@@ -178,7 +216,10 @@ fn case_decks_change_only_what_the_case_needs() {
         r.split(',').nth(i).unwrap().parse().unwrap()
     };
     assert_eq!(col(rows[1], "nrms_GenPwr"), 1.0);
-    let vsl = rows.iter().find(|r| r.starts_with("lc1-17mps-VSL+-s1")).unwrap();
+    let vsl = rows
+        .iter()
+        .find(|r| r.starts_with("lc1-17mps-VSL+-s1"))
+        .unwrap();
     assert!((col(vsl, "nrms_GenPwr") - 0.4).abs() < 0.01, "{vsl}");
     // e_IEBP from the DLL log: 0.1 rad error from 5 s to 20 s = 0.15 rad^2 s.
     assert!((col(vsl, "e_iebp") - 0.15).abs() < 1e-9, "{vsl}");
@@ -196,7 +237,15 @@ fn failing_runs_and_truncated_output_name_the_case_and_stay_out_of_the_summary()
         let m = matrix(&d, &template(), "");
         let out = d.join("c");
         let o = campaign(
-            &["run", "--matrix", m.to_str().unwrap(), "--out", out.to_str().unwrap(), "--engine", "openfast"],
+            &[
+                "run",
+                "--matrix",
+                m.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--engine",
+                "openfast",
+            ],
             mode,
         );
         let t = text(&o);
@@ -213,7 +262,15 @@ fn failing_runs_and_truncated_output_name_the_case_and_stay_out_of_the_summary()
         assert_eq!(un.lines().count(), 3, "{un}");
         // A rerun with a working OpenFAST redoes them and completes the summary.
         let o = campaign(
-            &["run", "--matrix", m.to_str().unwrap(), "--out", out.to_str().unwrap(), "--engine", "openfast"],
+            &[
+                "run",
+                "--matrix",
+                m.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--engine",
+                "openfast",
+            ],
             "ok",
         );
         assert!(o.status.success(), "{}", text(&o));
@@ -233,23 +290,40 @@ fn missing_deck_file_and_unknown_fault_are_clear() {
     std::fs::write(&fst, t).unwrap();
     let m = matrix(&d, &fst, "");
     let o = campaign(
-        &["run", "--matrix", m.to_str().unwrap(), "--out", d.join("c").to_str().unwrap(), "--engine", "openfast"],
+        &[
+            "run",
+            "--matrix",
+            m.to_str().unwrap(),
+            "--out",
+            d.join("c").to_str().unwrap(),
+            "--engine",
+            "openfast",
+        ],
         "ok",
     );
     let t = text(&o);
     assert_eq!(o.status.code(), Some(2), "{t}");
     assert!(
-        t.contains("NRELOffshrBsline5MW_OC3Hywind_ElastoDyn.dat") && t.contains("EDFile") && t.contains("does not exist"),
+        t.contains("NRELOffshrBsline5MW_OC3Hywind_ElastoDyn.dat")
+            && t.contains("EDFile")
+            && t.contains("does not exist"),
         "{t}"
     );
     assert!(!d.join("c/summary.csv").exists());
     // Unknown fault kind in the matrix.
     let bad = d.join("bad.json");
-    std::fs::write(&bad, r#"{"faults": ["none", {"kind": "VXY", "friction_mps2": 3}]}"#).unwrap();
+    std::fs::write(
+        &bad,
+        r#"{"faults": ["none", {"kind": "VXY", "friction_mps2": 3}]}"#,
+    )
+    .unwrap();
     let o = campaign(&["plan", "--matrix", bad.to_str().unwrap()], "ok");
     let t = text(&o);
     assert_eq!(o.status.code(), Some(2), "{t}");
-    assert!(t.contains("bad.json") && t.contains("faults[1].kind") && t.contains("VXY"), "{t}");
+    assert!(
+        t.contains("bad.json") && t.contains("faults[1].kind") && t.contains("VXY"),
+        "{t}"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }
 
@@ -277,7 +351,17 @@ fn openfast_end_to_end() {
     std::fs::write(&mp, m).unwrap();
     let out = d.join("c");
     let o = campaign(
-        &["run", "--matrix", mp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--engine", "openfast", "--jobs", "1"],
+        &[
+            "run",
+            "--matrix",
+            mp.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--engine",
+            "openfast",
+            "--jobs",
+            "1",
+        ],
         "ok",
     );
     let t = text(&o);

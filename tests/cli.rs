@@ -164,7 +164,14 @@ fn every_command_has_its_own_help() {
         ("run", &["--config", "--out-dir"][..]),
         (
             "replay",
-            &["--input", "--config", "--feedback", "--dt-s", "--out", "--plot"][..],
+            &[
+                "--input",
+                "--config",
+                "--feedback",
+                "--dt-s",
+                "--out",
+                "--plot",
+            ][..],
         ),
         ("tune", &["--config"][..]),
         (
@@ -184,7 +191,10 @@ fn every_command_has_its_own_help() {
             "track",
             &["--command", "--config", "--iebp-from-s", "--out", "--plot"][..],
         ),
-        ("faults", &["--command", "--config", "--blade", "--t-on-s"][..]),
+        (
+            "faults",
+            &["--command", "--config", "--blade", "--t-on-s"][..],
+        ),
     ] {
         let out = run_ok(bin().args([cmd, "--help"]));
         assert!(out.contains(&format!("hydropitch {cmd}")), "{out}");
@@ -204,9 +214,15 @@ fn usage_fails(args: &[&str], needle: &str) {
     let o = bin().args(args).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success(), "{args:?} succeeded");
-    assert!(err.contains(needle), "{args:?}: `{needle}` not in stderr:\n{err}");
+    assert!(
+        err.contains(needle),
+        "{args:?}: `{needle}` not in stderr:\n{err}"
+    );
     assert!(o.stdout.is_empty(), "{args:?} printed to stdout");
-    assert!(!err.contains("panicked") && !err.contains("backtrace"), "{err}");
+    assert!(
+        !err.contains("panicked") && !err.contains("backtrace"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -224,14 +240,25 @@ fn a_repeated_flag_is_an_error_not_an_override() {
 #[test]
 fn values_are_typed_and_checked_before_anything_runs() {
     usage_fails(&["faults", "--command", "x.csv", "--blade", "4"], "--blade");
-    usage_fails(&["faults", "--command", "x.csv", "--blade", "2.5"], "--blade");
+    usage_fails(
+        &["faults", "--command", "x.csv", "--blade", "2.5"],
+        "--blade",
+    );
     usage_fails(&["step", "--to-deg", "nan", "--out", "x.csv"], "--to-deg");
     usage_fails(
         &["step", "--to-deg", "5", "--sample-s", "0", "--out", "x.csv"],
         "--sample-s",
     );
     usage_fails(
-        &["replay", "--input", "x.csv", "--out", "y.csv", "--feedback", "both"],
+        &[
+            "replay",
+            "--input",
+            "x.csv",
+            "--out",
+            "y.csv",
+            "--feedback",
+            "both",
+        ],
         "--feedback",
     );
     usage_fails(&["step", "--out", "x.csv"], "--to-deg");

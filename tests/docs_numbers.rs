@@ -53,7 +53,10 @@ fn step_table_is_what_the_step_command_prints() {
     for (row, json) in [
         ("default, no anti-windup", r#"{}"#),
         ("default, anti-windup", r#"{"anti_windup": true}"#),
-        ("paper-gains, no anti-windup", r#"{"preset": "paper-gains"}"#),
+        (
+            "paper-gains, no anti-windup",
+            r#"{"preset": "paper-gains"}"#,
+        ),
         (
             "paper-gains, anti-windup",
             r#"{"preset": "paper-gains", "anti_windup": true}"#,

@@ -52,13 +52,27 @@ fn stuck_negative_spool_on_blade_three_sends_it_to_fine_pitch_through_discon() {
     assert_eq!(faulty.rows.len(), trace.len());
     // The detector (on by default) raises one alarm: aviFAIL = 1 on one call within 0.1 s of
     // the onset, with a message naming blade 3, VSL and the time; every other call is clean.
-    let flagged: Vec<usize> = (0..faulty.rows.len()).filter(|&i| faulty.rows[i].avi_fail != 0).collect();
+    let flagged: Vec<usize> = (0..faulty.rows.len())
+        .filter(|&i| faulty.rows[i].avi_fail != 0)
+        .collect();
     assert_eq!(flagged.len(), 1, "{:?}", faulty.messages);
     let alarm = &faulty.rows[flagged[0]];
     assert_eq!(alarm.avi_fail, 1);
-    assert!(alarm.time_s >= T_ON && alarm.time_s <= T_ON + 0.1, "alarm at {}", alarm.time_s);
-    let msg = &faulty.messages.iter().find(|m| m.0 == flagged[0]).unwrap().2;
-    assert!(msg.contains("fault detected: blade 3 VSL at t = 400."), "{msg}");
+    assert!(
+        alarm.time_s >= T_ON && alarm.time_s <= T_ON + 0.1,
+        "alarm at {}",
+        alarm.time_s
+    );
+    let msg = &faulty
+        .messages
+        .iter()
+        .find(|m| m.0 == flagged[0])
+        .unwrap()
+        .2;
+    assert!(
+        msg.contains("fault detected: blade 3 VSL at t = 400."),
+        "{msg}"
+    );
     assert!(free.rows.iter().all(|r| r.avi_fail == 0));
 
     // Record 44 (blade 3's pitch as returned to the host) runs to the 0° stop after the onset;
@@ -103,11 +117,19 @@ fn stuck_negative_spool_on_blade_three_sends_it_to_fine_pitch_through_discon() {
         // The detector's channels: no alarm before the onset, VSL (bit 2) on blade 3 after
         // the alarm, with the seized position estimated; blades 1–2 stay clear.
         let alarmed = t >= alarm.time_s - 1e-6;
-        assert_eq!(r[c("Alarm3")], if alarmed { 1.0 } else { 0.0 }, "Alarm3 at {t}");
+        assert_eq!(
+            r[c("Alarm3")],
+            if alarmed { 1.0 } else { 0.0 },
+            "Alarm3 at {t}"
+        );
         assert_eq!(r[c("FaultClass3")], if alarmed { 2.0 } else { 0.0 });
         assert_eq!(r[c("Alarm1")] + r[c("Alarm2")], 0.0);
         if alarmed {
-            assert!((r[c("EstXvs3")] + 0.005).abs() < 3e-4, "EstXvs3 = {}", r[c("EstXvs3")]);
+            assert!(
+                (r[c("EstXvs3")] + 0.005).abs() < 3e-4,
+                "EstXvs3 = {}",
+                r[c("EstXvs3")]
+            );
         }
         if t <= T_ON {
             assert_eq!(r[cf3], 0.0, "Fault3 at {t}");

@@ -208,7 +208,12 @@ fn the_table_7_comparison_in_the_docs_is_what_the_faults_command_prints() {
         let row: Vec<&str> = text
             .lines()
             .filter(|l| l.starts_with('|'))
-            .map(|l| l.trim_matches('|').split('|').map(str::trim).collect::<Vec<_>>())
+            .map(|l| {
+                l.trim_matches('|')
+                    .split('|')
+                    .map(str::trim)
+                    .collect::<Vec<_>>()
+            })
             .find(|cells| cells[0] == label || cells[0].starts_with(&format!("{label} (")))
             .unwrap_or_else(|| panic!("docs/faults.md: no Table 7 row for {label}"));
         let (quoted, unit) = common::doc_number(row[1]);

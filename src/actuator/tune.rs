@@ -114,7 +114,8 @@ pub fn omega_zeta_p(p: &PlantParams, beta_rad: f64) -> (f64, f64) {
 /// Critical P gain and period at β (M_A = 0): bisection on k for the oscillatory abscissa
 /// crossing zero. Returns (∞, NaN) if no instability is found below 1e12.
 pub fn critical_gain(p: &PlantParams, error: PiError, beta_rad: f64) -> (f64, f64) {
-    let stable = |k: f64| oscillatory_abscissa(&closed_loop_matrix(p, error, beta_rad, 0.0, k)).0 < 0.0;
+    let stable =
+        |k: f64| oscillatory_abscissa(&closed_loop_matrix(p, error, beta_rad, 0.0, k)).0 < 0.0;
     let mut hi = 1.0;
     while stable(hi) {
         hi *= 2.0;

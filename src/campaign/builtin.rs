@@ -16,7 +16,9 @@ pub const MEASURED_COST_S_PER_SIM_S: f64 = 0.01;
 impl Builtin {
     pub fn new(m: &MatrixFile) -> Result<Builtin, String> {
         Ok(Builtin {
-            cost: m.builtin_cost_s_per_sim_s.unwrap_or(MEASURED_COST_S_PER_SIM_S),
+            cost: m
+                .builtin_cost_s_per_sim_s
+                .unwrap_or(MEASURED_COST_S_PER_SIM_S),
         })
     }
 }
@@ -29,9 +31,15 @@ impl Engine for Builtin {
         self.cost
     }
     fn prepare(&self) -> Result<(), String> {
-        Err("the built-in engine needs `hydropitch simulate`, which this build does not have yet".into())
+        Err(
+            "the built-in engine needs `hydropitch simulate`, which this build does not have yet"
+                .into(),
+        )
     }
     fn run(&self, _case: &Case, _dir: &Path) -> Result<CaseOutputs, String> {
-        Err("the built-in engine needs `hydropitch simulate`, which this build does not have yet".into())
+        Err(
+            "the built-in engine needs `hydropitch simulate`, which this build does not have yet"
+                .into(),
+        )
     }
 }

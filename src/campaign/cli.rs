@@ -211,7 +211,11 @@ fn write_summary(m: &Matrix, out: &Path, engine: &str) -> Result<summary::Summar
         s.rows.len(),
         m.cases.len(),
         out.join("summary.csv").display(),
-        if figs.is_empty() { "none".to_string() } else { figs.join(", ") }
+        if figs.is_empty() {
+            "none".to_string()
+        } else {
+            figs.join(", ")
+        }
     );
     Ok(s)
 }
@@ -271,7 +275,10 @@ fn collect(c: &Common) -> Result<(), Fail> {
     let m = load(&c.matrix)?;
     let out = abs(&need_out(c, "collect")?);
     if !out.is_dir() {
-        return Err(Fail::Input(format!("no campaign folder '{}'", out.display())));
+        return Err(Fail::Input(format!(
+            "no campaign folder '{}'",
+            out.display()
+        )));
     }
     let s = write_summary(&m, &out, c.engine.name())?;
     if !s.missing.is_empty() {

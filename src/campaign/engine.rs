@@ -42,7 +42,9 @@ pub trait Engine: Sync {
 }
 
 /// Which engine the command line asked for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
+)]
 pub enum EngineKind {
     Builtin,
     Openfast,

@@ -206,7 +206,10 @@ fn bars(
                 let (m, s) = g.get(col);
                 let Some(m) = m else { continue };
                 let x0 = i as f64 + 0.1 + k as f64 * w;
-                rects.push(Rectangle::new([(x0, 0.0), (x0 + w * 0.9, m)], colour.filled()));
+                rects.push(Rectangle::new(
+                    [(x0, 0.0), (x0 + w * 0.9, m)],
+                    colour.filled(),
+                ));
                 if let Some(s) = s {
                     let xc = x0 + w * 0.45;
                     whiskers.push(PathElement::new(
@@ -219,7 +222,9 @@ fn bars(
                 .draw_series(rects)
                 .map_err(|e| err(&e))?
                 .label(*legend)
-                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled()));
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled())
+                });
             chart.draw_series(whiskers).map_err(|e| err(&e))?;
         }
         chart

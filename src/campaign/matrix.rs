@@ -380,9 +380,7 @@ fn expand(m: &MatrixFile) -> Result<Vec<Case>, KeyErr> {
         if !lc.wind_mps.is_finite() || lc.wind_mps <= 0.0 {
             return Err((key("wind_mps"), format!("{}: must be > 0 m/s", lc.wind_mps)));
         }
-        let row = TABLE6
-            .iter()
-            .find(|r| (r.0 - lc.wind_mps).abs() < 1e-9);
+        let row = TABLE6.iter().find(|r| (r.0 - lc.wind_mps).abs() < 1e-9);
         let hs = lc.hs_m.or(row.map(|r| r.1));
         let tp = lc.tp_s.or(row.map(|r| r.2));
         for (k, v) in [("hs_m", hs), ("tp_s", tp)] {
@@ -409,8 +407,8 @@ fn expand(m: &MatrixFile) -> Result<Vec<Case>, KeyErr> {
             };
             obj.entry("blade").or_insert(m.blade.into());
             obj.entry("t_on_s").or_insert(m.t_fault_s.into());
-            let e: FaultEntry =
-                serde_path_to_error::deserialize(serde_json::Value::Object(obj)).map_err(|e| {
+            let e: FaultEntry = serde_path_to_error::deserialize(serde_json::Value::Object(obj))
+                .map_err(|e| {
                     let p = e.path().to_string();
                     (format!("{key}.{p}"), e.into_inner().to_string())
                 })?;
@@ -466,7 +464,10 @@ fn expand(m: &MatrixFile) -> Result<Vec<Case>, KeyErr> {
             }
         };
         if faults.iter().any(|f| f.0 == name) {
-            return Err((key, format!("\"{name}\": the same fault name appears twice")));
+            return Err((
+                key,
+                format!("\"{name}\": the same fault name appears twice"),
+            ));
         }
         // The DLL's own validation, on the base config with these faults.
         let cfg = case_config(&m.config, &entries, m.t_fault_s);
@@ -525,7 +526,10 @@ fn expand(m: &MatrixFile) -> Result<Vec<Case>, KeyErr> {
         if cases[..i].iter().any(|d| d.id == c.id) {
             return Err((
                 "load_cases".into(),
-                format!("two cases share the id `{}`: load cases or fault names repeat", c.id),
+                format!(
+                    "two cases share the id `{}`: load cases or fault names repeat",
+                    c.id
+                ),
             ));
         }
     }
@@ -620,10 +624,12 @@ mod tests {
 
     #[test]
     fn custom_fault_specs_take_matrix_defaults() {
-        let x = m(r#"{"load_cases": [{"wind_mps": 15}], "seeds": 1, "faults": ["none",
+        let x = m(
+            r#"{"load_cases": [{"wind_mps": 15}], "seeds": 1, "faults": ["none",
             {"kind": "VEF", "friction_mps2": 100},
             {"name": "stuck1", "kind": "VSL", "spool_m": "hold", "blade": 1, "t_on_s": 150},
-            [{"kind": "VCS", "blade": 1}, {"kind": "VCS", "blade": 2}]]}"#)
+            [{"kind": "VCS", "blade": 1}, {"kind": "VCS", "blade": 2}]]}"#,
+        )
         .unwrap();
         let f: Vec<&str> = x.cases.iter().map(|c| c.fault.as_str()).collect();
         assert_eq!(f, ["none", "VEF_100", "stuck1", "VCS+VCS"]);
@@ -638,14 +644,22 @@ mod tests {
     #[test]
     fn unknown_fault_kind_and_name_are_named() {
         let e = m(r#"{"faults": ["none", "VXX"]}"#).unwrap_err().to_string();
-        assert!(e.contains("m.json") && e.contains("faults[1]") && e.contains("VXX"), "{e}");
-        let e = m(r#"{"faults": [{"kind": "VZZ"}]}"#).unwrap_err().to_string();
+        assert!(
+            e.contains("m.json") && e.contains("faults[1]") && e.contains("VXX"),
+            "{e}"
+        );
+        let e = m(r#"{"faults": [{"kind": "VZZ"}]}"#)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("faults[0].kind") && e.contains("VZZ"), "{e}");
         // Magnitude out of the DLL's range: its own message, naming the fault.
         let e = m(r#"{"faults": [{"kind": "VEF", "friction_mps2": 1e9}]}"#)
             .unwrap_err()
             .to_string();
-        assert!(e.contains("faults[0]") && e.contains("friction_mps2"), "{e}");
+        assert!(
+            e.contains("faults[0]") && e.contains("friction_mps2"),
+            "{e}"
+        );
         let e = m(r#"{"duration_s": 50}"#).unwrap_err().to_string();
         assert!(e.contains("t_fault_s"), "{e}");
         let e = m(r#"{"seeds": [1, 1]}"#).unwrap_err().to_string();

@@ -196,10 +196,9 @@ impl OpenFast {
             .clone()
             .or_else(|| std::env::var_os("HYDROPITCH_OPENFAST").map(PathBuf::from))
             .ok_or("the openfast engine needs `openfast.executable` in the matrix or env HYDROPITCH_OPENFAST")?;
-        let fst = c
-            .template_fst
-            .clone()
-            .ok_or("the openfast engine needs `openfast.template_fst` (the template deck's .fst)")?;
+        let fst = c.template_fst.clone().ok_or(
+            "the openfast engine needs `openfast.template_fst` (the template deck's .fst)",
+        )?;
         let library = c
             .library
             .clone()
@@ -220,7 +219,8 @@ impl OpenFast {
     }
 
     fn read(p: &Path) -> Result<String, String> {
-        std::fs::read_to_string(p).map_err(|e| format!("deck file '{}': cannot read: {e}", p.display()))
+        std::fs::read_to_string(p)
+            .map_err(|e| format!("deck file '{}': cannot read: {e}", p.display()))
     }
 
     /// The module files of the template deck: (keyword, module, absolute path, needed).
@@ -296,14 +296,24 @@ impl OpenFast {
                     "ServoDyn" => {
                         t = set_keyword(&t, "PCMode", "5", &what)?;
                         t = set_keyword(&t, "VSContrl", "5", &what)?;
-                        t = set_keyword(&t, "DLL_FileName", &quoted(&self.library.to_string_lossy()), &what)?;
+                        t = set_keyword(
+                            &t,
+                            "DLL_FileName",
+                            &quoted(&self.library.to_string_lossy()),
+                            &what,
+                        )?;
                         t = set_keyword(&t, "DLL_InFile", &quoted(&cfg.to_string_lossy()), &what)?;
                         t = set_keyword(&t, "Ptch_Cntrl", "1", &what)?;
                     }
                     "InflowWind" => {
                         if case.turbulence == Turbulence::None {
                             t = set_keyword(&t, "WindType", "1", &what)?;
-                            t = set_keyword(&t, "HWindSpeed", &format!("{}", case.wind_mps), &what)?;
+                            t = set_keyword(
+                                &t,
+                                "HWindSpeed",
+                                &format!("{}", case.wind_mps),
+                                &what,
+                            )?;
                         } else {
                             let d = self.bts_dir.as_ref().ok_or_else(|| {
                                 "turbulent wind needs `openfast.bts_dir`, a folder of TurbSim .bts files".to_string()
@@ -316,7 +326,12 @@ impl OpenFast {
                                 ));
                             }
                             t = set_keyword(&t, "WindType", "3", &what)?;
-                            t = set_keyword(&t, "FileName_BTS", &quoted(&b.to_string_lossy()), &what)?;
+                            t = set_keyword(
+                                &t,
+                                "FileName_BTS",
+                                &quoted(&b.to_string_lossy()),
+                                &what,
+                            )?;
                         }
                     }
                     _ => {}
@@ -330,8 +345,16 @@ impl OpenFast {
                     }
                     t = set_keyword(&t, "WaveSeed(1)", &format!("{}", case.seed), &what)?;
                     if let Ok((_, w)) = keyword_value(&t, "WaveTMax", &what) {
-                        if w.parse::<f64>().map(|w| w < case.duration_s).unwrap_or(false) {
-                            t = set_keyword(&t, "WaveTMax", &format!("{}", case.duration_s), &what)?;
+                        if w.parse::<f64>()
+                            .map(|w| w < case.duration_s)
+                            .unwrap_or(false)
+                        {
+                            t = set_keyword(
+                                &t,
+                                "WaveTMax",
+                                &format!("{}", case.duration_s),
+                                &what,
+                            )?;
                         }
                     }
                 }
@@ -401,10 +424,16 @@ impl Engine for OpenFast {
     }
     fn prepare(&self) -> Result<(), String> {
         if !self.exe.is_file() {
-            return Err(format!("OpenFAST executable '{}' does not exist", self.exe.display()));
+            return Err(format!(
+                "OpenFAST executable '{}' does not exist",
+                self.exe.display()
+            ));
         }
         if !self.library.is_file() {
-            return Err(format!("library '{}' does not exist", self.library.display()));
+            return Err(format!(
+                "library '{}' does not exist",
+                self.library.display()
+            ));
         }
         let text = Self::read(&self.fst)?;
         for (key, _, p, needed) in self.modules(&text)? {
@@ -421,7 +450,8 @@ impl Engine for OpenFast {
     fn run(&self, case: &Case, dir: &Path) -> Result<CaseOutputs, String> {
         // The case config, with the DLL's log in the case folder.
         let mut cfg = case.config.clone();
-        cfg["log"]["path"] = serde_json::Value::String(dir.join(DLL_LOG).to_string_lossy().into_owned());
+        cfg["log"]["path"] =
+            serde_json::Value::String(dir.join(DLL_LOG).to_string_lossy().into_owned());
         std::fs::write(
             dir.join(super::runner::CONFIG_FILE),
             serde_json::to_string_pretty(&cfg).expect("config serialises"),
@@ -433,7 +463,8 @@ impl Engine for OpenFast {
         }
         let root = fst.with_extension("");
         let log = root.with_extension("log");
-        let logf = std::fs::File::create(&log).map_err(|e| format!("cannot create '{}': {e}", log.display()))?;
+        let logf = std::fs::File::create(&log)
+            .map_err(|e| format!("cannot create '{}': {e}", log.display()))?;
         let status = Command::new(&self.exe)
             .arg(&fst)
             .current_dir(dir)
@@ -485,11 +516,16 @@ mod tests {
         let e = keyword_value(T, "DT", "f.fst").unwrap_err();
         assert!(e.contains("f.fst") && e.contains("`DT`"), "{e}");
         let t = set_keyword(T, "TMax", "3600", "f").unwrap();
-        assert!(t.contains("          3600   TMax            - Total run time (s)\n"), "{t}");
+        assert!(
+            t.contains("          3600   TMax            - Total run time (s)\n"),
+            "{t}"
+        );
         let t = set_keyword(&t, "EDFile", "\"ed.dat\"", "f").unwrap();
         assert!(t.contains("\"ed.dat\"    EDFile  - file\n"), "{t}");
         assert_eq!(t.lines().count(), T.lines().count());
         let twice = format!("{T}  5  TMax - again\n");
-        assert!(keyword_value(&twice, "TMax", "f").unwrap_err().contains("2 times"));
+        assert!(keyword_value(&twice, "TMax", "f")
+            .unwrap_err()
+            .contains("2 times"));
     }
 }

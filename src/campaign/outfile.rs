@@ -20,7 +20,11 @@ impl OutFile {
         let mut lines = text.lines().enumerate();
         let names: Vec<String> = loop {
             match lines.next() {
-                None => return Err(format!("{what}: no channel row (a line starting with `Time`)")),
+                None => {
+                    return Err(format!(
+                        "{what}: no channel row (a line starting with `Time`)"
+                    ))
+                }
                 Some((_, l)) => {
                     let t: Vec<&str> = l.split_whitespace().collect();
                     if t.first() == Some(&"Time") {
@@ -181,7 +185,9 @@ mod tests {
         let o = OutFile::parse(OUT, "x.out").unwrap();
         let e = o.check_complete(2.0, 0.01, &[], "x.out").unwrap_err();
         assert!(e.contains("ends at 1 s"), "{e}");
-        let e = o.check_complete(1.0, 0.01, &["GenPwr"], "x.out").unwrap_err();
+        let e = o
+            .check_complete(1.0, 0.01, &["GenPwr"], "x.out")
+            .unwrap_err();
         assert!(e.contains("GenPwr"), "{e}");
         let e = OutFile::parse(&OUT.replace("12.2", "NaN"), "x.out").unwrap_err();
         assert!(e.contains("RotSpeed"), "{e}");

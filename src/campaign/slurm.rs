@@ -29,7 +29,12 @@ fn header(s: &mut String, c: &SlurmConfig, name: &str, log: &Path, time_min: u64
     writeln!(s, "#SBATCH --job-name={name}").unwrap();
     writeln!(s, "#SBATCH --output={}", log.display()).unwrap();
     writeln!(s, "#SBATCH --ntasks=1").unwrap();
-    writeln!(s, "#SBATCH --cpus-per-task={}", c.cpus_per_task.unwrap_or(1)).unwrap();
+    writeln!(
+        s,
+        "#SBATCH --cpus-per-task={}",
+        c.cpus_per_task.unwrap_or(1)
+    )
+    .unwrap();
     writeln!(s, "#SBATCH --mem={}M", c.mem_mb.unwrap_or(1000)).unwrap();
     writeln!(s, "#SBATCH --time={time_min}").unwrap();
     if let Some(p) = &c.partition {
@@ -70,10 +75,20 @@ pub fn write_scripts(
         .unwrap_or_else(|| "campaign".into());
     let list: Vec<String> = indices.iter().map(|i| i.to_string()).collect();
     let mut a = String::new();
-    header(&mut a, c, &format!("hp-{base}"), &dir.join("logs/case-%a.log"), time_min);
+    header(
+        &mut a,
+        c,
+        &format!("hp-{base}"),
+        &dir.join("logs/case-%a.log"),
+        time_min,
+    );
     let limit = c.max_parallel.map(|n| format!("%{n}")).unwrap_or_default();
     writeln!(a, "#SBATCH --array={}{limit}", list.join(",")).unwrap();
-    writeln!(a, "# One task per case; case i is the i-th (0-based) case of the matrix.").unwrap();
+    writeln!(
+        a,
+        "# One task per case; case i is the i-th (0-based) case of the matrix."
+    )
+    .unwrap();
     writeln!(a, "set -euo pipefail").unwrap();
     writeln!(
         a,
@@ -85,7 +100,13 @@ pub fn write_scripts(
     )
     .unwrap();
     let mut k = String::new();
-    header(&mut k, c, &format!("hp-{base}-collect"), &dir.join("logs/collect.log"), 30);
+    header(
+        &mut k,
+        c,
+        &format!("hp-{base}-collect"),
+        &dir.join("logs/collect.log"),
+        30,
+    );
     writeln!(k, "set -euo pipefail").unwrap();
     writeln!(
         k,

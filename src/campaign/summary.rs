@@ -118,8 +118,7 @@ pub fn collect(m: &Matrix, out: &Path, engine: &str) -> Summary {
             no_reference.push(c.id.clone());
         }
         let b = (c.blade - 1) as usize;
-        let mut v: Vec<(String, Option<f64>)> =
-            vec![("e_iebp".into(), r.metrics.e_iebp_rad2s[b])];
+        let mut v: Vec<(String, Option<f64>)> = vec![("e_iebp".into(), r.metrics.e_iebp_rad2s[b])];
         for ch in &nrms {
             let x = rms_of(r, ch);
             let f = reference.and_then(|f| rms_of(f, ch));
@@ -469,18 +468,27 @@ mod tests {
             let s = c.seed as f64;
             let faulty = !c.is_fault_free();
             let mut x = CaseMetrics {
-                e_iebp_rad2s: [Some(0.0), Some(0.0), Some(if faulty { 2.0 * s } else { 0.1 })],
+                e_iebp_rad2s: [
+                    Some(0.0),
+                    Some(0.0),
+                    Some(if faulty { 2.0 * s } else { 0.1 }),
+                ],
                 ..Default::default()
             };
-            x.rms.insert("RotSpeed".into(), if faulty { 11.0 } else { 12.0 });
+            x.rms
+                .insert("RotSpeed".into(), if faulty { 11.0 } else { 12.0 });
             x.rms.insert("GenPwr".into(), 5000.0);
-            x.rms.insert("RotThrust".into(), if faulty { 800.0 * s } else { 400.0 * s });
+            x.rms.insert(
+                "RotThrust".into(),
+                if faulty { 800.0 * s } else { 400.0 * s },
+            );
             // Root flap moments: fault-free 10, 11, 12 (mean 11); faulty blade 3 at 33.
             for (b, v) in [(1, 10.0), (2, 11.0), (3, if faulty { 33.0 } else { 12.0 })] {
                 x.rms.insert(format!("RootMyc{b}"), v);
             }
             for ch in ["RotSpeed", "GenPwr", "RotThrust"] {
-                x.max_abs.insert(ch.into(), if faulty { 3.0 * s } else { 1.0 + s });
+                x.max_abs
+                    .insert(ch.into(), if faulty { 3.0 * s } else { 1.0 + s });
             }
             x
         });
@@ -493,7 +501,10 @@ mod tests {
         assert_eq!(f1.get("e_iebp"), Some(2.0));
         // eq 24: (11 - 33) / 11 = -2.
         assert_eq!(f1.get("bri_RootMyc"), Some(-2.0));
-        assert_eq!(row("lc1-17mps-none-s2").get("bri_RootMyc"), Some((11.0 - 12.0) / 11.0));
+        assert_eq!(
+            row("lc1-17mps-none-s2").get("bri_RootMyc"),
+            Some((11.0 - 12.0) / 11.0)
+        );
         // Only flap moments for all three blades: no torsion or edge column.
         assert!(!s.columns.iter().any(|c| c == "bri_RootMzc"));
         let g = s.groups();
@@ -505,12 +516,18 @@ mod tests {
         assert!((nem.unwrap() - 1.8).abs() < 1e-12);
         assert!((sd.unwrap() - 4.5f64.sqrt() / 2.5).abs() < 1e-12);
         // A missing fault-free case empties the normalised values of its seed, never guesses.
-        std::fs::remove_file(case_dir(&out, m.case("lc1-17mps-none-s2").unwrap()).join(RESULT_FILE))
-            .unwrap();
+        std::fs::remove_file(
+            case_dir(&out, m.case("lc1-17mps-none-s2").unwrap()).join(RESULT_FILE),
+        )
+        .unwrap();
         let s = collect(&m, &out, "test");
         assert_eq!(s.missing, ["lc1-17mps-none-s2"]);
         assert_eq!(s.no_reference, ["lc1-17mps-VSL--s2"]);
-        let r2 = s.rows.iter().find(|r| r.result.case.id == "lc1-17mps-VSL--s2").unwrap();
+        let r2 = s
+            .rows
+            .iter()
+            .find(|r| r.result.case.id == "lc1-17mps-VSL--s2")
+            .unwrap();
         assert_eq!(r2.get("nrms_RotSpeed"), None);
         assert!(s.csv().lines().all(|l| !l.contains("NaN")));
         let _ = std::fs::remove_dir_all(&out);

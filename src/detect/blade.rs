@@ -173,7 +173,15 @@ impl BladeDetector {
         None
     }
 
-    fn accumulate(&mut self, s: &Settings, v: &ValveDesign, step: &SpoolStep, m: f64, h: f64, u_end: f64) {
+    fn accumulate(
+        &mut self,
+        s: &Settings,
+        v: &ValveDesign,
+        step: &SpoolStep,
+        m: f64,
+        h: f64,
+        u_end: f64,
+    ) {
         let w = &mut self.window;
         w.free = step.free(w.free);
         let f = w.free[0];

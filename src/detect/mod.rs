@@ -118,7 +118,11 @@ impl DetectorConfig {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(ConfigError::new(format!("detector.{k}"), v, "must be finite and > 0"))
+                Err(ConfigError::new(
+                    format!("detector.{k}"),
+                    v,
+                    "must be finite and > 0",
+                ))
             }
         };
         pos("cusum_drift_sigma", self.cusum_drift_sigma)?;

@@ -124,7 +124,10 @@ impl Sensors {
         let mut ch = [[Channel::default(); 4]; 3];
         if cfg.noise {
             let spec = [
-                (cfg.pitch_noise_deg.to_radians(), cfg.pitch_bias_deg.to_radians()),
+                (
+                    cfg.pitch_noise_deg.to_radians(),
+                    cfg.pitch_bias_deg.to_radians(),
+                ),
                 (cfg.spool_noise_m, cfg.spool_bias_m),
                 (cfg.pressure_noise_bar * 1e5, cfg.pressure_bias_bar * 1e5),
                 (cfg.pressure_noise_bar * 1e5, cfg.pressure_bias_bar * 1e5),
@@ -148,7 +151,14 @@ impl Sensors {
     }
 
     /// (β, x_vs, p_A, p_B) as the sensors of blade `b` read them.
-    pub fn measure(&mut self, b: usize, beta_rad: f64, x_vs_m: f64, p_a_pa: f64, p_b_pa: f64) -> [f64; 4] {
+    pub fn measure(
+        &mut self,
+        b: usize,
+        beta_rad: f64,
+        x_vs_m: f64,
+        p_a_pa: f64,
+        p_b_pa: f64,
+    ) -> [f64; 4] {
         [
             self.read(b, 0, beta_rad),
             self.read(b, 1, x_vs_m),
@@ -161,7 +171,12 @@ impl Sensors {
 /// The valve voltage the pitch controller sends (V): the PI of eq 11 on the actuator's angle
 /// and integrator, saturated. This is the controller's own output, not a fault-side value:
 /// under VCS the solenoid gets 0 V, but the controller still sends this.
-pub fn sent_voltage(p: &HydraulicParams, beta_rad: f64, pi_integral: f64, beta_cmd_rad: f64) -> f64 {
+pub fn sent_voltage(
+    p: &HydraulicParams,
+    beta_rad: f64,
+    pi_integral: f64,
+    beta_cmd_rad: f64,
+) -> f64 {
     let e = p.pi_error_of(beta_rad, beta_cmd_rad);
     (p.pi.kp * (e + pi_integral / p.pi.ti_s)).clamp(-p.u_max_v, p.u_max_v)
 }
@@ -192,7 +207,12 @@ pub struct Monitor {
 }
 
 impl Monitor {
-    pub fn new(cfg: &DetectorConfig, p: &HydraulicParams, plant: &HydraulicPlant, command_rad: [f64; 3]) -> Self {
+    pub fn new(
+        cfg: &DetectorConfig,
+        p: &HydraulicParams,
+        plant: &HydraulicPlant,
+        command_rad: [f64; 3],
+    ) -> Self {
         let mut m = Monitor {
             sensors: Sensors::new(&cfg.sensors, cfg.seed),
             detector: Detector::new(cfg, valve_design(p), 0.0125),
@@ -205,13 +225,19 @@ impl Monitor {
     }
 
     /// The plant has reached its time under `held_cmd_rad`: read the sensors, run the detector.
-    pub fn observe(&mut self, plant: &HydraulicPlant, held_cmd_rad: [f64; 3]) -> [Option<super::Alarm>; 3] {
+    pub fn observe(
+        &mut self,
+        plant: &HydraulicPlant,
+        held_cmd_rad: [f64; 3],
+    ) -> [Option<super::Alarm>; 3] {
         let p = &plant.params;
         let mut r = [BladeReading::default(); 3];
         for (b, rb) in r.iter_mut().enumerate() {
             let s = &plant.bank.blades[b];
             let u_end = sent_voltage(p, s.beta_rad, s.pi_integral, held_cmd_rad[b]);
-            let [beta, x, pa, pb] = self.sensors.measure(b, s.beta_rad, s.x_vs_m, s.p_a_pa, s.p_b_pa);
+            let [beta, x, pa, pb] = self
+                .sensors
+                .measure(b, s.beta_rad, s.x_vs_m, s.p_a_pa, s.p_b_pa);
             *rb = BladeReading::new(held_cmd_rad[b], self.u_start_v[b], u_end, beta, x, pa, pb);
         }
         let dt = plant.time_s - self.last_time_s;
@@ -226,7 +252,12 @@ impl Monitor {
     /// The controller has issued `command_rad` at the plant's current time.
     pub fn command_issued(&mut self, plant: &HydraulicPlant, command_rad: [f64; 3]) {
         let p = &plant.params;
-        for ((u, s), &c) in self.u_start_v.iter_mut().zip(&plant.bank.blades).zip(&command_rad) {
+        for ((u, s), &c) in self
+            .u_start_v
+            .iter_mut()
+            .zip(&plant.bank.blades)
+            .zip(&command_rad)
+        {
             *u = sent_voltage(p, s.beta_rad, s.pi_integral, c);
         }
     }

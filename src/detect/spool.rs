@@ -43,8 +43,14 @@ impl SpoolStep {
             for i in 0..n {
                 let t = i as f64 * h;
                 let k1 = f(t, s);
-                let k2 = f(t + 0.5 * h, [s[0] + 0.5 * h * k1[0], s[1] + 0.5 * h * k1[1]]);
-                let k3 = f(t + 0.5 * h, [s[0] + 0.5 * h * k2[0], s[1] + 0.5 * h * k2[1]]);
+                let k2 = f(
+                    t + 0.5 * h,
+                    [s[0] + 0.5 * h * k1[0], s[1] + 0.5 * h * k1[1]],
+                );
+                let k3 = f(
+                    t + 0.5 * h,
+                    [s[0] + 0.5 * h * k2[0], s[1] + 0.5 * h * k2[1]],
+                );
                 let k4 = f(t + h, [s[0] + h * k3[0], s[1] + h * k3[1]]);
                 s[0] += h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]);
                 s[1] += h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]);
@@ -64,8 +70,10 @@ impl SpoolStep {
     /// One interval: the new state from `s` under the voltage ramp u0 → u1, with the hard stop.
     #[inline]
     pub fn apply(&self, s: [f64; 2], u0: f64, u1: f64, x_max: f64) -> [f64; 2] {
-        let mut x = self.phi[0][0] * s[0] + self.phi[0][1] * s[1] + self.g0[0] * u0 + self.g1[0] * u1;
-        let mut v = self.phi[1][0] * s[0] + self.phi[1][1] * s[1] + self.g0[1] * u0 + self.g1[1] * u1;
+        let mut x =
+            self.phi[0][0] * s[0] + self.phi[0][1] * s[1] + self.g0[0] * u0 + self.g1[0] * u1;
+        let mut v =
+            self.phi[1][0] * s[0] + self.phi[1][1] * s[1] + self.g0[1] * u0 + self.g1[1] * u1;
         if x.abs() > x_max {
             x = x_max.copysign(x);
             v = 0.0;

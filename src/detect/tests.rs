@@ -23,7 +23,9 @@ fn setup(faults_json: &str) -> (Box<HydraulicParams>, FaultSet) {
         .unwrap()
         .resolve(f)
         .unwrap();
-    let ActuatorSetup::Hydraulic(p) = r.actuator else { panic!() };
+    let ActuatorSetup::Hydraulic(p) = r.actuator else {
+        panic!()
+    };
     (p, r.faults)
 }
 
@@ -46,7 +48,14 @@ pub(super) fn run(faults_json: &str, cfg: &DetectorConfig, t0: f64, t1: f64) -> 
         .filter(|c| c.t_s >= t0 - 1e-9 && c.t_s <= t1 + 1e-9)
         .collect();
     let c0 = cmds[0];
-    let mut plant = HydraulicPlant::new(p.clone(), faults, None, c0.t_s, [c0.beta_cmd_rad; 3], [c0.m_a_nm; 3]);
+    let mut plant = HydraulicPlant::new(
+        p.clone(),
+        faults,
+        None,
+        c0.t_s,
+        [c0.beta_cmd_rad; 3],
+        [c0.m_a_nm; 3],
+    );
     let mut mon = Monitor::new(cfg, &p, &plant, [c0.beta_cmd_rad; 3]);
     let mut alarms = [None; 3];
     let mut sq = [0.0; 3];
@@ -69,7 +78,11 @@ pub(super) fn run(faults_json: &str, cfg: &DetectorConfig, t0: f64, t1: f64) -> 
     Run {
         alarms,
         estimates: [d[0].estimates, d[1].estimates, d[2].estimates],
-        max_fraction: [d[0].max_stat_fraction, d[1].max_stat_fraction, d[2].max_stat_fraction],
+        max_fraction: [
+            d[0].max_stat_fraction,
+            d[1].max_stat_fraction,
+            d[2].max_stat_fraction,
+        ],
         crossed_s: [d[0].crossed_s, d[1].crossed_s, d[2].crossed_s],
         residual_rms_m: [(sq[0] / n).sqrt(), (sq[1] / n).sqrt(), (sq[2] / n).sqrt()],
     }
@@ -88,17 +101,44 @@ fn fault(blade: usize, preset: &str, t_on: f64) -> String {
 
 /// Run `preset` on `blade` (1–3) from `t_on − 10 s` to `t_on + after`; the alarm must be on that
 /// blade only, with `class`, within `limit_s`. Returns the delay and the estimates.
-fn check(blade: usize, preset: &str, t_on: f64, class: FaultClassBits, limit_s: f64, after: f64, seed: u64) -> (f64, Estimates) {
-    let r = run(&fault(blade, preset, t_on), &cfg_seed(seed), t_on - 10.0, t_on + after);
+fn check(
+    blade: usize,
+    preset: &str,
+    t_on: f64,
+    class: FaultClassBits,
+    limit_s: f64,
+    after: f64,
+    seed: u64,
+) -> (f64, Estimates) {
+    let r = run(
+        &fault(blade, preset, t_on),
+        &cfg_seed(seed),
+        t_on - 10.0,
+        t_on + after,
+    );
     for b in 0..3 {
         if b + 1 != blade {
-            assert!(r.alarms[b].is_none(), "{preset} on blade {blade}: false alarm on blade {} {:?}", b + 1, r.alarms[b]);
+            assert!(
+                r.alarms[b].is_none(),
+                "{preset} on blade {blade}: false alarm on blade {} {:?}",
+                b + 1,
+                r.alarms[b]
+            );
         }
     }
-    let a = r.alarms[blade - 1].unwrap_or_else(|| panic!("{preset} at {t_on} s on blade {blade}: no alarm"));
+    let a = r.alarms[blade - 1]
+        .unwrap_or_else(|| panic!("{preset} at {t_on} s on blade {blade}: no alarm"));
     let delay = a.time_s - t_on;
-    assert_eq!(a.class, class, "{preset} at {t_on} s: class {} after {delay} s", a.class.name());
-    assert!(delay >= 0.0 && delay <= limit_s, "{preset} at {t_on} s: delay {delay} s > {limit_s} s");
+    assert_eq!(
+        a.class,
+        class,
+        "{preset} at {t_on} s: class {} after {delay} s",
+        a.class.name()
+    );
+    assert!(
+        delay >= 0.0 && delay <= limit_s,
+        "{preset} at {t_on} s: delay {delay} s > {limit_s} s"
+    );
     (delay, r.estimates[blade - 1])
 }
 
@@ -106,10 +146,21 @@ fn check(blade: usize, preset: &str, t_on: f64, class: FaultClassBits, limit_s: 
 fn reading_holds_the_seven_sensor_values_and_nothing_else() {
     // β_C, u at the start and end of the interval, β, x_vs, p_A, p_B: seven f64s, no room for
     // a fault list, a condition, a state reference or anything else.
-    assert_eq!(std::mem::size_of::<BladeReading>(), 7 * std::mem::size_of::<f64>());
+    assert_eq!(
+        std::mem::size_of::<BladeReading>(),
+        7 * std::mem::size_of::<f64>()
+    );
     let r = BladeReading::new(0.1, 1.0, 2.0, 0.11, 0.001, 9.0e6, 1.5e7);
     assert_eq!(
-        [r.beta_cmd_rad(), r.u_start_v(), r.u_end_v(), r.beta_meas_rad(), r.x_vs_meas_m(), r.p_a_meas_pa(), r.p_b_meas_pa()],
+        [
+            r.beta_cmd_rad(),
+            r.u_start_v(),
+            r.u_end_v(),
+            r.beta_meas_rad(),
+            r.x_vs_meas_m(),
+            r.p_a_meas_pa(),
+            r.p_b_meas_pa()
+        ],
         [0.1, 1.0, 2.0, 0.11, 0.001, 9.0e6, 1.5e7]
     );
 }
@@ -121,8 +172,22 @@ fn detector_core_sees_no_fault_or_plant_state() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/detect");
     for f in ["mod.rs", "blade.rs", "spool.rs", "reading.rs"] {
         let text = std::fs::read_to_string(dir.join(f)).unwrap();
-        let code: String = text.lines().filter(|l| !l.trim_start().starts_with("//")).collect::<Vec<_>>().join("\n");
-        for banned in ["crate::faults", "FaultSet", "ValveCondition", "SpoolLock", "BladeState", "HydraulicPlant", "HydraulicBank", "fault_codes", "pi_integral"] {
+        let code: String = text
+            .lines()
+            .filter(|l| !l.trim_start().starts_with("//"))
+            .collect::<Vec<_>>()
+            .join("\n");
+        for banned in [
+            "crate::faults",
+            "FaultSet",
+            "ValveCondition",
+            "SpoolLock",
+            "BladeState",
+            "HydraulicPlant",
+            "HydraulicBank",
+            "fault_codes",
+            "pi_integral",
+        ] {
             assert!(!code.contains(banned), "src/detect/{f} uses `{banned}`");
         }
     }
@@ -135,7 +200,12 @@ fn nominal_spool_matches_the_healthy_valve_to_far_below_the_model_error_floor() 
     let r = run("[]", &quiet, 60.0, 160.0);
     for b in 0..3 {
         assert!(r.alarms[b].is_none());
-        assert!(r.residual_rms_m[b] < 0.1 * quiet.model_error_m, "blade {}: {} m", b + 1, r.residual_rms_m[b]);
+        assert!(
+            r.residual_rms_m[b] < 0.1 * quiet.model_error_m,
+            "blade {}: {} m",
+            b + 1,
+            r.residual_rms_m[b]
+        );
     }
 }
 
@@ -146,9 +216,18 @@ fn fault_free_with_noise_stays_below_half_the_threshold() {
         let r = run("[]", &cfg_seed(seed), 0.0, 150.0);
         for b in 0..3 {
             assert!(r.alarms[b].is_none(), "seed {seed} blade {}", b + 1);
-            assert!(r.max_fraction[b] < 0.5, "seed {seed} blade {}: {}", b + 1, r.max_fraction[b]);
+            assert!(
+                r.max_fraction[b] < 0.5,
+                "seed {seed} blade {}: {}",
+                b + 1,
+                r.max_fraction[b]
+            );
             // Residual ≈ the LVDT noise (0.2 mm): the model adds nothing visible.
-            assert!((r.residual_rms_m[b] / 2.0e-4 - 1.0).abs() < 0.05, "{}", r.residual_rms_m[b]);
+            assert!(
+                (r.residual_rms_m[b] / 2.0e-4 - 1.0).abs() < 0.05,
+                "{}",
+                r.residual_rms_m[b]
+            );
         }
     }
 }
@@ -157,7 +236,12 @@ fn fault_free_with_noise_stays_below_half_the_threshold() {
 fn seized_spool_is_found_within_eight_calls_with_its_position() {
     // Onsets where the seized position differs from where the spool was (at 211.7 s VSL+
     // seizes it close to where it already is; see docs/detection.md for that case).
-    for (preset, x, t_on) in [("VSL+", 0.005, 100.0), ("VSL-", -0.005, 100.0), ("VSL+", 0.005, 300.1), ("VSL-", -0.005, 211.7)] {
+    for (preset, x, t_on) in [
+        ("VSL+", 0.005, 100.0),
+        ("VSL-", -0.005, 100.0),
+        ("VSL+", 0.005, 300.1),
+        ("VSL-", -0.005, 211.7),
+    ] {
         let (_, e) = check(3, preset, t_on, FaultClassBits::VSL, 0.1, 1.0, 1);
         assert!((e.spool_m - x).abs() < 2.0e-4, "{preset}: {} m", e.spool_m);
     }
@@ -185,7 +269,11 @@ fn wrong_voltage_gain_is_found_within_a_second_with_its_gain() {
     for t_on in [211.7, 403.9] {
         for (preset, k) in [("VWV-M1", 5.0e-4), ("VWV-M2", 3.0e-4), ("VWV-M3", 2.3e-4)] {
             let (_, e) = check(3, preset, t_on, FaultClassBits::VWV, 1.0, 1.5, 2);
-            assert!((e.k_u_m_per_v / k - 1.0).abs() < 0.05, "{preset}: {} m/V", e.k_u_m_per_v);
+            assert!(
+                (e.k_u_m_per_v / k - 1.0).abs() < 0.05,
+                "{preset}: {} m/V",
+                e.k_u_m_per_v
+            );
         }
     }
 }
@@ -195,7 +283,11 @@ fn excessive_friction_is_found_within_six_seconds_with_its_level() {
     for t_on in [100.0, 211.7] {
         for (preset, f) in [("VEF-M1", 45.0), ("VEF-M2", 155.0), ("VEF-M3", 260.0)] {
             let (_, e) = check(3, preset, t_on, FaultClassBits::VEF, 6.0, 6.5, 3);
-            assert!((e.friction_mps2 / f - 1.0).abs() < 0.35, "{preset}: {} m/s²", e.friction_mps2);
+            assert!(
+                (e.friction_mps2 / f - 1.0).abs() < 0.35,
+                "{preset}: {} m/s²",
+                e.friction_mps2
+            );
         }
     }
 }
@@ -218,9 +310,14 @@ fn explore() {
     println!("noise-free fault-free: {r:?}");
     for seed in 1..=1 {
         let r = run("[]", &cfg_seed(seed), 0.0, 500.0);
-        println!("seed {seed} fault-free: {:?} {:?}", r.max_fraction, r.residual_rms_m);
+        println!(
+            "seed {seed} fault-free: {:?} {:?}",
+            r.max_fraction, r.residual_rms_m
+        );
     }
-    for preset in ["VSL+", "VSL-", "VCS", "VWV-M1", "VWV-M2", "VWV-M3", "VEF-M1", "VEF-M2", "VEF-M3"] {
+    for preset in [
+        "VSL+", "VSL-", "VCS", "VWV-M1", "VWV-M2", "VWV-M3", "VEF-M1", "VEF-M2", "VEF-M3",
+    ] {
         for t_on in [100.0, 137.3, 211.7, 300.1, 403.9] {
             for seed in 1..=1 {
                 let f = format!("[{{\"blade\": 3, \"preset\": \"{preset}\", \"t_on_s\": {t_on}}}]");

@@ -298,7 +298,11 @@ impl FaultSet {
                         }
                     }
                     let missing = |k: &str, what: &str| {
-                        ConfigError::new(key(k), "(missing)", format!("a {} fault needs {what}", kind.name()))
+                        ConfigError::new(
+                            key(k),
+                            "(missing)",
+                            format!("a {} fault needs {what}", kind.name()),
+                        )
                     };
                     let spec = match kind {
                         FaultKind::Vef => Spec::Friction(
@@ -318,14 +322,16 @@ impl FaultSet {
                 }
             };
             // 2. One validation of the magnitude, whichever way it was given.
-            let effect = spec.validate(limits).map_err(|(k, value, reason)| match preset {
-                Some(name) => ConfigError::new(
-                    key("preset"),
-                    format!("\"{name}\""),
-                    format!("the preset's {k} = {value}: {reason}"),
-                ),
-                None => ConfigError::new(key(k), value, reason),
-            })?;
+            let effect = spec
+                .validate(limits)
+                .map_err(|(k, value, reason)| match preset {
+                    Some(name) => ConfigError::new(
+                        key("preset"),
+                        format!("\"{name}\""),
+                        format!("the preset's {k} = {value}: {reason}"),
+                    ),
+                    None => ConfigError::new(key(k), value, reason),
+                })?;
             let f = Fault {
                 blade: (e.blade - 1) as usize,
                 effect,

@@ -140,7 +140,9 @@ pub fn hydraulic_setup(
 
 /// A file of `docs/`.
 pub fn doc(name: &str) -> String {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs").join(name);
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("docs")
+        .join(name);
     std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
