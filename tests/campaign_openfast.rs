@@ -4,6 +4,8 @@
 //! stand-in executable (a shell script that writes OpenFAST-style text output). The run with
 //! the real OpenFAST is `openfast_end_to_end` below, when an executable is named.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -74,11 +76,16 @@ fn matrix(dir: &Path, fst: &Path, extra: &str) -> PathBuf {
     p
 }
 
+/// `hydropitch campaign ...` with our cdylib named as the DLL the decks load (`cargo test`
+/// builds only the rlib, so the library beside the executable may not exist).
 fn campaign(args: &[&str], mode: &str) -> Output {
+    static LIB: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    let lib = LIB.get_or_init(common::cdylib);
     Command::new(exe())
         .arg("campaign")
         .args(args)
         .env("FAKE_MODE", mode)
+        .env("HYDROPITCH_LIBRARY", lib)
         .output()
         .unwrap()
 }
@@ -310,6 +317,31 @@ fn missing_deck_file_and_unknown_fault_are_clear() {
         "{t}"
     );
     assert!(!d.join("c/summary.csv").exists());
+    // A DLL that does not exist is refused before any case runs, naming the key and the path.
+    let m = matrix(
+        &d,
+        &template(),
+        r#", "library": "/nonexistent/libhydropitch.so""#,
+    );
+    let o = campaign(
+        &[
+            "run",
+            "--matrix",
+            m.to_str().unwrap(),
+            "--out",
+            d.join("c2").to_str().unwrap(),
+            "--engine",
+            "openfast",
+        ],
+        "ok",
+    );
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("openfast.library") && t.contains("/nonexistent/libhydropitch.so"),
+        "{t}"
+    );
+    assert!(!d.join("c2/cases").exists(), "{t}");
     // Unknown fault kind in the matrix.
     let bad = d.join("bad.json");
     std::fs::write(

@@ -204,6 +204,12 @@ impl OpenFast {
             .clone()
             .or_else(default_library)
             .ok_or("cannot find libhydropitch beside the executable: set `openfast.library` or env HYDROPITCH_LIBRARY")?;
+        if !library.is_file() {
+            return Err(format!(
+                "openfast.library '{}': no such file (the DLL every case deck loads)",
+                library.display()
+            ));
+        }
         Ok(OpenFast {
             exe: abs(&exe),
             fst: abs(&fst),
