@@ -5,7 +5,7 @@
 //! thread's CPU time (on a shared machine wall time also counts the waits for a core), median
 //! of 5 runs. Run with `cargo bench --bench discon`. Not a test: nothing is asserted.
 //!
-//! `cargo bench --bench discon -- profile CASE [DT]` (CASE = a|b|c|d) runs one case only,
+//! `cargo bench --bench discon -- profile CASE [DT]` (CASE = a|b|c|d|e|f) runs one case only,
 //! for `valgrind --tool=callgrind --toggle-collect='*steady*'` (docs/performance.md): the
 //! steady calls only, 4000 of them.
 
@@ -88,6 +88,7 @@ fn main() {
         ("c", "(b) with logging", format!(r#"{{"log": {{"path": "{}"}}}}"#, log.display())),
         ("d", "(b) with VEF-M3 + VSL- active", r#"{"faults": [{"blade": 3, "preset": "VEF-M3", "t_on_s": 1}, {"blade": 2, "preset": "VSL-", "t_on_s": 20}], "log": {"enabled": false}}"#.to_string()),
         ("e", "(b) with bs32-adaptive at its default tolerances", r#"{"actuator": {"hydraulic": {"integrator": "bs32-adaptive"}}, "log": {"enabled": false}}"#.to_string()),
+        ("f", "(b) with the fault detector off", r#"{"detector": {"enabled": false}, "log": {"enabled": false}}"#.to_string()),
     ];
     let args: Vec<String> = std::env::args().skip(1).collect();
     if let Some(i) = args.iter().position(|a| a == "profile") {
@@ -96,7 +97,7 @@ fn main() {
             .get(i + 2)
             .and_then(|s| s.parse().ok())
             .unwrap_or(0.0125);
-        let (_, label, json) = cases.iter().find(|c| c.0 == which).expect("case a|b|c|d|e");
+        let (_, label, json) = cases.iter().find(|c| c.0 == which).expect("case a|b|c|d|e|f");
         let cfg = config(&dir, "profile", json);
         let ns = per_call_ns(&cfg, "profile", dt, 4000, 1);
         println!("profile {which} ({label}), DT {dt} s: {ns:.0} ns/call");
@@ -120,6 +121,11 @@ fn main() {
             ns["c"] / ns["b"],
             ns["d"] / ns["b"],
             ns["e"] / ns["b"]
+        );
+        // The fault detector (on by default) against the same hydraulic run without it.
+        println!(
+            "detector cost: b/f = {:.3} (target <= 1.20)",
+            ns["b"] / ns["f"]
         );
     }
     println!();

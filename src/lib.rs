@@ -26,14 +26,17 @@ pub mod analysis;
 pub mod campaign;
 pub mod config;
 pub mod controller;
+pub mod detect;
 pub mod error;
 pub mod faults;
 pub mod ffi;
 pub mod harness;
 pub mod integrate;
 pub mod log;
+pub mod outfile;
 pub mod plot;
 pub mod session;
+pub mod sim;
 pub mod swap;
 
 /// Library version, as reported in the first-call message and in log headers.

@@ -6,7 +6,7 @@
 //! Owns pure functions of (parameters, per-step inputs, mode, state). It must not change modes,
 //! step time or allocate: event handling lives in `integrate`.
 
-use super::params::{HydraulicParams, PiError};
+use super::params::{HydraulicParams, PiError, PlantParams};
 
 /// Index of each component in the state vector.
 pub const IX_X: usize = 0;
@@ -39,7 +39,7 @@ pub struct StepInput {
 impl StepInput {
     /// Inputs for one interval (x_p(β_C) filled in from `beta_cmd_rad`).
     pub fn new(
-        p: &HydraulicParams,
+        p: &PlantParams,
         beta_cmd_rad: f64,
         m_a_nm: f64,
         friction_mps2: f64,
@@ -63,7 +63,7 @@ impl StepInput {
 /// [`HydraulicParams::pi_error_of`] bit for bit.
 #[inline]
 fn pi_error(p: &HydraulicParams, inp: &StepInput, beta_rad: f64, x_p_m: f64) -> f64 {
-    match p.pi_error {
+    match p.pi.error {
         PiError::PistonM => x_p_m - inp.x_p_cmd_m,
         PiError::PitchRad => inp.beta_cmd_rad - beta_rad,
     }
@@ -119,7 +119,7 @@ pub fn flows(p: &HydraulicParams, branch: i8, x_vs_m: f64, p_a_pa: f64, p_b_pa: 
 /// PI output before and after the ±u_max saturation (V).
 #[inline]
 pub fn pi_voltage(p: &HydraulicParams, inp: &StepInput, y: &Y) -> (f64, f64, f64) {
-    let x_p = match p.pi_error {
+    let x_p = match p.pi.error {
         PiError::PistonM => p.x_p_m(y[IX_BETA]),
         PiError::PitchRad => 0.0,
     };
@@ -129,7 +129,7 @@ pub fn pi_voltage(p: &HydraulicParams, inp: &StepInput, y: &Y) -> (f64, f64, f64
 #[inline]
 fn pi_voltage_with(p: &HydraulicParams, inp: &StepInput, y: &Y, x_p_m: f64) -> (f64, f64, f64) {
     let e = pi_error(p, inp, y[IX_BETA], x_p_m);
-    let u = p.kp * (e + y[IX_Z] / p.ti_s);
+    let u = p.pi.kp * (e + y[IX_Z] / p.pi.ti_s);
     (e, u, u.clamp(-p.u_max_v, p.u_max_v))
 }
 
@@ -209,7 +209,7 @@ pub fn deriv(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> Y {
     dy[IX_PB] = dpb;
 
     // PI integrator (eq 11), optional conditional integration.
-    let windup = p.anti_windup && u_unsat.abs() > p.u_max_v && e * u_unsat > 0.0;
+    let windup = p.pi.anti_windup && u_unsat.abs() > p.u_max_v && e * u_unsat > 0.0;
     dy[IX_Z] = if windup { 0.0 } else { e };
     dy
 }
@@ -218,7 +218,7 @@ pub fn deriv(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> Y {
 /// (F·dx_p/dβ + M_A = 0) and a small symmetric spool oscillation about null adds no net oil
 /// to the chambers: (√(p_S−p_A) − √(p_A−p_R))/A_A + (√(p_S−p_B) − √(p_B−p_R))/A_B = 0.
 /// With M_A = 0 and A_A = A_B this is the classical p_A = p_B = (p_S + p_R)/2.
-pub fn null_pressures(p: &HydraulicParams, beta_rad: f64, m_a_nm: f64) -> (f64, f64) {
+pub fn null_pressures(p: &PlantParams, beta_rad: f64, m_a_nm: f64) -> (f64, f64) {
     let f0 = -m_a_nm / p.dx_p_dbeta_m(beta_rad);
     let d = p.sqrt_reg_pa;
     let pa_of = |pb: f64| (f0 + pb * p.a_b_m2) / p.a_a_m2;
@@ -248,7 +248,7 @@ pub fn null_pressures(p: &HydraulicParams, beta_rad: f64, m_a_nm: f64) -> (f64, 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::actuator::HydraulicConfig;
+    use crate::config::HydraulicConfig;
 
     #[test]
     fn signed_root_is_odd_smooth_and_exact_outside_the_band() {
