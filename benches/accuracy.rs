@@ -5,7 +5,8 @@
 //! Not a test: nothing is asserted here (tests/integrator_accuracy.rs holds the default to
 //! its claims on a shorter run).
 
-use hydropitch::actuator::{HydraulicConfig, HydraulicParams, IntegratorKind};
+use hydropitch::actuator::{HydraulicParams, IntegratorKind};
+use hydropitch::config::HydraulicConfig;
 use hydropitch::faults::FaultSet;
 use hydropitch::harness::accuracy::{self, Run, REFERENCE_STEP_S};
 use hydropitch::harness::{read_commands, CommandRow};

@@ -97,7 +97,10 @@ fn main() {
             .get(i + 2)
             .and_then(|s| s.parse().ok())
             .unwrap_or(0.0125);
-        let (_, label, json) = cases.iter().find(|c| c.0 == which).expect("case a|b|c|d|e|f");
+        let (_, label, json) = cases
+            .iter()
+            .find(|c| c.0 == which)
+            .expect("case a|b|c|d|e|f");
         let cfg = config(&dir, "profile", json);
         let ns = per_call_ns(&cfg, "profile", dt, 4000, 1);
         println!("profile {which} ({label}), DT {dt} s: {ns:.0} ns/call");

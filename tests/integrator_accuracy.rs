@@ -4,7 +4,8 @@
 
 mod common;
 
-use hydropitch::actuator::{HydraulicConfig, IntegratorKind};
+use hydropitch::actuator::IntegratorKind;
+use hydropitch::config::HydraulicConfig;
 use hydropitch::faults::FaultSet;
 use hydropitch::harness::accuracy::{self, REFERENCE_STEP_S};
 

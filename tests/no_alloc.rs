@@ -106,7 +106,7 @@ fn a_step_does_not_allocate() {
         let (n, warned) = steady_state_allocations(tag, &json);
         assert_eq!(n, 0, "{tag}: {n} allocations in 1990 steady-state calls");
         // Only the detector's alarms (one per faulty blade) return a message here.
-        let expected = if tag == "hydraulic-faults" { 2 } else { 0 };
+        let expected = if tag.ends_with("faults") { 2 } else { 0 };
         assert_eq!(warned, expected, "{tag}: {warned} calls with aviFAIL = 1");
     }
 }
