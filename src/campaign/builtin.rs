@@ -31,7 +31,9 @@ impl Builtin {
             ));
         }
         Ok(Builtin {
-            cost: m.builtin_cost_s_per_sim_s.unwrap_or(MEASURED_COST_S_PER_SIM_S),
+            cost: m
+                .builtin_cost_s_per_sim_s
+                .unwrap_or(MEASURED_COST_S_PER_SIM_S),
             every: ((dt / SIM_DT_S).round() as usize).max(1),
         })
     }
@@ -41,12 +43,24 @@ impl Builtin {
 pub fn wind(case: &Case) -> (Wind, String) {
     let p = RotorParams::NREL5MW;
     let class = match case.turbulence {
-        Class::None => return (Wind::Steady(case.wind_mps), format!("steady {} m/s", case.wind_mps)),
+        Class::None => {
+            return (
+                Wind::Steady(case.wind_mps),
+                format!("steady {} m/s", case.wind_mps),
+            )
+        }
         Class::A => TurbulenceClass::A,
         Class::B => TurbulenceClass::B,
         Class::C => TurbulenceClass::C,
     };
-    let t = Turbulence::generate(case.wind_mps, class, case.seed, case.duration_s, p.hub_height_m, p.radius_m);
+    let t = Turbulence::generate(
+        case.wind_mps,
+        class,
+        case.seed,
+        case.duration_s,
+        p.hub_height_m,
+        p.radius_m,
+    );
     let d = format!(
         "IEC 61400-1 NTM class {} (Kaimal), mean {} m/s, sigma1 {:.3} m/s, seed {}",
         case.turbulence.name(),
@@ -70,7 +84,8 @@ impl Engine for Builtin {
         cfg["log"]["enabled"] = serde_json::Value::Bool(false);
         let cfg_path = dir.join(super::runner::CONFIG_FILE);
         let text = serde_json::to_string_pretty(&cfg).expect("config serialises");
-        std::fs::write(&cfg_path, &text).map_err(|e| format!("cannot write '{}': {e}", cfg_path.display()))?;
+        std::fs::write(&cfg_path, &text)
+            .map_err(|e| format!("cannot write '{}': {e}", cfg_path.display()))?;
         let resolved = Config::from_json(&text, &cfg_path)
             .and_then(|c| c.resolve(&cfg_path))
             .map_err(|e| e.to_string())?;
