@@ -33,11 +33,27 @@ fn small_matrix_runs_and_an_interrupted_run_resumes_to_the_same_summary() {
     // Uninterrupted reference run on two workers.
     let a = d.join("a");
     let t = run_local(&m, &a, 2);
-    assert!(t.contains("12 cases: 12 run now, 0 finished earlier"), "{t}");
+    assert!(
+        t.contains("12 cases: 12 run now, 0 finished earlier"),
+        "{t}"
+    );
     let csv = Csv::read(&a.join("summary.csv"));
     assert_eq!(csv.rows.len(), 12);
-    for c in ["case", "wind_mps", "fault", "seed", "e_iebp", "nrms_RotSpeed", "nrms_GenPwr", "nrms_RotThrust"] {
-        assert!(csv.head.iter().any(|h| h == c), "column {c} missing: {:?}", csv.head);
+    for c in [
+        "case",
+        "wind_mps",
+        "fault",
+        "seed",
+        "e_iebp",
+        "nrms_RotSpeed",
+        "nrms_GenPwr",
+        "nrms_RotThrust",
+    ] {
+        assert!(
+            csv.head.iter().any(|h| h == c),
+            "column {c} missing: {:?}",
+            csv.head
+        );
     }
     // Fault-free cases normalise to exactly 1; every case's .out is in the folder.
     assert_eq!(csv.get("lc1-14mps-none-s1", "nrms_GenPwr"), 1.0);
@@ -45,7 +61,12 @@ fn small_matrix_runs_and_an_interrupted_run_resumes_to_the_same_summary() {
         let dir = a.join("cases").join(&r[0]);
         assert!(dir.join(format!("{}.out", r[0])).is_file(), "{}", r[0]);
     }
-    for f in ["summary.md", "summary_by_fault.csv", "fig10-e_iebp.svg", "fig14-nrms-rotor.svg"] {
+    for f in [
+        "summary.md",
+        "summary_by_fault.csv",
+        "fig10-e_iebp.svg",
+        "fig14-nrms-rotor.svg",
+    ] {
         assert!(a.join(f).is_file(), "{f}");
     }
 
@@ -63,7 +84,10 @@ fn small_matrix_runs_and_an_interrupted_run_resumes_to_the_same_summary() {
     let t0 = Instant::now();
     while finished_cases(&b).len() < 5 {
         assert!(t0.elapsed() < Duration::from_secs(600), "no progress");
-        assert!(child.try_wait().unwrap().is_none(), "finished before it was killed");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "finished before it was killed"
+        );
         std::thread::sleep(Duration::from_millis(50));
     }
     child.kill().unwrap();
@@ -72,7 +96,11 @@ fn small_matrix_runs_and_an_interrupted_run_resumes_to_the_same_summary() {
     assert!(before.len() >= 5 && before.len() < 12, "{before:?}");
     // The case it was running is unfinished: a folder without result.json.
     let folders = std::fs::read_dir(b.join("cases")).unwrap().count();
-    assert!(folders > before.len(), "{folders} folders, {} finished", before.len());
+    assert!(
+        folders > before.len(),
+        "{folders} folders, {} finished",
+        before.len()
+    );
     assert!(!b.join("summary.csv").exists());
 
     let t = run_local(&m, &b, 2);
@@ -97,7 +125,10 @@ fn small_matrix_runs_and_an_interrupted_run_resumes_to_the_same_summary() {
     );
     // A third run skips everything.
     let t = run_local(&m, &b, 2);
-    assert!(t.contains("12 cases: 0 run now, 12 finished earlier (skipped)"), "{t}");
+    assert!(
+        t.contains("12 cases: 0 run now, 12 finished earlier (skipped)"),
+        "{t}"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }
 

@@ -41,7 +41,10 @@ fn sinfo_ok(conf: Option<&Path>) -> bool {
 
 fn cluster() -> Result<Cluster, String> {
     if sinfo_ok(None) {
-        return Ok(Cluster { dir: None, conf: None });
+        return Ok(Cluster {
+            dir: None,
+            conf: None,
+        });
     }
     if !Path::new("/usr/sbin/slurmctld").exists() || !Path::new("/usr/sbin/munged").exists() {
         return Err("SLURM is not installed (Debian: apt-get install slurm-wlm munge)".into());
@@ -120,7 +123,10 @@ fn slurm_job_array_gives_the_local_summary() {
     assert!(o.status.success(), "{t}");
     assert!(t.contains("12 of 12 cases"), "{t}");
     let script = std::fs::read_to_string(out.join("slurm/array.sh")).unwrap();
-    assert!(script.contains("#SBATCH --array=0,1,2,3,4,5,6,7,8,9,10,11\n"), "{script}");
+    assert!(
+        script.contains("#SBATCH --array=0,1,2,3,4,5,6,7,8,9,10,11\n"),
+        "{script}"
+    );
     assert!(script.contains("#SBATCH --cpus-per-task=1"), "{script}");
     let jobs = std::fs::read_to_string(out.join("slurm/jobs.txt")).unwrap();
     let collect = jobs
@@ -137,7 +143,10 @@ fn slurm_job_array_gives_the_local_summary() {
     assert!(!out.join("unfinished.txt").exists());
     // Every case ran in its own folder as its own array task.
     for i in 0..12 {
-        assert!(out.join(format!("slurm/logs/case-{i}.log")).is_file(), "task {i}");
+        assert!(
+            out.join(format!("slurm/logs/case-{i}.log")).is_file(),
+            "task {i}"
+        );
     }
     // Submitting again finds everything finished: no array, only the collect job.
     let mut c = Command::new(exe());
@@ -150,9 +159,16 @@ fn slurm_job_array_gives_the_local_summary() {
     }
     let o = c.output().unwrap();
     let t = text(&o);
-    assert!(o.status.success() && t.contains("array job - (0 of 12 cases; 12 finished earlier)"), "{t}");
+    assert!(
+        o.status.success() && t.contains("array job - (0 of 12 cases; 12 finished earlier)"),
+        "{t}"
+    );
     let jobs = std::fs::read_to_string(out.join("slurm/jobs.txt")).unwrap();
-    let again = jobs.lines().find_map(|l| l.strip_prefix("collect ")).unwrap().to_string();
+    let again = jobs
+        .lines()
+        .find_map(|l| l.strip_prefix("collect "))
+        .unwrap()
+        .to_string();
     wait_for(&again, cl.conf.as_deref());
     assert_eq!(std::fs::read_to_string(out.join("summary.csv")).unwrap(), l);
     drop(cl);
