@@ -139,8 +139,11 @@ pub struct OpenFastConfig {
     /// Our library (default: `libhydropitch.so` beside the running `hydropitch`, or env
     /// `HYDROPITCH_LIBRARY`).
     pub library: Option<PathBuf>,
-    /// Folder with one TurbSim `.bts` per turbulent case, named by [`bts_name`].
+    /// Folder with one TurbSim `.bts` per turbulent case, named by [`bts_name`] (with
+    /// `turbsim`: where the generated boxes go; default `<out>/wind/`).
     pub bts_dir: Option<PathBuf>,
+    /// Generate the turbulent boxes with TurbSim from a template input file.
+    pub turbsim: Option<TurbSimConfig>,
     /// Extra keyword values per input file: `{"ElastoDyn": {"BlPitch(1)": "12"}, "fst": {..}}`.
     /// Files are named by the `.fst` keyword that points to them without `File`
     /// (`ElastoDyn` = `EDFile`, `InflowWind`, `ServoDyn`, `HydroDyn`, `SeaState`, `AeroDyn`)
@@ -148,6 +151,20 @@ pub struct OpenFastConfig {
     pub overrides: std::collections::BTreeMap<String, std::collections::BTreeMap<String, String>>,
     /// CPU seconds per simulated second, for `plan`'s estimate (default 3).
     pub cost_s_per_sim_s: Option<f64>,
+}
+
+/// `openfast.turbsim`: make each turbulent case's `.bts` with a TurbSim executable.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TurbSimConfig {
+    /// The TurbSim executable (default: env `HYDROPITCH_TURBSIM`).
+    pub executable: Option<PathBuf>,
+    /// The template TurbSim input file (`.inp`, TurbSim v2 format); the per-box keys are set
+    /// from the case (see `campaign::turbsim`).
+    pub template_inp: Option<PathBuf>,
+    /// Extra keyword values for the `.inp` (`{"NumGrid_Z": "11"}`), written as given; not the
+    /// keys set per box.
+    pub overrides: std::collections::BTreeMap<String, String>,
 }
 
 /// The matrix file as written.

@@ -4,7 +4,8 @@
 //! `docs/campaign.md`.
 //!
 //! - [`matrix`]: the matrix file (every key optional, defaults = the paper's study) → cases;
-//! - [`engine`]: the one case interface both engines implement; [`builtin`], [`openfast`];
+//! - [`engine`]: the one case interface both engines implement; [`builtin`], [`openfast`]
+//!   (with [`turbsim`] making its turbulent wind boxes);
 //! - [`runner`]: case folders, the worker pool, "finished" = output complete and checked;
 //! - [`outfile`], [`metrics`]: reading a `.out`, per-case statistics after the fault time;
 //! - [`summary`], [`figures`]: eqs 22–24, expected maxima, spread over seeds, SVG bars;
@@ -21,6 +22,7 @@ pub mod outfile;
 pub mod runner;
 pub mod slurm;
 pub mod summary;
+pub mod turbsim;
 
 pub use engine::{CaseOutputs, Engine, EngineKind};
 pub use matrix::{Case, Matrix, MatrixError};

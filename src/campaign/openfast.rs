@@ -16,7 +16,9 @@
 //! - ServoDyn: `PCMode` = 5, `VSContrl` = 5, `DLL_FileName` = our library (absolute),
 //!   `DLL_InFile` = the case's JSON config (absolute), `Ptch_Cntrl` = 1;
 //! - InflowWind: `WindType` = 1 and `HWindSpeed` for steady wind, or `WindType` = 3 and
-//!   `FileName_BTS` = the case's `.bts` from `bts_dir` for turbulent wind;
+//!   `FileName_BTS` = the case's `.bts` for turbulent wind: from `bts_dir`, or made by TurbSim
+//!   from a template when `openfast.turbsim` is given ([`super::turbsim`]); either way
+//!   checked complete and long enough ([`super::turbsim::check_bts`]);
 //! - SeaState (or HydroDyn when the deck has no SeaState): `WaveHs`, `WaveTp`, `WaveSeed(1)` =
 //!   the case seed, `WaveTMax` raised to the duration when shorter;
 //! - any file named in `openfast.overrides`.
@@ -29,6 +31,7 @@ use std::process::Command;
 
 use super::engine::{CaseOutputs, Engine};
 use super::matrix::{bts_name, Case, OpenFastConfig, Turbulence};
+use super::turbsim::{check_bts, TurbSim};
 
 /// The value of a keyword line: (0-based line, value text without quotes).
 pub fn keyword_value(text: &str, key: &str, file: &str) -> Result<(usize, String), String> {
@@ -158,6 +161,8 @@ pub struct OpenFast {
     pub fst: PathBuf,
     pub library: PathBuf,
     pub bts_dir: Option<PathBuf>,
+    /// Makes the turbulent boxes (into `bts_dir`, default `<out>/wind/`) when given.
+    pub turbsim: Option<TurbSim>,
     pub overrides: std::collections::BTreeMap<String, std::collections::BTreeMap<String, String>>,
     pub cost: f64,
 }
@@ -215,6 +220,7 @@ impl OpenFast {
             fst: abs(&fst),
             library: abs(&library),
             bts_dir: c.bts_dir.as_deref().map(abs),
+            turbsim: c.turbsim.as_ref().map(TurbSim::new).transpose()?,
             overrides: c.overrides.clone(),
             cost: c.cost_s_per_sim_s.unwrap_or(3.0),
         })
@@ -247,6 +253,37 @@ impl OpenFast {
             v.push((key.to_string(), module.to_string(), p, needed));
         }
         Ok(v)
+    }
+
+    /// The turbulent case's `.bts`: made (or reused) by TurbSim when `turbsim` is given, in
+    /// `bts_dir` or else `<out>/wind/` (the case folder is `<out>/cases/<id>/`); otherwise
+    /// from `bts_dir`. Checked complete and long enough for the case.
+    pub fn wind_file(&self, case: &Case, case_dir: &Path) -> Result<PathBuf, String> {
+        if let Some(ts) = &self.turbsim {
+            let folder = match &self.bts_dir {
+                Some(d) => d.clone(),
+                None => case_dir
+                    .parent()
+                    .and_then(Path::parent)
+                    .map(|out| out.join("wind"))
+                    .ok_or_else(|| {
+                        format!("no campaign folder above '{}'", case_dir.display())
+                    })?,
+            };
+            return ts.ensure(case, &folder);
+        }
+        let d = self.bts_dir.as_ref().ok_or_else(|| {
+            "turbulent wind needs `openfast.bts_dir` (a folder of TurbSim .bts files) or `openfast.turbsim` (to make them)".to_string()
+        })?;
+        let b = d.join(bts_name(case));
+        if !b.is_file() {
+            return Err(format!(
+                "wind file '{}' does not exist (bts_dir holds one .bts per wind speed, class and seed)",
+                b.display()
+            ));
+        }
+        check_bts(&b, case.duration_s)?;
+        Ok(b)
     }
 
     /// Write the case's deck into `dir`; returns the case `.fst` and warnings.
@@ -321,16 +358,7 @@ impl OpenFast {
                                 &what,
                             )?;
                         } else {
-                            let d = self.bts_dir.as_ref().ok_or_else(|| {
-                                "turbulent wind needs `openfast.bts_dir`, a folder of TurbSim .bts files".to_string()
-                            })?;
-                            let b = d.join(bts_name(case));
-                            if !b.is_file() {
-                                return Err(format!(
-                                    "wind file '{}' does not exist (bts_dir holds one .bts per wind speed, class and seed)",
-                                    b.display()
-                                ));
-                            }
+                            let b = self.wind_file(case, dir)?;
                             t = set_keyword(&t, "WindType", "3", &what)?;
                             t = set_keyword(
                                 &t,
@@ -440,6 +468,9 @@ impl Engine for OpenFast {
                 "library '{}' does not exist",
                 self.library.display()
             ));
+        }
+        if let Some(ts) = &self.turbsim {
+            ts.prepare()?;
         }
         let text = Self::read(&self.fst)?;
         for (key, _, p, needed) in self.modules(&text)? {

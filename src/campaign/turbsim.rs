@@ -1,0 +1,561 @@
+//! TurbSim wind boxes for the OpenFAST engine (`openfast.turbsim`): for each distinct (wind
+//! speed, turbulence class, seed) the campaign needs, one binary full-field `.bts` made by a
+//! TurbSim executable from a template input file, generated once, checked, and placed
+//! atomically into the box folder, so that a rerun reuses it and an interrupted campaign never
+//! sees half a box.
+//!
+//! ## The input file of a box
+//! A copy of the template `.inp` (TurbSim v2 layout), edited with the same keyword-line
+//! functions as the OpenFAST files ([`super::openfast::set_keyword`]: value first, keyword
+//! second; the line count never changes, as TurbSim reads its input by position). First the
+//! matrix's `overrides`, then, per box: `RandSeed1` = the case seed, `URef` = the wind speed,
+//! `IECturbc` = the class letter, `IEC_WindType` = `"NTM"`, `UsableTime` = the case duration,
+//! `AnalysisTime` = `UsableTime + GridWidth/URef` and `WrADFF` = True (the `.bts` output).
+//! TurbSim writes `UsableTime + GridWidth/U_hub` seconds of non-periodic wind (TurbSim's own
+//! rule, quoted in its input file); InflowWind reads such a box starting half a grid width
+//! ahead of the rotor (at time t it uses the box at t + GridWidth/(2 U)), so the box covers
+//! the case with GridWidth/(2 U) to spare for points upwind of the tower. Quoted relative file
+//! names in the template are made absolute against the template's folder.
+//!
+//! ## Generating, checking, placing
+//! Under a per-box lock (a mutex per box for the worker threads of one process, and an
+//! exclusive `flock` on `<box folder>/.<name>.lock` for other processes, such as SLURM array
+//! tasks sharing the folder), a box is used when `<name>.bts` exists, passes [`check_bts`], and
+//! the `<name>.inp` beside it is byte for byte the input this case would write. A `.bts` with no
+//! `.inp` beside it is the user's own box and is used after the same check. Otherwise the stale
+//! box is removed and TurbSim runs in a fresh `.tmp-<name>-<pid>/` in the box folder; after exit
+//! status 0, a non-empty summary `<name>.sum` and a `.bts` that passes [`check_bts`] (size equal
+//! to what its header implies, grid as asked, long enough for the case), the summary, log and
+//! input are renamed into the folder and the `.bts` last. A failed run leaves its temporary
+//! folder (named in the error) until the next attempt; the other cases waiting for the same box
+//! in this run get the same error instead of running TurbSim again.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::{Arc, Mutex};
+
+use super::matrix::{bts_name, fmt_num, Case, TurbSimConfig, Turbulence};
+use super::openfast::{absolutise, keyword_value, quoted, set_keyword};
+
+/// The keys set per box (not allowed in `overrides`).
+pub const PER_BOX_KEYS: &[&str] = &[
+    "RandSeed1",
+    "URef",
+    "IECturbc",
+    "IEC_WindType",
+    "UsableTime",
+    "AnalysisTime",
+    "WrADFF",
+];
+
+/// The header of a TurbSim binary full-field file (TurbSim's `WrBinTURBSIM`: little-endian
+/// int16 ID, int32 NumGrid_Z, NumGrid_Y, tower points, time steps, float32 dz, dy, dt, hub
+/// mean speed, hub height, grid bottom, then slope and offset of u, v, w, an int32 description
+/// length and the description; then int16 u, v, w per grid point (y fastest) and tower point
+/// per time step).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BtsHeader {
+    /// 8 = periodic, 7 = not.
+    pub id: i16,
+    pub nz: u32,
+    pub ny: u32,
+    pub n_tower: u32,
+    pub nt: u32,
+    pub dz_m: f32,
+    pub dy_m: f32,
+    pub dt_s: f32,
+    pub u_hub_mps: f32,
+    pub hub_height_m: f32,
+    pub z_bottom_m: f32,
+    /// (slope, offset) of u, v, w: velocity = (int16 − offset) / slope.
+    pub scale: [(f32, f32); 3],
+    pub description: String,
+}
+
+const FIXED_HEADER: usize = 70;
+
+impl BtsHeader {
+    fn parse(b: &[u8], what: &str) -> Result<BtsHeader, String> {
+        if b.len() < FIXED_HEADER {
+            return Err(format!(
+                "'{what}': {} bytes, shorter than a TurbSim header",
+                b.len()
+            ));
+        }
+        let i16_at = |o: usize| i16::from_le_bytes([b[o], b[o + 1]]);
+        let i32_at = |o: usize| i32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]);
+        let f32_at = |o: usize| f32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]);
+        let id = i16_at(0);
+        if id != 7 && id != 8 {
+            return Err(format!(
+                "'{what}': file ID {id} is not a TurbSim full-field file (7 or 8)"
+            ));
+        }
+        let count = |o: usize, name: &str| -> Result<u32, String> {
+            u32::try_from(i32_at(o))
+                .map_err(|_| format!("'{what}': negative {name} {} in the header", i32_at(o)))
+        };
+        let f: Vec<f32> = (0..12).map(|k| f32_at(18 + 4 * k)).collect();
+        if f.iter().any(|x| !x.is_finite()) {
+            return Err(format!("'{what}': non-finite number in the header"));
+        }
+        let len = i32_at(66);
+        let len = usize::try_from(len)
+            .map_err(|_| format!("'{what}': negative description length {len}"))?;
+        let description = b
+            .get(FIXED_HEADER..FIXED_HEADER + len)
+            .map(|d| String::from_utf8_lossy(d).into_owned())
+            .ok_or_else(|| format!("'{what}': truncated in its header"))?;
+        Ok(BtsHeader {
+            id,
+            nz: count(2, "NumGrid_Z")?,
+            ny: count(6, "NumGrid_Y")?,
+            n_tower: count(10, "tower point count")?,
+            nt: count(14, "time-step count")?,
+            dz_m: f[0],
+            dy_m: f[1],
+            dt_s: f[2],
+            u_hub_mps: f[3],
+            hub_height_m: f[4],
+            z_bottom_m: f[5],
+            scale: [(f[6], f[7]), (f[8], f[9]), (f[10], f[11])],
+            description,
+        })
+    }
+
+    /// Read the header of `path` (only its first bytes).
+    pub fn read(path: &Path) -> Result<BtsHeader, String> {
+        use std::io::Read;
+        let what = path.display().to_string();
+        let mut f =
+            std::fs::File::open(path).map_err(|e| format!("'{what}': cannot open: {e}"))?;
+        let mut b = Vec::new();
+        f.by_ref()
+            .take(FIXED_HEADER as u64 + 4096)
+            .read_to_end(&mut b)
+            .map_err(|e| format!("'{what}': cannot read: {e}"))?;
+        BtsHeader::parse(&b, &what)
+    }
+
+    /// Bytes of the whole file as the header describes it.
+    pub fn file_bytes(&self) -> u64 {
+        let points = self.nz as u64 * self.ny as u64 + self.n_tower as u64;
+        FIXED_HEADER as u64 + self.description.len() as u64 + 6 * self.nt as u64 * points
+    }
+
+    pub fn periodic(&self) -> bool {
+        self.id == 8
+    }
+
+    /// Time span of the box (s): InflowWind's total time of a non-periodic box.
+    pub fn span_s(&self) -> f64 {
+        (self.nt.saturating_sub(1)) as f64 * self.dt_s as f64
+    }
+
+    /// The longest simulation a non-periodic box serves: InflowWind starts it half a grid
+    /// width ahead of the rotor.
+    pub fn serves_s(&self) -> f64 {
+        let half_width_m = 0.5 * (self.ny.saturating_sub(1)) as f64 * self.dy_m as f64;
+        self.span_s() - half_width_m / self.u_hub_mps as f64
+    }
+}
+
+/// A `.bts` is complete: its size is what its header implies, it has a positive grid, time
+/// step and hub speed, and (unless periodic) it covers `duration_s` of simulation.
+pub fn check_bts(path: &Path, duration_s: f64) -> Result<BtsHeader, String> {
+    let h = BtsHeader::read(path)?;
+    let what = path.display();
+    let len = std::fs::metadata(path)
+        .map_err(|e| format!("'{what}': {e}"))?
+        .len();
+    if len != h.file_bytes() {
+        return Err(format!(
+            "'{what}' is incomplete: {len} bytes, its header ({} x {} grid, {} tower points, {} steps) implies {}",
+            h.nz,
+            h.ny,
+            h.n_tower,
+            h.nt,
+            h.file_bytes()
+        ));
+    }
+    if h.nz == 0 || h.ny == 0 || h.nt < 2 || h.dt_s <= 0.0 || h.u_hub_mps <= 0.0 {
+        return Err(format!(
+            "'{what}': empty or degenerate box (grid {} x {}, {} steps, dt {} s, hub speed {} m/s)",
+            h.nz, h.ny, h.nt, h.dt_s, h.u_hub_mps
+        ));
+    }
+    if !h.periodic() && h.serves_s() + 1e-6 < duration_s {
+        return Err(format!(
+            "'{what}' spans {:.3} s, which serves {:.3} s of simulation (InflowWind starts half a grid width, {:.3} s, ahead); the case needs {duration_s} s",
+            h.span_s(),
+            h.serves_s(),
+            h.span_s() - h.serves_s()
+        ));
+    }
+    Ok(h)
+}
+
+/// Mean longitudinal wind (m/s) over time and the grid row nearest the hub height of a
+/// complete `.bts` (for checks: a box made for `URef` at the hub should have about `URef`).
+pub fn hub_row_mean_u(path: &Path) -> Result<f64, String> {
+    let h = check_bts(path, 0.0)?;
+    let b = std::fs::read(path).map_err(|e| format!("'{}': {e}", path.display()))?;
+    let data = FIXED_HEADER + h.description.len();
+    let row = (((h.hub_height_m - h.z_bottom_m) / h.dz_m).round() as i64)
+        .clamp(0, h.nz as i64 - 1) as usize;
+    let per_step = (h.nz * h.ny + h.n_tower) as usize;
+    let (scl, off) = h.scale[0];
+    let mut sum = 0.0;
+    for t in 0..h.nt as usize {
+        for y in 0..h.ny as usize {
+            let p = t * per_step + row * h.ny as usize + y;
+            let o = data + 6 * p;
+            let v = i16::from_le_bytes([b[o], b[o + 1]]) as f64;
+            sum += (v - off as f64) / scl as f64;
+        }
+    }
+    Ok(sum / (h.nt as f64 * h.ny as f64))
+}
+
+/// Makes and keeps the boxes of one campaign.
+pub struct TurbSim {
+    pub exe: PathBuf,
+    pub template: PathBuf,
+    pub overrides: BTreeMap<String, String>,
+    /// Per box name: the error of a failed generation in this process (waiters reuse it).
+    slots: Mutex<HashMap<String, Arc<Mutex<Option<String>>>>>,
+}
+
+fn abs(p: &Path) -> PathBuf {
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        std::env::current_dir()
+            .map(|d| d.join(p))
+            .unwrap_or_else(|_| p.to_path_buf())
+    }
+}
+
+impl TurbSim {
+    pub fn new(c: &TurbSimConfig) -> Result<TurbSim, String> {
+        let exe = c
+            .executable
+            .clone()
+            .or_else(|| std::env::var_os("HYDROPITCH_TURBSIM").map(PathBuf::from))
+            .ok_or("`openfast.turbsim` needs `executable` in the matrix or env HYDROPITCH_TURBSIM")?;
+        let template = c
+            .template_inp
+            .clone()
+            .ok_or("`openfast.turbsim` needs `template_inp` (a TurbSim .inp)")?;
+        for k in c.overrides.keys() {
+            if PER_BOX_KEYS.contains(&k.as_str()) {
+                return Err(format!(
+                    "openfast.turbsim.overrides: `{k}` is set per box from the case ({})",
+                    PER_BOX_KEYS.join(", ")
+                ));
+            }
+        }
+        Ok(TurbSim {
+            exe: abs(&exe),
+            template: abs(&template),
+            overrides: c.overrides.clone(),
+            slots: Mutex::new(HashMap::new()),
+        })
+    }
+
+    /// Checks before any case: the executable exists, the template reads, has every key this
+    /// module sets and an IEC turbulence model, and its overrides apply.
+    pub fn prepare(&self) -> Result<(), String> {
+        if !self.exe.is_file() {
+            return Err(format!(
+                "TurbSim executable '{}' does not exist (openfast.turbsim.executable or env HYDROPITCH_TURBSIM)",
+                self.exe.display()
+            ));
+        }
+        let t = self.base_text()?;
+        let what = self.template.display().to_string();
+        for k in PER_BOX_KEYS.iter().chain(&["GridWidth", "NumGrid_Z", "NumGrid_Y"]) {
+            keyword_value(&t, k, &what)?;
+        }
+        let (_, model) = keyword_value(&t, "TurbModel", &what)?;
+        if !matches!(model.to_ascii_uppercase().as_str(), "IECKAI" | "IECVKM") {
+            return Err(format!(
+                "{what}: TurbModel = {model}; the boxes need an IEC model (\"IECKAI\" or \"IECVKM\") for the class letter to apply"
+            ));
+        }
+        Ok(())
+    }
+
+    /// The template with its file names made absolute and the overrides applied.
+    fn base_text(&self) -> Result<String, String> {
+        let what = self.template.display().to_string();
+        let mut t = std::fs::read_to_string(&self.template)
+            .map_err(|e| format!("TurbSim template '{what}': cannot read: {e}"))?;
+        t = absolutise(&t, self.template.parent().unwrap_or(Path::new(".")));
+        for (k, v) in &self.overrides {
+            t = set_keyword(&t, k, v, &what)
+                .map_err(|e| format!("openfast.turbsim.overrides: {e}"))?;
+        }
+        Ok(t)
+    }
+
+    /// The input file of the case's box.
+    pub fn input_text(&self, case: &Case) -> Result<String, String> {
+        let what = self.template.display().to_string();
+        if case.turbulence == Turbulence::None {
+            return Err("steady wind needs no TurbSim box".into());
+        }
+        let seed = i32::try_from(case.seed).map_err(|_| {
+            format!(
+                "seed {} does not fit TurbSim's RandSeed1 (-2147483648 to 2147483647)",
+                case.seed
+            )
+        })?;
+        let mut t = self.base_text()?;
+        let (_, gw) = keyword_value(&t, "GridWidth", &what)?;
+        let gw: f64 = gw
+            .trim()
+            .parse()
+            .map_err(|_| format!("{what}: GridWidth `{gw}` is not a number"))?;
+        let analysis = ((case.duration_s + gw / case.wind_mps) * 1000.0).ceil() / 1000.0;
+        for (k, v) in [
+            ("RandSeed1", seed.to_string()),
+            ("URef", fmt_num(case.wind_mps)),
+            ("IECturbc", quoted(case.turbulence.name())),
+            ("IEC_WindType", quoted("NTM")),
+            ("UsableTime", fmt_num(case.duration_s)),
+            ("AnalysisTime", fmt_num(analysis)),
+            ("WrADFF", "True".to_string()),
+        ] {
+            t = set_keyword(&t, k, &v, &what)?;
+        }
+        Ok(t)
+    }
+
+    fn slot(&self, name: &str) -> Arc<Mutex<Option<String>>> {
+        let mut m = self.slots.lock().unwrap_or_else(|p| p.into_inner());
+        m.entry(name.to_string()).or_default().clone()
+    }
+
+    /// The case's box in `folder`: reused when finished, else generated (see the module docs).
+    pub fn ensure(&self, case: &Case, folder: &Path) -> Result<PathBuf, String> {
+        let name = bts_name(case);
+        let stem = name.trim_end_matches(".bts").to_string();
+        let inp = self.input_text(case)?;
+        let slot = self.slot(&name);
+        let mut failed = slot.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(e) = failed.as_ref() {
+            return Err(e.clone());
+        }
+        std::fs::create_dir_all(folder)
+            .map_err(|e| format!("cannot create '{}': {e}", folder.display()))?;
+        let _lock = FileLock::exclusive(&folder.join(format!(".{stem}.lock")))?;
+        let bts = folder.join(&name);
+        let inp_path = folder.join(format!("{stem}.inp"));
+        if bts.is_file() {
+            match std::fs::read_to_string(&inp_path) {
+                Ok(t) if t == inp => {
+                    if check_bts(&bts, case.duration_s).is_ok() {
+                        return Ok(bts);
+                    }
+                }
+                Ok(_) => {}
+                Err(_) => {
+                    // The user's own box (we always write the .inp before the .bts).
+                    check_bts(&bts, case.duration_s)?;
+                    return Ok(bts);
+                }
+            }
+        }
+        match self.generate(case, folder, &stem, &inp) {
+            Ok(()) => Ok(bts),
+            Err(e) => {
+                *failed = Some(e.clone());
+                Err(e)
+            }
+        }
+    }
+
+    fn generate(&self, case: &Case, folder: &Path, stem: &str, inp: &str) -> Result<(), String> {
+        let fin = |ext: &str| folder.join(format!("{stem}.{ext}"));
+        for ext in ["bts", "inp", "sum", "log"] {
+            remove(&fin(ext))?;
+        }
+        // Leftovers of interrupted generations of this box (we hold its lock).
+        let prefix = format!(".tmp-{stem}-");
+        if let Ok(rd) = std::fs::read_dir(folder) {
+            for e in rd.flatten() {
+                if e.file_name().to_string_lossy().starts_with(&prefix) {
+                    let _ = std::fs::remove_dir_all(e.path());
+                }
+            }
+        }
+        let tmp = folder.join(format!("{prefix}{}", std::process::id()));
+        std::fs::create_dir_all(&tmp)
+            .map_err(|e| format!("cannot create '{}': {e}", tmp.display()))?;
+        let t = |ext: &str| tmp.join(format!("{stem}.{ext}"));
+        std::fs::write(t("inp"), inp)
+            .map_err(|e| format!("cannot write '{}': {e}", t("inp").display()))?;
+        let logf = std::fs::File::create(t("log"))
+            .map_err(|e| format!("cannot create '{}': {e}", t("log").display()))?;
+        let what = format!(
+            "TurbSim '{}' on '{}' (from template '{}')",
+            self.exe.display(),
+            t("inp").display(),
+            self.template.display()
+        );
+        let status = Command::new(&self.exe)
+            .arg(format!("{stem}.inp"))
+            .current_dir(&tmp)
+            .stdin(std::process::Stdio::null())
+            .stdout(logf.try_clone().map_err(|e| e.to_string())?)
+            .stderr(logf)
+            .status()
+            .map_err(|e| format!("cannot start {what}: {e}"))?;
+        let log = std::fs::read_to_string(t("log")).unwrap_or_default();
+        let tail = || {
+            let lines: Vec<&str> = log.lines().filter(|l| !l.trim().is_empty()).collect();
+            lines[lines.len().saturating_sub(4)..]
+                .iter()
+                .map(|l| l.trim())
+                .collect::<Vec<_>>()
+                .join(" | ")
+        };
+        if !status.success() {
+            return Err(format!(
+                "wind box {stem}: {what} exited with {status} (log '{}': {})",
+                t("log").display(),
+                tail()
+            ));
+        }
+        let sum_ok = std::fs::metadata(t("sum")).is_ok_and(|m| m.len() > 0);
+        if !sum_ok {
+            return Err(format!(
+                "wind box {stem}: {what} wrote no summary '{}' (log: {})",
+                t("sum").display(),
+                tail()
+            ));
+        }
+        let h = check_bts(&t("bts"), case.duration_s)
+            .map_err(|e| format!("wind box {stem}: {what}: {e}"))?;
+        let want = |k: &str| -> Option<u32> {
+            keyword_value(inp, k, "")
+                .ok()
+                .and_then(|(_, v)| v.trim().parse().ok())
+        };
+        if want("NumGrid_Z") != Some(h.nz) || want("NumGrid_Y") != Some(h.ny) {
+            return Err(format!(
+                "wind box {stem}: {what}: the .bts grid is {} x {}, the input asks for {:?} x {:?}",
+                h.nz,
+                h.ny,
+                want("NumGrid_Z"),
+                want("NumGrid_Y")
+            ));
+        }
+        // The .bts last: its presence with this .inp beside it marks a finished box.
+        for ext in ["sum", "log", "inp", "bts"] {
+            std::fs::rename(t(ext), fin(ext))
+                .map_err(|e| format!("cannot move '{}' into '{}': {e}", t(ext).display(), folder.display()))?;
+        }
+        let _ = std::fs::remove_dir_all(&tmp);
+        Ok(())
+    }
+}
+
+fn remove(p: &Path) -> Result<(), String> {
+    match std::fs::remove_file(p) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(format!("cannot remove stale '{}': {e}", p.display())),
+    }
+}
+
+/// An exclusive advisory lock on a file, held until dropped (between processes; on systems
+/// without `flock` only the in-process mutex serialises).
+struct FileLock {
+    _file: std::fs::File,
+}
+
+impl FileLock {
+    fn exclusive(path: &Path) -> Result<FileLock, String> {
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(path)
+            .map_err(|e| format!("cannot open lock '{}': {e}", path.display()))?;
+        flock_exclusive(&file).map_err(|e| format!("cannot lock '{}': {e}", path.display()))?;
+        Ok(FileLock { _file: file })
+    }
+}
+
+#[cfg(unix)]
+#[allow(unsafe_code)]
+fn flock_exclusive(f: &std::fs::File) -> std::io::Result<()> {
+    use std::os::unix::io::AsRawFd;
+    loop {
+        // SAFETY: flock on a file descriptor this `File` owns and keeps open; no memory is
+        // passed. The lock is released when the descriptor is closed (the `File` dropped).
+        let r = unsafe { libc::flock(f.as_raw_fd(), libc::LOCK_EX) };
+        if r == 0 {
+            return Ok(());
+        }
+        let e = std::io::Error::last_os_error();
+        if e.kind() != std::io::ErrorKind::Interrupted {
+            return Err(e);
+        }
+    }
+}
+
+#[cfg(not(unix))]
+fn flock_exclusive(_f: &std::fs::File) -> std::io::Result<()> {
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn header(nz: i32, ny: i32, ntwr: i32, nt: i32, desc: &str) -> Vec<u8> {
+        let mut b = Vec::new();
+        b.extend(7i16.to_le_bytes());
+        for v in [nz, ny, ntwr, nt] {
+            b.extend(v.to_le_bytes());
+        }
+        // dz, dy, dt, u_hub, hub height, z bottom, then u/v/w slope, offset.
+        for v in [10.0f32, 10.0, 0.05, 17.0, 90.0, 70.0, 100.0, -1700.0, 100.0, 0.0, 100.0, 0.0]
+        {
+            b.extend(v.to_le_bytes());
+        }
+        b.extend((desc.len() as i32).to_le_bytes());
+        b.extend(desc.as_bytes());
+        b
+    }
+
+    #[test]
+    fn bts_size_and_length_follow_the_header() {
+        let d = std::env::temp_dir().join(format!("hp-bts-unit-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        let p = d.join("x.bts");
+        // 5 x 5 grid, 20 m half width: 20/17 s ahead; 401 steps of 0.05 s = 20 s span.
+        let mut b = header(5, 5, 1, 401, "made by a test");
+        b.extend(vec![0u8; 6 * 401 * 26]);
+        std::fs::write(&p, &b).unwrap();
+        let h = check_bts(&p, 18.0).unwrap();
+        assert_eq!((h.nz, h.ny, h.n_tower, h.nt), (5, 5, 1, 401));
+        assert_eq!(h.description, "made by a test");
+        assert!((h.serves_s() - (20.0 - 20.0 / 17.0)).abs() < 1e-5);
+        // Int16 0 decodes to (0 + 1700)/100 = 17 m/s.
+        assert!((hub_row_mean_u(&p).unwrap() - 17.0).abs() < 1e-9);
+        let e = check_bts(&p, 19.5).unwrap_err();
+        assert!(e.contains("the case needs 19.5 s"), "{e}");
+        // One byte short: incomplete.
+        std::fs::write(&p, &b[..b.len() - 1]).unwrap();
+        let e = check_bts(&p, 1.0).unwrap_err();
+        assert!(e.contains("incomplete"), "{e}");
+        std::fs::write(&p, &b[..30]).unwrap();
+        assert!(check_bts(&p, 1.0).unwrap_err().contains("shorter"));
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
