@@ -3,6 +3,12 @@
 //! not end normally and truncated `.out` files, driven through `hydropitch campaign` with a
 //! stand-in executable (a shell script that writes OpenFAST-style text output). The run with
 //! the real OpenFAST is `openfast_end_to_end` below, when an executable is named.
+//!
+//! Turbulent wind made by TurbSim (`openfast.turbsim`): the `.inp` written per box, one
+//! generation per box with two workers, reuse on a rerun, regeneration of a truncated or
+//! unfinished box, and a failing TurbSim, with a stand-in TurbSim (a shell script with a few
+//! lines of Perl writing a `.bts` of the size its header implies); `turbsim_end_to_end` runs
+//! the real TurbSim when `HYDROPITCH_TURBSIM` names it.
 
 mod common;
 
@@ -79,15 +85,21 @@ fn matrix(dir: &Path, fst: &Path, extra: &str) -> PathBuf {
 /// `hydropitch campaign ...` with our cdylib named as the DLL the decks load (`cargo test`
 /// builds only the rlib, so the library beside the executable may not exist).
 fn campaign(args: &[&str], mode: &str) -> Output {
+    campaign_env(args, mode, &[])
+}
+
+fn campaign_env(args: &[&str], mode: &str, env: &[(&str, &Path)]) -> Output {
     static LIB: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
     let lib = LIB.get_or_init(common::cdylib);
-    Command::new(exe())
-        .arg("campaign")
+    let mut c = Command::new(exe());
+    c.arg("campaign")
         .args(args)
         .env("FAKE_MODE", mode)
-        .env("HYDROPITCH_LIBRARY", lib)
-        .output()
-        .unwrap()
+        .env("HYDROPITCH_LIBRARY", lib);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().unwrap()
 }
 
 fn text(o: &Output) -> String {
@@ -401,4 +413,361 @@ fn openfast_end_to_end() {
     let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
     println!("{csv}");
     assert_eq!(csv.lines().count(), 3, "{csv}");
+}
+
+/// A stand-in for TurbSim: reads its `.inp` by keyword, logs `<root> <RandSeed1> <URef>
+/// <IECturbc>` to `$TS_COUNT`, and writes `<root>.sum` and a `.bts` with TurbSim's header
+/// layout, `ceil((UsableTime + GridWidth/URef)/TimeStep)` steps and every u = URef.
+/// FAKE_TS_MODE: ok | fail | short (the .bts 7 bytes short).
+const FAKE_TURBSIM: &str = r#"#!/bin/bash
+set -eu
+inp="$1"; root="${inp%.inp}"
+kw() { awk -v k="$1" '$2==k{gsub(/"/,"",$1); print $1}' "$inp"; }
+echo "$root $(kw RandSeed1) $(kw URef) $(kw IECturbc)" >> "$TS_COUNT"
+mode="${FAKE_TS_MODE:-ok}"
+if [ "$mode" = fail ]; then echo " FATAL: TurbSim could not read its input"; exit 1; fi
+sleep 0.3
+echo "stand-in summary" > "$root.sum"
+perl -e '
+use POSIX qw(ceil);
+my ($nz, $ny, $dt, $ut, $gh, $gw, $u) = @ARGV;
+my $nt = ceil(($ut + $gw / $u) / $dt);
+my $d = "stand-in TurbSim";
+binmode STDOUT;
+print pack("s<l<l<l<l<", 7, $nz, $ny, 0, $nt);
+print pack("f<f<f<f<f<f<", $gh / ($nz - 1), $gw / ($ny - 1), $dt, $u, 90, 90 - $gh / 2);
+print pack("f<f<f<f<f<f<", 100, -100 * $u, 100, 0, 100, 0);
+print pack("l<", length($d)), $d;
+print "\0" x (6 * $nt * $nz * $ny);
+' "$(kw NumGrid_Z)" "$(kw NumGrid_Y)" "$(kw TimeStep)" "$(kw UsableTime)" "$(kw GridHeight)" "$(kw GridWidth)" "$(kw URef)" > "$root.bts"
+if [ "$mode" = short ]; then truncate -s -7 "$root.bts"; fi
+echo " TurbSim terminated normally."
+"#;
+
+fn fake_turbsim(dir: &Path) -> PathBuf {
+    use std::os::unix::fs::PermissionsExt;
+    let p = dir.join("fake-turbsim");
+    std::fs::write(&p, FAKE_TURBSIM).unwrap();
+    std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755)).unwrap();
+    p
+}
+
+fn inp_template() -> PathBuf {
+    fixtures().join("5MW_Baseline/Wind/90m_12mps_twr.inp")
+}
+
+/// A turbulent matrix on the stand-in OpenFAST with `turbsim` = `ts` (JSON object text).
+/// Cases are ordered load case, fault, seed: with one seed the first two cases (what two
+/// workers start with) need the same box.
+fn turbulent_matrix(dir: &Path, load_cases: &str, faults: &str, seeds: &str, ts: &str) -> PathBuf {
+    let m = format!(
+        r#"{{"load_cases": {load_cases}, "faults": {faults}, "seeds": {seeds}, "duration_s": 20,
+        "t_fault_s": 5,
+        "openfast": {{"executable": "{}", "template_fst": "{}", "turbsim": {ts}}}}}"#,
+        fake(dir).display(),
+        template().display()
+    );
+    let p = dir.join("m.json");
+    std::fs::write(&p, m).unwrap();
+    p
+}
+
+fn kw_of(t: &str, k: &str) -> String {
+    t.lines()
+        .find(|l| l.split_whitespace().nth(1) == Some(k))
+        .unwrap_or_else(|| panic!("{k} missing"))
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .trim_matches('"')
+        .to_string()
+}
+
+fn generations(count: &Path) -> Vec<String> {
+    std::fs::read_to_string(count)
+        .unwrap_or_default()
+        .lines()
+        .map(|l| l.split_whitespace().next().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn turbsim_makes_each_box_once_writes_its_inp_and_reuses_it() {
+    let d = tmp("ts");
+    let count = d.join("count.txt");
+    let ts = format!(
+        r#"{{"executable": "{}", "template_inp": "{}", "overrides": {{"NumGrid_Z": "5", "NumGrid_Y": "5"}}}}"#,
+        fake_turbsim(&d).display(),
+        inp_template().display()
+    );
+    let m = turbulent_matrix(
+        &d,
+        r#"[{"wind_mps": 14, "turbulence": "C"}, {"wind_mps": 17, "turbulence": "B"}]"#,
+        r#"["none", "VSL+", "VCS"]"#,
+        "[2]",
+        &ts,
+    );
+    let out = d.join("c");
+    let args = [
+        "run",
+        "--matrix",
+        m.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--engine",
+        "openfast",
+        "--jobs",
+        "2",
+    ];
+    let env = [("TS_COUNT", count.as_path())];
+    let o = campaign_env(&args, "ok", &env);
+    assert!(o.status.success(), "{}", text(&o));
+    // 6 cases, 2 boxes: each generated exactly once although both workers started with cases
+    // that need the same box.
+    let mut g = generations(&count);
+    g.sort();
+    assert_eq!(g, ["14mps_C_s2", "17mps_B_s2"], "{g:?}");
+    let template = std::fs::read_to_string(inp_template()).unwrap();
+    let wind = out.join("wind");
+    for (name, seed, u, class) in [
+        ("14mps_C_s2", "2", 14.0, "C"),
+        ("17mps_B_s2", "2", 17.0, "B"),
+    ] {
+        let inp = std::fs::read_to_string(wind.join(format!("{name}.inp"))).unwrap();
+        assert_eq!(kw_of(&inp, "RandSeed1"), seed, "{name}");
+        assert_eq!(kw_of(&inp, "URef").parse::<f64>().unwrap(), u, "{name}");
+        assert_eq!(kw_of(&inp, "IECturbc"), class, "{name}");
+        assert_eq!(kw_of(&inp, "IEC_WindType"), "NTM", "{name}");
+        assert_eq!(kw_of(&inp, "UsableTime"), "20", "{name}");
+        let at: f64 = kw_of(&inp, "AnalysisTime").parse().unwrap();
+        assert!((at - (20.0 + 145.0 / u)).abs() < 1e-3, "{name}: {at}");
+        assert_eq!(kw_of(&inp, "WrADFF"), "True", "{name}");
+        assert_eq!(kw_of(&inp, "NumGrid_Z"), "5", "{name}: override");
+        // Everything else as in the template, line for line (TurbSim reads by position).
+        assert_eq!(inp.lines().count(), template.lines().count());
+        assert_eq!(kw_of(&inp, "TurbModel"), "IECKAI");
+        assert_eq!(kw_of(&inp, "GridWidth"), "145");
+        assert!(
+            std::fs::metadata(wind.join(format!("{name}.sum")))
+                .unwrap()
+                .len()
+                > 0
+        );
+        let h = hydropitch::campaign::turbsim::check_bts(&wind.join(format!("{name}.bts")), 20.0)
+            .unwrap();
+        assert_eq!((h.nz, h.ny), (5, 5));
+    }
+    // Nothing half-made left behind.
+    let leftovers: Vec<String> = std::fs::read_dir(&wind)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with(".tmp-"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    // The case's InflowWind copy reads the box.
+    let iw = std::fs::read_to_string(
+        out.join("cases/lc2-17mps-VSL+-s2/NRELOffshrBsline5MW_InflowWind_12mps.dat"),
+    )
+    .unwrap();
+    assert_eq!(kw_of(&iw, "WindType"), "3");
+    assert_eq!(
+        PathBuf::from(kw_of(&iw, "FileName_BTS")),
+        wind.join("17mps_B_s2.bts")
+    );
+    // Rerun of every case: the finished boxes are reused, TurbSim does not run.
+    std::fs::remove_dir_all(out.join("cases")).unwrap();
+    let o = campaign_env(&args, "ok", &env);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(generations(&count).len(), 2);
+    // A truncated box, and one interrupted between its .inp and its .bts (with the temporary
+    // folder of the interrupted run still there, holding half a .bts): both made again.
+    let b = wind.join("17mps_B_s2.bts");
+    let len = std::fs::metadata(&b).unwrap().len();
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open(&b)
+        .unwrap()
+        .set_len(len / 2)
+        .unwrap();
+    std::fs::remove_file(wind.join("14mps_C_s2.bts")).unwrap();
+    let stale = wind.join(".tmp-14mps_C_s2-99999");
+    std::fs::create_dir_all(&stale).unwrap();
+    std::fs::write(stale.join("14mps_C_s2.bts"), [7u8, 0, 5]).unwrap();
+    std::fs::remove_dir_all(out.join("cases")).unwrap();
+    let o = campaign_env(&args, "ok", &env);
+    assert!(o.status.success(), "{}", text(&o));
+    let g = generations(&count);
+    assert_eq!(g.len(), 4, "{g:?}");
+    let mut again = g[2..].to_vec();
+    again.sort();
+    assert_eq!(again, ["14mps_C_s2", "17mps_B_s2"]);
+    assert!(!stale.exists());
+    hydropitch::campaign::turbsim::check_bts(&b, 20.0).unwrap();
+    let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 7, "{csv}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn failing_turbsim_names_the_case_and_the_input_and_leaves_no_box() {
+    let d = tmp("ts-fail");
+    let count = d.join("count.txt");
+    let ts = format!(
+        r#"{{"executable": "{}", "template_inp": "{}"}}"#,
+        fake_turbsim(&d).display(),
+        inp_template().display()
+    );
+    let lc = r#"[{"wind_mps": 17, "turbulence": "C"}]"#;
+    let m = turbulent_matrix(&d, lc, r#"["none", "VSL+"]"#, "[1]", &ts);
+    let out = d.join("c");
+    let args = [
+        "run",
+        "--matrix",
+        m.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--engine",
+        "openfast",
+        "--jobs",
+        "2",
+    ];
+    let run = |mode: &str| {
+        let mut c = Command::new(exe());
+        c.arg("campaign")
+            .args(args)
+            .env("FAKE_TS_MODE", mode)
+            .env("TS_COUNT", &count)
+            .env("HYDROPITCH_LIBRARY", common::cdylib());
+        c.output().unwrap()
+    };
+    let o = run("fail");
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    for want in [
+        "case lc1-17mps-none-s1:",
+        "case lc1-17mps-VSL+-s1:",
+        "17mps_C_s1.inp",
+        "90m_12mps_twr.inp",
+        "exited with exit status: 1",
+        "TurbSim could not read its input",
+    ] {
+        assert!(t.contains(want), "{want}: {t}");
+    }
+    // Both cases need the one box: the second waited for it and got the first one's error.
+    assert_eq!(generations(&count), ["17mps_C_s1"]);
+    assert!(!out.join("wind/17mps_C_s1.bts").exists());
+    let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1, "{csv}");
+    // A TurbSim that exits 0 but writes a short .bts: refused, never placed.
+    let o = run("short");
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(t.contains("incomplete") && t.contains("17mps_C_s1"), "{t}");
+    assert!(!out.join("wind/17mps_C_s1.bts").exists());
+    // A working TurbSim: the box is made and every case finishes.
+    let o = run("ok");
+    assert!(o.status.success(), "{}", text(&o));
+    let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 3, "{csv}");
+    // Bad setups stop before any case: an override of a per-box key, a non-IEC model.
+    for (ov, want) in [
+        (r#"{"URef": "12"}"#, "`URef` is set per box"),
+        (r#"{"TurbModel": "\"SMOOTH\""}"#, "TurbModel = SMOOTH"),
+    ] {
+        let ts = format!(
+            r#"{{"executable": "{}", "template_inp": "{}", "overrides": {ov}}}"#,
+            fake_turbsim(&d).display(),
+            inp_template().display()
+        );
+        let m = turbulent_matrix(&d, lc, r#"["none"]"#, "[1]", &ts);
+        let o = campaign(
+            &[
+                "run",
+                "--matrix",
+                m.to_str().unwrap(),
+                "--out",
+                d.join("c2").to_str().unwrap(),
+                "--engine",
+                "openfast",
+            ],
+            "ok",
+        );
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{t}");
+        assert!(t.contains(want), "{want}: {t}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The real TurbSim (`HYDROPITCH_TURBSIM`) making a short box for the stand-in OpenFAST: a
+/// 9 x 9 grid (the template's 31 x 31 takes minutes), 17 m/s class C, 20 s.
+#[test]
+fn turbsim_end_to_end() {
+    let Some(ts) = std::env::var_os("HYDROPITCH_TURBSIM") else {
+        println!("skipped: set HYDROPITCH_TURBSIM (the TurbSim executable) to run TurbSim");
+        return;
+    };
+    let d = tmp("ts-e2e");
+    let cfg = format!(
+        r#"{{"template_inp": "{}", "overrides": {{"NumGrid_Z": "9", "NumGrid_Y": "9"}}}}"#,
+        inp_template().display()
+    );
+    let m = turbulent_matrix(
+        &d,
+        r#"[{"wind_mps": 17, "turbulence": "C"}]"#,
+        r#"["none"]"#,
+        "[1]",
+        &cfg,
+    );
+    let out = d.join("c");
+    let t0 = std::time::Instant::now();
+    let o = campaign_env(
+        &[
+            "run",
+            "--matrix",
+            m.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--engine",
+            "openfast",
+        ],
+        "ok",
+        &[("HYDROPITCH_TURBSIM", Path::new(&ts))],
+    );
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    let b = out.join("wind/17mps_C_s1.bts");
+    let h = hydropitch::campaign::turbsim::check_bts(&b, 20.0).unwrap();
+    let u = hydropitch::campaign::turbsim::hub_row_mean_u(&b).unwrap();
+    println!(
+        "TurbSim box in {:.1} s: {} x {} grid, {} tower points, {} steps of {} s ({:.2} s), dz {} m, dy {} m, hub {} m, U_hub {} m/s, hub-row mean u {:.3} m/s, {} bytes; \"{}\"",
+        t0.elapsed().as_secs_f64(),
+        h.nz,
+        h.ny,
+        h.n_tower,
+        h.nt,
+        h.dt_s,
+        h.span_s(),
+        h.dz_m,
+        h.dy_m,
+        h.hub_height_m,
+        h.u_hub_mps,
+        u,
+        h.file_bytes(),
+        h.description
+    );
+    assert_eq!((h.nz, h.ny), (9, 9));
+    assert!(!h.periodic());
+    assert!((h.dt_s - 0.05).abs() < 1e-6);
+    // TurbSim's rule: ceil((UsableTime + GridWidth/U_hub)/TimeStep) steps.
+    assert_eq!(h.nt, ((20.0 + 145.0 / 17.0) / 0.05f64).ceil() as u32);
+    assert!((h.dy_m - 145.0 / 8.0).abs() < 1e-4);
+    assert!((h.u_hub_mps - 17.0).abs() < 0.01 * 17.0, "{}", h.u_hub_mps);
+    assert!((u - 17.0).abs() < 0.05 * 17.0, "{u}");
+    let sum = std::fs::read_to_string(out.join("wind/17mps_C_s1.sum")).unwrap();
+    assert!(
+        sum.contains("IECKAI") || sum.contains("IEC Kaimal"),
+        "{sum}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
 }

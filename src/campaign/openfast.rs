@@ -266,9 +266,7 @@ impl OpenFast {
                     .parent()
                     .and_then(Path::parent)
                     .map(|out| out.join("wind"))
-                    .ok_or_else(|| {
-                        format!("no campaign folder above '{}'", case_dir.display())
-                    })?,
+                    .ok_or_else(|| format!("no campaign folder above '{}'", case_dir.display()))?,
             };
             return ts.ensure(case, &folder);
         }

@@ -128,8 +128,7 @@ impl BtsHeader {
     pub fn read(path: &Path) -> Result<BtsHeader, String> {
         use std::io::Read;
         let what = path.display().to_string();
-        let mut f =
-            std::fs::File::open(path).map_err(|e| format!("'{what}': cannot open: {e}"))?;
+        let mut f = std::fs::File::open(path).map_err(|e| format!("'{what}': cannot open: {e}"))?;
         let mut b = Vec::new();
         f.by_ref()
             .take(FIXED_HEADER as u64 + 4096)
@@ -202,8 +201,8 @@ pub fn hub_row_mean_u(path: &Path) -> Result<f64, String> {
     let h = check_bts(path, 0.0)?;
     let b = std::fs::read(path).map_err(|e| format!("'{}': {e}", path.display()))?;
     let data = FIXED_HEADER + h.description.len();
-    let row = (((h.hub_height_m - h.z_bottom_m) / h.dz_m).round() as i64)
-        .clamp(0, h.nz as i64 - 1) as usize;
+    let row = (((h.hub_height_m - h.z_bottom_m) / h.dz_m).round() as i64).clamp(0, h.nz as i64 - 1)
+        as usize;
     let per_step = (h.nz * h.ny + h.n_tower) as usize;
     let (scl, off) = h.scale[0];
     let mut sum = 0.0;
@@ -243,7 +242,9 @@ impl TurbSim {
             .executable
             .clone()
             .or_else(|| std::env::var_os("HYDROPITCH_TURBSIM").map(PathBuf::from))
-            .ok_or("`openfast.turbsim` needs `executable` in the matrix or env HYDROPITCH_TURBSIM")?;
+            .ok_or(
+                "`openfast.turbsim` needs `executable` in the matrix or env HYDROPITCH_TURBSIM",
+            )?;
         let template = c
             .template_inp
             .clone()
@@ -275,7 +276,10 @@ impl TurbSim {
         }
         let t = self.base_text()?;
         let what = self.template.display().to_string();
-        for k in PER_BOX_KEYS.iter().chain(&["GridWidth", "NumGrid_Z", "NumGrid_Y"]) {
+        for k in PER_BOX_KEYS
+            .iter()
+            .chain(&["GridWidth", "NumGrid_Z", "NumGrid_Y"])
+        {
             keyword_value(&t, k, &what)?;
         }
         let (_, model) = keyword_value(&t, "TurbModel", &what)?;
@@ -455,8 +459,13 @@ impl TurbSim {
         }
         // The .bts last: its presence with this .inp beside it marks a finished box.
         for ext in ["sum", "log", "inp", "bts"] {
-            std::fs::rename(t(ext), fin(ext))
-                .map_err(|e| format!("cannot move '{}' into '{}': {e}", t(ext).display(), folder.display()))?;
+            std::fs::rename(t(ext), fin(ext)).map_err(|e| {
+                format!(
+                    "cannot move '{}' into '{}': {e}",
+                    t(ext).display(),
+                    folder.display()
+                )
+            })?;
         }
         let _ = std::fs::remove_dir_all(&tmp);
         Ok(())
@@ -524,8 +533,9 @@ mod tests {
             b.extend(v.to_le_bytes());
         }
         // dz, dy, dt, u_hub, hub height, z bottom, then u/v/w slope, offset.
-        for v in [10.0f32, 10.0, 0.05, 17.0, 90.0, 70.0, 100.0, -1700.0, 100.0, 0.0, 100.0, 0.0]
-        {
+        for v in [
+            10.0f32, 10.0, 0.05, 17.0, 90.0, 70.0, 100.0, -1700.0, 100.0, 0.0, 100.0, 0.0,
+        ] {
             b.extend(v.to_le_bytes());
         }
         b.extend((desc.len() as i32).to_le_bytes());
