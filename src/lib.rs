@@ -33,6 +33,7 @@ pub mod ffi;
 pub mod harness;
 pub mod integrate;
 pub mod log;
+pub mod numfmt;
 pub mod outfile;
 pub mod plot;
 pub mod session;

@@ -131,6 +131,8 @@ pub const RPM_PER_RADPS: f64 = 30.0 / std::f64::consts::PI;
 pub struct Log {
     path: PathBuf,
     w: BufWriter<File>,
+    /// One row's bytes, reused (its capacity is kept, so rows do not allocate).
+    line: Vec<u8>,
     hydraulic: bool,
     detector: bool,
 }
@@ -188,6 +190,7 @@ impl Log {
         Ok(Log {
             path: path.to_path_buf(),
             w,
+            line: Vec::with_capacity(4096),
             hydraulic,
             detector,
         })
@@ -197,51 +200,58 @@ impl Log {
         &self.path
     }
 
-    /// Append one row (buffered).
+    /// Append one row (buffered). The numbers are formatted by [`crate::numfmt`] into a
+    /// reused line buffer, byte for byte what `{:.6}`, `{:.6e}`, `{:.8e}`, `{:.4}` and `{}`
+    /// print, then written in one piece.
     pub fn write_row(&mut self, r: &Row) -> io::Result<()> {
-        let w = &mut self.w;
+        use crate::numfmt::{push_exp, push_fixed, push_u64};
+        let l = &mut self.line;
+        l.clear();
         let deg = f64::to_degrees;
-        write!(
-            w,
-            "{:.6}\t{:.6e}\t{:.6e}",
-            r.time_s,
-            r.gen_speed_radps * RPM_PER_RADPS,
-            r.gen_torque_nm * 1e-3
-        )?;
+        push_fixed(l, r.time_s, 6);
+        l.push(b'\t');
+        push_exp(l, r.gen_speed_radps * RPM_PER_RADPS, 6);
+        l.push(b'\t');
+        push_exp(l, r.gen_torque_nm * 1e-3, 6);
         for v in r.beta_cmd_rad {
-            write!(w, "\t{:.8e}", deg(v))?;
+            l.push(b'\t');
+            push_exp(l, deg(v), 8);
         }
         match (&r.blades, self.hydraulic) {
             (Some(bl), true) => {
                 for b in bl {
                     for v in blade_values(b) {
-                        write!(w, "\t{v:.8e}")?;
+                        l.push(b'\t');
+                        push_exp(l, v, 8);
                     }
                 }
             }
             _ => {
                 for v in r.beta_meas_rad {
-                    write!(w, "\t{:.8e}", deg(v))?;
+                    l.push(b'\t');
+                    push_exp(l, deg(v), 8);
                 }
             }
         }
         if self.detector {
             let d = r.detector.unwrap_or_default();
             for b in &d {
-                write!(
-                    w,
-                    "\t{:.6e}\t{:.4}\t{}\t{}\t{:.6e}\t{:.6e}\t{:.6e}",
-                    b.residual_m,
-                    b.stat_fraction,
-                    b.alarm,
-                    b.fault_class,
-                    b.est_spool_m,
-                    b.est_k_u_m_per_v,
-                    b.est_friction_mps2
-                )?;
+                l.push(b'\t');
+                push_exp(l, b.residual_m, 6);
+                l.push(b'\t');
+                push_fixed(l, b.stat_fraction, 4);
+                l.push(b'\t');
+                push_u64(l, u64::from(b.alarm));
+                l.push(b'\t');
+                push_u64(l, u64::from(b.fault_class));
+                for v in [b.est_spool_m, b.est_k_u_m_per_v, b.est_friction_mps2] {
+                    l.push(b'\t');
+                    push_exp(l, v, 6);
+                }
             }
         }
-        writeln!(w)
+        l.push(b'\n');
+        self.w.write_all(l)
     }
 
     /// Flush everything written so far (the host's final call).

@@ -156,16 +156,25 @@ impl DetectorConfig {
 pub struct Detector {
     pub settings: Settings,
     pub valve: ValveDesign,
-    step: SpoolStep,
+    /// The discretisations of the last few interval lengths, most recent at `steps[last]`.
+    /// Hosts pass the time as float32 (record 2), so the interval measured between two calls
+    /// alternates between a few values one float32 ulp apart; keeping them avoids redoing the
+    /// 4 × 256-step discretisation on every call (it was more than half of a call's cost).
+    steps: [SpoolStep; STEP_CACHE],
+    last: usize,
     pub blades: [BladeDetector; 3],
 }
+
+/// Interval lengths remembered by [`Detector`].
+const STEP_CACHE: usize = 4;
 
 impl Detector {
     pub fn new(cfg: &DetectorConfig, valve: ValveDesign, dt_s: f64) -> Self {
         Detector {
             settings: cfg.settings(&valve),
             valve,
-            step: SpoolStep::new(&valve, dt_s),
+            steps: [SpoolStep::new(&valve, dt_s); STEP_CACHE],
+            last: 0,
             blades: [BladeDetector::new(); 3],
         }
     }
@@ -191,17 +200,20 @@ impl Detector {
         if !(dt_s > 0.0 && dt_s.is_finite()) {
             return out;
         }
-        if (dt_s - self.step.dt_s).abs() > 1e-9 * dt_s.max(1e-3) {
-            self.step = SpoolStep::new(&self.valve, dt_s);
+        let tol = 1e-9 * dt_s.max(1e-3);
+        let near = |s: &SpoolStep| (dt_s - s.dt_s).abs() <= tol;
+        if !near(&self.steps[self.last]) {
+            match self.steps.iter().position(near) {
+                Some(i) => self.last = i,
+                None => {
+                    self.last = (self.last + 1) % STEP_CACHE;
+                    self.steps[self.last] = SpoolStep::new(&self.valve, dt_s);
+                }
+            }
         }
+        let step = &self.steps[self.last];
         for b in 0..3 {
-            out[b] = self.blades[b].update(
-                &self.settings,
-                &self.valve,
-                &self.step,
-                time_s,
-                &readings[b],
-            );
+            out[b] = self.blades[b].update(&self.settings, &self.valve, step, time_s, &readings[b]);
         }
         out
     }
