@@ -40,6 +40,8 @@ const EVENTS: [Ev; 9] = [
 ];
 
 /// Guard of event `ev` in `mode` at `y`; `None` when the event is not active in this mode.
+/// Inlined so that the steppers' loop over the guards folds to the few active, cheap ones.
+#[inline(always)]
 fn guard(p: &HydraulicParams, inp: &StepInput, mode: &Mode, ev: Ev, y: &Y) -> Option<f64> {
     let locked = inp.locked_at_m.is_some();
     let fc = inp.friction_mps2;
@@ -156,7 +158,7 @@ impl integrate::System<N> for Blade<'_> {
         model::deriv(self.p, self.inp, mode, y)
     }
 
-    #[inline]
+    #[inline(always)]
     fn guard(&self, mode: &Mode, i: usize, y: &Y) -> Option<f64> {
         guard(self.p, self.inp, mode, EVENTS[i], y)
     }

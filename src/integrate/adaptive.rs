@@ -43,6 +43,20 @@ const E2: f64 = 1.0 / 3.0 - 1.0 / 4.0;
 const E3: f64 = 4.0 / 9.0 - 1.0 / 3.0;
 const E4: f64 = -1.0 / 8.0;
 
+/// x^(−1/3) for finite x > 0 to about 1e-7 relative: a bit-level first guess and three
+/// Newton steps on y⁻³ = x. The step-size factor needs a few digits, not libm's cbrt
+/// (which was 5 % of an adaptive call).
+#[inline]
+fn inv_cbrt(x: f64) -> f64 {
+    // Exponent divided by −3 around the bias: the guess is within a factor of about 1.3.
+    let bits = x.to_bits();
+    let mut y = f64::from_bits(0x553E_F0FF_289D_D796u64.wrapping_sub(bits / 3));
+    for _ in 0..3 {
+        y *= (4.0 - x * y * y * y) / 3.0;
+    }
+    y
+}
+
 /// The third-order end point of a step of length h from y with k1 = f(y) given (two stage
 /// evaluations).
 #[inline]
@@ -129,7 +143,7 @@ pub fn advance<S: System<N>, const N: usize>(
         if err > 1.0 && h > H_MIN_S {
             stats.rejected += 1;
             let fac = if err.is_finite() {
-                (0.9 / err.cbrt()).max(0.2)
+                (0.9 * inv_cbrt(err)).max(0.2)
             } else {
                 0.2
             };
@@ -157,7 +171,7 @@ pub fn advance<S: System<N>, const N: usize>(
             None
         };
         let fac = if err > 0.0 {
-            (0.9 / err.cbrt()).clamp(0.2, 5.0)
+            (0.9 * inv_cbrt(err)).clamp(0.2, 5.0)
         } else {
             5.0
         };
@@ -211,4 +225,19 @@ pub fn advance<S: System<N>, const N: usize>(
     }
     *h_next = h_first.unwrap_or(h_try);
     Ok(())
+}
+
+#[cfg(test)]
+mod inv_cbrt_tests {
+    use super::inv_cbrt;
+
+    #[test]
+    fn inverse_cube_root_is_accurate_over_the_error_ratios_met() {
+        let mut x = 1e-30;
+        while x < 1e30 {
+            let r = inv_cbrt(x) * x.cbrt();
+            assert!((r - 1.0).abs() < 1e-6, "x = {x:e}: {r}");
+            x *= 1.37;
+        }
+    }
 }
