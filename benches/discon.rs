@@ -5,6 +5,9 @@
 //! thread's CPU time (on a shared machine wall time also counts the waits for a core), median
 //! of 5 runs. Run with `cargo bench --bench discon`. Not a test: nothing is asserted.
 //!
+//! Then the default `hydropitch simulate` (600 s) and a 3600-s one, as a fault campaign case
+//! of one hour would run it: wall and CPU time, simulated seconds per wall second.
+//!
 //! `cargo bench --bench discon -- profile CASE [DT]` (CASE = a|b|c|d|e|f) runs one case only,
 //! for `valgrind --tool=callgrind --toggle-collect='*steady*'` (docs/performance.md): the
 //! steady calls only, 4000 of them.
@@ -78,6 +81,41 @@ fn per_call_ns(cfg: &str, name: &str, dt: f64, calls: usize, reps: usize) -> f64
     times[times.len() / 2]
 }
 
+/// CPU time (user + system) of the finished children of this process (s).
+fn children_cpu_s() -> f64 {
+    // SAFETY: rusage is plain integers, for which all-zero bytes are a valid value.
+    let mut ru: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: `ru` is a valid rusage for the call to write.
+    unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, &mut ru) };
+    let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    tv(ru.ru_utime) + tv(ru.ru_stime)
+}
+
+/// Wall and CPU seconds of `hydropitch simulate --duration-s T` (default everything else),
+/// run in `dir` so that its outputs and the DLL's log land there.
+fn simulate_run(dir: &std::path::Path, duration_s: f64) -> (f64, f64) {
+    let c0 = children_cpu_s();
+    let t0 = std::time::Instant::now();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_hydropitch"))
+        .args([
+            "simulate",
+            "--duration-s",
+            &duration_s.to_string(),
+            "--out",
+            "sim",
+        ])
+        .current_dir(dir)
+        .output()
+        .expect("run hydropitch simulate");
+    let wall = t0.elapsed().as_secs_f64();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (wall, children_cpu_s() - c0)
+}
+
 fn main() {
     let dir = std::env::temp_dir().join(format!("hydropitch-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -132,6 +170,14 @@ fn main() {
         );
     }
     println!();
-    println!("simulated s per wall s of the default `hydropitch simulate`: pending (the simulate command is not on main yet)");
+    println!("`hydropitch simulate` (release binary, default config: load case 3, 17 m/s, class C, seed 1), end to end incl. turbulence, .out, plot and log:");
+    for duration_s in [600.0, 3600.0] {
+        let (wall, cpu) = simulate_run(&dir, duration_s);
+        println!(
+            "  {duration_s:>6.0} s simulated: {wall:.2} s wall, {cpu:.2} s CPU -> {:.0} simulated s per wall s ({:.0} per CPU s)",
+            duration_s / wall,
+            duration_s / cpu
+        );
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

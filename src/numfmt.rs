@@ -28,7 +28,8 @@ const MAX_PREC: usize = 15;
 /// is certain: `None` within the error band around a half.
 #[inline]
 fn round_certain(s: f64) -> Option<u64> {
-    if !(s < 9.0e15) {
+    // Also rejects NaN.
+    if s.is_nan() || s >= 9.0e15 {
         return None;
     }
     let n = s as u64; // floor, as s ≥ 0 (and no libm call)
