@@ -116,7 +116,7 @@ impl OutFile {
                 .collect::<Result<_, _>>()?;
             if row.len() != names.len() {
                 return Err(format!(
-                    "{what}: line {}: {} values for {} channels",
+                    "{what}: line {}: {} values for {} channels (truncated file?)",
                     k + 1,
                     row.len(),
                     names.len()
@@ -154,6 +154,69 @@ impl OutFile {
     pub fn column(&self, j: usize) -> Vec<f64> {
         self.rows.iter().map(|r| r[j]).collect()
     }
+
+    /// A channel's values by name, if present.
+    pub fn col(&self, name: &str) -> Option<Vec<f64>> {
+        self.find(name).map(|j| self.column(j))
+    }
+
+    /// A channel's unit (without parentheses) by name, if present.
+    pub fn unit(&self, name: &str) -> Option<&str> {
+        self.find(name).map(|j| self.units[j].as_str())
+    }
+
+    /// The first column (`Time`, s).
+    pub fn time(&self) -> Vec<f64> {
+        self.column(0)
+    }
+
+    /// A complete run: at least one row, the `required` channels present, time increasing, and
+    /// the last row at `t_end_s` (within `tol_s`). `what` names the file in messages.
+    pub fn check_complete(
+        &self,
+        t_end_s: f64,
+        tol_s: f64,
+        required: &[&str],
+        what: &str,
+    ) -> Result<(), String> {
+        for r in required {
+            if self.find(r).is_none() {
+                return Err(format!("{what}: missing channel `{r}`"));
+            }
+        }
+        let t = self.time();
+        let Some(&last) = t.last() else {
+            return Err(format!("{what}: no data rows"));
+        };
+        if let Some(i) = t.windows(2).position(|w| w[1] <= w[0]) {
+            return Err(format!(
+                "{what}: time does not increase at row {} ({} s after {} s)",
+                i + 2,
+                t[i + 1],
+                t[i]
+            ));
+        }
+        if last < t_end_s - tol_s {
+            return Err(format!(
+                "{what}: ends at {last} s, before the end {t_end_s} s (truncated or the run stopped early)"
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Factor that turns a channel's values into SI from its unit string, with or without
+/// parentheses (deg → rad, rpm → rad/s, kN → N, kN-m → N·m, kW → W); `None` for units it does
+/// not know.
+pub fn si_factor(unit: &str) -> Option<f64> {
+    let u = unit.trim_matches(|c| c == '(' || c == ')');
+    Some(match u {
+        "deg" | "deg/s" => std::f64::consts::PI / 180.0,
+        "rpm" => std::f64::consts::PI / 30.0,
+        "kN" | "kN-m" | "kNm" | "kN·m" | "kW" => 1e3,
+        "rad" | "rad/s" | "s" | "m" | "m/s" | "N" | "W" | "N-m" | "N·m" | "-" => 1.0,
+        _ => return None,
+    })
 }
 
 #[cfg(test)]
@@ -182,6 +245,41 @@ mod tests {
         let f = OutFile::parse(&text, "t.out").unwrap();
         assert_eq!(f.units, vec!["s", "kW"]);
         assert_eq!(f.column(1), vec![1.5, 2.5]);
+    }
+
+    const OUT: &str = "hydropitch\n\nsome header\n\n\n\nTime\tRotSpeed\tBldPitch1\n(s)\t(rpm)\t(deg)\n0.0\t12.1\t10\n0.5\t12.2\t11\n1.0\t12.0\t12\n";
+
+    #[test]
+    fn complete_runs_pass_and_truncated_or_short_ones_are_named() {
+        let o = OutFile::parse(OUT, "x.out").unwrap();
+        assert_eq!(o.unit("RotSpeed"), Some("rpm"));
+        assert_eq!(o.col("BldPitch1").unwrap(), [10.0, 11.0, 12.0]);
+        o.check_complete(1.0, 0.01, &["RotSpeed"], "x.out").unwrap();
+        let cut = &OUT[..OUT.len() - 4];
+        let e = OutFile::parse(cut, "x.out").unwrap_err();
+        assert!(e.contains("line 11") && e.contains("truncated"), "{e}");
+        let e = o.check_complete(2.0, 0.01, &[], "x.out").unwrap_err();
+        assert!(e.contains("ends at 1 s"), "{e}");
+        let e = o
+            .check_complete(1.0, 0.01, &["GenPwr"], "x.out")
+            .unwrap_err();
+        assert!(e.contains("GenPwr"), "{e}");
+        let e = OutFile::parse(&OUT.replace("12.2", "NaN"), "x.out").unwrap_err();
+        assert!(e.contains("RotSpeed"), "{e}");
+        let back = OutFile::parse(&OUT.replace("0.5\t12.2", "0.0\t12.2"), "x.out").unwrap();
+        let e = back.check_complete(1.0, 0.01, &[], "x.out").unwrap_err();
+        assert!(e.contains("does not increase at row 2"), "{e}");
+        let empty = OutFile::parse("Time A\n(s) (-)\n", "e.out").unwrap();
+        let e = empty.check_complete(0.0, 0.01, &[], "e.out").unwrap_err();
+        assert!(e.contains("no data rows"), "{e}");
+    }
+
+    #[test]
+    fn si_factors_with_or_without_parentheses() {
+        assert_eq!(si_factor("(rpm)"), Some(std::f64::consts::PI / 30.0));
+        assert_eq!(si_factor("deg"), Some(std::f64::consts::PI / 180.0));
+        assert_eq!(si_factor("kN-m"), Some(1e3));
+        assert_eq!(si_factor("furlongs"), None);
     }
 
     #[test]

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::outfile::{si_factor, OutFile};
+use crate::outfile::{si_factor, OutFile};
 
 /// Response channels summarised when the `.out` has them (OpenFAST names): rotor, platform
 /// motions, tower-base moments, blade-root moments.
@@ -92,7 +92,7 @@ pub fn e_iebp_from(o: &OutFile, t0: f64) -> [Option<f64>; 3] {
                 if let (Some(fa), Some(fc)) = (fa, fc) {
                     let xa: Vec<f64> = x.iter().map(|v| v * fa).collect();
                     let yc: Vec<f64> = y.iter().map(|v| v * fc).collect();
-                    *slot = Some(iebp(o.time(), &xa, &yc, t0));
+                    *slot = Some(iebp(&o.time(), &xa, &yc, t0));
                     break;
                 }
             }
@@ -108,9 +108,10 @@ pub fn case_metrics(out: &OutFile, pitch: &OutFile, t0: f64) -> CaseMetrics {
         e_iebp_rad2s: e_iebp_from(pitch, t0),
         ..Default::default()
     };
+    let t = out.time();
     for ch in RESPONSE_CHANNELS {
         if let Some(x) = out.col(ch) {
-            if let Some((rms, mx, mean)) = stats_after(out.time(), x, t0) {
+            if let Some((rms, mx, mean)) = stats_after(&t, &x, t0) {
                 m.rms.insert(ch.to_string(), rms);
                 m.max_abs.insert(ch.to_string(), mx);
                 m.mean.insert(ch.to_string(), mean);

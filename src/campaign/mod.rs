@@ -6,7 +6,7 @@
 //! - [`matrix`]: the matrix file (every key optional, defaults = the paper's study) → cases;
 //! - [`engine`]: the one case interface both engines implement; [`builtin`], [`openfast`];
 //! - [`runner`]: case folders, the worker pool, "finished" = output complete and checked;
-//! - [`outfile`], [`metrics`]: reading a `.out`, per-case statistics after the fault time;
+//! - [`metrics`]: per-case statistics after the fault time from a `.out` ([`crate::outfile`]);
 //! - [`summary`], [`figures`]: eqs 22–24, expected maxima, spread over seeds, SVG bars;
 //! - [`slurm`]: job-array scripts and submission; [`cli`]: the command line.
 
@@ -17,7 +17,6 @@ pub mod figures;
 pub mod matrix;
 pub mod metrics;
 pub mod openfast;
-pub mod outfile;
 pub mod runner;
 pub mod slurm;
 pub mod summary;

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use super::engine::Engine;
 use super::matrix::Case;
 use super::metrics::{case_metrics, CaseMetrics};
-use super::outfile::OutFile;
+use crate::outfile::OutFile;
 
 /// The record of a finished, checked case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
