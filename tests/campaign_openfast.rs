@@ -738,9 +738,9 @@ fn turbsim_end_to_end() {
     assert!(o.status.success(), "{t}");
     let b = out.join("wind/17mps_C_s1.bts");
     let h = hydropitch::campaign::turbsim::check_bts(&b, 20.0).unwrap();
-    let u = hydropitch::campaign::turbsim::hub_row_mean_u(&b).unwrap();
+    let (u, sigma) = hydropitch::campaign::turbsim::hub_u_stats(&b).unwrap();
     println!(
-        "TurbSim box in {:.1} s: {} x {} grid, {} tower points, {} steps of {} s ({:.2} s), dz {} m, dy {} m, hub {} m, U_hub {} m/s, hub-row mean u {:.3} m/s, {} bytes; \"{}\"",
+        "TurbSim box in {:.1} s: {} x {} grid, {} tower points, {} steps of {} s ({:.2} s), dz {} m, dy {} m, hub {} m, U_hub {} m/s, hub-row mean u {:.3} m/s, hub std {:.3} m/s, {} bytes; \"{}\"",
         t0.elapsed().as_secs_f64(),
         h.nz,
         h.ny,
@@ -753,6 +753,7 @@ fn turbsim_end_to_end() {
         h.hub_height_m,
         h.u_hub_mps,
         u,
+        sigma,
         h.file_bytes(),
         h.description
     );
@@ -764,6 +765,20 @@ fn turbsim_end_to_end() {
     assert!((h.dy_m - 145.0 / 8.0).abs() < 1e-4);
     assert!((h.u_hub_mps - 17.0).abs() < 0.01 * 17.0, "{}", h.u_hub_mps);
     assert!((u - 17.0).abs() < 0.05 * 17.0, "{u}");
+    // Turbulent, of the class's magnitude: IEC 61400-1 ed. 3 NTM σ₁ = I_ref (0.75 V + 5.6 m/s),
+    // I_ref = 0.12 for class C: 2.20 m/s at 17 m/s (a 28.5-s box holds only part of the
+    // spectrum, so less is expected).
+    let sigma_iec = 0.12 * (0.75 * 17.0 + 5.6);
+    assert!(
+        sigma > 0.3 * sigma_iec && sigma < 1.2 * sigma_iec,
+        "{sigma} vs {sigma_iec}"
+    );
+    let log = std::fs::read_to_string(out.join("wind/17mps_C_s1.log")).unwrap();
+    let cpu = log
+        .lines()
+        .find(|l| l.contains("CPU seconds"))
+        .unwrap_or("");
+    println!("TurbSim's log: {}", cpu.trim());
     let sum = std::fs::read_to_string(out.join("wind/17mps_C_s1.sum")).unwrap();
     assert!(
         sum.contains("IECKAI") || sum.contains("IEC Kaimal"),

@@ -195,26 +195,33 @@ pub fn check_bts(path: &Path, duration_s: f64) -> Result<BtsHeader, String> {
     Ok(h)
 }
 
-/// Mean longitudinal wind (m/s) over time and the grid row nearest the hub height of a
-/// complete `.bts` (for checks: a box made for `URef` at the hub should have about `URef`).
-pub fn hub_row_mean_u(path: &Path) -> Result<f64, String> {
+/// Longitudinal wind of a complete `.bts` at hub height: (mean over time and the grid row
+/// nearest the hub height, standard deviation over time at that row's centre point), m/s. For
+/// checks: a box made for `URef` at the hub has a mean of about `URef` and, for an IEC class,
+/// a standard deviation of the order of the class's σ₁.
+pub fn hub_u_stats(path: &Path) -> Result<(f64, f64), String> {
     let h = check_bts(path, 0.0)?;
     let b = std::fs::read(path).map_err(|e| format!("'{}': {e}", path.display()))?;
     let data = FIXED_HEADER + h.description.len();
     let row = (((h.hub_height_m - h.z_bottom_m) / h.dz_m).round() as i64).clamp(0, h.nz as i64 - 1)
         as usize;
-    let per_step = (h.nz * h.ny + h.n_tower) as usize;
+    let (ny, per_step) = (h.ny as usize, (h.nz * h.ny + h.n_tower) as usize);
     let (scl, off) = h.scale[0];
+    let u_at = |t: usize, y: usize| {
+        let o = data + 6 * (t * per_step + row * ny + y);
+        (i16::from_le_bytes([b[o], b[o + 1]]) as f64 - off as f64) / scl as f64
+    };
+    let nt = h.nt as usize;
     let mut sum = 0.0;
-    for t in 0..h.nt as usize {
-        for y in 0..h.ny as usize {
-            let p = t * per_step + row * h.ny as usize + y;
-            let o = data + 6 * p;
-            let v = i16::from_le_bytes([b[o], b[o + 1]]) as f64;
-            sum += (v - off as f64) / scl as f64;
+    for t in 0..nt {
+        for y in 0..ny {
+            sum += u_at(t, y);
         }
     }
-    Ok(sum / (h.nt as f64 * h.ny as f64))
+    let centre: Vec<f64> = (0..nt).map(|t| u_at(t, ny / 2)).collect();
+    let m = centre.iter().sum::<f64>() / nt as f64;
+    let var = centre.iter().map(|u| (u - m).powi(2)).sum::<f64>() / nt as f64;
+    Ok((sum / (nt * ny) as f64, var.sqrt()))
 }
 
 /// Makes and keeps the boxes of one campaign.
@@ -556,8 +563,8 @@ mod tests {
         assert_eq!((h.nz, h.ny, h.n_tower, h.nt), (5, 5, 1, 401));
         assert_eq!(h.description, "made by a test");
         assert!((h.serves_s() - (20.0 - 20.0 / 17.0)).abs() < 1e-5);
-        // Int16 0 decodes to (0 + 1700)/100 = 17 m/s.
-        assert!((hub_row_mean_u(&p).unwrap() - 17.0).abs() < 1e-9);
+        // Int16 0 decodes to (0 + 1700)/100 = 17 m/s, everywhere.
+        assert_eq!(hub_u_stats(&p).unwrap(), (17.0, 0.0));
         let e = check_bts(&p, 19.5).unwrap_err();
         assert!(e.contains("the case needs 19.5 s"), "{e}");
         // One byte short: incomplete.
