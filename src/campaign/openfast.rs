@@ -189,6 +189,10 @@ pub fn default_library() -> Option<PathBuf> {
         .find(|p| p.is_file())
 }
 
+/// CPU seconds per simulated second of OpenFAST v5.0.0 on the OC3-Hywind spar deck (DT 0.0125 s,
+/// WAMIT hydrodynamics), measured on the development machine (docs/campaign.md).
+pub const MEASURED_COST_S_PER_SIM_S: f64 = 8.0;
+
 impl OpenFast {
     pub fn new(c: &OpenFastConfig) -> Result<OpenFast, String> {
         let exe = c
@@ -216,7 +220,7 @@ impl OpenFast {
             library: abs(&library),
             bts_dir: c.bts_dir.as_deref().map(abs),
             overrides: c.overrides.clone(),
-            cost: c.cost_s_per_sim_s.unwrap_or(3.0),
+            cost: c.cost_s_per_sim_s.unwrap_or(MEASURED_COST_S_PER_SIM_S),
         })
     }
 
