@@ -16,6 +16,7 @@
 //!   linearised tuning, the three-blade bank.
 //! - [`faults`]: valve-fault specs, presets and their effect at time t, as pure functions.
 //! - [`log`]: the per-turbine OpenFAST-style `.out` log.
+//! - [`clock`]: simulation time in f64 from the host's float32 time record.
 //!
 //! Every quantity inside is SI and f64 (Pa, m, rad, s); degrees and bar appear only in
 //! configuration keys that say so (`_deg`, `_bar`) and in plots.
@@ -23,6 +24,7 @@
 
 pub mod actuator;
 pub mod analysis;
+pub mod clock;
 pub mod config;
 pub mod controller;
 pub mod error;

@@ -2,12 +2,15 @@
 //! channel-name row starting with `Time`, a units row in parentheses, tab separated), so that
 //! the readers engineers already use for OpenFAST output read it unchanged.
 //!
-//! Owns the file and its buffer; writes buffered, flushes on [`Log::finish`] (the host's final
-//! call) and on drop. Rows are formatted straight into the buffer: no allocation per row. It
-//! knows the column layout, not the physics.
+//! Owns the file and its buffer. Rows are formatted straight into the buffer (no allocation
+//! per row) and handed to the file whole, each simulated second ([`FLUSH_INTERVAL_S`]), on
+//! [`Log::finish`] (the host's final call) and on drop: a host that dies without the final call
+//! loses at most a second of rows and the file ends in a complete row. A failed write is
+//! returned (and every later one fails with it), never swallowed. It knows the column layout,
+//! not the physics.
 
 use std::fs::File;
-use std::io::{self, BufWriter, Write};
+use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 /// Values of one hydraulic blade for one row (SI).
@@ -73,10 +76,27 @@ pub fn channels(hydraulic: bool) -> Vec<(String, &'static str)> {
     c
 }
 
+/// Simulated time between two writes of the buffered rows to the file (s): a host that dies
+/// without the final call loses at most this much of the log, and the file always ends in a
+/// complete row.
+pub const FLUSH_INTERVAL_S: f64 = 1.0;
+
+/// Rows are also written out once this many bytes are buffered (before [`FLUSH_INTERVAL_S`]
+/// when rows are long or the step is short).
+const BUF_BYTES: usize = 60 * 1024;
+
 pub struct Log {
     path: PathBuf,
-    w: BufWriter<File>,
+    file: Box<dyn Write + Send>,
+    /// Complete rows not yet handed to the file (never a partial row).
+    buf: Vec<u8>,
     hydraulic: bool,
+    /// Time of the last row written out (s).
+    flushed_at_s: f64,
+    /// Bytes handed to the file so far.
+    written_bytes: u64,
+    /// Set by the first failed write; every later write reports it again.
+    broken: Option<String>,
 }
 
 impl std::fmt::Debug for Log {
@@ -86,34 +106,84 @@ impl std::fmt::Debug for Log {
 }
 
 impl Log {
-    /// Create (truncate) the file and write the header.
+    /// Create (truncate) the file and write the header. The header is written out at once, so
+    /// a file that cannot be written (a full disk, `/dev/full`) is an error here.
     pub fn create(path: &Path, hydraulic: bool, header: &[String]) -> io::Result<Log> {
         let f = File::create(path)?;
-        let mut w = BufWriter::with_capacity(1 << 16, f);
+        let mut log = Log::with_writer(path, Box::new(f), hydraulic);
+        log.write_header(header)?;
+        Ok(log)
+    }
+
+    /// Reopen an existing log to go on appending at byte `position` (a restart): anything the
+    /// file holds past it is cut, so the log reads as if the run had never stopped.
+    pub fn reopen(path: &Path, hydraulic: bool, position: u64) -> io::Result<Log> {
+        let f = std::fs::OpenOptions::new().write(true).open(path)?;
+        f.set_len(position)?;
+        let mut f = f;
+        use std::io::Seek;
+        f.seek(io::SeekFrom::End(0))?;
+        let mut log = Log::with_writer(path, Box::new(f), hydraulic);
+        log.written_bytes = position;
+        Ok(log)
+    }
+
+    /// A log on any writer (`path` names it in messages), without the header.
+    pub fn with_writer(path: &Path, file: Box<dyn Write + Send>, hydraulic: bool) -> Log {
+        Log {
+            path: path.to_path_buf(),
+            file,
+            buf: Vec::with_capacity(BUF_BYTES + 16 * 1024),
+            hydraulic,
+            flushed_at_s: f64::NEG_INFINITY,
+            written_bytes: 0,
+            broken: None,
+        }
+    }
+
+    /// Write the header lines and hand them to the file.
+    pub fn write_header(&mut self, header: &[String]) -> io::Result<()> {
+        let w = &mut self.buf;
         for h in header {
             writeln!(w, "{h}")?;
         }
         writeln!(w, "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far.")?;
         writeln!(w)?;
-        let ch = channels(hydraulic);
+        let ch = channels(self.hydraulic);
         let names: Vec<&str> = ch.iter().map(|c| c.0.as_str()).collect();
         let units: Vec<&str> = ch.iter().map(|c| c.1).collect();
         writeln!(w, "{}", names.join("\t"))?;
         writeln!(w, "{}", units.join("\t"))?;
-        Ok(Log {
-            path: path.to_path_buf(),
-            w,
-            hydraulic,
-        })
+        self.write_out()
     }
 
     pub fn path(&self) -> &Path {
         &self.path
     }
 
-    /// Append one row (buffered).
+    /// Bytes handed to the file so far (after [`Log::finish`]: the file's length).
+    pub fn written_bytes(&self) -> u64 {
+        self.written_bytes
+    }
+
+    /// Append one row. Rows are buffered and written out whole, at least every
+    /// [`FLUSH_INTERVAL_S`] of simulated time; an error is that of the write that failed (or,
+    /// after one failed, the same error again: the log is then stopped).
     pub fn write_row(&mut self, r: &Row) -> io::Result<()> {
-        let w = &mut self.w;
+        if let Some(e) = &self.broken {
+            return Err(io::Error::other(e.clone()));
+        }
+        // Formatting into a Vec cannot fail.
+        let _ = self.format_row(r);
+        if self.buf.len() >= BUF_BYTES || r.time_s >= self.flushed_at_s + FLUSH_INTERVAL_S {
+            self.flushed_at_s = r.time_s;
+            self.write_out()?;
+        }
+        Ok(())
+    }
+
+    fn format_row(&mut self, r: &Row) -> io::Result<()> {
+        let w = &mut self.buf;
         write!(
             w,
             "{:.6}\t{:.6e}\t{:.6e}",
@@ -141,14 +211,119 @@ impl Log {
         writeln!(w)
     }
 
-    /// Flush everything written so far (the host's final call).
+    /// Hand the buffered rows to the file and flush it.
+    fn write_out(&mut self) -> io::Result<()> {
+        if let Some(e) = &self.broken {
+            return Err(io::Error::other(e.clone()));
+        }
+        let r = self.file.write_all(&self.buf).and_then(|_| self.file.flush());
+        match r {
+            Ok(()) => {
+                self.written_bytes += self.buf.len() as u64;
+                self.buf.clear();
+                Ok(())
+            }
+            Err(e) => {
+                self.broken = Some(e.to_string());
+                Err(e)
+            }
+        }
+    }
+
+    /// Write out everything buffered (the host's final call, a checkpoint).
     pub fn finish(&mut self) -> io::Result<()> {
-        self.w.flush()
+        self.write_out()
     }
 }
 
 impl Drop for Log {
     fn drop(&mut self) {
-        let _ = self.w.flush();
+        if self.broken.is_none() {
+            let _ = self.write_out();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::{Arc, Mutex};
+
+    /// A disk that fills up after `room` bytes, keeping what it took.
+    struct Filling {
+        room: usize,
+        got: Arc<Mutex<Vec<u8>>>,
+    }
+
+    impl Write for Filling {
+        fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+            let mut g = self.got.lock().unwrap();
+            let n = b.len().min(self.room - g.len());
+            if n == 0 {
+                return Err(io::Error::new(io::ErrorKind::StorageFull, "No space left on device"));
+            }
+            g.extend_from_slice(&b[..n]);
+            Ok(n)
+        }
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    fn row(t: f64) -> Row {
+        Row {
+            time_s: t,
+            gen_speed_radps: 122.9,
+            gen_torque_nm: 43093.5,
+            beta_cmd_rad: [0.1; 3],
+            beta_meas_rad: [0.1; 3],
+            blades: Some([BladeRow::default(); 3]),
+        }
+    }
+
+    #[test]
+    fn a_disk_that_fills_up_is_reported_within_one_flush_interval_and_then_every_call() {
+        // 64 KiB of room, as a tiny tmpfs.
+        let got = Arc::new(Mutex::new(Vec::new()));
+        let w = Filling { room: 64 * 1024, got: got.clone() };
+        let mut log = Log::with_writer(Path::new("tiny/x.out"), Box::new(w), true);
+        log.write_header(&["test".into()]).unwrap();
+        let dt = 0.0125;
+        let mut first_err = None;
+        for k in 0..8000 {
+            let t = k as f64 * dt;
+            if let Err(e) = log.write_row(&row(t)) {
+                first_err.get_or_insert((t, e.to_string()));
+                // Once failed, every later row fails too.
+                assert!(log.write_row(&row(t + dt)).is_err());
+                break;
+            }
+        }
+        let (t_err, msg) = first_err.expect("the full disk was never reported");
+        assert!(msg.contains("No space"), "{msg}");
+        // The rows that reached the disk end where the room ended; the error came at most one
+        // flush interval after the last row that fitted.
+        let kept = got.lock().unwrap();
+        let rows_kept = kept.iter().filter(|&&c| c == b'\n').count() - 6;
+        let t_kept = rows_kept as f64 * dt;
+        assert!(t_err - t_kept <= FLUSH_INTERVAL_S + 2.0 * dt, "error at {t_err} s, rows kept to {t_kept} s");
+    }
+
+    #[test]
+    fn rows_are_written_out_whole_each_simulated_second() {
+        let got = Arc::new(Mutex::new(Vec::new()));
+        let w = Filling { room: usize::MAX / 2, got: got.clone() };
+        let mut log = Log::with_writer(Path::new("x.out"), Box::new(w), false);
+        log.write_header(&[]).unwrap();
+        let dt = 0.0125;
+        for k in 0..=1000 {
+            let t = k as f64 * dt;
+            log.write_row(&row(t)).unwrap();
+            let g = got.lock().unwrap();
+            assert_eq!(*g.last().unwrap(), b'\n', "a partial row reached the file");
+            let last = g[..g.len() - 1].rsplit(|&c| c == b'\n').next().unwrap();
+            let t_file: f64 = std::str::from_utf8(last).unwrap().split('\t').next().unwrap().parse().unwrap_or(-1.0);
+            assert!(t - t_file < FLUSH_INTERVAL_S, "at t = {t} s the file ends at {t_file} s");
+        }
     }
 }

@@ -176,6 +176,8 @@ pub enum CallError {
         previous_s: f64,
         now_s: f64,
     },
+    /// The log could not be written (the message names the file and the error).
+    Log(String),
     /// The model produced a non-finite demand (never expected; reported rather than sent).
     NonFinite {
         what: &'static str,
@@ -187,6 +189,7 @@ impl std::fmt::Display for CallError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             CallError::Input(e) => write!(f, "{e}"),
+            CallError::Log(m) => write!(f, "{m}"),
             CallError::TimeBackwards { previous_s, now_s } => {
                 write!(
                     f,
@@ -229,6 +232,8 @@ pub struct Session {
     pub last_time_s: f64,
     /// Last command β_C issued by the controller (rad).
     pub command_rad: [f64; 3],
+    /// Simulation time in f64, reconstructed from the host's float32 time record.
+    pub clock: crate::clock::HostClock,
     warned_host_pitch: bool,
     #[serde(skip)]
     log: Option<Log>,
@@ -241,7 +246,7 @@ impl Session {
     /// the log header only. A log that cannot be created is an error (the message names it).
     pub fn start(
         resolved: Resolved,
-        outname: &str,
+        outname: &[u8],
         config_file: &Path,
         swap: &mut Swap,
     ) -> Result<(Session, CallOk), String> {
@@ -270,7 +275,7 @@ impl Session {
                 format!(
                     "hydropitch {} log for turbine '{}' (config: {})",
                     crate::VERSION,
-                    outname,
+                    String::from_utf8_lossy(outname),
                     config_file.display()
                 ),
                 format!(
@@ -294,12 +299,13 @@ impl Session {
             plant,
             last_time_s: inp.time_s,
             command_rad: d.pitch_rad,
+            clock: crate::clock::HostClock::start(inp.time_s),
             warned_host_pitch: false,
             log,
         };
         let out = s.outputs(&d);
+        s.log_row(&inp, &d, m_a)?;
         swap.write_outputs(&out);
-        s.log_row(&inp, &d, m_a);
         Ok((
             s,
             CallOk {
@@ -324,7 +330,10 @@ impl Session {
 
     /// A status-1 call.
     pub fn step(&mut self, swap: &mut Swap) -> Result<CallOk, CallError> {
-        let inp = swap.read_inputs(1)?;
+        let mut inp = swap.read_inputs(1)?;
+        // float32 time stalls in long runs: use the f64 time counted from DT (crate::clock).
+        let clock = self.clock.next(inp.time_s, inp.dt_s);
+        inp.time_s = clock.now_s();
         if inp.time_s < self.last_time_s {
             return Err(CallError::TimeBackwards {
                 previous_s: self.last_time_s,
@@ -372,17 +381,23 @@ impl Session {
         });
         self.command_rad = d.pitch_rad;
         self.last_time_s = inp.time_s;
+        self.clock = clock;
         let out = self.outputs(&d);
+        // The log row first: a call whose row cannot be written fails and writes no demand.
+        self.log_row(&inp, &d, m_a).map_err(CallError::Log)?;
         swap.write_outputs(&out);
-        self.log_row(&inp, &d, m_a);
         Ok(CallOk {
             outputs: out,
             warning,
         })
     }
 
-    fn log_row(&mut self, inp: &CallInputs, d: &Demands, m_a: [f64; 3]) {
-        let Some(log) = self.log.as_mut() else { return };
+    /// Append this call's row. A failed write (a full disk) is an error naming the file: the
+    /// host hears of it on this call, and on every later one (the log is then stopped).
+    fn log_row(&mut self, inp: &CallInputs, d: &Demands, m_a: [f64; 3]) -> Result<(), String> {
+        let Some(log) = self.log.as_mut() else {
+            return Ok(());
+        };
         let blades = match &self.plant {
             Plant::Ideal => None,
             Plant::Hydraulic(h) => Some(h.blade_rows(m_a)),
@@ -395,10 +410,13 @@ impl Session {
             beta_meas_rad: inp.pitch_rad,
             blades,
         };
-        if log.write_row(&row).is_err() {
-            // A full disk must not stop the turbine: stop logging, keep controlling.
-            self.log = None;
-        }
+        log.write_row(&row).map_err(|e| {
+            format!(
+                "log file '{}': write failed at t = {} s: {e}; rows since the last write are lost (free space, or set \"log\": {{\"enabled\": false}})",
+                log.path().display(),
+                inp.time_s
+            )
+        })
     }
 
     /// The final (status −1) call: flush and close the log.
@@ -425,15 +443,18 @@ impl Session {
 
 /// The default log path: `log.path`, else `<avcOUTNAME>.hydropitch.out`, else
 /// `hydropitch.out` in the host's working directory.
-pub fn log_path(r: &Resolved, outname: &str) -> PathBuf {
+/// The turbine name is taken as the host's bytes, not decoded.
+pub fn log_path<O: AsRef<[u8]> + ?Sized>(r: &Resolved, outname: &O) -> PathBuf {
     if let Some(p) = &r.log.path {
         return PathBuf::from(p);
     }
-    let o = outname.trim();
+    let o = outname.as_ref().trim_ascii();
     if o.is_empty() {
         PathBuf::from("hydropitch.out")
     } else {
-        PathBuf::from(format!("{o}.hydropitch.out"))
+        let mut b = o.to_vec();
+        b.extend_from_slice(b".hydropitch.out");
+        crate::config::path_from_bytes(&b)
     }
 }
 

@@ -337,3 +337,153 @@ fn written_records_are_exactly_the_documented_set() {
     );
     assert_eq!(h.get(45), h.get(42));
 }
+
+#[test]
+fn turbine_names_that_are_not_utf8_are_told_apart_by_their_bytes() {
+    // Two avcOUTNAME byte strings that a lossy decoding maps to the same text ("t\u{fffd}").
+    let cfg = ideal_cfg("names-bytes");
+    let mut a = Host::new("x", &cfg, true);
+    a.outname = b"turbine-\xff\0".to_vec();
+    let mut b = Host::new("x", &cfg, true);
+    b.outname = b"turbine-\xfe\0".to_vec();
+    for h in [&mut a, &mut b] {
+        let n = h.outname.len() as f32;
+        h.set(51, n);
+    }
+    assert_eq!(start(&mut a), 0, "{}", a.message());
+    // b never had a status-0 call: it is not a's turbine.
+    let fail = b.call(1, 0.0125, 0.0125, 122.9, [0.1; 3]);
+    assert_eq!(fail, -1, "a name that differs in its bytes shared an instance");
+    assert!(b.message().contains("no controller instance"), "{}", b.message());
+    assert_eq!(a.call(1, 0.0125, 0.0125, 122.9, [0.1; 3]), 0, "{}", a.message());
+    a.call(-1, 0.0, 0.0125, 0.0, [0.0; 3]);
+}
+
+/// Call DISCON on a guarded array of `n` records (record 129 = `n` when `announce`), with a
+/// guarded message buffer of `msg_len` bytes announced in record 49.
+#[cfg(unix)]
+fn guarded_call(
+    a: &mut Guarded,
+    msg: &mut Guarded,
+    infile: &std::ffi::CStr,
+    name: &[u8],
+) -> (c_int, String) {
+    let mut fail: c_int = 7;
+    let mut outname = name.to_vec();
+    // SAFETY: the array and message buffer are valid for the sizes announced; DISCON must not
+    // go past them (the guard pages would kill the test).
+    unsafe {
+        DISCON(
+            a.ptr.cast(),
+            &mut fail,
+            infile.as_ptr(),
+            outname.as_mut_ptr().cast(),
+            msg.ptr.cast(),
+        )
+    };
+    let text = if msg.len > 0 {
+        // SAFETY: DISCON NUL-terminates within the buffer when it writes at all.
+        let b = unsafe { std::slice::from_raw_parts(msg.ptr, msg.len) };
+        let end = b.iter().position(|&c| c == 0).unwrap_or(b.len());
+        String::from_utf8_lossy(&b[..end]).into_owned()
+    } else {
+        String::new()
+    };
+    (fail, text)
+}
+
+#[cfg(unix)]
+#[test]
+fn with_record_129_set_nothing_at_or_past_the_end_of_the_array_is_touched() {
+    // 129 records (the documented minimum) and ROSCO's client's 500, each ending at a guard
+    // page; M_A read from records 130-132 (past the 129-record array) or 600-602 (past 500).
+    for (n, recs, fits) in [
+        (129usize, [130usize, 131, 132], false),
+        (500, [130, 131, 132], true),
+        (500, [600, 601, 602], false),
+    ] {
+        let cfg = config_file(
+            &format!("guard-{n}-{}", recs[0]),
+            &format!(
+                r#"{{"actuator": {{"model": "ideal"}}, "aero_moment": {{"source": "records", "records": [{}, {}, {}]}}, "log": {{"enabled": false}}}}"#,
+                recs[0], recs[1], recs[2]
+            ),
+        );
+        let infile = std::ffi::CString::new(cfg.to_str().unwrap()).unwrap();
+        let mut a = Guarded::new(4 * n);
+        let mut msg = Guarded::new(256);
+        let name = format!("guard-{n}-{}\0", recs[0]).into_bytes();
+        {
+            let s = a.floats();
+            s.fill(0.0);
+            s[2] = 0.0125;
+            s[19] = 122.9;
+            s[3] = 0.1;
+            s[32] = 0.1;
+            s[33] = 0.1;
+            s[48] = 256.0;
+            s[49] = (infile.as_bytes().len() + 1) as f32;
+            s[50] = name.len() as f32;
+            s[60] = 3.0;
+            s[128] = n as f32;
+            for &r in &recs {
+                if r <= n {
+                    s[r - 1] = -2.0e4;
+                }
+            }
+        }
+        let (fail, text) = guarded_call(&mut a, &mut msg, &infile, &name);
+        if fits {
+            assert_eq!(fail, 0, "{n}: {text}");
+            for k in 1..50 {
+                let s = a.floats();
+                s[0] = 1.0;
+                s[1] = k as f32 * 0.0125;
+                let (fail, text) = guarded_call(&mut a, &mut msg, &infile, &name);
+                assert_eq!(fail, 0, "{n}: {text}");
+            }
+        } else {
+            assert_eq!(fail, -1, "{n}: {text}");
+            assert!(
+                text.contains(&format!("record {}", recs[0])) && text.contains("beyond"),
+                "{n}: {text}"
+            );
+        }
+        a.floats()[0] = -1.0;
+        guarded_call(&mut a, &mut msg, &infile, &name);
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn record_49_zero_means_no_room_for_a_message() {
+    let cfg = std::ffi::CString::new("/nonexistent/hydropitch.json").unwrap();
+    let mut a = Guarded::new(4 * 129);
+    // A 1-byte message buffer followed by a guard page; record 49 = 0.
+    let msg = Guarded::new(1);
+    // SAFETY: one mapped byte.
+    unsafe { *msg.ptr = b'x' };
+    {
+        let s = a.floats();
+        s.fill(0.0);
+        s[2] = 0.0125;
+        s[60] = 3.0;
+        s[128] = 129.0;
+    }
+    let mut fail: c_int = 7;
+    let mut name = b"no-room\0".to_vec();
+    // SAFETY: valid buffers; record 49 = 0 says avcMSG has no room.
+    unsafe {
+        DISCON(
+            a.ptr.cast(),
+            &mut fail,
+            cfg.as_ptr(),
+            name.as_mut_ptr().cast(),
+            msg.ptr.cast(),
+        )
+    };
+    // The error is still reported through aviFAIL; the byte is untouched.
+    assert_eq!(fail, -1);
+    // SAFETY: one mapped byte.
+    assert_eq!(unsafe { *msg.ptr }, b'x');
+}

@@ -199,6 +199,23 @@ impl std::error::Error for LoadError {}
 
 const DEFAULTS: &str = "(built-in defaults)";
 
+/// Largest parameter file read (bytes).
+pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
+
+/// A path from the host's bytes, without decoding them.
+pub fn path_from_bytes(b: &[u8]) -> PathBuf {
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        PathBuf::from(std::ffi::OsStr::from_bytes(b))
+    }
+    #[cfg(not(unix))]
+    {
+        PathBuf::from(String::from_utf8_lossy(b).into_owned())
+    }
+}
+
+
 impl Config {
     /// Parse a JSON text. `file` is used only in messages.
     pub fn from_json(text: &str, file: &Path) -> Result<Config, LoadError> {
@@ -210,6 +227,15 @@ impl Config {
                 column: e.column(),
                 message: e.to_string(),
             })?;
+        // JSON allows a key twice in one object and serde keeps the last: refuse it, or
+        // `"faults"` given twice would silently run fault-free.
+        if let Some(key) = duplicate_key(text) {
+            return Err(LoadError::Schema {
+                file: file.to_path_buf(),
+                key,
+                message: "this key appears twice in the same object; give it once".into(),
+            });
+        }
         // Second pass: schema, with the dotted path of the offending key.
         serde_path_to_error::deserialize(value).map_err(|e| {
             let key = e.path().to_string();
@@ -222,18 +248,73 @@ impl Config {
         })
     }
 
-    /// Load the file; an empty or blank name means built-in defaults.
+    /// Load the file; see [`Config::load_bytes`].
     pub fn load(file: &str) -> Result<(Config, PathBuf), LoadError> {
-        let name = file.trim();
+        Self::load_bytes(file.as_bytes())
+    }
+
+    /// Load the file named by the host's bytes, opened as those bytes (a name that is not
+    /// UTF-8 is not decoded). Leading and trailing blanks (Fortran padding) are trimmed.
+    ///
+    /// Names that mean "no file", so built-in defaults: empty; a last component `-`
+    /// (OpenFAST v5.0.0 sends `./-` for `DLL_InFile = ""`, and `<folder>/-` with the ServoDyn
+    /// folder prepended); a folder (ROSCO's toolbox sends its working folder for an empty
+    /// name). The returned path says which.
+    ///
+    /// Only a regular file of at most [`MAX_CONFIG_BYTES`] is read: a FIFO or a device such as
+    /// `/dev/zero` would block the host's first call or never end. A UTF-8 byte-order mark is
+    /// skipped.
+    pub fn load_bytes(name: &[u8]) -> Result<(Config, PathBuf), LoadError> {
+        let name = name.trim_ascii();
         if name.is_empty() {
             return Ok((Config::default(), PathBuf::from(DEFAULTS)));
         }
-        let path = PathBuf::from(name);
-        let text = std::fs::read_to_string(&path).map_err(|e| LoadError::Io {
+        let path = path_from_bytes(name);
+        if path.file_name().is_some_and(|n| n == "-") {
+            let shown = format!("{DEFAULTS} (accINFILE '{}' names no file)", path.display());
+            return Ok((Config::default(), PathBuf::from(shown)));
+        }
+        let io = |message: String| LoadError::Io {
             file: path.clone(),
-            message: e.to_string(),
+            message,
+        };
+        // metadata() does not open the file, so a FIFO cannot block here.
+        let meta = std::fs::metadata(&path).map_err(|e| io(e.to_string()))?;
+        if meta.is_dir() {
+            let shown = format!("{DEFAULTS} (accINFILE '{}' is a folder)", path.display());
+            return Ok((Config::default(), PathBuf::from(shown)));
+        }
+        if !meta.is_file() {
+            return Err(io("not a regular file (a FIFO, device or socket); hydropitch reads its parameters only from a regular file, because reading a FIFO or a device such as /dev/zero can block the host or never end".into()));
+        }
+        let too_big = |n: u64| {
+            io(format!(
+                "{n} bytes or more, over the 1 MiB a parameter file may have (a full one is a few kB)"
+            ))
+        };
+        if meta.len() > MAX_CONFIG_BYTES {
+            return Err(too_big(meta.len()));
+        }
+        let mut bytes = Vec::new();
+        {
+            use std::io::Read;
+            let f = std::fs::File::open(&path).map_err(|e| io(e.to_string()))?;
+            // The cap holds even if the file grows after the check above.
+            f.take(MAX_CONFIG_BYTES + 1)
+                .read_to_end(&mut bytes)
+                .map_err(|e| io(e.to_string()))?;
+        }
+        if bytes.len() as u64 > MAX_CONFIG_BYTES {
+            return Err(too_big(bytes.len() as u64));
+        }
+        let body = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
+        let text = std::str::from_utf8(body).map_err(|e| {
+            io(format!(
+                "not UTF-8 text (invalid byte at offset {}); save the file as UTF-8",
+                e.valid_up_to()
+            ))
         })?;
-        Ok((Config::from_json(&text, &path)?, path))
+        Ok((Config::from_json(text, &path)?, path))
     }
 
     /// Validate every value and resolve the parameters. `file` is used only in messages.
@@ -275,11 +356,11 @@ impl Config {
         let aero_moment = match &self.aero_moment {
             AeroMomentConfig::Zero => AeroMoment::Zero,
             AeroMomentConfig::Constant { m_a_nm } => {
-                if !m_a_nm.is_finite() {
+                if !m_a_nm.is_finite() || m_a_nm.abs() > crate::session::MAX_AERO_MOMENT_NM {
                     return Err(ConfigError::new(
                         "aero_moment.m_a_nm",
-                        m_a_nm,
-                        "must be finite (N·m)",
+                        format!("{m_a_nm:?}"),
+                        "must be finite with |M_A| <= 1e8 N·m (the 5-MW blade sees tens of kN·m), as for the records source",
                     ));
                 }
                 AeroMoment::Constant(*m_a_nm)
@@ -337,6 +418,88 @@ impl Config {
             log: self.log.clone(),
         })
     }
+}
+
+/// The dotted path (as `serde_path_to_error` writes it, e.g. `faults[0].t_on_s`) of the first
+/// key that appears twice in one object of a syntactically valid JSON text.
+fn duplicate_key(text: &str) -> Option<String> {
+    use serde::de::{DeserializeSeed, Deserializer, MapAccess, SeqAccess, Visitor};
+    use std::cell::RefCell;
+
+    struct Walk<'a> {
+        path: String,
+        found: &'a RefCell<Option<String>>,
+    }
+    impl<'de> DeserializeSeed<'de> for Walk<'_> {
+        type Value = ();
+        fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
+            d.deserialize_any(self)
+        }
+    }
+    impl<'de> Visitor<'de> for Walk<'_> {
+        type Value = ();
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("any JSON value")
+        }
+        fn visit_bool<E>(self, _: bool) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_i64<E>(self, _: i64) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_u64<E>(self, _: u64) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_f64<E>(self, _: f64) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_str<E>(self, _: &str) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_unit<E>(self) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, mut a: A) -> Result<(), A::Error> {
+            let mut i = 0;
+            while a
+                .next_element_seed(Walk {
+                    path: format!("{}[{i}]", self.path),
+                    found: self.found,
+                })?
+                .is_some()
+            {
+                i += 1;
+            }
+            Ok(())
+        }
+        fn visit_map<A: MapAccess<'de>>(self, mut m: A) -> Result<(), A::Error> {
+            let mut seen = std::collections::HashSet::new();
+            while let Some(k) = m.next_key::<String>()? {
+                let path = if self.path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{}.{k}", self.path)
+                };
+                if !seen.insert(k) {
+                    *self.found.borrow_mut() = Some(path);
+                    return Err(serde::de::Error::custom("duplicate key"));
+                }
+                m.next_value_seed(Walk {
+                    path,
+                    found: self.found,
+                })?;
+            }
+            Ok(())
+        }
+    }
+    let found = RefCell::new(None);
+    let mut d = serde_json::Deserializer::from_str(text);
+    let _ = Walk {
+        path: String::new(),
+        found: &found,
+    }
+    .deserialize(&mut d);
+    found.into_inner()
 }
 
 /// Fault magnitude limits implied by the actuator parameters.

@@ -109,8 +109,15 @@ pub struct BaselineController {
 }
 
 /// The update gate `Time·OnePlusEps − LastTimeXX ≥ XX_DT` (F7:340, F7:405; SPEC §5.7, §5.9).
+///
+/// Two departures from the Fortran, both invisible for the usual t ≥ 0 with time advancing:
+/// the float32 slack is `|Time|·ε`, so that a negative time does not close the gate; and the
+/// gate stays shut unless time has strictly advanced, because the update divides by the
+/// elapsed time (at t ≳ 10 486 s the slack alone exceeds PC_DT, and NREL's code then divides
+/// zero by zero when a host repeats a time).
 fn interval_elapsed(time_s: f64, last_update_s: f64, dt_s: f64) -> bool {
-    time_s * constants::ONE_PLUS_EPS - last_update_s >= dt_s
+    time_s > last_update_s
+        && time_s + time_s.abs() * (constants::ONE_PLUS_EPS - 1.0) - last_update_s >= dt_s
 }
 
 impl BaselineController {

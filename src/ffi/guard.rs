@@ -4,7 +4,7 @@
 use std::panic::{self, AssertUnwindSafe};
 
 /// Run `f`; on panic, stop the instance `name` and return the message for `avcMSG`.
-pub fn catch<T>(name: &str, f: impl FnOnce() -> T) -> Result<T, String> {
+pub fn catch<T>(name: &[u8], f: impl FnOnce() -> T) -> Result<T, String> {
     match panic::catch_unwind(AssertUnwindSafe(f)) {
         Ok(v) => Ok(v),
         Err(payload) => {
@@ -13,7 +13,8 @@ pub fn catch<T>(name: &str, f: impl FnOnce() -> T) -> Result<T, String> {
                 .map(|s| s.to_string())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".to_string());
-            let text = format!("hydropitch: internal error in turbine '{name}': {what}. This turbine's controller is stopped; a status-0 call restarts it. Please report this.");
+            let shown = String::from_utf8_lossy(name);
+            let text = format!("hydropitch: internal error in turbine '{shown}': {what}. This turbine's controller is stopped; a status-0 call restarts it. Please report this.");
             // Poisoning must not panic in turn.
             let _ = panic::catch_unwind(AssertUnwindSafe(|| super::registry::poison(name, &text)));
             Err(text)

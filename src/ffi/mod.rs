@@ -8,8 +8,11 @@
 //! The contract in plain words (also in `docs/abi.md`):
 //! - `aviFAIL` null: the call returns at once and does nothing (there is nowhere to report).
 //! - `avrSWAP` null: `aviFAIL = -1` and a message, if `avcMSG` is usable.
-//! - `avcMSG` null: messages are dropped, everything else works. Otherwise at most record 49
-//!   bytes (256 when record 49 is unset or absurd) are written, always NUL-terminated.
+//! - `avcMSG` null or record 49 = 0: nothing is written there (errors and warnings go to
+//!   stderr instead). Otherwise at most record 49 bytes (256 when record 49 is negative or
+//!   absurd) are written, always NUL-terminated.
+//! - `avrSWAP` holds at least 129 records; with record 129 set, nothing at or past its length
+//!   is read or written.
 //! - `accINFILE` is read up to record 50 bytes or its NUL, whichever comes first (up to 4096
 //!   bytes to the NUL when record 50 is unset); null or empty means built-in defaults.
 //! - `avcOUTNAME` likewise with record 51; it names the turbine instance and its log.
@@ -35,8 +38,9 @@ pub const MAX_STR_LEN: usize = 1 << 20;
 
 /// The Bladed-style controller entry point.
 ///
-/// `avrSWAP`: the host's float32 swap array (record n is `avrSWAP[n-1]`), at least 65 records
-/// long (plus any records named under `aero_moment.records`). `aviFAIL`: out, 0 ok, 1 warning
+/// `avrSWAP`: the host's float32 swap array (record n is `avrSWAP[n-1]`), at least 129 records
+/// long (plus any records named under `aero_moment.records`); nothing at or past the length in
+/// record 129 is touched when it is set. `aviFAIL`: out, 0 ok, 1 warning
 /// (message in `avcMSG`), -1 error. `accINFILE`: path of the JSON parameter file, empty for
 /// built-in defaults. `avcOUTNAME`: the turbine's output root name, unique per turbine.
 /// `avcMSG`: out, message buffer of record-49 bytes.
@@ -67,18 +71,24 @@ pub unsafe extern "C" fn DISCON(
         unsafe { *aviFAIL = -1 };
         return;
     }
-    // Records 1–65 first, to learn the status and the string sizes.
+    // Records 1–129 first, to learn the status, the string sizes and the array length.
     // SAFETY: the host guarantees at least MIN_SWAP_LEN records (documented contract).
     let head = unsafe { std::slice::from_raw_parts_mut(avrSWAP, MIN_SWAP_LEN) };
-    let lens = {
+    let (lens, array_len) = {
         let s = Swap::new(head);
-        [
-            s.get(rec::MSG_LEN),
-            s.get(rec::INFILE_LEN),
-            s.get(rec::OUTNAME_LEN),
-        ]
+        (
+            [
+                s.get(rec::MSG_LEN),
+                s.get(rec::INFILE_LEN),
+                s.get(rec::OUTNAME_LEN),
+            ],
+            crate::swap::announced_array_len(s.get(rec::ARRAY_LEN)),
+        )
     };
-    if let Some(n) = strings::announced_len(lens[0]) {
+    if lens[0] == 0.0 {
+        // Record 49 = 0: the host says avcMSG has no room at all.
+        msg = strings::MsgBuf::new(avcMSG, 0);
+    } else if let Some(n) = strings::announced_len(lens[0]) {
         msg = strings::MsgBuf::new(avcMSG, n);
     }
     // SAFETY: null is handled inside; otherwise a host string of the announced size.
@@ -86,15 +96,18 @@ pub unsafe extern "C" fn DISCON(
     // SAFETY: as above.
     let outname =
         unsafe { strings::read_c_str(avcOUTNAME.cast_const(), strings::announced_len(lens[2])) };
-    let name = String::from_utf8_lossy(outname);
-    let name = name.trim_end();
-    let file = String::from_utf8_lossy(infile);
+    // Names are compared and opened as the host's bytes (not decoded), less Fortran padding.
+    let name = outname.trim_ascii_end();
+    let file = infile.trim_ascii();
 
     let fail = guard::catch(name, || {
-        registry::call(name, file.trim(), &mut |needed| {
-            let len = needed.max(MIN_SWAP_LEN);
-            // SAFETY: `needed` is the highest record the configuration names; the user who
-            // names a record asserts the host's array holds it (documented in the config).
+        registry::call(name, file, &mut |needed| {
+            // With record 129 set, the view is exactly the host's array: a record named in
+            // the configuration past its end reads as "beyond the array" (an error), never as
+            // memory. Unset: `needed` is the highest record the configuration names, and the
+            // user who names it asserts the host's array holds it (documented).
+            let len = array_len.unwrap_or(needed.max(MIN_SWAP_LEN));
+            // SAFETY: the host's array holds `len` records, by record 129 or as just said.
             Swap::new(unsafe { std::slice::from_raw_parts_mut(avrSWAP, len) })
         })
     });
@@ -103,7 +116,14 @@ pub unsafe extern "C" fn DISCON(
         Err(panic_text) => (-1, Some(panic_text)),
     };
     match text {
-        Some(t) => msg.write(&t),
+        Some(t) => {
+            if code != 0 && !msg.has_room() {
+                // Nowhere in the host to put it (avcMSG null or record 49 = 0): say it on
+                // stderr rather than lose it.
+                eprintln!("{t}");
+            }
+            msg.write(&t)
+        }
         None => msg.write(""),
     }
     // SAFETY: as above.

@@ -6,7 +6,7 @@
 //! wait on each other. A per-call lookup does not allocate.
 
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, RwLock};
 
 use once_cell::sync::Lazy;
@@ -24,7 +24,50 @@ pub enum Instance {
 
 type Slot = Arc<Mutex<Instance>>;
 
-static REGISTRY: Lazy<RwLock<HashMap<String, Slot>>> = Lazy::new(|| RwLock::new(HashMap::new()));
+/// Keyed by the host's `avcOUTNAME` bytes, not decoded: two names that differ only in bytes
+/// that are not UTF-8 are two turbines.
+static REGISTRY: Lazy<RwLock<HashMap<Vec<u8>, Slot>>> = Lazy::new(|| RwLock::new(HashMap::new()));
+
+/// Log files of live instances: the file (see [`file_identity`]) → the turbine writing it.
+static LOGS: Lazy<Mutex<HashMap<PathBuf, Vec<u8>>>> = Lazy::new(|| Mutex::new(HashMap::new()));
+
+/// The file a log path names however it is spelt (relative, `..`, symbolic links), or `None`
+/// for an existing file that is not a regular one (`/dev/null` may be shared).
+pub fn file_identity(p: &Path) -> Option<PathBuf> {
+    let abs = if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        std::env::current_dir().map(|d| d.join(p)).unwrap_or_else(|_| p.to_path_buf())
+    };
+    if let Ok(meta) = std::fs::metadata(&abs) {
+        if !meta.is_file() {
+            return None;
+        }
+        if let Ok(c) = std::fs::canonicalize(&abs) {
+            return Some(c);
+        }
+    }
+    Some(
+        match (abs.parent().and_then(|d| std::fs::canonicalize(d).ok()), abs.file_name()) {
+            (Some(d), Some(n)) => d.join(n),
+            _ => abs,
+        },
+    )
+}
+
+fn forget_logs(name: &[u8]) {
+    let mut logs = LOGS.lock().unwrap_or_else(|e| e.into_inner());
+    logs.retain(|_, owner| owner.as_slice() != name);
+}
+
+/// A turbine name for messages (bytes that are not UTF-8 shown as U+FFFD).
+pub struct Name<'a>(pub &'a [u8]);
+
+impl std::fmt::Display for Name<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", String::from_utf8_lossy(self.0))
+    }
+}
 
 /// What to report to the host.
 #[derive(Debug)]
@@ -48,22 +91,24 @@ impl Reply {
     }
 }
 
-fn lookup(name: &str) -> Option<Slot> {
+fn lookup(name: &[u8]) -> Option<Slot> {
     let map = REGISTRY.read().unwrap_or_else(|e| e.into_inner());
     map.get(name).cloned()
 }
 
 /// Replace an instance's slot by a stopped one (after a panic).
-pub fn poison(name: &str, why: &str) {
+pub fn poison(name: &[u8], why: &str) {
+    forget_logs(name);
     let mut map = REGISTRY.write().unwrap_or_else(|e| e.into_inner());
     map.insert(
-        name.to_string(),
+        name.to_vec(),
         Arc::new(Mutex::new(Instance::Poisoned(why.to_string()))),
     );
 }
 
 /// Remove an instance (status −1), flushing its log.
-fn release(name: &str) -> Option<Slot> {
+fn release(name: &[u8]) -> Option<Slot> {
+    forget_logs(name);
     let mut map = REGISTRY.write().unwrap_or_else(|e| e.into_inner());
     map.remove(name)
 }
@@ -75,7 +120,13 @@ pub fn instance_count() -> usize {
 
 /// One DISCON call for turbine `name`. `swap_for(n)` gives a view of the host's array holding
 /// at least `n` records.
-pub fn call(name: &str, infile: &str, swap_for: &mut dyn FnMut(usize) -> Swap<'static>) -> Reply {
+pub fn call(
+    name_bytes: &[u8],
+    infile: &[u8],
+    swap_for: &mut dyn FnMut(usize) -> Swap<'static>,
+) -> Reply {
+    let name = name_bytes;
+    let nm = Name(name);
     // The view used to read the status ends here, before any other view of the array exists.
     let status = match swap_for(0).status() {
         Ok(s) => s,
@@ -89,7 +140,7 @@ pub fn call(name: &str, infile: &str, swap_for: &mut dyn FnMut(usize) -> Swap<'s
                 let mut inst = slot.lock().unwrap_or_else(|e| e.into_inner());
                 if let Instance::Live(s) = &mut *inst {
                     if let Err(e) = s.finish() {
-                        return Reply::err(format!("hydropitch: turbine '{name}': cannot flush the log: {e}"));
+                        return Reply::err(format!("hydropitch: turbine '{nm}': cannot flush the log: {e}"));
                     }
                 }
             }
@@ -102,7 +153,8 @@ pub fn call(name: &str, infile: &str, swap_for: &mut dyn FnMut(usize) -> Swap<'s
     }
 }
 
-fn start(name: &str, infile: &str, swap_for: &mut dyn FnMut(usize) -> Swap<'static>) -> Reply {
+fn start(name: &[u8], infile: &[u8], swap_for: &mut dyn FnMut(usize) -> Swap<'static>) -> Reply {
+    let nm = Name(name);
     // A re-sent status 0 fully re-initialises: drop (and flush) any previous instance first.
     if let Some(old) = release(name) {
         if let Ok(mut inst) = old.lock() {
@@ -111,7 +163,7 @@ fn start(name: &str, infile: &str, swap_for: &mut dyn FnMut(usize) -> Swap<'stat
             }
         }
     }
-    let (cfg, path) = match Config::load(infile) {
+    let (cfg, path) = match Config::load_bytes(infile) {
         Ok(v) => v,
         Err(e) => return Reply::err(format!("hydropitch: {e}")),
     };
@@ -119,21 +171,42 @@ fn start(name: &str, infile: &str, swap_for: &mut dyn FnMut(usize) -> Swap<'stat
         Ok(r) => r,
         Err(e) => return Reply::err(format!("hydropitch: {e}")),
     };
+    // Two live turbines must not write (and truncate) one log file: check before creating it,
+    // and hold the table until this turbine's entry is in.
+    let mut logs = LOGS.lock().unwrap_or_else(|e| e.into_inner());
+    let ident = if resolved.log.enabled {
+        file_identity(&crate::session::log_path(&resolved, name))
+    } else {
+        None
+    };
+    if let Some(id) = &ident {
+        if let Some(owner) = logs.get(id) {
+            return Reply::err(format!(
+                "hydropitch: turbine '{nm}': log file '{}' is already being written by turbine '{}' in this process; give each turbine its own `log.path` (or omit it: the default is <avcOUTNAME>.hydropitch.out)",
+                id.display(),
+                Name(owner)
+            ));
+        }
+    }
     let mut swap = swap_for(needed_len(&resolved));
     match Session::start(resolved, name, Path::new(&path), &mut swap) {
         Ok((session, _)) => {
+            if let Some(id) = ident {
+                logs.insert(id, name.to_vec());
+            }
+            drop(logs);
             let log = session
                 .log_path()
                 .map(|p| p.display().to_string())
                 .unwrap_or_else(|| "off".into());
             let msg = format!(
-                "hydropitch {}: turbine '{name}' initialised from {} (log: {log})",
+                "hydropitch {}: turbine '{nm}' initialised from {} (log: {log})",
                 crate::VERSION,
                 path.display()
             );
             let mut map = REGISTRY.write().unwrap_or_else(|e| e.into_inner());
             map.insert(
-                name.to_string(),
+                name.to_vec(),
                 Arc::new(Mutex::new(Instance::Live(Box::new(session)))),
             );
             Reply {
@@ -141,7 +214,7 @@ fn start(name: &str, infile: &str, swap_for: &mut dyn FnMut(usize) -> Swap<'stat
                 message: Some(msg),
             }
         }
-        Err(e) => Reply::err(format!("hydropitch: turbine '{name}': {e}")),
+        Err(e) => Reply::err(format!("hydropitch: turbine '{nm}': {e}")),
     }
 }
 
@@ -152,10 +225,11 @@ fn needed_len(r: &crate::config::Resolved) -> usize {
     }
 }
 
-fn step(name: &str, swap_for: &mut dyn FnMut(usize) -> Swap<'static>) -> Reply {
+fn step(name: &[u8], swap_for: &mut dyn FnMut(usize) -> Swap<'static>) -> Reply {
+    let nm = Name(name);
     let Some(slot) = lookup(name) else {
         return Reply::err(format!(
-            "hydropitch: no controller instance for avcOUTNAME '{name}': the first call for a turbine must have avrSWAP record 1 (status) = 0"
+            "hydropitch: no controller instance for avcOUTNAME '{nm}': the first call for a turbine must have avrSWAP record 1 (status) = 0"
         ));
     };
     let mut inst = slot.lock().unwrap_or_else(|e| e.into_inner());
@@ -163,7 +237,7 @@ fn step(name: &str, swap_for: &mut dyn FnMut(usize) -> Swap<'static>) -> Reply {
         Instance::Poisoned(why) => Reply::err(why.clone()),
         Instance::Live(s) => {
             #[cfg(test)]
-            if name == super::tests::PANIC_NAME {
+            if name == super::tests::PANIC_NAME.as_bytes() {
                 panic!("injected test panic");
             }
             let mut swap = swap_for(needed_len(&s.resolved));
@@ -175,7 +249,7 @@ fn step(name: &str, swap_for: &mut dyn FnMut(usize) -> Swap<'static>) -> Reply {
                     },
                     None => Reply::ok(),
                 },
-                Err(e) => Reply::err(format!("hydropitch: turbine '{name}': {e}")),
+                Err(e) => Reply::err(format!("hydropitch: turbine '{nm}': {e}")),
             }
         }
     }

@@ -46,6 +46,11 @@ impl MsgBuf {
         MsgBuf { p, cap }
     }
 
+    /// Whether anything can be written at all.
+    pub fn has_room(&self) -> bool {
+        !self.p.is_null() && self.cap > 0
+    }
+
     /// Write `s` truncated to `cap − 1` bytes (at a UTF-8 character boundary) and a NUL.
     pub fn write(&mut self, s: &str) {
         if self.p.is_null() || self.cap == 0 {

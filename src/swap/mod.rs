@@ -7,9 +7,9 @@
 //! as ROSCO's toolbox pass a fresh copy every call) and must not know controller or actuator
 //! internals.
 //!
-//! hydropitch reads and writes only records 1–65, plus any records a user names under
-//! `aero_moment.records`. It never reads record 129 (array size), because the hosts that do
-//! not fill it (SIMA's wrapper, ROSCO's toolbox) may pass arrays shorter than 129.
+//! hydropitch reads records 1–129 and writes only records up to 65, plus any records a user
+//! names under `aero_moment.records`; with record 129 (array length) set it touches nothing
+//! at or past that length.
 
 use std::fmt;
 
@@ -62,6 +62,7 @@ pub mod rec {
     pub const TORQUE_OVERRIDE: usize = 56;
     pub const NUM_BLADES: usize = 61;
     pub const N_LOG_VARS: usize = 65;
+    pub const ARRAY_LEN: usize = 129;
 }
 
 /// Every record hydropitch touches by default. `docs/abi.md` prints this table; a test checks
@@ -75,10 +76,11 @@ pub const RECORDS: &[Record] = &[
     Record { index: rec::GEN_SPEED, name: "gen_speed", unit: "rad/s", dir: Dir::In, meaning: "measured generator (HSS) speed" },
     Record { index: rec::PITCH2, name: "pitch2", unit: "rad", dir: Dir::In, meaning: "measured pitch, blade 2" },
     Record { index: rec::PITCH3, name: "pitch3", unit: "rad", dir: Dir::In, meaning: "measured pitch, blade 3" },
-    Record { index: rec::MSG_LEN, name: "msg_len", unit: "bytes", dir: Dir::In, meaning: "size of avcMSG; 0 or unset: 256 assumed" },
+    Record { index: rec::MSG_LEN, name: "msg_len", unit: "bytes", dir: Dir::In, meaning: "size of avcMSG; 0: no room, nothing is written; negative, NaN or absurd: 256 assumed" },
     Record { index: rec::INFILE_LEN, name: "infile_len", unit: "bytes", dir: Dir::In, meaning: "length of accINFILE (with or without its NUL); 0 or unset: read to the NUL, at most 4096" },
     Record { index: rec::OUTNAME_LEN, name: "outname_len", unit: "bytes", dir: Dir::In, meaning: "length of avcOUTNAME; 0 or unset: read to the NUL, at most 4096" },
     Record { index: rec::NUM_BLADES, name: "num_blades", unit: "-", dir: Dir::In, meaning: "must be 3" },
+    Record { index: rec::ARRAY_LEN, name: "array_len", unit: "records", dir: Dir::In, meaning: "length of avrSWAP; when set (an integer >= 129) no record past it is read or written; unset (0, SIMA): records named in `aero_moment.records` are trusted to exist" },
     Record { index: rec::GEN_CONTACTOR, name: "gen_contactor", unit: "-", dir: Dir::Out, meaning: "1 (main contactor on)" },
     Record { index: rec::SHAFT_BRAKE, name: "shaft_brake", unit: "-", dir: Dir::Out, meaning: "0 (brake off)" },
     Record { index: rec::YAW_TORQUE_DEM, name: "yaw_torque_dem", unit: "N·m", dir: Dir::Out, meaning: "0" },
@@ -94,9 +96,20 @@ pub const RECORDS: &[Record] = &[
     Record { index: rec::N_LOG_VARS, name: "n_log_vars", unit: "-", dir: Dir::Out, meaning: "0 (hydropitch writes its own log)" },
 ];
 
-/// The highest record hydropitch touches by default (records named in `aero_moment.records`
-/// come on top). The FFI layer assumes the host's array holds at least this many.
-pub const MIN_SWAP_LEN: usize = 65;
+/// The shortest avrSWAP array a host may pass: hydropitch reads records 1–129 on every call
+/// (129 = the array's length, where the host fills it). Records named in
+/// `aero_moment.records` come on top, and must lie within record 129's length when it is set.
+pub const MIN_SWAP_LEN: usize = 129;
+
+/// The array length announced in record 129, if it is a plausible one (an integer from
+/// [`MIN_SWAP_LEN`] to 10⁷); otherwise the host did not fill it (SIMA's wrapper).
+pub fn announced_array_len(v: f32) -> Option<usize> {
+    if v.is_finite() && v >= MIN_SWAP_LEN as f32 && v <= 1.0e7 && v.fract() == 0.0 {
+        Some(v as usize)
+    } else {
+        None
+    }
+}
 
 /// Largest generator speed magnitude accepted (rad/s); the 5-MW rated speed is 122.9 rad/s.
 pub const MAX_GEN_SPEED_RADPS: f64 = 1.0e4;
@@ -115,9 +128,10 @@ pub struct InputError {
 
 impl fmt::Display for InputError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // `{:?}` prints a float record as a float ("1e38", "0.0125"), never as 39 digits.
         write!(
             f,
-            "avrSWAP record {} ({}) = {}: {}",
+            "avrSWAP record {} ({}) = {:?}: {}",
             self.record, self.name, self.value, self.reason
         )
     }
@@ -207,6 +221,14 @@ impl<'a> Swap<'a> {
             }
         };
         let time_s = finite(rec::TIME, "time")?;
+        if time_s.abs() > crate::clock::MAX_TIME_S {
+            return Err(InputError {
+                record: rec::TIME,
+                name: "time",
+                value: self.get(rec::TIME),
+                reason: "beyond ±1e9 s (about 31.7 years): not a simulation time",
+            });
+        }
         let dt_s = finite(rec::DT, "dt")?;
         if dt_s <= 0.0 {
             return Err(InputError {

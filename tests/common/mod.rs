@@ -172,3 +172,63 @@ pub fn hydraulic_setup(
     };
     (p, r.faults)
 }
+
+/// `n` bytes that end exactly where a `PROT_NONE` page begins: any access at or past the end
+/// kills the process (SIGSEGV), so a test that survives has touched nothing beyond.
+#[cfg(unix)]
+pub struct Guarded {
+    map: *mut libc::c_void,
+    map_len: usize,
+    pub ptr: *mut u8,
+    pub len: usize,
+}
+
+#[cfg(unix)]
+impl Guarded {
+    pub fn new(len: usize) -> Guarded {
+        // SAFETY: sysconf has no preconditions.
+        let page = unsafe { libc::sysconf(libc::_SC_PAGESIZE) } as usize;
+        let body = len.div_ceil(page).max(1) * page;
+        let map_len = body + page;
+        // SAFETY: an anonymous private mapping; checked below.
+        let map = unsafe {
+            libc::mmap(
+                std::ptr::null_mut(),
+                map_len,
+                libc::PROT_READ | libc::PROT_WRITE,
+                libc::MAP_PRIVATE | libc::MAP_ANONYMOUS,
+                -1,
+                0,
+            )
+        };
+        assert_ne!(map, libc::MAP_FAILED);
+        // SAFETY: the last page lies inside the mapping just made.
+        let guard = unsafe { map.cast::<u8>().add(body) };
+        assert_eq!(
+            unsafe { libc::mprotect(guard.cast(), page, libc::PROT_NONE) },
+            0
+        );
+        // SAFETY: body >= len, so ptr..ptr+len lies in the writable part.
+        let ptr = unsafe { guard.sub(len) };
+        Guarded {
+            map,
+            map_len,
+            ptr,
+            len,
+        }
+    }
+    /// The first `len / 4` floats as an avrSWAP array.
+    pub fn floats(&mut self) -> &mut [f32] {
+        assert_eq!(self.ptr as usize % 4, 0);
+        // SAFETY: len bytes are mapped read-write; the page is 4-aligned and so is ptr.
+        unsafe { std::slice::from_raw_parts_mut(self.ptr.cast(), self.len / 4) }
+    }
+}
+
+#[cfg(unix)]
+impl Drop for Guarded {
+    fn drop(&mut self) {
+        // SAFETY: the mapping made in new().
+        unsafe { libc::munmap(self.map, self.map_len) };
+    }
+}
