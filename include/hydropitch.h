@@ -17,8 +17,9 @@ extern "C" {
 /*
  The Bladed-style controller entry point.
 
- `avrSWAP`: the host's float32 swap array (record n is `avrSWAP[n-1]`), at least 65 records
- long (plus any records named under `aero_moment.records`). `aviFAIL`: out, 0 ok, 1 warning
+ `avrSWAP`: the host's float32 swap array (record n is `avrSWAP[n-1]`), at least 129 records
+ long (plus any records named under `aero_moment.records`); nothing at or past the length in
+ record 129 is touched when it is set. `aviFAIL`: out, 0 ok, 1 warning
  (message in `avcMSG`), -1 error. `accINFILE`: path of the JSON parameter file, empty for
  built-in defaults. `avcOUTNAME`: the turbine's output root name, unique per turbine.
  `avcMSG`: out, message buffer of record-49 bytes.
@@ -36,6 +37,31 @@ void DISCON(float *avrSWAP, int *aviFAIL, const char *accINFILE, char *avcOUTNAM
  to log which build they loaded.
  */
 const char *hydropitch_version(void);
+
+/*
+ DTU-style initialisation (HAWC2 `type2_dll`, QBlade). `array1[0]`: turbine number k ≥ 1;
+ `array2[0]` out: 0 ok, −1 error (message on stderr). The parameter file is named by the
+ environment variable `HYDROPITCH_CONFIG_<k>` or `HYDROPITCH_CONFIG` (else built-in
+ defaults). See `docs/abi.md`.
+
+ # Safety
+ `array1` points to at least 1 readable double and `array2` to at least 1 writable one (or
+ either is null: then nothing happens). No pointer is kept.
+ */
+void init_regulation(const double *array1, double *array2);
+
+/*
+ DTU-style step. `array1` (in, 8 doubles): time (s), generator speed (rad/s), pitch of
+ blades 1–3 (rad), M_A of blades 1–3 (N·m). `array2` (out, 5 doubles): generator torque
+ demand (N·m), pitch demands of blades 1–3 (rad), status (0 ok, 1 warning, −1 error; message
+ on stderr). A call whose time does not advance returns the previous outputs and advances no
+ state. See `docs/abi.md`.
+
+ # Safety
+ `array1` points to at least 8 readable doubles and `array2` to at least 5 writable ones (or
+ either is null: then nothing happens). No pointer is kept.
+ */
+void update_regulation(const double *array1, double *array2);
 
 #ifdef __cplusplus
 }  // extern "C"

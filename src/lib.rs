@@ -16,6 +16,7 @@
 //!   linearised tuning, the three-blade bank.
 //! - [`faults`]: valve-fault specs, presets and their effect at time t, as pure functions.
 //! - [`log`]: the per-turbine OpenFAST-style `.out` log.
+//! - [`checkpoint`]: the status −8/−9 checkpoint file of one turbine.
 //! - [`clock`]: simulation time in f64 from the host's float32 time record.
 //!
 //! Every quantity inside is SI and f64 (Pa, m, rad, s); degrees and bar appear only in
@@ -24,6 +25,7 @@
 
 pub mod actuator;
 pub mod analysis;
+pub mod checkpoint;
 pub mod clock;
 pub mod config;
 pub mod controller;

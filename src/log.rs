@@ -85,9 +85,22 @@ pub const FLUSH_INTERVAL_S: f64 = 1.0;
 /// when rows are long or the step is short).
 const BUF_BYTES: usize = 60 * 1024;
 
+/// Where the rows go: a file, or (in tests) a stand-in. After a failed write the sink is cut
+/// back to the last complete row, so that a full disk does not leave a cut line either.
+pub trait Sink: Write + Send {
+    /// Cut the sink back to `len` bytes.
+    fn truncate(&mut self, len: u64) -> io::Result<()>;
+}
+
+impl Sink for File {
+    fn truncate(&mut self, len: u64) -> io::Result<()> {
+        self.set_len(len)
+    }
+}
+
 pub struct Log {
     path: PathBuf,
-    file: Box<dyn Write + Send>,
+    file: Box<dyn Sink>,
     /// Complete rows not yet handed to the file (never a partial row).
     buf: Vec<u8>,
     hydraulic: bool,
@@ -119,6 +132,12 @@ impl Log {
     /// file holds past it is cut, so the log reads as if the run had never stopped.
     pub fn reopen(path: &Path, hydraulic: bool, position: u64) -> io::Result<Log> {
         let f = std::fs::OpenOptions::new().write(true).open(path)?;
+        let len = f.metadata()?.len();
+        if len < position {
+            return Err(io::Error::other(format!(
+                "the file has {len} bytes, fewer than the {position} written before the checkpoint (was it replaced?)"
+            )));
+        }
         f.set_len(position)?;
         let mut f = f;
         use std::io::Seek;
@@ -129,7 +148,7 @@ impl Log {
     }
 
     /// A log on any writer (`path` names it in messages), without the header.
-    pub fn with_writer(path: &Path, file: Box<dyn Write + Send>, hydraulic: bool) -> Log {
+    pub fn with_writer(path: &Path, file: Box<dyn Sink>, hydraulic: bool) -> Log {
         Log {
             path: path.to_path_buf(),
             file,
@@ -159,6 +178,11 @@ impl Log {
 
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// Whether rows carry the hydraulic channels.
+    pub fn is_hydraulic(&self) -> bool {
+        self.hydraulic
     }
 
     /// Bytes handed to the file so far (after [`Log::finish`]: the file's length).
@@ -224,6 +248,8 @@ impl Log {
                 Ok(())
             }
             Err(e) => {
+                // A partial write would leave a cut row: cut back to the last whole one.
+                let _ = self.file.truncate(self.written_bytes);
                 self.broken = Some(e.to_string());
                 Err(e)
             }
@@ -270,6 +296,13 @@ mod tests {
         }
     }
 
+    impl Sink for Filling {
+        fn truncate(&mut self, len: u64) -> io::Result<()> {
+            self.got.lock().unwrap().truncate(len as usize);
+            Ok(())
+        }
+    }
+
     fn row(t: f64) -> Row {
         Row {
             time_s: t,
@@ -304,8 +337,11 @@ mod tests {
         // The rows that reached the disk end where the room ended; the error came at most one
         // flush interval after the last row that fitted.
         let kept = got.lock().unwrap();
-        let rows_kept = kept.iter().filter(|&&c| c == b'\n').count() - 6;
-        let t_kept = rows_kept as f64 * dt;
+        // The "disk" ends in a complete row; the time of that row:
+        let text = String::from_utf8_lossy(&kept);
+        assert!(text.ends_with('\n'), "a cut row was left on the full disk");
+        let whole = &text[..text.len() - 1];
+        let t_kept: f64 = whole.rsplit('\n').next().unwrap().split('\t').next().unwrap().parse().unwrap();
         assert!(t_err - t_kept <= FLUSH_INTERVAL_S + 2.0 * dt, "error at {t_err} s, rows kept to {t_kept} s");
     }
 

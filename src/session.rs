@@ -129,6 +129,20 @@ impl Session {
     ) -> Result<(Session, CallOk), String> {
         let inp = swap.read_inputs(0).map_err(|e| e.to_string())?;
         let m_a = read_aero_moment(&resolved.aero_moment, swap).map_err(|e| e.to_string())?;
+        let (s, ok) = Self::start_with(resolved, outname, config_file, &inp, m_a)?;
+        swap.write_outputs(&ok.outputs);
+        Ok((s, ok))
+    }
+
+    /// [`Session::start`] on measurements already read and checked (the DTU-style entry
+    /// points pass f64 values, not records). Writes nothing to the host.
+    pub fn start_with(
+        resolved: Resolved,
+        outname: &[u8],
+        config_file: &Path,
+        inp: &CallInputs,
+        m_a: [f64; 3],
+    ) -> Result<(Session, CallOk), String> {
         let mut controller = BaselineController::new(resolved.variant, resolved.rate_limit_from);
         let plant = match &resolved.actuator {
             ActuatorSetup::Ideal => Plant::Ideal,
@@ -181,8 +195,7 @@ impl Session {
             log,
         };
         let out = s.outputs(&d);
-        s.log_row(&inp, &d, m_a)?;
-        swap.write_outputs(&out);
+        s.log_row(inp, &d, m_a)?;
         Ok((
             s,
             CallOk {
@@ -211,6 +224,27 @@ impl Session {
         // float32 time stalls in long runs: use the f64 time counted from DT (crate::clock).
         let clock = self.clock.next(inp.time_s, inp.dt_s);
         inp.time_s = clock.now_s();
+        let m_a = read_aero_moment(&self.resolved.aero_moment, swap)?;
+        match self.step_with(&inp, m_a) {
+            Ok(ok) => {
+                self.clock = clock;
+                swap.write_outputs(&ok.outputs);
+                Ok(ok)
+            }
+            Err(e) => {
+                if matches!(e, CallError::Log(_)) {
+                    // The state advanced; only the row was lost.
+                    self.clock = clock;
+                }
+                Err(e)
+            }
+        }
+    }
+
+    /// [`Session::step`] on measurements already read, with the time in f64 (the DTU-style
+    /// entry points). Writes nothing to the host.
+    pub fn step_with(&mut self, inp: &CallInputs, m_a: [f64; 3]) -> Result<CallOk, CallError> {
+        let inp = *inp;
         if inp.time_s < self.last_time_s {
             return Err(CallError::TimeBackwards {
                 previous_s: self.last_time_s,
@@ -223,7 +257,6 @@ impl Session {
                 now_s: inp.time_s,
             });
         }
-        let m_a = read_aero_moment(&self.resolved.aero_moment, swap)?;
         let mut warning = None;
         let measured = match &mut self.plant {
             Plant::Ideal => inp.pitch_rad,
@@ -258,11 +291,10 @@ impl Session {
         });
         self.command_rad = d.pitch_rad;
         self.last_time_s = inp.time_s;
-        self.clock = clock;
         let out = self.outputs(&d);
-        // The log row first: a call whose row cannot be written fails and writes no demand.
+        // The log row before the demands reach the host: a call whose row cannot be written
+        // fails and writes no demand.
         self.log_row(&inp, &d, m_a).map_err(CallError::Log)?;
-        swap.write_outputs(&out);
         Ok(CallOk {
             outputs: out,
             warning,
@@ -302,6 +334,16 @@ impl Session {
             log.finish()?;
         }
         Ok(())
+    }
+
+    /// The log, if on (checkpoints write it out and record its position).
+    pub fn log_mut(&mut self) -> Option<&mut Log> {
+        self.log.as_mut()
+    }
+
+    /// Attach a log (a restart reopens the one the checkpoint names).
+    pub fn set_log(&mut self, log: Option<Log>) {
+        self.log = log;
     }
 
     /// Where the log goes (None when off).

@@ -138,6 +138,7 @@ fn a_log_on_a_tiny_tmpfs_reports_the_full_disk() {
     let t = failed_at.expect("8000 calls on a 64-KiB disk and no error");
     // What reached the disk ends in a whole row, at most a second before the error.
     let text = std::fs::read_to_string(&log).unwrap();
+    assert!(text.ends_with('\n'), "the full disk was left with a cut row");
     let last = text.lines().last().unwrap();
     let t_last: f32 = last.split('\t').next().unwrap().parse().unwrap();
     eprintln!("tmpfs 64 KiB: error at t = {t} s, file ends at t = {t_last} s ({} bytes)", text.len());

@@ -116,6 +116,8 @@ pub struct Fault {
     pub blade: usize,
     pub effect: FaultEffect,
     pub t_on_s: f64,
+    /// ∞ for a fault that never ends (checkpoints write it as "inf").
+    #[serde(with = "crate::checkpoint::nonfinite")]
     pub t_off_s: f64,
     /// The name a user would recognise (`VSL-`, or the kind for custom magnitudes).
     pub label: [u8; 8],

@@ -20,6 +20,7 @@
 //!   that turbine's instance is stopped (a later status-0 call restarts it).
 #![allow(unsafe_code)]
 
+pub mod dtu;
 pub mod guard;
 pub mod host;
 pub mod registry;

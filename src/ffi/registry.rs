@@ -146,9 +146,8 @@ pub fn call(
             }
             Reply::ok()
         }
-        -8 | -9 => Reply::err(format!(
-            "hydropitch: avrSWAP record 1 (status) = {status}: checkpoint/restart is not supported by this version; run without checkpoints"
-        )),
+        -8 => checkpoint(name, infile),
+        -9 => restart(name, infile),
         s => Reply::err(format!("hydropitch: avrSWAP record 1 (status) = {s}: unknown status; expected 0 (first call), 1 (step) or -1 (final call)")),
     }
 }
@@ -215,6 +214,90 @@ fn start(name: &[u8], infile: &[u8], swap_for: &mut dyn FnMut(usize) -> Swap<'st
             }
         }
         Err(e) => Reply::err(format!("hydropitch: turbine '{nm}': {e}")),
+    }
+}
+
+/// Status −8: write this turbine's state to the file named in `accINFILE`. No record is
+/// written.
+fn checkpoint(name: &[u8], infile: &[u8]) -> Reply {
+    let nm = Name(name);
+    let Some(slot) = lookup(name) else {
+        return Reply::err(format!(
+            "hydropitch: checkpoint (status -8) for avcOUTNAME '{nm}', which has no controller instance (no status-0 or -9 call before)"
+        ));
+    };
+    let path = crate::config::path_from_bytes(infile);
+    if infile.is_empty() {
+        return Reply::err(format!(
+            "hydropitch: turbine '{nm}': checkpoint (status -8) needs the checkpoint file name in accINFILE, and it is empty"
+        ));
+    }
+    let mut inst = slot.lock().unwrap_or_else(|e| e.into_inner());
+    match &mut *inst {
+        Instance::Poisoned(why) => Reply::err(why.clone()),
+        Instance::Live(s) => match crate::checkpoint::write(s, name, &path) {
+            Ok(()) => Reply::ok(),
+            Err(e) => Reply::err(format!("hydropitch: turbine '{nm}': {e}")),
+        },
+    }
+}
+
+/// Status −9: restore a turbine from the checkpoint named in `accINFILE` (the first call of a
+/// new process; replaces any instance of that name). Its log is reopened where it stood and
+/// appended to. No record is written.
+fn restart(name: &[u8], infile: &[u8]) -> Reply {
+    let nm = Name(name);
+    if let Some(old) = release(name) {
+        if let Ok(mut inst) = old.lock() {
+            if let Instance::Live(s) = &mut *inst {
+                let _ = s.finish();
+            }
+        }
+    }
+    let path = crate::config::path_from_bytes(infile);
+    let (mut session, logpos) = match crate::checkpoint::read(&path) {
+        Ok(v) => v,
+        Err(e) => return Reply::err(format!("hydropitch: turbine '{nm}': restart (status -9): {e}")),
+    };
+    let mut logs = LOGS.lock().unwrap_or_else(|e| e.into_inner());
+    let mut ident = None;
+    if let Some(lp) = &logpos {
+        ident = file_identity(&lp.path);
+        if let Some(owner) = ident.as_ref().and_then(|id| logs.get(id)) {
+            return Reply::err(format!(
+                "hydropitch: turbine '{nm}': restart (status -9): log file '{}' is already being written by turbine '{}' in this process",
+                lp.path.display(),
+                Name(owner)
+            ));
+        }
+        match crate::log::Log::reopen(&lp.path, lp.hydraulic, lp.bytes) {
+            Ok(l) => session.set_log(Some(l)),
+            Err(e) => {
+                return Reply::err(format!(
+                    "hydropitch: turbine '{nm}': restart (status -9): log file '{}' cannot be reopened to append at byte {}: {e}",
+                    lp.path.display(),
+                    lp.bytes
+                ))
+            }
+        }
+    }
+    if let Some(id) = ident {
+        logs.insert(id, name.to_vec());
+    }
+    drop(logs);
+    let t = session.last_time_s;
+    let mut map = REGISTRY.write().unwrap_or_else(|e| e.into_inner());
+    map.insert(
+        name.to_vec(),
+        Arc::new(Mutex::new(Instance::Live(Box::new(session)))),
+    );
+    Reply {
+        code: 0,
+        message: Some(format!(
+            "hydropitch {}: turbine '{nm}' restarted at t = {t} s from checkpoint '{}'",
+            crate::VERSION,
+            path.display()
+        )),
     }
 }
 

@@ -197,3 +197,47 @@ impl Drop for Guarded {
         unsafe { libc::munmap(self.map, self.map_len) };
     }
 }
+
+/// The cdylib, as a host loads it. `cargo test` builds only the rlib, so build the library
+/// target here (same profile as this test binary; cargo's lock is free while tests run) and
+/// take the path cargo reports.
+pub fn library() -> PathBuf {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let exe = std::env::current_exe().unwrap();
+    // target/<profile>/deps/<test> -> the target dir and profile this test was built with.
+    let profile_dir = exe.parent().unwrap().parent().unwrap();
+    let target_dir = profile_dir.parent().unwrap();
+    let mut cmd = std::process::Command::new(cargo);
+    cmd.args(["build", "--lib", "--message-format=json"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("CARGO_TARGET_DIR", target_dir);
+    if profile_dir.file_name().is_some_and(|n| n == "release") {
+        cmd.arg("--release");
+    }
+    let out = cmd.output().expect("cargo build --lib");
+    assert!(
+        out.status.success(),
+        "cargo build --lib failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let ext = if cfg!(target_os = "macos") {
+        ".dylib\""
+    } else {
+        ".so\""
+    };
+    for line in text
+        .lines()
+        .filter(|l| l.contains("\"compiler-artifact\"") && l.contains("cdylib"))
+    {
+        // The filenames array of the artifact message; take the shared library.
+        if let Some(end) = line.find(ext) {
+            let start = line[..end].rfind('"').unwrap() + 1;
+            let p = PathBuf::from(&line[start..end + ext.len() - 1]);
+            assert!(p.exists(), "{} not built", p.display());
+            return p;
+        }
+    }
+    panic!("cargo reported no cdylib artifact:\n{text}");
+}
+

@@ -1,0 +1,187 @@
+//! Checkpoint and restart (OpenFAST status −8 / −9).
+//!
+//! On status −8 the complete state of one turbine — configuration, controller, the three
+//! actuators with their fault schedule and e_IEBP bookkeeping, the clock, and where its log
+//! stands — is written to the file the host names in `accINFILE` (OpenFAST:
+//! `<root>.<step>.dll.chkp`). On status −9, the first call of a new process (`openfast
+//! -restart`, no status-0 call before it), that file is read back and the turbine goes on as if
+//! it had never stopped: the log is cut back to where it stood at the checkpoint and appended to,
+//! so it reads as the uninterrupted run's.
+//!
+//! Format: JSON through serde, with `format` and `version` first. Floats are written in their
+//! shortest round-trip form and read back exactly (serde_json's `float_roundtrip`), so a
+//! restart continues bit for bit. A file of another format version, truncated, damaged or
+//! missing is an error naming the file, never a crash. The file is written to a temporary name
+//! beside it and renamed into place, so a crash while writing leaves no half checkpoint under
+//! the real name; every handle is closed before the call returns.
+//!
+//! Owns the file format only; the registry decides when to call it.
+
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::session::Session;
+
+/// The `format` field of every checkpoint file.
+pub const FORMAT: &str = "hydropitch-checkpoint";
+/// The format version this library writes and reads. Bump it whenever [`Session`] or anything
+/// inside it changes shape.
+pub const VERSION: u32 = 1;
+/// Largest checkpoint file read (bytes); a real one is some tens of kB.
+pub const MAX_BYTES: u64 = 64 << 20;
+
+/// Where the turbine's log stood at the checkpoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LogPosition {
+    pub path: PathBuf,
+    /// Length of the log file at the checkpoint (bytes; everything written out).
+    pub bytes: u64,
+    pub hydraulic: bool,
+}
+
+#[derive(Serialize, Deserialize)]
+struct File<S> {
+    format: String,
+    version: u32,
+    /// The library that wrote it (informative).
+    library: String,
+    /// `avcOUTNAME` of the turbine (informative; shown lossily).
+    turbine: String,
+    log: Option<LogPosition>,
+    session: S,
+}
+
+#[derive(Deserialize)]
+struct Header {
+    format: String,
+    version: u32,
+    #[serde(default)]
+    library: String,
+}
+
+/// Write `session`'s state to `path`. The log is written out first, so that its position is
+/// exact.
+pub fn write(session: &mut Session, turbine: &[u8], path: &Path) -> Result<(), String> {
+    let log = match session.log_mut() {
+        Some(l) => {
+            l.finish().map_err(|e| {
+                format!(
+                    "checkpoint: log file '{}' cannot be written out: {e}",
+                    l.path().display()
+                )
+            })?;
+            Some(LogPosition {
+                path: l.path().to_path_buf(),
+                bytes: l.written_bytes(),
+                hydraulic: l.is_hydraulic(),
+            })
+        }
+        None => None,
+    };
+    let file = File {
+        format: FORMAT.into(),
+        version: VERSION,
+        library: crate::VERSION.into(),
+        turbine: String::from_utf8_lossy(turbine).into_owned(),
+        log,
+        session: &*session,
+    };
+    let bytes = serde_json::to_vec(&file)
+        .map_err(|e| format!("checkpoint file '{}': cannot encode the state: {e}", path.display()))?;
+    let tmp = {
+        let mut name = path.file_name().unwrap_or_default().to_os_string();
+        name.push(".hydropitch-tmp");
+        path.with_file_name(name)
+    };
+    let res = (|| -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(&bytes)?;
+        f.flush()?;
+        drop(f);
+        std::fs::rename(&tmp, path)
+    })();
+    res.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        format!("checkpoint file '{}': cannot write: {e}", path.display())
+    })
+}
+
+/// Read a checkpoint: the session (without its log) and where its log stood.
+pub fn read(path: &Path) -> Result<(Session, Option<LogPosition>), String> {
+    let err = |m: String| format!("checkpoint file '{}': {m}", path.display());
+    let meta = std::fs::metadata(path).map_err(|e| err(format!("cannot read: {e}")))?;
+    if !meta.is_file() {
+        return Err(err("not a regular file".into()));
+    }
+    if meta.len() > MAX_BYTES {
+        return Err(err(format!("{} bytes, more than a checkpoint can be", meta.len())));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_BYTES + 1).read_to_end(&mut bytes))
+        .map_err(|e| err(format!("cannot read: {e}")))?;
+    match serde_json::from_slice::<File<Session>>(&bytes) {
+        Ok(f) if f.format == FORMAT && f.version == VERSION => Ok((f.session, f.log)),
+        Ok(f) => Err(mismatch(&err, &f.format, f.version, &f.library)),
+        Err(e) => match serde_json::from_slice::<Header>(&bytes) {
+            Ok(h) if h.format != FORMAT || h.version != VERSION => {
+                Err(mismatch(&err, &h.format, h.version, &h.library))
+            }
+            _ if e.is_eof() => Err(err(format!(
+                "truncated ({} bytes; {e}): the checkpoint was not completely written",
+                bytes.len()
+            ))),
+            _ => Err(err(format!("not a readable hydropitch checkpoint: {e}"))),
+        },
+    }
+}
+
+fn mismatch(err: &dyn Fn(String) -> String, format: &str, version: u32, library: &str) -> String {
+    if format != FORMAT {
+        err(format!("not a hydropitch checkpoint (format '{format}')"))
+    } else {
+        err(format!(
+            "checkpoint format version {version} (written by hydropitch {library}); this library (hydropitch {}) reads version {VERSION}: restart with the library that wrote it",
+            crate::VERSION
+        ))
+    }
+}
+
+/// serde for an f64 that may be infinite (a fault that never ends has `t_off_s = ∞`): JSON
+/// has no infinity, so non-finite values are written as the strings `"inf"`, `"-inf"`, `"nan"`.
+/// Use as `#[serde(with = "crate::checkpoint::nonfinite")]`.
+pub mod nonfinite {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.is_finite() {
+            s.serialize_f64(*v)
+        } else if v.is_nan() {
+            s.serialize_str("nan")
+        } else if *v > 0.0 {
+            s.serialize_str("inf")
+        } else {
+            s.serialize_str("-inf")
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum V {
+            N(f64),
+            S(String),
+        }
+        match V::deserialize(d)? {
+            V::N(x) => Ok(x),
+            V::S(s) => match s.as_str() {
+                "inf" => Ok(f64::INFINITY),
+                "-inf" => Ok(f64::NEG_INFINITY),
+                "nan" => Ok(f64::NAN),
+                _ => Err(serde::de::Error::custom(format!("expected a number, \"inf\", \"-inf\" or \"nan\", got \"{s}\""))),
+            },
+        }
+    }
+}

@@ -1,0 +1,262 @@
+//! Checkpoint (status −8) and restart (status −9) as OpenFAST does them: the restart runs in a
+//! fresh process (this test binary, re-executed), whose first call is −9 with no status 0
+//! before it. The continuation must be bit-identical to the uninterrupted run, the log must
+//! read as the uninterrupted run's, bad files must give aviFAIL = −1 and a message, and many
+//! checkpoints must leak no file handle.
+
+mod common;
+use common::*;
+
+use std::ffi::CString;
+use std::path::{Path, PathBuf};
+
+const DT: f32 = 0.0125;
+/// 100 s of calls; the checkpoint after the call at t = 50 s.
+const N: usize = 8001;
+const K_CHECKPOINT: usize = 4000;
+
+fn scratch(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hydropitch-ckpt-{}-{tag}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A hydraulic turbine with a fault active across the checkpoint (blade 1's spool held
+/// 20–70 s) and another from 30 s on (excessive friction on blade 3), M_A from records.
+fn config(dir: &Path, log: &Path) -> PathBuf {
+    let p = dir.join("hydropitch.json");
+    std::fs::write(
+        &p,
+        format!(
+            r#"{{"faults": [{{"blade": 1, "kind": "VSL", "spool_m": "hold", "t_on_s": 20, "t_off_s": 70}},
+                           {{"blade": 3, "preset": "VEF-M2", "t_on_s": 30}}],
+               "aero_moment": {{"source": "records", "records": [130, 131, 132]}},
+               "log": {{"path": "{}"}}}}"#,
+            log.display()
+        ),
+    )
+    .unwrap();
+    p
+}
+
+fn set_infile(h: &mut Host, path: &str) {
+    h.infile = CString::new(path).unwrap();
+    h.set(50, (path.len() + 1) as f32);
+}
+
+/// One status-1 call at step k with the host echoing the previous demands; returns the bits
+/// of records 42–44 and 47.
+fn step(h: &mut Host, k: usize, p: [f32; 3]) -> [u32; 4] {
+    let t = k as f32 * DT;
+    let speed = 122.9 + 4.0 * (0.37 * t).sin() + 2.0 * (1.3 * t).cos();
+    for (i, r) in [130, 131, 132].into_iter().enumerate() {
+        h.set(r, -2.0e4 - 5.0e3 * (0.2 * t + i as f32).sin());
+    }
+    let fail = h.call(if k == 0 { 0 } else { 1 }, t, DT, speed, p);
+    assert!(fail >= 0, "call {k}: {}", h.message());
+    [h.get(42), h.get(43), h.get(44), h.get(47)].map(f32::to_bits)
+}
+
+fn demands(bits: [u32; 4]) -> [f32; 3] {
+    [bits[0], bits[1], bits[2]].map(f32::from_bits)
+}
+
+/// The restarted half, run by the child process: −9, then steps K_CHECKPOINT+1 … N−1.
+/// Prints one line of output bits per call.
+#[test]
+#[ignore = "run by restart_in_a_fresh_process_continues_bit_identically as a child process"]
+fn restart_child() {
+    let Ok(chkp) = std::env::var("HYDROPITCH_TEST_CHECKPOINT") else {
+        panic!("run only by restart_in_a_fresh_process_continues_bit_identically");
+    };
+    let cfg = std::env::var("HYDROPITCH_TEST_CONFIG").unwrap();
+    let p: Vec<f32> = std::env::var("HYDROPITCH_TEST_PITCH")
+        .unwrap()
+        .split(',')
+        .map(|s| f32::from_bits(s.parse().unwrap()))
+        .collect();
+    let mut h = Host::new("ckpt-b.SrvD", &cfg, true);
+    set_infile(&mut h, &chkp);
+    h.set(1, -9.0);
+    let fail = h.raw_call();
+    assert_eq!(fail, 0, "restart: {}", h.message());
+    set_infile(&mut h, &cfg);
+    let mut p = [p[0], p[1], p[2]];
+    for k in K_CHECKPOINT + 1..N {
+        let b = step(&mut h, k, p);
+        println!("OUT {k} {} {} {} {}", b[0], b[1], b[2], b[3]);
+        p = demands(b);
+    }
+    h.set(1, -1.0);
+    assert_eq!(h.raw_call(), 0, "{}", h.message());
+}
+
+#[test]
+fn restart_in_a_fresh_process_continues_bit_identically() {
+    let dir = scratch("restart");
+    let (log_a, log_b) = (dir.join("a.out"), dir.join("b.out"));
+    let (cfg_a, cfg_b) = (config(&scratch("restart-a"), &log_a), config(&scratch("restart-b"), &log_b));
+    // A: uninterrupted.
+    let mut a = Host::new("ckpt-a.SrvD", cfg_a.to_str().unwrap(), true);
+    let mut p = [0.1f32; 3];
+    let mut out_a = Vec::new();
+    for k in 0..N {
+        let b = step(&mut a, k, p);
+        out_a.push(b);
+        p = demands(b);
+    }
+    a.set(1, -1.0);
+    assert_eq!(a.raw_call(), 0);
+    // B: to t = 50 s, checkpoint, and this process is done with it.
+    let mut b = Host::new("ckpt-b.SrvD", cfg_b.to_str().unwrap(), true);
+    let mut p = [0.1f32; 3];
+    for (k, want) in out_a.iter().enumerate().take(K_CHECKPOINT + 1) {
+        let got = step(&mut b, k, p);
+        assert_eq!(&got, want);
+        p = demands(got);
+    }
+    let chkp = dir.join("case.4000.dll.chkp");
+    set_infile(&mut b, chkp.to_str().unwrap());
+    b.set(1, -8.0);
+    assert_eq!(b.raw_call(), 0, "checkpoint: {}", b.message());
+    assert!(chkp.exists());
+    // The rest in a fresh process.
+    let exe = std::env::current_exe().unwrap();
+    let run = std::process::Command::new(exe)
+        .args(["--exact", "restart_child", "--include-ignored", "--nocapture", "--test-threads=1"])
+        .env("HYDROPITCH_TEST_CHECKPOINT", &chkp)
+        .env("HYDROPITCH_TEST_CONFIG", &cfg_b)
+        .env("HYDROPITCH_TEST_PITCH", p.map(|v| v.to_bits().to_string()).join(","))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success(),
+        "child failed:\n{stdout}\n{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let mut n = 0;
+    // (libtest may print "test restart_child ... " in front of the first line.)
+    for line in stdout.lines().filter_map(|l| l.find("OUT ").map(|i| &l[i + 4..])) {
+        let v: Vec<u64> = line.split(' ').map(|s| s.parse().unwrap()).collect();
+        let k = v[0] as usize;
+        let got = [v[1] as u32, v[2] as u32, v[3] as u32, v[4] as u32];
+        assert_eq!(got, out_a[k], "call {k} (t = {} s) differs after the restart", k as f32 * DT);
+        n += 1;
+    }
+    assert_eq!(n, N - K_CHECKPOINT - 1, "the child made too few calls");
+    // The log of B (written by two processes) reads as A's from the channel-name line on (the
+    // header above it names the turbine and its config file).
+    let (ta, tb) = (std::fs::read_to_string(&log_a).unwrap(), std::fs::read_to_string(&log_b).unwrap());
+    let body = |t: &str| t[t.find("\nTime").expect("a channel-name line")..].to_string();
+    assert!(body(&ta) == body(&tb), "the restarted log differs from the uninterrupted one");
+    assert!(ta.lines().last().unwrap().starts_with("100.000000"), "{}", ta.lines().last().unwrap());
+    // The parent's instance of B is simply abandoned, as a dead process's would be.
+}
+
+fn restart_from(tag: &str, file: &Path) -> (i32, String) {
+    let cfg = config_file(tag, "{}");
+    let mut h = Host::new(&format!("bad-{tag}"), cfg.to_str().unwrap(), true);
+    set_infile(&mut h, file.to_str().unwrap());
+    h.set(1, -9.0);
+    let fail = h.raw_call();
+    (fail, h.message())
+}
+
+#[test]
+fn bad_checkpoint_files_give_a_message_not_a_crash() {
+    let dir = scratch("bad");
+    // A good one to damage.
+    let cfg = config_file("bad-good", r#"{"log": {"enabled": false}}"#);
+    let mut h = Host::new("bad-source", cfg.to_str().unwrap(), true);
+    let mut p = [0.1f32; 3];
+    for k in 0..100 {
+        p = demands(step(&mut h, k, p));
+    }
+    let good = dir.join("good.chkp");
+    set_infile(&mut h, good.to_str().unwrap());
+    h.set(1, -8.0);
+    assert_eq!(h.raw_call(), 0, "{}", h.message());
+    let text = std::fs::read_to_string(&good).unwrap();
+    assert!(text.starts_with(r#"{"format":"hydropitch-checkpoint","version":1,"#), "{}", &text[..80]);
+    let (fail, m) = restart_from("good", &good);
+    assert_eq!(fail, 0, "{m}");
+
+    let missing = dir.join("missing.chkp");
+    let (fail, m) = restart_from("missing", &missing);
+    assert_eq!(fail, -1);
+    assert!(m.contains("missing.chkp") && m.contains("cannot read"), "{m}");
+
+    let truncated = dir.join("truncated.chkp");
+    std::fs::write(&truncated, &text[..text.len() / 2]).unwrap();
+    let (fail, m) = restart_from("truncated", &truncated);
+    assert_eq!(fail, -1);
+    assert!(m.contains("truncated.chkp") && m.contains("truncated"), "{m}");
+
+    let garbage = dir.join("garbage.chkp");
+    std::fs::write(&garbage, b"\x00\x13 not a checkpoint \xff").unwrap();
+    let (fail, m) = restart_from("garbage", &garbage);
+    assert_eq!(fail, -1);
+    assert!(m.contains("garbage.chkp") && m.contains("not a readable hydropitch checkpoint"), "{m}");
+
+    let other = dir.join("other-version.chkp");
+    std::fs::write(&other, text.replacen(r#""version":1,"#, r#""version":2,"#, 1)).unwrap();
+    let (fail, m) = restart_from("other", &other);
+    assert_eq!(fail, -1);
+    assert!(m.contains("other-version.chkp") && m.contains("version 2") && m.contains("reads version 1"), "{m}");
+
+    let wrong_shape = dir.join("wrong-shape.chkp");
+    std::fs::write(&wrong_shape, r#"{"format":"hydropitch-checkpoint","version":1,"library":"0","turbine":"x","log":null,"session":{"x":1}}"#).unwrap();
+    let (fail, m) = restart_from("shape", &wrong_shape);
+    assert_eq!(fail, -1);
+    assert!(m.contains("wrong-shape.chkp"), "{m}");
+
+    // A checkpoint that cannot be written, and one for a turbine that does not exist.
+    set_infile(&mut h, dir.join("no/such/dir/x.chkp").to_str().unwrap());
+    h.set(1, -8.0);
+    assert_eq!(h.raw_call(), -1);
+    assert!(h.message().contains("cannot write"), "{}", h.message());
+    let mut ghost = Host::new("never-started", good.to_str().unwrap(), true);
+    ghost.set(1, -8.0);
+    assert_eq!(ghost.raw_call(), -1);
+    assert!(ghost.message().contains("no controller instance"), "{}", ghost.message());
+    h.set(1, -1.0);
+    h.raw_call();
+}
+
+#[cfg(target_os = "linux")]
+fn open_fds() -> usize {
+    std::fs::read_dir("/proc/self/fd").unwrap().count()
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn ten_thousand_checkpoints_leak_no_file_handle() {
+    let dir = scratch("leak");
+    let log = dir.join("leak.out");
+    let cfg = config(&dir, &log);
+    let mut h = Host::new("leak.SrvD", cfg.to_str().unwrap(), true);
+    let mut p = [0.1f32; 3];
+    for k in 0..10 {
+        p = demands(step(&mut h, k, p));
+    }
+    let before = open_fds();
+    let chkp = dir.join("leak.chkp");
+    let t = std::time::Instant::now();
+    for k in 0..10_000 {
+        set_infile(&mut h, chkp.to_str().unwrap());
+        h.set(1, -8.0);
+        assert_eq!(h.raw_call(), 0, "{}", h.message());
+        if k % 1000 == 0 {
+            // Restarting from it (another instance) opens and closes files too.
+            let mut r = Host::new(&format!("leak-restore-{k}"), chkp.to_str().unwrap(), true);
+            r.set(1, -9.0);
+            // The restored turbine would share the log: refused, and nothing leaks either.
+            assert_eq!(r.raw_call(), -1, "{}", r.message());
+        }
+    }
+    eprintln!("10 000 checkpoints in {:.2} s", t.elapsed().as_secs_f64());
+    assert_eq!(open_fds(), before, "file handles leaked");
+    h.set(1, -1.0);
+    assert_eq!(h.raw_call(), 0);
+}
