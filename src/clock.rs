@@ -118,8 +118,8 @@ mod tests {
         let j = HostClock::start(70_000.0).next(70_010.0, 0.0125);
         assert_eq!(j.now_s(), 70_010.0);
         // Counted on to 20 000.0125; the host repeats its float32 time 20 000.0117.
-        let c = HostClock::start(20_000.0).next(20_000.0125f32 as f64, 0.0125);
-        assert_eq!(c.now_s(), 20_000.0125);
-        assert_eq!(c.next(20_000.0125f32 as f64, 0.0125), c);
+        let c = HostClock::start(20_000.0).next((20_000.012_5_f64 as f32) as f64, 0.0125);
+        assert_eq!(c.now_s(), 20_000.012_5);
+        assert_eq!(c.next((20_000.012_5_f64 as f32) as f64, 0.0125), c);
     }
 }

@@ -166,7 +166,7 @@ impl Log {
         for h in header {
             writeln!(w, "{h}")?;
         }
-        if hydraulic {
+        if self.hydraulic {
             writeln!(w, "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far.")?;
         }
         writeln!(w)?;
@@ -364,11 +364,6 @@ mod tests {
             assert!(t - t_file < FLUSH_INTERVAL_S, "at t = {t} s the file ends at {t_file} s");
         }
     }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
 
     fn header_of(hydraulic: bool) -> String {
         let dir = std::env::temp_dir().join(format!("hydropitch-log-{}", std::process::id()));

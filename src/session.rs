@@ -483,7 +483,7 @@ mod tests {
         data[19] = 122.9; // generator speed
         data[60] = 3.0; // blades
         let mut swap = Swap::new(data);
-        Session::start(r, "t", f, &mut swap).unwrap().0
+        Session::start(r, b"t", f, &mut swap).unwrap().0
     }
 
     /// A status-1 call at t = 0.0125 s with records 35–48 preset to a sentinel.

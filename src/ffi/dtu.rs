@@ -59,7 +59,7 @@ fn name(k: u32) -> Vec<u8> {
 }
 
 fn init(k_raw: f64) -> Result<(), String> {
-    if !(k_raw.is_finite() && k_raw >= 1.0 && k_raw <= 1.0e6 && k_raw.fract() == 0.0) {
+    if !((1.0..=1.0e6).contains(&k_raw) && k_raw.fract() == 0.0) {
         return Err(format!(
             "hydropitch: init_regulation array1[1] (turbine number) = {k_raw:?}: must be an integer >= 1"
         ));
