@@ -64,6 +64,16 @@ struct Header {
 /// Write `session`'s state to `path`. The log is written out first, so that its position is
 /// exact.
 pub fn write(session: &mut Session, turbine: &[u8], path: &Path) -> Result<(), String> {
+    // Renaming over a device or a folder (accINFILE = /dev/null, a working folder) would
+    // replace it: only a regular file, or a new one, is written.
+    if let Ok(m) = std::fs::symlink_metadata(path) {
+        if !m.is_file() {
+            return Err(format!(
+                "checkpoint file '{}': exists and is not a regular file; not replaced",
+                path.display()
+            ));
+        }
+    }
     let log = match session.log_mut() {
         Some(l) => {
             l.finish().map_err(|e| {

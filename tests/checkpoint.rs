@@ -216,6 +216,23 @@ fn bad_checkpoint_files_give_a_message_not_a_crash() {
     h.set(1, -8.0);
     assert_eq!(h.raw_call(), -1);
     assert!(h.message().contains("cannot write"), "{}", h.message());
+    // Never renamed over a FIFO (as it would be over a device such as /dev/null: not tested on
+    // the real one, a failure would replace it for the whole machine) or a folder.
+    let fifo = dir.join("not-a-file.fifo");
+    let _ = std::fs::remove_file(&fifo);
+    let c = CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: a valid NUL-terminated path.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    for not_file in [fifo.to_str().unwrap(), dir.to_str().unwrap()] {
+        set_infile(&mut h, not_file);
+        h.set(1, -8.0);
+        assert_eq!(h.raw_call(), -1, "{not_file}");
+        assert!(h.message().contains("not a regular file"), "{}", h.message());
+    }
+    {
+        use std::os::unix::fs::FileTypeExt;
+        assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+    }
     let mut ghost = Host::new("never-started", good.to_str().unwrap(), true);
     ghost.set(1, -8.0);
     assert_eq!(ghost.raw_call(), -1);
