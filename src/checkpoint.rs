@@ -66,10 +66,18 @@ struct Header {
 pub fn write(session: &mut Session, turbine: &[u8], path: &Path) -> Result<(), String> {
     // Renaming over a device or a folder (accINFILE = /dev/null, a working folder) would
     // replace it: only a regular file, or a new one, is written.
+    // Nor is any other file replaced: a host that sends status -8 with the parameter file's
+    // name must not destroy the user's configuration.
     if let Ok(m) = std::fs::symlink_metadata(path) {
         if !m.is_file() {
             return Err(format!(
                 "checkpoint file '{}': exists and is not a regular file; not replaced",
+                path.display()
+            ));
+        }
+        if !is_checkpoint(path) {
+            return Err(format!(
+                "checkpoint file '{}': exists and is not a hydropitch checkpoint (the parameter file?); not replaced",
                 path.display()
             ));
         }
@@ -116,6 +124,16 @@ pub fn write(session: &mut Session, turbine: &[u8], path: &Path) -> Result<(), S
         let _ = std::fs::remove_file(&tmp);
         format!("checkpoint file '{}': cannot write: {e}", path.display())
     })
+}
+
+/// Whether the file starts as a checkpoint this library writes.
+fn is_checkpoint(path: &Path) -> bool {
+    let head = format!("{{\"format\":\"{FORMAT}\"");
+    let mut buf = vec![0u8; head.len()];
+    std::fs::File::open(path)
+        .and_then(|mut f| f.read_exact(&mut buf))
+        .is_ok()
+        && buf == head.as_bytes()
 }
 
 /// Read a checkpoint: the session (without its log) and where its log stood.

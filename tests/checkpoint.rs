@@ -233,6 +233,18 @@ fn bad_checkpoint_files_give_a_message_not_a_crash() {
         use std::os::unix::fs::FileTypeExt;
         assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
     }
+    // Status -8 naming the parameter file (a sloppy host) does not destroy it, and a failed
+    // -9 leaves the live turbine running.
+    let before = std::fs::read_to_string(&cfg).unwrap();
+    set_infile(&mut h, cfg.to_str().unwrap());
+    h.set(1, -8.0);
+    assert_eq!(h.raw_call(), -1);
+    assert!(h.message().contains("not a hydropitch checkpoint"), "{}", h.message());
+    h.set(1, -9.0);
+    assert_eq!(h.raw_call(), -1);
+    assert_eq!(std::fs::read_to_string(&cfg).unwrap(), before);
+    let p = demands(step(&mut h, 100, p));
+    assert!(p.iter().all(|v| v.is_finite()));
     let mut ghost = Host::new("never-started", good.to_str().unwrap(), true);
     ghost.set(1, -8.0);
     assert_eq!(ghost.raw_call(), -1);

@@ -130,7 +130,12 @@ fn replay(
     // Once released, the instance is gone: a status-1 call for it is an error.
     let fail = host.call(1, 600.0125, 0.0125, 122.9, [0.1; 3]);
     assert_eq!(fail, -1);
-    assert!(host.message().contains("status) = 0"), "{}", host.message());
+    if openfast_records {
+        assert!(host.message().contains("status) = 0"), "{}", host.message());
+    } else {
+        // SIMA's wrapper leaves record 49 at 0: no room, the message goes to stderr only.
+        assert_eq!(host.message(), "");
+    }
     out
 }
 

@@ -247,6 +247,12 @@ fn checkpoint(name: &[u8], infile: &[u8]) -> Reply {
 /// appended to. No record is written.
 fn restart(name: &[u8], infile: &[u8]) -> Reply {
     let nm = Name(name);
+    let path = crate::config::path_from_bytes(infile);
+    // Read first: a bad file leaves a live instance of that name untouched.
+    let (mut session, logpos) = match crate::checkpoint::read(&path) {
+        Ok(v) => v,
+        Err(e) => return Reply::err(format!("hydropitch: turbine '{nm}': restart (status -9): {e}")),
+    };
     if let Some(old) = release(name) {
         if let Ok(mut inst) = old.lock() {
             if let Instance::Live(s) = &mut *inst {
@@ -254,11 +260,6 @@ fn restart(name: &[u8], infile: &[u8]) -> Reply {
             }
         }
     }
-    let path = crate::config::path_from_bytes(infile);
-    let (mut session, logpos) = match crate::checkpoint::read(&path) {
-        Ok(v) => v,
-        Err(e) => return Reply::err(format!("hydropitch: turbine '{nm}': restart (status -9): {e}")),
-    };
     let mut logs = LOGS.lock().unwrap_or_else(|e| e.into_inner());
     let mut ident = None;
     if let Some(lp) = &logpos {
