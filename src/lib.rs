@@ -25,6 +25,7 @@
 
 pub mod actuator;
 pub mod analysis;
+pub mod campaign;
 pub mod checkpoint;
 pub mod clock;
 pub mod config;
