@@ -106,16 +106,13 @@ pub fn poison(name: &[u8], why: &str) {
     );
 }
 
-/// Remove an instance (status −1), flushing its log.
+/// Take an instance out of the registry (and its log out of the table of live logs). The
+/// caller flushes its log ([`Session::finish`]); one dropped without that is flushed by the
+/// log's `Drop`, errors unreported.
 fn release(name: &[u8]) -> Option<Slot> {
     forget_logs(name);
     let mut map = REGISTRY.write().unwrap_or_else(|e| e.into_inner());
     map.remove(name)
-}
-
-/// Number of live or stopped instances (for tests and diagnostics).
-pub fn instance_count() -> usize {
-    REGISTRY.read().unwrap_or_else(|e| e.into_inner()).len()
 }
 
 /// One DISCON call for turbine `name`. `swap_for(n)` gives a view of the host's array holding
