@@ -117,7 +117,7 @@ fn random_hosts_never_crash_and_touch_only_documented_records() {
         let mut a = Guarded::new(4 * n);
         a.floats().fill(0.0);
         let msg_len = [256usize, 1, 0, 8197][rng.below(4) as usize];
-        let mut msg = Guarded::new(msg_len.max(256));
+        let msg = Guarded::new(msg_len.max(256));
         for _ in 0..(20 + rng.below(200)) {
             if k >= calls {
                 break;

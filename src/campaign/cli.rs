@@ -19,7 +19,7 @@ pub struct Common {
     /// The matrix file (JSON; every key optional, see docs/campaign.md).
     #[arg(long, value_name = "F.json")]
     pub matrix: PathBuf,
-    /// The campaign folder: cases/<id>/ per case, summary.csv, summary.md, figures.
+    /// The campaign folder: `cases/<id>/` per case, summary.csv, summary.md, figures.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Worker threads for local runs (default: all cores).
