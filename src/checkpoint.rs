@@ -28,7 +28,7 @@ use crate::session::Session;
 pub const FORMAT: &str = "hydropitch-checkpoint";
 /// The format version this library writes and reads. Bump it whenever [`Session`] or anything
 /// inside it changes shape.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 /// Largest checkpoint file read (bytes); a real one is some tens of kB.
 pub const MAX_BYTES: u64 = 64 << 20;
 
@@ -39,6 +39,8 @@ pub struct LogPosition {
     /// Length of the log file at the checkpoint (bytes; everything written out).
     pub bytes: u64,
     pub hydraulic: bool,
+    /// The log carries the detector's channels.
+    pub detector: bool,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -94,6 +96,7 @@ pub fn write(session: &mut Session, turbine: &[u8], path: &Path) -> Result<(), S
                 path: l.path().to_path_buf(),
                 bytes: l.written_bytes(),
                 hydraulic: l.is_hydraulic(),
+                detector: l.has_detector(),
             })
         }
         None => None,

@@ -1,6 +1,7 @@
-//! The per-turbine log: one row per call in the OpenFAST text `.out` layout (header lines, a
-//! channel-name row starting with `Time`, a units row in parentheses, tab separated), so that
-//! the readers engineers already use for OpenFAST output read it unchanged.
+//! The per-turbine log: one row per call in the OpenFAST text `.out` layout
+//! ([`crate::outfile`]: channel names on line 7, units on line 8, tab separated) and OpenFAST's
+//! units (rpm, kN-m, deg; bar and mm for the actuator), so that the readers engineers already
+//! use for OpenFAST output read it unchanged. SI inside; converted here, at the edge.
 //!
 //! Owns the file and its buffer. Rows are formatted straight into the buffer (no allocation
 //! per row) and handed to the file whole, each simulated second ([`FLUSH_INTERVAL_S`]), on
@@ -28,6 +29,32 @@ pub struct BladeRow {
     pub e_iebp_rad2s: f64,
 }
 
+/// The detector's values of one blade for one row (SI), `docs/detection.md`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DetectorRow {
+    /// Spool residual x_vs,measured − bias − x̂_vs (m).
+    pub residual_m: f64,
+    /// CUSUM statistic as a fraction of its threshold.
+    pub stat_fraction: f64,
+    pub alarm: u32,
+    /// Isolated class, the bits of `Fault<b>`.
+    pub fault_class: u32,
+    pub est_spool_m: f64,
+    pub est_k_u_m_per_v: f64,
+    pub est_friction_mps2: f64,
+}
+
+/// Detector channels per blade, appended after all blade channels when the detector runs.
+pub const DETECTOR_CHANNELS: [(&str, &str); 7] = [
+    ("ResXvs", "(m)"),
+    ("DetStat", "(-)"),
+    ("Alarm", "(-)"),
+    ("FaultClass", "(-)"),
+    ("EstXvs", "(m)"),
+    ("EstKu", "(m/V)"),
+    ("EstFc", "(m/s^2)"),
+];
+
 /// One row.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Row {
@@ -39,42 +66,70 @@ pub struct Row {
     pub beta_meas_rad: [f64; 3],
     /// `Some` for the hydraulic actuator.
     pub blades: Option<[BladeRow; 3]>,
+    /// `Some` when the detector runs (hydraulic only).
+    pub detector: Option<[DetectorRow; 3]>,
 }
 
-/// Channel names and units, in column order.
+/// Channel names and units (ASCII, without parentheses), in column order. Names and units
+/// follow OpenFAST where OpenFAST has the quantity (`GenSpeed` rpm, `GenTq` kN-m,
+/// `BlPitchC<b>` and `BldPitch<b>` deg); the actuator channels use deg, mm, bar and kN-m.
 pub fn channels(hydraulic: bool) -> Vec<(String, &'static str)> {
     let mut c: Vec<(String, &'static str)> = vec![
-        ("Time".into(), "(s)"),
-        ("GenSpeed".into(), "(rad/s)"),
-        ("GenTq".into(), "(N·m)"),
+        ("Time".into(), "s"),
+        ("GenSpeed".into(), "rpm"),
+        ("GenTq".into(), "kN-m"),
     ];
     for b in 1..=3 {
-        c.push((format!("BetaC{b}"), "(rad)"));
+        c.push((format!("BlPitchC{b}"), "deg"));
     }
     if hydraulic {
         for b in 1..=3 {
-            for (n, u) in [
-                ("Beta", "(rad)"),
-                ("BetaDot", "(rad/s)"),
-                ("Xvs", "(m)"),
-                ("U", "(V)"),
-                ("PA", "(Pa)"),
-                ("PB", "(Pa)"),
-                ("Xp", "(m)"),
-                ("MA", "(N·m)"),
-                ("Fault", "(-)"),
-                ("EIEBP", "(rad^2·s)"),
-            ] {
+            for (n, u) in BLADE_CHANNELS {
                 c.push((format!("{n}{b}"), u));
             }
         }
     } else {
         for b in 1..=3 {
-            c.push((format!("Beta{b}"), "(rad)"));
+            c.push((format!("BldPitch{b}"), "deg"));
         }
     }
     c
 }
+
+/// The per-blade channels of the hydraulic actuator (name prefix, unit), in the order of
+/// [`blade_values`]; the blade number follows the prefix.
+pub const BLADE_CHANNELS: [(&str, &str); 10] = [
+    ("BldPitch", "deg"),
+    ("BetaDot", "deg/s"),
+    ("Xvs", "mm"),
+    ("U", "V"),
+    ("PA", "bar"),
+    ("PB", "bar"),
+    ("Xp", "mm"),
+    ("MA", "kN-m"),
+    ("Fault", "-"),
+    ("EIEBP", "deg^2-s"),
+];
+
+/// One blade's values in the units of [`BLADE_CHANNELS`].
+pub fn blade_values(b: &BladeRow) -> [f64; 10] {
+    let deg = f64::to_degrees;
+    [
+        deg(b.beta_rad),
+        deg(b.beta_dot_radps),
+        b.x_vs_m * 1e3,
+        b.u_v,
+        b.p_a_pa * 1e-5,
+        b.p_b_pa * 1e-5,
+        b.x_p_m * 1e3,
+        b.m_a_nm * 1e-3,
+        b.fault_code as f64,
+        deg(deg(b.e_iebp_rad2s)),
+    ]
+}
+
+/// rad/s → rpm.
+pub const RPM_PER_RADPS: f64 = 30.0 / std::f64::consts::PI;
 
 /// Simulated time between two writes of the buffered rows to the file (s): a host that dies
 /// without the final call loses at most this much of the log, and the file always ends in a
@@ -104,6 +159,8 @@ pub struct Log {
     /// Complete rows not yet handed to the file (never a partial row).
     buf: Vec<u8>,
     hydraulic: bool,
+    /// Rows carry the detector's channels ([`DETECTOR_CHANNELS`]).
+    detector: bool,
     /// Time of the last row written out (s).
     flushed_at_s: f64,
     /// Bytes handed to the file so far.
@@ -122,15 +179,26 @@ impl Log {
     /// Create (truncate) the file and write the header. The header is written out at once, so
     /// a file that cannot be written (a full disk, `/dev/full`) is an error here.
     pub fn create(path: &Path, hydraulic: bool, header: &[String]) -> io::Result<Log> {
+        Self::create_with_detector(path, hydraulic, false, header)
+    }
+
+    /// As [`Log::create`], with the detector's channels ([`DETECTOR_CHANNELS`]) appended per
+    /// blade when `detector` (hydraulic only).
+    pub fn create_with_detector(
+        path: &Path,
+        hydraulic: bool,
+        detector: bool,
+        header: &[String],
+    ) -> io::Result<Log> {
         let f = File::create(path)?;
-        let mut log = Log::with_writer(path, Box::new(f), hydraulic);
+        let mut log = Log::with_writer(path, Box::new(f), hydraulic, detector);
         log.write_header(header)?;
         Ok(log)
     }
 
     /// Reopen an existing log to go on appending at byte `position` (a restart): anything the
     /// file holds past it is cut, so the log reads as if the run had never stopped.
-    pub fn reopen(path: &Path, hydraulic: bool, position: u64) -> io::Result<Log> {
+    pub fn reopen(path: &Path, hydraulic: bool, detector: bool, position: u64) -> io::Result<Log> {
         let f = std::fs::OpenOptions::new().write(true).open(path)?;
         let len = f.metadata()?.len();
         if len < position {
@@ -142,39 +210,57 @@ impl Log {
         let mut f = f;
         use std::io::Seek;
         f.seek(io::SeekFrom::End(0))?;
-        let mut log = Log::with_writer(path, Box::new(f), hydraulic);
+        let mut log = Log::with_writer(path, Box::new(f), hydraulic, detector);
         log.written_bytes = position;
         Ok(log)
     }
 
-    /// A log on any writer (`path` names it in messages), without the header.
-    pub fn with_writer(path: &Path, file: Box<dyn Sink>, hydraulic: bool) -> Log {
+    /// A log on any writer (`path` names it in messages), without the header. `detector`
+    /// (hydraulic only) appends the detector's channels.
+    pub fn with_writer(path: &Path, file: Box<dyn Sink>, hydraulic: bool, detector: bool) -> Log {
         Log {
             path: path.to_path_buf(),
             file,
             buf: Vec::with_capacity(BUF_BYTES + 16 * 1024),
             hydraulic,
+            detector: detector && hydraulic,
             flushed_at_s: f64::NEG_INFINITY,
             written_bytes: 0,
             broken: None,
         }
     }
 
-    /// Write the header lines and hand them to the file.
+    /// Write the header (OpenFAST's layout, [`crate::outfile::write_header`]) and hand it to
+    /// the file.
     pub fn write_header(&mut self, header: &[String]) -> io::Result<()> {
-        let w = &mut self.buf;
-        for h in header {
-            writeln!(w, "{h}")?;
+        let hydraulic = self.hydraulic;
+        let mut ch = channels(hydraulic);
+        if self.detector {
+            for b in 1..=3 {
+                for (n, u) in DETECTOR_CHANNELS {
+                    ch.push((format!("{n}{b}"), u));
+                }
+            }
         }
-        if self.hydraulic {
-            writeln!(w, "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far.")?;
-        }
-        writeln!(w)?;
-        let ch = channels(self.hydraulic);
         let names: Vec<&str> = ch.iter().map(|c| c.0.as_str()).collect();
-        let units: Vec<&str> = ch.iter().map(|c| c.1).collect();
-        writeln!(w, "{}", names.join("\t"))?;
-        writeln!(w, "{}", units.join("\t"))?;
+        // The detector's units carry their parentheses; the header adds them.
+        let units: Vec<&str> = ch
+            .iter()
+            .map(|c| c.1.trim_start_matches('(').trim_end_matches(')'))
+            .collect();
+        let line = |i: usize| header.get(i).map(String::as_str).unwrap_or("");
+        crate::outfile::write_header(
+            &mut self.buf,
+            [line(0), line(1)],
+            // The legend only where its columns are (an ideal-actuator log has neither).
+            if hydraulic {
+                "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far (deg^2-s)."
+            } else {
+                "Ideal actuator: BldPitch<b> is the host's measured pitch."
+            },
+            &names,
+            &units,
+        )?;
         self.write_out()
     }
 
@@ -185,6 +271,11 @@ impl Log {
     /// Whether rows carry the hydraulic channels.
     pub fn is_hydraulic(&self) -> bool {
         self.hydraulic
+    }
+
+    /// Whether rows carry the detector's channels.
+    pub fn has_detector(&self) -> bool {
+        self.detector
     }
 
     /// Bytes handed to the file so far (after [`Log::finish`]: the file's length).
@@ -210,28 +301,45 @@ impl Log {
 
     fn format_row(&mut self, r: &Row) -> io::Result<()> {
         let w = &mut self.buf;
+        let deg = f64::to_degrees;
         write!(
             w,
             "{:.6}\t{:.6e}\t{:.6e}",
-            r.time_s, r.gen_speed_radps, r.gen_torque_nm
+            r.time_s,
+            r.gen_speed_radps * RPM_PER_RADPS,
+            r.gen_torque_nm * 1e-3
         )?;
         for v in r.beta_cmd_rad {
-            write!(w, "\t{v:.8e}")?;
+            write!(w, "\t{:.8e}", deg(v))?;
         }
         match (&r.blades, self.hydraulic) {
             (Some(bl), true) => {
                 for b in bl {
-                    write!(
-                        w,
-                        "\t{:.8e}\t{:.6e}\t{:.6e}\t{:.6e}\t{:.6e}\t{:.6e}\t{:.8e}\t{:.6e}\t{}\t{:.6e}",
-                        b.beta_rad, b.beta_dot_radps, b.x_vs_m, b.u_v, b.p_a_pa, b.p_b_pa, b.x_p_m, b.m_a_nm, b.fault_code, b.e_iebp_rad2s
-                    )?;
+                    for v in blade_values(b) {
+                        write!(w, "\t{v:.8e}")?;
+                    }
                 }
             }
             _ => {
                 for v in r.beta_meas_rad {
-                    write!(w, "\t{v:.8e}")?;
+                    write!(w, "\t{:.8e}", deg(v))?;
                 }
+            }
+        }
+        if self.detector {
+            let d = r.detector.unwrap_or_default();
+            for b in &d {
+                write!(
+                    w,
+                    "\t{:.6e}\t{:.4}\t{}\t{}\t{:.6e}\t{:.6e}\t{:.6e}",
+                    b.residual_m,
+                    b.stat_fraction,
+                    b.alarm,
+                    b.fault_class,
+                    b.est_spool_m,
+                    b.est_k_u_m_per_v,
+                    b.est_friction_mps2
+                )?;
             }
         }
         writeln!(w)
@@ -313,6 +421,7 @@ mod tests {
             beta_cmd_rad: [0.1; 3],
             beta_meas_rad: [0.1; 3],
             blades: Some([BladeRow::default(); 3]),
+            detector: None,
         }
     }
 
@@ -321,7 +430,7 @@ mod tests {
         // 64 KiB of room, as a tiny tmpfs.
         let got = Arc::new(Mutex::new(Vec::new()));
         let w = Filling { room: 64 * 1024, got: got.clone() };
-        let mut log = Log::with_writer(Path::new("tiny/x.out"), Box::new(w), true);
+        let mut log = Log::with_writer(Path::new("tiny/x.out"), Box::new(w), true, false);
         log.write_header(&["test".into()]).unwrap();
         let dt = 0.0125;
         let mut first_err = None;
@@ -351,7 +460,7 @@ mod tests {
     fn rows_are_written_out_whole_each_simulated_second() {
         let got = Arc::new(Mutex::new(Vec::new()));
         let w = Filling { room: usize::MAX / 2, got: got.clone() };
-        let mut log = Log::with_writer(Path::new("x.out"), Box::new(w), false);
+        let mut log = Log::with_writer(Path::new("x.out"), Box::new(w), false, false);
         log.write_header(&[]).unwrap();
         let dt = 0.0125;
         for k in 0..=1000 {

@@ -26,7 +26,8 @@ use serde::{Deserialize, Serialize};
 use crate::actuator::HydraulicPlant;
 use crate::config::{ActuatorSetup, AeroMoment, Resolved};
 use crate::controller::{BaselineController, Demands, Measurements};
-use crate::log::{BladeRow, Log, Row};
+use crate::detect::Monitor;
+use crate::log::{BladeRow, DetectorRow, Log, Row};
 use crate::swap::{CallInputs, CallOutputs, InputError, Swap};
 
 /// The actuator behind the controller.
@@ -117,6 +118,9 @@ pub struct Session {
     warned_host_pitch: bool,
     #[serde(skip)]
     log: Option<Log>,
+    /// Sensors and fault detector (hydraulic, `detector.enabled`); monitoring only. Part of
+    /// the checkpoint (noise generator, residual model, CUSUM, windows, latched alarms).
+    monitor: Option<Box<Monitor>>,
 }
 
 impl Session {
@@ -132,8 +136,18 @@ impl Session {
     ) -> Result<(Session, CallOk), String> {
         let inp = swap.read_inputs(0).map_err(|e| e.to_string())?;
         let m_a = read_aero_moment(&resolved.aero_moment, swap).map_err(|e| e.to_string())?;
+        if let (true, ActuatorSetup::Hydraulic(_), Some(r)) = (
+            resolved.detector.enabled,
+            &resolved.actuator,
+            resolved.detector.swap_record,
+        ) {
+            if r > swap.len() {
+                return Err(format!("detector.swap_record = {r}: the host's avrSWAP array holds only {} records", swap.len()));
+            }
+        }
         let (s, ok) = Self::start_with(resolved, outname, config_file, &inp, m_a)?;
         swap.write_outputs(&ok.outputs);
+        s.write_detector_record(swap);
         Ok((s, ok))
     }
 
@@ -183,9 +197,22 @@ impl Session {
                 ),
             ];
             let hydraulic = matches!(resolved.actuator, ActuatorSetup::Hydraulic(_));
-            Some(Log::create(&path, hydraulic, &header).map_err(|e| format!("log file '{}': cannot create: {e} (set \"log\": {{\"enabled\": false}} or \"log.path\")", path.display()))?)
+            let detector = hydraulic && resolved.detector.enabled;
+            Some(Log::create_with_detector(&path, hydraulic, detector, &header).map_err(|e| format!("log file '{}': cannot create: {e} (set \"log\": {{\"enabled\": false}} or \"log.path\")", path.display()))?)
         } else {
             None
+        };
+        let monitor = match &plant {
+            Plant::Hydraulic(h) if resolved.detector.enabled => {
+                // detector.swap_record is checked against the array in start() (records only).
+                Some(Box::new(Monitor::new(
+                    &resolved.detector,
+                    &h.params,
+                    h,
+                    d.pitch_rad,
+                )))
+            }
+            _ => None,
         };
         let mut s = Session {
             resolved,
@@ -196,6 +223,7 @@ impl Session {
             clock: crate::clock::HostClock::start(inp.time_s),
             warned_host_pitch: false,
             log,
+            monitor,
         };
         let out = s.outputs(&d);
         check_demands(&out, inp.time_s).map_err(|e| e.to_string())?;
@@ -233,6 +261,7 @@ impl Session {
             Ok(ok) => {
                 self.clock = clock;
                 swap.write_outputs(&ok.outputs);
+                self.write_detector_record(swap);
                 Ok(ok)
             }
             Err(e) => {
@@ -262,6 +291,7 @@ impl Session {
             });
         }
         let mut warning = None;
+        let mut alarms = [None; 3];
         let measured = match &mut self.plant {
             Plant::Ideal => inp.pitch_rad,
             Plant::Hydraulic(h) => {
@@ -285,6 +315,9 @@ impl Session {
                     }
                 }
                 h.advance_to(inp.time_s, self.command_rad, m_a);
+                if let Some(m) = self.monitor.as_mut() {
+                    alarms = m.observe(h, self.command_rad);
+                }
                 h.bank.pitch_rad()
             }
         };
@@ -297,9 +330,31 @@ impl Session {
         check_demands(&out, inp.time_s)?;
         self.command_rad = d.pitch_rad;
         self.last_time_s = inp.time_s;
+        if let (Some(m), Plant::Hydraulic(h)) = (self.monitor.as_mut(), &self.plant) {
+            m.command_issued(h, d.pitch_rad);
+        }
+        for (b, a) in alarms.iter().enumerate() {
+            if let Some(a) = a {
+                let msg = format!(
+                    "hydropitch: fault detected: blade {} {} at t = {:.3} s",
+                    b + 1,
+                    a.class.name(),
+                    a.time_s
+                );
+                warning = Some(match warning {
+                    Some(w) => format!("{w} | {msg}"),
+                    None => msg,
+                });
+            }
+        }
         // The log row before the demands reach the host: a call whose row cannot be written
-        // fails and writes no demand.
-        self.log_row(&inp, &d, m_a).map_err(CallError::Log)?;
+        // fails and writes no demand (an alarm of this call is named in that message too).
+        self.log_row(&inp, &d, m_a).map_err(|e| {
+            CallError::Log(match &warning {
+                Some(w) => format!("{e} | {w}"),
+                None => e,
+            })
+        })?;
         Ok(CallOk {
             outputs: out,
             warning,
@@ -316,6 +371,7 @@ impl Session {
             Plant::Ideal => None,
             Plant::Hydraulic(h) => Some(blade_rows(h, m_a)),
         };
+        let detector = self.monitor.as_ref().map(|m| detector_rows(m));
         let row = Row {
             time_s: inp.time_s,
             gen_speed_radps: inp.gen_speed_radps,
@@ -323,6 +379,7 @@ impl Session {
             beta_cmd_rad: d.pitch_rad,
             beta_meas_rad: inp.pitch_rad,
             blades,
+            detector,
         };
         log.write_row(&row).map_err(|e| {
             format!(
@@ -331,6 +388,20 @@ impl Session {
                 inp.time_s
             )
         })
+    }
+
+    /// The detector's state in `detector.swap_record`: Σ_b FaultClass_b · 16^(b−1).
+    fn write_detector_record(&self, swap: &mut Swap) {
+        if let (Some(m), Some(r)) = (self.monitor.as_ref(), self.resolved.detector.swap_record) {
+            if r <= swap.len() {
+                swap.set(r, m.detector.state_code() as f32);
+            }
+        }
+    }
+
+    /// The detector (None when off or with the ideal actuator).
+    pub fn monitor(&self) -> Option<&Monitor> {
+        self.monitor.as_deref()
     }
 
     /// The final (status −1) call: flush and close the log.
@@ -428,8 +499,26 @@ pub fn read_aero_moment(src: &AeroMoment, swap: &Swap) -> Result<[f64; 3], Input
     })
 }
 
+/// The detector's log values per blade.
+fn detector_rows(m: &Monitor) -> [DetectorRow; 3] {
+    let d = &m.detector;
+    let mut rows = [DetectorRow::default(); 3];
+    for (r, b) in rows.iter_mut().zip(d.blades.iter()) {
+        *r = DetectorRow {
+            residual_m: b.residual_m,
+            stat_fraction: b.stat_fraction(&d.settings),
+            alarm: u32::from(b.alarm.is_some()),
+            fault_class: b.alarm.map_or(0, |a| a.class.0),
+            est_spool_m: b.estimates.spool_m,
+            est_k_u_m_per_v: b.estimates.k_u_m_per_v,
+            est_friction_mps2: b.estimates.friction_mps2,
+        };
+    }
+    rows
+}
+
 /// Log values per blade (SI).
-fn blade_rows(plant: &HydraulicPlant, m_a_nm: [f64; 3]) -> [BladeRow; 3] {
+pub fn blade_rows(plant: &HydraulicPlant, m_a_nm: [f64; 3]) -> [BladeRow; 3] {
     let e = plant.e_iebp_rad2s();
     let mut rows = [BladeRow::default(); 3];
     for (b, r) in rows.iter_mut().enumerate() {

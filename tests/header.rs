@@ -39,7 +39,7 @@ fn c_program_including_the_header_loads_the_library_and_runs() {
     assert!(status.success(), "C smoke program failed to compile");
     let cfg = common::config_file("c-smoke", r#"{"log": {"enabled": false}}"#);
     let run = Command::new(&exe)
-        .arg(common::library())
+        .arg(common::cdylib())
         .arg(&cfg)
         .output()
         .unwrap();

@@ -32,7 +32,7 @@ fn rosco_toolbox_sim_settles_at_rated_speed_with_realistic_pitch_twice_identical
         return;
     };
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let lib = common::library();
+    let lib = common::cdylib();
     let wd = std::env::temp_dir().join(format!("hydropitch-rosco-{}", std::process::id()));
     std::fs::create_dir_all(&wd).unwrap();
     let out = Command::new(&py)

@@ -268,7 +268,7 @@ fn restart(name: &[u8], infile: &[u8]) -> Reply {
                 Name(owner)
             ));
         }
-        match crate::log::Log::reopen(&lp.path, lp.hydraulic, lp.bytes) {
+        match crate::log::Log::reopen(&lp.path, lp.hydraulic, lp.detector, lp.bytes) {
             Ok(l) => session.set_log(Some(l)),
             Err(e) => {
                 return Reply::err(format!(

@@ -8,6 +8,9 @@
 //! - [`track`](mod@track): the three hydraulic actuators driven by a command series or a step, through
 //!   [`HydraulicPlant`](crate::actuator::HydraulicPlant), the type the DLL's session advances.
 //! - [`presets`]: the Table 7 preset campaign on the stand-alone actuators.
+//! - [`simulate`]: the closed loop around the DLL's session on the built-in NREL 5-MW rotor.
+//! - [`synth`]: synthetic generator-speed, pitch and per-blade M_A inputs for `replay` and
+//!   `track`.
 //!
 //! Further drivers (the closed-loop `simulate`, fault `campaign`s) go beside these as
 //! `src/harness/<name>.rs`.
@@ -15,12 +18,14 @@
 pub mod io;
 pub mod presets;
 pub mod replay;
+pub mod simulate;
+pub mod synth;
 pub mod track;
 
 pub use io::{
-    builtin_trace, read_commands, trace_from_table, write_replay_csv, write_track_csv,
-    CommandRow, Table, TraceRow, BUILTIN_TRACE_GZ,
+    builtin_trace, moments_from_table, read_commands, trace_from_out, trace_from_table,
+    write_replay_csv, write_track_csv, CommandRow, Moments, Table, TraceRow, BUILTIN_TRACE_GZ,
 };
 pub use presets::{preset_campaign, CaseResult};
-pub use replay::{replay, Feedback, Replay, ReplayRow};
-pub use track::{step, step_metrics, track, TrackRow};
+pub use replay::{replay, replay_with_moments, Feedback, MomentInput, Replay, ReplayRow};
+pub use track::{step, step_metrics, track, track_with_moments, TrackRow};

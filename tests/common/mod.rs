@@ -5,6 +5,7 @@
 use std::ffi::{CStr, CString};
 use std::os::raw::{c_char, c_int};
 use std::path::{Path, PathBuf};
+use std::process::Command;
 
 pub fn fixture(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -198,16 +199,53 @@ impl Drop for Guarded {
     }
 }
 
+/// A file of `docs/`.
+pub fn doc(name: &str) -> String {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("docs")
+        .join(name);
+    std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// The cells of the Markdown table row of `text` whose first cell is `first`.
+pub fn doc_row(text: &str, first: &str) -> Vec<String> {
+    text.lines()
+        .filter(|l| l.starts_with('|'))
+        .map(|l| {
+            l.trim_matches('|')
+                .split('|')
+                .map(|c| c.trim().to_string())
+                .collect::<Vec<_>>()
+        })
+        .find(|c| c[0] == first)
+        .unwrap_or_else(|| panic!("no table row `{first}`"))
+}
+
+/// The first number printed in `cell` and its resolution (one unit of its last digit).
+pub fn doc_number(cell: &str) -> (f64, f64) {
+    let s: String = cell
+        .chars()
+        .skip_while(|c| !c.is_ascii_digit())
+        .take_while(|c| c.is_ascii_digit() || *c == '.')
+        .collect();
+    let s = s.trim_end_matches('.');
+    let v = s
+        .parse::<f64>()
+        .unwrap_or_else(|_| panic!("no number in `{cell}`"));
+    let decimals = s.split('.').nth(1).map_or(0, str::len);
+    (v, 10f64.powi(-(decimals as i32)))
+}
+
 /// The cdylib, as a host loads it. `cargo test` builds only the rlib, so build the library
 /// target here (same profile as this test binary; cargo's lock is free while tests run) and
 /// take the path cargo reports.
-pub fn library() -> PathBuf {
+pub fn cdylib() -> PathBuf {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let exe = std::env::current_exe().unwrap();
     // target/<profile>/deps/<test> -> the target dir and profile this test was built with.
     let profile_dir = exe.parent().unwrap().parent().unwrap();
     let target_dir = profile_dir.parent().unwrap();
-    let mut cmd = std::process::Command::new(cargo);
+    let mut cmd = Command::new(cargo);
     cmd.args(["build", "--lib", "--message-format=json"])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .env("CARGO_TARGET_DIR", target_dir);
@@ -239,40 +277,4 @@ pub fn library() -> PathBuf {
         }
     }
     panic!("cargo reported no cdylib artifact:\n{text}");
-}
-
-
-/// A file of `docs/`.
-pub fn doc(name: &str) -> String {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs").join(name);
-    std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
-
-/// The cells of the Markdown table row of `text` whose first cell is `first`.
-pub fn doc_row(text: &str, first: &str) -> Vec<String> {
-    text.lines()
-        .filter(|l| l.starts_with('|'))
-        .map(|l| {
-            l.trim_matches('|')
-                .split('|')
-                .map(|c| c.trim().to_string())
-                .collect::<Vec<_>>()
-        })
-        .find(|c| c[0] == first)
-        .unwrap_or_else(|| panic!("no table row `{first}`"))
-}
-
-/// The first number printed in `cell` and its resolution (one unit of its last digit).
-pub fn doc_number(cell: &str) -> (f64, f64) {
-    let s: String = cell
-        .chars()
-        .skip_while(|c| !c.is_ascii_digit())
-        .take_while(|c| c.is_ascii_digit() || *c == '.')
-        .collect();
-    let s = s.trim_end_matches('.');
-    let v = s
-        .parse::<f64>()
-        .unwrap_or_else(|_| panic!("no number in `{cell}`"));
-    let decimals = s.split('.').nth(1).map_or(0, str::len);
-    (v, 10f64.powi(-(decimals as i32)))
 }
