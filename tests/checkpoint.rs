@@ -21,8 +21,13 @@ fn scratch(tag: &str) -> PathBuf {
     d
 }
 
+/// Record receiving the fault detector's state (Σ_b FaultClass_b·16^(b−1)), compared with the
+/// demands: the detector (on by default) must restart where it stood too.
+const DETECTOR_RECORD: usize = 140;
+
 /// A hydraulic turbine with a fault active across the checkpoint (blade 1's spool held
-/// 20–70 s) and another from 30 s on (excessive friction on blade 3), M_A from records.
+/// 20–70 s) and another from 30 s on (excessive friction on blade 3), M_A from records, the
+/// fault detector on (its default) with its state in [`DETECTOR_RECORD`].
 fn config(dir: &Path, log: &Path) -> PathBuf {
     let p = dir.join("hydropitch.json");
     std::fs::write(
@@ -31,7 +36,9 @@ fn config(dir: &Path, log: &Path) -> PathBuf {
             r#"{{"faults": [{{"blade": 1, "kind": "VSL", "spool_m": "hold", "t_on_s": 20, "t_off_s": 70}},
                            {{"blade": 3, "preset": "VEF-M2", "t_on_s": 30}}],
                "aero_moment": {{"source": "records", "records": [130, 131, 132]}},
+               "detector": {{"swap_record": {}}},
                "log": {{"path": "{}"}}}}"#,
+            DETECTOR_RECORD,
             log.display()
         ),
     )
@@ -45,8 +52,8 @@ fn set_infile(h: &mut Host, path: &str) {
 }
 
 /// One status-1 call at step k with the host echoing the previous demands; returns the bits
-/// of records 42–44 and 47.
-fn step(h: &mut Host, k: usize, p: [f32; 3]) -> [u32; 4] {
+/// of records 42–44, 47 and the detector's record.
+fn step(h: &mut Host, k: usize, p: [f32; 3]) -> [u32; 5] {
     let t = k as f32 * DT;
     let speed = 122.9 + 4.0 * (0.37 * t).sin() + 2.0 * (1.3 * t).cos();
     for (i, r) in [130, 131, 132].into_iter().enumerate() {
@@ -54,10 +61,10 @@ fn step(h: &mut Host, k: usize, p: [f32; 3]) -> [u32; 4] {
     }
     let fail = h.call(if k == 0 { 0 } else { 1 }, t, DT, speed, p);
     assert!(fail >= 0, "call {k}: {}", h.message());
-    [h.get(42), h.get(43), h.get(44), h.get(47)].map(f32::to_bits)
+    [h.get(42), h.get(43), h.get(44), h.get(47), h.get(DETECTOR_RECORD)].map(f32::to_bits)
 }
 
-fn demands(bits: [u32; 4]) -> [f32; 3] {
+fn demands(bits: [u32; 5]) -> [f32; 3] {
     [bits[0], bits[1], bits[2]].map(f32::from_bits)
 }
 
@@ -84,7 +91,7 @@ fn restart_child() {
     let mut p = [p[0], p[1], p[2]];
     for k in K_CHECKPOINT + 1..N {
         let b = step(&mut h, k, p);
-        println!("OUT {k} {} {} {} {}", b[0], b[1], b[2], b[3]);
+        println!("OUT {k} {} {} {} {} {}", b[0], b[1], b[2], b[3], b[4]);
         p = demands(b);
     }
     h.set(1, -1.0);
@@ -107,6 +114,11 @@ fn restart_in_a_fresh_process_continues_bit_identically() {
     }
     a.set(1, -1.0);
     assert_eq!(a.raw_call(), 0);
+    // The detector raised its alarms before the checkpoint (blade 1 from the held spool,
+    // blade 3 VEF = 1·256): latched state that the restart must carry over.
+    let code = |k: usize| f32::from_bits(out_a[k][4]);
+    assert_eq!(code(0), 0.0);
+    assert!(code(K_CHECKPOINT) >= 256.0 && code(K_CHECKPOINT) % 16.0 != 0.0, "detector state at 50 s: {}", code(K_CHECKPOINT));
     // B: to t = 50 s, checkpoint, and this process is done with it.
     let mut b = Host::new("ckpt-b.SrvD", cfg_b.to_str().unwrap(), true);
     let mut p = [0.1f32; 3];
@@ -140,7 +152,7 @@ fn restart_in_a_fresh_process_continues_bit_identically() {
     for line in stdout.lines().filter_map(|l| l.find("OUT ").map(|i| &l[i + 4..])) {
         let v: Vec<u64> = line.split(' ').map(|s| s.parse().unwrap()).collect();
         let k = v[0] as usize;
-        let got = [v[1] as u32, v[2] as u32, v[3] as u32, v[4] as u32];
+        let got = [v[1] as u32, v[2] as u32, v[3] as u32, v[4] as u32, v[5] as u32];
         assert_eq!(got, out_a[k], "call {k} (t = {} s) differs after the restart", k as f32 * DT);
         n += 1;
     }
@@ -149,6 +161,11 @@ fn restart_in_a_fresh_process_continues_bit_identically() {
     // header above it names the turbine and its config file).
     let (ta, tb) = (std::fs::read_to_string(&log_a).unwrap(), std::fs::read_to_string(&log_b).unwrap());
     let body = |t: &str| t[t.find("\nTime").expect("a channel-name line")..].to_string();
+    // The detector's channels (residual, CUSUM statistic, estimates) are part of what is
+    // compared.
+    for c in ["ResXvs1", "DetStat1", "EstFc3"] {
+        assert!(body(&ta).lines().nth(1).unwrap().split('\t').any(|n| n == c), "no {c} in the log");
+    }
     assert!(body(&ta) == body(&tb), "the restarted log differs from the uninterrupted one");
     assert!(ta.lines().last().unwrap().starts_with("100.000000"), "{}", ta.lines().last().unwrap());
     // The parent's instance of B is simply abandoned, as a dead process's would be.
@@ -178,7 +195,8 @@ fn bad_checkpoint_files_give_a_message_not_a_crash() {
     h.set(1, -8.0);
     assert_eq!(h.raw_call(), 0, "{}", h.message());
     let text = std::fs::read_to_string(&good).unwrap();
-    assert!(text.starts_with(r#"{"format":"hydropitch-checkpoint","version":1,"#), "{}", &text[..80]);
+    let version = hydropitch::checkpoint::VERSION;
+    assert!(text.starts_with(&format!(r#"{{"format":"hydropitch-checkpoint","version":{version},"#)), "{}", &text[..80]);
     let (fail, m) = restart_from("good", &good);
     assert_eq!(fail, 0, "{m}");
 
@@ -200,13 +218,14 @@ fn bad_checkpoint_files_give_a_message_not_a_crash() {
     assert!(m.contains("garbage.chkp") && m.contains("not a readable hydropitch checkpoint"), "{m}");
 
     let other = dir.join("other-version.chkp");
-    std::fs::write(&other, text.replacen(r#""version":1,"#, r#""version":2,"#, 1)).unwrap();
+    let older = version - 1;
+    std::fs::write(&other, text.replacen(&format!(r#""version":{version},"#), &format!(r#""version":{older},"#), 1)).unwrap();
     let (fail, m) = restart_from("other", &other);
     assert_eq!(fail, -1);
-    assert!(m.contains("other-version.chkp") && m.contains("version 2") && m.contains("reads version 1"), "{m}");
+    assert!(m.contains("other-version.chkp") && m.contains(&format!("version {older}")) && m.contains(&format!("reads version {version}")), "{m}");
 
     let wrong_shape = dir.join("wrong-shape.chkp");
-    std::fs::write(&wrong_shape, r#"{"format":"hydropitch-checkpoint","version":1,"library":"0","turbine":"x","log":null,"session":{"x":1}}"#).unwrap();
+    std::fs::write(&wrong_shape, format!(r#"{{"format":"hydropitch-checkpoint","version":{version},"library":"0","turbine":"x","log":null,"session":{{"x":1}}}}"#)).unwrap();
     let (fail, m) = restart_from("shape", &wrong_shape);
     assert_eq!(fail, -1);
     assert!(m.contains("wrong-shape.chkp"), "{m}");
