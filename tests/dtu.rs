@@ -44,16 +44,22 @@ fn dtu_entry_points_drive_the_same_turbine_as_discon_and_hold_on_a_repeated_time
     let mut p_dtu = [0.1f32 as f64; 3];
     let mut p_discon = [0.1f32; 3];
     let m_a = -2.0e4f32;
+    let mut alarms = 0;
     for k in 0..800 {
         let t = k as f32 * dt;
         let w = speed(t as f64) as f32;
         for r in [130, 131, 132] {
             h.set(r, m_a);
         }
-        assert!(h.call(if k == 0 { 0 } else { 1 }, t, dt, w, p_discon) >= 0, "{}", h.message());
+        let fail = h.call(if k == 0 { 0 } else { 1 }, t, dt, w, p_discon);
+        assert!(fail >= 0, "{}", h.message());
+        if fail == 1 {
+            // The fault detector (on by default) names the fault it found: a warning.
+            alarms += 1;
+        }
         p_discon = h.pitch_demands();
         let out = update(t as f64, w as f64, p_dtu, m_a as f64);
-        assert_eq!(out[4], 0.0, "status at call {k}");
+        assert_eq!(out[4], fail as f64, "status at call {k} (DISCON: {})", h.message());
         // DISCON returns float32 records; the DTU path returns the f64 values behind them.
         assert_eq!(out[0] as f32, h.get(47), "torque at call {k}");
         for b in 0..3 {
@@ -63,9 +69,13 @@ fn dtu_entry_points_drive_the_same_turbine_as_discon_and_hold_on_a_repeated_time
         // HAWC2 may call again at the same time with other values: nothing may change.
         if k % 7 == 3 {
             let again = update(t as f64, w as f64 + 30.0, [0.5; 3], 0.0);
-            assert_eq!(again, out, "a repeated time changed the outputs at call {k}");
+            assert_eq!(again[..4], out[..4], "a repeated time changed the outputs at call {k}");
+            // A warning of the first call is not given again.
+            assert_eq!(again[4], 0.0, "status of a repeated time at call {k}");
         }
     }
+    // The detector's warning came once, on the same call through both entry points.
+    assert_eq!(alarms, 1);
     // The fault on blade 2 acted: its pitch differs from blade 1's.
     assert!((p_dtu[1] - p_dtu[0]).abs() > 1e-4, "{p_dtu:?}");
 
