@@ -109,8 +109,12 @@ pub fn write(session: &mut Session, turbine: &[u8], path: &Path) -> Result<(), S
         log,
         session: &*session,
     };
-    let bytes = serde_json::to_vec(&file)
-        .map_err(|e| format!("checkpoint file '{}': cannot encode the state: {e}", path.display()))?;
+    let bytes = serde_json::to_vec(&file).map_err(|e| {
+        format!(
+            "checkpoint file '{}': cannot encode the state: {e}",
+            path.display()
+        )
+    })?;
     let tmp = {
         let mut name = path.file_name().unwrap_or_default().to_os_string();
         name.push(".hydropitch-tmp");
@@ -147,7 +151,10 @@ pub fn read(path: &Path) -> Result<(Session, Option<LogPosition>), String> {
         return Err(err("not a regular file".into()));
     }
     if meta.len() > MAX_BYTES {
-        return Err(err(format!("{} bytes, more than a checkpoint can be", meta.len())));
+        return Err(err(format!(
+            "{} bytes, more than a checkpoint can be",
+            meta.len()
+        )));
     }
     let mut bytes = Vec::with_capacity(meta.len() as usize);
     std::fs::File::open(path)
@@ -211,7 +218,9 @@ pub mod nonfinite {
                 "inf" => Ok(f64::INFINITY),
                 "-inf" => Ok(f64::NEG_INFINITY),
                 "nan" => Ok(f64::NAN),
-                _ => Err(serde::de::Error::custom(format!("expected a number, \"inf\", \"-inf\" or \"nan\", got \"{s}\""))),
+                _ => Err(serde::de::Error::custom(format!(
+                    "expected a number, \"inf\", \"-inf\" or \"nan\", got \"{s}\""
+                ))),
             },
         }
     }

@@ -107,7 +107,11 @@ mod tests {
         for k in 1..10_000u64 {
             let exact = t0 + k as f64 * dt;
             c = c.next(exact as f32 as f64, dt);
-            assert!((c.now_s() - exact).abs() < 1e-9, "{k}: {} vs {exact}", c.now_s());
+            assert!(
+                (c.now_s() - exact).abs() < 1e-9,
+                "{k}: {} vs {exact}",
+                c.now_s()
+            );
         }
     }
 

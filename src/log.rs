@@ -350,7 +350,10 @@ impl Log {
         if let Some(e) = &self.broken {
             return Err(io::Error::other(e.clone()));
         }
-        let r = self.file.write_all(&self.buf).and_then(|_| self.file.flush());
+        let r = self
+            .file
+            .write_all(&self.buf)
+            .and_then(|_| self.file.flush());
         match r {
             Ok(()) => {
                 self.written_bytes += self.buf.len() as u64;
@@ -396,7 +399,10 @@ mod tests {
             let mut g = self.got.lock().unwrap();
             let n = b.len().min(self.room - g.len());
             if n == 0 {
-                return Err(io::Error::new(io::ErrorKind::StorageFull, "No space left on device"));
+                return Err(io::Error::new(
+                    io::ErrorKind::StorageFull,
+                    "No space left on device",
+                ));
             }
             g.extend_from_slice(&b[..n]);
             Ok(n)
@@ -429,7 +435,10 @@ mod tests {
     fn a_disk_that_fills_up_is_reported_within_one_flush_interval_and_then_every_call() {
         // 64 KiB of room, as a tiny tmpfs.
         let got = Arc::new(Mutex::new(Vec::new()));
-        let w = Filling { room: 64 * 1024, got: got.clone() };
+        let w = Filling {
+            room: 64 * 1024,
+            got: got.clone(),
+        };
         let mut log = Log::with_writer(Path::new("tiny/x.out"), Box::new(w), true, false);
         log.write_header(&["test".into()]).unwrap();
         let dt = 0.0125;
@@ -452,14 +461,28 @@ mod tests {
         let text = String::from_utf8_lossy(&kept);
         assert!(text.ends_with('\n'), "a cut row was left on the full disk");
         let whole = &text[..text.len() - 1];
-        let t_kept: f64 = whole.rsplit('\n').next().unwrap().split('\t').next().unwrap().parse().unwrap();
-        assert!(t_err - t_kept <= FLUSH_INTERVAL_S + 2.0 * dt, "error at {t_err} s, rows kept to {t_kept} s");
+        let t_kept: f64 = whole
+            .rsplit('\n')
+            .next()
+            .unwrap()
+            .split('\t')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!(
+            t_err - t_kept <= FLUSH_INTERVAL_S + 2.0 * dt,
+            "error at {t_err} s, rows kept to {t_kept} s"
+        );
     }
 
     #[test]
     fn rows_are_written_out_whole_each_simulated_second() {
         let got = Arc::new(Mutex::new(Vec::new()));
-        let w = Filling { room: usize::MAX / 2, got: got.clone() };
+        let w = Filling {
+            room: usize::MAX / 2,
+            got: got.clone(),
+        };
         let mut log = Log::with_writer(Path::new("x.out"), Box::new(w), false, false);
         log.write_header(&[]).unwrap();
         let dt = 0.0125;
@@ -469,8 +492,17 @@ mod tests {
             let g = got.lock().unwrap();
             assert_eq!(*g.last().unwrap(), b'\n', "a partial row reached the file");
             let last = g[..g.len() - 1].rsplit(|&c| c == b'\n').next().unwrap();
-            let t_file: f64 = std::str::from_utf8(last).unwrap().split('\t').next().unwrap().parse().unwrap_or(-1.0);
-            assert!(t - t_file < FLUSH_INTERVAL_S, "at t = {t} s the file ends at {t_file} s");
+            let t_file: f64 = std::str::from_utf8(last)
+                .unwrap()
+                .split('\t')
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap_or(-1.0);
+            assert!(
+                t - t_file < FLUSH_INTERVAL_S,
+                "at t = {t} s the file ends at {t_file} s"
+            );
         }
     }
 

@@ -142,7 +142,10 @@ impl Session {
             resolved.detector.swap_record,
         ) {
             if r > swap.len() {
-                return Err(format!("detector.swap_record = {r}: the host's avrSWAP array holds only {} records", swap.len()));
+                return Err(format!(
+                    "detector.swap_record = {r}: the host's avrSWAP array holds only {} records",
+                    swap.len()
+                ));
             }
         }
         let (s, ok) = Self::start_with(resolved, outname, config_file, &inp, m_a)?;

@@ -353,9 +353,21 @@ fn turbine_names_that_are_not_utf8_are_told_apart_by_their_bytes() {
     assert_eq!(start(&mut a), 0, "{}", a.message());
     // b never had a status-0 call: it is not a's turbine.
     let fail = b.call(1, 0.0125, 0.0125, 122.9, [0.1; 3]);
-    assert_eq!(fail, -1, "a name that differs in its bytes shared an instance");
-    assert!(b.message().contains("no controller instance"), "{}", b.message());
-    assert_eq!(a.call(1, 0.0125, 0.0125, 122.9, [0.1; 3]), 0, "{}", a.message());
+    assert_eq!(
+        fail, -1,
+        "a name that differs in its bytes shared an instance"
+    );
+    assert!(
+        b.message().contains("no controller instance"),
+        "{}",
+        b.message()
+    );
+    assert_eq!(
+        a.call(1, 0.0125, 0.0125, 122.9, [0.1; 3]),
+        0,
+        "{}",
+        a.message()
+    );
     a.call(-1, 0.0, 0.0125, 0.0, [0.0; 3]);
 }
 

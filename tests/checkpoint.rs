@@ -61,7 +61,14 @@ fn step(h: &mut Host, k: usize, p: [f32; 3]) -> [u32; 5] {
     }
     let fail = h.call(if k == 0 { 0 } else { 1 }, t, DT, speed, p);
     assert!(fail >= 0, "call {k}: {}", h.message());
-    [h.get(42), h.get(43), h.get(44), h.get(47), h.get(DETECTOR_RECORD)].map(f32::to_bits)
+    [
+        h.get(42),
+        h.get(43),
+        h.get(44),
+        h.get(47),
+        h.get(DETECTOR_RECORD),
+    ]
+    .map(f32::to_bits)
 }
 
 fn demands(bits: [u32; 5]) -> [f32; 3] {
@@ -102,7 +109,10 @@ fn restart_child() {
 fn restart_in_a_fresh_process_continues_bit_identically() {
     let dir = scratch("restart");
     let (log_a, log_b) = (dir.join("a.out"), dir.join("b.out"));
-    let (cfg_a, cfg_b) = (config(&scratch("restart-a"), &log_a), config(&scratch("restart-b"), &log_b));
+    let (cfg_a, cfg_b) = (
+        config(&scratch("restart-a"), &log_a),
+        config(&scratch("restart-b"), &log_b),
+    );
     // A: uninterrupted.
     let mut a = Host::new("ckpt-a.SrvD", cfg_a.to_str().unwrap(), true);
     let mut p = [0.1f32; 3];
@@ -118,7 +128,11 @@ fn restart_in_a_fresh_process_continues_bit_identically() {
     // blade 3 VEF = 1·256): latched state that the restart must carry over.
     let code = |k: usize| f32::from_bits(out_a[k][4]);
     assert_eq!(code(0), 0.0);
-    assert!(code(K_CHECKPOINT) >= 256.0 && code(K_CHECKPOINT) % 16.0 != 0.0, "detector state at 50 s: {}", code(K_CHECKPOINT));
+    assert!(
+        code(K_CHECKPOINT) >= 256.0 && code(K_CHECKPOINT) % 16.0 != 0.0,
+        "detector state at 50 s: {}",
+        code(K_CHECKPOINT)
+    );
     // B: to t = 50 s, checkpoint, and this process is done with it.
     let mut b = Host::new("ckpt-b.SrvD", cfg_b.to_str().unwrap(), true);
     let mut p = [0.1f32; 3];
@@ -135,10 +149,19 @@ fn restart_in_a_fresh_process_continues_bit_identically() {
     // The rest in a fresh process.
     let exe = std::env::current_exe().unwrap();
     let run = std::process::Command::new(exe)
-        .args(["--exact", "restart_child", "--include-ignored", "--nocapture", "--test-threads=1"])
+        .args([
+            "--exact",
+            "restart_child",
+            "--include-ignored",
+            "--nocapture",
+            "--test-threads=1",
+        ])
         .env("HYDROPITCH_TEST_CHECKPOINT", &chkp)
         .env("HYDROPITCH_TEST_CONFIG", &cfg_b)
-        .env("HYDROPITCH_TEST_PITCH", p.map(|v| v.to_bits().to_string()).join(","))
+        .env(
+            "HYDROPITCH_TEST_PITCH",
+            p.map(|v| v.to_bits().to_string()).join(","),
+        )
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&run.stdout);
@@ -149,25 +172,57 @@ fn restart_in_a_fresh_process_continues_bit_identically() {
     );
     let mut n = 0;
     // (libtest may print "test restart_child ... " in front of the first line.)
-    for line in stdout.lines().filter_map(|l| l.find("OUT ").map(|i| &l[i + 4..])) {
+    for line in stdout
+        .lines()
+        .filter_map(|l| l.find("OUT ").map(|i| &l[i + 4..]))
+    {
         let v: Vec<u64> = line.split(' ').map(|s| s.parse().unwrap()).collect();
         let k = v[0] as usize;
-        let got = [v[1] as u32, v[2] as u32, v[3] as u32, v[4] as u32, v[5] as u32];
-        assert_eq!(got, out_a[k], "call {k} (t = {} s) differs after the restart", k as f32 * DT);
+        let got = [
+            v[1] as u32,
+            v[2] as u32,
+            v[3] as u32,
+            v[4] as u32,
+            v[5] as u32,
+        ];
+        assert_eq!(
+            got,
+            out_a[k],
+            "call {k} (t = {} s) differs after the restart",
+            k as f32 * DT
+        );
         n += 1;
     }
     assert_eq!(n, N - K_CHECKPOINT - 1, "the child made too few calls");
     // The log of B (written by two processes) reads as A's from the channel-name line on (the
     // header above it names the turbine and its config file).
-    let (ta, tb) = (std::fs::read_to_string(&log_a).unwrap(), std::fs::read_to_string(&log_b).unwrap());
+    let (ta, tb) = (
+        std::fs::read_to_string(&log_a).unwrap(),
+        std::fs::read_to_string(&log_b).unwrap(),
+    );
     let body = |t: &str| t[t.find("\nTime").expect("a channel-name line")..].to_string();
     // The detector's channels (residual, CUSUM statistic, estimates) are part of what is
     // compared.
     for c in ["ResXvs1", "DetStat1", "EstFc3"] {
-        assert!(body(&ta).lines().nth(1).unwrap().split('\t').any(|n| n == c), "no {c} in the log");
+        assert!(
+            body(&ta)
+                .lines()
+                .nth(1)
+                .unwrap()
+                .split('\t')
+                .any(|n| n == c),
+            "no {c} in the log"
+        );
     }
-    assert!(body(&ta) == body(&tb), "the restarted log differs from the uninterrupted one");
-    assert!(ta.lines().last().unwrap().starts_with("100.000000"), "{}", ta.lines().last().unwrap());
+    assert!(
+        body(&ta) == body(&tb),
+        "the restarted log differs from the uninterrupted one"
+    );
+    assert!(
+        ta.lines().last().unwrap().starts_with("100.000000"),
+        "{}",
+        ta.lines().last().unwrap()
+    );
     // The parent's instance of B is simply abandoned, as a dead process's would be.
 }
 
@@ -196,33 +251,61 @@ fn bad_checkpoint_files_give_a_message_not_a_crash() {
     assert_eq!(h.raw_call(), 0, "{}", h.message());
     let text = std::fs::read_to_string(&good).unwrap();
     let version = hydropitch::checkpoint::VERSION;
-    assert!(text.starts_with(&format!(r#"{{"format":"hydropitch-checkpoint","version":{version},"#)), "{}", &text[..80]);
+    assert!(
+        text.starts_with(&format!(
+            r#"{{"format":"hydropitch-checkpoint","version":{version},"#
+        )),
+        "{}",
+        &text[..80]
+    );
     let (fail, m) = restart_from("good", &good);
     assert_eq!(fail, 0, "{m}");
 
     let missing = dir.join("missing.chkp");
     let (fail, m) = restart_from("missing", &missing);
     assert_eq!(fail, -1);
-    assert!(m.contains("missing.chkp") && m.contains("cannot read"), "{m}");
+    assert!(
+        m.contains("missing.chkp") && m.contains("cannot read"),
+        "{m}"
+    );
 
     let truncated = dir.join("truncated.chkp");
     std::fs::write(&truncated, &text[..text.len() / 2]).unwrap();
     let (fail, m) = restart_from("truncated", &truncated);
     assert_eq!(fail, -1);
-    assert!(m.contains("truncated.chkp") && m.contains("truncated"), "{m}");
+    assert!(
+        m.contains("truncated.chkp") && m.contains("truncated"),
+        "{m}"
+    );
 
     let garbage = dir.join("garbage.chkp");
     std::fs::write(&garbage, b"\x00\x13 not a checkpoint \xff").unwrap();
     let (fail, m) = restart_from("garbage", &garbage);
     assert_eq!(fail, -1);
-    assert!(m.contains("garbage.chkp") && m.contains("not a readable hydropitch checkpoint"), "{m}");
+    assert!(
+        m.contains("garbage.chkp") && m.contains("not a readable hydropitch checkpoint"),
+        "{m}"
+    );
 
     let other = dir.join("other-version.chkp");
     let older = version - 1;
-    std::fs::write(&other, text.replacen(&format!(r#""version":{version},"#), &format!(r#""version":{older},"#), 1)).unwrap();
+    std::fs::write(
+        &other,
+        text.replacen(
+            &format!(r#""version":{version},"#),
+            &format!(r#""version":{older},"#),
+            1,
+        ),
+    )
+    .unwrap();
     let (fail, m) = restart_from("other", &other);
     assert_eq!(fail, -1);
-    assert!(m.contains("other-version.chkp") && m.contains(&format!("version {older}")) && m.contains(&format!("reads version {version}")), "{m}");
+    assert!(
+        m.contains("other-version.chkp")
+            && m.contains(&format!("version {older}"))
+            && m.contains(&format!("reads version {version}")),
+        "{m}"
+    );
 
     let wrong_shape = dir.join("wrong-shape.chkp");
     std::fs::write(&wrong_shape, format!(r#"{{"format":"hydropitch-checkpoint","version":{version},"library":"0","turbine":"x","log":null,"session":{{"x":1}}}}"#)).unwrap();
@@ -246,7 +329,11 @@ fn bad_checkpoint_files_give_a_message_not_a_crash() {
         set_infile(&mut h, not_file);
         h.set(1, -8.0);
         assert_eq!(h.raw_call(), -1, "{not_file}");
-        assert!(h.message().contains("not a regular file"), "{}", h.message());
+        assert!(
+            h.message().contains("not a regular file"),
+            "{}",
+            h.message()
+        );
     }
     {
         use std::os::unix::fs::FileTypeExt;
@@ -258,7 +345,11 @@ fn bad_checkpoint_files_give_a_message_not_a_crash() {
     set_infile(&mut h, cfg.to_str().unwrap());
     h.set(1, -8.0);
     assert_eq!(h.raw_call(), -1);
-    assert!(h.message().contains("not a hydropitch checkpoint"), "{}", h.message());
+    assert!(
+        h.message().contains("not a hydropitch checkpoint"),
+        "{}",
+        h.message()
+    );
     h.set(1, -9.0);
     assert_eq!(h.raw_call(), -1);
     assert_eq!(std::fs::read_to_string(&cfg).unwrap(), before);
@@ -267,7 +358,11 @@ fn bad_checkpoint_files_give_a_message_not_a_crash() {
     let mut ghost = Host::new("never-started", good.to_str().unwrap(), true);
     ghost.set(1, -8.0);
     assert_eq!(ghost.raw_call(), -1);
-    assert!(ghost.message().contains("no controller instance"), "{}", ghost.message());
+    assert!(
+        ghost.message().contains("no controller instance"),
+        "{}",
+        ghost.message()
+    );
     h.set(1, -1.0);
     h.raw_call();
 }

@@ -25,11 +25,11 @@ fn duplicate_keys_are_rejected_naming_the_key() {
     assert_eq!(key, "faults");
     assert!(msg.contains("twice"), "{msg}");
     // Nested, inside an array element.
-    let (key, _) = schema_key(
-        r#"{"faults": [{"blade": 3, "preset": "VSL-", "t_on_s": 10, "t_on_s": 50}]}"#,
-    );
+    let (key, _) =
+        schema_key(r#"{"faults": [{"blade": 3, "preset": "VSL-", "t_on_s": 10, "t_on_s": 50}]}"#);
     assert_eq!(key, "faults[0].t_on_s");
-    let (key, _) = schema_key(r#"{"actuator": {"hydraulic": {}, "model": "ideal", "model": "hydraulic"}}"#);
+    let (key, _) =
+        schema_key(r#"{"actuator": {"hydraulic": {}, "model": "ideal", "model": "hydraulic"}}"#);
     assert_eq!(key, "actuator.model");
     // The whole message names the file too.
     let e = Config::from_json(r#"{"log": {}, "log": {}}"#, Path::new("dup.json")).unwrap_err();
@@ -56,7 +56,10 @@ fn a_constant_aero_moment_is_range_checked() {
     )
     .unwrap();
     let s = c.resolve(Path::new("ma.json")).unwrap_err().to_string();
-    assert!(s.contains("aero_moment.m_a_nm") && s.contains("1e300"), "{s}");
+    assert!(
+        s.contains("aero_moment.m_a_nm") && s.contains("1e300"),
+        "{s}"
+    );
     // A plausible moment is fine.
     let c = Config::from_json(
         r#"{"aero_moment": {"source": "constant", "m_a_nm": -20000}}"#,
@@ -70,15 +73,23 @@ fn a_constant_aero_moment_is_range_checked() {
 fn devices_and_fifos_are_refused_at_once_with_the_reason() {
     let t = std::time::Instant::now();
     let e = Config::load("/dev/zero").unwrap_err().to_string();
-    assert!(e.contains("/dev/zero") && e.contains("not a regular file"), "{e}");
+    assert!(
+        e.contains("/dev/zero") && e.contains("not a regular file"),
+        "{e}"
+    );
     let dir = config_file("fifo", "{}");
     let fifo = dir.parent().unwrap().join("params.fifo");
     let _ = std::fs::remove_file(&fifo);
     let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
     // SAFETY: a valid NUL-terminated path.
     assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
-    let e = Config::load(fifo.to_str().unwrap()).unwrap_err().to_string();
-    assert!(e.contains("params.fifo") && e.contains("not a regular file"), "{e}");
+    let e = Config::load(fifo.to_str().unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("params.fifo") && e.contains("not a regular file"),
+        "{e}"
+    );
     // Neither blocked (a FIFO without a writer blocks open(2)) nor read forever.
     assert!(t.elapsed().as_secs_f64() < 5.0);
 }
@@ -121,8 +132,13 @@ fn what_openfast_and_roscos_client_send_for_an_empty_name_gives_built_in_default
     let (c, _) = Config::load(dir.to_str().unwrap()).unwrap();
     assert_eq!(c, Config::default());
     // A missing file is still an error, not silently defaults.
-    let e = Config::load(&format!("{folder}/missing.json")).unwrap_err().to_string();
-    assert!(e.contains("missing.json") && e.contains("cannot read"), "{e}");
+    let e = Config::load(&format!("{folder}/missing.json"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("missing.json") && e.contains("cannot read"),
+        "{e}"
+    );
 }
 
 #[cfg(unix)]

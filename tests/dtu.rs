@@ -59,7 +59,12 @@ fn dtu_entry_points_drive_the_same_turbine_as_discon_and_hold_on_a_repeated_time
         }
         p_discon = h.pitch_demands();
         let out = update(t as f64, w as f64, p_dtu, m_a as f64);
-        assert_eq!(out[4], fail as f64, "status at call {k} (DISCON: {})", h.message());
+        assert_eq!(
+            out[4],
+            fail as f64,
+            "status at call {k} (DISCON: {})",
+            h.message()
+        );
         // DISCON returns float32 records; the DTU path returns the f64 values behind them.
         assert_eq!(out[0] as f32, h.get(47), "torque at call {k}");
         for b in 0..3 {
@@ -69,7 +74,11 @@ fn dtu_entry_points_drive_the_same_turbine_as_discon_and_hold_on_a_repeated_time
         // HAWC2 may call again at the same time with other values: nothing may change.
         if k % 7 == 3 {
             let again = update(t as f64, w as f64 + 30.0, [0.5; 3], 0.0);
-            assert_eq!(again[..4], out[..4], "a repeated time changed the outputs at call {k}");
+            assert_eq!(
+                again[..4],
+                out[..4],
+                "a repeated time changed the outputs at call {k}"
+            );
             // A warning of the first call is not given again.
             assert_eq!(again[4], 0.0, "status of a repeated time at call {k}");
         }

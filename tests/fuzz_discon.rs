@@ -59,7 +59,10 @@ impl Rng {
 }
 
 fn env_usize(k: &str, d: u64) -> u64 {
-    std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d)
+    std::env::var(k)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(d)
 }
 
 #[test]
@@ -80,9 +83,21 @@ fn random_hosts_never_crash_and_touch_only_documented_records() {
     // Records named by configs stay below 129 + 3 so that, with record 129 unset, the
     // documented contract (the host's array holds the named records) can be kept.
     let files: Vec<Vec<u8>> = vec![
-        cfg("ideal.json", r#"{"actuator": {"model": "ideal"}, "log": {"enabled": false}}"#),
-        cfg("hyd.json", r#"{"faults": [{"blade": 2, "preset": "VEF-M2", "t_on_s": 0.5}], "aero_moment": {"source": "records", "records": [130, 131, 132]}, "log": {"enabled": false}}"#),
-        cfg("log.json", &format!(r#"{{"actuator": {{"model": "ideal"}}, "log": {{"path": "{}"}}}}"#, dir.join("shared.out").display())),
+        cfg(
+            "ideal.json",
+            r#"{"actuator": {"model": "ideal"}, "log": {"enabled": false}}"#,
+        ),
+        cfg(
+            "hyd.json",
+            r#"{"faults": [{"blade": 2, "preset": "VEF-M2", "t_on_s": 0.5}], "aero_moment": {"source": "records", "records": [130, 131, 132]}, "log": {"enabled": false}}"#,
+        ),
+        cfg(
+            "log.json",
+            &format!(
+                r#"{{"actuator": {{"model": "ideal"}}, "log": {{"path": "{}"}}}}"#,
+                dir.join("shared.out").display()
+            ),
+        ),
         cfg("dup.json", r#"{"log": {}, "log": {}}"#),
         cfg("bad.json", r#"{"actuator": {"model": "electric"}}"#),
         b"".to_vec(),
@@ -138,21 +153,55 @@ fn random_hosts_never_crash_and_touch_only_documented_records() {
             } else {
                 &files[rng.below(files.len() as u64) as usize]
             };
-            t += if rng.below(20) == 0 { 0.0125 * rng.below(200) as f32 } else { 0.0125 };
+            t += if rng.below(20) == 0 {
+                0.0125 * rng.below(200) as f32
+            } else {
+                0.0125
+            };
             let s = a.floats();
             let prev = [s[41], s[42], s[43]];
             s[0] = status;
-            s[1] = if rng.below(30) == 0 { rng.value(0.0, 1e9) } else { t };
-            s[2] = if rng.below(30) == 0 { rng.value(0.0125, 0.1) } else { 0.0125 };
+            s[1] = if rng.below(30) == 0 {
+                rng.value(0.0, 1e9)
+            } else {
+                t
+            };
+            s[2] = if rng.below(30) == 0 {
+                rng.value(0.0125, 0.1)
+            } else {
+                0.0125
+            };
             for (i, r) in [4usize, 33, 34].into_iter().enumerate() {
-                s[r - 1] = if rng.below(10) == 0 { rng.value(0.2, 3.0) } else if prev[i].is_finite() { prev[i] } else { 0.1 };
+                s[r - 1] = if rng.below(10) == 0 {
+                    rng.value(0.2, 3.0)
+                } else if prev[i].is_finite() {
+                    prev[i]
+                } else {
+                    0.1
+                };
             }
-            s[9] = if rng.below(50) == 0 { rng.value(0.0, 2.0) } else { 0.0 };
-            s[19] = if rng.below(10) == 0 { rng.value(122.9, 2e4) } else { (122.9 + 5.0 * rng.unit()) as f32 };
-            s[60] = if rng.below(40) == 0 { rng.value(3.0, 3.0) } else { 3.0 };
+            s[9] = if rng.below(50) == 0 {
+                rng.value(0.0, 2.0)
+            } else {
+                0.0
+            };
+            s[19] = if rng.below(10) == 0 {
+                rng.value(122.9, 2e4)
+            } else {
+                (122.9 + 5.0 * rng.unit()) as f32
+            };
+            s[60] = if rng.below(40) == 0 {
+                rng.value(3.0, 3.0)
+            } else {
+                3.0
+            };
             for r in 130..=132 {
                 if r <= n {
-                    s[r - 1] = if rng.below(10) == 0 { rng.value(-2e4, 1e9) } else { -2e4 };
+                    s[r - 1] = if rng.below(10) == 0 {
+                        rng.value(-2e4, 1e9)
+                    } else {
+                        -2e4
+                    };
                 }
             }
             // String sizes: the true buffer sizes (with or without the NUL), 0, or garbage that
@@ -197,7 +246,9 @@ fn random_hosts_never_crash_and_touch_only_documented_records() {
                 let end = b.iter().position(|&c| c == 0).unwrap_or(0);
                 String::from_utf8_lossy(&b[..end]).into_owned()
             };
-            let ctx = || format!("call {k}: status {status}, n {n}, announce {announce}, file {:?}, name {:?}: aviFAIL {fail}: {text}", String::from_utf8_lossy(file), String::from_utf8_lossy(name));
+            let ctx = || {
+                format!("call {k}: status {status}, n {n}, announce {announce}, file {:?}, name {:?}: aviFAIL {fail}: {text}", String::from_utf8_lossy(file), String::from_utf8_lossy(name))
+            };
             assert!((-1..=1).contains(&fail), "{}", ctx());
             assert!(!text.contains("internal error"), "{}", ctx());
             let s = a.floats();
@@ -211,7 +262,12 @@ fn random_hosts_never_crash_and_touch_only_documented_records() {
             for (i, (&b, v)) in before.iter().zip(s.iter()).enumerate() {
                 let r = i + 1;
                 let may = fail >= 0 && normal && WRITTEN.contains(&r);
-                assert!(may || b == v.to_bits(), "record {r} changed from {} to {v}: {}", f32::from_bits(b), ctx());
+                assert!(
+                    may || b == v.to_bits(),
+                    "record {r} changed from {} to {v}: {}",
+                    f32::from_bits(b),
+                    ctx()
+                );
             }
             counts[(fail + 1) as usize] += 1;
         }
@@ -224,8 +280,19 @@ fn random_hosts_never_crash_and_touch_only_documented_records() {
         let mut outname = name.clone();
         outname.push(0);
         // SAFETY: a 129-record array, a NUL-terminated name, no message buffer.
-        unsafe { DISCON(a.as_mut_ptr(), &mut fail, std::ptr::null(), outname.as_mut_ptr().cast(), std::ptr::null_mut()) };
+        unsafe {
+            DISCON(
+                a.as_mut_ptr(),
+                &mut fail,
+                std::ptr::null(),
+                outname.as_mut_ptr().cast(),
+                std::ptr::null_mut(),
+            )
+        };
     }
     eprintln!("{calls} calls, seed {seed:#x}: aviFAIL -1/0/1 = {counts:?}");
-    assert!(counts[0] > calls / 20 && counts[1] > calls / 50, "the mix did not exercise both outcomes: {counts:?}");
+    assert!(
+        counts[0] > calls / 20 && counts[1] > calls / 50,
+        "the mix did not exercise both outcomes: {counts:?}"
+    );
 }

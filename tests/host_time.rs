@@ -26,13 +26,7 @@ fn run(tag: &str, cfg: &str, t0_s: f64, dt_s: f64, n: usize) -> Vec<(f32, f32)> 
         let t_rel = k as f64 * dt_s;
         let t = (t0_s + t_rel) as f32;
         let speed = 122.9 + 6.0 * (0.7 * t_rel).sin();
-        let fail = h.call(
-            if k == 0 { 0 } else { 1 },
-            t,
-            dt_s as f32,
-            speed as f32,
-            p,
-        );
+        let fail = h.call(if k == 0 { 0 } else { 1 }, t, dt_s as f32, speed as f32, p);
         assert!(fail >= 0, "{tag} call {k} (t = {t}): {}", h.message());
         let q = h.get(47);
         assert!(
@@ -41,7 +35,10 @@ fn run(tag: &str, cfg: &str, t0_s: f64, dt_s: f64, n: usize) -> Vec<(f32, f32)> 
         );
         p = h.pitch_demands();
         for v in p {
-            assert!(v.is_finite() && (0.0..=1.6).contains(&v), "{tag} call {k}: pitch {v}");
+            assert!(
+                v.is_finite() && (0.0..=1.6).contains(&v),
+                "{tag} call {k}: pitch {v}"
+            );
         }
         out.push((q, p[0]));
     }
@@ -63,7 +60,10 @@ fn assert_shift_invariant(tag: &str, t0_s: f64, dt_s: f64) {
         max_dp = max_dp.max((pa - pb).abs());
     }
     eprintln!("{tag}: t0 = {t0_s} s, DT = {dt_s} s: max |dTorque| = {max_dq} N·m, max |dPitch| = {max_dp} rad");
-    assert!(max_dq < 1.0 && max_dp < 1e-4, "{tag}: {max_dq} N·m, {max_dp} rad");
+    assert!(
+        max_dq < 1.0 && max_dp < 1e-4,
+        "{tag}: {max_dq} N·m, {max_dp} rad"
+    );
 }
 
 #[test]
@@ -87,20 +87,28 @@ fn a_repeated_time_holds_the_demands_and_stays_finite() {
     let cfg = ideal("repeat");
     // From about 10 486 s on, NREL's float32 slack in the update gate alone exceeds PC_DT.
     for t0 in [10.0f32, 20_000.0] {
-    let mut h = Host::new(&format!("repeat-{t0}"), &cfg, true);
-    assert!(h.call(0, t0, 0.0125, 122.9, [0.05; 3]) >= 0, "{}", h.message());
-    let mut p = h.pitch_demands();
-    for k in 1..200 {
-        let t = t0 + k as f32 * 0.0125;
-        assert!(h.call(1, t, 0.0125, 125.0, p) >= 0, "{}", h.message());
-        p = h.pitch_demands();
-        let q = h.get(47);
-        // The same time again: nothing has elapsed, nothing may change.
-        assert_eq!(h.call(1, t, 0.0125, 125.0, p), 0, "{}", h.message());
-        assert!(h.get(47).is_finite(), "torque {} at repeated t = {t}", h.get(47));
-        assert_eq!(h.get(47), q, "a repeated time moved the torque");
-        assert_eq!(h.pitch_demands(), p, "a repeated time moved the pitch");
-    }
+        let mut h = Host::new(&format!("repeat-{t0}"), &cfg, true);
+        assert!(
+            h.call(0, t0, 0.0125, 122.9, [0.05; 3]) >= 0,
+            "{}",
+            h.message()
+        );
+        let mut p = h.pitch_demands();
+        for k in 1..200 {
+            let t = t0 + k as f32 * 0.0125;
+            assert!(h.call(1, t, 0.0125, 125.0, p) >= 0, "{}", h.message());
+            p = h.pitch_demands();
+            let q = h.get(47);
+            // The same time again: nothing has elapsed, nothing may change.
+            assert_eq!(h.call(1, t, 0.0125, 125.0, p), 0, "{}", h.message());
+            assert!(
+                h.get(47).is_finite(),
+                "torque {} at repeated t = {t}",
+                h.get(47)
+            );
+            assert_eq!(h.get(47), q, "a repeated time moved the torque");
+            assert_eq!(h.pitch_demands(), p, "a repeated time moved the pitch");
+        }
     }
 }
 
@@ -121,17 +129,34 @@ fn status_0_at_a_huge_time_is_refused_with_a_message_not_nan() {
 #[test]
 fn a_negative_start_time_runs_the_first_controller_update() {
     for (tag, json) in [
-        ("neg-ideal", r#"{"actuator": {"model": "ideal"}, "log": {"enabled": false}}"#),
+        (
+            "neg-ideal",
+            r#"{"actuator": {"model": "ideal"}, "log": {"enabled": false}}"#,
+        ),
         ("neg-hydraulic", r#"{"log": {"enabled": false}}"#),
     ] {
         let cfg = config_file(tag, json);
         let cfg = cfg.to_str().unwrap();
         // Reference: the same call at t = 0.
         let mut r = Host::new(&format!("{tag}-ref"), cfg, true);
-        assert_eq!(r.call(0, 0.0, 0.0125, 122.9, [0.05; 3]), 0, "{}", r.message());
+        assert_eq!(
+            r.call(0, 0.0, 0.0125, 122.9, [0.05; 3]),
+            0,
+            "{}",
+            r.message()
+        );
         let mut h = Host::new(tag, cfg, true);
-        assert_eq!(h.call(0, -5.0, 0.0125, 122.9, [0.05; 3]), 0, "{}", h.message());
-        assert!(h.get(47) > 40_000.0, "{tag}: torque {} at a negative start time", h.get(47));
+        assert_eq!(
+            h.call(0, -5.0, 0.0125, 122.9, [0.05; 3]),
+            0,
+            "{}",
+            h.message()
+        );
+        assert!(
+            h.get(47) > 40_000.0,
+            "{tag}: torque {} at a negative start time",
+            h.get(47)
+        );
         assert_eq!(h.get(47), r.get(47), "{tag}");
         assert_eq!(h.pitch_demands(), r.pitch_demands(), "{tag}");
         // A measured pitch of 3.0 rad (inside ±2π, so accepted) must not come back as the
@@ -140,7 +165,10 @@ fn a_negative_start_time_runs_the_first_controller_update() {
         let fail = h.call(0, -5.0, 0.0125, 122.9, [3.0; 3]);
         if fail >= 0 {
             for v in h.pitch_demands() {
-                assert!((0.0..=std::f32::consts::FRAC_PI_2 + 1e-6).contains(&v), "{tag}: pitch demand {v}");
+                assert!(
+                    (0.0..=std::f32::consts::FRAC_PI_2 + 1e-6).contains(&v),
+                    "{tag}: pitch demand {v}"
+                );
             }
         } else {
             assert!(h.message().contains("pitch"), "{}", h.message());

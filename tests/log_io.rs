@@ -29,7 +29,10 @@ fn a_log_on_a_full_device_fails_the_first_call_with_a_message() {
     let fail = h.call(0, 0.0, 0.0125, 122.9, [0.1; 3]);
     let m = h.message();
     assert_eq!(fail, -1, "{m}");
-    assert!(m.contains("/dev/full") && m.contains("No space left"), "{m}");
+    assert!(
+        m.contains("/dev/full") && m.contains("No space left"),
+        "{m}"
+    );
 }
 
 /// Runs `n` calls of a hydraulic turbine without the final call; returns the host.
@@ -38,7 +41,13 @@ fn run_without_final_call(name: &str, cfg: &str, n: usize) -> Host {
     let mut p = [0.1f32; 3];
     for k in 0..n {
         let t = k as f32 * 0.0125;
-        let fail = h.call(if k == 0 { 0 } else { 1 }, t, 0.0125, 122.9 + (0.3 * t).sin(), p);
+        let fail = h.call(
+            if k == 0 { 0 } else { 1 },
+            t,
+            0.0125,
+            122.9 + (0.3 * t).sin(),
+            p,
+        );
         assert!(fail >= 0, "{}", h.message());
         p = h.pitch_demands();
     }
@@ -58,10 +67,18 @@ fn a_host_that_never_makes_the_final_call_loses_at_most_a_second_of_whole_rows()
     let last = text.lines().last().unwrap();
     let t_last: f64 = last.split('\t').next().unwrap().parse().unwrap();
     let cols = last.split('\t').count();
-    let header_cols = text.lines().find(|l| l.starts_with("Time")).unwrap().split('\t').count();
+    let header_cols = text
+        .lines()
+        .find(|l| l.starts_with("Time"))
+        .unwrap()
+        .split('\t')
+        .count();
     assert_eq!(cols, header_cols, "last row incomplete: {last}");
     let t_end = (n - 1) as f64 * 0.0125;
-    assert!(t_end - t_last <= 1.0, "rows lost from {t_last} s to {t_end} s");
+    assert!(
+        t_end - t_last <= 1.0,
+        "rows lost from {t_last} s to {t_end} s"
+    );
     h.set(1, -1.0);
     h.raw_call();
 }
@@ -72,25 +89,50 @@ fn two_live_turbines_given_one_log_path_are_refused() {
     let log = dir.join("shared.out");
     let cfg = cfg_with_log("shared", &log);
     let mut a = Host::new("farm-t1.SrvD", &cfg, true);
-    assert_eq!(a.call(0, 0.0, 0.0125, 122.9, [0.1; 3]), 0, "{}", a.message());
+    assert_eq!(
+        a.call(0, 0.0, 0.0125, 122.9, [0.1; 3]),
+        0,
+        "{}",
+        a.message()
+    );
     a.call(1, 0.0125, 0.0125, 122.9, a.pitch_demands());
     // The same file through another spelling of its path.
-    let other = format!("{}/../{}/shared.out", dir.display(), dir.file_name().unwrap().to_str().unwrap());
+    let other = format!(
+        "{}/../{}/shared.out",
+        dir.display(),
+        dir.file_name().unwrap().to_str().unwrap()
+    );
     let cfg2 = cfg_with_log("shared2", Path::new(&other));
     let mut b = Host::new("farm-t2.SrvD", &cfg2, true);
     let fail = b.call(0, 0.0, 0.0125, 122.9, [0.1; 3]);
     let m = b.message();
     assert_eq!(fail, -1, "{m}");
-    assert!(m.contains("shared.out") && m.contains("farm-t1.SrvD") && m.contains("log.path"), "{m}");
+    assert!(
+        m.contains("shared.out") && m.contains("farm-t1.SrvD") && m.contains("log.path"),
+        "{m}"
+    );
     // a's log was not truncated by b: its rows are still there after a's final call.
     a.set(1, -1.0);
     assert_eq!(a.raw_call(), 0, "{}", a.message());
     let text = std::fs::read_to_string(&log).unwrap();
-    assert!(text.lines().filter(|l| l.starts_with("0.0125")).count() == 1, "{text}");
+    assert!(
+        text.lines().filter(|l| l.starts_with("0.0125")).count() == 1,
+        "{text}"
+    );
     // Once a is released the path is free.
-    assert_eq!(b.call(0, 0.0, 0.0125, 122.9, [0.1; 3]), 0, "{}", b.message());
+    assert_eq!(
+        b.call(0, 0.0, 0.0125, 122.9, [0.1; 3]),
+        0,
+        "{}",
+        b.message()
+    );
     // Re-initialising the same turbine (status 0 again) keeps its own log.
-    assert_eq!(b.call(0, 0.0, 0.0125, 122.9, [0.1; 3]), 0, "{}", b.message());
+    assert_eq!(
+        b.call(0, 0.0, 0.0125, 122.9, [0.1; 3]),
+        0,
+        "{}",
+        b.message()
+    );
     b.set(1, -1.0);
     b.raw_call();
 }
@@ -104,12 +146,21 @@ fn a_log_on_a_tiny_tmpfs_reports_the_full_disk() {
     let mnt = dir.join("mnt");
     std::fs::create_dir_all(&mnt).unwrap();
     let ok = std::process::Command::new("mount")
-        .args(["-t", "tmpfs", "-o", "size=64k", "hydropitch-test", mnt.to_str().unwrap()])
+        .args([
+            "-t",
+            "tmpfs",
+            "-o",
+            "size=64k",
+            "hydropitch-test",
+            mnt.to_str().unwrap(),
+        ])
         .stderr(std::process::Stdio::null())
         .status()
         .is_ok_and(|s| s.success());
     if !ok {
-        eprintln!("skipped: cannot mount a tmpfs here (not root?); log::tests covers a filling disk");
+        eprintln!(
+            "skipped: cannot mount a tmpfs here (not root?); log::tests covers a filling disk"
+        );
         return;
     }
     struct Unmount(std::path::PathBuf);
@@ -138,10 +189,16 @@ fn a_log_on_a_tiny_tmpfs_reports_the_full_disk() {
     let t = failed_at.expect("8000 calls on a 64-KiB disk and no error");
     // What reached the disk ends in a whole row, at most a second before the error.
     let text = std::fs::read_to_string(&log).unwrap();
-    assert!(text.ends_with('\n'), "the full disk was left with a cut row");
+    assert!(
+        text.ends_with('\n'),
+        "the full disk was left with a cut row"
+    );
     let last = text.lines().last().unwrap();
     let t_last: f32 = last.split('\t').next().unwrap().parse().unwrap();
-    eprintln!("tmpfs 64 KiB: error at t = {t} s, file ends at t = {t_last} s ({} bytes)", text.len());
+    eprintln!(
+        "tmpfs 64 KiB: error at t = {t} s, file ends at t = {t_last} s ({} bytes)",
+        text.len()
+    );
     assert!(t - t_last <= 1.0 + 0.0125);
     // Every later call fails too, and so does the final one.
     assert_eq!(h.call(1, t + 0.0125, 0.0125, 122.9, p), -1);

@@ -44,7 +44,11 @@ fn rosco_toolbox_sim_settles_at_rated_speed_with_realistic_pitch_twice_identical
         .output()
         .expect("python runs");
     let stdout = String::from_utf8_lossy(&out.stdout);
-    let last = stdout.lines().rev().find(|l| l.starts_with('{')).unwrap_or("");
+    let last = stdout
+        .lines()
+        .rev()
+        .find(|l| l.starts_with('{'))
+        .unwrap_or("");
     eprintln!("rosco_client.py: {last}");
     assert!(
         out.status.success(),

@@ -221,7 +221,6 @@ pub fn path_from_bytes(b: &[u8]) -> PathBuf {
     }
 }
 
-
 impl Config {
     /// Parse a JSON text. `file` is used only in messages.
     pub fn from_json(text: &str, file: &Path) -> Result<Config, LoadError> {

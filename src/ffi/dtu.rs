@@ -101,7 +101,11 @@ fn update(input: &[f64; UPDATE_IN_LEN]) -> ([f64; 4], f64, Option<String>) {
     };
     let mut map = TURBINES.lock().unwrap_or_else(|e| e.into_inner());
     let Some(t) = map.get_mut(&k) else {
-        return ([0.0; 4], -1.0, Some("hydropitch: turbine not initialised".into()));
+        return (
+            [0.0; 4],
+            -1.0,
+            Some("hydropitch: turbine not initialised".into()),
+        );
     };
     let bad = |i: usize, what: &str| {
         format!(
@@ -151,12 +155,23 @@ fn update(input: &[f64; UPDATE_IN_LEN]) -> ([f64; 4], f64, Option<String>) {
         })
     };
     let pack = |o: &crate::swap::CallOutputs| {
-        [o.gen_torque_nm, o.pitch_rad[0], o.pitch_rad[1], o.pitch_rad[2]]
+        [
+            o.gen_torque_nm,
+            o.pitch_rad[0],
+            o.pitch_rad[1],
+            o.pitch_rad[2],
+        ]
     };
     match &mut t.session {
         None => {
             let Some((resolved, path)) = t.config.take() else {
-                return (t.last_out, -1.0, Some(format!("hydropitch: turbine 'dtu-{k}' failed to start; call init_regulation again")));
+                return (
+                    t.last_out,
+                    -1.0,
+                    Some(format!(
+                        "hydropitch: turbine 'dtu-{k}' failed to start; call init_regulation again"
+                    )),
+                );
             };
             let m = match m_a(&resolved) {
                 Ok(m) => m,
@@ -170,7 +185,11 @@ fn update(input: &[f64; UPDATE_IN_LEN]) -> ([f64; 4], f64, Option<String>) {
             // Checks as for DISCON's records (ranges of speed and pitch).
             if let Some(e) = range_error(&i0) {
                 t.config = Some((resolved, path));
-                return (t.last_out, -1.0, Some(format!("hydropitch: turbine 'dtu-{k}': {e}")));
+                return (
+                    t.last_out,
+                    -1.0,
+                    Some(format!("hydropitch: turbine 'dtu-{k}': {e}")),
+                );
             }
             match Session::start_with(resolved.clone(), &name(k), &path, &i0, m) {
                 Ok((s, ok)) => {
@@ -180,7 +199,11 @@ fn update(input: &[f64; UPDATE_IN_LEN]) -> ([f64; 4], f64, Option<String>) {
                 }
                 Err(e) => {
                     t.config = Some((resolved, path));
-                    (t.last_out, -1.0, Some(format!("hydropitch: turbine 'dtu-{k}': {e}")))
+                    (
+                        t.last_out,
+                        -1.0,
+                        Some(format!("hydropitch: turbine 'dtu-{k}': {e}")),
+                    )
                 }
             }
         }
@@ -191,7 +214,11 @@ fn update(input: &[f64; UPDATE_IN_LEN]) -> ([f64; 4], f64, Option<String>) {
             }
             let i1 = inp(time_s - s.last_time_s);
             if let Some(e) = range_error(&i1) {
-                return (t.last_out, -1.0, Some(format!("hydropitch: turbine 'dtu-{k}': {e}")));
+                return (
+                    t.last_out,
+                    -1.0,
+                    Some(format!("hydropitch: turbine 'dtu-{k}': {e}")),
+                );
             }
             let m = match m_a(&s.resolved) {
                 Ok(m) => m,
@@ -205,7 +232,11 @@ fn update(input: &[f64; UPDATE_IN_LEN]) -> ([f64; 4], f64, Option<String>) {
                         None => (t.last_out, 0.0, None),
                     }
                 }
-                Err(e) => (t.last_out, -1.0, Some(format!("hydropitch: turbine 'dtu-{k}': {e}"))),
+                Err(e) => (
+                    t.last_out,
+                    -1.0,
+                    Some(format!("hydropitch: turbine 'dtu-{k}': {e}")),
+                ),
             }
         }
     }
@@ -284,7 +315,10 @@ pub unsafe extern "C" fn update_regulation(array1: *const f64, array2: *mut f64)
         Err(m) => {
             // The turbine's state may be half-updated: drop it (init_regulation restarts it).
             if let Some(k) = *CURRENT.lock().unwrap_or_else(|e| e.into_inner()) {
-                TURBINES.lock().unwrap_or_else(|e| e.into_inner()).remove(&k);
+                TURBINES
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .remove(&k);
             }
             ([f64::NAN; 4], -1.0, Some(m))
         }

@@ -37,7 +37,9 @@ pub fn file_identity(p: &Path) -> Option<PathBuf> {
     let abs = if p.is_absolute() {
         p.to_path_buf()
     } else {
-        std::env::current_dir().map(|d| d.join(p)).unwrap_or_else(|_| p.to_path_buf())
+        std::env::current_dir()
+            .map(|d| d.join(p))
+            .unwrap_or_else(|_| p.to_path_buf())
     };
     if let Ok(meta) = std::fs::metadata(&abs) {
         if !meta.is_file() {
@@ -48,7 +50,10 @@ pub fn file_identity(p: &Path) -> Option<PathBuf> {
         }
     }
     Some(
-        match (abs.parent().and_then(|d| std::fs::canonicalize(d).ok()), abs.file_name()) {
+        match (
+            abs.parent().and_then(|d| std::fs::canonicalize(d).ok()),
+            abs.file_name(),
+        ) {
             (Some(d), Some(n)) => d.join(n),
             _ => abs,
         },
@@ -248,7 +253,11 @@ fn restart(name: &[u8], infile: &[u8]) -> Reply {
     // Read first: a bad file leaves a live instance of that name untouched.
     let (mut session, logpos) = match crate::checkpoint::read(&path) {
         Ok(v) => v,
-        Err(e) => return Reply::err(format!("hydropitch: turbine '{nm}': restart (status -9): {e}")),
+        Err(e) => {
+            return Reply::err(format!(
+                "hydropitch: turbine '{nm}': restart (status -9): {e}"
+            ))
+        }
     };
     if let Some(old) = release(name) {
         if let Ok(mut inst) = old.lock() {
