@@ -96,12 +96,17 @@ fn a_step_does_not_allocate() {
             r#"{"faults": [{"blade": 3, "preset": "VEF-M2", "t_on_s": 5}, {"blade": 1, "kind": "VSL", "spool_m": "hold", "t_on_s": 10, "t_off_s": 12}], "aero_moment": {"source": "records", "records": [130, 131, 132]}, "log": {"enabled": false}}"#.to_string(),
         ),
         ("hydraulic-log", format!(r#"{{"log": {{"path": "{}"}}}}"#, log.display())),
+        // The adaptive integrator too (the cases above use the fixed-step default).
+        (
+            "hydraulic-bs32-faults",
+            r#"{"actuator": {"hydraulic": {"integrator": "bs32-adaptive"}}, "faults": [{"blade": 3, "preset": "VEF-M2", "t_on_s": 5}, {"blade": 2, "preset": "VSL-", "t_on_s": 8}], "log": {"enabled": false}}"#.to_string(),
+        ),
     ];
     for (tag, json) in cases {
         let (n, warned) = steady_state_allocations(tag, &json);
         assert_eq!(n, 0, "{tag}: {n} allocations in 1990 steady-state calls");
         // Only the detector's alarms (one per faulty blade) return a message here.
-        let expected = if tag == "hydraulic-faults" { 2 } else { 0 };
+        let expected = if tag.ends_with("faults") { 2 } else { 0 };
         assert_eq!(warned, expected, "{tag}: {warned} calls with aviFAIL = 1");
     }
 }

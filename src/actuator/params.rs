@@ -9,6 +9,8 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::integrate::Kind as IntegratorKind;
+
 /// One bar in pascal.
 pub const PA_PER_BAR: f64 = 1.0e5;
 
@@ -19,6 +21,16 @@ pub const SUBSTEP_MAX_LIMIT_S: f64 = 0.0008;
 
 /// Default sub-step (s): 25 equal sub-steps per 12.5-ms call.
 pub const SUBSTEP_DEFAULT_S: f64 = 0.0005;
+
+/// Defaults of the adaptive integrator (`integrator = "bs32-adaptive"`), chosen from the
+/// accuracy–cost table in docs/performance.md: relative tolerance, absolute tolerance (in
+/// units of each state's natural scale, see `actuator::integrate::Blade`), largest step (s).
+pub const RTOL_DEFAULT: f64 = 1e-4;
+pub const ATOL_DEFAULT: f64 = 1e-6;
+pub const STEP_MAX_DEFAULT_S: f64 = 0.0125;
+
+/// Upper bound of `step_max_s` (s).
+pub const STEP_MAX_LIMIT_S: f64 = 0.1;
 
 /// Which parameter set the defaults come from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -133,8 +145,13 @@ pub struct PlantParams {
     /// Pitch end stops (rad).
     pub beta_min_rad: f64,
     pub beta_max_rad: f64,
-    /// Largest sub-step (s) of the integrator.
+    /// Largest sub-step (s) of the fixed-step integrator.
     pub substep_max_s: f64,
+    /// The integrator and the adaptive one's tolerances and largest step (s).
+    pub integrator: IntegratorKind,
+    pub rtol: f64,
+    pub atol: f64,
+    pub step_max_s: f64,
 }
 
 impl PlantParams {
@@ -174,6 +191,10 @@ impl PlantParams {
             beta_min_rad: 0.0,
             beta_max_rad: 90f64.to_radians(),
             substep_max_s: SUBSTEP_DEFAULT_S,
+            integrator: IntegratorKind::default(),
+            rtol: RTOL_DEFAULT,
+            atol: ATOL_DEFAULT,
+            step_max_s: STEP_MAX_DEFAULT_S,
         }
     }
 
@@ -190,9 +211,22 @@ impl PlantParams {
         self.geom_root(beta_rad) - self.rod_length_m / 2.0
     }
 
+    #[inline]
     fn geom_root(&self, beta_rad: f64) -> f64 {
         let (l, r) = (self.pin_center_m, self.torque_arm_m);
         (l * l + r * r - 2.0 * l * r * (self.alpha0_rad - beta_rad).cos()).sqrt()
+    }
+
+    /// (x_p(β), dx_p/dβ) together (m, m/rad), eqs 8–9, sharing the root and the angle: the
+    /// same values as [`Self::x_p_m`] and [`Self::dx_p_dbeta_m`] bit for bit.
+    #[inline]
+    pub fn x_p_and_slope_m(&self, beta_rad: f64) -> (f64, f64) {
+        let root = self.geom_root(beta_rad);
+        let (l, r) = (self.pin_center_m, self.torque_arm_m);
+        (
+            root - self.rod_length_m / 2.0,
+            -l * r * (self.alpha0_rad - beta_rad).sin() / root,
+        )
     }
 
     /// dx_p/dβ (m/rad) = r_p·g(β) (eq 9); negative over 0…90° with Table 4.

@@ -7,9 +7,10 @@
 use serde::{Deserialize, Serialize};
 
 use crate::actuator::params::{
-    PlantParams, Preset, SpoolPi, PA_PER_BAR, SUBSTEP_DEFAULT_S, SUBSTEP_MAX_LIMIT_S,
+    PlantParams, Preset, SpoolPi, ATOL_DEFAULT, PA_PER_BAR, RTOL_DEFAULT, STEP_MAX_DEFAULT_S,
+    STEP_MAX_LIMIT_S, SUBSTEP_DEFAULT_S, SUBSTEP_MAX_LIMIT_S,
 };
-use crate::actuator::{tune, HydraulicParams, PiError};
+use crate::actuator::{tune, HydraulicParams, IntegratorKind, PiError};
 use crate::error::ConfigError;
 
 /// User-facing hydraulic configuration (the `actuator.hydraulic` object of the JSON file).
@@ -18,8 +19,17 @@ use crate::error::ConfigError;
 #[serde(deny_unknown_fields, default)]
 pub struct HydraulicConfig {
     pub preset: Preset,
-    /// Largest sub-step (s), 0 < h ≤ 0.0008.
+    /// Largest sub-step (s), 0 < h ≤ 0.0008, of the fixed-step integrator.
     pub substep_max_s: f64,
+    /// `"rk4-fixed"` (the reference, default) or `"bs32-adaptive"`.
+    pub integrator: IntegratorKind,
+    /// Relative tolerance of the adaptive integrator, 0 ≤ rtol ≤ 0.01.
+    pub rtol: Option<f64>,
+    /// Absolute tolerance of the adaptive integrator in units of each state's scale,
+    /// 0 < atol ≤ 0.01.
+    pub atol: Option<f64>,
+    /// Largest step of the adaptive integrator (s), 0 < h ≤ 0.1.
+    pub step_max_s: Option<f64>,
     /// Conditional integration in the spool PI (off: the paper's behaviour).
     pub anti_windup: bool,
     /// Override of the PI error definition (`"piston_m"` | `"pitch_rad"`).
@@ -61,6 +71,10 @@ impl Default for HydraulicConfig {
         HydraulicConfig {
             preset: Preset::Default,
             substep_max_s: SUBSTEP_DEFAULT_S,
+            integrator: IntegratorKind::default(),
+            rtol: None,
+            atol: None,
+            step_max_s: None,
             anti_windup: false,
             pi_error: None,
             p_s_bar: None,
@@ -152,6 +166,17 @@ impl HydraulicConfig {
             0.0,
             0.0,
             SUBSTEP_MAX_LIMIT_S,
+            true,
+        )?;
+        p.integrator = self.integrator;
+        p.rtol = c.range("rtol", self.rtol, RTOL_DEFAULT, 0.0, 0.01, false)?;
+        p.atol = c.range("atol", self.atol, ATOL_DEFAULT, 0.0, 0.01, true)?;
+        p.step_max_s = c.range(
+            "step_max_s",
+            self.step_max_s,
+            STEP_MAX_DEFAULT_S,
+            0.0,
+            STEP_MAX_LIMIT_S,
             true,
         )?;
         p.p_s_pa = c.range("p_s_bar", self.p_s_bar, p.p_s_pa / bar, 0.0, 1000.0, true)? * bar;
@@ -374,6 +399,32 @@ impl HydraulicConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn integrator_keys_are_read_and_checked() {
+        let c: HydraulicConfig = serde_json::from_str(
+            r#"{"integrator":"bs32-adaptive","rtol":1e-4,"atol":1e-6,"step_max_s":0.005}"#,
+        )
+        .unwrap();
+        let p = c.resolve("a").unwrap();
+        assert_eq!(p.integrator, IntegratorKind::Bs32Adaptive);
+        assert_eq!((p.rtol, p.atol, p.step_max_s), (1e-4, 1e-6, 0.005));
+        let d = HydraulicConfig::default().resolve("a").unwrap();
+        assert_eq!(d.integrator, IntegratorKind::Rk4Fixed);
+        assert_eq!((d.rtol, d.atol), (RTOL_DEFAULT, ATOL_DEFAULT));
+        assert!(serde_json::from_str::<HydraulicConfig>(r#"{"integrator":"rk45"}"#).is_err());
+        for (json, key) in [
+            (r#"{"rtol":-1e-6}"#, "rtol"),
+            (r#"{"rtol":0.5}"#, "rtol"),
+            (r#"{"atol":0}"#, "atol"),
+            (r#"{"step_max_s":0}"#, "step_max_s"),
+            (r#"{"step_max_s":1.0}"#, "step_max_s"),
+        ] {
+            let c: HydraulicConfig = serde_json::from_str(json).unwrap();
+            let e = c.resolve("actuator.hydraulic").unwrap_err();
+            assert_eq!(e.key, format!("actuator.hydraulic.{key}"), "{e}");
+        }
+    }
 
     #[test]
     fn default_config_resolves_to_table_values_in_si() {

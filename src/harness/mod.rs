@@ -8,6 +8,7 @@
 //! - [`track`](mod@track): the three hydraulic actuators driven by a command series or a step, through
 //!   [`HydraulicPlant`](crate::actuator::HydraulicPlant), the type the DLL's session advances.
 //! - [`presets`]: the Table 7 preset campaign on the stand-alone actuators.
+//! - [`accuracy`]: an integrator setting against a fine fixed-step reference (docs/performance.md).
 //! - [`simulate`]: the closed loop around the DLL's session on the built-in NREL 5-MW rotor.
 //! - [`synth`]: synthetic generator-speed, pitch and per-blade M_A inputs for `replay` and
 //!   `track`.
@@ -15,6 +16,7 @@
 //! Further drivers (the closed-loop `simulate`, fault `campaign`s) go beside these as
 //! `src/harness/<name>.rs`.
 
+pub mod accuracy;
 pub mod io;
 pub mod presets;
 pub mod replay;
