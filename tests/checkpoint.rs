@@ -27,8 +27,9 @@ const DETECTOR_RECORD: usize = 140;
 
 /// A hydraulic turbine with a fault active across the checkpoint (blade 1's spool held
 /// 20–70 s) and another from 30 s on (excessive friction on blade 3), M_A from records, the
-/// fault detector on (its default) with its state in [`DETECTOR_RECORD`].
-fn config(dir: &Path, log: &Path) -> PathBuf {
+/// fault detector on (its default) with its state in [`DETECTOR_RECORD`], and the actuator's
+/// `integrator` (the adaptive one carries its next step size across the checkpoint).
+fn config(dir: &Path, log: &Path, integrator: &str) -> PathBuf {
     let p = dir.join("hydropitch.json");
     std::fs::write(
         &p,
@@ -36,8 +37,10 @@ fn config(dir: &Path, log: &Path) -> PathBuf {
             r#"{{"faults": [{{"blade": 1, "kind": "VSL", "spool_m": "hold", "t_on_s": 20, "t_off_s": 70}},
                            {{"blade": 3, "preset": "VEF-M2", "t_on_s": 30}}],
                "aero_moment": {{"source": "records", "records": [130, 131, 132]}},
+               "actuator": {{"hydraulic": {{"integrator": "{}"}}}},
                "detector": {{"swap_record": {}}},
                "log": {{"path": "{}"}}}}"#,
+            integrator,
             DETECTOR_RECORD,
             log.display()
         ),
@@ -107,14 +110,35 @@ fn restart_child() {
 
 #[test]
 fn restart_in_a_fresh_process_continues_bit_identically() {
-    let dir = scratch("restart");
+    restart_case("rk4-fixed");
+}
+
+#[test]
+fn restart_with_the_adaptive_integrator_continues_bit_identically() {
+    restart_case("bs32-adaptive");
+}
+
+fn restart_case(integrator: &str) {
+    let dir = scratch(&format!("restart-{integrator}"));
     let (log_a, log_b) = (dir.join("a.out"), dir.join("b.out"));
     let (cfg_a, cfg_b) = (
-        config(&scratch("restart-a"), &log_a),
-        config(&scratch("restart-b"), &log_b),
+        config(
+            &scratch(&format!("restart-a-{integrator}")),
+            &log_a,
+            integrator,
+        ),
+        config(
+            &scratch(&format!("restart-b-{integrator}")),
+            &log_b,
+            integrator,
+        ),
     );
     // A: uninterrupted.
-    let mut a = Host::new("ckpt-a.SrvD", cfg_a.to_str().unwrap(), true);
+    let mut a = Host::new(
+        &format!("ckpt-a-{integrator}.SrvD"),
+        cfg_a.to_str().unwrap(),
+        true,
+    );
     let mut p = [0.1f32; 3];
     let mut out_a = Vec::new();
     for k in 0..N {
@@ -134,7 +158,11 @@ fn restart_in_a_fresh_process_continues_bit_identically() {
         code(K_CHECKPOINT)
     );
     // B: to t = 50 s, checkpoint, and this process is done with it.
-    let mut b = Host::new("ckpt-b.SrvD", cfg_b.to_str().unwrap(), true);
+    let mut b = Host::new(
+        &format!("ckpt-b-{integrator}.SrvD"),
+        cfg_b.to_str().unwrap(),
+        true,
+    );
     let mut p = [0.1f32; 3];
     for (k, want) in out_a.iter().enumerate().take(K_CHECKPOINT + 1) {
         let got = step(&mut b, k, p);
@@ -367,9 +395,15 @@ fn bad_checkpoint_files_give_a_message_not_a_crash() {
     h.raw_call();
 }
 
+/// Open file descriptors of this process on files under `dir` (other tests of this binary
+/// run in parallel and open their own files and pipes).
 #[cfg(target_os = "linux")]
-fn open_fds() -> usize {
-    std::fs::read_dir("/proc/self/fd").unwrap().count()
+fn open_fds(dir: &Path) -> usize {
+    std::fs::read_dir("/proc/self/fd")
+        .unwrap()
+        .filter_map(|e| std::fs::read_link(e.ok()?.path()).ok())
+        .filter(|p| p.starts_with(dir))
+        .count()
 }
 
 #[cfg(target_os = "linux")]
@@ -377,13 +411,19 @@ fn open_fds() -> usize {
 fn ten_thousand_checkpoints_leak_no_file_handle() {
     let dir = scratch("leak");
     let log = dir.join("leak.out");
-    let cfg = config(&dir, &log);
+    let cfg = config(&dir, &log, "rk4-fixed");
     let mut h = Host::new("leak.SrvD", cfg.to_str().unwrap(), true);
     let mut p = [0.1f32; 3];
     for k in 0..10 {
         p = demands(step(&mut h, k, p));
     }
-    let before = open_fds();
+    let before = open_fds(&dir);
+    assert_eq!(
+        before,
+        1,
+        "the live turbine's log is the one file open under {}",
+        dir.display()
+    );
     let chkp = dir.join("leak.chkp");
     let t = std::time::Instant::now();
     for k in 0..10_000 {
@@ -399,7 +439,7 @@ fn ten_thousand_checkpoints_leak_no_file_handle() {
         }
     }
     eprintln!("10 000 checkpoints in {:.2} s", t.elapsed().as_secs_f64());
-    assert_eq!(open_fds(), before, "file handles leaked");
+    assert_eq!(open_fds(&dir), before, "file handles leaked");
     h.set(1, -1.0);
     assert_eq!(h.raw_call(), 0);
 }
