@@ -290,8 +290,7 @@ impl Log {
         if let Some(e) = &self.broken {
             return Err(io::Error::other(e.clone()));
         }
-        // Formatting into a Vec cannot fail.
-        let _ = self.format_row(r);
+        self.format_row(r);
         if self.buf.len() >= BUF_BYTES || r.time_s >= self.flushed_at_s + FLUSH_INTERVAL_S {
             self.flushed_at_s = r.time_s;
             self.write_out()?;
@@ -299,50 +298,56 @@ impl Log {
         Ok(())
     }
 
-    fn format_row(&mut self, r: &Row) -> io::Result<()> {
-        let w = &mut self.buf;
+    /// One row into the buffer. The numbers are formatted by [`crate::numfmt`], byte for byte
+    /// what `{:.6}`, `{:.6e}`, `{:.8e}`, `{:.4}` and `{}` print, into the buffer's kept
+    /// capacity (rows do not allocate).
+    fn format_row(&mut self, r: &Row) {
+        use crate::numfmt::{push_exp, push_fixed, push_u64};
+        let l = &mut self.buf;
         let deg = f64::to_degrees;
-        write!(
-            w,
-            "{:.6}\t{:.6e}\t{:.6e}",
-            r.time_s,
-            r.gen_speed_radps * RPM_PER_RADPS,
-            r.gen_torque_nm * 1e-3
-        )?;
+        push_fixed(l, r.time_s, 6);
+        l.push(b'\t');
+        push_exp(l, r.gen_speed_radps * RPM_PER_RADPS, 6);
+        l.push(b'\t');
+        push_exp(l, r.gen_torque_nm * 1e-3, 6);
         for v in r.beta_cmd_rad {
-            write!(w, "\t{:.8e}", deg(v))?;
+            l.push(b'\t');
+            push_exp(l, deg(v), 8);
         }
         match (&r.blades, self.hydraulic) {
             (Some(bl), true) => {
                 for b in bl {
                     for v in blade_values(b) {
-                        write!(w, "\t{v:.8e}")?;
+                        l.push(b'\t');
+                        push_exp(l, v, 8);
                     }
                 }
             }
             _ => {
                 for v in r.beta_meas_rad {
-                    write!(w, "\t{:.8e}", deg(v))?;
+                    l.push(b'\t');
+                    push_exp(l, deg(v), 8);
                 }
             }
         }
         if self.detector {
             let d = r.detector.unwrap_or_default();
             for b in &d {
-                write!(
-                    w,
-                    "\t{:.6e}\t{:.4}\t{}\t{}\t{:.6e}\t{:.6e}\t{:.6e}",
-                    b.residual_m,
-                    b.stat_fraction,
-                    b.alarm,
-                    b.fault_class,
-                    b.est_spool_m,
-                    b.est_k_u_m_per_v,
-                    b.est_friction_mps2
-                )?;
+                l.push(b'\t');
+                push_exp(l, b.residual_m, 6);
+                l.push(b'\t');
+                push_fixed(l, b.stat_fraction, 4);
+                l.push(b'\t');
+                push_u64(l, u64::from(b.alarm));
+                l.push(b'\t');
+                push_u64(l, u64::from(b.fault_class));
+                for v in [b.est_spool_m, b.est_k_u_m_per_v, b.est_friction_mps2] {
+                    l.push(b'\t');
+                    push_exp(l, v, 6);
+                }
             }
         }
-        writeln!(w)
+        l.push(b'\n');
     }
 
     /// Hand the buffered rows to the file and flush it.
