@@ -56,6 +56,8 @@ pub enum CallError {
         previous_s: f64,
         now_s: f64,
     },
+    /// The log could not be written (the message names the file and the error).
+    Log(String),
     /// A demand (records 42–47) is not a finite float32 (never expected; reported rather than
     /// sent: no record is written).
     NonFinite {
@@ -68,6 +70,7 @@ impl std::fmt::Display for CallError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             CallError::Input(e) => write!(f, "{e}"),
+            CallError::Log(m) => write!(f, "{m}"),
             CallError::TimeBackwards { previous_s, now_s } => {
                 write!(
                     f,
@@ -110,11 +113,13 @@ pub struct Session {
     pub last_time_s: f64,
     /// Last command β_C issued by the controller (rad).
     pub command_rad: [f64; 3],
+    /// Simulation time in f64, reconstructed from the host's float32 time record.
+    pub clock: crate::clock::HostClock,
     warned_host_pitch: bool,
     #[serde(skip)]
     log: Option<Log>,
-    /// Sensors and fault detector (hydraulic, `detector.enabled`); monitoring only.
-    #[serde(skip)]
+    /// Sensors and fault detector (hydraulic, `detector.enabled`); monitoring only. Part of
+    /// the checkpoint (noise generator, residual model, CUSUM, windows, latched alarms).
     monitor: Option<Box<Monitor>>,
 }
 
@@ -125,12 +130,39 @@ impl Session {
     /// the log header only. A log that cannot be created is an error (the message names it).
     pub fn start(
         resolved: Resolved,
-        outname: &str,
+        outname: &[u8],
         config_file: &Path,
         swap: &mut Swap,
     ) -> Result<(Session, CallOk), String> {
         let inp = swap.read_inputs(0).map_err(|e| e.to_string())?;
         let m_a = read_aero_moment(&resolved.aero_moment, swap).map_err(|e| e.to_string())?;
+        if let (true, ActuatorSetup::Hydraulic(_), Some(r)) = (
+            resolved.detector.enabled,
+            &resolved.actuator,
+            resolved.detector.swap_record,
+        ) {
+            if r > swap.len() {
+                return Err(format!(
+                    "detector.swap_record = {r}: the host's avrSWAP array holds only {} records",
+                    swap.len()
+                ));
+            }
+        }
+        let (s, ok) = Self::start_with(resolved, outname, config_file, &inp, m_a)?;
+        swap.write_outputs(&ok.outputs);
+        s.write_detector_record(swap);
+        Ok((s, ok))
+    }
+
+    /// [`Session::start`] on measurements already read and checked (the DTU-style entry
+    /// points pass f64 values, not records). Writes nothing to the host.
+    pub fn start_with(
+        resolved: Resolved,
+        outname: &[u8],
+        config_file: &Path,
+        inp: &CallInputs,
+        m_a: [f64; 3],
+    ) -> Result<(Session, CallOk), String> {
         let mut controller = BaselineController::new(resolved.variant, resolved.rate_limit_from);
         let plant = match &resolved.actuator {
             ActuatorSetup::Ideal => Plant::Ideal,
@@ -154,7 +186,7 @@ impl Session {
                 format!(
                     "hydropitch {} log for turbine '{}' (config: {})",
                     crate::VERSION,
-                    outname,
+                    String::from_utf8_lossy(outname),
                     config_file.display()
                 ),
                 format!(
@@ -175,11 +207,7 @@ impl Session {
         };
         let monitor = match &plant {
             Plant::Hydraulic(h) if resolved.detector.enabled => {
-                if let Some(r) = resolved.detector.swap_record {
-                    if r > swap.len() {
-                        return Err(format!("detector.swap_record = {r}: the host's avrSWAP array holds only {} records", swap.len()));
-                    }
-                }
+                // detector.swap_record is checked against the array in start() (records only).
                 Some(Box::new(Monitor::new(
                     &resolved.detector,
                     &h.params,
@@ -195,15 +223,14 @@ impl Session {
             plant,
             last_time_s: inp.time_s,
             command_rad: d.pitch_rad,
+            clock: crate::clock::HostClock::start(inp.time_s),
             warned_host_pitch: false,
             log,
             monitor,
         };
         let out = s.outputs(&d);
         check_demands(&out, inp.time_s).map_err(|e| e.to_string())?;
-        swap.write_outputs(&out);
-        s.write_detector_record(swap);
-        s.log_row(&inp, &d, m_a);
+        s.log_row(inp, &d, m_a)?;
         Ok((
             s,
             CallOk {
@@ -228,7 +255,32 @@ impl Session {
 
     /// A status-1 call.
     pub fn step(&mut self, swap: &mut Swap) -> Result<CallOk, CallError> {
-        let inp = swap.read_inputs(1)?;
+        let mut inp = swap.read_inputs(1)?;
+        // float32 time stalls in long runs: use the f64 time counted from DT (crate::clock).
+        let clock = self.clock.next(inp.time_s, inp.dt_s);
+        inp.time_s = clock.now_s();
+        let m_a = read_aero_moment(&self.resolved.aero_moment, swap)?;
+        match self.step_with(&inp, m_a) {
+            Ok(ok) => {
+                self.clock = clock;
+                swap.write_outputs(&ok.outputs);
+                self.write_detector_record(swap);
+                Ok(ok)
+            }
+            Err(e) => {
+                if matches!(e, CallError::Log(_)) {
+                    // The state advanced; only the row was lost.
+                    self.clock = clock;
+                }
+                Err(e)
+            }
+        }
+    }
+
+    /// [`Session::step`] on measurements already read, with the time in f64 (the DTU-style
+    /// entry points). Writes nothing to the host.
+    pub fn step_with(&mut self, inp: &CallInputs, m_a: [f64; 3]) -> Result<CallOk, CallError> {
+        let inp = *inp;
         if inp.time_s < self.last_time_s {
             return Err(CallError::TimeBackwards {
                 previous_s: self.last_time_s,
@@ -241,7 +293,6 @@ impl Session {
                 now_s: inp.time_s,
             });
         }
-        let m_a = read_aero_moment(&self.resolved.aero_moment, swap)?;
         let mut warning = None;
         let mut alarms = [None; 3];
         let measured = match &mut self.plant {
@@ -285,8 +336,6 @@ impl Session {
         if let (Some(m), Plant::Hydraulic(h)) = (self.monitor.as_mut(), &self.plant) {
             m.command_issued(h, d.pitch_rad);
         }
-        swap.write_outputs(&out);
-        self.write_detector_record(swap);
         for (b, a) in alarms.iter().enumerate() {
             if let Some(a) = a {
                 let msg = format!(
@@ -301,15 +350,26 @@ impl Session {
                 });
             }
         }
-        self.log_row(&inp, &d, m_a);
+        // The log row before the demands reach the host: a call whose row cannot be written
+        // fails and writes no demand (an alarm of this call is named in that message too).
+        self.log_row(&inp, &d, m_a).map_err(|e| {
+            CallError::Log(match &warning {
+                Some(w) => format!("{e} | {w}"),
+                None => e,
+            })
+        })?;
         Ok(CallOk {
             outputs: out,
             warning,
         })
     }
 
-    fn log_row(&mut self, inp: &CallInputs, d: &Demands, m_a: [f64; 3]) {
-        let Some(log) = self.log.as_mut() else { return };
+    /// Append this call's row. A failed write (a full disk) is an error naming the file: the
+    /// host hears of it on this call, and on every later one (the log is then stopped).
+    fn log_row(&mut self, inp: &CallInputs, d: &Demands, m_a: [f64; 3]) -> Result<(), String> {
+        let Some(log) = self.log.as_mut() else {
+            return Ok(());
+        };
         let blades = match &self.plant {
             Plant::Ideal => None,
             Plant::Hydraulic(h) => Some(blade_rows(h, m_a)),
@@ -324,10 +384,13 @@ impl Session {
             blades,
             detector,
         };
-        if log.write_row(&row).is_err() {
-            // A full disk must not stop the turbine: stop logging, keep controlling.
-            self.log = None;
-        }
+        log.write_row(&row).map_err(|e| {
+            format!(
+                "log file '{}': write failed at t = {} s: {e}; rows since the last write are lost (free space, or set \"log\": {{\"enabled\": false}})",
+                log.path().display(),
+                inp.time_s
+            )
+        })
     }
 
     /// The detector's state in `detector.swap_record`: Σ_b FaultClass_b · 16^(b−1).
@@ -350,6 +413,16 @@ impl Session {
             log.finish()?;
         }
         Ok(())
+    }
+
+    /// The log, if on (checkpoints write it out and record its position).
+    pub fn log_mut(&mut self) -> Option<&mut Log> {
+        self.log.as_mut()
+    }
+
+    /// Attach a log (a restart reopens the one the checkpoint names).
+    pub fn set_log(&mut self, log: Option<Log>) {
+        self.log = log;
     }
 
     /// Where the log goes (None when off).
@@ -383,15 +456,18 @@ fn check_demands(out: &CallOutputs, time_s: f64) -> Result<(), CallError> {
 
 /// The default log path: `log.path`, else `<avcOUTNAME>.hydropitch.out`, else
 /// `hydropitch.out` in the host's working directory.
-pub fn log_path(r: &Resolved, outname: &str) -> PathBuf {
+/// The turbine name is taken as the host's bytes, not decoded.
+pub fn log_path<O: AsRef<[u8]> + ?Sized>(r: &Resolved, outname: &O) -> PathBuf {
     if let Some(p) = &r.log.path {
         return PathBuf::from(p);
     }
-    let o = outname.trim();
+    let o = outname.as_ref().trim_ascii();
     if o.is_empty() {
         PathBuf::from("hydropitch.out")
     } else {
-        PathBuf::from(format!("{o}.hydropitch.out"))
+        let mut b = o.to_vec();
+        b.extend_from_slice(b".hydropitch.out");
+        crate::config::path_from_bytes(&b)
     }
 }
 
@@ -491,7 +567,7 @@ mod tests {
         data[19] = 122.9; // generator speed
         data[60] = 3.0; // blades
         let mut swap = Swap::new(data);
-        Session::start(r, "t", f, &mut swap).unwrap().0
+        Session::start(r, b"t", f, &mut swap).unwrap().0
     }
 
     /// A status-1 call at t = 0.0125 s with records 35–48 preset to a sentinel.
