@@ -8,7 +8,7 @@ use super::spool::{SpoolStep, ValveDesign};
 use super::{FaultClassBits, Settings};
 
 /// A latched alarm on one blade.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Alarm {
     /// Time of the call that raised it (s).
     pub time_s: f64,
@@ -17,7 +17,7 @@ pub struct Alarm {
 }
 
 /// The magnitude estimates of the latched class (0 where not identified).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Estimates {
     /// VSL: the seized spool position (m).
     pub spool_m: f64,
@@ -28,14 +28,14 @@ pub struct Estimates {
 }
 
 /// What the isolation says about the current window.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 enum Verdict {
     Wait,
     Class(FaultClassBits),
 }
 
 /// Sums over the window since the CUSUM last left zero.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Window {
     n: u32,
     /// Measured spool (bias-corrected) just before the window (m).
@@ -59,7 +59,7 @@ struct Window {
 }
 
 /// Detector state of one blade.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BladeDetector {
     nominal: [f64; 2],
     started: bool,

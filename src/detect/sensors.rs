@@ -68,7 +68,7 @@ impl SensorConfig {
 }
 
 /// SplitMix64 (Steele, Lea, Flood 2014) with Box–Muller normals.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 struct Rng {
     state: u64,
     spare: Option<f64>,
@@ -104,14 +104,14 @@ impl Rng {
 }
 
 /// Noise σ and bias of one sensor channel.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
 struct Channel {
     sigma: f64,
     bias: f64,
 }
 
 /// The four sensors of the three blades.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Sensors {
     rng: Rng,
     /// Per blade: pitch, spool, p_A, p_B.
@@ -196,7 +196,7 @@ pub fn valve_design(p: &HydraulicParams) -> ValveDesign {
 /// the session (and the tests) use. Call [`Monitor::observe`] after the plant has reached t_k
 /// under the command held over the interval, then [`Monitor::command_issued`] with the new
 /// command.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Monitor {
     pub sensors: Sensors,
     pub detector: Detector,
