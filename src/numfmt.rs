@@ -155,20 +155,46 @@ fn fast_exp(out: &mut Vec<u8>, v: f64, prec: usize) -> bool {
         m /= 10;
         e += 1;
     }
-    if neg {
-        out.push(b'-');
+    // Sign, d.ddd…d, 'e', exponent, assembled on the stack and appended in one piece.
+    let mut buf = [0u8; 40];
+    let mut n = usize::from(neg);
+    buf[0] = b'-';
+    // All prec + 1 digits one place to the right, then the first moved left over the '.'.
+    let mut end = n + 1 + prec + 1;
+    let mut left = prec + 1;
+    let mut r = m;
+    while left >= 2 {
+        let d = (r % 100) as usize * 2;
+        r /= 100;
+        buf[end - 2] = PAIRS[d];
+        buf[end - 1] = PAIRS[d + 1];
+        end -= 2;
+        left -= 2;
     }
-    let first = m / lo as u64;
-    out.push(b'0' + first as u8);
-    if prec > 0 {
-        out.push(b'.');
-        push_digits(out, m - first * lo as u64, prec);
+    if left == 1 {
+        buf[end - 1] = b'0' + (r % 10) as u8;
     }
-    out.push(b'e');
+    buf[n] = buf[n + 1];
+    buf[n + 1] = b'.';
+    n += if prec > 0 { prec + 2 } else { 1 };
+    buf[n] = b'e';
+    n += 1;
     if e < 0 {
-        out.push(b'-');
+        buf[n] = b'-';
+        n += 1;
     }
-    push_u64(out, e.unsigned_abs() as u64);
+    let ea = e.unsigned_abs() as usize;
+    if ea >= 100 {
+        buf[n] = b'0' + (ea / 100) as u8;
+        n += 1;
+    }
+    if ea >= 10 {
+        buf[n] = PAIRS[(ea % 100) * 2];
+        n += 1;
+    }
+    buf[n] = PAIRS[(ea % 100) * 2 + 1];
+    n += 1;
+    out.extend_from_slice(&buf[..n]);
     true
 }
 
