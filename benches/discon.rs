@@ -8,7 +8,7 @@
 //! Then the default `hydropitch simulate` (600 s) and a 3600-s one, as a fault campaign case
 //! of one hour would run it: wall and CPU time, simulated seconds per wall second.
 //!
-//! `cargo bench --bench discon -- profile CASE [DT]` (CASE = a … i) runs one case only,
+//! `cargo bench --bench discon -- profile CASE [DT]` (CASE = a … j) runs one case only,
 //! for `valgrind --tool=callgrind --toggle-collect='*steady*'` (docs/performance.md): the
 //! steady calls only, 4000 of them.
 
@@ -125,11 +125,12 @@ fn main() {
         ("b", "hydraulic default (rk4-fixed 0.5 ms), log off", r#"{"log": {"enabled": false}}"#.to_string()),
         ("c", "(b) with logging", format!(r#"{{"log": {{"path": "{}"}}}}"#, log.display())),
         ("d", "(b) with VEF-M3 + VSL- active", r#"{"faults": [{"blade": 3, "preset": "VEF-M3", "t_on_s": 1}, {"blade": 2, "preset": "VSL-", "t_on_s": 20}], "log": {"enabled": false}}"#.to_string()),
-        ("e", "(b) with bs32-adaptive at its default tolerances", r#"{"actuator": {"hydraulic": {"integrator": "bs32-adaptive"}}, "log": {"enabled": false}}"#.to_string()),
+        ("e", "(b) with bs32-adaptive, rtol 1e-4, atol 1e-6", r#"{"actuator": {"hydraulic": {"integrator": "bs32-adaptive", "rtol": 1e-4, "atol": 1e-6}}, "log": {"enabled": false}}"#.to_string()),
         ("f", "(b) with the fault detector off", r#"{"detector": {"enabled": false}, "log": {"enabled": false}}"#.to_string()),
         ("g", "(e) at rtol 1e-3, atol 1e-5", r#"{"actuator": {"hydraulic": {"integrator": "bs32-adaptive", "rtol": 1e-3, "atol": 1e-5}}, "log": {"enabled": false}}"#.to_string()),
-        ("h", "(e) with logging", format!(r#"{{"actuator": {{"hydraulic": {{"integrator": "bs32-adaptive"}}}}, "log": {{"path": "{}"}}}}"#, log.display())),
-        ("i", "(e) with VEF-M3 + VSL- active", r#"{"actuator": {"hydraulic": {"integrator": "bs32-adaptive"}}, "faults": [{"blade": 3, "preset": "VEF-M3", "t_on_s": 1}, {"blade": 2, "preset": "VSL-", "t_on_s": 20}], "log": {"enabled": false}}"#.to_string()),
+        ("j", "(b) with bs32-adaptive at its default tolerances", r#"{"actuator": {"hydraulic": {"integrator": "bs32-adaptive"}}, "log": {"enabled": false}}"#.to_string()),
+        ("h", "(e) with logging", format!(r#"{{"actuator": {{"hydraulic": {{"integrator": "bs32-adaptive", "rtol": 1e-4, "atol": 1e-6}}}}, "log": {{"path": "{}"}}}}"#, log.display())),
+        ("i", "(e) with VEF-M3 + VSL- active", r#"{"actuator": {"hydraulic": {"integrator": "bs32-adaptive", "rtol": 1e-4, "atol": 1e-6}}, "faults": [{"blade": 3, "preset": "VEF-M3", "t_on_s": 1}, {"blade": 2, "preset": "VSL-", "t_on_s": 20}], "log": {"enabled": false}}"#.to_string()),
     ];
     let args: Vec<String> = std::env::args().skip(1).collect();
     if let Some(i) = args.iter().position(|a| a == "profile") {
@@ -138,7 +139,7 @@ fn main() {
             .get(i + 2)
             .and_then(|s| s.parse().ok())
             .unwrap_or(0.0125);
-        let (_, label, json) = cases.iter().find(|c| c.0 == which).expect("case a-i");
+        let (_, label, json) = cases.iter().find(|c| c.0 == which).expect("case a-j");
         let cfg = config(&dir, "profile", json);
         let ns = per_call_ns(&cfg, "profile", dt, 4000, 1);
         println!("profile {which} ({label}), DT {dt} s: {ns:.0} ns/call");
@@ -164,11 +165,12 @@ fn main() {
             ns["e"] / ns["b"]
         );
         println!(
-            "adaptive: e/a = {:.2}   h/e = {:.2}   i/e = {:.2}   g/e = {:.2}",
+            "adaptive: e/a = {:.2}   h/e = {:.2}   i/e = {:.2}   g/e = {:.2}   j/b = {:.2}",
             ns["e"] / ns["a"],
             ns["h"] / ns["e"],
             ns["i"] / ns["e"],
-            ns["g"] / ns["e"]
+            ns["g"] / ns["e"],
+            ns["j"] / ns["b"]
         );
         // The fault detector (on by default) against the same hydraulic run without it.
         println!(

@@ -27,9 +27,10 @@ fn adaptive_integrator_tracks_the_reference_within_the_stated_errors() {
     // Stated in docs/performance.md: ≤ 1e-6 rad and ≤ 0.01 bar.
     assert!(db <= 1e-6, "pitch error {db} rad");
     assert!(dp <= 1e3, "pressure error {dp} Pa");
-    // And it is cheaper than the fixed 0.5-ms step it replaces (303 evaluations per call).
+    // And it is cheaper than the fixed 0.5-ms default step (4 × 25 × 3 = 300 evaluations per
+    // call; docs/performance.md: 143 at the default tolerances).
     let per_call = a.stats.rhs_evals as f64 / (cmds.len() - 1) as f64;
-    assert!(per_call < 100.0, "{per_call} evaluations per call");
+    assert!(per_call < 200.0, "{per_call} evaluations per call");
 }
 
 #[test]

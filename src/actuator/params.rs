@@ -23,10 +23,12 @@ pub const SUBSTEP_MAX_LIMIT_S: f64 = 0.0008;
 pub const SUBSTEP_DEFAULT_S: f64 = 0.0005;
 
 /// Defaults of the adaptive integrator (`integrator = "bs32-adaptive"`), chosen from the
-/// accuracy–cost table in docs/performance.md: relative tolerance, absolute tolerance (in
-/// units of each state's natural scale, see `actuator::integrate::Blade`), largest step (s).
-pub const RTOL_DEFAULT: f64 = 1e-4;
-pub const ATOL_DEFAULT: f64 = 1e-6;
+/// accuracy–cost table in docs/performance.md (the loosest setting there that keeps every
+/// fault preset's e_IEBP within 1 % of the 0.05-ms reference; 1e-4 / 1e-6 missed by 3 %):
+/// relative tolerance, absolute tolerance (in units of each state's natural scale, see
+/// `actuator::integrate::Blade`), largest step (s).
+pub const RTOL_DEFAULT: f64 = 1e-5;
+pub const ATOL_DEFAULT: f64 = 1e-7;
 pub const STEP_MAX_DEFAULT_S: f64 = 0.0125;
 
 /// Upper bound of `step_max_s` (s).
