@@ -17,7 +17,7 @@ pub struct Builtin {
 
 /// CPU seconds per simulated second of the built-in rotor with the hydraulic actuators, as
 /// measured on the development machine (docs/campaign.md).
-pub const MEASURED_COST_S_PER_SIM_S: f64 = 0.008;
+pub const MEASURED_COST_S_PER_SIM_S: f64 = 0.005;
 
 /// Default output interval of a case's `.out` (s).
 pub const DT_OUT_S: f64 = 0.05;
