@@ -427,7 +427,7 @@ pub fn read_aero_moment(src: &AeroMoment, swap: &Swap) -> Result<[f64; 3], Input
 }
 
 /// The detector's log values per blade.
-fn detector_rows(m: &Monitor) -> [DetectorRow; 3] {
+pub fn detector_rows(m: &Monitor) -> [DetectorRow; 3] {
     let d = &m.detector;
     let mut rows = [DetectorRow::default(); 3];
     for (r, b) in rows.iter_mut().zip(d.blades.iter()) {

@@ -470,7 +470,7 @@ fn expand(m: &MatrixFile) -> Result<Vec<Case>, KeyErr> {
             ));
         }
         // The DLL's own validation, on the base config with these faults.
-        let cfg = case_config(&m.config, &entries, m.t_fault_s);
+        let cfg = case_config(&m.config, &entries, m.t_fault_s, (1, 1));
         let parsed = Config::from_json(&cfg.to_string(), Path::new("(case config)"))
             .map_err(|e| ("config".to_string(), strip_file(&e.to_string())))?;
         parsed.resolve(Path::new("(case config)")).map_err(|e| {
@@ -517,7 +517,7 @@ fn expand(m: &MatrixFile) -> Result<Vec<Case>, KeyErr> {
                     t_fault_s: m.t_fault_s,
                     seed,
                     duration_s: m.duration_s,
-                    config: case_config(&m.config, entries, m.t_fault_s),
+                    config: case_config(&m.config, entries, m.t_fault_s, (li + 1, seed)),
                 });
             }
         }
@@ -564,13 +564,23 @@ fn auto_name(e: &FaultEntry) -> String {
     }
 }
 
-/// The DLL config of a case: the base config, its faults, and e_IEBP measured from TF.
+/// The DLL config of a case: the base config, its faults, e_IEBP measured from TF, and (unless
+/// the base config sets it) the detector's sensor-noise seed `1000 × load case + seed`, so that
+/// no two cases of a matrix share a noise sequence.
 pub fn case_config(
     base: &serde_json::Map<String, serde_json::Value>,
     faults: &[FaultEntry],
     t_fault_s: f64,
+    (load_case, seed): (usize, u64),
 ) -> serde_json::Value {
     let mut c = base.clone();
+    let det = c
+        .entry("detector")
+        .or_insert_with(|| serde_json::Value::Object(Default::default()));
+    if let serde_json::Value::Object(d) = det {
+        d.entry("seed")
+            .or_insert((1000 * load_case as u64 + seed).into());
+    }
     c.insert(
         "faults".into(),
         serde_json::to_value(faults).expect("fault entries serialise"),

@@ -47,6 +47,61 @@ pub struct CaseMetrics {
     pub mean: BTreeMap<String, f64>,
     /// Units of each channel as written in the `.out`.
     pub units: BTreeMap<String, String>,
+    /// The fault detector's outcome per blade, when the `.out` has its channels.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detection: Option<[BladeDetection; 3]>,
+}
+
+/// What the fault detector reported on one blade over a case, read from the `.out`'s detector
+/// channels (`docs/detection.md` §5) and, for the truth, the plant's `Fault<b>` channel.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct BladeDetection {
+    /// Time of the first row with `Alarm<b>` = 1 (s); `None`: never alarmed.
+    pub alarm_s: Option<f64>,
+    /// `FaultClass<b>` on the last row (the bits of `Fault<b>`: 1 VEF, 2 VSL, 4 VWV, 8 VCS).
+    pub class: u32,
+    /// `EstXvs<b>` (m), `EstKu<b>` (m/V), `EstFc<b>` (m/s²) on the last row (0 = not estimated).
+    pub est_xvs_m: f64,
+    pub est_ku_m_per_v: f64,
+    pub est_fc_mps2: f64,
+    /// Largest `DetStat<b>` (statistic / threshold) on rows where the blade had no fault: the
+    /// whole run for a healthy blade, the rows before the onset for a faulty one.
+    pub max_stat_healthy: f64,
+    /// The injected fault: OR of `Fault<b>` over the run (0 = healthy).
+    pub true_class: u32,
+    /// Earliest onset of a fault on this blade (s), from the case's fault list.
+    pub onset_s: Option<f64>,
+}
+
+/// The detector's outcome per blade from a `.out` with `Alarm<b>`, `FaultClass<b>`,
+/// `DetStat<b>`, `EstXvs<b>`, `EstKu<b>`, `EstFc<b>` and `Fault<b>`; `None` when any is missing
+/// (detector off, ideal actuator, or an engine whose `.out` lacks them). `onset_s[b]` is the
+/// earliest fault onset on blade b+1 (`None`: healthy).
+pub fn detection_from(o: &OutFile, onset_s: [Option<f64>; 3]) -> Option<[BladeDetection; 3]> {
+    let t = o.time();
+    let mut r = [BladeDetection::default(); 3];
+    for (b, d) in r.iter_mut().enumerate() {
+        let col = |n: &str| o.col(&format!("{n}{}", b + 1));
+        let (alarm, class, stat) = (col("Alarm")?, col("FaultClass")?, col("DetStat")?);
+        let (xvs, ku, fc, truth) = (col("EstXvs")?, col("EstKu")?, col("EstFc")?, col("Fault")?);
+        let last = t.len().checked_sub(1)?;
+        d.alarm_s = t
+            .iter()
+            .zip(&alarm)
+            .find(|(_, &a)| a >= 0.5)
+            .map(|(&ti, _)| ti);
+        d.class = class[last].round() as u32;
+        (d.est_xvs_m, d.est_ku_m_per_v, d.est_fc_mps2) = (xvs[last], ku[last], fc[last]);
+        d.onset_s = onset_s[b];
+        d.max_stat_healthy = t
+            .iter()
+            .zip(&stat)
+            .filter(|(&ti, _)| onset_s[b].is_none_or(|on| ti < on))
+            .map(|(_, &s)| s)
+            .fold(0.0, f64::max);
+        d.true_class = truth.iter().fold(0, |acc, &f| acc | f.round() as u32);
+    }
+    Some(r)
 }
 
 /// RMS, max |x| and mean of `x` over rows with `t >= t0`.
@@ -149,5 +204,51 @@ mod tests {
         let want = (1.0f64.to_radians()).powi(2) * 2.0;
         assert!((e[0].unwrap() - want).abs() < 1e-15);
         assert_eq!(e[1], None);
+    }
+
+    #[test]
+    fn detection_outcome_by_hand() {
+        // Blade 3 faulty from t = 1 (VSL, bits 2), alarmed at 1.5; blade 1 alarmed at 0.5
+        // (a false alarm); blade 2 quiet. DetStat of blade 3 counts only before its onset.
+        let mut head = String::from("Time");
+        let mut units = String::from("(s)");
+        for b in 1..=3 {
+            for n in [
+                "Fault",
+                "DetStat",
+                "Alarm",
+                "FaultClass",
+                "EstXvs",
+                "EstKu",
+                "EstFc",
+            ] {
+                head += &format!("\t{n}{b}");
+                units += "\t(-)";
+            }
+        }
+        let rows = [
+            "0\t0\t0.1\t0\t0\t0\t0\t0\t0\t0.2\t0\t0\t0\t0\t0\t0\t0.3\t0\t0\t0\t0\t0",
+            "0.5\t0\t0.9\t1\t1\t0\t0\t55\t0\t0.1\t0\t0\t0\t0\t0\t0\t0.4\t0\t0\t0\t0\t0",
+            "1\t0\t0.2\t1\t1\t0\t0\t56\t0\t0.1\t0\t0\t0\t0\t0\t2\t0.8\t0\t0\t0\t0\t0",
+            "1.5\t0\t0.2\t1\t1\t0\t0\t57\t0\t0.1\t0\t0\t0\t0\t0\t2\t3.0\t1\t2\t-0.005\t0\t0",
+        ];
+        let text = format!("{head}\n{units}\n{}\n", rows.join("\n"));
+        let o = OutFile::parse(&text, "t").unwrap();
+        let d = detection_from(&o, [None, None, Some(1.0)]).unwrap();
+        assert_eq!(d[0].alarm_s, Some(0.5));
+        assert_eq!((d[0].class, d[0].est_fc_mps2), (1, 57.0));
+        assert_eq!(d[0].max_stat_healthy, 0.9);
+        assert_eq!(d[1].alarm_s, None);
+        assert_eq!(d[1].max_stat_healthy, 0.2);
+        assert_eq!(d[2].alarm_s, Some(1.5));
+        assert_eq!(
+            (d[2].class, d[2].true_class, d[2].est_xvs_m),
+            (2, 2, -0.005)
+        );
+        // Only the rows before the onset at t = 1: 0.3 and 0.4.
+        assert_eq!(d[2].max_stat_healthy, 0.4);
+        // Without the detector's channels there is no outcome.
+        let bare = OutFile::parse("Time\tFault1\n(s)\t(-)\n0\t0\n", "t").unwrap();
+        assert_eq!(detection_from(&bare, [None; 3]), None);
     }
 }

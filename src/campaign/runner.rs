@@ -101,6 +101,18 @@ pub fn run_case(engine: &dyn Engine, out: &Path, c: &Case) -> Result<CaseResult,
         p
     };
     let mut metrics = case_metrics(&o, &pitch, c.t_fault_s);
+    let mut onset = [None::<f64>; 3];
+    for f in &c.faults {
+        if let Some(slot) = usize::try_from(f.blade - 1)
+            .ok()
+            .and_then(|b| onset.get_mut(b))
+        {
+            *slot = Some(slot.map_or(f.t_on_s, |t: f64| t.min(f.t_on_s)));
+        }
+    }
+    // The built-in engine's `.out` has the detector channels; under OpenFAST the DLL's log does.
+    metrics.detection = super::metrics::detection_from(&o, onset)
+        .or_else(|| super::metrics::detection_from(&pitch, onset));
     if let Some(e) = outputs.e_iebp_rad2s {
         metrics.e_iebp_rad2s = e.map(Some);
     }

@@ -107,6 +107,10 @@ pub fn collect(m: &Matrix, out: &Path, engine: &str) -> Summary {
     columns.extend(axes.iter().map(|(s, _)| format!("bri_{s}")));
     columns.extend(nrms.iter().map(|c| format!("rms_{c}")));
     columns.extend(maxima.iter().map(|c| format!("max_{c}")));
+    let detector = results.iter().any(|r| r.metrics.detection.is_some());
+    if detector {
+        columns.extend(DETECTION_COLUMNS.iter().map(|c| c.to_string()));
+    }
     let mut rows = Vec::new();
     let mut no_reference = Vec::new();
     for r in &results {
@@ -147,6 +151,9 @@ pub fn collect(m: &Matrix, out: &Path, engine: &str) -> Summary {
         for ch in &maxima {
             v.push((format!("max_{ch}"), r.metrics.max_abs.get(*ch).copied()));
         }
+        if detector {
+            v.extend(detection_values(r));
+        }
         rows.push(Row {
             result: r.clone(),
             values: v,
@@ -158,6 +165,72 @@ pub fn collect(m: &Matrix, out: &Path, engine: &str) -> Summary {
         missing,
         no_reference,
     }
+}
+
+/// The detector's columns of `summary.csv` (docs/campaign.md, "Detection"), present when any
+/// case's output has the detector channels. "Faulty blade" is the case's `blade`; the others
+/// are the remaining two (all three for a fault-free case).
+pub const DETECTION_COLUMNS: &[&str] = &[
+    "det_alarm_s",
+    "det_delay_s",
+    "det_class",
+    "det_est_xvs_m",
+    "det_est_ku_mpv",
+    "det_est_fc_mps2",
+    "det_blades",
+    "det_others_alarm_s",
+    "det_others_class",
+    "det_false_alarm",
+    "det_max_stat",
+];
+
+/// Columns of [`DETECTION_COLUMNS`] averaged over seeds in `summary_by_fault.csv` (the others
+/// are codes or times, not quantities to average).
+const DETECTION_MEANS: &[&str] = &["det_delay_s", "det_false_alarm", "det_max_stat"];
+
+/// A case's detector outcome as the values of [`DETECTION_COLUMNS`].
+fn detection_values(r: &CaseResult) -> Vec<(String, Option<f64>)> {
+    let c = &r.case;
+    let col = |n: &str, v: Option<f64>| (n.to_string(), v);
+    let Some(d) = &r.metrics.detection else {
+        return DETECTION_COLUMNS.iter().map(|n| col(n, None)).collect();
+    };
+    let fb = (c.blade - 1) as usize;
+    let faulty = (!c.is_fault_free()).then(|| &d[fb]);
+    let others: Vec<&super::metrics::BladeDetection> = (0..3)
+        .filter(|&b| faulty.is_none() || b != fb)
+        .map(|b| &d[b])
+        .collect();
+    // Blades alarmed, as their numbers in ascending order read as one number (13 = 1 and 3).
+    let blades = (0..3)
+        .filter(|&b| d[b].alarm_s.is_some())
+        .fold(0u32, |acc, b| acc * 10 + b as u32 + 1);
+    // A false alarm: on a blade with no fault, or on a faulty blade before its fault started.
+    let false_alarm = d.iter().any(|b| match (b.alarm_s, b.onset_s) {
+        (Some(_), None) => true,
+        (Some(a), Some(on)) => a < on,
+        _ => false,
+    });
+    let others_alarm = others.iter().filter_map(|b| b.alarm_s).reduce(f64::min);
+    let others_class = others.iter().fold(0u32, |acc, b| acc | b.class);
+    let max_stat = d.iter().map(|b| b.max_stat_healthy).fold(0.0, f64::max);
+    let f = faulty;
+    vec![
+        col("det_alarm_s", f.and_then(|b| b.alarm_s)),
+        col(
+            "det_delay_s",
+            f.and_then(|b| Some(b.alarm_s? - b.onset_s.unwrap_or(c.t_fault_s))),
+        ),
+        col("det_class", f.map(|b| b.class as f64)),
+        col("det_est_xvs_m", f.map(|b| b.est_xvs_m)),
+        col("det_est_ku_mpv", f.map(|b| b.est_ku_m_per_v)),
+        col("det_est_fc_mps2", f.map(|b| b.est_fc_mps2)),
+        col("det_blades", Some(blades as f64)),
+        col("det_others_alarm_s", others_alarm),
+        col("det_others_class", Some(others_class as f64)),
+        col("det_false_alarm", Some(u32::from(false_alarm) as f64)),
+        col("det_max_stat", Some(max_stat)),
+    ]
 }
 
 fn mean_std(x: &[f64]) -> MeanStd {
@@ -228,7 +301,10 @@ impl Summary {
                 .collect();
             let mut values = Vec::new();
             for col in &self.columns {
-                if col.starts_with("rms_") || col.starts_with("max_") {
+                if col.starts_with("rms_")
+                    || col.starts_with("max_")
+                    || (col.starts_with("det_") && !DETECTION_MEANS.contains(&col.as_str()))
+                {
                     continue;
                 }
                 let xs: Vec<f64> = rows.iter().filter_map(|r| r.get(col)).collect();
@@ -381,6 +457,9 @@ impl Summary {
             }
             s.push('\n');
         }
+        if self.columns.iter().any(|c| c == "det_max_stat") {
+            s.push_str(&self.detection_markdown());
+        }
         writeln!(s, "\n## Cases\n").unwrap();
         write!(s, "| case | fault | seed |").unwrap();
         for c in &self.columns {
@@ -398,6 +477,140 @@ impl Summary {
                 write!(s, " {} |", num(*v)).unwrap();
             }
             s.push('\n');
+        }
+        s
+    }
+
+    /// The detector's tables (`summary.md`, "Detection"): per load case and fault the runs
+    /// with the right blade and class and no false alarm, the delay range and the classes
+    /// reported; the confusion of true and reported class on the faulty blade; fault-free
+    /// hours, false alarms and the largest statistic.
+    pub fn detection_markdown(&self) -> String {
+        const CLASSES: [u32; 6] = [0, 1, 2, 4, 8, u32::MAX];
+        let name = |c: u32| match c {
+            u32::MAX => "mixed",
+            c => crate::detect::FaultClassBits(c).name(),
+        };
+        let bucket = |c: u32| {
+            if CLASSES[..5].contains(&c) {
+                c
+            } else {
+                u32::MAX
+            }
+        };
+        let mut s = String::new();
+        writeln!(
+            s,
+            "\n## Detection\n\nright: the faulty blade alarmed with the injected class, no other \
+             blade alarmed and no alarm before the onset. delay: alarm time − fault onset (s).\n"
+        )
+        .unwrap();
+        writeln!(
+            s,
+            "| LC | wind (m/s) | fault | runs | right | delay min (s) | delay max (s) | classes reported | other blades alarmed |\n|---|---|---|---|---|---|---|---|---|"
+        )
+        .unwrap();
+        let mut keys: Vec<(usize, String)> = Vec::new();
+        for r in &self.rows {
+            let k = (r.result.case.load_case, r.result.case.fault.clone());
+            if !r.result.case.is_fault_free() && !keys.contains(&k) {
+                keys.push(k);
+            }
+        }
+        // confusion[true][reported], and runs with another blade alarmed, per true class.
+        let mut confusion: BTreeMap<u32, ([usize; 6], usize, usize)> = BTreeMap::new();
+        for (lc, fault) in &keys {
+            let rows: Vec<&Row> = self
+                .rows
+                .iter()
+                .filter(|r| r.result.case.load_case == *lc && r.result.case.fault == *fault)
+                .collect();
+            let mut right = 0;
+            let mut delays = Vec::new();
+            let mut reported: BTreeMap<&str, usize> = BTreeMap::new();
+            let mut others = 0;
+            for r in &rows {
+                let Some(d) = &r.result.metrics.detection else {
+                    continue;
+                };
+                let fb = (r.result.case.blade - 1) as usize;
+                let truth = d[fb].true_class;
+                let class = r.get("det_class").map_or(0, |c| c as u32);
+                let other = r.get("det_others_alarm_s").is_some();
+                let false_alarm = r.get("det_false_alarm") == Some(1.0);
+                if class == truth && !other && !false_alarm && d[fb].alarm_s.is_some() {
+                    right += 1;
+                }
+                if let Some(x) = r.get("det_delay_s") {
+                    delays.push(x);
+                }
+                *reported.entry(name(bucket(class))).or_default() += 1;
+                others += usize::from(other);
+                let e = confusion.entry(truth).or_default();
+                let i = CLASSES
+                    .iter()
+                    .position(|&c| c == bucket(class))
+                    .unwrap_or(5);
+                e.0[i] += 1;
+                e.1 += usize::from(other);
+                e.2 += 1;
+            }
+            let lo = delays.iter().copied().reduce(f64::min);
+            let hi = delays.iter().copied().reduce(f64::max);
+            let rep: Vec<String> = reported.iter().map(|(k, n)| format!("{k} ×{n}")).collect();
+            writeln!(
+                s,
+                "| {lc} | {} | {fault} | {} | {right} | {} | {} | {} | {others} |",
+                fmt_num(rows[0].result.case.wind_mps),
+                rows.len(),
+                num(lo),
+                num(hi),
+                rep.join(", ")
+            )
+            .unwrap();
+        }
+        if !confusion.is_empty() {
+            writeln!(
+                s,
+                "\nConfusion (runs): injected class × class reported on the faulty blade.\n\n| injected | none | VEF | VSL | VWV | VCS | mixed | other blade alarmed | runs |\n|---|---|---|---|---|---|---|---|---|"
+            )
+            .unwrap();
+            for (t, (n, other, runs)) in &confusion {
+                write!(s, "| {} |", name(bucket(*t))).unwrap();
+                for x in n {
+                    write!(s, " {x} |").unwrap();
+                }
+                writeln!(s, " {other} | {runs} |").unwrap();
+            }
+        }
+        let free: Vec<&Row> = self
+            .rows
+            .iter()
+            .filter(|r| r.result.case.is_fault_free() && r.result.metrics.detection.is_some())
+            .collect();
+        if !free.is_empty() {
+            let hours: f64 = free.iter().map(|r| r.result.case.duration_s).sum::<f64>() / 3600.0;
+            let alarms = free
+                .iter()
+                .filter(|r| r.get("det_false_alarm") == Some(1.0))
+                .count();
+            let worst = free
+                .iter()
+                .filter_map(|r| Some((r.get("det_max_stat")?, &r.result.case.id)))
+                .fold(
+                    (0.0, None),
+                    |acc, (x, id)| if x > acc.0 { (x, Some(id)) } else { acc },
+                );
+            writeln!(
+                s,
+                "\nFault-free: {} cases, {} simulated hours, {alarms} with a false alarm; largest \
+                 DetStat (statistic / threshold) {}{}.",
+                free.len(),
+                num(Some(hours)),
+                num(Some(worst.0)),
+                worst.1.map_or(String::new(), |id| format!(" (case {id})"))
+            )
+            .unwrap();
         }
         s
     }
@@ -530,6 +743,92 @@ mod tests {
             .unwrap();
         assert_eq!(r2.get("nrms_RotSpeed"), None);
         assert!(s.csv().lines().all(|l| !l.contains("NaN")));
+        let _ = std::fs::remove_dir_all(&out);
+    }
+
+    #[test]
+    fn detection_columns_and_tables_by_hand() {
+        use crate::campaign::metrics::BladeDetection;
+        let m = Matrix::from_json(
+            r#"{"load_cases": [{"wind_mps": 17}], "faults": ["none", "VSL-", "VCS"], "seeds": [1, 2],
+                "duration_s": 1800}"#,
+            Path::new("m.json"),
+        )
+        .unwrap();
+        let out = std::env::temp_dir().join(format!("hp-summary-det-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&out);
+        fake_results(&out, &m, |c| {
+            let mut d = [BladeDetection {
+                max_stat_healthy: 0.1 * c.seed as f64,
+                ..Default::default()
+            }; 3];
+            match c.fault.as_str() {
+                "VSL-" => {
+                    d[2] = BladeDetection {
+                        alarm_s: Some(100.05),
+                        class: 2,
+                        est_xvs_m: -0.005,
+                        true_class: 2,
+                        onset_s: Some(100.0),
+                        ..d[2]
+                    };
+                }
+                // Seed 2: VCS reported as VWV, and blade 1 alarms too.
+                "VCS" => {
+                    let class = if c.seed == 1 { 8 } else { 4 };
+                    d[2] = BladeDetection {
+                        alarm_s: Some(100.1),
+                        class,
+                        true_class: 8,
+                        onset_s: Some(100.0),
+                        ..d[2]
+                    };
+                    if c.seed == 2 {
+                        d[0].alarm_s = Some(150.0);
+                        d[0].class = 1;
+                    }
+                }
+                _ => {}
+            }
+            CaseMetrics {
+                e_iebp_rad2s: [Some(0.0); 3],
+                detection: Some(d),
+                ..Default::default()
+            }
+        });
+        let s = collect(&m, &out, "test");
+        let row = |id: &str| s.rows.iter().find(|r| r.result.case.id == id).unwrap();
+        let v = row("lc1-17mps-VSL--s1");
+        assert!((v.get("det_delay_s").unwrap() - 0.05).abs() < 1e-9);
+        assert_eq!(v.get("det_class"), Some(2.0));
+        assert_eq!(v.get("det_blades"), Some(3.0));
+        assert_eq!(v.get("det_est_xvs_m"), Some(-0.005));
+        assert_eq!(v.get("det_false_alarm"), Some(0.0));
+        assert_eq!(v.get("det_others_alarm_s"), None);
+        let w = row("lc1-17mps-VCS-s2");
+        assert_eq!(w.get("det_blades"), Some(13.0));
+        assert_eq!(w.get("det_others_class"), Some(1.0));
+        assert_eq!(w.get("det_false_alarm"), Some(1.0));
+        let f = row("lc1-17mps-none-s2");
+        assert_eq!(f.get("det_alarm_s"), None);
+        assert_eq!(f.get("det_max_stat"), Some(0.2));
+        let md = s.detection_markdown();
+        assert!(
+            md.contains("| 1 | 17 | VSL- | 2 | 2 | 0.05 | 0.05 | VSL ×2 | 0 |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| 1 | 17 | VCS | 2 | 1 | 0.1 | 0.1 | VCS ×1, VWV ×1 | 1 |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| VCS | 0 | 0 | 0 | 1 | 1 | 0 | 1 | 2 |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("Fault-free: 2 cases, 1 simulated hours, 0 with a false alarm; largest DetStat (statistic / threshold) 0.2 (case lc1-17mps-none-s2)."),
+            "{md}"
+        );
         let _ = std::fs::remove_dir_all(&out);
     }
 }

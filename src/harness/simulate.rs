@@ -16,8 +16,8 @@ use std::path::Path;
 
 use crate::config::{AeroMoment, Resolved};
 use crate::ffi::host::SWAP_LEN;
-use crate::log::BladeRow;
-use crate::session::{blade_rows, Plant, Session};
+use crate::log::{BladeRow, DetectorRow};
+use crate::session::{blade_rows, detector_rows, Plant, Session};
 use crate::sim::rotor::{electrical_power_w, operating_point};
 use crate::sim::{Turbine, Wind};
 use crate::swap::{rec, Swap};
@@ -65,6 +65,8 @@ pub struct SimRow {
     pub pitch_cmd_rad: [f64; 3],
     /// Hydraulic actuator values (None with the ideal actuator).
     pub blades: Option<[BladeRow; 3]>,
+    /// The fault detector's values (None when it is off or with the ideal actuator).
+    pub detector: Option<[DetectorRow; 3]>,
 }
 
 /// The result of a simulation.
@@ -173,6 +175,7 @@ pub fn simulate(
             pitch_rad: pitch,
             pitch_cmd_rad: session.command_rad,
             blades,
+            detector: session.monitor().map(detector_rows),
         }
     };
     rows.push(record(&tb, &session, pitch, torque));
@@ -274,7 +277,9 @@ fn row_values(r: &SimRow) -> [f64; 15] {
 
 /// Write the rows as an OpenFAST text `.out` (`crate::outfile` layout): [`SIM_CHANNELS`],
 /// then, with the hydraulic actuator, per blade the log's actuator channels
-/// ([`crate::log::BLADE_CHANNELS`] less `BldPitch`, already written).
+/// ([`crate::log::BLADE_CHANNELS`] less `BldPitch`, already written), then, when the detector
+/// runs, per blade the log's detector channels ([`crate::log::DETECTOR_CHANNELS`], the DLL
+/// log's names, units and number formats).
 pub fn write_out(
     path: &Path,
     rows: &[SimRow],
@@ -297,6 +302,15 @@ pub fn write_out(
             }
         }
     }
+    let detector = rows.first().is_some_and(|r| r.detector.is_some());
+    if detector {
+        for b in 1..=3 {
+            for (n, u) in &crate::log::DETECTOR_CHANNELS {
+                names.push(format!("{n}{b}"));
+                units.push(u.trim_start_matches('(').trim_end_matches(')'));
+            }
+        }
+    }
     let names_ref: Vec<&str> = names.iter().map(String::as_str).collect();
     crate::outfile::write_header(&mut w, provenance, description, &names_ref, &units)
         .map_err(io)?;
@@ -311,6 +325,22 @@ pub fn write_out(
                 for x in &crate::log::blade_values(b)[1..] {
                     write!(w, "\t{x:.6e}").map_err(io)?;
                 }
+            }
+        }
+        if detector {
+            for d in &r.detector.unwrap_or_default() {
+                write!(
+                    w,
+                    "\t{:.6e}\t{:.4}\t{}\t{}\t{:.6e}\t{:.6e}\t{:.6e}",
+                    d.residual_m,
+                    d.stat_fraction,
+                    d.alarm,
+                    d.fault_class,
+                    d.est_spool_m,
+                    d.est_k_u_m_per_v,
+                    d.est_friction_mps2
+                )
+                .map_err(io)?;
             }
         }
         writeln!(w).map_err(io)?;
