@@ -160,6 +160,36 @@ fn papers_findings_on_the_builtin_rotor() {
     println!("{report}");
     // VSL+: power lost (the paper: the generator produces no power).
     assert!(g("VSL+", "nrms_GenPwr") < 0.8, "{report}");
+    // The detector's outcome in the summary (docs/campaign.md, "Detection"): a seized spool
+    // on blade 3 alarmed there within 8 calls (the alarm row is at most 0.0375 s late with
+    // rows every 0.05 s), VCS and VEF on the right blade with the right class; nothing on
+    // the fault-free run or on the healthy blades.
+    let det = |f: &str, c: &str| g(f, c);
+    for f in ["none", "VSL+", "VEF-M3", "VWV-M3", "VCS"] {
+        report += &format!(
+            "{f}: det_blades {} det_false_alarm {} det_max_stat {}\n",
+            det(f, "det_blades"),
+            det(f, "det_false_alarm"),
+            det(f, "det_max_stat")
+        );
+    }
+    assert_eq!(det("none", "det_blades"), 0.0, "{report}");
+    for f in ["none", "VSL+", "VEF-M3", "VWV-M3", "VCS"] {
+        assert_eq!(det(f, "det_false_alarm"), 0.0, "{f}\n{report}");
+        assert!(det(f, "det_max_stat") < 0.5, "{f}\n{report}");
+    }
+    assert!(
+        det("VSL+", "det_delay_s") <= 0.1 + 0.0375 + 1e-9,
+        "{report}"
+    );
+    assert!(
+        (det("VSL+", "det_est_xvs_m") - 0.005).abs() < 1e-4,
+        "{report}"
+    );
+    for (f, class) in [("VSL+", 2.0), ("VEF-M3", 1.0), ("VCS", 8.0)] {
+        assert_eq!(det(f, "det_blades"), 3.0, "{f}\n{report}");
+        assert_eq!(det(f, "det_class"), class, "{f}\n{report}");
+    }
     // VEF, VWV, VCS: rotor speed and power within 3 % of fault-free.
     for f in ["VEF-M3", "VWV-M3", "VCS"] {
         for c in ["nrms_RotSpeed", "nrms_GenPwr"] {
@@ -167,6 +197,51 @@ fn papers_findings_on_the_builtin_rotor() {
         }
         // ...while the faulty blade does track worse than fault-free.
         assert!(g(f, "e_iebp") > g("none", "e_iebp"), "{f}\n{report}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Isolation in the closed loop holds for faults on blades 1 and 2 too: a seized spool on
+/// blade 1 and a short circuit on blade 2 (14 m/s, class C, seed 1, onset 100 s) are each
+/// alarmed on that blade only, with the right class; every call is a row.
+#[test]
+fn isolation_on_blades_one_and_two_in_the_closed_loop() {
+    let d = tmp("isolation");
+    let m = write_matrix(
+        &d,
+        r#"{"load_cases": [{"wind_mps": 14}], "seeds": [1], "duration_s": 115, "t_fault_s": 100,
+            "builtin_dt_out_s": 0.0125,
+            "faults": [{"name": "b1-VSL-", "preset": "VSL-", "blade": 1},
+                       {"name": "b2-VCS", "preset": "VCS", "blade": 2}]}"#,
+    );
+    let out = d.join("c");
+    run_local(&m, &out, 2);
+    let csv = Csv::read(&out.join("summary.csv"));
+    let g = |f: &str, c: &str| csv.get(&format!("lc1-14mps-{f}-s1"), c);
+    let report: String = ["b1-VSL-", "b2-VCS"]
+        .iter()
+        .map(|f| {
+            format!(
+                "{f}: blades {} class {} delay {} s false {}\n",
+                g(f, "det_blades"),
+                g(f, "det_class"),
+                g(f, "det_delay_s"),
+                g(f, "det_false_alarm")
+            )
+        })
+        .collect();
+    println!("{report}");
+    assert_eq!(g("b1-VSL-", "det_blades"), 1.0, "{report}");
+    assert_eq!(g("b1-VSL-", "det_class"), 2.0, "{report}");
+    assert!(g("b1-VSL-", "det_delay_s") <= 0.1, "{report}");
+    assert!(
+        (g("b1-VSL-", "det_est_xvs_m") + 0.005).abs() < 1e-4,
+        "{report}"
+    );
+    assert_eq!(g("b2-VCS", "det_blades"), 2.0, "{report}");
+    assert_eq!(g("b2-VCS", "det_class"), 8.0, "{report}");
+    for f in ["b1-VSL-", "b2-VCS"] {
+        assert_eq!(g(f, "det_false_alarm"), 0.0, "{f}\n{report}");
     }
     let _ = std::fs::remove_dir_all(&d);
 }
