@@ -4,7 +4,8 @@
 //! `docs/campaign.md`.
 //!
 //! - [`matrix`]: the matrix file (every key optional, defaults = the paper's study) → cases;
-//! - [`engine`]: the one case interface both engines implement; [`builtin`], [`openfast`];
+//! - [`engine`]: the one case interface both engines implement; [`builtin`], [`openfast`]
+//!   (with [`turbsim`] making its turbulent wind boxes);
 //! - [`runner`]: case folders, the worker pool, "finished" = output complete and checked;
 //! - [`metrics`]: per-case statistics after the fault time from a `.out` ([`crate::outfile`]);
 //! - [`summary`], [`figures`]: eqs 22–24, expected maxima, spread over seeds, SVG bars;
@@ -20,6 +21,7 @@ pub mod openfast;
 pub mod runner;
 pub mod slurm;
 pub mod summary;
+pub mod turbsim;
 
 pub use engine::{CaseOutputs, Engine, EngineKind};
 pub use matrix::{Case, Matrix, MatrixError};

@@ -27,7 +27,7 @@ pub use sensors::{Monitor, SensorConfig, Sensors};
 pub use spool::{SpoolStep, ValveDesign};
 
 /// Fault-class bits, the same as the log's `Fault<b>`: 1 VEF, 2 VSL, 4 VWV, 8 VCS.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FaultClassBits(pub u32);
 
 impl FaultClassBits {
@@ -90,7 +90,7 @@ impl Default for DetectorConfig {
 }
 
 /// Resolved numbers the per-blade detector uses (SI).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Settings {
     /// Residual standard deviation σ_r (m).
     pub sigma_m: f64,
@@ -152,7 +152,7 @@ impl DetectorConfig {
 }
 
 /// The three blades' detectors.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Detector {
     pub settings: Settings,
     pub valve: ValveDesign,

@@ -10,7 +10,7 @@
 //! state types — a test reads those sources and fails if it does.
 
 /// One blade's measurements for one call (SI).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BladeReading {
     beta_cmd_rad: f64,
     u_start_v: f64,

@@ -8,7 +8,7 @@
 //! clamped, velocity zeroed). Knows nothing of faults.
 
 /// Healthy valve parameters the detector is allowed to know (the design data sheet).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ValveDesign {
     pub omega_vs_radps: f64,
     pub zeta_vs: f64,
@@ -18,7 +18,7 @@ pub struct ValveDesign {
 }
 
 /// Exact FOH discretisation of the spool for one interval length.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SpoolStep {
     pub dt_s: f64,
     pub phi: [[f64; 2]; 2],

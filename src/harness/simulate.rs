@@ -141,7 +141,7 @@ pub fn simulate(
     write_m_a(&mut buf);
     let (mut session, ok) = {
         let mut sw = Swap::new(&mut buf);
-        Session::start(resolved, spec.outname, spec.config_file, &mut sw)?
+        Session::start(resolved, spec.outname.as_bytes(), spec.config_file, &mut sw)?
     };
     let steps = (spec.duration_s / SIM_DT_S).round() as usize;
     let mut rows = Vec::with_capacity(steps + 1);
