@@ -118,6 +118,12 @@ fn garbage_inputs_never_panic_and_never_write_non_finite_demands() {
             if rng.next() % 25 == 0 {
                 // Absurd string sizes are treated as unset, not believed.
                 h.set(49, rng.value(100.0, 1e9));
+                // The host's buffer holds what a believed size (up to MAX_STR_LEN) announces,
+                // so DISCON is told the truth about memory and only the value is odd.
+                let cap = hydropitch::ffi::MAX_STR_LEN;
+                if h.msg.len() < cap {
+                    h.msg.resize(cap, 0);
+                }
             }
             let before: Vec<f32> = [42, 43, 44, 47].iter().map(|&r| h.get(r)).collect();
             let fail = h.raw_call();

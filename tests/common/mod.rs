@@ -1,9 +1,8 @@
-//! Shared helpers for the integration tests: fixture readers and a raw-buffer DISCON driver
-//! that calls the exported symbol exactly as a C host would.
+//! Shared helpers for the integration tests: fixture readers and a thin wrapper of the crate's
+//! in-process host, which calls the exported symbol exactly as a C host would.
 #![allow(dead_code)]
 
-use std::ffi::{CStr, CString};
-use std::os::raw::{c_char, c_int};
+use std::os::raw::c_int;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -20,44 +19,35 @@ pub fn read_table(path: &Path) -> Table {
     Table::read(path).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// One turbine as a host drives it: its own avrSWAP array kept across calls, its name and
-/// parameter file, message buffer of record-49 bytes.
-pub struct Host {
-    pub swap: Vec<f32>,
-    pub outname: Vec<u8>,
-    pub infile: CString,
-    pub msg: Vec<c_char>,
-    pub fail: c_int,
-    /// Fill records 28, 49–51 and 129 as OpenFAST does (false: only what SIMA's wrapper fills).
-    pub openfast_records: bool,
+/// One turbine as a host drives it: the crate's one in-process host
+/// ([`hydropitch::ffi::host::Host`], whose buffers are public for boundary tests), with the
+/// tests' argument order and a one-line call.
+pub struct Host(pub hydropitch::ffi::host::Host);
+
+impl std::ops::Deref for Host {
+    type Target = hydropitch::ffi::host::Host;
+    fn deref(&self) -> &Self::Target {
+        &self.0
+    }
+}
+
+impl std::ops::DerefMut for Host {
+    fn deref_mut(&mut self) -> &mut Self::Target {
+        &mut self.0
+    }
 }
 
 impl Host {
+    /// `openfast_records`: fill records 28, 49–51 and 129 as OpenFAST does (false: only what
+    /// SIMA's wrapper fills).
     pub fn new(outname: &str, infile: &str, openfast_records: bool) -> Host {
-        let mut h = Host {
-            swap: vec![0.0; 3300],
-            outname: CString::new(outname).unwrap().into_bytes_with_nul(),
-            infile: CString::new(infile).unwrap(),
-            msg: vec![0; 8197],
-            fail: 0,
-            openfast_records,
+        use hydropitch::ffi::host::Records;
+        let records = if openfast_records {
+            Records::OpenFast
+        } else {
+            Records::Sima
         };
-        h.set(61, 3.0);
-        h.set(10, 0.0);
-        if openfast_records {
-            h.set(28, 1.0);
-            h.set(49, 8197.0);
-            h.set(50, (infile.len() + 1) as f32);
-            h.set(51, h.outname.len() as f32);
-            h.set(129, 3300.0);
-        }
-        h
-    }
-    pub fn set(&mut self, rec: usize, v: f32) {
-        self.swap[rec - 1] = v;
-    }
-    pub fn get(&self, rec: usize) -> f32 {
-        self.swap[rec - 1]
+        Host(hydropitch::ffi::host::Host::with_records(infile, outname, records).unwrap())
     }
     /// One call with the given status, time, DT, generator speed and measured pitch.
     pub fn call(
@@ -68,38 +58,11 @@ impl Host {
         gen_speed: f32,
         pitch: [f32; 3],
     ) -> c_int {
-        self.set(1, status as f32);
-        self.set(2, time_s);
-        self.set(3, dt_s);
-        self.set(4, pitch[0]);
-        self.set(33, pitch[1]);
-        self.set(34, pitch[2]);
-        self.set(20, gen_speed);
-        self.set(21, gen_speed / 97.0);
-        self.raw_call()
-    }
-    pub fn raw_call(&mut self) -> c_int {
-        self.fail = 12345;
-        // SAFETY: every buffer is valid and of the size announced in records 49–51.
-        unsafe {
-            hydropitch::ffi::DISCON(
-                self.swap.as_mut_ptr(),
-                &mut self.fail,
-                self.infile.as_ptr(),
-                self.outname.as_mut_ptr().cast(),
-                self.msg.as_mut_ptr(),
-            );
-        }
-        self.fail
-    }
-    pub fn message(&self) -> String {
-        // SAFETY: DISCON NUL-terminates within the buffer.
-        unsafe { CStr::from_ptr(self.msg.as_ptr()) }
-            .to_string_lossy()
-            .into_owned()
+        self.0.set_inputs(status, time_s, dt_s, gen_speed, pitch);
+        self.0.raw_call()
     }
     pub fn pitch_demands(&self) -> [f32; 3] {
-        [self.get(42), self.get(43), self.get(44)]
+        self.0.pitch_demands_rad()
     }
 }
 
