@@ -81,8 +81,15 @@ fn small_matrix_runs_and_an_interrupted_run_resumes_to_the_same_summary() {
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
+    // Kill it while a case is running: at least 5 finished and one more case folder started
+    // (without result.json), so the kill lands mid-case however loaded the machine is.
+    let started = |b: &std::path::Path| {
+        std::fs::read_dir(b.join("cases"))
+            .map(|r| r.count())
+            .unwrap_or(0)
+    };
     let t0 = Instant::now();
-    while finished_cases(&b).len() < 5 {
+    while finished_cases(&b).len() < 5 || started(&b) <= finished_cases(&b).len() {
         assert!(t0.elapsed() < Duration::from_secs(600), "no progress");
         assert!(
             child.try_wait().unwrap().is_none(),
