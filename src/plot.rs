@@ -22,6 +22,23 @@ pub fn per_blade<'a>(x: &'a [f64], ys: &'a [Vec<f64>]) -> Vec<Series<'a>> {
         .collect()
 }
 
+/// Actual pitch per blade ("blade 1" … "blade 3") followed by its command ("command 1" …).
+pub fn pitch_and_commands<'a>(
+    x: &'a [f64],
+    actual: &'a [Vec<f64>],
+    command: &'a [Vec<f64>],
+) -> Vec<Series<'a>> {
+    const NAMES: [&str; 3] = ["command 1", "command 2", "command 3"];
+    let mut v = per_blade(x, actual);
+    v.extend(
+        command
+            .iter()
+            .zip(NAMES)
+            .map(|(y, name)| Series { name, x, y }),
+    );
+    v
+}
+
 /// One panel: y-axis label and its curves.
 pub struct Panel<'a> {
     pub y_label: &'a str,

@@ -158,23 +158,7 @@ pub fn plot_from_log(
     );
     let tw: Vec<f64> = trace.iter().map(|r| r.time_s).collect();
     let w: Vec<f64> = trace.iter().map(|r| r.wind_mps).collect();
-    const ACT: [&str; 3] = ["blade 1", "blade 2", "blade 3"];
-    const CMD: [&str; 3] = ["command 1", "command 2", "command 3"];
-    let mut pitch = Vec::new();
-    for b in 0..3 {
-        pitch.push(Series {
-            name: ACT[b],
-            x: &t,
-            y: &beta[b],
-        });
-    }
-    for b in 0..3 {
-        pitch.push(Series {
-            name: CMD[b],
-            x: &t,
-            y: &cmd[b],
-        });
-    }
+    let pitch = plot::pitch_and_commands(&t, &beta, &cmd);
     let lx = format!("spool blade {fb} (mm)");
     let lp = format!("pressure blade {fb} (bar)");
     let mut panels = Vec::new();

@@ -151,23 +151,7 @@ fn plot_sim(path: &Path, title: &str, res: &SimResult, faulty: usize) -> Result<
     let cmd: Vec<Vec<f64>> = (0..3)
         .map(|b| col(&|r| r.pitch_cmd_rad[b].to_degrees()))
         .collect();
-    const ACT: [&str; 3] = ["blade 1", "blade 2", "blade 3"];
-    const CMD: [&str; 3] = ["command 1", "command 2", "command 3"];
-    let mut pitch: Vec<Series> = Vec::new();
-    for b in 0..3 {
-        pitch.push(Series {
-            name: ACT[b],
-            x: &t,
-            y: &beta[b],
-        });
-    }
-    for b in 0..3 {
-        pitch.push(Series {
-            name: CMD[b],
-            x: &t,
-            y: &cmd[b],
-        });
-    }
+    let pitch = plot::pitch_and_commands(&t, &beta, &cmd);
     let mut panels = vec![
         Panel {
             y_label: "wind (m/s)",
