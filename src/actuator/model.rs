@@ -234,10 +234,16 @@ pub fn null_pressures(p: &PlantParams, beta_rad: f64, m_a_nm: f64) -> (f64, f64)
     );
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
+        let before = (lo, hi);
         if h(mid) > 0.0 {
             lo = mid;
         } else {
             hi = mid;
+        }
+        // Once the bracket stops changing it stays put (the step is a function of it):
+        // the remaining iterations would give the same bits.
+        if (lo, hi) == before {
+            break;
         }
     }
     let pb = (0.5 * (lo + hi)).clamp(p.p_min_pa, p.relief_pa);

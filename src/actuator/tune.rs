@@ -63,6 +63,14 @@ pub fn closed_loop_matrix(
     m_a_nm: f64,
     k: f64,
 ) -> M6 {
+    let mut m = open_loop_matrix(p, beta_rad, m_a_nm);
+    set_gain(&mut m, p, error, beta_rad, k);
+    m
+}
+
+/// [`closed_loop_matrix`] with the gain entry left zero: everything that does not depend on
+/// k (the null pressures' bisection above all), computed once per β by [`critical_gain`].
+fn open_loop_matrix(p: &PlantParams, beta_rad: f64, m_a_nm: f64) -> M6 {
     let (pa, pb) = null_pressures(p, beta_rad, m_a_nm);
     let (ka, kb) = null_flow_gains(p, pa, pb);
     let a = p.dx_p_dbeta_m(beta_rad);
@@ -71,12 +79,10 @@ pub fn closed_loop_matrix(
     let (va, vb) = p.volumes_m3(p.x_p_m(beta_rad));
     let w = p.omega_vs_radps;
     let (e, j) = (p.e_eff_pa, p.j_bp_kgm2);
-    let c = error.slope(p, beta_rad);
     let mut m = M6::zeros();
     m[(0, 1)] = 1.0;
     m[(1, 0)] = -w * w;
     m[(1, 1)] = -2.0 * p.zeta_vs * w;
-    m[(1, 4)] = w * w * p.k_u_m_per_v * k * c;
     m[(2, 0)] = e / va * ka;
     m[(2, 5)] = -e / va * p.a_a_m2 * a;
     m[(3, 0)] = e / vb * kb;
@@ -87,6 +93,13 @@ pub fn closed_loop_matrix(
     m[(5, 4)] = f0 * a2 / j;
     m[(5, 5)] = -p.b_bp_nms_per_rad / j;
     m
+}
+
+/// The closed loop's one gain-dependent entry: u = k·e drives the spool through β.
+fn set_gain(m: &mut M6, p: &PlantParams, error: PiError, beta_rad: f64, k: f64) {
+    let w = p.omega_vs_radps;
+    let c = error.slope(p, beta_rad);
+    m[(1, 4)] = w * w * p.k_u_m_per_v * k * c;
 }
 
 /// Largest real part among the oscillatory eigenvalues (|Im λ| > 1e-6 rad/s), and the
@@ -114,8 +127,13 @@ pub fn omega_zeta_p(p: &PlantParams, beta_rad: f64) -> (f64, f64) {
 /// Critical P gain and period at β (M_A = 0): bisection on k for the oscillatory abscissa
 /// crossing zero. Returns (∞, NaN) if no instability is found below 1e12.
 pub fn critical_gain(p: &PlantParams, error: PiError, beta_rad: f64) -> (f64, f64) {
-    let stable =
-        |k: f64| oscillatory_abscissa(&closed_loop_matrix(p, error, beta_rad, 0.0, k)).0 < 0.0;
+    let open = open_loop_matrix(p, beta_rad, 0.0);
+    let closed = |k: f64| {
+        let mut m = open;
+        set_gain(&mut m, p, error, beta_rad, k);
+        m
+    };
+    let stable = |k: f64| oscillatory_abscissa(&closed(k)).0 < 0.0;
     let mut hi = 1.0;
     while stable(hi) {
         hi *= 2.0;
@@ -136,7 +154,7 @@ pub fn critical_gain(p: &PlantParams, error: PiError, beta_rad: f64) -> (f64, f6
         }
     }
     let k = 0.5 * (lo + hi);
-    let (_, im) = oscillatory_abscissa(&closed_loop_matrix(p, error, beta_rad, 0.0, k));
+    let (_, im) = oscillatory_abscissa(&closed(k));
     (k, 2.0 * std::f64::consts::PI / im)
 }
 

@@ -314,36 +314,44 @@ pub fn write_out(
     let names_ref: Vec<&str> = names.iter().map(String::as_str).collect();
     crate::outfile::write_header(&mut w, provenance, description, &names_ref, &units)
         .map_err(io)?;
+    // One row at a time into a kept buffer by `crate::numfmt`: the bytes of `{:.4}`,
+    // `{:.6e}` and `{}` (as the DLL log), several times faster than `write!`.
+    use crate::numfmt::{push_exp, push_fixed, push_u64};
+    let mut l: Vec<u8> = Vec::with_capacity(4096);
     for r in rows {
+        l.clear();
         let v = row_values(r);
-        write!(w, "{:.4}", v[0]).map_err(io)?;
-        for x in &v[1..] {
-            write!(w, "\t{x:.6e}").map_err(io)?;
+        push_fixed(&mut l, v[0], 4);
+        for &x in &v[1..] {
+            l.push(b'\t');
+            push_exp(&mut l, x, 6);
         }
         if let Some(bl) = &r.blades {
             for b in bl {
-                for x in &crate::log::blade_values(b)[1..] {
-                    write!(w, "\t{x:.6e}").map_err(io)?;
+                for &x in &crate::log::blade_values(b)[1..] {
+                    l.push(b'\t');
+                    push_exp(&mut l, x, 6);
                 }
             }
         }
         if detector {
             for d in &r.detector.unwrap_or_default() {
-                write!(
-                    w,
-                    "\t{:.6e}\t{:.4}\t{}\t{}\t{:.6e}\t{:.6e}\t{:.6e}",
-                    d.residual_m,
-                    d.stat_fraction,
-                    d.alarm,
-                    d.fault_class,
-                    d.est_spool_m,
-                    d.est_k_u_m_per_v,
-                    d.est_friction_mps2
-                )
-                .map_err(io)?;
+                l.push(b'\t');
+                push_exp(&mut l, d.residual_m, 6);
+                l.push(b'\t');
+                push_fixed(&mut l, d.stat_fraction, 4);
+                l.push(b'\t');
+                push_u64(&mut l, u64::from(d.alarm));
+                l.push(b'\t');
+                push_u64(&mut l, u64::from(d.fault_class));
+                for x in [d.est_spool_m, d.est_k_u_m_per_v, d.est_friction_mps2] {
+                    l.push(b'\t');
+                    push_exp(&mut l, x, 6);
+                }
             }
         }
-        writeln!(w).map_err(io)?;
+        l.push(b'\n');
+        w.write_all(&l).map_err(io)?;
     }
     w.flush().map_err(io)
 }
