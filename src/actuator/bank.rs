@@ -123,7 +123,8 @@ impl BladeState {
             valve.k_u_m_per_v.unwrap_or(p.k_u_m_per_v),
             valve.voltage_short,
             locked_at_m,
-        );
+        )
+        .anchored_at(p, self.beta_rad);
         let mut y = self.y();
         if let Some(x) = locked_at_m {
             y[IX_X] = x;

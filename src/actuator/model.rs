@@ -6,7 +6,7 @@
 //! Owns pure functions of (parameters, per-step inputs, mode, state). It must not change modes,
 //! step time or allocate: event handling lives in `integrate`.
 
-use super::params::{HydraulicParams, PiError, PlantParams};
+use super::params::{AngleAnchor, HydraulicParams, PiError, PlantParams};
 
 /// Index of each component in the state vector.
 pub const IX_X: usize = 0;
@@ -34,6 +34,9 @@ pub struct StepInput {
     pub voltage_short: bool,
     /// Seized spool at this position (m).
     pub locked_at_m: Option<f64>,
+    /// sin/cos of eq 8's angle near the blade's pitch in this interval ([`deriv`] takes
+    /// x_p(β) and dx_p/dβ from it); at β_C unless [`StepInput::anchored_at`] moves it.
+    pub anchor: AngleAnchor,
 }
 
 impl StepInput {
@@ -55,7 +58,15 @@ impl StepInput {
             k_u_m_per_v,
             voltage_short,
             locked_at_m,
+            anchor: AngleAnchor::new(p, beta_cmd_rad),
         }
+    }
+
+    /// The same inputs with the angle anchor at `beta_rad` (the blade's pitch at the start of
+    /// the interval, so that every evaluation in it is within the anchor's span).
+    pub fn anchored_at(mut self, p: &PlantParams, beta_rad: f64) -> Self {
+        self.anchor = AngleAnchor::new(p, beta_rad);
+        self
     }
 }
 
@@ -167,8 +178,8 @@ pub fn net_moment_nm(p: &HydraulicParams, inp: &StepInput, y: &Y) -> f64 {
 pub fn deriv(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> Y {
     let mut dy = [0.0; N];
     let beta = y[IX_BETA];
-    // One root, one sine and one cosine for x_p, dx_p/dβ and the PI error.
-    let (xp, dxdb) = p.x_p_and_slope_m(beta);
+    // One root for x_p, dx_p/dβ and the PI error; sine and cosine from the interval's anchor.
+    let (xp, dxdb) = p.x_p_and_slope_near_m(beta, &inp.anchor);
     let (e, u_unsat, u_sat) = pi_voltage_with(p, inp, y, xp);
     let u = if inp.voltage_short { 0.0 } else { u_sat };
 
@@ -276,6 +287,31 @@ mod tests {
             assert!(v > prev && v.is_finite());
             prev = v;
         }
+    }
+
+    #[test]
+    fn anchored_geometry_agrees_with_libm_to_a_few_ulp() {
+        let p = HydraulicConfig::default().resolve("a").unwrap();
+        let ulp = |a: f64, b: f64| (a - b).abs() / (f64::EPSILON * a.abs().max(b.abs()));
+        let (mut worst_x, mut worst_s) = (0.0f64, 0.0f64);
+        for i in 0..=90 {
+            let b0 = (i as f64).to_radians();
+            let a = AngleAnchor::new(&p, b0);
+            for j in -200..=200 {
+                let b = b0 + j as f64 * 1e-4 + 3.3e-7;
+                let (x, s) = p.x_p_and_slope_m(b);
+                let (xa, sa) = p.x_p_and_slope_near_m(b, &a);
+                // x_p = root − l_p/2: in ulp of the root it is computed from.
+                worst_x = worst_x.max(ulp(x + p.rod_length_m / 2.0, xa + p.rod_length_m / 2.0));
+                worst_s = worst_s.max(ulp(s, sa));
+            }
+            // Outside the span: libm itself, the same bits.
+            let far = b0 + 1.5 * AngleAnchor::SPAN_RAD;
+            assert_eq!(p.x_p_and_slope_m(far), p.x_p_and_slope_near_m(far, &a));
+            // At the anchor itself: the same bits.
+            assert_eq!(p.x_p_and_slope_m(b0), p.x_p_and_slope_near_m(b0, &a));
+        }
+        assert!(worst_x <= 4.0 && worst_s <= 4.0, "{worst_x} {worst_s} ulp");
     }
 
     #[test]

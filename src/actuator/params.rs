@@ -231,6 +231,19 @@ impl PlantParams {
         )
     }
 
+    /// [`Self::x_p_and_slope_m`] with sin and cos of α_0 − β taken from `anchor` (an angle
+    /// near β whose sine and cosine are known) by the angle-addition formulas: no libm call
+    /// per derivative evaluation. Within [`AngleAnchor::SPAN_RAD`] of the anchor the values
+    /// agree with [`Self::x_p_and_slope_m`] to a few ulp (tested); farther away it is
+    /// [`Self::x_p_and_slope_m`].
+    #[inline]
+    pub fn x_p_and_slope_near_m(&self, beta_rad: f64, anchor: &AngleAnchor) -> (f64, f64) {
+        let (s, c) = anchor.sin_cos(self.alpha0_rad - beta_rad);
+        let (l, r) = (self.pin_center_m, self.torque_arm_m);
+        let root = (l * l + r * r - 2.0 * l * r * c).sqrt();
+        (root - self.rod_length_m / 2.0, -l * r * s / root)
+    }
+
     /// dx_p/dβ (m/rad) = r_p·g(β) (eq 9); negative over 0…90° with Table 4.
     pub fn dx_p_dbeta_m(&self, beta_rad: f64) -> f64 {
         let (l, r) = (self.pin_center_m, self.torque_arm_m);
@@ -256,6 +269,59 @@ impl PlantParams {
         (
             self.v_a0_m3 + self.a_a_m2 * x_p_m,
             self.v_b0_m3 + self.a_b_m2 * (self.rod_length_m - x_p_m),
+        )
+    }
+}
+
+/// The angle θ_0 = α_0 − β_0 of eqs 8–9 at a reference pitch β_0 with its sine and cosine,
+/// from which sin θ and cos θ near it follow by the angle-addition formulas with short
+/// series for sin δ and cos δ − 1 (δ = θ − θ_0): a dozen multiply-adds instead of a libm
+/// `sincos` (21 % of a derivative evaluation's cost). Over one controller interval a blade
+/// turns by a few mrad, so one anchor at the interval's start serves every evaluation in it.
+///
+/// Accuracy: the series' truncation errors are below δ⁹/9! ≈ 1.4·10⁻²¹ for |δ| ≤
+/// [`Self::SPAN_RAD`]; the sums add about one rounding to the anchor's own (correctly rounded
+/// to within libm's bound), so sin θ and cos θ are within a few ulp (≈ 10⁻¹⁶) of libm's: a
+/// rounding-level difference, far below every accuracy bound of the integrators (tested
+/// against libm in `model`'s tests).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AngleAnchor {
+    theta_rad: f64,
+    sin: f64,
+    cos: f64,
+}
+
+impl AngleAnchor {
+    /// Largest |θ − θ_0| served by the series (rad); farther angles call libm.
+    pub const SPAN_RAD: f64 = 0.02;
+
+    /// Anchor at pitch `beta_rad` for the geometry of `p`.
+    pub fn new(p: &PlantParams, beta_rad: f64) -> Self {
+        let theta_rad = p.alpha0_rad - beta_rad;
+        let (sin, cos) = theta_rad.sin_cos();
+        AngleAnchor {
+            theta_rad,
+            sin,
+            cos,
+        }
+    }
+
+    /// (sin θ, cos θ).
+    #[inline]
+    pub fn sin_cos(&self, theta_rad: f64) -> (f64, f64) {
+        let d = theta_rad - self.theta_rad;
+        if !(d.abs() <= Self::SPAN_RAD) {
+            return theta_rad.sin_cos();
+        }
+        let d2 = d * d;
+        // sin δ to δ⁷, cos δ − 1 to δ⁸ (Horner, alternating Taylor series).
+        let sd = d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0))));
+        let cm1 = -0.5
+            * d2
+            * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))));
+        (
+            self.sin + (self.sin * cm1 + self.cos * sd),
+            self.cos + (self.cos * cm1 - self.sin * sd),
         )
     }
 }
