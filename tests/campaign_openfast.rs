@@ -520,6 +520,34 @@ fn turbsim_makes_each_box_once_writes_its_inp_and_reuses_it() {
         "2",
     ];
     let env = [("TS_COUNT", count.as_path())];
+    let plan_args = [
+        "plan",
+        "--matrix",
+        m.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--engine",
+        "openfast",
+    ];
+    // `plan` lists the boxes before anything runs, and makes none.
+    let p = campaign_env(&plan_args, "ok", &env);
+    assert!(p.status.success(), "{}", text(&p));
+    let pt = text(&p);
+    assert!(
+        pt.contains("wind boxes for the cases to run: 2 (2 to make, 0 failing), from TurbSim"),
+        "{pt}"
+    );
+    for name in ["14mps_C_s2.bts", "17mps_B_s2.bts"] {
+        let line = pt
+            .lines()
+            .find(|l| l.contains(name))
+            .unwrap_or_else(|| panic!("{pt}"));
+        assert!(
+            line.contains("3 case(s)") && line.contains("make with TurbSim (no box yet)"),
+            "{line}"
+        );
+    }
+    assert!(generations(&count).is_empty() && !out.join("wind").exists());
     let o = campaign_env(&args, "ok", &env);
     assert!(o.status.success(), "{}", text(&o));
     // 6 cases, 2 boxes: each generated exactly once although both workers started with cases
@@ -576,6 +604,13 @@ fn turbsim_makes_each_box_once_writes_its_inp_and_reuses_it() {
     );
     // Rerun of every case: the finished boxes are reused, TurbSim does not run.
     std::fs::remove_dir_all(out.join("cases")).unwrap();
+    let pt = text(&campaign_env(&plan_args, "ok", &env));
+    assert!(pt.contains("2 (0 to make, 0 failing)"), "{pt}");
+    assert_eq!(
+        pt.matches("reuse (made earlier for this input)").count(),
+        2,
+        "{pt}"
+    );
     let o = campaign_env(&args, "ok", &env);
     assert!(o.status.success(), "{}", text(&o));
     assert_eq!(generations(&count).len(), 2);
@@ -594,6 +629,16 @@ fn turbsim_makes_each_box_once_writes_its_inp_and_reuses_it() {
     std::fs::create_dir_all(&stale).unwrap();
     std::fs::write(stale.join("14mps_C_s2.bts"), [7u8, 0, 5]).unwrap();
     std::fs::remove_dir_all(out.join("cases")).unwrap();
+    let pt = text(&campaign_env(&plan_args, "ok", &env));
+    let line = |n: &str| pt.lines().find(|l| l.contains(n)).unwrap().to_string();
+    assert!(
+        line("17mps_B_s2.bts").contains("make with TurbSim (the box there is incomplete"),
+        "{pt}"
+    );
+    assert!(
+        line("14mps_C_s2.bts").contains("make with TurbSim (no box yet)"),
+        "{pt}"
+    );
     let o = campaign_env(&args, "ok", &env);
     assert!(o.status.success(), "{}", text(&o));
     let g = generations(&count);
@@ -784,5 +829,53 @@ fn turbsim_end_to_end() {
         sum.contains("IECKAI") || sum.contains("IEC Kaimal"),
         "{sum}"
     );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn plan_names_the_wind_files_a_bts_dir_lacks() {
+    let d = tmp("plan-bts");
+    let boxes = d.join("boxes");
+    std::fs::create_dir_all(&boxes).unwrap();
+    let m = format!(
+        r#"{{"load_cases": [{{"wind_mps": 14, "turbulence": "C"}}, {{"wind_mps": 17, "turbulence": "none"}}],
+        "faults": ["none", "VSL+"], "seeds": [1, 2], "duration_s": 20, "t_fault_s": 5,
+        "openfast": {{"executable": "{}", "template_fst": "{}", "bts_dir": "{}"}}}}"#,
+        fake(&d).display(),
+        template().display(),
+        boxes.display()
+    );
+    let mp = d.join("m.json");
+    std::fs::write(&mp, m).unwrap();
+    let o = campaign(
+        &[
+            "plan",
+            "--matrix",
+            mp.to_str().unwrap(),
+            "--engine",
+            "openfast",
+        ],
+        "ok",
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let pt = text(&o);
+    // Two seeds of the turbulent load case; the steady one needs no box.
+    assert!(
+        pt.contains(
+            "wind boxes for the cases to run: 2 (0 to make, 2 failing), from the boxes in bts_dir"
+        ),
+        "{pt}"
+    );
+    for name in ["14mps_C_s1.bts", "14mps_C_s2.bts"] {
+        let line = pt
+            .lines()
+            .find(|l| l.starts_with(&format!("  {name}")))
+            .unwrap_or_else(|| panic!("{pt}"));
+        assert!(
+            line.contains("2 case(s)") && line.contains("FAILS: wind file"),
+            "{line}"
+        );
+    }
+    assert!(!pt.contains("17mps_"), "{pt}");
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -12,6 +12,7 @@ use super::matrix::{fmt_num, Matrix};
 use super::runner;
 use super::slurm;
 use super::summary;
+use super::turbsim::BoxState;
 
 /// Options shared by `plan`, `run` and `collect`.
 #[derive(clap::Args, Debug, Clone)]
@@ -187,6 +188,29 @@ fn plan(c: &Common) -> Result<(), Fail> {
         hms(cpu_s / j.min(todo.len().max(1)) as f64),
         j
     );
+    let todo_cases: Vec<_> = todo.iter().map(|&i| &m.cases[i]).collect();
+    if let Some(w) = e.wind_boxes(c.out.as_deref(), &todo_cases) {
+        let make = w
+            .boxes
+            .iter()
+            .filter(|b| matches!(b.state, BoxState::Make(_)))
+            .count();
+        let fail = w
+            .boxes
+            .iter()
+            .filter(|b| matches!(b.state, BoxState::Fails(_)))
+            .count();
+        println!(
+            "wind boxes for the cases to run: {} ({} to make, {} failing), from {}",
+            w.boxes.len(),
+            make,
+            fail,
+            w.source
+        );
+        for b in &w.boxes {
+            println!("  {:<26} {:>4} case(s)  {}", b.name, b.cases, b.state);
+        }
+    }
     if c.slurm {
         let out = abs(&need_out(c, "plan --slurm")?);
         let est = m.cases.first().map(|k| k.duration_s).unwrap_or(0.0) * e.cost_s_per_sim_s();

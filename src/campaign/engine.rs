@@ -17,6 +17,24 @@ pub struct CaseOutputs {
     pub e_iebp_rad2s: Option<[f64; 3]>,
 }
 
+/// One wind file of a campaign's plan.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WindBox {
+    /// `<wind>mps_<class>_s<seed>.bts`.
+    pub name: String,
+    /// How many of the planned cases use it.
+    pub cases: usize,
+    pub state: super::turbsim::BoxState,
+}
+
+/// The wind files of a plan and where they come from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WindPlan {
+    /// `TurbSim '…' from template '…' into '…'`, or `the boxes in bts_dir '…'`.
+    pub source: String,
+    pub boxes: Vec<WindBox>,
+}
+
 /// A simulator that runs campaign cases. Engines are shared by the worker threads.
 pub trait Engine: Sync {
     /// `builtin` or `openfast`.
@@ -31,6 +49,12 @@ pub trait Engine: Sync {
     /// Run `case` in `dir` (exists, empty except the runner's `hydropitch.json`, the case's DLL
     /// config). Errors need not name the case: the runner adds it.
     fn run(&self, case: &Case, dir: &Path) -> Result<CaseOutputs, String>;
+    /// For `campaign plan`: the turbulent wind files the unfinished `cases` need and what the
+    /// engine will do with each (`out`: the campaign folder when given). `None`: the engine
+    /// makes its wind itself (the built-in rotor) or no case is turbulent.
+    fn wind_boxes(&self, _out: Option<&Path>, _cases: &[&Case]) -> Option<WindPlan> {
+        None
+    }
     /// Channels its `.out` must have for the case to count as finished.
     fn required_channels(&self) -> Vec<&'static str> {
         super::metrics::REQUIRED_CHANNELS.to_vec()

@@ -29,9 +29,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use super::engine::{CaseOutputs, Engine};
+use super::engine::{CaseOutputs, Engine, WindBox, WindPlan};
 use super::matrix::{bts_name, Case, OpenFastConfig, Turbulence};
-use super::turbsim::{check_bts, TurbSim};
+use super::turbsim::{check_bts, BoxState, TurbSim};
 
 /// The value of a keyword line: (0-based line, value text without quotes).
 pub fn keyword_value(text: &str, key: &str, file: &str) -> Result<(usize, String), String> {
@@ -288,6 +288,16 @@ impl OpenFast {
         Ok(b)
     }
 
+    /// The folder the boxes go to: `bts_dir`, else (with TurbSim) `<out>/wind/`; `None` when
+    /// that needs `out` and none is given.
+    fn box_folder(&self, out: Option<&Path>) -> Option<PathBuf> {
+        match (&self.bts_dir, &self.turbsim) {
+            (Some(d), _) => Some(d.clone()),
+            (None, Some(_)) => out.map(|o| abs(o).join("wind")),
+            (None, None) => None,
+        }
+    }
+
     /// Write the case's deck into `dir`; returns the case `.fst` and warnings.
     pub fn write_deck(&self, case: &Case, dir: &Path) -> Result<(PathBuf, Vec<String>), String> {
         let fname = self.fst.display().to_string();
@@ -486,6 +496,71 @@ impl Engine for OpenFast {
         }
         Ok(())
     }
+    fn wind_boxes(&self, out: Option<&Path>, cases: &[&Case]) -> Option<WindPlan> {
+        let mut boxes: Vec<(String, usize, &Case)> = Vec::new();
+        for &c in cases.iter().filter(|c| c.turbulence != Turbulence::None) {
+            let name = bts_name(c);
+            match boxes.iter_mut().find(|b| b.0 == name) {
+                Some(b) => b.1 += 1,
+                None => boxes.push((name, 1, c)),
+            }
+        }
+        if boxes.is_empty() {
+            return None;
+        }
+        let folder = self.box_folder(out);
+        let source = match (&self.turbsim, &folder) {
+            (Some(ts), Some(d)) => format!(
+                "TurbSim '{}' from template '{}' into '{}'",
+                ts.exe.display(),
+                ts.template.display(),
+                d.display()
+            ),
+            (Some(ts), None) => format!(
+                "TurbSim '{}' from template '{}' into <out>/wind/ (no --out given)",
+                ts.exe.display(),
+                ts.template.display()
+            ),
+            (None, Some(d)) => format!("the boxes in bts_dir '{}'", d.display()),
+            (None, None) => "no source: set openfast.bts_dir or openfast.turbsim".into(),
+        };
+        let rows = boxes
+            .into_iter()
+            .map(|(name, n, c)| {
+                let state = match (&self.turbsim, &folder) {
+                    (Some(ts), Some(d)) => ts.state(c, d),
+                    (Some(ts), None) => match ts.input_text(c) {
+                        Ok(_) => BoxState::Make("no --out given to look in".into()),
+                        Err(e) => BoxState::Fails(e),
+                    },
+                    (None, Some(d)) => {
+                        let b = d.join(&name);
+                        if !b.is_file() {
+                            BoxState::Fails(format!("wind file '{}' does not exist", b.display()))
+                        } else {
+                            match check_bts(&b, c.duration_s) {
+                                Ok(_) => BoxState::UserBox,
+                                Err(e) => BoxState::Fails(e),
+                            }
+                        }
+                    }
+                    (None, None) => BoxState::Fails(
+                        "turbulent wind needs `openfast.bts_dir` or `openfast.turbsim`".into(),
+                    ),
+                };
+                WindBox {
+                    name,
+                    cases: n,
+                    state,
+                }
+            })
+            .collect();
+        Some(WindPlan {
+            source,
+            boxes: rows,
+        })
+    }
+
     fn run(&self, case: &Case, dir: &Path) -> Result<CaseOutputs, String> {
         // The case config, with the DLL's log in the case folder.
         let mut cfg = case.config.clone();

@@ -224,6 +224,31 @@ pub fn hub_u_stats(path: &Path) -> Result<(f64, f64), String> {
     Ok((sum / (nt * ny) as f64, var.sqrt()))
 }
 
+/// What a campaign will do with one wind box ([`TurbSim::state`], and the `bts_dir`-only case
+/// in the OpenFAST engine).
+#[derive(Clone, Debug, PartialEq)]
+pub enum BoxState {
+    /// Made by an earlier run for exactly this input: used as it is.
+    Reuse,
+    /// A `.bts` with no `.inp` beside it (the user's own), complete and long enough: used.
+    UserBox,
+    /// TurbSim will make it, for the reason given.
+    Make(String),
+    /// The cases that need it will fail, with this message.
+    Fails(String),
+}
+
+impl std::fmt::Display for BoxState {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            BoxState::Reuse => write!(f, "reuse (made earlier for this input)"),
+            BoxState::UserBox => write!(f, "use (the user's own box, checked)"),
+            BoxState::Make(why) => write!(f, "make with TurbSim ({why})"),
+            BoxState::Fails(e) => write!(f, "FAILS: {e}"),
+        }
+    }
+}
+
 /// Makes and keeps the boxes of one campaign.
 pub struct TurbSim {
     pub exe: PathBuf,
@@ -342,6 +367,34 @@ impl TurbSim {
             t = set_keyword(&t, k, &v, &what)?;
         }
         Ok(t)
+    }
+
+    /// What [`TurbSim::ensure`] would do with the case's box in `folder`, without doing it (for
+    /// `campaign plan`): reuse it, use the user's own box, make it (and why), or fail.
+    pub fn state(&self, case: &Case, folder: &Path) -> BoxState {
+        let name = bts_name(case);
+        let stem = name.trim_end_matches(".bts");
+        let bts = folder.join(&name);
+        let inp = match self.input_text(case) {
+            Ok(t) => t,
+            Err(e) => return BoxState::Fails(e),
+        };
+        if !bts.is_file() {
+            return BoxState::Make("no box yet".into());
+        }
+        match std::fs::read_to_string(folder.join(format!("{stem}.inp"))) {
+            Ok(t) if t == inp => match check_bts(&bts, case.duration_s) {
+                Ok(_) => BoxState::Reuse,
+                Err(e) => BoxState::Make(format!("the box there is incomplete: {e}")),
+            },
+            Ok(_) => BoxState::Make(
+                "the .inp beside the box differs (template, overrides or duration changed)".into(),
+            ),
+            Err(_) => match check_bts(&bts, case.duration_s) {
+                Ok(_) => BoxState::UserBox,
+                Err(e) => BoxState::Fails(e),
+            },
+        }
     }
 
     fn slot(&self, name: &str) -> Arc<Mutex<Option<String>>> {
