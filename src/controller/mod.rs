@@ -13,7 +13,7 @@
 //! Numerics: internals are f64; inputs are float32 host values widened exactly;
 //! constants are the float32 values of NREL's `REAL(4), PARAMETER`s ([`constants`]).
 //! Replaying the FAST v7 reference trace (`fixtures/nrel-baseline/above_rated_600s.*`, 48 001
-//! calls) gives max deviations of 2.5e-7 rad pitch / 8.4e-4 N·m torque with file pitch fed
+//! calls) gives max deviations of 2.5e-7 rad pitch / 3.1e-5 N·m torque with file pitch fed
 //! back (`csvpitch`, [`RateLimitFrom::Measured`]) and 5.5e-7 rad / 0.19 N·m with own demands
 //! fed back (`echopitch`, either base), against tolerances of 2e-5 rad / 0.5 N·m.
 
