@@ -310,12 +310,13 @@ impl AngleAnchor {
     #[inline]
     pub fn sin_cos(&self, theta_rad: f64) -> (f64, f64) {
         let d = theta_rad - self.theta_rad;
-        if !(d.abs() <= Self::SPAN_RAD) {
+        if d.abs() > Self::SPAN_RAD {
             return theta_rad.sin_cos();
         }
         let d2 = d * d;
         // sin δ to δ⁷, cos δ − 1 to δ⁸ (Horner, alternating Taylor series).
-        let sd = d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0))));
+        let sd =
+            d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0))));
         let cm1 = -0.5
             * d2
             * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))));
