@@ -28,7 +28,7 @@ use crate::session::Session;
 pub const FORMAT: &str = "hydropitch-checkpoint";
 /// The format version this library writes and reads. Bump it whenever [`Session`] or anything
 /// inside it changes shape.
-pub const VERSION: u32 = 2;
+pub const VERSION: u32 = 3;
 /// Largest checkpoint file read (bytes); a real one is some tens of kB.
 pub const MAX_BYTES: u64 = 64 << 20;
 
@@ -41,6 +41,9 @@ pub struct LogPosition {
     pub hydraulic: bool,
     /// The log carries the detector's channels.
     pub detector: bool,
+    /// The log carries the reaction channels (`detector.reactions`).
+    #[serde(default)]
+    pub reactions: bool,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -97,6 +100,7 @@ pub fn write(session: &mut Session, turbine: &[u8], path: &Path) -> Result<(), S
                 bytes: l.written_bytes(),
                 hydraulic: l.is_hydraulic(),
                 detector: l.has_detector(),
+                reactions: l.has_reactions(),
             })
         }
         None => None,

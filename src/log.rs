@@ -55,6 +55,12 @@ pub const DETECTOR_CHANNELS: [(&str, &str); 7] = [
     ("EstFc", "(m/s^2)"),
 ];
 
+/// Reaction channels per blade (`docs/detection.md` §8), appended after the detector's
+/// channels when a reaction is switched on in `detector.reactions`: the factor on the spool
+/// PI's output, the friction compensated, and 1 on the blade whose alarm started a shutdown.
+pub const REACTION_CHANNELS: [(&str, &str); 3] =
+    [("RctGain", "(-)"), ("RctFc", "(m/s^2)"), ("RctStop", "(-)")];
+
 /// One row.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Row {
@@ -68,6 +74,8 @@ pub struct Row {
     pub blades: Option<[BladeRow; 3]>,
     /// `Some` when the detector runs (hydraulic only).
     pub detector: Option<[DetectorRow; 3]>,
+    /// `Some` when a reaction is switched on (with the detector).
+    pub reactions: Option<[crate::detect::ReactionRow; 3]>,
 }
 
 /// Channel names and units (ASCII, without parentheses), in column order. Names and units
@@ -161,6 +169,8 @@ pub struct Log {
     hydraulic: bool,
     /// Rows carry the detector's channels ([`DETECTOR_CHANNELS`]).
     detector: bool,
+    /// Rows carry the reaction channels ([`REACTION_CHANNELS`]; with the detector only).
+    reactions: bool,
     /// Time of the last row written out (s).
     flushed_at_s: f64,
     /// Bytes handed to the file so far.
@@ -190,10 +200,35 @@ impl Log {
         detector: bool,
         header: &[String],
     ) -> io::Result<Log> {
+        Self::create_with_reactions(path, hydraulic, detector, false, header)
+    }
+
+    /// As [`Log::create_with_detector`], with the reaction channels ([`REACTION_CHANNELS`])
+    /// appended per blade after the detector's when `reactions` (with the detector only).
+    pub fn create_with_reactions(
+        path: &Path,
+        hydraulic: bool,
+        detector: bool,
+        reactions: bool,
+        header: &[String],
+    ) -> io::Result<Log> {
         let f = File::create(path)?;
-        let mut log = Log::with_writer(path, Box::new(f), hydraulic, detector);
+        let mut log =
+            Log::with_writer(path, Box::new(f), hydraulic, detector).with_reactions(reactions);
         log.write_header(header)?;
         Ok(log)
+    }
+
+    /// This log with (or without) the reaction channels in its rows (a restart sets what the
+    /// checkpoint recorded). Write the header after this.
+    pub fn with_reactions(mut self, reactions: bool) -> Log {
+        self.reactions = reactions && self.detector;
+        self
+    }
+
+    /// Whether rows carry the reaction channels.
+    pub fn has_reactions(&self) -> bool {
+        self.reactions
     }
 
     /// Reopen an existing log to go on appending at byte `position` (a restart): anything the
@@ -224,6 +259,7 @@ impl Log {
             buf: Vec::with_capacity(BUF_BYTES + 16 * 1024),
             hydraulic,
             detector: detector && hydraulic,
+            reactions: false,
             flushed_at_s: f64::NEG_INFINITY,
             written_bytes: 0,
             broken: None,
@@ -238,6 +274,13 @@ impl Log {
         if self.detector {
             for b in 1..=3 {
                 for (n, u) in DETECTOR_CHANNELS {
+                    ch.push((format!("{n}{b}"), u));
+                }
+            }
+        }
+        if self.reactions {
+            for b in 1..=3 {
+                for (n, u) in REACTION_CHANNELS {
                     ch.push((format!("{n}{b}"), u));
                 }
             }
@@ -347,6 +390,16 @@ impl Log {
                 }
             }
         }
+        if self.reactions {
+            for b in &r.reactions.unwrap_or_default() {
+                l.push(b'\t');
+                push_fixed(l, b.pi_gain, 4);
+                l.push(b'\t');
+                push_exp(l, b.friction_mps2, 6);
+                l.push(b'\t');
+                push_u64(l, u64::from(b.shutdown));
+            }
+        }
         l.push(b'\n');
     }
 
@@ -433,6 +486,7 @@ mod tests {
             beta_meas_rad: [0.1; 3],
             blades: Some([BladeRow::default(); 3]),
             detector: None,
+            reactions: None,
         }
     }
 

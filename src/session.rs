@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 use crate::actuator::HydraulicPlant;
 use crate::config::{ActuatorSetup, AeroMoment, Resolved};
 use crate::controller::{BaselineController, Demands, Measurements};
-use crate::detect::Monitor;
+use crate::detect::{Monitor, ReactionRow, Reactions};
 use crate::log::{BladeRow, DetectorRow, Log, Row};
 use crate::swap::{CallInputs, CallOutputs, InputError, Swap};
 
@@ -121,6 +121,10 @@ pub struct Session {
     /// Sensors and fault detector (hydraulic, `detector.enabled`); monitoring only. Part of
     /// the checkpoint (noise generator, residual model, CUSUM, windows, latched alarms).
     monitor: Option<Box<Monitor>>,
+    /// The reactions to the detector's report (`detector.reactions`; all off by default):
+    /// a shutdown in progress. The per-blade PI trims are in the actuators' state.
+    #[serde(default)]
+    reactions: Reactions,
 }
 
 impl Session {
@@ -201,7 +205,8 @@ impl Session {
             ];
             let hydraulic = matches!(resolved.actuator, ActuatorSetup::Hydraulic(_));
             let detector = hydraulic && resolved.detector.enabled;
-            Some(Log::create_with_detector(&path, hydraulic, detector, &header).map_err(|e| format!("log file '{}': cannot create: {e} (set \"log\": {{\"enabled\": false}} or \"log.path\")", path.display()))?)
+            let reactions = detector && resolved.detector.reactions.any();
+            Some(Log::create_with_reactions(&path, hydraulic, detector, reactions, &header).map_err(|e| format!("log file '{}': cannot create: {e} (set \"log\": {{\"enabled\": false}} or \"log.path\")", path.display()))?)
         } else {
             None
         };
@@ -227,6 +232,7 @@ impl Session {
             warned_host_pitch: false,
             log,
             monitor,
+            reactions: Reactions::default(),
         };
         let out = s.outputs(&d);
         check_demands(&out, inp.time_s).map_err(|e| e.to_string())?;
@@ -295,6 +301,7 @@ impl Session {
         }
         let mut warning = None;
         let mut alarms = [None; 3];
+        let mut reacted = [None; 3];
         let measured = match &mut self.plant {
             Plant::Ideal => inp.pitch_rad,
             Plant::Hydraulic(h) => {
@@ -320,15 +327,36 @@ impl Session {
                 h.advance_to(inp.time_s, self.command_rad, m_a);
                 if let Some(m) = self.monitor.as_mut() {
                     alarms = m.observe(h, self.command_rad);
+                    reacted = self.reactions.after_detection(
+                        &self.resolved.detector.reactions,
+                        &m.detector,
+                        h,
+                        inp.time_s,
+                        self.command_rad,
+                    );
                 }
                 h.bank.pitch_rad()
             }
         };
-        let d = self.controller.step(&Measurements {
+        let mut d = self.controller.step(&Measurements {
             time_s: inp.time_s,
             gen_speed_radps: inp.gen_speed_radps,
             pitch_rad: measured,
         });
+        if let Plant::Hydraulic(h) = &self.plant {
+            self.reactions.shape_demands(
+                &self.resolved.detector.reactions,
+                inp.time_s - self.last_time_s,
+                inp.gen_speed_radps,
+                crate::controller::constants::PC_REF_SPD_RADPS,
+                crate::controller::constants::VS_RGN2K_NM_PER_RADPS2
+                    * inp.gen_speed_radps
+                    * inp.gen_speed_radps,
+                h.params.beta_max_rad,
+                &mut d.pitch_rad,
+                &mut d.gen_torque_nm,
+            );
+        }
         let out = self.outputs(&d);
         check_demands(&out, inp.time_s)?;
         self.command_rad = d.pitch_rad;
@@ -336,14 +364,31 @@ impl Session {
         if let (Some(m), Plant::Hydraulic(h)) = (self.monitor.as_mut(), &self.plant) {
             m.command_issued(h, d.pitch_rad);
         }
+        for (b, r) in reacted.iter().enumerate() {
+            if let (Some(r), None) = (r, alarms[b]) {
+                let msg = format!(
+                    "hydropitch: blade {} reaction: {r} at t = {:.3} s",
+                    b + 1,
+                    inp.time_s
+                );
+                warning = Some(match warning {
+                    Some(w) => format!("{w} | {msg}"),
+                    None => msg,
+                });
+            }
+        }
         for (b, a) in alarms.iter().enumerate() {
             if let Some(a) = a {
-                let msg = format!(
+                let mut msg = format!(
                     "hydropitch: fault detected: blade {} {} at t = {:.3} s",
                     b + 1,
                     a.class.name(),
                     a.time_s
                 );
+                if let Some(r) = reacted[b] {
+                    msg.push_str("; reaction: ");
+                    msg.push_str(r);
+                }
                 warning = Some(match warning {
                     Some(w) => format!("{w} | {msg}"),
                     None => msg,
@@ -367,6 +412,7 @@ impl Session {
     /// Append this call's row. A failed write (a full disk) is an error naming the file: the
     /// host hears of it on this call, and on every later one (the log is then stopped).
     fn log_row(&mut self, inp: &CallInputs, d: &Demands, m_a: [f64; 3]) -> Result<(), String> {
+        let reactions = self.reaction_rows();
         let Some(log) = self.log.as_mut() else {
             return Ok(());
         };
@@ -383,6 +429,7 @@ impl Session {
             beta_meas_rad: inp.pitch_rad,
             blades,
             detector,
+            reactions,
         };
         log.write_row(&row).map_err(|e| {
             format!(
@@ -405,6 +452,22 @@ impl Session {
     /// The detector (None when off or with the ideal actuator).
     pub fn monitor(&self) -> Option<&Monitor> {
         self.monitor.as_deref()
+    }
+
+    /// The reactions' state (a shutdown in progress).
+    pub fn reactions(&self) -> &Reactions {
+        &self.reactions
+    }
+
+    /// The reaction channels' values per blade (None unless a reaction is switched on and the
+    /// detector runs).
+    pub fn reaction_rows(&self) -> Option<[ReactionRow; 3]> {
+        match (&self.plant, &self.monitor) {
+            (Plant::Hydraulic(h), Some(_)) if self.resolved.detector.reactions.any() => {
+                Some(self.reactions.rows(h))
+            }
+            _ => None,
+        }
     }
 
     /// The final (status −1) call: flush and close the log.

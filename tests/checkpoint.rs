@@ -29,7 +29,8 @@ const DETECTOR_RECORD: usize = 140;
 /// 20–70 s) and another from 30 s on (excessive friction on blade 3), M_A from records, the
 /// fault detector on (its default) with its state in [`DETECTOR_RECORD`], and the actuator's
 /// `integrator` (the adaptive one carries its next step size across the checkpoint).
-fn config(dir: &Path, log: &Path, integrator: &str) -> PathBuf {
+/// `reactions`: the `detector.reactions` object (`{}`: none).
+fn config(dir: &Path, log: &Path, integrator: &str, reactions: &str) -> PathBuf {
     let p = dir.join("hydropitch.json");
     std::fs::write(
         &p,
@@ -38,10 +39,11 @@ fn config(dir: &Path, log: &Path, integrator: &str) -> PathBuf {
                            {{"blade": 3, "preset": "VEF-M2", "t_on_s": 30}}],
                "aero_moment": {{"source": "records", "records": [130, 131, 132]}},
                "actuator": {{"hydraulic": {{"integrator": "{}"}}}},
-               "detector": {{"swap_record": {}}},
+               "detector": {{"swap_record": {}, "reactions": {}}},
                "log": {{"path": "{}"}}}}"#,
             integrator,
             DETECTOR_RECORD,
+            reactions,
             log.display()
         ),
     )
@@ -110,32 +112,76 @@ fn restart_child() {
 
 #[test]
 fn restart_in_a_fresh_process_continues_bit_identically() {
-    restart_case("rk4-fixed");
+    restart_case("rk4-fixed", "{}");
 }
 
 #[test]
 fn restart_with_the_adaptive_integrator_continues_bit_identically() {
-    restart_case("bs32-adaptive");
+    restart_case("bs32-adaptive", "{}");
 }
 
-fn restart_case(integrator: &str) {
-    let dir = scratch(&format!("restart-{integrator}"));
+/// The detector's reactions active across the checkpoint: blade 3's friction compensation
+/// (its VEF alarm comes at about 31 s) and the controlled shutdown that blade 1's held spool
+/// starts at about 20 s (shutdown pitch command and torque ceiling in the checkpoint).
+#[test]
+fn restart_with_reactions_active_continues_bit_identically() {
+    let log = restart_case(
+        "rk4-fixed",
+        r#"{"vef_compensate_friction": true, "vsl_shutdown": true, "vcs_shutdown": true}"#,
+    );
+    let text = std::fs::read_to_string(log).unwrap();
+    let body = &text[text.find("\nTime").unwrap() + 1..];
+    let names: Vec<&str> = body.lines().next().unwrap().split('\t').collect();
+    let col = |n: &str| {
+        names
+            .iter()
+            .position(|c| *c == n)
+            .unwrap_or_else(|| panic!("no {n}"))
+    };
+    // The row at the checkpoint (t = 50 s): both reactions already acting.
+    let row: Vec<f64> = body
+        .lines()
+        .find(|l| l.starts_with("50.000000"))
+        .unwrap()
+        .split('\t')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(row[col("RctFc3")] > 0.0, "no friction compensation at 50 s");
+    assert_eq!(row[col("RctStop1")], 1.0, "no shutdown at 50 s");
+    assert!(
+        row[col("BlPitchC1")] > 30.0,
+        "shutdown command at 50 s: {}",
+        row[col("BlPitchC1")]
+    );
+}
+
+/// Runs the case; returns the uninterrupted run's log.
+fn restart_case(integrator: &str, reactions: &str) -> PathBuf {
+    let tag = if reactions == "{}" {
+        integrator.to_string()
+    } else {
+        format!("{integrator}-react")
+    };
+    let integrator_tag = tag.as_str();
+    let dir = scratch(&format!("restart-{integrator_tag}"));
     let (log_a, log_b) = (dir.join("a.out"), dir.join("b.out"));
     let (cfg_a, cfg_b) = (
         config(
-            &scratch(&format!("restart-a-{integrator}")),
+            &scratch(&format!("restart-a-{integrator_tag}")),
             &log_a,
             integrator,
+            reactions,
         ),
         config(
-            &scratch(&format!("restart-b-{integrator}")),
+            &scratch(&format!("restart-b-{integrator_tag}")),
             &log_b,
             integrator,
+            reactions,
         ),
     );
     // A: uninterrupted.
     let mut a = Host::new(
-        &format!("ckpt-a-{integrator}.SrvD"),
+        &format!("ckpt-a-{integrator_tag}.SrvD"),
         cfg_a.to_str().unwrap(),
         true,
     );
@@ -159,7 +205,7 @@ fn restart_case(integrator: &str) {
     );
     // B: to t = 50 s, checkpoint, and this process is done with it.
     let mut b = Host::new(
-        &format!("ckpt-b-{integrator}.SrvD"),
+        &format!("ckpt-b-{integrator_tag}.SrvD"),
         cfg_b.to_str().unwrap(),
         true,
     );
@@ -252,6 +298,7 @@ fn restart_case(integrator: &str) {
         ta.lines().last().unwrap()
     );
     // The parent's instance of B is simply abandoned, as a dead process's would be.
+    log_a
 }
 
 fn restart_from(tag: &str, file: &Path) -> (i32, String) {
@@ -411,7 +458,7 @@ fn open_fds(dir: &Path) -> usize {
 fn ten_thousand_checkpoints_leak_no_file_handle() {
     let dir = scratch("leak");
     let log = dir.join("leak.out");
-    let cfg = config(&dir, &log, "rk4-fixed");
+    let cfg = config(&dir, &log, "rk4-fixed", "{}");
     let mut h = Host::new("leak.SrvD", cfg.to_str().unwrap(), true);
     let mut p = [0.1f32; 3];
     for k in 0..10 {

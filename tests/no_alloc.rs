@@ -89,6 +89,7 @@ fn a_step_does_not_allocate() {
     let dir = std::env::temp_dir().join(format!("hydropitch-noalloc-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let log = dir.join("x.out");
+    let react_log = dir.join("react.out");
     let cases = [
         ("ideal", r#"{"actuator": {"model": "ideal"}, "log": {"enabled": false}}"#.to_string()),
         (
@@ -101,6 +102,15 @@ fn a_step_does_not_allocate() {
             "hydraulic-bs32-faults",
             r#"{"actuator": {"hydraulic": {"integrator": "bs32-adaptive"}}, "faults": [{"blade": 3, "preset": "VEF-M2", "t_on_s": 5}, {"blade": 2, "preset": "VSL-", "t_on_s": 8}], "log": {"enabled": false}}"#.to_string(),
         ),
+        // The detector's reactions acting (friction compensation on blade 3, the shutdown
+        // that blade 2's seized spool starts), logged with their channels: checked below.
+        (
+            "hydraulic-reactions-faults",
+            format!(
+                r#"{{"faults": [{{"blade": 3, "preset": "VEF-M2", "t_on_s": 5}}, {{"blade": 2, "preset": "VSL-", "t_on_s": 8}}], "detector": {{"reactions": {{"vef_compensate_friction": true, "vsl_shutdown": true}}}}, "log": {{"path": "{}"}}}}"#,
+                react_log.display()
+            ),
+        ),
     ];
     for (tag, json) in cases {
         let (n, warned) = steady_state_allocations(tag, &json);
@@ -109,4 +119,23 @@ fn a_step_does_not_allocate() {
         let expected = if tag.ends_with("faults") { 2 } else { 0 };
         assert_eq!(warned, expected, "{tag}: {warned} calls with aviFAIL = 1");
     }
+    // The reactions were acting during the counted calls: on the last row blade 3's friction
+    // is compensated and blade 2's alarm has started the shutdown.
+    let text = std::fs::read_to_string(&react_log).unwrap();
+    let names: Vec<&str> = text
+        .lines()
+        .find(|l| l.starts_with("Time"))
+        .unwrap()
+        .split('\t')
+        .collect();
+    let last: Vec<&str> = text.lines().last().unwrap().split('\t').collect();
+    let v = |n: &str| -> f64 {
+        last[names.iter().position(|c| *c == n).unwrap()]
+            .parse()
+            .unwrap()
+    };
+    assert!(
+        v("RctFc3") > 0.0 && v("RctStop2") == 1.0,
+        "reactions not active"
+    );
 }

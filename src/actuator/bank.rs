@@ -8,7 +8,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::integrate::Blade;
-use super::model::{self, Mode, StepInput, IX_BETA, IX_OMEGA, IX_PA, IX_PB, IX_V, IX_X, IX_Z, Y};
+use super::model::{
+    self, Mode, PiTrim, StepInput, IX_BETA, IX_OMEGA, IX_PA, IX_PB, IX_V, IX_X, IX_Z, Y,
+};
 use super::params::HydraulicParams;
 use super::{SpoolLock, ValveCondition};
 use crate::integrate::{self, Kind, Method, Stats, Stepper};
@@ -38,6 +40,10 @@ pub struct BladeState {
     /// Step size the adaptive integrator tries first in the next interval (s); 0 = none yet.
     #[serde(default)]
     pub h_next_s: f64,
+    /// The spool PI's fault-tolerant adjustment (neutral unless a detector reaction set it,
+    /// `docs/detection.md` §8).
+    #[serde(default)]
+    pub trim: PiTrim,
     /// Last integrator failure (state turned non-finite); the state is left at its last
     /// finite value.
     #[serde(default, skip)]
@@ -115,7 +121,7 @@ impl BladeState {
             }
             SpoolLock::Hold => Some(*self.lock_latch_m.get_or_insert(self.x_vs_m)),
         };
-        let inp = StepInput::new(
+        let mut inp = StepInput::new(
             p,
             beta_cmd_rad,
             m_a_nm,
@@ -124,6 +130,7 @@ impl BladeState {
             valve.voltage_short,
             locked_at_m,
         );
+        inp.trim = self.trim;
         let mut y = self.y();
         if let Some(x) = locked_at_m {
             y[IX_X] = x;

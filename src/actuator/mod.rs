@@ -19,7 +19,7 @@ pub mod step;
 pub mod tune;
 
 pub use bank::{substeps_for, BladeState, HydraulicBank};
-pub use model::{null_pressures, Mode, StepInput};
+pub use model::{null_pressures, Mode, PiTrim, StepInput};
 pub use params::{
     HydraulicParams, IntegratorKind, PiError, PlantParams, Preset, SpoolPi, PA_PER_BAR,
 };

@@ -34,6 +34,54 @@ pub struct StepInput {
     pub voltage_short: bool,
     /// Seized spool at this position (m).
     pub locked_at_m: Option<f64>,
+    /// The spool PI's fault-tolerant adjustment of this blade (neutral unless a reaction set it).
+    pub trim: PiTrim,
+}
+
+/// A fault-tolerant adjustment of one blade's spool PI (eq 11), set by the detector's reactions
+/// (`docs/detection.md` §8) and neutral by default. The PI sends
+/// u = gain · (u_PI + c · tanh((k_u u_PI − x_vs) / band)), c = friction / (ω_vs² k_u),
+/// with u_PI = k_p (e + ∫e / T_i) and k_u, ω_vs the valve's design values: `gain` rescales the
+/// loop for a valve whose voltage gain is wrong (VWV), the second term is a Coulomb-friction
+/// compensation (VEF) pushing the spool toward where the healthy valve would put it. Neutral
+/// (gain 1, friction 0) it is the PI of eq 11 bit for bit.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PiTrim {
+    /// Factor on the PI output (–).
+    pub gain: f64,
+    /// Friction compensated, as a spool acceleration (m/s²); 0: none.
+    pub friction_mps2: f64,
+    /// Width of the compensation's smooth sign (m), > 0.
+    pub band_m: f64,
+}
+
+impl Default for PiTrim {
+    fn default() -> Self {
+        PiTrim::NEUTRAL
+    }
+}
+
+impl PiTrim {
+    /// Gain 1, no friction compensation.
+    pub const NEUTRAL: PiTrim = PiTrim {
+        gain: 1.0,
+        friction_mps2: 0.0,
+        band_m: 1.0,
+    };
+
+    /// The voltage sent for the PI output `u_pi_v` with the spool at `x_vs_m` (V, before
+    /// saturation).
+    #[inline]
+    pub fn apply(&self, p: &PlantParams, u_pi_v: f64, x_vs_m: f64) -> f64 {
+        if self.friction_mps2 > 0.0 {
+            let w2 = p.omega_vs_radps * p.omega_vs_radps;
+            let c = self.friction_mps2 / (w2 * p.k_u_m_per_v);
+            let s = ((p.k_u_m_per_v * u_pi_v - x_vs_m) / self.band_m).tanh();
+            self.gain * (u_pi_v + c * s)
+        } else {
+            self.gain * u_pi_v
+        }
+    }
 }
 
 impl StepInput {
@@ -55,6 +103,7 @@ impl StepInput {
             k_u_m_per_v,
             voltage_short,
             locked_at_m,
+            trim: PiTrim::NEUTRAL,
         }
     }
 }
@@ -129,7 +178,9 @@ pub fn pi_voltage(p: &HydraulicParams, inp: &StepInput, y: &Y) -> (f64, f64, f64
 #[inline]
 fn pi_voltage_with(p: &HydraulicParams, inp: &StepInput, y: &Y, x_p_m: f64) -> (f64, f64, f64) {
     let e = pi_error(p, inp, y[IX_BETA], x_p_m);
-    let u = p.pi.kp * (e + y[IX_Z] / p.pi.ti_s);
+    let u = inp
+        .trim
+        .apply(p, p.pi.kp * (e + y[IX_Z] / p.pi.ti_s), y[IX_X]);
     (e, u, u.clamp(-p.u_max_v, p.u_max_v))
 }
 

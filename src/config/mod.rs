@@ -414,6 +414,13 @@ impl Config {
             }
         }
         self.detector.check()?;
+        if self.detector.reactions.any() && matches!(actuator, ActuatorSetup::Ideal) {
+            return Err(ConfigError::new(
+                "actuator.model",
+                "\"ideal\"",
+                "detector.reactions act on the hydraulic actuators: they need \"hydraulic\"",
+            ));
+        }
         if let Some(r) = self.detector.swap_record {
             let used = crate::swap::RECORDS.iter().any(|x| x.index == r)
                 || matches!(aero_moment, AeroMoment::Records(a, _) if a.contains(&r));

@@ -9,11 +9,16 @@
 //! - [`blade`]: per blade, the spool residual, a CUSUM on it, isolation of the class from the
 //!   residual signature and magnitude estimates.
 //!
-//! The detector monitors: it never changes a demand. Fixed-size state, no allocation per call.
+//! - [`react`]: the reactions (fault-tolerant control) to the detector's report, each
+//!   switched on in `detector.reactions`, all off by default.
+//!
+//! The detector monitors: by itself it never changes a demand; only a reaction switched on in
+//! the configuration does. Fixed-size state, no allocation per call.
 
 use serde::{Deserialize, Serialize};
 
 pub mod blade;
+pub mod react;
 pub mod reading;
 pub mod sensors;
 pub mod spool;
@@ -22,6 +27,7 @@ pub mod spool;
 mod tests;
 
 pub use blade::{Alarm, BladeDetector, Estimates};
+pub use react::{ReactionConfig, ReactionRow, Reactions, Shutdown};
 pub use reading::BladeReading;
 pub use sensors::{Monitor, SensorConfig, Sensors};
 pub use spool::{SpoolStep, ValveDesign};
@@ -72,6 +78,8 @@ pub struct DetectorConfig {
     /// (0 = no alarm). None: not written.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub swap_record: Option<usize>,
+    /// Reactions to the detector's report (fault-tolerant control); all off by default.
+    pub reactions: ReactionConfig,
 }
 
 impl Default for DetectorConfig {
@@ -85,6 +93,7 @@ impl Default for DetectorConfig {
             model_error_m: 5.0e-5,
             max_wait_s: 10.0,
             swap_record: None,
+            reactions: ReactionConfig::default(),
         }
     }
 }
@@ -129,6 +138,14 @@ impl DetectorConfig {
         pos("threshold_sigma", self.threshold_sigma)?;
         pos("model_error_m", self.model_error_m)?;
         pos("max_wait_s", self.max_wait_s)?;
+        self.reactions.check()?;
+        if self.reactions.any() && !self.enabled {
+            return Err(ConfigError::new(
+                "detector.enabled",
+                false,
+                "a reaction in detector.reactions is switched on: reactions act on the detector's report, so the detector must run",
+            ));
+        }
         self.sensors.check()
     }
 

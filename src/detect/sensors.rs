@@ -11,7 +11,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{BladeReading, Detector, DetectorConfig, ValveDesign};
-use crate::actuator::{HydraulicParams, HydraulicPlant};
+use crate::actuator::{BladeState, HydraulicParams, HydraulicPlant};
 use crate::error::ConfigError;
 
 /// `detector.sensors`.
@@ -169,16 +169,14 @@ impl Sensors {
 }
 
 /// The valve voltage the pitch controller sends (V): the PI of eq 11 on the actuator's angle
-/// and integrator, saturated. This is the controller's own output, not a fault-side value:
-/// under VCS the solenoid gets 0 V, but the controller still sends this.
-pub fn sent_voltage(
-    p: &HydraulicParams,
-    beta_rad: f64,
-    pi_integral: f64,
-    beta_cmd_rad: f64,
-) -> f64 {
-    let e = p.pi_error_of(beta_rad, beta_cmd_rad);
-    (p.pi.kp * (e + pi_integral / p.pi.ti_s)).clamp(-p.u_max_v, p.u_max_v)
+/// and integrator, with the blade's fault-tolerant trim (`PiTrim`, neutral unless a reaction
+/// set it), saturated. This is the controller's own output, not a fault-side value: under VCS
+/// the solenoid gets 0 V, but the controller still sends this.
+pub fn sent_voltage(p: &HydraulicParams, s: &BladeState, beta_cmd_rad: f64) -> f64 {
+    let e = p.pi_error_of(s.beta_rad, beta_cmd_rad);
+    s.trim
+        .apply(p, p.pi.kp * (e + s.pi_integral / p.pi.ti_s), s.x_vs_m)
+        .clamp(-p.u_max_v, p.u_max_v)
 }
 
 /// The valve design data the detector may know.
@@ -234,7 +232,7 @@ impl Monitor {
         let mut r = [BladeReading::default(); 3];
         for (b, rb) in r.iter_mut().enumerate() {
             let s = &plant.bank.blades[b];
-            let u_end = sent_voltage(p, s.beta_rad, s.pi_integral, held_cmd_rad[b]);
+            let u_end = sent_voltage(p, s, held_cmd_rad[b]);
             let [beta, x, pa, pb] = self
                 .sensors
                 .measure(b, s.beta_rad, s.x_vs_m, s.p_a_pa, s.p_b_pa);
@@ -258,7 +256,7 @@ impl Monitor {
             .zip(&plant.bank.blades)
             .zip(&command_rad)
         {
-            *u = sent_voltage(p, s.beta_rad, s.pi_integral, c);
+            *u = sent_voltage(p, s, c);
         }
     }
 }

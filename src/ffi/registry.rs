@@ -278,7 +278,7 @@ fn restart(name: &[u8], infile: &[u8]) -> Reply {
             ));
         }
         match crate::log::Log::reopen(&lp.path, lp.hydraulic, lp.detector, lp.bytes) {
-            Ok(l) => session.set_log(Some(l)),
+            Ok(l) => session.set_log(Some(l.with_reactions(lp.reactions))),
             Err(e) => {
                 return Reply::err(format!(
                     "hydropitch: turbine '{nm}': restart (status -9): log file '{}' cannot be reopened to append at byte {}: {e}",

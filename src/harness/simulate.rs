@@ -67,6 +67,8 @@ pub struct SimRow {
     pub blades: Option<[BladeRow; 3]>,
     /// The fault detector's values (None when it is off or with the ideal actuator).
     pub detector: Option<[DetectorRow; 3]>,
+    /// The reactions' values (None unless a reaction is switched on).
+    pub reactions: Option<[crate::detect::ReactionRow; 3]>,
 }
 
 /// The result of a simulation.
@@ -176,6 +178,7 @@ pub fn simulate(
             pitch_cmd_rad: session.command_rad,
             blades,
             detector: session.monitor().map(detector_rows),
+            reactions: session.reaction_rows(),
         }
     };
     rows.push(record(&tb, &session, pitch, torque));
@@ -311,6 +314,15 @@ pub fn write_out(
             }
         }
     }
+    let reactions = detector && rows.first().is_some_and(|r| r.reactions.is_some());
+    if reactions {
+        for b in 1..=3 {
+            for (n, u) in &crate::log::REACTION_CHANNELS {
+                names.push(format!("{n}{b}"));
+                units.push(u.trim_start_matches('(').trim_end_matches(')'));
+            }
+        }
+    }
     let names_ref: Vec<&str> = names.iter().map(String::as_str).collect();
     crate::outfile::write_header(&mut w, provenance, description, &names_ref, &units)
         .map_err(io)?;
@@ -339,6 +351,16 @@ pub fn write_out(
                     d.est_spool_m,
                     d.est_k_u_m_per_v,
                     d.est_friction_mps2
+                )
+                .map_err(io)?;
+            }
+        }
+        if reactions {
+            for x in &r.reactions.unwrap_or_default() {
+                write!(
+                    w,
+                    "\t{:.4}\t{:.6e}\t{}",
+                    x.pi_gain, x.friction_mps2, x.shutdown
                 )
                 .map_err(io)?;
             }
