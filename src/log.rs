@@ -14,20 +14,7 @@ use std::fs::File;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
-/// Values of one hydraulic blade for one row (SI).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct BladeRow {
-    pub beta_rad: f64,
-    pub beta_dot_radps: f64,
-    pub x_vs_m: f64,
-    pub u_v: f64,
-    pub p_a_pa: f64,
-    pub p_b_pa: f64,
-    pub x_p_m: f64,
-    pub m_a_nm: f64,
-    pub fault_code: u32,
-    pub e_iebp_rad2s: f64,
-}
+use crate::actuator::BladeSnapshot;
 
 /// The detector's values of one blade for one row (SI), `docs/detection.md`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -64,8 +51,8 @@ pub struct Row {
     pub beta_cmd_rad: [f64; 3],
     /// Ideal actuator: the measured pitch; hydraulic: unused (see `blades`).
     pub beta_meas_rad: [f64; 3],
-    /// `Some` for the hydraulic actuator.
-    pub blades: Option<[BladeRow; 3]>,
+    /// `Some` for the hydraulic actuator: the blades at the start of the call's interval.
+    pub blades: Option<[BladeSnapshot; 3]>,
     /// `Some` when the detector runs (hydraulic only).
     pub detector: Option<[DetectorRow; 3]>,
 }
@@ -112,7 +99,7 @@ pub const BLADE_CHANNELS: [(&str, &str); 10] = [
 ];
 
 /// One blade's values in the units of [`BLADE_CHANNELS`].
-pub fn blade_values(b: &BladeRow) -> [f64; 10] {
+pub fn blade_values(b: &BladeSnapshot) -> [f64; 10] {
     let deg = f64::to_degrees;
     [
         deg(b.beta_rad),
@@ -431,7 +418,7 @@ mod tests {
             gen_torque_nm: 43093.5,
             beta_cmd_rad: [0.1; 3],
             beta_meas_rad: [0.1; 3],
-            blades: Some([BladeRow::default(); 3]),
+            blades: Some([BladeSnapshot::default(); 3]),
             detector: None,
         }
     }

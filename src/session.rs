@@ -27,7 +27,7 @@ use crate::actuator::HydraulicPlant;
 use crate::config::{ActuatorSetup, AeroMoment, Resolved};
 use crate::controller::{BaselineController, Demands, Measurements};
 use crate::detect::Monitor;
-use crate::log::{BladeRow, DetectorRow, Log, Row};
+use crate::log::{DetectorRow, Log, Row};
 use crate::swap::{CallInputs, CallOutputs, InputError, Swap};
 
 /// The actuator behind the controller.
@@ -372,7 +372,7 @@ impl Session {
         };
         let blades = match &self.plant {
             Plant::Ideal => None,
-            Plant::Hydraulic(h) => Some(blade_rows(h, m_a)),
+            Plant::Hydraulic(h) => Some(h.snapshot(m_a)),
         };
         let detector = self.monitor.as_ref().map(|m| detector_rows(m));
         let row = Row {
@@ -515,28 +515,6 @@ pub fn detector_rows(m: &Monitor) -> [DetectorRow; 3] {
             est_spool_m: b.estimates.spool_m,
             est_k_u_m_per_v: b.estimates.k_u_m_per_v,
             est_friction_mps2: b.estimates.friction_mps2,
-        };
-    }
-    rows
-}
-
-/// Log values per blade (SI).
-pub fn blade_rows(plant: &HydraulicPlant, m_a_nm: [f64; 3]) -> [BladeRow; 3] {
-    let e = plant.e_iebp_rad2s();
-    let mut rows = [BladeRow::default(); 3];
-    for (b, r) in rows.iter_mut().enumerate() {
-        let s = &plant.bank.blades[b];
-        *r = BladeRow {
-            beta_rad: s.beta_rad,
-            beta_dot_radps: s.beta_dot_radps,
-            x_vs_m: s.x_vs_m,
-            u_v: s.u_v,
-            p_a_pa: s.p_a_pa,
-            p_b_pa: s.p_b_pa,
-            x_p_m: plant.params.x_p_m(s.beta_rad),
-            m_a_nm: m_a_nm[b],
-            fault_code: plant.fault_codes[b],
-            e_iebp_rad2s: e[b],
         };
     }
     rows

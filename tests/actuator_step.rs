@@ -85,8 +85,10 @@ fn step_ends_at_target_and_at_rest() {
         let r = step(&params(aw));
         let last = r.rows.last().unwrap();
         for b in 0..3 {
-            assert!((last.beta_rad[b] - 15f64.to_radians()).abs() < 0.02 * 15f64.to_radians());
-            assert!(last.x_vs_m[b].abs() < 1e-3);
+            assert!(
+                (last.blades[b].beta_rad - 15f64.to_radians()).abs() < 0.02 * 15f64.to_radians()
+            );
+            assert!(last.blades[b].x_vs_m.abs() < 1e-3);
         }
     }
 }

@@ -89,20 +89,20 @@ fn friction_holds_the_spool_while_the_solenoid_drive_is_below_it() {
     let (p, faults) = resolve(r#"{"faults": [{"blade": 3, "preset": "VEF-M3", "t_on_s": 100}]}"#);
     let w2 = p.omega_vs_radps.powi(2);
     let (rows, _) = track(p.clone(), faults, Some(T_ON), commands());
-    let drive = |i: usize| w2 * (p.k_u_m_per_v * rows[i].u_v[2] - rows[i].x_vs_m[2]);
+    let drive = |i: usize| w2 * (p.k_u_m_per_v * rows[i].blades[2].u_v - rows[i].blades[2].x_vs_m);
     let (mut held, mut moved) = (0, 0);
     for i in 1..rows.len() - 1 {
         if rows[i].t_s <= T_ON {
             continue;
         }
-        let stuck = rows[i].x_vs_m[2] == rows[i - 1].x_vs_m[2];
-        if rows[i + 1].x_vs_m[2] != rows[i].x_vs_m[2] {
+        let stuck = rows[i].blades[2].x_vs_m == rows[i - 1].blades[2].x_vs_m;
+        if rows[i + 1].blades[2].x_vs_m != rows[i].blades[2].x_vs_m {
             moved += 1;
         }
         if stuck && drive(i).abs() < 0.99 * fc && drive(i + 1).abs() < 0.99 * fc {
             assert_eq!(
-                rows[i + 1].x_vs_m[2],
-                rows[i].x_vs_m[2],
+                rows[i + 1].blades[2].x_vs_m,
+                rows[i].blades[2].x_vs_m,
                 "spool moved at t = {} s with drive {} / {} m/s² below F_C = {fc}",
                 rows[i + 1].t_s,
                 drive(i),
@@ -133,11 +133,11 @@ fn reduced_voltage_gain_caps_the_spool_opening_at_k_u_times_u_max() {
         let peak = rows
             .iter()
             .filter(|r| r.t_s > T_ON + 0.1)
-            .map(|r| r.x_vs_m[2].abs())
+            .map(|r| r.blades[2].x_vs_m.abs())
             .fold(0.0, f64::max);
         let saturated = rows
             .iter()
-            .filter(|r| r.t_s > T_ON && r.u_v[2].abs() >= p.u_max_v)
+            .filter(|r| r.t_s > T_ON && r.blades[2].u_v.abs() >= p.u_max_v)
             .count();
         eprintln!(
             "{name}: k_u u_max = {cap:.4} m, peak |x_vs| = {peak:.5} m, {saturated} samples at u_max"

@@ -67,8 +67,11 @@ fn stuck_spool_runs_blade_to_its_stop_at_the_steady_orifice_rate_of_the_stuck_op
             p.beta_min_rad
         };
         let last = rows.last().unwrap();
-        assert_eq!(last.beta_rad[2], stop, "{preset} must end on its stop");
-        assert_eq!(last.x_vs_m[2], f64::from(dir) * VSL_PRESET_SPOOL_M);
+        assert_eq!(
+            last.blades[2].beta_rad, stop,
+            "{preset} must end on its stop"
+        );
+        assert_eq!(last.blades[2].x_vs_m, f64::from(dir) * VSL_PRESET_SPOOL_M);
         // Rate while travelling, 1 s after onset (pressure/inertia transients have decayed:
         // J/B ≈ 0.03 s) and clear of the stops; central differences of the 12.5-ms samples.
         let mut worst = 0.0f64;
@@ -76,19 +79,19 @@ fn stuck_spool_runs_blade_to_its_stop_at_the_steady_orifice_rate_of_the_stuck_op
         let mut reached = None;
         for w in rows.windows(3) {
             let (a, b, c) = (&w[0], &w[1], &w[2]);
-            if reached.is_none() && b.t_s > T_ON && b.beta_rad[2] == stop {
+            if reached.is_none() && b.t_s > T_ON && b.blades[2].beta_rad == stop {
                 reached = Some(b.t_s);
             }
-            let beta = b.beta_rad[2];
+            let beta = b.blades[2].beta_rad;
             if b.t_s < T_ON + 1.0
                 || beta < p.beta_min_rad + 2f64.to_radians()
                 || beta > p.beta_max_rad - 2f64.to_radians()
-                || a.beta_rad[2] == stop
-                || c.beta_rad[2] == stop
+                || a.blades[2].beta_rad == stop
+                || c.blades[2].beta_rad == stop
             {
                 continue;
             }
-            let measured = (c.beta_rad[2] - a.beta_rad[2]) / (c.t_s - a.t_s);
+            let measured = (c.blades[2].beta_rad - a.blades[2].beta_rad) / (c.t_s - a.t_s);
             let expected = full_spool_rate_radps(&stuck, beta, b.m_a_nm, dir);
             assert!(expected * f64::from(dir) > 0.0);
             worst = worst.max((measured / expected - 1.0).abs());

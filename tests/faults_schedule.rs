@@ -135,7 +135,7 @@ fn fault_that_ends_releases_the_valve_without_a_jump_and_the_blade_tracks_again(
         let mut worst_late = 0.0f64;
         for (a, b) in rows.iter().zip(ff_rows.iter()) {
             assert_eq!(a.t_s, b.t_s);
-            let d = (a.beta_rad[2] - b.beta_rad[2]).abs();
+            let d = (a.blades[2].beta_rad - b.blades[2].beta_rad).abs();
             if a.t_s > 150.0 && d > 0.01f64.to_radians() {
                 rejoin = None;
             } else if a.t_s > 150.0 && rejoin.is_none() {
@@ -145,9 +145,9 @@ fn fault_that_ends_releases_the_valve_without_a_jump_and_the_blade_tracks_again(
                 worst_late = worst_late.max(d);
             }
             if a.t_s < 100.0 || a.t_s > 150.0 + 0.0125 {
-                assert_eq!(a.fault[2], 0, "{preset} at {}", a.t_s);
+                assert_eq!(a.blades[2].fault_code, 0, "{preset} at {}", a.t_s);
             } else if a.t_s > 100.0 && a.t_s <= 150.0 {
-                assert_ne!(a.fault[2], 0, "{preset} at {}", a.t_s);
+                assert_ne!(a.blades[2].fault_code, 0, "{preset} at {}", a.t_s);
             }
         }
         eprintln!(
@@ -162,8 +162,8 @@ fn fault_that_ends_releases_the_valve_without_a_jump_and_the_blade_tracks_again(
         } else {
             // Wound up: held at the opposite (0°) stop with the voltage saturated downward.
             let last = rows.last().unwrap();
-            assert_eq!(last.beta_rad[2], 0.0);
-            assert_eq!(last.u_v[2], -plant.params.u_max_v);
+            assert_eq!(last.blades[2].beta_rad, 0.0);
+            assert_eq!(last.blades[2].u_v, -plant.params.u_max_v);
         }
     }
 }
@@ -173,10 +173,10 @@ fn assert_same_blade(a: &[TrackRow], b: &[TrackRow], blade: usize, what: &str) {
     for (x, y) in a.iter().zip(b) {
         let close = |u: f64, v: f64, scale: f64| (u - v).abs() <= 1e-9 * scale;
         assert!(
-            close(x.beta_rad[blade], y.beta_rad[blade], 1.0)
-                && close(x.x_vs_m[blade], y.x_vs_m[blade], 0.02)
-                && close(x.p_a_pa[blade], y.p_a_pa[blade], 3e7)
-                && close(x.p_b_pa[blade], y.p_b_pa[blade], 3e7),
+            close(x.blades[blade].beta_rad, y.blades[blade].beta_rad, 1.0)
+                && close(x.blades[blade].x_vs_m, y.blades[blade].x_vs_m, 0.02)
+                && close(x.blades[blade].p_a_pa, y.blades[blade].p_a_pa, 3e7)
+                && close(x.blades[blade].p_b_pa, y.blades[blade].p_b_pa, 3e7),
             "{what}: blade {} differs at t = {}",
             blade + 1,
             x.t_s
@@ -193,14 +193,14 @@ fn simultaneous_faults_on_one_blade_combine_by_their_physics() {
     );
     assert_same_blade(&vcs, &both, 2, "VWV-M2 + VCS vs VCS");
     assert!((e_vcs[2] - e_both[2]).abs() <= 1e-9 * e_vcs[2]);
-    assert_eq!(both.last().unwrap().fault[2], 4 | 8);
+    assert_eq!(both.last().unwrap().blades[2].fault_code, 4 | 8);
     // A seized spool does not move, so friction on it does nothing. VEF + VSL ≡ VSL.
     let (vsl, _) = run(r#"{"blade": 3, "preset": "VSL-", "t_on_s": 100}"#);
     let (both, _) = run(
         r#"{"blade": 3, "preset": "VEF-M3", "t_on_s": 100}, {"blade": 3, "preset": "VSL-", "t_on_s": 100}"#,
     );
     assert_same_blade(&vsl, &both, 2, "VEF-M3 + VSL- vs VSL-");
-    assert_eq!(both.last().unwrap().fault[2], 1 | 2);
+    assert_eq!(both.last().unwrap().blades[2].fault_code, 1 | 2);
     // Friction first, then the short from 120 s on top: the fault code carries both bits,
     // and once shorted the spool decays to neutral just as under VCS alone (friction can
     // only stop it earlier: it is then held where the spring force drops below F_C).
@@ -208,11 +208,11 @@ fn simultaneous_faults_on_one_blade_combine_by_their_physics() {
         r#"{"blade": 3, "preset": "VEF-M1", "t_on_s": 100}, {"blade": 3, "preset": "VCS", "t_on_s": 120}"#,
     );
     let r = rows.iter().find(|r| r.t_s >= 121.0).unwrap();
-    assert_eq!(r.fault[2], 1 | 8);
-    assert_eq!(r.u_v[2], 0.0);
+    assert_eq!(r.blades[2].fault_code, 1 | 8);
+    assert_eq!(r.blades[2].u_v, 0.0);
     let p = resolve("{}").0;
     // Held by stiction where ω²|x| ≤ F_C: |x| ≤ 45/141² ≈ 2.3 mm.
-    assert!(r.x_vs_m[2].abs() <= 45.0 / p.omega_vs_radps.powi(2) * (1.0 + 1e-9));
+    assert!(r.blades[2].x_vs_m.abs() <= 45.0 / p.omega_vs_radps.powi(2) * (1.0 + 1e-9));
 }
 
 #[test]
@@ -227,9 +227,14 @@ fn faults_on_several_blades_act_independently_and_each_window_opens_at_its_own_o
     let plant = HydraulicPlant::new(p, f, None, c0.t_s, [c0.beta_cmd_rad; 3], [c0.m_a_nm; 3]);
     assert_eq!(plant.iebp_from_s, [100.0, 120.0, 100.0]);
     let (all, e_all) = run(&entries.join(","));
-    let codes = all.iter().find(|r| r.t_s >= 200.0).unwrap().fault;
+    let codes = all
+        .iter()
+        .find(|r| r.t_s >= 200.0)
+        .unwrap()
+        .blades
+        .map(|b| b.fault_code);
     assert_eq!(codes, [2, 8, 1]);
-    assert_eq!(all.last().unwrap().fault, [2, 8, 0]);
+    assert_eq!(all.last().unwrap().blades.map(|b| b.fault_code), [2, 8, 0]);
     for (b, entry) in entries.iter().enumerate() {
         let (alone, e_alone) = run(entry);
         assert_same_blade(&all, &alone, b, entry);

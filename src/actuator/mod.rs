@@ -15,6 +15,7 @@ pub mod integrate;
 pub mod model;
 pub mod params;
 pub mod plant;
+pub mod snapshot;
 pub mod step;
 pub mod tune;
 
@@ -24,6 +25,7 @@ pub use params::{
     HydraulicParams, IntegratorKind, PiError, PlantParams, Preset, SpoolPi, PA_PER_BAR,
 };
 pub use plant::HydraulicPlant;
+pub use snapshot::BladeSnapshot;
 pub use step::{full_spool_rate_radps, step_metrics, StepMetrics, StepSample};
 pub use tune::{tune, TuneReport, TuneRow};
 

@@ -5,17 +5,14 @@
 //! the parameters or model.
 
 use super::params::HydraulicParams;
+use super::snapshot::BladeSnapshot;
 
-/// One sample of a step response (blade 1).
+/// One sample of a step response: the time, the command and the blade.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepSample {
     pub t_s: f64,
     pub beta_cmd_rad: f64,
-    pub beta_rad: f64,
-    pub x_vs_m: f64,
-    pub u_v: f64,
-    pub p_a_pa: f64,
-    pub p_b_pa: f64,
+    pub blade: BladeSnapshot,
 }
 
 /// Step-response metrics.
@@ -37,7 +34,7 @@ pub struct StepMetrics {
 /// Metrics of sampled step-response data (blade 1 samples, uniform interval `dt`).
 pub fn step_metrics(s: &[StepSample], from: f64, to: f64, u_max: f64, dt: f64) -> StepMetrics {
     let step = to - from;
-    let frac = |x: &StepSample| (x.beta_rad - from) / step;
+    let frac = |x: &StepSample| (x.blade.beta_rad - from) / step;
     let cross = |level: f64| -> f64 {
         for w in s.windows(2) {
             let (f0, f1) = (frac(&w[0]), frac(&w[1]));
@@ -63,11 +60,11 @@ pub fn step_metrics(s: &[StepSample], from: f64, to: f64, u_max: f64, dt: f64) -
         rise_time_s,
         overshoot_pct,
         settling_time_s,
-        peak_spool_m: s.iter().map(|x| x.x_vs_m.abs()).fold(0.0, f64::max),
-        peak_voltage_v: s.iter().map(|x| x.u_v.abs()).fold(0.0, f64::max),
+        peak_spool_m: s.iter().map(|x| x.blade.x_vs_m.abs()).fold(0.0, f64::max),
+        peak_voltage_v: s.iter().map(|x| x.blade.u_v.abs()).fold(0.0, f64::max),
         voltage_saturated_s: s
             .iter()
-            .filter(|x| x.u_v.abs() >= u_max * (1.0 - 1e-9))
+            .filter(|x| x.blade.u_v.abs() >= u_max * (1.0 - 1e-9))
             .count() as f64
             * dt,
     }

@@ -231,11 +231,17 @@ fn actuator_plot(path: &Path, title: &str, rows: &[TrackRow]) -> Result<(), Stri
     let t: Vec<f64> = rows.iter().map(|r| r.t_s).collect();
     let cmd = deg(&rows.iter().map(|r| r.beta_cmd_rad).collect::<Vec<_>>());
     let col = |f: &dyn Fn(&TrackRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
-    let beta: Vec<Vec<f64>> = (0..3).map(|b| deg(&col(&|r| r.beta_rad[b]))).collect();
-    let xvs: Vec<Vec<f64>> = (0..3).map(|b| col(&|r| r.x_vs_m[b] * 1e3)).collect();
-    let u: Vec<Vec<f64>> = (0..3).map(|b| col(&|r| r.u_v[b])).collect();
-    let pa: Vec<Vec<f64>> = (0..3).map(|b| col(&|r| r.p_a_pa[b] * 1e-5)).collect();
-    let pb: Vec<Vec<f64>> = (0..3).map(|b| col(&|r| r.p_b_pa[b] * 1e-5)).collect();
+    let beta: Vec<Vec<f64>> = (0..3)
+        .map(|b| deg(&col(&|r| r.blades[b].beta_rad)))
+        .collect();
+    let xvs: Vec<Vec<f64>> = (0..3).map(|b| col(&|r| r.blades[b].x_vs_m * 1e3)).collect();
+    let u: Vec<Vec<f64>> = (0..3).map(|b| col(&|r| r.blades[b].u_v)).collect();
+    let pa: Vec<Vec<f64>> = (0..3)
+        .map(|b| col(&|r| r.blades[b].p_a_pa * 1e-5))
+        .collect();
+    let pb: Vec<Vec<f64>> = (0..3)
+        .map(|b| col(&|r| r.blades[b].p_b_pa * 1e-5))
+        .collect();
     let mut pitch = vec![Series {
         name: "command",
         x: &t,
@@ -524,7 +530,7 @@ fn cmd_step(a: &StepArgs) -> Result<(), String> {
     println!("  settling (±2 %)     {:.3} s", m.settling_time_s);
     println!(
         "  final pitch         {:.4}°",
-        rows.last().unwrap().beta_rad[0].to_degrees()
+        rows.last().unwrap().blades[0].beta_rad.to_degrees()
     );
     println!("  peak |spool|        {:.2} mm", m.peak_spool_m * 1e3);
     println!(

@@ -84,10 +84,10 @@ pub fn max_errors(a: &Run, b: &Run) -> (f64, f64) {
     let (mut db, mut dp) = (0.0f64, 0.0f64);
     for (x, y) in a.rows.iter().zip(&b.rows) {
         for k in 0..3 {
-            db = db.max((x.beta_rad[k] - y.beta_rad[k]).abs());
+            db = db.max((x.blades[k].beta_rad - y.blades[k].beta_rad).abs());
             dp = dp
-                .max((x.p_a_pa[k] - y.p_a_pa[k]).abs())
-                .max((x.p_b_pa[k] - y.p_b_pa[k]).abs());
+                .max((x.blades[k].p_a_pa - y.blades[k].p_a_pa).abs())
+                .max((x.blades[k].p_b_pa - y.blades[k].p_b_pa).abs());
         }
     }
     (db, dp)

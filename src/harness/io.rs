@@ -7,6 +7,7 @@ use std::path::Path;
 
 use super::replay::Replay;
 use super::track::TrackRow;
+use crate::actuator::BladeSnapshot;
 
 /// The built-in controller input: NREL's above-rated 600-s trace (see `fixtures/README.md`).
 pub const BUILTIN_TRACE_GZ: &[u8] =
@@ -343,17 +344,25 @@ pub fn write_track_csv(path: &Path, rows: &[TrackRow]) -> Result<(), String> {
     writeln!(w, "{}", h.join(",")).map_err(io)?;
     for r in rows {
         write!(w, "{:.6}", r.t_s).map_err(io)?;
-        for a in [&r.beta_rad, &r.x_vs_m, &r.u_v, &r.p_a_pa, &r.p_b_pa] {
-            for v in a {
-                write!(w, ",{v:.9e}").map_err(io)?;
+        let b = &r.blades;
+        let per_blade: [fn(&BladeSnapshot) -> f64; 5] = [
+            |s| s.beta_rad,
+            |s| s.x_vs_m,
+            |s| s.u_v,
+            |s| s.p_a_pa,
+            |s| s.p_b_pa,
+        ];
+        for f in per_blade {
+            for s in b {
+                write!(w, ",{:.9e}", f(s)).map_err(io)?;
             }
         }
         write!(w, ",{:.9e},{:.6e}", r.beta_cmd_rad, r.m_a_nm).map_err(io)?;
-        for v in r.fault {
-            write!(w, ",{v}").map_err(io)?;
+        for s in b {
+            write!(w, ",{}", s.fault_code).map_err(io)?;
         }
-        for v in r.e_iebp_rad2s {
-            write!(w, ",{v:.6e}").map_err(io)?;
+        for s in b {
+            write!(w, ",{:.6e}", s.e_iebp_rad2s).map_err(io)?;
         }
         writeln!(w).map_err(io)?;
     }

@@ -14,10 +14,11 @@
 
 use std::path::Path;
 
+use crate::actuator::BladeSnapshot;
 use crate::config::{AeroMoment, Resolved};
 use crate::ffi::host::SWAP_LEN;
-use crate::log::{BladeRow, DetectorRow};
-use crate::session::{blade_rows, detector_rows, Plant, Session};
+use crate::log::DetectorRow;
+use crate::session::{detector_rows, Plant, Session};
 use crate::sim::rotor::{electrical_power_w, operating_point};
 use crate::sim::{Turbine, Wind};
 use crate::swap::{rec, Swap};
@@ -64,7 +65,7 @@ pub struct SimRow {
     /// Pitch command issued by the controller at this call, rad.
     pub pitch_cmd_rad: [f64; 3],
     /// Hydraulic actuator values (None with the ideal actuator).
-    pub blades: Option<[BladeRow; 3]>,
+    pub blades: Option<[BladeSnapshot; 3]>,
     /// The fault detector's values (None when it is off or with the ideal actuator).
     pub detector: Option<[DetectorRow; 3]>,
 }
@@ -159,7 +160,7 @@ pub fn simulate(
                     AeroMoment::Constant(m) => [m; 3],
                     AeroMoment::Records(..) => [SIM_RECORDS_M_A_NM; 3],
                 };
-                Some(blade_rows(h, m))
+                Some(h.snapshot(m))
             }
         };
         SimRow {

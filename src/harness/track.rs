@@ -2,40 +2,28 @@
 //! ([`step`], the paper's Figure 8 test), through [`HydraulicPlant`], the same type the DLL's
 //! session advances.
 
-use crate::actuator::{HydraulicParams, HydraulicPlant};
+use crate::actuator::{BladeSnapshot, HydraulicParams, HydraulicPlant, StepSample};
 use crate::faults::FaultSet;
 use crate::integrate::Stats;
 
 use super::io::CommandRow;
 
-/// One output sample of the actuator runs.
+/// One output sample of the actuator runs: the command at this time and the three blades.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrackRow {
     pub t_s: f64,
     pub beta_cmd_rad: f64,
+    /// The command row's M_A (N·m); the moment each blade is under is in `blades`.
     pub m_a_nm: f64,
-    pub beta_rad: [f64; 3],
-    pub x_vs_m: [f64; 3],
-    pub u_v: [f64; 3],
-    pub p_a_pa: [f64; 3],
-    pub p_b_pa: [f64; 3],
-    pub fault: [u32; 3],
-    pub e_iebp_rad2s: [f64; 3],
+    pub blades: [BladeSnapshot; 3],
 }
 
-fn sample(p: &HydraulicPlant, beta_cmd_rad: f64, m_a_nm: f64) -> TrackRow {
-    let b = &p.bank.blades;
+fn sample(p: &HydraulicPlant, beta_cmd_rad: f64, m_a_nm: f64, blade_m_a_nm: [f64; 3]) -> TrackRow {
     TrackRow {
         t_s: p.time_s,
         beta_cmd_rad,
         m_a_nm,
-        beta_rad: [b[0].beta_rad, b[1].beta_rad, b[2].beta_rad],
-        x_vs_m: [b[0].x_vs_m, b[1].x_vs_m, b[2].x_vs_m],
-        u_v: [b[0].u_v, b[1].u_v, b[2].u_v],
-        p_a_pa: [b[0].p_a_pa, b[1].p_a_pa, b[2].p_a_pa],
-        p_b_pa: [b[0].p_b_pa, b[1].p_b_pa, b[2].p_b_pa],
-        fault: p.fault_codes,
-        e_iebp_rad2s: p.e_iebp_rad2s(),
+        blades: p.snapshot(blade_m_a_nm),
     }
 }
 
@@ -91,11 +79,16 @@ pub fn track_with_moments(
         m_a_nm[0],
     );
     let mut rows = Vec::with_capacity(cmds.len());
-    rows.push(sample(&plant, cmds[0].beta_cmd_rad, cmds[0].m_a_nm));
+    rows.push(sample(
+        &plant,
+        cmds[0].beta_cmd_rad,
+        cmds[0].m_a_nm,
+        m_a_nm[0],
+    ));
     for k in 1..cmds.len() {
         let (held, next) = (cmds[k - 1], cmds[k]);
         plant.advance_to(next.t_s, [held.beta_cmd_rad; 3], m_a_nm[k - 1]);
-        rows.push(sample(&plant, next.beta_cmd_rad, next.m_a_nm));
+        rows.push(sample(&plant, next.beta_cmd_rad, next.m_a_nm, m_a_nm[k]));
     }
     let e = plant.e_iebp_rad2s();
     (rows, e)
@@ -103,11 +96,17 @@ pub fn track_with_moments(
 
 fn drive(mut plant: HydraulicPlant, cmds: &[CommandRow]) -> (Vec<TrackRow>, [f64; 3], Stats) {
     let mut rows = Vec::with_capacity(cmds.len());
-    rows.push(sample(&plant, cmds[0].beta_cmd_rad, cmds[0].m_a_nm));
+    let c0 = cmds[0];
+    rows.push(sample(&plant, c0.beta_cmd_rad, c0.m_a_nm, [c0.m_a_nm; 3]));
     for w in cmds.windows(2) {
         let (held, next) = (w[0], w[1]);
         plant.advance_to(next.t_s, [held.beta_cmd_rad; 3], [held.m_a_nm; 3]);
-        rows.push(sample(&plant, next.beta_cmd_rad, next.m_a_nm));
+        rows.push(sample(
+            &plant,
+            next.beta_cmd_rad,
+            next.m_a_nm,
+            [next.m_a_nm; 3],
+        ));
     }
     let e = plant.e_iebp_rad2s();
     let mut s = Stats::default();
@@ -156,16 +155,12 @@ pub fn step_metrics(
     u_max_v: f64,
     sample_s: f64,
 ) -> crate::actuator::StepMetrics {
-    let samples: Vec<crate::actuator::StepSample> = rows
+    let samples: Vec<StepSample> = rows
         .iter()
-        .map(|r| crate::actuator::StepSample {
+        .map(|r| StepSample {
             t_s: r.t_s,
             beta_cmd_rad: r.beta_cmd_rad,
-            beta_rad: r.beta_rad[blade],
-            x_vs_m: r.x_vs_m[blade],
-            u_v: r.u_v[blade],
-            p_a_pa: r.p_a_pa[blade],
-            p_b_pa: r.p_b_pa[blade],
+            blade: r.blades[blade],
         })
         .collect();
     crate::actuator::step_metrics(&samples, from_rad, to_rad, u_max_v, sample_s)
