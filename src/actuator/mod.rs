@@ -15,15 +15,17 @@ pub mod integrate;
 pub mod model;
 pub mod params;
 pub mod plant;
+pub mod snapshot;
 pub mod step;
 pub mod tune;
 
 pub use bank::{substeps_for, BladeState, HydraulicBank};
-pub use model::{null_pressures, Mode, StepInput};
+pub use model::{null_pressures, Mode, PiTrim, StepInput};
 pub use params::{
     HydraulicParams, IntegratorKind, PiError, PlantParams, Preset, SpoolPi, PA_PER_BAR,
 };
 pub use plant::HydraulicPlant;
+pub use snapshot::BladeSnapshot;
 pub use step::{full_spool_rate_radps, step_metrics, StepMetrics, StepSample};
 pub use tune::{tune, TuneReport, TuneRow};
 

@@ -14,10 +14,11 @@
 
 use std::path::Path;
 
+use crate::actuator::BladeSnapshot;
 use crate::config::{AeroMoment, Resolved};
 use crate::ffi::host::SWAP_LEN;
-use crate::log::{BladeRow, DetectorRow};
-use crate::session::{blade_rows, detector_rows, Plant, Session};
+use crate::log::DetectorRow;
+use crate::session::{detector_rows, Plant, Session};
 use crate::sim::rotor::{electrical_power_w, operating_point};
 use crate::sim::{Turbine, Wind};
 use crate::swap::{rec, Swap};
@@ -64,9 +65,11 @@ pub struct SimRow {
     /// Pitch command issued by the controller at this call, rad.
     pub pitch_cmd_rad: [f64; 3],
     /// Hydraulic actuator values (None with the ideal actuator).
-    pub blades: Option<[BladeRow; 3]>,
+    pub blades: Option<[BladeSnapshot; 3]>,
     /// The fault detector's values (None when it is off or with the ideal actuator).
     pub detector: Option<[DetectorRow; 3]>,
+    /// The reactions' values (None unless a reaction is switched on).
+    pub reactions: Option<[crate::detect::ReactionRow; 3]>,
 }
 
 /// The result of a simulation.
@@ -159,7 +162,7 @@ pub fn simulate(
                     AeroMoment::Constant(m) => [m; 3],
                     AeroMoment::Records(..) => [SIM_RECORDS_M_A_NM; 3],
                 };
-                Some(blade_rows(h, m))
+                Some(h.snapshot(m))
             }
         };
         SimRow {
@@ -176,6 +179,7 @@ pub fn simulate(
             pitch_cmd_rad: session.command_rad,
             blades,
             detector: session.monitor().map(detector_rows),
+            reactions: session.reaction_rows(),
         }
     };
     rows.push(record(&tb, &session, pitch, torque));
@@ -311,6 +315,15 @@ pub fn write_out(
             }
         }
     }
+    let reactions = detector && rows.first().is_some_and(|r| r.reactions.is_some());
+    if reactions {
+        for b in 1..=3 {
+            for (n, u) in &crate::log::REACTION_CHANNELS {
+                names.push(format!("{n}{b}"));
+                units.push(u.trim_start_matches('(').trim_end_matches(')'));
+            }
+        }
+    }
     let names_ref: Vec<&str> = names.iter().map(String::as_str).collect();
     crate::outfile::write_header(&mut w, provenance, description, &names_ref, &units)
         .map_err(io)?;
@@ -348,6 +361,16 @@ pub fn write_out(
                     l.push(b'\t');
                     push_exp(&mut l, x, 6);
                 }
+            }
+        }
+        if reactions {
+            for x in &r.reactions.unwrap_or_default() {
+                l.push(b'\t');
+                push_fixed(&mut l, x.pi_gain, 4);
+                l.push(b'\t');
+                push_exp(&mut l, x.friction_mps2, 6);
+                l.push(b'\t');
+                push_u64(&mut l, u64::from(x.shutdown));
             }
         }
         l.push(b'\n');
