@@ -12,6 +12,10 @@ use hydropitch::config::{ActuatorModel, ActuatorSetup, Config, Resolved};
 use hydropitch::harness::{self, Feedback, TrackRow};
 use hydropitch::plot::{self, Panel, Series};
 
+/// Any module's error, printed as `hydropitch: <message>` (each error's `Display` is the
+/// message; plain `String` messages of the command line itself convert too).
+pub(crate) type CliResult<T> = Result<T, Box<dyn std::error::Error>>;
+
 #[path = "hydropitch/inputs.rs"]
 mod inputs;
 #[path = "hydropitch/simulate_cmd.rs"]
@@ -207,19 +211,16 @@ pub(crate) fn positive(s: &str) -> Result<f64, String> {
     }
 }
 
-fn load(config: Option<&str>) -> Result<(Config, PathBuf, Resolved), String> {
-    let (cfg, path) = Config::load(config.unwrap_or("")).map_err(|e| e.to_string())?;
-    let r = cfg.resolve(&path).map_err(|e| e.to_string())?;
+fn load(config: Option<&str>) -> CliResult<(Config, PathBuf, Resolved)> {
+    let (cfg, path) = Config::load(config.unwrap_or(""))?;
+    let r = cfg.resolve(&path)?;
     Ok((cfg, path, r))
 }
 
-fn hydraulic(
-    r: &Resolved,
-    what: &str,
-) -> Result<Box<hydropitch::actuator::HydraulicParams>, String> {
+fn hydraulic(r: &Resolved, what: &str) -> CliResult<Box<hydropitch::actuator::HydraulicParams>> {
     match &r.actuator {
         ActuatorSetup::Hydraulic(p) => Ok(p.clone()),
-        ActuatorSetup::Ideal => Err(format!("`{what}` drives the hydraulic actuators: the config must not set actuator.model = \"ideal\"")),
+        ActuatorSetup::Ideal => Err(format!("`{what}` drives the hydraulic actuators: the config must not set actuator.model = \"ideal\"").into()),
     }
 }
 
@@ -227,7 +228,7 @@ fn deg(v: &[f64]) -> Vec<f64> {
     v.iter().map(|x| x.to_degrees()).collect()
 }
 
-fn actuator_plot(path: &Path, title: &str, rows: &[TrackRow]) -> Result<(), String> {
+fn actuator_plot(path: &Path, title: &str, rows: &[TrackRow]) -> CliResult<()> {
     let t: Vec<f64> = rows.iter().map(|r| r.t_s).collect();
     let cmd = deg(&rows.iter().map(|r| r.beta_cmd_rad).collect::<Vec<_>>());
     let col = |f: &dyn Fn(&TrackRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
@@ -287,10 +288,10 @@ fn actuator_plot(path: &Path, title: &str, rows: &[TrackRow]) -> Result<(), Stri
             ],
         },
     ];
-    plot::panels(path, title, "time (s)", &panels)
+    Ok(plot::panels(path, title, "time (s)", &panels)?)
 }
 
-fn cmd_run(a: &RunArgs) -> Result<(), String> {
+fn cmd_run(a: &RunArgs) -> CliResult<()> {
     let (cfg, path, r) = load(a.config.config.as_deref())?;
     let dir = a.out_dir.clone();
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
@@ -422,7 +423,7 @@ fn cmd_run(a: &RunArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn cmd_replay(a: &ReplayArgs) -> Result<(), String> {
+fn cmd_replay(a: &ReplayArgs) -> CliResult<()> {
     let out = &a.out;
     let (cfg_full, path, resolved) = load(a.config.config.as_deref())?;
     let feedback = match a.feedback {
@@ -512,7 +513,7 @@ fn cmd_replay(a: &ReplayArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn cmd_step(a: &StepArgs) -> Result<(), String> {
+fn cmd_step(a: &StepArgs) -> CliResult<()> {
     let (_, _, r) = load(a.config.config.as_deref())?;
     let p = hydraulic(&r, "step")?;
     let (to, from, dur, dt, m_a) = (a.to_deg, a.from_deg, a.duration_s, a.sample_s, a.m_a_nm);
@@ -548,7 +549,7 @@ fn cmd_step(a: &StepArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn cmd_track(a: &TrackArgs) -> Result<(), String> {
+fn cmd_track(a: &TrackArgs) -> CliResult<()> {
     let (_, _, r) = load(a.config.config.as_deref())?;
     let p = hydraulic(&r, "track")?;
     let (cmds, moments) = inputs::track_inputs(a.command.as_deref(), a.synthetic.as_deref())?;
@@ -583,7 +584,7 @@ fn cmd_track(a: &TrackArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn cmd_faults(a: &FaultsArgs) -> Result<(), String> {
+fn cmd_faults(a: &FaultsArgs) -> CliResult<()> {
     let (_, path, r) = load(a.config.config.as_deref())?;
     let p = hydraulic(&r, "faults")?;
     let cmds = harness::read_commands(&a.command)?;
@@ -608,7 +609,7 @@ fn cmd_faults(a: &FaultsArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn cmd_tune(a: &TuneArgs) -> Result<(), String> {
+fn cmd_tune(a: &TuneArgs) -> CliResult<()> {
     let (_, path, r) = load(a.config.config.as_deref())?;
     let p = hydraulic(&r, "tune")?;
     println!("config: {}", path.display());

@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::CliResult;
 use hydropitch::config::{AeroMomentConfig, Config};
 use hydropitch::harness::synth::SynthSpec;
 use hydropitch::harness::{self, CommandRow, Moments, TraceRow};
@@ -17,7 +18,7 @@ pub const DEFAULT_MA_RECORDS: [usize; 3] = [130, 131, 132];
 pub fn replay_inputs(
     input: Option<&Path>,
     synthetic: Option<&str>,
-) -> Result<(Vec<TraceRow>, Option<Moments>, String), String> {
+) -> CliResult<(Vec<TraceRow>, Option<Moments>, String)> {
     if let Some(s) = synthetic {
         let spec = SynthSpec::load(s)?;
         let g = spec.generate();
@@ -51,9 +52,9 @@ pub fn replay_inputs(
     Ok((trace, m, what))
 }
 
-fn check_trace(trace: &[TraceRow], what: &str) -> Result<(), String> {
+fn check_trace(trace: &[TraceRow], what: &str) -> CliResult<()> {
     if trace.is_empty() {
-        return Err(format!("{what}: no data rows"));
+        return Err(format!("{what}: no data rows").into());
     }
     for (i, w) in trace.windows(2).enumerate() {
         if w[1].time_s <= w[0].time_s {
@@ -62,7 +63,8 @@ fn check_trace(trace: &[TraceRow], what: &str) -> Result<(), String> {
                 i + 2,
                 w[0].time_s,
                 w[1].time_s
-            ));
+            )
+            .into());
         }
     }
     Ok(())
@@ -72,7 +74,7 @@ fn check_trace(trace: &[TraceRow], what: &str) -> Result<(), String> {
 pub fn track_inputs(
     command: Option<&Path>,
     synthetic: Option<&str>,
-) -> Result<(Vec<CommandRow>, Option<Moments>), String> {
+) -> CliResult<(Vec<CommandRow>, Option<Moments>)> {
     if let Some(s) = synthetic {
         let spec = SynthSpec::load(s)?;
         let g = spec.generate();
@@ -103,7 +105,7 @@ pub fn records_config(
     cfg: &Config,
     cfg_path: &str,
     derived: &Path,
-) -> Result<(String, [usize; 3], f64, Option<String>), String> {
+) -> CliResult<(String, [usize; 3], f64, Option<String>)> {
     if let AeroMomentConfig::Records { records, scale } = cfg.aero_moment {
         return Ok((cfg_path.to_string(), records, scale, None));
     }
@@ -135,13 +137,13 @@ pub fn plot_from_log(
     log: &Path,
     trace: &[TraceRow],
     faulty: usize,
-) -> Result<bool, String> {
+) -> CliResult<bool> {
     let f = OutFile::read(log)?;
     let what = log.display().to_string();
     if f.find(&format!("Xvs{}", faulty + 1)).is_none() {
         return Ok(false);
     }
-    let col = |n: &str| -> Result<Vec<f64>, String> { Ok(f.column(f.need(n, &what)?)) };
+    let col = |n: &str| -> CliResult<Vec<f64>> { Ok(f.column(f.need(n, &what)?)) };
     let t = col("Time")?;
     let gs = col("GenSpeed")?;
     let mut beta = Vec::new();

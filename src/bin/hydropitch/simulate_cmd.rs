@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
+use crate::CliResult;
 use hydropitch::config::{ActuatorSetup, Config};
 use hydropitch::harness::simulate::{self, SimResult, SimSpec};
 use hydropitch::plot::{self, Panel, Series};
@@ -55,13 +56,13 @@ pub struct SimulateArgs {
     pub out: PathBuf,
 }
 
-fn wind_from_args(a: &SimulateArgs) -> Result<(Wind, String), String> {
+fn wind_from_args(a: &SimulateArgs) -> CliResult<(Wind, String)> {
     let p = RotorParams::NREL5MW;
-    let in_range = |v: f64, what: &str| -> Result<(), String> {
+    let in_range = |v: f64, what: &str| -> CliResult<()> {
         if v < p.cut_in_mps {
-            Err(format!("{what} = {v} m/s is below the cut-in wind speed {} m/s: the NREL 5-MW turbine would not operate", p.cut_in_mps))
+            Err(format!("{what} = {v} m/s is below the cut-in wind speed {} m/s: the NREL 5-MW turbine would not operate", p.cut_in_mps).into())
         } else if v > p.cut_out_mps {
-            Err(format!("{what} = {v} m/s is above the cut-out wind speed {} m/s: the NREL 5-MW turbine would be parked", p.cut_out_mps))
+            Err(format!("{what} = {v} m/s is above the cut-out wind speed {} m/s: the NREL 5-MW turbine would be parked", p.cut_out_mps).into())
         } else {
             Ok(())
         }
@@ -136,7 +137,7 @@ fn summary(res: &SimResult, hydraulic: bool) {
     }
 }
 
-fn plot_sim(path: &Path, title: &str, res: &SimResult, faulty: usize) -> Result<(), String> {
+fn plot_sim(path: &Path, title: &str, res: &SimResult, faulty: usize) -> CliResult<()> {
     let rows = &res.rows;
     let rpm = hydropitch::log::RPM_PER_RADPS;
     let col = |f: &dyn Fn(&simulate::SimRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
@@ -221,13 +222,12 @@ fn plot_sim(path: &Path, title: &str, res: &SimResult, faulty: usize) -> Result<
             ],
         });
     }
-    plot::panels(path, title, "time (s)", &panels)
+    Ok(plot::panels(path, title, "time (s)", &panels)?)
 }
 
-pub fn run(a: &SimulateArgs) -> Result<(), String> {
-    let (cfg, cfg_path) =
-        Config::load(a.config.as_deref().unwrap_or("")).map_err(|e| e.to_string())?;
-    let resolved = cfg.resolve(&cfg_path).map_err(|e| e.to_string())?;
+pub fn run(a: &SimulateArgs) -> CliResult<()> {
+    let (cfg, cfg_path) = Config::load(a.config.as_deref().unwrap_or(""))?;
+    let resolved = cfg.resolve(&cfg_path)?;
     let (wind, wind_desc) = wind_from_args(a)?;
     std::fs::create_dir_all(&a.out)
         .map_err(|e| format!("{}: cannot create: {e}", a.out.display()))?;
