@@ -69,29 +69,28 @@ impl OutFile {
     /// Parse OpenFAST text output: the channel-name row is the first line whose first word is
     /// `Time` (OpenFAST puts it on line 7), the next line holds the units; every following
     /// non-blank line is a row of numbers, whitespace-separated. `what` names the source.
-    pub fn parse(text: &str, what: &str) -> Result<OutFile, String> {
+    pub fn parse(text: &str, what: &str) -> Result<OutFile, OutFileError> {
+        let w = || what.to_string();
         let lines: Vec<&str> = text.lines().collect();
         let i = lines
             .iter()
             .take(100)
             .position(|l| l.split_whitespace().next() == Some("Time"))
-            .ok_or_else(|| {
-                format!("{what}: not an OpenFAST text output: no channel-name row starting with `Time` in the first 100 lines")
-            })?;
+            .ok_or_else(|| OutFileError::NoChannelRow { what: w() })?;
         let names: Vec<String> = lines[i].split_whitespace().map(String::from).collect();
         let units: Vec<String> = lines
             .get(i + 1)
-            .ok_or_else(|| format!("{what}: no units row after the channel names"))?
+            .ok_or_else(|| OutFileError::NoUnitsRow { what: w() })?
             .split_whitespace()
             .map(|u| u.trim_start_matches('(').trim_end_matches(')').to_string())
             .collect();
         if units.len() != names.len() {
-            return Err(format!(
-                "{what}: line {}: {} units for {} channels",
-                i + 2,
-                units.len(),
-                names.len()
-            ));
+            return Err(OutFileError::UnitCount {
+                what: w(),
+                line: i + 2,
+                units: units.len(),
+                channels: names.len(),
+            });
         }
         let mut rows = Vec::new();
         for (k, l) in lines.iter().enumerate().skip(i + 2) {
@@ -105,22 +104,21 @@ impl OutFile {
                     v.parse::<f64>()
                         .ok()
                         .filter(|x| x.is_finite())
-                        .ok_or_else(|| {
-                            format!(
-                                "{what}: line {}: channel `{}` = \"{v}\" is not a finite number",
-                                k + 1,
-                                names.get(j).map(String::as_str).unwrap_or("?")
-                            )
+                        .ok_or_else(|| OutFileError::NotFinite {
+                            what: w(),
+                            line: k + 1,
+                            channel: names.get(j).map(String::as_str).unwrap_or("?").into(),
+                            value: v.into(),
                         })
                 })
                 .collect::<Result<_, _>>()?;
             if row.len() != names.len() {
-                return Err(format!(
-                    "{what}: line {}: {} values for {} channels (truncated file?)",
-                    k + 1,
-                    row.len(),
-                    names.len()
-                ));
+                return Err(OutFileError::RowLength {
+                    what: w(),
+                    line: k + 1,
+                    values: row.len(),
+                    channels: names.len(),
+                });
             }
             rows.push(row);
         }
@@ -128,10 +126,12 @@ impl OutFile {
     }
 
     /// Read a file.
-    pub fn read(path: &std::path::Path) -> Result<OutFile, String> {
+    pub fn read(path: &std::path::Path) -> Result<OutFile, OutFileError> {
         let what = path.display().to_string();
-        let text =
-            std::fs::read_to_string(path).map_err(|e| format!("{what}: cannot read: {e}"))?;
+        let text = std::fs::read_to_string(path).map_err(|error| OutFileError::Read {
+            what: what.clone(),
+            error,
+        })?;
         OutFile::parse(&text, &what)
     }
 
@@ -141,12 +141,11 @@ impl OutFile {
     }
 
     /// Index of a required channel; the error names it and the file's channels.
-    pub fn need(&self, name: &str, what: &str) -> Result<usize, String> {
-        self.find(name).ok_or_else(|| {
-            format!(
-                "{what}: required channel `{name}` is missing (channels: {})",
-                self.names.join(", ")
-            )
+    pub fn need(&self, name: &str, what: &str) -> Result<usize, OutFileError> {
+        self.find(name).ok_or_else(|| OutFileError::Missing {
+            what: what.into(),
+            channel: name.into(),
+            channels: self.names.clone(),
         })
     }
 
@@ -178,30 +177,147 @@ impl OutFile {
         tol_s: f64,
         required: &[&str],
         what: &str,
-    ) -> Result<(), String> {
+    ) -> Result<(), OutFileError> {
+        let fail = |why| {
+            Err(OutFileError::Incomplete {
+                what: what.into(),
+                why,
+            })
+        };
         for r in required {
             if self.find(r).is_none() {
-                return Err(format!("{what}: missing channel `{r}`"));
+                return fail(Incomplete::MissingChannel(r.to_string()));
             }
         }
         let t = self.time();
         let Some(&last) = t.last() else {
-            return Err(format!("{what}: no data rows"));
+            return fail(Incomplete::NoRows);
         };
         if let Some(i) = t.windows(2).position(|w| w[1] <= w[0]) {
-            return Err(format!(
-                "{what}: time does not increase at row {} ({} s after {} s)",
-                i + 2,
-                t[i + 1],
-                t[i]
-            ));
+            return fail(Incomplete::TimeNotIncreasing {
+                row: i + 2,
+                t_s: t[i + 1],
+                before_s: t[i],
+            });
         }
         if last < t_end_s - tol_s {
-            return Err(format!(
-                "{what}: ends at {last} s, before the end {t_end_s} s (truncated or the run stopped early)"
-            ));
+            return fail(Incomplete::EndsEarly {
+                last_s: last,
+                t_end_s,
+            });
         }
         Ok(())
+    }
+}
+
+/// Why a text `.out` was rejected. `what` names the source (a path or a name); the messages
+/// are the ones the harness and campaign print.
+#[derive(Debug)]
+pub enum OutFileError {
+    /// The file could not be read.
+    Read { what: String, error: std::io::Error },
+    /// No channel-name row starting with `Time` in the first 100 lines.
+    NoChannelRow { what: String },
+    /// Nothing after the channel-name row.
+    NoUnitsRow { what: String },
+    /// The units row has `units` entries for `channels` names (1-based `line`).
+    UnitCount {
+        what: String,
+        line: usize,
+        units: usize,
+        channels: usize,
+    },
+    /// A value is not a finite number.
+    NotFinite {
+        what: String,
+        line: usize,
+        channel: String,
+        value: String,
+    },
+    /// A row has `values` entries for `channels` names.
+    RowLength {
+        what: String,
+        line: usize,
+        values: usize,
+        channels: usize,
+    },
+    /// A required channel is missing; `channels` are the file's.
+    Missing {
+        what: String,
+        channel: String,
+        channels: Vec<String>,
+    },
+    /// [`OutFile::check_complete`]: the run is not complete.
+    Incomplete { what: String, why: Incomplete },
+}
+
+/// How a run's `.out` falls short of complete ([`OutFile::check_complete`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Incomplete {
+    MissingChannel(String),
+    NoRows,
+    /// Time does not increase at 1-based data row `row`: `t_s` after `before_s`.
+    TimeNotIncreasing {
+        row: usize,
+        t_s: f64,
+        before_s: f64,
+    },
+    /// The last row is at `last_s`, before the end `t_end_s`.
+    EndsEarly {
+        last_s: f64,
+        t_end_s: f64,
+    },
+}
+
+impl std::fmt::Display for OutFileError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            OutFileError::Read { what, error } => write!(f, "{what}: cannot read: {error}"),
+            OutFileError::NoChannelRow { what } => write!(
+                f,
+                "{what}: not an OpenFAST text output: no channel-name row starting with `Time` in the first 100 lines"
+            ),
+            OutFileError::NoUnitsRow { what } => {
+                write!(f, "{what}: no units row after the channel names")
+            }
+            OutFileError::UnitCount { what, line, units, channels } => {
+                write!(f, "{what}: line {line}: {units} units for {channels} channels")
+            }
+            OutFileError::NotFinite { what, line, channel, value } => write!(
+                f,
+                "{what}: line {line}: channel `{channel}` = \"{value}\" is not a finite number"
+            ),
+            OutFileError::RowLength { what, line, values, channels } => write!(
+                f,
+                "{what}: line {line}: {values} values for {channels} channels (truncated file?)"
+            ),
+            OutFileError::Missing { what, channel, channels } => write!(
+                f,
+                "{what}: required channel `{channel}` is missing (channels: {})",
+                channels.join(", ")
+            ),
+            OutFileError::Incomplete { what, why } => match why {
+                Incomplete::MissingChannel(c) => write!(f, "{what}: missing channel `{c}`"),
+                Incomplete::NoRows => write!(f, "{what}: no data rows"),
+                Incomplete::TimeNotIncreasing { row, t_s, before_s } => write!(
+                    f,
+                    "{what}: time does not increase at row {row} ({t_s} s after {before_s} s)"
+                ),
+                Incomplete::EndsEarly { last_s, t_end_s } => write!(
+                    f,
+                    "{what}: ends at {last_s} s, before the end {t_end_s} s (truncated or the run stopped early)"
+                ),
+            },
+        }
+    }
+}
+
+impl std::error::Error for OutFileError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            OutFileError::Read { error, .. } => Some(error),
+            _ => None,
+        }
     }
 }
 
@@ -256,21 +372,33 @@ mod tests {
         assert_eq!(o.col("BldPitch1").unwrap(), [10.0, 11.0, 12.0]);
         o.check_complete(1.0, 0.01, &["RotSpeed"], "x.out").unwrap();
         let cut = &OUT[..OUT.len() - 4];
-        let e = OutFile::parse(cut, "x.out").unwrap_err();
+        let e = OutFile::parse(cut, "x.out").unwrap_err().to_string();
         assert!(e.contains("line 11") && e.contains("truncated"), "{e}");
-        let e = o.check_complete(2.0, 0.01, &[], "x.out").unwrap_err();
+        let e = o
+            .check_complete(2.0, 0.01, &[], "x.out")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("ends at 1 s"), "{e}");
         let e = o
             .check_complete(1.0, 0.01, &["GenPwr"], "x.out")
-            .unwrap_err();
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("GenPwr"), "{e}");
-        let e = OutFile::parse(&OUT.replace("12.2", "NaN"), "x.out").unwrap_err();
+        let e = OutFile::parse(&OUT.replace("12.2", "NaN"), "x.out")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("RotSpeed"), "{e}");
         let back = OutFile::parse(&OUT.replace("0.5\t12.2", "0.0\t12.2"), "x.out").unwrap();
-        let e = back.check_complete(1.0, 0.01, &[], "x.out").unwrap_err();
+        let e = back
+            .check_complete(1.0, 0.01, &[], "x.out")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("does not increase at row 2"), "{e}");
         let empty = OutFile::parse("Time A\n(s) (-)\n", "e.out").unwrap();
-        let e = empty.check_complete(0.0, 0.01, &[], "e.out").unwrap_err();
+        let e = empty
+            .check_complete(0.0, 0.01, &[], "e.out")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("no data rows"), "{e}");
     }
 
@@ -285,15 +413,48 @@ mod tests {
     #[test]
     fn bad_rows_and_missing_channels_are_named() {
         let text = "\n\n\n\n\n\nTime\tGenSpeed\n(s)\t(rpm)\n0\t1\n0.1\tx\n";
-        let e = OutFile::parse(text, "a.out").unwrap_err();
+        let e = OutFile::parse(text, "a.out").unwrap_err().to_string();
         assert!(
             e.contains("a.out") && e.contains("line 10") && e.contains("GenSpeed"),
             "{e}"
         );
         let f = OutFile::parse("Time A\n(s) (-)\n0 1\n", "b.out").unwrap();
-        let e = f.need("BldPitch1", "b.out").unwrap_err();
+        let e = f.need("BldPitch1", "b.out").unwrap_err().to_string();
         assert!(e.contains("`BldPitch1`") && e.contains("b.out"), "{e}");
-        let e = OutFile::parse("no header\n1 2\n", "c.out").unwrap_err();
+        let e = OutFile::parse("no header\n1 2\n", "c.out")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("c.out") && e.contains("Time"), "{e}");
+    }
+
+    #[test]
+    fn messages_name_the_source_line_channel_and_value_exactly() {
+        let e = OutFile::parse("Time\tA\n(s)\t(-)\n0\tinf\n", "d.out").unwrap_err();
+        assert!(
+            matches!(e, OutFileError::NotFinite { line: 3, .. }),
+            "{e:?}"
+        );
+        assert_eq!(
+            e.to_string(),
+            "d.out: line 3: channel `A` = \"inf\" is not a finite number"
+        );
+        let e = OutFile::read(std::path::Path::new("/nonexistent/x.out")).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("/nonexistent/x.out: cannot read: "),
+            "{e}"
+        );
+        assert!(std::error::Error::source(&e).is_some());
+        let f = OutFile::parse("Time A\n(s) (-)\n0 1\n", "b.out").unwrap();
+        assert_eq!(
+            f.need("B", "b.out").unwrap_err().to_string(),
+            "b.out: required channel `B` is missing (channels: Time, A)"
+        );
+        assert_eq!(
+            f.check_complete(5.0, 0.1, &[], "b.out")
+                .unwrap_err()
+                .to_string(),
+            "b.out: ends at 0 s, before the end 5 s (truncated or the run stopped early)"
+        );
     }
 }

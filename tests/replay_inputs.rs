@@ -128,17 +128,23 @@ fn a_missing_channel_is_named() {
         .unwrap()
         .replace("BldPitch2", "BldPitchX");
     let f = OutFile::parse(&text, "x.out").unwrap();
-    let e = harness::trace_from_out(&f, "x.out").unwrap_err();
+    let e = harness::trace_from_out(&f, "x.out")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("`BldPitch2`") && e.contains("x.out"), "{e}");
     let text = std::fs::read_to_string(FIXTURE)
         .unwrap()
         .replace("GenSpeed", "GenSpd");
-    let e = harness::trace_from_out(&OutFile::parse(&text, "y.out").unwrap(), "y.out").unwrap_err();
+    let e = harness::trace_from_out(&OutFile::parse(&text, "y.out").unwrap(), "y.out")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("`GenSpeed` (or `RotSpeed`)"), "{e}");
     let text = std::fs::read_to_string(FIXTURE)
         .unwrap()
         .replacen("(rpm)", "(Hz)", 1);
-    let e = harness::trace_from_out(&OutFile::parse(&text, "z.out").unwrap(), "z.out").unwrap_err();
+    let e = harness::trace_from_out(&OutFile::parse(&text, "z.out").unwrap(), "z.out")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("GenSpeed") && e.contains("(Hz)"), "{e}");
     // From the command line: a clear message, exit 1, no backtrace.
     let d = tmp("miss");

@@ -78,7 +78,7 @@ pub fn run_case(engine: &dyn Engine, out: &Path, c: &Case) -> Result<CaseResult,
     let t0 = Instant::now();
     let outputs = engine.run(c, &dir).map_err(tag)?;
     let wall_s = t0.elapsed().as_secs_f64();
-    let o = OutFile::read(&outputs.out).map_err(tag)?;
+    let o = OutFile::read(&outputs.out).map_err(|e| tag(e.to_string()))?;
     let what = outputs.out.display().to_string();
     o.check_complete(
         c.duration_s,
@@ -86,18 +86,18 @@ pub fn run_case(engine: &dyn Engine, out: &Path, c: &Case) -> Result<CaseResult,
         &engine.required_channels(),
         &what,
     )
-    .map_err(tag)?;
+    .map_err(|e| tag(e.to_string()))?;
     let pitch = if outputs.pitch == outputs.out {
         o.clone()
     } else {
-        let p = OutFile::read(&outputs.pitch).map_err(tag)?;
+        let p = OutFile::read(&outputs.pitch).map_err(|e| tag(e.to_string()))?;
         p.check_complete(
             c.duration_s,
             engine.end_tolerance_s(),
             &[],
             &outputs.pitch.display().to_string(),
         )
-        .map_err(tag)?;
+        .map_err(|e| tag(e.to_string()))?;
         p
     };
     let mut metrics = case_metrics(&o, &pitch, c.t_fault_s);

@@ -2,16 +2,158 @@
 //! read every CSV file and fixture through [`Table`]), the controller-input traces and
 //! pitch-command series built on it, and the CSV writers of the replay and actuator runs.
 
-use std::io::{BufRead, BufReader, Read, Write};
+use std::fmt;
+use std::fs::File;
+use std::io::{BufRead, BufReader, BufWriter, Read, Write};
 use std::path::Path;
 
 use super::replay::Replay;
 use super::track::TrackRow;
 use crate::actuator::BladeSnapshot;
+use crate::outfile::OutFileError;
 
 /// The built-in controller input: NREL's above-rated 600-s trace (see `fixtures/README.md`).
 pub const BUILTIN_TRACE_GZ: &[u8] =
     include_bytes!("../../fixtures/nrel-baseline/above_rated_600s.in.csv.gz");
+
+/// Why a table, trace or command series was rejected, or an output file not written. `what`
+/// names the source (a path, or a name such as `built-in trace`); the messages are the ones
+/// the harness prints, naming the file, line, column and value.
+#[derive(Debug)]
+pub enum DataError {
+    /// The file could not be opened.
+    Read { what: String, error: std::io::Error },
+    /// The output file could not be created.
+    Create { what: String, error: std::io::Error },
+    /// Reading or writing failed midway.
+    Io { what: String, error: std::io::Error },
+    /// Writing failed midway (`.out` files: "cannot write").
+    Write { what: String, error: std::io::Error },
+    /// No header row.
+    Empty { what: String },
+    /// A value is not a number (1-based `line`).
+    NotNumber {
+        what: String,
+        line: usize,
+        column: String,
+        value: String,
+    },
+    /// A row has `values` entries for `columns` header names.
+    RowLength {
+        what: String,
+        line: usize,
+        values: usize,
+        columns: usize,
+    },
+    /// A value parses but is not finite.
+    NotFinite {
+        what: String,
+        line: usize,
+        column: String,
+        value: f64,
+    },
+    /// A required column is missing; `columns` are the table's.
+    NoColumn {
+        what: String,
+        name: String,
+        columns: Vec<String>,
+    },
+    /// Some but not all of `m_a1_nm`, `m_a2_nm`, `m_a3_nm`.
+    PartialMomentColumns { what: String, columns: Vec<String> },
+    /// An `.out` channel's unit is not one of `expected`.
+    Unit {
+        what: String,
+        channel: String,
+        unit: String,
+        expected: Vec<String>,
+    },
+    /// An `.out` has neither `GenSpeed` nor `RotSpeed`.
+    NoSpeedChannel { what: String, channels: Vec<String> },
+    /// Some but not all of `RootMzc1..3`.
+    PartialMomentChannels { what: String },
+    /// The `.out` itself was rejected.
+    OutFile(OutFileError),
+    /// A command series needs at least two rows.
+    TooFewRows { what: String },
+    /// A command series' time column `t` does not increase strictly.
+    TimeNotIncreasing { what: String, t_s: f64, then_s: f64 },
+}
+
+impl fmt::Display for DataError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use DataError::*;
+        match self {
+            Read { what, error } => write!(f, "{what}: cannot read: {error}"),
+            Create { what, error } => write!(f, "{what}: cannot create: {error}"),
+            Io { what, error } => write!(f, "{what}: {error}"),
+            Write { what, error } => write!(f, "{what}: cannot write: {error}"),
+            Empty { what } => write!(f, "{what}: empty file"),
+            NotNumber { what, line, column, value } => write!(
+                f,
+                "{what}: line {line}: column `{column}` = \"{value}\" is not a number"
+            ),
+            RowLength { what, line, values, columns } => {
+                write!(f, "{what}: line {line}: {values} values for {columns} columns")
+            }
+            NotFinite { what, line, column, value } => {
+                write!(f, "{what}: line {line}: column `{column}` = {value} is not finite")
+            }
+            NoColumn { what, name, columns } => write!(
+                f,
+                "{what}: no column `{name}` (columns: {})",
+                columns.join(", ")
+            ),
+            PartialMomentColumns { what, columns } => write!(
+                f,
+                "{what}: per-blade M_A needs all three columns m_a1_nm, m_a2_nm, m_a3_nm (columns: {})",
+                columns.join(", ")
+            ),
+            Unit { what, channel, unit, expected } => write!(
+                f,
+                "{what}: channel `{channel}` has unit ({unit}); expected one of {}",
+                expected
+                    .iter()
+                    .map(|u| format!("({u})"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            NoSpeedChannel { what, channels } => write!(
+                f,
+                "{what}: required channel `GenSpeed` (or `RotSpeed`) is missing (channels: {})",
+                channels.join(", ")
+            ),
+            PartialMomentChannels { what } => write!(
+                f,
+                "{what}: per-blade M_A needs all three channels RootMzc1, RootMzc2, RootMzc3"
+            ),
+            OutFile(e) => fmt::Display::fmt(e, f),
+            TooFewRows { what } => write!(f, "{what}: need at least two rows"),
+            TimeNotIncreasing { what, t_s, then_s } => write!(
+                f,
+                "{what}: column `t` must increase strictly (t = {t_s} then {then_s})"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for DataError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            DataError::Read { error, .. }
+            | DataError::Create { error, .. }
+            | DataError::Io { error, .. }
+            | DataError::Write { error, .. } => Some(error),
+            DataError::OutFile(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+impl From<OutFileError> for DataError {
+    fn from(e: OutFileError) -> Self {
+        DataError::OutFile(e)
+    }
+}
 
 /// A CSV table: header names and numeric rows, every value finite.
 #[derive(Clone, Debug, PartialEq)]
@@ -25,48 +167,48 @@ pub struct Table {
 
 impl Table {
     /// Parse CSV text (comma separated, one header row). `what` names the source in errors.
-    pub fn parse(reader: impl Read, what: &str) -> Result<Table, String> {
+    pub fn parse(reader: impl Read, what: &str) -> Result<Table, DataError> {
+        let w = || what.to_string();
+        let io = |error| DataError::Io { what: w(), error };
         let mut lines = BufReader::new(reader).lines();
         let header = lines
             .next()
-            .ok_or_else(|| format!("{what}: empty file"))?
-            .map_err(|e| format!("{what}: {e}"))?;
+            .ok_or_else(|| DataError::Empty { what: w() })?
+            .map_err(io)?;
         let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
         let mut rows = Vec::new();
         for (i, l) in lines.enumerate() {
-            let l = l.map_err(|e| format!("{what}: {e}"))?;
+            let l = l.map_err(io)?;
             if l.trim().is_empty() {
                 continue;
             }
-            let row: Result<Vec<f64>, String> = l
+            let row: Vec<f64> = l
                 .split(',')
                 .enumerate()
                 .map(|(j, v)| {
-                    v.trim().parse::<f64>().map_err(|_| {
-                        format!(
-                            "{what}: line {}: column `{}` = \"{}\" is not a number",
-                            i + 2,
-                            names.get(j).map(String::as_str).unwrap_or("?"),
-                            v.trim()
-                        )
+                    v.trim().parse::<f64>().map_err(|_| DataError::NotNumber {
+                        what: w(),
+                        line: i + 2,
+                        column: names.get(j).map(String::as_str).unwrap_or("?").into(),
+                        value: v.trim().into(),
                     })
                 })
-                .collect();
-            let row = row?;
+                .collect::<Result<_, _>>()?;
             if row.len() != names.len() {
-                return Err(format!(
-                    "{what}: line {}: {} values for {} columns",
-                    i + 2,
-                    row.len(),
-                    names.len()
-                ));
+                return Err(DataError::RowLength {
+                    what: w(),
+                    line: i + 2,
+                    values: row.len(),
+                    columns: names.len(),
+                });
             }
-            if let Some((j, v)) = row.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-                return Err(format!(
-                    "{what}: line {}: column `{}` = {v} is not finite",
-                    i + 2,
-                    names[j]
-                ));
+            if let Some((j, &value)) = row.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(DataError::NotFinite {
+                    what: w(),
+                    line: i + 2,
+                    column: names[j].clone(),
+                    value,
+                });
             }
             rows.push(row);
         }
@@ -78,10 +220,13 @@ impl Table {
     }
 
     /// Read a CSV file; `.gz` files are decompressed.
-    pub fn read(path: impl AsRef<Path>) -> Result<Table, String> {
+    pub fn read(path: impl AsRef<Path>) -> Result<Table, DataError> {
         let path = path.as_ref();
         let what = path.display().to_string();
-        let f = std::fs::File::open(path).map_err(|e| format!("{what}: cannot read: {e}"))?;
+        let f = File::open(path).map_err(|error| DataError::Read {
+            what: what.clone(),
+            error,
+        })?;
         if path.extension().is_some_and(|e| e == "gz") {
             Table::parse(flate2::read::GzDecoder::new(f), &what)
         } else {
@@ -90,18 +235,19 @@ impl Table {
     }
 
     /// Index of the column called `name`.
-    pub fn col(&self, name: &str) -> Result<usize, String> {
-        self.names.iter().position(|n| n == name).ok_or_else(|| {
-            format!(
-                "{}: no column `{name}` (columns: {})",
-                self.source,
-                self.names.join(", ")
-            )
-        })
+    pub fn col(&self, name: &str) -> Result<usize, DataError> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| DataError::NoColumn {
+                what: self.source.clone(),
+                name: name.into(),
+                columns: self.names.clone(),
+            })
     }
 
     /// The values of column `name`.
-    pub fn column(&self, name: &str) -> Result<Vec<f64>, String> {
+    pub fn column(&self, name: &str) -> Result<Vec<f64>, DataError> {
         let c = self.col(name)?;
         Ok(self.rows.iter().map(|r| r[c]).collect())
     }
@@ -118,7 +264,7 @@ pub struct TraceRow {
 
 /// Read a controller-input trace: columns `time_s`, `genspeed_radps`, `pitch1_rad`,
 /// `pitch2_rad`, `pitch3_rad`, and optionally `wind_mps`.
-pub fn trace_from_table(t: &Table) -> Result<Vec<TraceRow>, String> {
+pub fn trace_from_table(t: &Table) -> Result<Vec<TraceRow>, DataError> {
     let c = [
         t.col("time_s")?,
         t.col("genspeed_radps")?,
@@ -143,18 +289,17 @@ pub type Moments = Vec<[f64; 3]>;
 
 /// Optional per-blade M_A columns `m_a1_nm`, `m_a2_nm`, `m_a3_nm` (N·m, positive toward
 /// feather): all three or none.
-pub fn moments_from_table(t: &Table) -> Result<Option<Moments>, String> {
+pub fn moments_from_table(t: &Table) -> Result<Option<Moments>, DataError> {
     let c: Vec<Option<usize>> = (1..=3).map(|b| t.col(&format!("m_a{b}_nm")).ok()).collect();
     match (c[0], c[1], c[2]) {
         (None, None, None) => Ok(None),
         (Some(a), Some(b), Some(d)) => {
             Ok(Some(t.rows.iter().map(|r| [r[a], r[b], r[d]]).collect()))
         }
-        _ => Err(format!(
-            "{}: per-blade M_A needs all three columns m_a1_nm, m_a2_nm, m_a3_nm (columns: {})",
-            t.source,
-            t.names.join(", ")
-        )),
+        _ => Err(DataError::PartialMomentColumns {
+            what: t.source.clone(),
+            columns: t.names.clone(),
+        }),
     }
 }
 
@@ -169,24 +314,18 @@ pub fn moments_from_table(t: &Table) -> Result<Option<Moments>, String> {
 pub fn trace_from_out(
     f: &crate::outfile::OutFile,
     what: &str,
-) -> Result<(Vec<TraceRow>, Option<Moments>), String> {
-    let unit_factor = |j: usize, allowed: &[(&str, f64)]| -> Result<f64, String> {
+) -> Result<(Vec<TraceRow>, Option<Moments>), DataError> {
+    let unit_factor = |j: usize, allowed: &[(&str, f64)]| -> Result<f64, DataError> {
         let u = f.units[j].to_ascii_lowercase();
         allowed
             .iter()
             .find(|(n, _)| *n == u)
             .map(|x| x.1)
-            .ok_or_else(|| {
-                format!(
-                    "{what}: channel `{}` has unit ({}); expected one of {}",
-                    f.names[j],
-                    f.units[j],
-                    allowed
-                        .iter()
-                        .map(|x| format!("({})", x.0))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
+            .ok_or_else(|| DataError::Unit {
+                what: what.into(),
+                channel: f.names[j].clone(),
+                unit: f.units[j].clone(),
+                expected: allowed.iter().map(|x| x.0.to_string()).collect(),
             })
     };
     let rpm = std::f64::consts::PI / 30.0;
@@ -195,10 +334,10 @@ pub fn trace_from_out(
         (Some(j), _) => (j, unit_factor(j, &[("rpm", rpm), ("rad/s", 1.0)])?),
         (None, Some(j)) => (j, 97.0 * unit_factor(j, &[("rpm", rpm), ("rad/s", 1.0)])?),
         (None, None) => {
-            return Err(format!(
-                "{what}: required channel `GenSpeed` (or `RotSpeed`) is missing (channels: {})",
-                f.names.join(", ")
-            ))
+            return Err(DataError::NoSpeedChannel {
+                what: what.into(),
+                channels: f.names.clone(),
+            })
         }
     };
     let mut p = [0usize; 3];
@@ -237,11 +376,7 @@ pub fn trace_from_out(
                     .collect(),
             )
         }
-        _ => {
-            return Err(format!(
-                "{what}: per-blade M_A needs all three channels RootMzc1, RootMzc2, RootMzc3"
-            ))
-        }
+        _ => return Err(DataError::PartialMomentChannels { what: what.into() }),
     };
     Ok((trace, moments))
 }
@@ -265,7 +400,7 @@ pub struct CommandRow {
 }
 
 /// Read a command series (CSV, header row, columns `t`, `beta_cmd`, `M_A`; `.gz` allowed).
-pub fn read_commands(path: &Path) -> Result<Vec<CommandRow>, String> {
+pub fn read_commands(path: &Path) -> Result<Vec<CommandRow>, DataError> {
     let what = path.display().to_string();
     let t = Table::read(path)?;
     let (ct, cb, cm) = (t.col("t")?, t.col("beta_cmd")?, t.col("M_A")?);
@@ -279,25 +414,45 @@ pub fn read_commands(path: &Path) -> Result<Vec<CommandRow>, String> {
         })
         .collect();
     if rows.len() < 2 {
-        return Err(format!("{what}: need at least two rows"));
+        return Err(DataError::TooFewRows { what });
     }
     for w in rows.windows(2) {
         if w[1].t_s <= w[0].t_s {
-            return Err(format!(
-                "{what}: column `t` must increase strictly (t = {} then {})",
-                w[0].t_s, w[1].t_s
-            ));
+            return Err(DataError::TimeNotIncreasing {
+                what,
+                t_s: w[0].t_s,
+                then_s: w[1].t_s,
+            });
         }
     }
     Ok(rows)
 }
 
+/// A buffered new file at `path`, and the error a later write into it becomes (both name
+/// the file).
+fn create(
+    path: &Path,
+) -> Result<
+    (
+        BufWriter<File>,
+        impl Fn(std::io::Error) -> DataError + Copy + '_,
+    ),
+    DataError,
+> {
+    let what = move || path.display().to_string();
+    let f = File::create(path).map_err(|error| DataError::Create {
+        what: what(),
+        error,
+    })?;
+    Ok((BufWriter::new(f), move |error| DataError::Io {
+        what: what(),
+        error,
+    }))
+}
+
 /// Write replay results as CSV: `time_s,status,aviFAIL,pitch1_rad,pitch2_rad,pitch3_rad,gen_torque_Nm`.
-pub fn write_replay_csv(path: &Path, r: &Replay) -> Result<(), String> {
-    let f = std::fs::File::create(path)
-        .map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
-    let mut w = std::io::BufWriter::new(f);
-    let io = |e: std::io::Error| format!("{}: {e}", path.display());
+pub fn write_replay_csv(path: &Path, r: &Replay) -> Result<(), DataError> {
+    let (mut w, io) = create(path)?;
     writeln!(
         w,
         "time_s,status,aviFAIL,pitch1_rad,pitch2_rad,pitch3_rad,gen_torque_Nm"
@@ -323,11 +478,8 @@ pub fn write_replay_csv(path: &Path, r: &Replay) -> Result<(), String> {
 /// Write actuator results as CSV, SI units. Columns: `t`, then per blade `beta{b}`,
 /// `x_vs{b}`, `u{b}`, `p_A{b}`, `p_B{b}` (the documented contract), then `beta_cmd`, `M_A`,
 /// `fault{b}` and `e_iebp{b}` (additions, documented in `docs/harness.md`).
-pub fn write_track_csv(path: &Path, rows: &[TrackRow]) -> Result<(), String> {
-    let f = std::fs::File::create(path)
-        .map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
-    let mut w = std::io::BufWriter::new(f);
-    let io = |e: std::io::Error| format!("{}: {e}", path.display());
+pub fn write_track_csv(path: &Path, rows: &[TrackRow]) -> Result<(), DataError> {
+    let (mut w, io) = create(path)?;
     let mut h = vec!["t".to_string()];
     for n in ["beta", "x_vs", "u", "p_A", "p_B"] {
         for b in 1..=3 {

@@ -26,7 +26,8 @@ pub mod track;
 
 pub use io::{
     builtin_trace, moments_from_table, read_commands, trace_from_out, trace_from_table,
-    write_replay_csv, write_track_csv, CommandRow, Moments, Table, TraceRow, BUILTIN_TRACE_GZ,
+    write_replay_csv, write_track_csv, CommandRow, DataError, Moments, Table, TraceRow,
+    BUILTIN_TRACE_GZ,
 };
 pub use presets::{preset_campaign, CaseResult};
 pub use replay::{replay, replay_with_moments, Feedback, MomentInput, Replay, ReplayRow};
