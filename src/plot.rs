@@ -70,16 +70,34 @@ fn range(it: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// A plot could not be drawn or written: the file and the drawing library's message.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlotError {
+    pub path: std::path::PathBuf,
+    pub message: String,
+}
+
+impl std::fmt::Display for PlotError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "plot '{}': {}", self.path.display(), self.message)
+    }
+}
+
+impl std::error::Error for PlotError {}
+
 /// Draw `panels` stacked vertically into an SVG file.
 pub fn panels(
     path: &std::path::Path,
     title: &str,
     x_label: &str,
     panels: &[Panel],
-) -> Result<(), String> {
+) -> Result<(), PlotError> {
     let h = 260 * panels.len() as u32 + 40;
     let root = SVGBackend::new(path, (900, h)).into_drawing_area();
-    let err = |e: &dyn std::fmt::Display| format!("plot '{}': {e}", path.display());
+    let err = |e: &dyn std::fmt::Display| PlotError {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let root = root
         .titled(title, ("sans-serif", 20))

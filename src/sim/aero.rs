@@ -39,13 +39,87 @@ pub struct RotorTable {
     cq: Vec<f64>,
 }
 
-fn numbers(line: &str, what: &str, lineno: usize) -> Result<Vec<f64>, String> {
+/// Why a rotor table was rejected; `what` names the source, `line` is 1-based.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TableError {
+    NotNumber {
+        what: String,
+        line: usize,
+        text: String,
+    },
+    NumbersBeforeBlock {
+        what: String,
+        line: usize,
+    },
+    NoPitchVector {
+        what: String,
+    },
+    NoTsrVector {
+        what: String,
+    },
+    /// The `grid` ("pitch" or "TSR") vector is shorter than 2 or not increasing.
+    Grid {
+        what: String,
+        grid: &'static str,
+    },
+    /// The `matrix` ("power", "thrust", "torque") has `rows` rows for `tsr` TSR values.
+    MatrixRows {
+        what: String,
+        matrix: &'static str,
+        rows: usize,
+        tsr: usize,
+    },
+    /// Row `row` (1-based) of `matrix` has `values` entries for `pitch` pitch angles.
+    MatrixRow {
+        what: String,
+        matrix: &'static str,
+        row: usize,
+        values: usize,
+        pitch: usize,
+    },
+}
+
+impl std::fmt::Display for TableError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        use TableError::*;
+        match self {
+            NotNumber { what, line, text } => {
+                write!(f, "{what}: line {line}: \"{text}\" is not a finite number")
+            }
+            NumbersBeforeBlock { what, line } => {
+                write!(f, "{what}: line {line}: numbers before any block header")
+            }
+            NoPitchVector { what } => write!(f, "{what}: no pitch angle vector"),
+            NoTsrVector { what } => write!(f, "{what}: no TSR vector"),
+            Grid { what, grid } => write!(
+                f,
+                "{what}: the {grid} vector must have at least two strictly increasing entries"
+            ),
+            MatrixRows { what, matrix, rows, tsr } => write!(
+                f,
+                "{what}: {matrix} coefficient matrix has {rows} rows for {tsr} TSR values"
+            ),
+            MatrixRow { what, matrix, row, values, pitch } => write!(
+                f,
+                "{what}: {matrix} coefficient matrix row {row} has {values} values for {pitch} pitch angles"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for TableError {}
+
+fn numbers(line: &str, what: &str, lineno: usize) -> Result<Vec<f64>, TableError> {
     line.split_whitespace()
         .map(|s| {
             s.parse::<f64>()
                 .ok()
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| format!("{what}: line {lineno}: \"{s}\" is not a finite number"))
+                .ok_or_else(|| TableError::NotNumber {
+                    what: what.into(),
+                    line: lineno,
+                    text: s.into(),
+                })
         })
         .collect()
 }
@@ -59,7 +133,8 @@ impl RotorTable {
     /// Parse ROSCO's text format: `#` comment lines name the blocks (pitch vector, TSR
     /// vector, wind speed, then the power, thrust and torque matrices, rows = TSR, columns =
     /// pitch). `what` names the source in errors.
-    pub fn parse(text: &str, what: &str) -> Result<RotorTable, String> {
+    pub fn parse(text: &str, what: &str) -> Result<RotorTable, TableError> {
+        let w = || what.to_string();
         #[derive(PartialEq)]
         enum Block {
             None,
@@ -103,42 +178,43 @@ impl RotorTable {
                 Block::Wind => {}
                 Block::Matrix(k) => mats[k].push(v),
                 Block::None => {
-                    return Err(format!(
-                        "{what}: line {}: numbers before any block header",
-                        i + 1
-                    ))
+                    return Err(TableError::NumbersBeforeBlock {
+                        what: w(),
+                        line: i + 1,
+                    })
                 }
             }
         }
-        let pitch_deg = pitch_deg.ok_or_else(|| format!("{what}: no pitch angle vector"))?;
-        let tsr = tsr.ok_or_else(|| format!("{what}: no TSR vector"))?;
+        let pitch_deg = pitch_deg.ok_or_else(|| TableError::NoPitchVector { what: w() })?;
+        let tsr = tsr.ok_or_else(|| TableError::NoTsrVector { what: w() })?;
         for (name, g) in [("pitch", &pitch_deg), ("TSR", &tsr)] {
             if g.len() < 2 || g.windows(2).any(|w| w[1] <= w[0]) {
-                return Err(format!(
-                    "{what}: the {name} vector must have at least two strictly increasing entries"
-                ));
+                return Err(TableError::Grid {
+                    what: w(),
+                    grid: name,
+                });
             }
         }
         let names = ["power", "thrust", "torque"];
         let mut flat: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
         for k in 0..3 {
             if mats[k].len() != tsr.len() {
-                return Err(format!(
-                    "{what}: {} coefficient matrix has {} rows for {} TSR values",
-                    names[k],
-                    mats[k].len(),
-                    tsr.len()
-                ));
+                return Err(TableError::MatrixRows {
+                    what: w(),
+                    matrix: names[k],
+                    rows: mats[k].len(),
+                    tsr: tsr.len(),
+                });
             }
             for (r, row) in mats[k].iter().enumerate() {
                 if row.len() != pitch_deg.len() {
-                    return Err(format!(
-                        "{what}: {} coefficient matrix row {} has {} values for {} pitch angles",
-                        names[k],
-                        r + 1,
-                        row.len(),
-                        pitch_deg.len()
-                    ));
+                    return Err(TableError::MatrixRow {
+                        what: w(),
+                        matrix: names[k],
+                        row: r + 1,
+                        values: row.len(),
+                        pitch: pitch_deg.len(),
+                    });
                 }
                 flat[k].extend_from_slice(row);
             }
@@ -289,7 +365,9 @@ mod tests {
 
     #[test]
     fn malformed_tables_are_rejected_with_the_line() {
-        let e = RotorTable::parse("# Pitch angle vector\n0 1 x\n", "t.txt").unwrap_err();
+        let e = RotorTable::parse("# Pitch angle vector\n0 1 x\n", "t.txt")
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains("t.txt") && e.contains("line 2") && e.contains("\"x\""),
             "{e}"
@@ -298,7 +376,8 @@ mod tests {
             "# Pitch angle vector\n0 1\n# TSR vector\n2 3\n# Power coefficient\n1 2\n",
             "t.txt",
         )
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("power coefficient matrix has 1 rows"), "{e}");
     }
 }

@@ -321,18 +321,19 @@ impl Wind {
 
     /// Check a wind series: at least two samples, time strictly increasing, finite
     /// non-negative speeds. `what` names the source.
-    pub fn series(samples: Vec<(f64, f64)>, what: &str) -> Result<Wind, String> {
+    pub fn series(samples: Vec<(f64, f64)>, what: &str) -> Result<Wind, WindSeriesError> {
+        let what = what.to_string();
         if samples.len() < 2 {
-            return Err(format!("{what}: need at least two rows"));
+            return Err(WindSeriesError::TooFewRows { what });
         }
         for (i, w) in samples.windows(2).enumerate() {
             if w[1].0 <= w[0].0 {
-                return Err(format!(
-                    "{what}: row {}: time_s must increase strictly ({} then {})",
-                    i + 2,
-                    w[0].0,
-                    w[1].0
-                ));
+                return Err(WindSeriesError::TimeNotIncreasing {
+                    what,
+                    row: i + 2,
+                    t_s: w[0].0,
+                    then_s: w[1].0,
+                });
             }
         }
         if let Some((i, s)) = samples
@@ -340,15 +341,62 @@ impl Wind {
             .enumerate()
             .find(|(_, s)| !(s.1 >= 0.0 && s.1 < 100.0))
         {
-            return Err(format!(
-                "{what}: row {}: wind_mps = {} is not a wind speed in 0..100 m/s",
-                i + 1,
-                s.1
-            ));
+            return Err(WindSeriesError::Speed {
+                what,
+                row: i + 1,
+                wind_mps: s.1,
+            });
         }
         Ok(Wind::Series(samples))
     }
 }
+
+/// Why a wind series was rejected; `what` names the source, `row` is 1-based.
+#[derive(Clone, Debug, PartialEq)]
+pub enum WindSeriesError {
+    TooFewRows {
+        what: String,
+    },
+    TimeNotIncreasing {
+        what: String,
+        row: usize,
+        t_s: f64,
+        then_s: f64,
+    },
+    /// `wind_mps` is not in 0..100 m/s.
+    Speed {
+        what: String,
+        row: usize,
+        wind_mps: f64,
+    },
+}
+
+impl std::fmt::Display for WindSeriesError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            WindSeriesError::TooFewRows { what } => write!(f, "{what}: need at least two rows"),
+            WindSeriesError::TimeNotIncreasing {
+                what,
+                row,
+                t_s,
+                then_s,
+            } => write!(
+                f,
+                "{what}: row {row}: time_s must increase strictly ({t_s} then {then_s})"
+            ),
+            WindSeriesError::Speed {
+                what,
+                row,
+                wind_mps,
+            } => write!(
+                f,
+                "{what}: row {row}: wind_mps = {wind_mps} is not a wind speed in 0..100 m/s"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for WindSeriesError {}
 
 #[cfg(test)]
 mod tests {
@@ -534,9 +582,13 @@ mod tests {
         assert_eq!(f.at(-1.0).0, 8.0);
         assert_eq!(f.at(2.5).0, 9.0);
         assert_eq!(f.at(11.0).0, 12.0);
-        let e = Wind::series(vec![(0.0, 8.0), (0.0, 12.0)], "w.csv").unwrap_err();
+        let e = Wind::series(vec![(0.0, 8.0), (0.0, 12.0)], "w.csv")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("w.csv") && e.contains("row 2"), "{e}");
-        let e = Wind::series(vec![(0.0, 8.0), (1.0, -1.0)], "w.csv").unwrap_err();
+        let e = Wind::series(vec![(0.0, 8.0), (1.0, -1.0)], "w.csv")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("wind_mps = -1"), "{e}");
     }
 }
