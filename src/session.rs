@@ -90,9 +90,63 @@ impl std::fmt::Display for CallError {
     }
 }
 
+impl std::error::Error for CallError {}
+
 impl From<InputError> for CallError {
     fn from(e: InputError) -> Self {
         CallError::Input(e)
+    }
+}
+
+/// Why a status-0 call did not start the turbine.
+#[derive(Debug)]
+pub enum StartError {
+    /// A record of the first call is out of range.
+    Input(InputError),
+    /// `detector.swap_record` lies beyond the host's array.
+    DetectorRecord { record: usize, swap_len: usize },
+    /// The log file could not be created.
+    LogCreate {
+        path: PathBuf,
+        error: std::io::Error,
+    },
+    /// The first demand is not finite ([`CallError::NonFinite`]).
+    Demand(CallError),
+    /// The first log row could not be written (the message names the file).
+    LogWrite(String),
+}
+
+impl std::fmt::Display for StartError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StartError::Input(e) => write!(f, "{e}"),
+            StartError::DetectorRecord { record, swap_len } => write!(
+                f,
+                "detector.swap_record = {record}: the host's avrSWAP array holds only {swap_len} records"
+            ),
+            StartError::LogCreate { path, error } => write!(
+                f,
+                "log file '{}': cannot create: {error} (set \"log\": {{\"enabled\": false}} or \"log.path\")",
+                path.display()
+            ),
+            StartError::Demand(e) => write!(f, "{e}"),
+            StartError::LogWrite(m) => write!(f, "{m}"),
+        }
+    }
+}
+
+impl std::error::Error for StartError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            StartError::LogCreate { error, .. } => Some(error),
+            _ => None,
+        }
+    }
+}
+
+impl From<InputError> for StartError {
+    fn from(e: InputError) -> Self {
+        StartError::Input(e)
     }
 }
 
@@ -133,19 +187,19 @@ impl Session {
         outname: &[u8],
         config_file: &Path,
         swap: &mut Swap,
-    ) -> Result<(Session, CallOk), String> {
-        let inp = swap.read_inputs(0).map_err(|e| e.to_string())?;
-        let m_a = read_aero_moment(&resolved.aero_moment, swap).map_err(|e| e.to_string())?;
+    ) -> Result<(Session, CallOk), StartError> {
+        let inp = swap.read_inputs(0)?;
+        let m_a = read_aero_moment(&resolved.aero_moment, swap)?;
         if let (true, ActuatorSetup::Hydraulic(_), Some(r)) = (
             resolved.detector.enabled,
             &resolved.actuator,
             resolved.detector.swap_record,
         ) {
             if r > swap.len() {
-                return Err(format!(
-                    "detector.swap_record = {r}: the host's avrSWAP array holds only {} records",
-                    swap.len()
-                ));
+                return Err(StartError::DetectorRecord {
+                    record: r,
+                    swap_len: swap.len(),
+                });
             }
         }
         let (s, ok) = Self::start_with(resolved, outname, config_file, &inp, m_a)?;
@@ -162,7 +216,7 @@ impl Session {
         config_file: &Path,
         inp: &CallInputs,
         m_a: [f64; 3],
-    ) -> Result<(Session, CallOk), String> {
+    ) -> Result<(Session, CallOk), StartError> {
         let mut controller = BaselineController::new(resolved.variant, resolved.rate_limit_from);
         let plant = match &resolved.actuator {
             ActuatorSetup::Ideal => Plant::Ideal,
@@ -201,7 +255,10 @@ impl Session {
             ];
             let hydraulic = matches!(resolved.actuator, ActuatorSetup::Hydraulic(_));
             let detector = hydraulic && resolved.detector.enabled;
-            Some(Log::create_with_detector(&path, hydraulic, detector, &header).map_err(|e| format!("log file '{}': cannot create: {e} (set \"log\": {{\"enabled\": false}} or \"log.path\")", path.display()))?)
+            Some(
+                Log::create_with_detector(&path, hydraulic, detector, &header)
+                    .map_err(|error| StartError::LogCreate { path, error })?,
+            )
         } else {
             None
         };
@@ -229,8 +286,8 @@ impl Session {
             monitor,
         };
         let out = s.outputs(&d);
-        check_demands(&out, inp.time_s).map_err(|e| e.to_string())?;
-        s.log_row(inp, &d, m_a)?;
+        check_demands(&out, inp.time_s).map_err(StartError::Demand)?;
+        s.log_row(inp, &d, m_a).map_err(StartError::LogWrite)?;
         Ok((
             s,
             CallOk {

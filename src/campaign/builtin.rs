@@ -100,7 +100,8 @@ impl Engine for Builtin {
                 config_file: &cfg_path,
             },
             &mut |_| {},
-        )?;
+        )
+        .map_err(|e| e.to_string())?;
         let n = res.rows.len();
         let rows: Vec<simulate::SimRow> = res
             .rows
@@ -122,7 +123,8 @@ impl Engine for Builtin {
                 &format!("fault: {}; wind: {desc}; every {} controller call(s)", case.fault, self.every),
             ],
             "Closed loop around the hydropitch DLL session; per-blade actuator channels: Fault<b> bitmask 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> e_IEBP so far.",
-        )?;
+        )
+        .map_err(|e| e.to_string())?;
         Ok(CaseOutputs {
             out: out.clone(),
             pitch: out,

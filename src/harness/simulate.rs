@@ -18,7 +18,9 @@ use crate::actuator::BladeSnapshot;
 use crate::config::{AeroMoment, Resolved};
 use crate::ffi::host::SWAP_LEN;
 use crate::log::DetectorRow;
-use crate::session::{detector_rows, Plant, Session};
+use crate::session::{detector_rows, CallError, Plant, Session, StartError};
+
+use super::io::DataError;
 use crate::sim::rotor::{electrical_power_w, operating_point};
 use crate::sim::{Turbine, Wind};
 use crate::swap::{rec, Swap};
@@ -93,18 +95,61 @@ fn fill(buf: &mut [f32], status: i32, t: f64, gen_speed: f64, pitch: [f64; 3], w
     buf[rec::WIND_SPEED - 1] = wind as f32;
 }
 
+/// Why a closed-loop simulation stopped.
+#[derive(Debug)]
+pub enum SimError {
+    /// The duration is not finite and positive.
+    Duration { duration_s: f64 },
+    /// The DLL's status-0 call failed.
+    Start(StartError),
+    /// A later DLL call failed at `time_s`.
+    Call { time_s: f64, error: CallError },
+    /// The rotor speed or torque became non-finite at `time_s`.
+    NonFinite { time_s: f64 },
+    /// The DLL's log could not be written out at the end.
+    LogFlush(std::io::Error),
+}
+
+impl std::fmt::Display for SimError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SimError::Duration { duration_s } => {
+                write!(f, "duration = {duration_s} s: must be finite and > 0")
+            }
+            SimError::Start(e) => write!(f, "{e}"),
+            SimError::Call { time_s, error } => {
+                write!(f, "DLL call at t = {time_s} s failed: {error}")
+            }
+            SimError::NonFinite { time_s } => {
+                write!(f, "t = {time_s} s: the simulation became non-finite")
+            }
+            SimError::LogFlush(e) => write!(f, "DLL log: cannot flush: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for SimError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            SimError::Start(e) => Some(e),
+            SimError::Call { error, .. } => Some(error),
+            SimError::LogFlush(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
 /// Run the closed loop for `spec.duration_s` from the steady operating point of the initial
 /// rotor-effective wind. `progress` is told the simulated time after each call.
 pub fn simulate(
     resolved: Resolved,
     spec: &SimSpec,
     progress: &mut dyn FnMut(f64),
-) -> Result<SimResult, String> {
+) -> Result<SimResult, SimError> {
     if !(spec.duration_s.is_finite() && spec.duration_s > 0.0) {
-        return Err(format!(
-            "duration = {} s: must be finite and > 0",
-            spec.duration_s
-        ));
+        return Err(SimError::Duration {
+            duration_s: spec.duration_s,
+        });
     }
     let m_a_records = match resolved.aero_moment {
         AeroMoment::Records(r, scale) => Some((r, scale)),
@@ -142,7 +187,8 @@ pub fn simulate(
     write_m_a(&mut buf);
     let (mut session, ok) = {
         let mut sw = Swap::new(&mut buf);
-        Session::start(resolved, spec.outname.as_bytes(), spec.config_file, &mut sw)?
+        Session::start(resolved, spec.outname.as_bytes(), spec.config_file, &mut sw)
+            .map_err(SimError::Start)?
     };
     let steps = (spec.duration_s / SIM_DT_S).round() as usize;
     let mut rows = Vec::with_capacity(steps + 1);
@@ -191,17 +237,17 @@ pub fn simulate(
             let mut sw = Swap::new(&mut buf);
             session.step(&mut sw)
         };
-        let ok = res.map_err(|e| format!("DLL call at t = {} s failed: {e}", tb.time_s))?;
+        let ok = res.map_err(|error| SimError::Call {
+            time_s: tb.time_s,
+            error,
+        })?;
         if let Some(w) = ok.warning {
             warnings.push((tb.time_s, w));
         }
         pitch = ok.outputs.pitch_rad;
         torque = ok.outputs.gen_torque_nm;
         if !(tb.rotor_speed_radps.is_finite() && torque.is_finite()) {
-            return Err(format!(
-                "t = {} s: the simulation became non-finite",
-                tb.time_s
-            ));
+            return Err(SimError::NonFinite { time_s: tb.time_s });
         }
         rows.push(record(&tb, &session, pitch, torque));
         progress(tb.time_s);
@@ -211,9 +257,7 @@ pub fn simulate(
         Plant::Hydraulic(h) => Some(h.e_iebp_rad2s()),
     };
     let log_path = session.log_path().map(|p| p.to_path_buf());
-    session
-        .finish()
-        .map_err(|e| format!("DLL log: cannot flush: {e}"))?;
+    session.finish().map_err(SimError::LogFlush)?;
     Ok(SimResult {
         rows,
         e_iebp_rad2s: e,
@@ -286,11 +330,17 @@ pub fn write_out(
     rows: &[SimRow],
     provenance: [&str; 2],
     description: &str,
-) -> Result<(), String> {
+) -> Result<(), DataError> {
     use std::io::Write;
-    let io = |e: std::io::Error| format!("{}: cannot write: {e}", path.display());
-    let f = std::fs::File::create(path)
-        .map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
+    let what = || path.display().to_string();
+    let io = |error| DataError::Write {
+        what: what(),
+        error,
+    };
+    let f = std::fs::File::create(path).map_err(|error| DataError::Create {
+        what: what(),
+        error,
+    })?;
     let mut w = std::io::BufWriter::with_capacity(1 << 16, f);
     let hydraulic = rows.first().is_some_and(|r| r.blades.is_some());
     let mut names: Vec<String> = SIM_CHANNELS.iter().map(|c| c.0.to_string()).collect();

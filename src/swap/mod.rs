@@ -137,6 +137,8 @@ impl fmt::Display for InputError {
     }
 }
 
+impl std::error::Error for InputError {}
+
 /// One call's measurements, in SI.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct CallInputs {
