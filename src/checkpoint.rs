@@ -63,34 +63,122 @@ struct Header {
     library: String,
 }
 
+/// Why a checkpoint was not written or not read. The messages name the checkpoint file (or
+/// the log file that could not be written out); the DLL passes them to the host in `avcMSG`.
+#[derive(Debug)]
+pub struct CheckpointError {
+    /// The checkpoint file.
+    pub path: PathBuf,
+    pub kind: CheckpointErrorKind,
+}
+
+/// What went wrong with a checkpoint ([`CheckpointError`]).
+#[derive(Debug)]
+pub enum CheckpointErrorKind {
+    /// Writing: the file exists and is not a regular file.
+    ExistsNotRegular,
+    /// Writing: the file exists and is not a checkpoint (the parameter file?).
+    ExistsNotCheckpoint,
+    /// Writing: the turbine's log could not be written out first.
+    LogFlush { log: PathBuf, error: std::io::Error },
+    /// Writing: the state could not be encoded.
+    Encode(serde_json::Error),
+    /// Writing: creating, writing or renaming the file failed.
+    Write(std::io::Error),
+    /// Reading: the file could not be read.
+    Read(std::io::Error),
+    /// Reading: not a regular file.
+    NotRegular,
+    /// Reading: larger than [`MAX_BYTES`].
+    TooLarge { bytes: u64 },
+    /// Reading: the JSON ends early (the file was not completely written).
+    Truncated {
+        bytes: usize,
+        error: serde_json::Error,
+    },
+    /// Reading: JSON, but not a checkpoint of this format.
+    Unreadable(serde_json::Error),
+    /// Reading: another format name.
+    Format(String),
+    /// Reading: another version of this format.
+    Version { version: u32, library: String },
+}
+
+impl std::fmt::Display for CheckpointError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        use CheckpointErrorKind::*;
+        if let LogFlush { log, error } = &self.kind {
+            return write!(
+                f,
+                "checkpoint: log file '{}' cannot be written out: {error}",
+                log.display()
+            );
+        }
+        write!(f, "checkpoint file '{}': ", self.path.display())?;
+        match &self.kind {
+            ExistsNotRegular => write!(f, "exists and is not a regular file; not replaced"),
+            ExistsNotCheckpoint => write!(
+                f,
+                "exists and is not a hydropitch checkpoint (the parameter file?); not replaced"
+            ),
+            LogFlush { .. } => unreachable!("written above"),
+            Encode(e) => write!(f, "cannot encode the state: {e}"),
+            Write(e) => write!(f, "cannot write: {e}"),
+            Read(e) => write!(f, "cannot read: {e}"),
+            NotRegular => write!(f, "not a regular file"),
+            TooLarge { bytes } => write!(f, "{bytes} bytes, more than a checkpoint can be"),
+            Truncated { bytes, error } => write!(
+                f,
+                "truncated ({bytes} bytes; {error}): the checkpoint was not completely written"
+            ),
+            Unreadable(e) => write!(f, "not a readable hydropitch checkpoint: {e}"),
+            Format(format) => write!(f, "not a hydropitch checkpoint (format '{format}')"),
+            Version { version, library } => write!(
+                f,
+                "checkpoint format version {version} (written by hydropitch {library}); this library (hydropitch {}) reads version {VERSION}: restart with the library that wrote it",
+                crate::VERSION
+            ),
+        }
+    }
+}
+
+impl std::error::Error for CheckpointError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        use CheckpointErrorKind::*;
+        match &self.kind {
+            LogFlush { error, .. } | Write(error) | Read(error) => Some(error),
+            Encode(e) | Unreadable(e) | Truncated { error: e, .. } => Some(e),
+            _ => None,
+        }
+    }
+}
+
 /// Write `session`'s state to `path`. The log is written out first, so that its position is
 /// exact.
-pub fn write(session: &mut Session, turbine: &[u8], path: &Path) -> Result<(), String> {
+pub fn write(session: &mut Session, turbine: &[u8], path: &Path) -> Result<(), CheckpointError> {
+    let err = |kind| CheckpointError {
+        path: path.to_path_buf(),
+        kind,
+    };
     // Renaming over a device or a folder (accINFILE = /dev/null, a working folder) would
     // replace it: only a regular file, or a new one, is written.
     // Nor is any other file replaced: a host that sends status -8 with the parameter file's
     // name must not destroy the user's configuration.
     if let Ok(m) = std::fs::symlink_metadata(path) {
         if !m.is_file() {
-            return Err(format!(
-                "checkpoint file '{}': exists and is not a regular file; not replaced",
-                path.display()
-            ));
+            return Err(err(CheckpointErrorKind::ExistsNotRegular));
         }
         if !is_checkpoint(path) {
-            return Err(format!(
-                "checkpoint file '{}': exists and is not a hydropitch checkpoint (the parameter file?); not replaced",
-                path.display()
-            ));
+            return Err(err(CheckpointErrorKind::ExistsNotCheckpoint));
         }
     }
     let log = match session.log_mut() {
         Some(l) => {
-            l.finish().map_err(|e| {
-                format!(
-                    "checkpoint: log file '{}' cannot be written out: {e}",
-                    l.path().display()
-                )
+            l.finish().map_err(|error| {
+                err(CheckpointErrorKind::LogFlush {
+                    log: l.path().to_path_buf(),
+                    error,
+                })
             })?;
             Some(LogPosition {
                 path: l.path().to_path_buf(),
@@ -109,12 +197,7 @@ pub fn write(session: &mut Session, turbine: &[u8], path: &Path) -> Result<(), S
         log,
         session: &*session,
     };
-    let bytes = serde_json::to_vec(&file).map_err(|e| {
-        format!(
-            "checkpoint file '{}': cannot encode the state: {e}",
-            path.display()
-        )
-    })?;
+    let bytes = serde_json::to_vec(&file).map_err(|e| err(CheckpointErrorKind::Encode(e)))?;
     let tmp = {
         let mut name = path.file_name().unwrap_or_default().to_os_string();
         name.push(".hydropitch-tmp");
@@ -129,7 +212,7 @@ pub fn write(session: &mut Session, turbine: &[u8], path: &Path) -> Result<(), S
     })();
     res.map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
-        format!("checkpoint file '{}': cannot write: {e}", path.display())
+        err(CheckpointErrorKind::Write(e))
     })
 }
 
@@ -144,46 +227,44 @@ fn is_checkpoint(path: &Path) -> bool {
 }
 
 /// Read a checkpoint: the session (without its log) and where its log stood.
-pub fn read(path: &Path) -> Result<(Session, Option<LogPosition>), String> {
-    let err = |m: String| format!("checkpoint file '{}': {m}", path.display());
-    let meta = std::fs::metadata(path).map_err(|e| err(format!("cannot read: {e}")))?;
+pub fn read(path: &Path) -> Result<(Session, Option<LogPosition>), CheckpointError> {
+    use CheckpointErrorKind as K;
+    let err = |kind| CheckpointError {
+        path: path.to_path_buf(),
+        kind,
+    };
+    let meta = std::fs::metadata(path).map_err(|e| err(K::Read(e)))?;
     if !meta.is_file() {
-        return Err(err("not a regular file".into()));
+        return Err(err(K::NotRegular));
     }
     if meta.len() > MAX_BYTES {
-        return Err(err(format!(
-            "{} bytes, more than a checkpoint can be",
-            meta.len()
-        )));
+        return Err(err(K::TooLarge { bytes: meta.len() }));
     }
     let mut bytes = Vec::with_capacity(meta.len() as usize);
     std::fs::File::open(path)
         .and_then(|f| f.take(MAX_BYTES + 1).read_to_end(&mut bytes))
-        .map_err(|e| err(format!("cannot read: {e}")))?;
+        .map_err(|e| err(K::Read(e)))?;
     match serde_json::from_slice::<File<Session>>(&bytes) {
         Ok(f) if f.format == FORMAT && f.version == VERSION => Ok((f.session, f.log)),
-        Ok(f) => Err(mismatch(&err, &f.format, f.version, &f.library)),
+        Ok(f) => Err(err(mismatch(f.format, f.version, f.library))),
         Err(e) => match serde_json::from_slice::<Header>(&bytes) {
             Ok(h) if h.format != FORMAT || h.version != VERSION => {
-                Err(mismatch(&err, &h.format, h.version, &h.library))
+                Err(err(mismatch(h.format, h.version, h.library)))
             }
-            _ if e.is_eof() => Err(err(format!(
-                "truncated ({} bytes; {e}): the checkpoint was not completely written",
-                bytes.len()
-            ))),
-            _ => Err(err(format!("not a readable hydropitch checkpoint: {e}"))),
+            _ if e.is_eof() => Err(err(K::Truncated {
+                bytes: bytes.len(),
+                error: e,
+            })),
+            _ => Err(err(K::Unreadable(e))),
         },
     }
 }
 
-fn mismatch(err: &dyn Fn(String) -> String, format: &str, version: u32, library: &str) -> String {
+fn mismatch(format: String, version: u32, library: String) -> CheckpointErrorKind {
     if format != FORMAT {
-        err(format!("not a hydropitch checkpoint (format '{format}')"))
+        CheckpointErrorKind::Format(format)
     } else {
-        err(format!(
-            "checkpoint format version {version} (written by hydropitch {library}); this library (hydropitch {}) reads version {VERSION}: restart with the library that wrote it",
-            crate::VERSION
-        ))
+        CheckpointErrorKind::Version { version, library }
     }
 }
 

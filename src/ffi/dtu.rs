@@ -283,8 +283,12 @@ pub unsafe extern "C" fn init_regulation(array1: *const f64, array2: *mut f64) {
     let r = super::guard::catch(b"dtu", || init(k));
     let code = match r {
         Ok(Ok(())) => 0.0,
-        Ok(Err(m)) | Err(m) => {
+        Ok(Err(m)) => {
             eprintln!("{m}");
+            -1.0
+        }
+        Err(panicked) => {
+            eprintln!("{panicked}");
             -1.0
         }
     };
@@ -320,7 +324,7 @@ pub unsafe extern "C" fn update_regulation(array1: *const f64, array2: *mut f64)
                     .unwrap_or_else(|e| e.into_inner())
                     .remove(&k);
             }
-            ([f64::NAN; 4], -1.0, Some(m))
+            ([f64::NAN; 4], -1.0, Some(m.to_string()))
         }
     };
     let finite = out.iter().all(|v| v.is_finite());

@@ -7,21 +7,46 @@
 
 use std::panic::{self, AssertUnwindSafe};
 
-/// Run `f`; on panic, stop the instance `name` and return the message for `avcMSG`.
-pub fn catch<T>(name: &[u8], f: impl FnOnce() -> T) -> Result<T, String> {
+/// A panic caught at the boundary: the turbine it stopped and the panic's message. Its text
+/// is what the host gets in `avcMSG`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Panicked {
+    /// The turbine's name (`avcOUTNAME`, lossily decoded).
+    pub turbine: String,
+    /// The panic payload's text, or `unknown panic`.
+    pub message: String,
+}
+
+impl std::fmt::Display for Panicked {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "hydropitch: internal error in turbine '{}': {}. This turbine's controller is stopped; a status-0 call restarts it. Please report this.",
+            self.turbine, self.message
+        )
+    }
+}
+
+impl std::error::Error for Panicked {}
+
+/// Run `f`; on panic, stop the instance `name` and return what happened (for `avcMSG`).
+pub fn catch<T>(name: &[u8], f: impl FnOnce() -> T) -> Result<T, Panicked> {
     match panic::catch_unwind(AssertUnwindSafe(f)) {
         Ok(v) => Ok(v),
         Err(payload) => {
-            let what = payload
+            let message = payload
                 .downcast_ref::<&str>()
                 .map(|s| s.to_string())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".to_string());
-            let shown = String::from_utf8_lossy(name);
-            let text = format!("hydropitch: internal error in turbine '{shown}': {what}. This turbine's controller is stopped; a status-0 call restarts it. Please report this.");
+            let p = Panicked {
+                turbine: String::from_utf8_lossy(name).into_owned(),
+                message,
+            };
+            let text = p.to_string();
             // Poisoning must not panic in turn.
             let _ = panic::catch_unwind(AssertUnwindSafe(|| super::registry::poison(name, &text)));
-            Err(text)
+            Err(p)
         }
     }
 }

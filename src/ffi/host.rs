@@ -45,18 +45,35 @@ pub struct Host {
     pub msg: Vec<c_char>,
 }
 
+/// A host that cannot pass its strings to `DISCON` (C strings end at the first NUL).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HostError {
+    NulInConfigPath,
+    NulInTurbineName,
+}
+
+impl std::fmt::Display for HostError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            HostError::NulInConfigPath => "config path contains a NUL byte",
+            HostError::NulInTurbineName => "turbine name contains a NUL byte",
+        })
+    }
+}
+
+impl std::error::Error for HostError {}
+
 impl Host {
     /// A host that fills records 28, 49–51, 61 and 129 as OpenFAST does.
-    pub fn new(config: &str, outname: &str) -> Result<Host, String> {
+    pub fn new(config: &str, outname: &str) -> Result<Host, HostError> {
         Host::with_records(config, outname, Records::OpenFast)
     }
 
     /// A host that fills the records of `records` before the first call.
-    pub fn with_records(config: &str, outname: &str, records: Records) -> Result<Host, String> {
-        let infile =
-            CString::new(config).map_err(|_| "config path contains a NUL byte".to_string())?;
+    pub fn with_records(config: &str, outname: &str, records: Records) -> Result<Host, HostError> {
+        let infile = CString::new(config).map_err(|_| HostError::NulInConfigPath)?;
         let outname = CString::new(outname)
-            .map_err(|_| "turbine name contains a NUL byte".to_string())?
+            .map_err(|_| HostError::NulInTurbineName)?
             .into_bytes_with_nul();
         let mut h = Host {
             swap: vec![0.0; SWAP_LEN],

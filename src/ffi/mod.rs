@@ -114,7 +114,7 @@ pub unsafe extern "C" fn DISCON(
     });
     let (code, text) = match fail {
         Ok(reply) => (reply.code, reply.message),
-        Err(panic_text) => (-1, Some(panic_text)),
+        Err(panicked) => (-1, Some(panicked.to_string())),
     };
     match text {
         Some(t) => {

@@ -1,7 +1,7 @@
 //! Controller replays through the exported `DISCON` itself, with one avrSWAP array kept
 //! across calls as OpenFAST keeps it (through the in-process [`Host`]).
 
-use crate::ffi::host::Host;
+use crate::ffi::host::{Host, HostError};
 
 use super::io::TraceRow;
 
@@ -40,6 +40,54 @@ pub struct MomentInput<'a> {
     pub scale: f64,
 }
 
+/// Why a replay stopped.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ReplayError {
+    /// The per-blade M_A series and the trace differ in length.
+    MomentRows { moments: usize, trace: usize },
+    /// The in-process host could not be set up.
+    Host(HostError),
+    /// `DISCON` returned aviFAIL < 0 at call `call` = (index, time in s), or at the final
+    /// call (`None`), with its message.
+    Failed {
+        call: Option<(usize, f64)>,
+        avi_fail: i32,
+        message: String,
+    },
+}
+
+impl std::fmt::Display for ReplayError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReplayError::MomentRows { moments, trace } => {
+                write!(f, "{moments} M_A rows for {trace} trace rows")
+            }
+            ReplayError::Host(e) => std::fmt::Display::fmt(e, f),
+            ReplayError::Failed {
+                call: Some((i, t_s)),
+                avi_fail,
+                message,
+            } => write!(
+                f,
+                "call {i} at t = {t_s} s: aviFAIL = {avi_fail}: {message}"
+            ),
+            ReplayError::Failed {
+                call: None,
+                avi_fail,
+                message,
+            } => write!(f, "final call: aviFAIL = {avi_fail}: {message}"),
+        }
+    }
+}
+
+impl std::error::Error for ReplayError {}
+
+impl From<HostError> for ReplayError {
+    fn from(e: HostError) -> Self {
+        ReplayError::Host(e)
+    }
+}
+
 /// Replay `trace` through the exported `DISCON`, with one avrSWAP array kept for the whole
 /// run (records filled as OpenFAST fills them), status 0 on the first call, 1 after, and a
 /// final −1 call. `config` is the parameter file ("" for built-in defaults); `outname` the
@@ -51,7 +99,7 @@ pub fn replay(
     outname: &str,
     dt_s: f64,
     feedback: Feedback,
-) -> Result<Replay, String> {
+) -> Result<Replay, ReplayError> {
     replay_with_moments(trace, None, config, outname, dt_s, feedback)
 }
 
@@ -63,14 +111,13 @@ pub fn replay_with_moments(
     outname: &str,
     dt_s: f64,
     feedback: Feedback,
-) -> Result<Replay, String> {
+) -> Result<Replay, ReplayError> {
     if let Some(m) = &moments {
         if m.m_a_nm.len() != trace.len() {
-            return Err(format!(
-                "{} M_A rows for {} trace rows",
-                m.m_a_nm.len(),
-                trace.len()
-            ));
+            return Err(ReplayError::MomentRows {
+                moments: m.m_a_nm.len(),
+                trace: trace.len(),
+            });
         }
     }
     let mut h = Host::new(config, outname)?;
@@ -114,10 +161,11 @@ pub fn replay_with_moments(
         if fail < 0 {
             h.set(1, -1.0);
             h.call();
-            return Err(format!(
-                "call {i} at t = {} s: aviFAIL = {fail}: {text}",
-                r.time_s
-            ));
+            return Err(ReplayError::Failed {
+                call: Some((i, r.time_s)),
+                avi_fail: fail,
+                message: text,
+            });
         }
         out.rows.push(ReplayRow {
             time_s: r.time_s,
@@ -130,7 +178,11 @@ pub fn replay_with_moments(
     h.set(1, -1.0);
     let (fail, text) = h.call();
     if fail < 0 {
-        return Err(format!("final call: aviFAIL = {fail}: {text}"));
+        return Err(ReplayError::Failed {
+            call: None,
+            avi_fail: fail,
+            message: text,
+        });
     }
     Ok(out)
 }
