@@ -2,6 +2,7 @@
 //! named fault preset run on one blade against the fault-free case.
 
 use crate::actuator::HydraulicParams;
+use crate::error::ConfigError;
 use crate::faults::FaultSet;
 
 use super::io::CommandRow;
@@ -24,7 +25,7 @@ pub fn preset_campaign(
     cmds: &[CommandRow],
     blade: i64,
     t_on_s: f64,
-) -> Result<Vec<CaseResult>, String> {
+) -> Result<Vec<CaseResult>, ConfigError> {
     let limits = crate::config::fault_limits(params);
     let mut cases: Vec<(String, FaultSet)> = vec![("fault-free".to_string(), FaultSet::default())];
     for (name, _, _) in crate::faults::PRESETS {
@@ -38,7 +39,7 @@ pub fn preset_campaign(
             spool_m: None,
             k_u_m_per_v: None,
         };
-        let set = FaultSet::from_entries(&[e], &limits).map_err(|e| e.to_string())?;
+        let set = FaultSet::from_entries(&[e], &limits)?;
         cases.push((name.to_string(), set));
     }
     let results: Vec<CaseResult> = std::thread::scope(|s| {

@@ -107,16 +107,70 @@ pub struct SynthSeries {
     pub m_a_nm: [Vec<f64>; 3],
 }
 
-fn check(cond: bool, key: &str, value: f64, why: &str) -> Result<(), String> {
+/// Why a synthetic-input spec was rejected; the messages name the file or inline JSON, the
+/// key and the value.
+#[derive(Debug)]
+pub enum SynthError {
+    /// The spec file could not be read.
+    Read { file: String, error: std::io::Error },
+    /// The text is not JSON.
+    Json {
+        what: String,
+        error: serde_json::Error,
+    },
+    /// A key is unknown or its value has the wrong type.
+    Key {
+        what: String,
+        key: String,
+        error: serde_json::Error,
+    },
+    /// A value is out of its range.
+    Value {
+        key: String,
+        value: f64,
+        why: String,
+    },
+}
+
+impl std::fmt::Display for SynthError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SynthError::Read { file, error } => {
+                write!(f, "synthetic input '{file}': cannot read: {error}")
+            }
+            SynthError::Json { what, error } => write!(f, "{what}: malformed JSON: {error}"),
+            SynthError::Key { what, key, error } => write!(f, "{what}: key `{key}`: {error}"),
+            SynthError::Value { key, value, why } => {
+                write!(f, "synthetic input: `{key}` = {value}: {why}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for SynthError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            SynthError::Read { error, .. } => Some(error),
+            SynthError::Json { error, .. } | SynthError::Key { error, .. } => Some(error),
+            SynthError::Value { .. } => None,
+        }
+    }
+}
+
+fn check(cond: bool, key: &str, value: f64, why: &str) -> Result<(), SynthError> {
     if cond {
         Ok(())
     } else {
-        Err(format!("synthetic input: `{key}` = {value}: {why}"))
+        Err(SynthError::Value {
+            key: key.into(),
+            value,
+            why: why.into(),
+        })
     }
 }
 
 impl Signal {
-    fn validate(&self, key: &str) -> Result<(), String> {
+    fn validate(&self, key: &str) -> Result<(), SynthError> {
         let fin =
             |v: f64, k: &str| check(v.is_finite(), &format!("{key}.{k}"), v, "must be finite");
         fin(self.mean, "mean")?;
@@ -227,26 +281,34 @@ pub fn band_limited_noise(n: usize, dt: f64, nz: &Noise) -> Vec<f64> {
 impl SynthSpec {
     /// Parse and validate. `text` is the JSON itself when it starts with `{`, else a file
     /// name to read.
-    pub fn load(text_or_file: &str) -> Result<SynthSpec, String> {
+    pub fn load(text_or_file: &str) -> Result<SynthSpec, SynthError> {
         let (text, what) = if text_or_file.trim_start().starts_with('{') {
             (
                 text_or_file.to_string(),
                 "synthetic input (inline JSON)".to_string(),
             )
         } else {
-            let t = std::fs::read_to_string(text_or_file)
-                .map_err(|e| format!("synthetic input '{text_or_file}': cannot read: {e}"))?;
+            let t = std::fs::read_to_string(text_or_file).map_err(|error| SynthError::Read {
+                file: text_or_file.into(),
+                error,
+            })?;
             (t, format!("synthetic input '{text_or_file}'"))
         };
         let v: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| format!("{what}: malformed JSON: {e}"))?;
-        let spec: SynthSpec = serde_path_to_error::deserialize(v)
-            .map_err(|e| format!("{what}: key `{}`: {}", e.path(), e.inner()))?;
+            serde_json::from_str(&text).map_err(|error| SynthError::Json {
+                what: what.clone(),
+                error,
+            })?;
+        let spec: SynthSpec = serde_path_to_error::deserialize(v).map_err(|e| SynthError::Key {
+            what: what.clone(),
+            key: e.path().to_string(),
+            error: e.into_inner(),
+        })?;
         spec.validate()?;
         Ok(spec)
     }
 
-    fn validate(&self) -> Result<(), String> {
+    fn validate(&self) -> Result<(), SynthError> {
         check(
             self.duration_s.is_finite() && self.duration_s > 0.0,
             "duration_s",
@@ -410,16 +472,23 @@ mod tests {
             s.gen_speed_radps[0],
             crate::controller::constants::PC_REF_SPD_RADPS
         );
-        let e = SynthSpec::load(r#"{"duration_s": -1}"#).unwrap_err();
+        let e = SynthSpec::load(r#"{"duration_s": -1}"#)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("`duration_s` = -1"), "{e}");
-        let e = SynthSpec::load(r#"{"duration_s": 1, "gen_speed": {}}"#).unwrap_err();
+        let e = SynthSpec::load(r#"{"duration_s": 1, "gen_speed": {}}"#)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("gen_speed"), "{e}");
         let e = SynthSpec::load(
             r#"{"duration_s": 1, "pitch_rad": {"sines": [{"amplitude": 1, "period_s": 0}]}}"#,
         )
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("pitch_rad.sines[0].period_s"), "{e}");
-        let e = SynthSpec::load("/nonexistent/s.json").unwrap_err();
+        let e = SynthSpec::load("/nonexistent/s.json")
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains("/nonexistent/s.json") && e.contains("cannot read"),
             "{e}"
