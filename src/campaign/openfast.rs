@@ -284,7 +284,7 @@ impl OpenFast {
                 b.display()
             ));
         }
-        check_bts(&b, case.duration_s)?;
+        check_bts(&b, case.duration_s).map_err(|e| e.to_string())?;
         Ok(b)
     }
 

@@ -75,38 +75,137 @@ pub struct BtsHeader {
 
 const FIXED_HEADER: usize = 70;
 
+/// A `.bts` file that cannot be used; `what` is its path.
+#[derive(Debug)]
+pub struct BtsError {
+    pub what: String,
+    pub problem: BtsProblem,
+}
+
+/// What is wrong with a `.bts` ([`BtsError`]).
+#[derive(Debug)]
+pub enum BtsProblem {
+    Open(std::io::Error),
+    Read(std::io::Error),
+    Io(std::io::Error),
+    /// Fewer bytes than the fixed header.
+    ShortHeader {
+        bytes: usize,
+    },
+    /// Not 7 (non-periodic) or 8 (periodic).
+    FileId(i16),
+    NegativeCount {
+        name: &'static str,
+        value: i32,
+    },
+    NonFinite,
+    NegativeDescriptionLength(i32),
+    TruncatedHeader,
+    /// The size is not what the header implies.
+    Incomplete {
+        bytes: u64,
+        header: Box<BtsHeader>,
+    },
+    /// No grid, fewer than two steps, or a non-positive time step or hub speed.
+    Degenerate(Box<BtsHeader>),
+    /// A non-periodic box that serves less than the case's duration.
+    TooShort {
+        header: Box<BtsHeader>,
+        duration_s: f64,
+    },
+}
+
+impl std::fmt::Display for BtsError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let what = &self.what;
+        match &self.problem {
+            BtsProblem::Open(e) => write!(f, "'{what}': cannot open: {e}"),
+            BtsProblem::Read(e) => write!(f, "'{what}': cannot read: {e}"),
+            BtsProblem::Io(e) => write!(f, "'{what}': {e}"),
+            BtsProblem::ShortHeader { bytes } => {
+                write!(f, "'{what}': {bytes} bytes, shorter than a TurbSim header")
+            }
+            BtsProblem::FileId(id) => write!(
+                f,
+                "'{what}': file ID {id} is not a TurbSim full-field file (7 or 8)"
+            ),
+            BtsProblem::NegativeCount { name, value } => {
+                write!(f, "'{what}': negative {name} {value} in the header")
+            }
+            BtsProblem::NonFinite => write!(f, "'{what}': non-finite number in the header"),
+            BtsProblem::NegativeDescriptionLength(len) => {
+                write!(f, "'{what}': negative description length {len}")
+            }
+            BtsProblem::TruncatedHeader => write!(f, "'{what}': truncated in its header"),
+            BtsProblem::Incomplete { bytes, header: h } => write!(
+                f,
+                "'{what}' is incomplete: {bytes} bytes, its header ({} x {} grid, {} tower points, {} steps) implies {}",
+                h.nz,
+                h.ny,
+                h.n_tower,
+                h.nt,
+                h.file_bytes()
+            ),
+            BtsProblem::Degenerate(h) => write!(
+                f,
+                "'{what}': empty or degenerate box (grid {} x {}, {} steps, dt {} s, hub speed {} m/s)",
+                h.nz, h.ny, h.nt, h.dt_s, h.u_hub_mps
+            ),
+            BtsProblem::TooShort { header: h, duration_s } => write!(
+                f,
+                "'{what}' spans {:.3} s, which serves {:.3} s of simulation (InflowWind starts half a grid width, {:.3} s, ahead); the case needs {duration_s} s",
+                h.span_s(),
+                h.serves_s(),
+                h.span_s() - h.serves_s()
+            ),
+        }
+    }
+}
+
+impl std::error::Error for BtsError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match &self.problem {
+            BtsProblem::Open(e) | BtsProblem::Read(e) | BtsProblem::Io(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
 impl BtsHeader {
-    fn parse(b: &[u8], what: &str) -> Result<BtsHeader, String> {
+    fn parse(b: &[u8], what: &str) -> Result<BtsHeader, BtsError> {
+        let err = |problem| BtsError {
+            what: what.to_string(),
+            problem,
+        };
         if b.len() < FIXED_HEADER {
-            return Err(format!(
-                "'{what}': {} bytes, shorter than a TurbSim header",
-                b.len()
-            ));
+            return Err(err(BtsProblem::ShortHeader { bytes: b.len() }));
         }
         let i16_at = |o: usize| i16::from_le_bytes([b[o], b[o + 1]]);
         let i32_at = |o: usize| i32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]);
         let f32_at = |o: usize| f32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]);
         let id = i16_at(0);
         if id != 7 && id != 8 {
-            return Err(format!(
-                "'{what}': file ID {id} is not a TurbSim full-field file (7 or 8)"
-            ));
+            return Err(err(BtsProblem::FileId(id)));
         }
-        let count = |o: usize, name: &str| -> Result<u32, String> {
-            u32::try_from(i32_at(o))
-                .map_err(|_| format!("'{what}': negative {name} {} in the header", i32_at(o)))
+        let count = |o: usize, name: &'static str| -> Result<u32, BtsError> {
+            u32::try_from(i32_at(o)).map_err(|_| {
+                err(BtsProblem::NegativeCount {
+                    name,
+                    value: i32_at(o),
+                })
+            })
         };
         let f: Vec<f32> = (0..12).map(|k| f32_at(18 + 4 * k)).collect();
         if f.iter().any(|x| !x.is_finite()) {
-            return Err(format!("'{what}': non-finite number in the header"));
+            return Err(err(BtsProblem::NonFinite));
         }
         let len = i32_at(66);
-        let len = usize::try_from(len)
-            .map_err(|_| format!("'{what}': negative description length {len}"))?;
+        let len =
+            usize::try_from(len).map_err(|_| err(BtsProblem::NegativeDescriptionLength(len)))?;
         let description = b
             .get(FIXED_HEADER..FIXED_HEADER + len)
             .map(|d| String::from_utf8_lossy(d).into_owned())
-            .ok_or_else(|| format!("'{what}': truncated in its header"))?;
+            .ok_or_else(|| err(BtsProblem::TruncatedHeader))?;
         Ok(BtsHeader {
             id,
             nz: count(2, "NumGrid_Z")?,
@@ -125,15 +224,19 @@ impl BtsHeader {
     }
 
     /// Read the header of `path` (only its first bytes).
-    pub fn read(path: &Path) -> Result<BtsHeader, String> {
+    pub fn read(path: &Path) -> Result<BtsHeader, BtsError> {
         use std::io::Read;
         let what = path.display().to_string();
-        let mut f = std::fs::File::open(path).map_err(|e| format!("'{what}': cannot open: {e}"))?;
+        let err = |problem| BtsError {
+            what: what.clone(),
+            problem,
+        };
+        let mut f = std::fs::File::open(path).map_err(|e| err(BtsProblem::Open(e)))?;
         let mut b = Vec::new();
         f.by_ref()
             .take(FIXED_HEADER as u64 + 4096)
             .read_to_end(&mut b)
-            .map_err(|e| format!("'{what}': cannot read: {e}"))?;
+            .map_err(|e| err(BtsProblem::Read(e)))?;
         BtsHeader::parse(&b, &what)
     }
 
@@ -162,35 +265,29 @@ impl BtsHeader {
 
 /// A `.bts` is complete: its size is what its header implies, it has a positive grid, time
 /// step and hub speed, and (unless periodic) it covers `duration_s` of simulation.
-pub fn check_bts(path: &Path, duration_s: f64) -> Result<BtsHeader, String> {
+pub fn check_bts(path: &Path, duration_s: f64) -> Result<BtsHeader, BtsError> {
     let h = BtsHeader::read(path)?;
-    let what = path.display();
+    let err = |problem| BtsError {
+        what: path.display().to_string(),
+        problem,
+    };
     let len = std::fs::metadata(path)
-        .map_err(|e| format!("'{what}': {e}"))?
+        .map_err(|e| err(BtsProblem::Io(e)))?
         .len();
     if len != h.file_bytes() {
-        return Err(format!(
-            "'{what}' is incomplete: {len} bytes, its header ({} x {} grid, {} tower points, {} steps) implies {}",
-            h.nz,
-            h.ny,
-            h.n_tower,
-            h.nt,
-            h.file_bytes()
-        ));
+        return Err(err(BtsProblem::Incomplete {
+            bytes: len,
+            header: Box::new(h.clone()),
+        }));
     }
     if h.nz == 0 || h.ny == 0 || h.nt < 2 || h.dt_s <= 0.0 || h.u_hub_mps <= 0.0 {
-        return Err(format!(
-            "'{what}': empty or degenerate box (grid {} x {}, {} steps, dt {} s, hub speed {} m/s)",
-            h.nz, h.ny, h.nt, h.dt_s, h.u_hub_mps
-        ));
+        return Err(err(BtsProblem::Degenerate(Box::new(h))));
     }
     if !h.periodic() && h.serves_s() + 1e-6 < duration_s {
-        return Err(format!(
-            "'{what}' spans {:.3} s, which serves {:.3} s of simulation (InflowWind starts half a grid width, {:.3} s, ahead); the case needs {duration_s} s",
-            h.span_s(),
-            h.serves_s(),
-            h.span_s() - h.serves_s()
-        ));
+        return Err(err(BtsProblem::TooShort {
+            header: Box::new(h),
+            duration_s,
+        }));
     }
     Ok(h)
 }
@@ -199,9 +296,12 @@ pub fn check_bts(path: &Path, duration_s: f64) -> Result<BtsHeader, String> {
 /// nearest the hub height, standard deviation over time at that row's centre point), m/s. For
 /// checks: a box made for `URef` at the hub has a mean of about `URef` and, for an IEC class,
 /// a standard deviation of the order of the class's σ₁.
-pub fn hub_u_stats(path: &Path) -> Result<(f64, f64), String> {
+pub fn hub_u_stats(path: &Path) -> Result<(f64, f64), BtsError> {
     let h = check_bts(path, 0.0)?;
-    let b = std::fs::read(path).map_err(|e| format!("'{}': {e}", path.display()))?;
+    let b = std::fs::read(path).map_err(|e| BtsError {
+        what: path.display().to_string(),
+        problem: BtsProblem::Io(e),
+    })?;
     let data = FIXED_HEADER + h.description.len();
     let row = (((h.hub_height_m - h.z_bottom_m) / h.dz_m).round() as i64).clamp(0, h.nz as i64 - 1)
         as usize;
@@ -374,7 +474,7 @@ impl TurbSim {
                 Ok(_) => {}
                 Err(_) => {
                     // The user's own box (we always write the .inp before the .bts).
-                    check_bts(&bts, case.duration_s)?;
+                    check_bts(&bts, case.duration_s).map_err(|e| e.to_string())?;
                     return Ok(bts);
                 }
             }
@@ -565,14 +665,22 @@ mod tests {
         assert!((h.serves_s() - (20.0 - 20.0 / 17.0)).abs() < 1e-5);
         // Int16 0 decodes to (0 + 1700)/100 = 17 m/s, everywhere.
         assert_eq!(hub_u_stats(&p).unwrap(), (17.0, 0.0));
-        let e = check_bts(&p, 19.5).unwrap_err();
+        let e = check_bts(&p, 19.5).unwrap_err().to_string();
         assert!(e.contains("the case needs 19.5 s"), "{e}");
         // One byte short: incomplete.
         std::fs::write(&p, &b[..b.len() - 1]).unwrap();
-        let e = check_bts(&p, 1.0).unwrap_err();
+        let e = check_bts(&p, 1.0).unwrap_err().to_string();
         assert!(e.contains("incomplete"), "{e}");
         std::fs::write(&p, &b[..30]).unwrap();
-        assert!(check_bts(&p, 1.0).unwrap_err().contains("shorter"));
+        let e = check_bts(&p, 1.0).unwrap_err();
+        assert!(
+            matches!(e.problem, BtsProblem::ShortHeader { bytes: 30 }),
+            "{e:?}"
+        );
+        assert_eq!(
+            e.to_string(),
+            format!("'{}': 30 bytes, shorter than a TurbSim header", p.display())
+        );
         let _ = std::fs::remove_dir_all(&d);
     }
 }
