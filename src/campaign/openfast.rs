@@ -540,7 +540,7 @@ impl Engine for OpenFast {
                         } else {
                             match check_bts(&b, c.duration_s) {
                                 Ok(_) => BoxState::UserBox,
-                                Err(e) => BoxState::Fails(e),
+                                Err(e) => BoxState::Fails(e.to_string()),
                             }
                         }
                     }

@@ -492,7 +492,7 @@ impl TurbSim {
             ),
             Err(_) => match check_bts(&bts, case.duration_s) {
                 Ok(_) => BoxState::UserBox,
-                Err(e) => BoxState::Fails(e),
+                Err(e) => BoxState::Fails(e.to_string()),
             },
         }
     }
