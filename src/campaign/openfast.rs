@@ -284,7 +284,7 @@ impl OpenFast {
                 b.display()
             ));
         }
-        check_bts(&b, case.duration_s)?;
+        check_bts(&b, case.duration_s).map_err(|e| e.to_string())?;
         Ok(b)
     }
 
@@ -540,7 +540,7 @@ impl Engine for OpenFast {
                         } else {
                             match check_bts(&b, c.duration_s) {
                                 Ok(_) => BoxState::UserBox,
-                                Err(e) => BoxState::Fails(e),
+                                Err(e) => BoxState::Fails(e.to_string()),
                             }
                         }
                     }
