@@ -7,6 +7,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use super::abs;
 use super::engine::{self, Engine, EngineKind};
 use super::matrix::{fmt_num, Matrix};
 use super::runner;
@@ -104,16 +105,6 @@ fn need_out(c: &Common, what: &str) -> Result<PathBuf, Fail> {
     c.out
         .clone()
         .ok_or_else(|| Fail::Input(format!("`campaign {what}` needs `--out DIR`")))
-}
-
-fn abs(p: &Path) -> PathBuf {
-    if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        std::env::current_dir()
-            .map(|d| d.join(p))
-            .unwrap_or_else(|_| p.to_path_buf())
-    }
 }
 
 fn jobs(c: &Common) -> usize {

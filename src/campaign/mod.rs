@@ -25,3 +25,15 @@ pub mod turbsim;
 
 pub use engine::{CaseOutputs, Engine, EngineKind};
 pub use matrix::{Case, Matrix, MatrixError};
+
+/// `p` made absolute against the current directory (left as it is when that cannot be read):
+/// the one home for the case decks', the boxes' and the command line's paths.
+pub(crate) fn abs(p: &std::path::Path) -> std::path::PathBuf {
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        std::env::current_dir()
+            .map(|d| d.join(p))
+            .unwrap_or_else(|_| p.to_path_buf())
+    }
+}

@@ -29,6 +29,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use super::abs;
 use super::engine::{CaseOutputs, Engine, WindBox, WindPlan};
 use super::matrix::{bts_name, Case, OpenFastConfig, Turbulence};
 use super::turbsim::{check_bts, BoxState, TurbSim};
@@ -165,16 +166,6 @@ pub struct OpenFast {
     pub turbsim: Option<TurbSim>,
     pub overrides: std::collections::BTreeMap<String, std::collections::BTreeMap<String, String>>,
     pub cost: f64,
-}
-
-fn abs(p: &Path) -> PathBuf {
-    if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        std::env::current_dir()
-            .map(|d| d.join(p))
-            .unwrap_or_else(|_| p.to_path_buf())
-    }
 }
 
 /// The library beside the running executable (`target/<profile>/libhydropitch.so`).

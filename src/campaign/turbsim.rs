@@ -35,6 +35,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::{Arc, Mutex};
 
+use super::abs;
 use super::matrix::{bts_name, fmt_num, Case, TurbSimConfig, Turbulence};
 use super::openfast::{absolutise, keyword_value, quoted, set_keyword};
 
@@ -356,16 +357,6 @@ pub struct TurbSim {
     pub overrides: BTreeMap<String, String>,
     /// Per box name: the error of a failed generation in this process (waiters reuse it).
     slots: Mutex<HashMap<String, Arc<Mutex<Option<String>>>>>,
-}
-
-fn abs(p: &Path) -> PathBuf {
-    if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        std::env::current_dir()
-            .map(|d| d.join(p))
-            .unwrap_or_else(|_| p.to_path_buf())
-    }
 }
 
 impl TurbSim {
