@@ -1,7 +1,9 @@
-//! One blade's detector: the spool residual against the nominal model, a CUSUM change
-//! detector on it, and the isolation of the fault class from the residual signature over the
-//! window since the change began. Sees only [`BladeReading`]s and the valve's design data.
-//! Fixed-size state, no allocation.
+//! One blade's detector: the spool residual against the nominal model, two change detectors
+//! on it — a CUSUM on the residual magnitude (a spool where the voltage cannot put it: VSL) and
+//! a bank of likelihood-ratio CUSUMs on the spool gain (a spool that moves less than the voltage
+//! asks: VCS, VWV, VEF) — and the isolation of the fault class from the residual signature over
+//! the window since the statistic that crossed last left zero. Sees only [`BladeReading`]s and
+//! the valve's design data. Fixed-size state, no allocation.
 
 use super::reading::BladeReading;
 use super::spool::{SpoolStep, ValveDesign};
@@ -58,14 +60,53 @@ struct Window {
     t_start_s: f64,
 }
 
+/// The spool gains g of the likelihood-ratio bank (the spool moves g·x̂ + (1 − g)·f instead of
+/// x̂; f the zero-voltage response): 0 is an unpowered valve (VCS) and a spool held by
+/// friction while the loop asks little of it (VEF), 0.1 and 0.25 span the weak-valve range
+/// (VWV).
+pub const GAIN_BANK: [f64; 3] = [0.0, 0.1, 0.25];
+
+/// Log-likelihood ratio (nats) by which one of two models that both fit within the χ² bound
+/// (the gain model and the constant spool) must beat the other before the isolation picks it:
+/// odds of e⁵ ≈ 150 : 1; both models have one parameter.
+const MODEL_LR_NATS: f64 = 5.0;
+
+/// Healthy samples over which the LVDT auto-zero starts as a running mean before it becomes
+/// the slow exponential tracker (at 80 Hz: 10 s).
+const BIAS_MEAN_SAMPLES: u32 = 800;
+
+impl Window {
+    /// A window starting after the healthy sample `x_prev` (m), the nominal spool's velocity
+    /// there `v_prev` (m/s), at `time_s`.
+    fn start(x_prev: f64, v_prev: f64, time_s: f64) -> Window {
+        Window {
+            x_prev,
+            drive_pending_m: -1.0,
+            free: [x_prev, v_prev],
+            m_last: x_prev,
+            t_start_s: time_s,
+            ..Window::default()
+        }
+    }
+}
+
 /// Detector state of one blade.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BladeDetector {
     nominal: [f64; 2],
     started: bool,
     bias_m: f64,
+    /// Healthy samples the auto-zero has averaged (saturates at [`BIAS_MEAN_SAMPLES`]).
+    bias_n: u32,
+    /// Magnitude CUSUM (units of σ_r) and its window.
     stat: f64,
     window: Window,
+    /// Likelihood-ratio CUSUMs of [`GAIN_BANK`] against g = 1 (nats) and their common window
+    /// (since all of them were last at zero).
+    gain_stat: [f64; GAIN_BANK.len()],
+    gain_window: Window,
+    /// The alarm was raised on the gain window (else on the magnitude window).
+    alarm_on_gain: bool,
     /// Residual x_meas − bias − x̂ of the last call (m).
     pub residual_m: f64,
     pub alarm: Option<Alarm>,
@@ -82,8 +123,12 @@ impl BladeDetector {
             nominal: [0.0; 2],
             started: false,
             bias_m: 0.0,
+            bias_n: 0,
             stat: 0.0,
             window: Window::default(),
+            gain_stat: [0.0; GAIN_BANK.len()],
+            gain_window: Window::default(),
+            alarm_on_gain: false,
             residual_m: 0.0,
             alarm: None,
             estimates: Estimates::default(),
@@ -92,9 +137,31 @@ impl BladeDetector {
         }
     }
 
-    /// The CUSUM statistic as a fraction of the threshold.
+    /// The detector statistic as a fraction of its threshold: the larger of the magnitude
+    /// CUSUM / h and the largest gain likelihood ratio / h_g (1 = alarm level).
     pub fn stat_fraction(&self, s: &Settings) -> f64 {
-        self.stat / s.threshold
+        (self.stat / s.threshold).max(self.gain_stat_max() / s.gain_threshold)
+    }
+
+    /// The magnitude CUSUM statistic (units of σ_r).
+    pub fn magnitude_stat(&self) -> f64 {
+        self.stat
+    }
+
+    /// The largest likelihood-ratio CUSUM of the gain bank (nats).
+    pub fn gain_stat_max(&self) -> f64 {
+        self.gain_stat.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// The gain of the bank's largest statistic (1 when all are at zero).
+    pub fn gain_winner(&self) -> f64 {
+        let mut best = (0.0, 1.0);
+        for (&st, &g) in self.gain_stat.iter().zip(GAIN_BANK.iter()) {
+            if st > best.0 {
+                best = (st, g);
+            }
+        }
+        best.1
     }
 
     /// Advance one call. Returns the alarm if this call raised it.
@@ -114,6 +181,7 @@ impl BladeDetector {
             self.started = true;
             self.nominal = [v.k_u_m_per_v * r.u_end_v(), 0.0];
             self.window.m_last = r.x_vs_meas_m();
+            self.gain_window.m_last = r.x_vs_meas_m();
             return None;
         }
         let prev = self.nominal;
@@ -122,51 +190,101 @@ impl BladeDetector {
         let h = self.nominal[0];
         let res = m - h;
         self.residual_m = res;
+        let pre_alarm = self.alarm.is_none();
+
+        // Magnitude CUSUM: residuals beyond κσ.
         let z = res.abs() / s.sigma_m;
         let was_zero = self.stat == 0.0;
         self.stat = (self.stat + z - s.drift).max(0.0);
-        if self.alarm.is_none() {
-            self.max_stat_fraction = self.max_stat_fraction.max(self.stat / s.threshold);
+
+        // Gain bank: under H_g the spool is g·x̂ + (1 − g)·f (f the zero-voltage response from
+        // the state where the statistics last left zero), so m − (g·x̂ + (1−g)·f) = res + d,
+        // d = (1 − g)(x̂ − f), and the log-likelihood ratio of H_g against g = 1 is
+        // (res² − (res + d)²) / (2σ²) = −d (res + d/2) / σ².
+        let gain_was_zero = self.gain_stat.iter().all(|&g| g == 0.0);
+        let f = if gain_was_zero && pre_alarm {
+            step.free([self.gain_window.m_last, prev[1]])[0]
+        } else {
+            step.free(self.gain_window.free)[0]
+        };
+        let inv_var = 1.0 / (s.sigma_m * s.sigma_m);
+        for (st, &g) in self.gain_stat.iter_mut().zip(GAIN_BANK.iter()) {
+            let d = (1.0 - g) * (h - f);
+            *st = (*st - d * (res + 0.5 * d) * inv_var).max(0.0);
         }
-        if self.stat == 0.0 && self.alarm.is_none() {
-            // Healthy sample: auto-zero of the LVDT (slow, so a fault cannot hide in it).
-            self.bias_m += s.bias_gain * res;
-            self.window.n = 0;
-            self.window.m_last = m;
-            return None;
+        let gain_max = self.gain_stat_max();
+        if pre_alarm {
+            self.max_stat_fraction = self
+                .max_stat_fraction
+                .max(self.stat / s.threshold)
+                .max(gain_max / s.gain_threshold);
         }
-        if was_zero && self.alarm.is_none() {
-            let x_prev = self.window.m_last;
-            self.window = Window {
-                x_prev,
-                drive_pending_m: -1.0,
-                free: [x_prev, prev[1]],
-                m_last: x_prev,
-                t_start_s: time_s,
-                ..Window::default()
+        let gain_zero = gain_max == 0.0;
+
+        if pre_alarm {
+            if self.stat == 0.0 {
+                // Healthy sample: auto-zero of the LVDT, a running mean at first, then slow
+                // (so a fault cannot hide in it). Conditioned only on the magnitude statistic,
+                // which is symmetric in the residual, so the estimate stays unbiased.
+                self.bias_n = (self.bias_n + 1).min(BIAS_MEAN_SAMPLES);
+                let k = (1.0 / f64::from(self.bias_n)).max(s.bias_gain);
+                self.bias_m += k * res;
+                self.window.n = 0;
+                self.window.m_last = m;
+            } else if was_zero {
+                self.window = Window::start(self.window.m_last, prev[1], time_s);
+            }
+            if gain_zero {
+                self.gain_window.n = 0;
+                self.gain_window.m_last = m;
+            } else if gain_was_zero {
+                self.gain_window = Window::start(self.gain_window.m_last, prev[1], time_s);
+            }
+            if self.stat > 0.0 {
+                Self::accumulate(&mut self.window, s, v, step, m, h, r.u_end_v());
+            }
+            if !gain_zero {
+                Self::accumulate(&mut self.gain_window, s, v, step, m, h, r.u_end_v());
+            }
+        } else {
+            let w = if self.alarm_on_gain {
+                &mut self.gain_window
+            } else {
+                &mut self.window
             };
+            Self::accumulate(w, s, v, step, m, h, r.u_end_v());
         }
-        self.accumulate(s, v, step, m, h, r.u_end_v());
         if let Some(a) = self.alarm {
             self.estimate(v, a.class);
             return None;
         }
-        if self.stat < s.threshold {
+        let mag_cross = self.stat >= s.threshold;
+        let gain_cross = gain_max >= s.gain_threshold;
+        if !mag_cross && !gain_cross {
             return None;
         }
         self.crossed_s.get_or_insert(time_s);
-        if self.window.n < s.min_samples {
+        // The window of the statistic that crossed; the magnitude one first (a seized spool
+        // is told by its first samples, which the magnitude window starts at).
+        let on_gain = !mag_cross;
+        let w = if on_gain {
+            &self.gain_window
+        } else {
+            &self.window
+        };
+        if w.n < s.min_samples {
             return None;
         }
-        let verdict = match self.isolate(s, v) {
-            Verdict::Wait if time_s - self.window.t_start_s > s.max_wait_s => {
-                Verdict::Class(self.best_guess(s))
+        let verdict = match Self::isolate(w, s, v) {
+            Verdict::Wait if time_s - w.t_start_s > s.max_wait_s => {
+                Verdict::Class(Self::best_guess(w, s))
             }
             other => other,
         };
         if let Verdict::Class(c) = verdict {
             let a = Alarm { time_s, class: c };
             self.alarm = Some(a);
+            self.alarm_on_gain = on_gain;
             self.estimate(v, c);
             return Some(a);
         }
@@ -174,7 +292,7 @@ impl BladeDetector {
     }
 
     fn accumulate(
-        &mut self,
+        w: &mut Window,
         s: &Settings,
         v: &ValveDesign,
         step: &SpoolStep,
@@ -182,7 +300,6 @@ impl BladeDetector {
         h: f64,
         u_end: f64,
     ) {
-        let w = &mut self.window;
         w.free = step.free(w.free);
         let f = w.free[0];
         let (a, b) = (m - f, h - f);
@@ -211,20 +328,18 @@ impl BladeDetector {
         w.m_last = m;
     }
 
-    fn fit_tolerance(&self, s: &Settings) -> f64 {
-        let n = f64::from(self.window.n);
+    fn fit_tolerance(w: &Window, s: &Settings) -> f64 {
+        let n = f64::from(w.n);
         s.sigma_m * s.sigma_m * (n + 4.0 * (2.0 * n).sqrt() + 4.0)
     }
 
-    fn const_fit(&self) -> (f64, f64) {
-        let w = &self.window;
+    fn const_fit(w: &Window) -> (f64, f64) {
         let n = f64::from(w.n);
         let c = w.s_m / n;
         ((w.s_m2 - w.s_m * c).max(0.0), c)
     }
 
-    fn gain_fit(&self) -> (f64, f64, f64) {
-        let w = &self.window;
+    fn gain_fit(w: &Window) -> (f64, f64, f64) {
         if w.s_gg <= 0.0 {
             return (w.s_mm, 1.0, f64::INFINITY);
         }
@@ -232,35 +347,50 @@ impl BladeDetector {
         ((w.s_mm - w.s_mg * g).max(0.0), g, 1.0 / w.s_gg.sqrt())
     }
 
-    fn isolate(&self, s: &Settings, v: &ValveDesign) -> Verdict {
-        let tol = self.fit_tolerance(s);
-        let (sse_c, c) = self.const_fit();
-        let (sse_g, g, sg_per_sigma) = self.gain_fit();
+    fn isolate(w: &Window, s: &Settings, v: &ValveDesign) -> Verdict {
+        let tol = Self::fit_tolerance(w, s);
+        let (sse_c, c) = Self::const_fit(w);
+        let (sse_g, g, sg_per_sigma) = Self::gain_fit(w);
         let sigma_g = s.sigma_m * sg_per_sigma;
         let const_ok = sse_c <= tol;
         let gain_ok = sse_g <= tol;
-        let w = &self.window;
         let w2 = v.omega_vs_radps * v.omega_vs_radps;
         let friction_cannot_hold = w2 * w.drive_stuck_m > s.friction_max_mps2;
-        // VWV with a small ratio and VCS differ only in g: report VCS once g is clearly below
-        // the smallest ratio counted as VWV, and VWV once g is clearly above zero.
+        // VWV with a small ratio and VCS differ only in g: report VCS once g is clearly (2σ_g)
+        // below the smallest ratio counted as VWV, VWV only once g is clearly above zero, and
+        // wait while both are plausible (one rule for both sides: a weak valve whose g is
+        // 2–3σ_g above zero is not VCS).
         let vcs_plausible = g - 2.0 * sigma_g <= 0.0;
         let vwv_plausible = g + 2.0 * sigma_g >= s.vwv_min_ratio;
         let centred = c.abs() <= 3.0 * s.sigma_m;
-        // VCS: the spool follows the zero-voltage response (g ≈ 0) to the centre.
-        if gain_ok && vcs_plausible && vwv_plausible && !friction_cannot_hold {
+        if gain_ok && vcs_plausible && vwv_plausible {
             return Verdict::Wait;
         }
-        if gain_ok && g.abs() <= 3.0 * sigma_g {
+        // VCS: the spool follows the zero-voltage response (g ≈ 0) to the centre.
+        if gain_ok && !vwv_plausible {
+            // Also a spool stuck at (or returned to) the centre by friction, unless it came
+            // there from an open position or withstood more drive than friction can hold: not
+            // yet separable.
             let came_from_centre = w.x_prev.abs() <= 4.0 * s.sigma_m;
-            if const_ok && came_from_centre && !friction_cannot_hold {
-                // Also a spool stuck at the centre by friction: not yet separable.
+            if came_from_centre && !friction_cannot_hold {
                 return Verdict::Wait;
             }
             return Verdict::Class(FaultClassBits::VCS);
         }
+        let n = f64::from(w.n);
+        let tight = s.sigma_m * s.sigma_m * (n + 2.0 * (2.0 * n).sqrt());
+        let vwv_fit = sse_g <= tight && w.n >= 2 * s.min_samples && (g - 1.0).abs() > 5.0 * sigma_g;
         if const_ok && gain_ok {
-            return Verdict::Wait;
+            // Both fit: a spool asked for less than the noise. The log-likelihood ratio of the
+            // gain model against the constant one decides, once it is beyond ±MODEL_LR_NATS.
+            let lr = (sse_c - sse_g) / (2.0 * s.sigma_m * s.sigma_m);
+            if lr > MODEL_LR_NATS && !vcs_plausible && vwv_fit {
+                return Verdict::Class(FaultClassBits::VWV);
+            }
+            if lr > -MODEL_LR_NATS {
+                return Verdict::Wait;
+            }
+            // The constant spool is clearly better: stuck (below).
         }
         if const_ok {
             if centred {
@@ -279,10 +409,14 @@ impl BladeDetector {
         }
         // A scaled copy of the healthy spool, with white residuals (tight χ² bound) over
         // enough samples that stick-slip would show.
-        let n = f64::from(w.n);
-        let tight = s.sigma_m * s.sigma_m * (n + 2.0 * (2.0 * n).sqrt());
-        if sse_g <= tight && w.n >= 2 * s.min_samples && (g - 1.0).abs() > 5.0 * sigma_g {
+        if vwv_fit {
             return Verdict::Class(FaultClassBits::VWV);
+        }
+        if gain_ok && !vcs_plausible {
+            // A scaled copy of the healthy spool fits within the loose bound, clearly above
+            // g = 0: a weak valve whose residuals are not yet white enough, or friction not
+            // yet seen to stick. More samples separate them.
+            return Verdict::Wait;
         }
         if friction_cannot_hold {
             // Seized beyond what friction can hold, though not a clean constant (the window
@@ -299,9 +433,9 @@ impl BladeDetector {
         Verdict::Wait
     }
 
-    fn best_guess(&self, s: &Settings) -> FaultClassBits {
-        let (sse_c, c) = self.const_fit();
-        let (sse_g, _, _) = self.gain_fit();
+    fn best_guess(w: &Window, s: &Settings) -> FaultClassBits {
+        let (sse_c, c) = Self::const_fit(w);
+        let (sse_g, _, _) = Self::gain_fit(w);
         if sse_g <= sse_c {
             FaultClassBits::VWV
         } else if c.abs() <= 3.0 * s.sigma_m {
@@ -313,13 +447,18 @@ impl BladeDetector {
 
     fn estimate(&mut self, v: &ValveDesign, class: FaultClassBits) {
         let w2 = v.omega_vs_radps * v.omega_vs_radps;
+        let w = if self.alarm_on_gain {
+            &self.gain_window
+        } else {
+            &self.window
+        };
         let mut e = Estimates::default();
         if class == FaultClassBits::VSL {
-            e.spool_m = self.const_fit().1;
+            e.spool_m = Self::const_fit(w).1;
         } else if class == FaultClassBits::VWV {
-            e.k_u_m_per_v = self.gain_fit().1 * v.k_u_m_per_v;
+            e.k_u_m_per_v = Self::gain_fit(w).1 * v.k_u_m_per_v;
         } else if class == FaultClassBits::VEF {
-            e.friction_mps2 = w2 * self.window.drive_stuck_m;
+            e.friction_mps2 = w2 * w.drive_stuck_m;
         }
         self.estimates = e;
     }

@@ -68,6 +68,8 @@ pub struct DetectorConfig {
     pub cusum_drift_sigma: f64,
     /// CUSUM threshold h in residual standard deviations.
     pub threshold_sigma: f64,
+    /// Threshold of the likelihood-ratio CUSUMs on the spool gain (nats).
+    pub gain_threshold_nats: f64,
     /// Floor of the residual standard deviation: the nominal model's own error with a
     /// noise-free LVDT (m).
     pub model_error_m: f64,
@@ -90,6 +92,7 @@ impl Default for DetectorConfig {
             sensors: SensorConfig::default(),
             cusum_drift_sigma: 3.0,
             threshold_sigma: 10.0,
+            gain_threshold_nats: 20.0,
             model_error_m: 5.0e-5,
             max_wait_s: 10.0,
             swap_record: None,
@@ -106,6 +109,8 @@ pub struct Settings {
     /// CUSUM drift and threshold (units of σ_r).
     pub drift: f64,
     pub threshold: f64,
+    /// Threshold of the gain likelihood-ratio CUSUMs (nats).
+    pub gain_threshold: f64,
     /// LVDT auto-zero gain per healthy sample.
     pub bias_gain: f64,
     /// Fewest samples in a window before isolation.
@@ -136,6 +141,7 @@ impl DetectorConfig {
         };
         pos("cusum_drift_sigma", self.cusum_drift_sigma)?;
         pos("threshold_sigma", self.threshold_sigma)?;
+        pos("gain_threshold_nats", self.gain_threshold_nats)?;
         pos("model_error_m", self.model_error_m)?;
         pos("max_wait_s", self.max_wait_s)?;
         self.reactions.check()?;
@@ -159,6 +165,7 @@ impl DetectorConfig {
             sigma_m: (noise * noise + self.model_error_m * self.model_error_m).sqrt(),
             drift: self.cusum_drift_sigma,
             threshold: self.threshold_sigma,
+            gain_threshold: self.gain_threshold_nats,
             bias_gain: 1.0e-3,
             min_samples: 3,
             max_wait_s: self.max_wait_s,

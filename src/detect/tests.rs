@@ -336,3 +336,125 @@ fn explore() {
         }
     }
 }
+
+/// A deterministic standard normal sequence (SplitMix64 + Box–Muller) for the synthetic tests.
+struct Normal(u64);
+
+impl Normal {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    fn next(&mut self) -> f64 {
+        let (a, b) = (self.uniform(), self.uniform());
+        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+    }
+}
+
+/// Outcome of [`synthetic`].
+struct Synthetic {
+    /// Largest gain statistic (nats) and largest magnitude CUSUM (σ_r) before any alarm.
+    gain_max: f64,
+    magnitude_max: f64,
+    /// The gain statistic at the end (nats) and Σ x̂² / (2σ_r²) over the run.
+    gain_end: f64,
+    evidence: f64,
+    alarm: Option<Alarm>,
+}
+
+/// One blade's detector fed synthetic readings at 80 Hz: the voltage a 2-Hz sine asking the
+/// spool for `stroke_m` (amplitude), the LVDT reading `gain` × the healthy spool + 0.2-mm
+/// noise.
+fn synthetic(gain: f64, stroke_m: f64, n: usize, seed: u64) -> Synthetic {
+    let cfg = DetectorConfig::default();
+    let (p, _) = setup("[]");
+    let v = sensors::valve_design(&p);
+    let s = cfg.settings(&v);
+    let dt = 0.0125;
+    let step = SpoolStep::new(&v, dt);
+    let mut d = BladeDetector::new();
+    let mut truth = [0.0; 2];
+    let mut rng = Normal(seed);
+    let u = |k: usize| {
+        stroke_m / v.k_u_m_per_v * (std::f64::consts::TAU * 2.0 * k as f64 * dt).sin()
+    };
+    let mut out = Synthetic {
+        gain_max: 0.0,
+        magnitude_max: 0.0,
+        gain_end: 0.0,
+        evidence: 0.0,
+        alarm: None,
+    };
+    for k in 0..n {
+        let (u0, u1) = (u(k.saturating_sub(1)), u(k));
+        truth = step.apply(truth, u0, u1, v.x_vs_max_m);
+        let x = gain * truth[0] + cfg.sensors.spool_noise_m * rng.next();
+        let r = BladeReading::new(0.0, u0, u1, 0.0, x, 0.0, 0.0);
+        if let Some(a) = d.update(&s, &v, &step, k as f64 * dt, &r) {
+            out.alarm.get_or_insert(a);
+        }
+        if k > 0 {
+            out.evidence += truth[0] * truth[0] / (2.0 * s.sigma_m * s.sigma_m);
+        }
+        if out.alarm.is_none() {
+            out.gain_max = out.gain_max.max(d.gain_stat_max());
+            out.magnitude_max = out.magnitude_max.max(d.magnitude_stat());
+        }
+    }
+    out.gain_end = d.gain_stat_max();
+    out
+}
+
+#[test]
+fn gain_likelihood_ratio_gathers_the_evidence_an_unpowered_spool_gives_below_the_noise() {
+    // The loop asks the spool for 0.1 mm (half the LVDT noise σ), as above rated; the spool
+    // does not move (g = 0). Per call the expected log-likelihood ratio of g = 0 against g = 1
+    // is x̂²/(2σ²) (docs/detection.md §3), so over 10 s (800 calls) the g = 0 statistic is
+    // Σ x̂²/(2σ²) ± √(Σ x̂²/σ²); the magnitude CUSUM (κ = 3σ) sees nothing.
+    let cfg = DetectorConfig::default();
+    let r = synthetic(0.0, 1.0e-4, 800, 11);
+    let spread = (2.0 * r.evidence).sqrt();
+    println!(
+        "evidence {:.1} nats, gain max {:.1}, magnitude max {:.2} σ, alarm {:?}",
+        r.evidence, r.gain_max, r.magnitude_max, r.alarm
+    );
+    assert!(r.evidence > 2.0 * cfg.gain_threshold_nats, "{}", r.evidence);
+    // It crossed its threshold (and stops counting at the alarm, or keeps growing).
+    assert!(
+        r.gain_max >= cfg.gain_threshold_nats || r.gain_end >= r.evidence - 3.0 * spread,
+        "gain statistic {} / {} against evidence {}",
+        r.gain_max,
+        r.gain_end,
+        r.evidence
+    );
+    assert!(
+        (r.gain_end - r.evidence).abs() <= 3.0 * spread + 5.0,
+        "end {} evidence {}",
+        r.gain_end,
+        r.evidence
+    );
+    // The magnitude CUSUM stays far below its threshold on the same samples.
+    assert!(r.magnitude_max < 0.5 * cfg.threshold_sigma, "{}", r.magnitude_max);
+}
+
+#[test]
+fn gain_threshold_is_above_one_and_a_half_times_the_fault_free_statistic_at_low_stroke() {
+    // Healthy spool, asked for 0.1 mm (the closed-loop regime where the gain statistic's
+    // healthy drift −x̂²/(2σ²) per call is weakest), 10 min at 80 Hz, three noise seeds: the
+    // largest statistic stays below the threshold / 1.5 (closed-loop hours: §7 (c)).
+    let cfg = DetectorConfig::default();
+    for seed in 1..=3 {
+        let r = synthetic(1.0, 1.0e-4, 48_000, seed);
+        println!("seed {seed}: fault-free gain max {:.2} nats", r.gain_max);
+        assert!(r.alarm.is_none(), "seed {seed}: {:?}", r.alarm);
+        assert!(
+            r.gain_max * 1.5 < cfg.gain_threshold_nats,
+            "seed {seed}: {} nats",
+            r.gain_max
+        );
+    }
+}
