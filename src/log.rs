@@ -15,6 +15,7 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 use crate::actuator::BladeSnapshot;
+use crate::detect::ReactionRow;
 
 /// The detector's values of one blade for one row (SI), `docs/detection.md`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -31,22 +32,175 @@ pub struct DetectorRow {
     pub est_friction_mps2: f64,
 }
 
-/// Detector channels per blade, appended after all blade channels when the detector runs.
-pub const DETECTOR_CHANNELS: [(&str, &str); 7] = [
-    ("ResXvs", "(m)"),
-    ("DetStat", "(-)"),
-    ("Alarm", "(-)"),
-    ("FaultClass", "(-)"),
-    ("EstXvs", "(m)"),
-    ("EstKu", "(m/V)"),
-    ("EstFc", "(m/s^2)"),
+/// How a detector or reaction channel's value is printed: the bytes of std's formatting,
+/// written by [`crate::numfmt`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Cell {
+    /// `{:.6e}`.
+    Exp6(f64),
+    /// `{:.4}`.
+    Fixed4(f64),
+    /// `{}` of a flag or a bitmask.
+    Count(u32),
+}
+
+impl Cell {
+    /// The value's bytes, appended to `out`.
+    pub fn push(self, out: &mut Vec<u8>) {
+        use crate::numfmt::{push_exp, push_fixed, push_u64};
+        match self {
+            Cell::Exp6(v) => push_exp(out, v, 6),
+            Cell::Fixed4(v) => push_fixed(out, v, 4),
+            Cell::Count(n) => push_u64(out, u64::from(n)),
+        }
+    }
+}
+
+/// One per-blade channel of a row type `R`: the name prefix (the blade number follows it), the
+/// unit (ASCII, without parentheses) and the value as printed.
+pub struct Column<R> {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub cell: fn(&R) -> Cell,
+}
+
+/// The detector's channels per blade (`docs/detection.md`, `docs/outputs.md`), appended after
+/// all blade channels when the detector runs. A new detector channel is one entry here (and
+/// its field in [`DetectorRow`]); [`DetectorColumns`] writes it in the DLL log and in
+/// `simulate.out`.
+pub const DETECTOR_COLUMNS: [Column<DetectorRow>; 7] = [
+    Column {
+        name: "ResXvs",
+        unit: "m",
+        cell: |d| Cell::Exp6(d.residual_m),
+    },
+    Column {
+        name: "DetStat",
+        unit: "-",
+        cell: |d| Cell::Fixed4(d.stat_fraction),
+    },
+    Column {
+        name: "Alarm",
+        unit: "-",
+        cell: |d| Cell::Count(d.alarm),
+    },
+    Column {
+        name: "FaultClass",
+        unit: "-",
+        cell: |d| Cell::Count(d.fault_class),
+    },
+    Column {
+        name: "EstXvs",
+        unit: "m",
+        cell: |d| Cell::Exp6(d.est_spool_m),
+    },
+    Column {
+        name: "EstKu",
+        unit: "m/V",
+        cell: |d| Cell::Exp6(d.est_k_u_m_per_v),
+    },
+    Column {
+        name: "EstFc",
+        unit: "m/s^2",
+        cell: |d| Cell::Exp6(d.est_friction_mps2),
+    },
 ];
 
-/// Reaction channels per blade (`docs/detection.md` §8), appended after the detector's
+/// The reaction channels per blade (`docs/detection.md` §8), appended after the detector's
 /// channels when a reaction is switched on in `detector.reactions`: the factor on the spool
 /// PI's output, the friction compensated, and 1 on the blade whose alarm started a shutdown.
-pub const REACTION_CHANNELS: [(&str, &str); 3] =
-    [("RctGain", "(-)"), ("RctFc", "(m/s^2)"), ("RctStop", "(-)")];
+pub const REACTION_COLUMNS: [Column<ReactionRow>; 3] = [
+    Column {
+        name: "RctGain",
+        unit: "-",
+        cell: |r| Cell::Fixed4(r.pi_gain),
+    },
+    Column {
+        name: "RctFc",
+        unit: "m/s^2",
+        cell: |r| Cell::Exp6(r.friction_mps2),
+    },
+    Column {
+        name: "RctStop",
+        unit: "-",
+        cell: |r| Cell::Count(r.shutdown),
+    },
+];
+
+/// Which of the detector's and reactions' channels a file's rows carry. The one owner of
+/// those columns' names, units, order and number formats: the DLL log ([`Log`]) and
+/// `simulate.out` ([`crate::harness::simulate::write_out`]) both write them through
+/// [`DetectorColumns::push_channels`] and [`DetectorColumns::push_values`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DetectorColumns {
+    detector: bool,
+    reactions: bool,
+}
+
+impl DetectorColumns {
+    /// The detector's channels when `detector`; the reactions' after them when `reactions`
+    /// too (never without the detector's).
+    pub fn new(detector: bool, reactions: bool) -> DetectorColumns {
+        DetectorColumns {
+            detector,
+            reactions: reactions && detector,
+        }
+    }
+
+    /// Whether rows carry the detector's channels.
+    pub fn detector(&self) -> bool {
+        self.detector
+    }
+
+    /// Whether rows carry the reaction channels.
+    pub fn reactions(&self) -> bool {
+        self.reactions
+    }
+
+    /// Append the channel names and units in column order: the detector's for blades 1–3,
+    /// then the reactions' for blades 1–3.
+    pub fn push_channels(&self, names: &mut Vec<String>, units: &mut Vec<&'static str>) {
+        fn push<R>(cols: &[Column<R>], names: &mut Vec<String>, units: &mut Vec<&'static str>) {
+            for b in 1..=3 {
+                for c in cols {
+                    names.push(format!("{}{b}", c.name));
+                    units.push(c.unit);
+                }
+            }
+        }
+        if self.detector {
+            push(&DETECTOR_COLUMNS, names, units);
+        }
+        if self.reactions {
+            push(&REACTION_COLUMNS, names, units);
+        }
+    }
+
+    /// Append one row's values, each after a tab, in the order of
+    /// [`DetectorColumns::push_channels`]. A row without the values (`None`) prints the
+    /// defaults (zeros), so every row has every column. Does not allocate.
+    pub fn push_values(
+        &self,
+        out: &mut Vec<u8>,
+        detector: Option<&[DetectorRow; 3]>,
+        reactions: Option<&[ReactionRow; 3]>,
+    ) {
+        fn push<R: Copy + Default>(cols: &[Column<R>], rows: Option<&[R; 3]>, out: &mut Vec<u8>) {
+            for r in &rows.copied().unwrap_or_default() {
+                for c in cols {
+                    out.push(b'\t');
+                    (c.cell)(r).push(out);
+                }
+            }
+        }
+        if self.detector {
+            push(&DETECTOR_COLUMNS, detector, out);
+        }
+        if self.reactions {
+            push(&REACTION_COLUMNS, reactions, out);
+        }
+    }
+}
 
 /// One row.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -62,7 +216,7 @@ pub struct Row {
     /// `Some` when the detector runs (hydraulic only).
     pub detector: Option<[DetectorRow; 3]>,
     /// `Some` when a reaction is switched on (with the detector).
-    pub reactions: Option<[crate::detect::ReactionRow; 3]>,
+    pub reactions: Option<[ReactionRow; 3]>,
 }
 
 /// Channel names and units (ASCII, without parentheses), in column order. Names and units
@@ -154,10 +308,8 @@ pub struct Log {
     /// Complete rows not yet handed to the file (never a partial row).
     buf: Vec<u8>,
     hydraulic: bool,
-    /// Rows carry the detector's channels ([`DETECTOR_CHANNELS`]).
-    detector: bool,
-    /// Rows carry the reaction channels ([`REACTION_CHANNELS`]; with the detector only).
-    reactions: bool,
+    /// The detector's and reactions' channels the rows carry.
+    columns: DetectorColumns,
     /// Time of the last row written out (s).
     flushed_at_s: f64,
     /// Bytes handed to the file so far.
@@ -179,7 +331,7 @@ impl Log {
         Self::create_with_detector(path, hydraulic, false, header)
     }
 
-    /// As [`Log::create`], with the detector's channels ([`DETECTOR_CHANNELS`]) appended per
+    /// As [`Log::create`], with the detector's channels ([`DETECTOR_COLUMNS`]) appended per
     /// blade when `detector` (hydraulic only).
     pub fn create_with_detector(
         path: &Path,
@@ -190,7 +342,7 @@ impl Log {
         Self::create_with_reactions(path, hydraulic, detector, false, header)
     }
 
-    /// As [`Log::create_with_detector`], with the reaction channels ([`REACTION_CHANNELS`])
+    /// As [`Log::create_with_detector`], with the reaction channels ([`REACTION_COLUMNS`])
     /// appended per blade after the detector's when `reactions` (with the detector only).
     pub fn create_with_reactions(
         path: &Path,
@@ -209,13 +361,13 @@ impl Log {
     /// This log with (or without) the reaction channels in its rows (a restart sets what the
     /// checkpoint recorded). Write the header after this.
     pub fn with_reactions(mut self, reactions: bool) -> Log {
-        self.reactions = reactions && self.detector;
+        self.columns = DetectorColumns::new(self.columns.detector(), reactions);
         self
     }
 
     /// Whether rows carry the reaction channels.
     pub fn has_reactions(&self) -> bool {
-        self.reactions
+        self.columns.reactions()
     }
 
     /// Reopen an existing log to go on appending at byte `position` (a restart): anything the
@@ -245,8 +397,7 @@ impl Log {
             file,
             buf: Vec::with_capacity(BUF_BYTES + 16 * 1024),
             hydraulic,
-            detector: detector && hydraulic,
-            reactions: false,
+            columns: DetectorColumns::new(detector && hydraulic, false),
             flushed_at_s: f64::NEG_INFINITY,
             written_bytes: 0,
             broken: None,
@@ -257,27 +408,10 @@ impl Log {
     /// the file.
     pub fn write_header(&mut self, header: &[String]) -> io::Result<()> {
         let hydraulic = self.hydraulic;
-        let mut ch = channels(hydraulic);
-        if self.detector {
-            for b in 1..=3 {
-                for (n, u) in DETECTOR_CHANNELS {
-                    ch.push((format!("{n}{b}"), u));
-                }
-            }
-        }
-        if self.reactions {
-            for b in 1..=3 {
-                for (n, u) in REACTION_CHANNELS {
-                    ch.push((format!("{n}{b}"), u));
-                }
-            }
-        }
-        let names: Vec<&str> = ch.iter().map(|c| c.0.as_str()).collect();
-        // The detector's units carry their parentheses; the header adds them.
-        let units: Vec<&str> = ch
-            .iter()
-            .map(|c| c.1.trim_start_matches('(').trim_end_matches(')'))
-            .collect();
+        let (mut names, mut units): (Vec<String>, Vec<&str>) =
+            channels(hydraulic).into_iter().unzip();
+        self.columns.push_channels(&mut names, &mut units);
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
         let line = |i: usize| header.get(i).map(String::as_str).unwrap_or("");
         crate::outfile::write_header(
             &mut self.buf,
@@ -305,7 +439,7 @@ impl Log {
 
     /// Whether rows carry the detector's channels.
     pub fn has_detector(&self) -> bool {
-        self.detector
+        self.columns.detector()
     }
 
     /// Bytes handed to the file so far (after [`Log::finish`]: the file's length).
@@ -332,7 +466,7 @@ impl Log {
     /// what `{:.6}`, `{:.6e}`, `{:.8e}`, `{:.4}` and `{}` print, into the buffer's kept
     /// capacity (rows do not allocate).
     fn format_row(&mut self, r: &Row) {
-        use crate::numfmt::{push_exp, push_fixed, push_u64};
+        use crate::numfmt::{push_exp, push_fixed};
         let l = &mut self.buf;
         let deg = f64::to_degrees;
         push_fixed(l, r.time_s, 6);
@@ -360,33 +494,8 @@ impl Log {
                 }
             }
         }
-        if self.detector {
-            let d = r.detector.unwrap_or_default();
-            for b in &d {
-                l.push(b'\t');
-                push_exp(l, b.residual_m, 6);
-                l.push(b'\t');
-                push_fixed(l, b.stat_fraction, 4);
-                l.push(b'\t');
-                push_u64(l, u64::from(b.alarm));
-                l.push(b'\t');
-                push_u64(l, u64::from(b.fault_class));
-                for v in [b.est_spool_m, b.est_k_u_m_per_v, b.est_friction_mps2] {
-                    l.push(b'\t');
-                    push_exp(l, v, 6);
-                }
-            }
-        }
-        if self.reactions {
-            for b in &r.reactions.unwrap_or_default() {
-                l.push(b'\t');
-                push_fixed(l, b.pi_gain, 4);
-                l.push(b'\t');
-                push_exp(l, b.friction_mps2, 6);
-                l.push(b'\t');
-                push_u64(l, u64::from(b.shutdown));
-            }
-        }
+        self.columns
+            .push_values(l, r.detector.as_ref(), r.reactions.as_ref());
         l.push(b'\n');
     }
 

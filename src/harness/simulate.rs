@@ -16,6 +16,7 @@ use std::path::Path;
 
 use crate::actuator::BladeSnapshot;
 use crate::config::{AeroMoment, Resolved};
+use crate::detect::ReactionRow;
 use crate::ffi::host::SWAP_LEN;
 use crate::log::DetectorRow;
 use crate::session::{detector_rows, CallError, Plant, Session, StartError};
@@ -71,7 +72,7 @@ pub struct SimRow {
     /// The fault detector's values (None when it is off or with the ideal actuator).
     pub detector: Option<[DetectorRow; 3]>,
     /// The reactions' values (None unless a reaction is switched on).
-    pub reactions: Option<[crate::detect::ReactionRow; 3]>,
+    pub reactions: Option<[ReactionRow; 3]>,
 }
 
 /// The result of a simulation.
@@ -325,9 +326,9 @@ fn row_values(r: &SimRow) -> [f64; 15] {
 
 /// Write the rows as an OpenFAST text `.out` (`crate::outfile` layout): [`SIM_CHANNELS`],
 /// then, with the hydraulic actuator, per blade the log's actuator channels
-/// ([`crate::log::BLADE_CHANNELS`] less `BldPitch`, already written), then, when the detector
-/// runs, per blade the log's detector channels ([`crate::log::DETECTOR_CHANNELS`], the DLL
-/// log's names, units and number formats).
+/// ([`crate::log::BLADE_CHANNELS`] less `BldPitch`, already written), then the detector's and
+/// reactions' channels when the rows carry them, written by the DLL log's own
+/// [`crate::log::DetectorColumns`] (the same names, units and number formats).
 pub fn write_out(
     path: &Path,
     rows: &[SimRow],
@@ -356,30 +357,17 @@ pub fn write_out(
             }
         }
     }
-    let detector = rows.first().is_some_and(|r| r.detector.is_some());
-    if detector {
-        for b in 1..=3 {
-            for (n, u) in &crate::log::DETECTOR_CHANNELS {
-                names.push(format!("{n}{b}"));
-                units.push(u.trim_start_matches('(').trim_end_matches(')'));
-            }
-        }
-    }
-    let reactions = detector && rows.first().is_some_and(|r| r.reactions.is_some());
-    if reactions {
-        for b in 1..=3 {
-            for (n, u) in &crate::log::REACTION_CHANNELS {
-                names.push(format!("{n}{b}"));
-                units.push(u.trim_start_matches('(').trim_end_matches(')'));
-            }
-        }
-    }
+    let columns = crate::log::DetectorColumns::new(
+        rows.first().is_some_and(|r| r.detector.is_some()),
+        rows.first().is_some_and(|r| r.reactions.is_some()),
+    );
+    columns.push_channels(&mut names, &mut units);
     let names_ref: Vec<&str> = names.iter().map(String::as_str).collect();
     crate::outfile::write_header(&mut w, provenance, description, &names_ref, &units)
         .map_err(io)?;
     // One row at a time into a kept buffer by `crate::numfmt`: the bytes of `{:.4}`,
     // `{:.6e}` and `{}` (as the DLL log), several times faster than `write!`.
-    use crate::numfmt::{push_exp, push_fixed, push_u64};
+    use crate::numfmt::{push_exp, push_fixed};
     let mut l: Vec<u8> = Vec::with_capacity(4096);
     for r in rows {
         l.clear();
@@ -397,32 +385,7 @@ pub fn write_out(
                 }
             }
         }
-        if detector {
-            for d in &r.detector.unwrap_or_default() {
-                l.push(b'\t');
-                push_exp(&mut l, d.residual_m, 6);
-                l.push(b'\t');
-                push_fixed(&mut l, d.stat_fraction, 4);
-                l.push(b'\t');
-                push_u64(&mut l, u64::from(d.alarm));
-                l.push(b'\t');
-                push_u64(&mut l, u64::from(d.fault_class));
-                for x in [d.est_spool_m, d.est_k_u_m_per_v, d.est_friction_mps2] {
-                    l.push(b'\t');
-                    push_exp(&mut l, x, 6);
-                }
-            }
-        }
-        if reactions {
-            for x in &r.reactions.unwrap_or_default() {
-                l.push(b'\t');
-                push_fixed(&mut l, x.pi_gain, 4);
-                l.push(b'\t');
-                push_exp(&mut l, x.friction_mps2, 6);
-                l.push(b'\t');
-                push_u64(&mut l, u64::from(x.shutdown));
-            }
-        }
+        columns.push_values(&mut l, r.detector.as_ref(), r.reactions.as_ref());
         l.push(b'\n');
         w.write_all(&l).map_err(io)?;
     }
