@@ -56,8 +56,12 @@ pub enum CallError {
         previous_s: f64,
         now_s: f64,
     },
-    /// The log could not be written (the message names the file and the error).
-    Log(String),
+    /// The log could not be written; `alarm`: the message of an alarm this call raised,
+    /// which would otherwise go unheard.
+    Log {
+        error: LogWriteError,
+        alarm: Option<String>,
+    },
     /// A demand (records 42–47) is not a finite float32 (never expected; reported rather than
     /// sent: no record is written).
     NonFinite {
@@ -70,7 +74,11 @@ impl std::fmt::Display for CallError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             CallError::Input(e) => write!(f, "{e}"),
-            CallError::Log(m) => write!(f, "{m}"),
+            CallError::Log { error, alarm: None } => write!(f, "{error}"),
+            CallError::Log {
+                error,
+                alarm: Some(w),
+            } => write!(f, "{error} | {w}"),
             CallError::TimeBackwards { previous_s, now_s } => {
                 write!(
                     f,
@@ -90,7 +98,38 @@ impl std::fmt::Display for CallError {
     }
 }
 
-impl std::error::Error for CallError {}
+impl std::error::Error for CallError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            CallError::Input(e) => Some(e),
+            CallError::Log { error, .. } => Some(error),
+            _ => None,
+        }
+    }
+}
+
+/// A log row that could not be written (a full disk): the file, the call's time and the
+/// write's error as the system gave it. The log is stopped after it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogWriteError {
+    pub path: PathBuf,
+    pub time_s: f64,
+    pub error: String,
+}
+
+impl std::fmt::Display for LogWriteError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "log file '{}': write failed at t = {} s: {}; rows since the last write are lost (free space, or set \"log\": {{\"enabled\": false}})",
+            self.path.display(),
+            self.time_s,
+            self.error
+        )
+    }
+}
+
+impl std::error::Error for LogWriteError {}
 
 impl From<InputError> for CallError {
     fn from(e: InputError) -> Self {
@@ -112,8 +151,8 @@ pub enum StartError {
     },
     /// The first demand is not finite ([`CallError::NonFinite`]).
     Demand(CallError),
-    /// The first log row could not be written (the message names the file).
-    LogWrite(String),
+    /// The first log row could not be written.
+    LogWrite(LogWriteError),
 }
 
 impl std::fmt::Display for StartError {
@@ -130,7 +169,7 @@ impl std::fmt::Display for StartError {
                 path.display()
             ),
             StartError::Demand(e) => write!(f, "{e}"),
-            StartError::LogWrite(m) => write!(f, "{m}"),
+            StartError::LogWrite(e) => write!(f, "{e}"),
         }
     }
 }
@@ -139,6 +178,7 @@ impl std::error::Error for StartError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             StartError::LogCreate { error, .. } => Some(error),
+            StartError::LogWrite(e) => Some(e),
             _ => None,
         }
     }
@@ -331,7 +371,7 @@ impl Session {
                 Ok(ok)
             }
             Err(e) => {
-                if matches!(e, CallError::Log(_)) {
+                if matches!(e, CallError::Log { .. }) {
                     // The state advanced; only the row was lost.
                     self.clock = clock;
                 }
@@ -454,12 +494,11 @@ impl Session {
         }
         // The log row before the demands reach the host: a call whose row cannot be written
         // fails and writes no demand (an alarm of this call is named in that message too).
-        self.log_row(&inp, &d, m_a).map_err(|e| {
-            CallError::Log(match &warning {
-                Some(w) => format!("{e} | {w}"),
-                None => e,
-            })
-        })?;
+        self.log_row(&inp, &d, m_a)
+            .map_err(|error| CallError::Log {
+                error,
+                alarm: warning.clone(),
+            })?;
         Ok(CallOk {
             outputs: out,
             warning,
@@ -468,7 +507,12 @@ impl Session {
 
     /// Append this call's row. A failed write (a full disk) is an error naming the file: the
     /// host hears of it on this call, and on every later one (the log is then stopped).
-    fn log_row(&mut self, inp: &CallInputs, d: &Demands, m_a: [f64; 3]) -> Result<(), String> {
+    fn log_row(
+        &mut self,
+        inp: &CallInputs,
+        d: &Demands,
+        m_a: [f64; 3],
+    ) -> Result<(), LogWriteError> {
         let reactions = self.reaction_rows();
         let Some(log) = self.log.as_mut() else {
             return Ok(());
@@ -488,12 +532,10 @@ impl Session {
             detector,
             reactions,
         };
-        log.write_row(&row).map_err(|e| {
-            format!(
-                "log file '{}': write failed at t = {} s: {e}; rows since the last write are lost (free space, or set \"log\": {{\"enabled\": false}})",
-                log.path().display(),
-                inp.time_s
-            )
+        log.write_row(&row).map_err(|e| LogWriteError {
+            path: log.path().to_path_buf(),
+            time_s: inp.time_s,
+            error: e.to_string(),
         })
     }
 

@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use super::engine::{CaseOutputs, Engine};
+use super::error::{CampaignError, FsOp};
 use super::matrix::{Case, MatrixFile, Turbulence as Class};
 use crate::config::Config;
 use crate::harness::simulate::{self, SimSpec, SIM_DT_S};
@@ -23,12 +24,10 @@ pub const MEASURED_COST_S_PER_SIM_S: f64 = 0.005;
 pub const DT_OUT_S: f64 = 0.05;
 
 impl Builtin {
-    pub fn new(m: &MatrixFile) -> Result<Builtin, String> {
+    pub fn new(m: &MatrixFile) -> Result<Builtin, CampaignError> {
         let dt = m.builtin_dt_out_s.unwrap_or(DT_OUT_S);
         if !(dt.is_finite() && dt >= SIM_DT_S * 0.999) {
-            return Err(format!(
-                "matrix key `builtin_dt_out_s` = {dt}: must be at least the controller interval {SIM_DT_S} s"
-            ));
+            return Err(CampaignError::OutputInterval { dt_s: dt });
         }
         Ok(Builtin {
             cost: m
@@ -78,17 +77,16 @@ impl Engine for Builtin {
     fn cost_s_per_sim_s(&self) -> f64 {
         self.cost
     }
-    fn run(&self, case: &Case, dir: &Path) -> Result<CaseOutputs, String> {
+    fn run(&self, case: &Case, dir: &Path) -> Result<CaseOutputs, CampaignError> {
         // The `.out` carries the actuator channels: the DLL's own log is not written.
         let mut cfg = case.config.clone();
         cfg["log"]["enabled"] = serde_json::Value::Bool(false);
         let cfg_path = dir.join(super::runner::CONFIG_FILE);
         let text = serde_json::to_string_pretty(&cfg).expect("config serialises");
-        std::fs::write(&cfg_path, &text)
-            .map_err(|e| format!("cannot write '{}': {e}", cfg_path.display()))?;
+        std::fs::write(&cfg_path, &text).map_err(CampaignError::fs(FsOp::Write, &cfg_path))?;
         let resolved = Config::from_json(&text, &cfg_path)
             .and_then(|c| c.resolve(&cfg_path))
-            .map_err(|e| e.to_string())?;
+            .map_err(CampaignError::Config)?;
         let (wind, desc) = wind(case);
         let outname = dir.join(&case.id).to_string_lossy().into_owned();
         let res = simulate::simulate(
@@ -101,7 +99,7 @@ impl Engine for Builtin {
             },
             &mut |_| {},
         )
-        .map_err(|e| e.to_string())?;
+        .map_err(CampaignError::Sim)?;
         let n = res.rows.len();
         let rows: Vec<simulate::SimRow> = res
             .rows
@@ -124,7 +122,7 @@ impl Engine for Builtin {
             ],
             "Closed loop around the hydropitch DLL session; per-blade actuator channels: Fault<b> bitmask 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> e_IEBP so far.",
         )
-        .map_err(|e| e.to_string())?;
+        .map_err(CampaignError::Data)?;
         Ok(CaseOutputs {
             out: out.clone(),
             pitch: out,

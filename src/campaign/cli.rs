@@ -121,7 +121,7 @@ fn hms(s: f64) -> String {
 }
 
 fn make_engine(kind: EngineKind, m: &Matrix) -> Result<Box<dyn Engine>, Fail> {
-    engine::make(kind, &m.spec).map_err(Fail::Input)
+    engine::make(kind, &m.spec).map_err(|e| Fail::Input(e.to_string()))
 }
 
 fn plan(c: &Common) -> Result<(), Fail> {
@@ -207,7 +207,7 @@ fn plan(c: &Common) -> Result<(), Fail> {
         let est = m.cases.first().map(|k| k.duration_s).unwrap_or(0.0) * e.cost_s_per_sim_s();
         let exe = std::env::current_exe().map_err(|e| Fail::Input(e.to_string()))?;
         let s = slurm::write_scripts(&m, &abs(&c.matrix), &out, c.engine, &exe, &todo, est)
-            .map_err(Fail::Input)?;
+            .map_err(|e| Fail::Input(e.to_string()))?;
         println!(
             "SLURM scripts written (not submitted): {} ({} tasks), {}",
             s.array.display(),
@@ -220,7 +220,7 @@ fn plan(c: &Common) -> Result<(), Fail> {
 
 fn write_summary(m: &Matrix, out: &Path, engine: &str) -> Result<summary::Summary, Fail> {
     let s = summary::collect(m, out, engine);
-    let figs = s.write(m, out).map_err(Fail::Input)?;
+    let figs = s.write(m, out).map_err(|e| Fail::Input(e.to_string()))?;
     println!(
         "summary: {} of {} cases in {} (and summary_by_fault.csv, summary.md; figures: {})",
         s.rows.len(),
@@ -239,7 +239,7 @@ fn run_cmd(c: &Common) -> Result<(), Fail> {
     let m = load(&c.matrix)?;
     let out = abs(&need_out(c, "run")?);
     let e = make_engine(c.engine, &m)?;
-    e.prepare().map_err(Fail::Input)?;
+    e.prepare().map_err(|e| Fail::Input(e.to_string()))?;
     std::fs::create_dir_all(&out)
         .map_err(|er| Fail::Input(format!("cannot create '{}': {er}", out.display())))?;
     if c.slurm {
@@ -253,8 +253,8 @@ fn run_cmd(c: &Common) -> Result<(), Fail> {
         let est = m.cases.first().map(|k| k.duration_s).unwrap_or(0.0) * e.cost_s_per_sim_s();
         let exe = std::env::current_exe().map_err(|er| Fail::Input(er.to_string()))?;
         let s = slurm::write_scripts(&m, &abs(&c.matrix), &out, c.engine, &exe, &todo, est)
-            .map_err(Fail::Input)?;
-        let (array, collect) = slurm::submit(&s, &out).map_err(Fail::Input)?;
+            .map_err(|e| Fail::Input(e.to_string()))?;
+        let (array, collect) = slurm::submit(&s, &out).map_err(|e| Fail::Input(e.to_string()))?;
         println!(
             "submitted: array job {} ({} of {} cases; {} finished earlier), collect job {collect} after it; results in {}",
             array.as_deref().unwrap_or("-"),
@@ -329,8 +329,8 @@ fn run_case(a: &RunCaseArgs) -> Result<(), Fail> {
         println!("case {}: finished earlier, skipped", k.id);
         return Ok(());
     }
-    e.prepare().map_err(Fail::Input)?;
-    let r = runner::run_case(e.as_ref(), &out, k).map_err(Fail::Cases)?;
+    e.prepare().map_err(|e| Fail::Input(e.to_string()))?;
+    let r = runner::run_case(e.as_ref(), &out, k).map_err(|e| Fail::Cases(e.to_string()))?;
     println!("case {}: finished in {:.1} s", k.id, r.wall_s);
     Ok(())
 }

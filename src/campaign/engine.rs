@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use super::error::CampaignError;
 use super::matrix::{Case, MatrixFile};
 
 /// The files a finished run left in its folder.
@@ -43,12 +44,12 @@ pub trait Engine: Sync {
     fn cost_s_per_sim_s(&self) -> f64;
     /// Checks before any case runs (executables, template files); a message naming what is
     /// missing.
-    fn prepare(&self) -> Result<(), String> {
+    fn prepare(&self) -> Result<(), CampaignError> {
         Ok(())
     }
     /// Run `case` in `dir` (exists, empty except the runner's `hydropitch.json`, the case's DLL
     /// config). Errors need not name the case: the runner adds it.
-    fn run(&self, case: &Case, dir: &Path) -> Result<CaseOutputs, String>;
+    fn run(&self, case: &Case, dir: &Path) -> Result<CaseOutputs, CampaignError>;
     /// For `campaign plan`: the turbulent wind files the unfinished `cases` need and what the
     /// engine will do with each (`out`: the campaign folder when given). `None`: the engine
     /// makes its wind itself (the built-in rotor) or no case is turbulent.
@@ -84,7 +85,7 @@ impl EngineKind {
 }
 
 /// Build the engine for a matrix.
-pub fn make(kind: EngineKind, m: &MatrixFile) -> Result<Box<dyn Engine>, String> {
+pub fn make(kind: EngineKind, m: &MatrixFile) -> Result<Box<dyn Engine>, CampaignError> {
     Ok(match kind {
         EngineKind::Builtin => Box::new(super::builtin::Builtin::new(m)?),
         EngineKind::Openfast => Box::new(super::openfast::OpenFast::new(&m.openfast)?),

@@ -6,6 +6,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
+use super::error::CampaignError;
 use super::summary::{by_load_case, Group};
 
 const COLOURS: [RGBColor; 3] = [
@@ -111,7 +112,7 @@ const FIGURES: &[FigureSpec] = &[
 ];
 
 /// Write every figure whose metrics exist; returns the files written.
-pub fn write_all(groups: &[Group], out: &Path) -> Result<Vec<String>, String> {
+pub fn write_all(groups: &[Group], out: &Path) -> Result<Vec<String>, CampaignError> {
     let mut written = Vec::new();
     for (file, title, ylabel, metrics, with_free) in FIGURES {
         let present: Vec<(&str, &str)> = metrics
@@ -136,8 +137,11 @@ fn bars(
     metrics: &[(&str, &str)],
     groups: &[Group],
     with_free: bool,
-) -> Result<(), String> {
-    let err = |e: &dyn std::fmt::Display| format!("figure '{}': {e}", path.display());
+) -> Result<(), CampaignError> {
+    let err = |e: &dyn std::fmt::Display| CampaignError::Figure {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
     let lcs = by_load_case(groups);
     let n = lcs.len().max(1);
     let root = SVGBackend::new(path, (1000, 280 * n as u32 + 40)).into_drawing_area();

@@ -9,11 +9,13 @@
 //! - [`runner`]: case folders, the worker pool, "finished" = output complete and checked;
 //! - [`metrics`]: per-case statistics after the fault time from a `.out` ([`crate::outfile`]);
 //! - [`summary`], [`figures`]: eqs 22–24, expected maxima, spread over seeds, SVG bars;
-//! - [`slurm`]: job-array scripts and submission; [`cli`]: the command line.
+//! - [`slurm`]: job-array scripts and submission; [`cli`]: the command line;
+//! - [`error`]: [`CampaignError`], what every step above returns when it fails.
 
 pub mod builtin;
 pub mod cli;
 pub mod engine;
+pub mod error;
 pub mod figures;
 pub mod matrix;
 pub mod metrics;
@@ -24,6 +26,7 @@ pub mod summary;
 pub mod turbsim;
 
 pub use engine::{CaseOutputs, Engine, EngineKind};
+pub use error::{CampaignError, KeywordError};
 pub use matrix::{Case, Matrix, MatrixError};
 
 /// `p` made absolute against the current directory (left as it is when that cannot be read):

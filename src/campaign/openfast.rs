@@ -31,11 +31,12 @@ use std::process::Command;
 
 use super::abs;
 use super::engine::{CaseOutputs, Engine, WindBox, WindPlan};
+use super::error::{CampaignError, FsOp, KeywordError, Needed, Unset};
 use super::matrix::{bts_name, Case, OpenFastConfig, Turbulence};
 use super::turbsim::{check_bts, BoxState, TurbSim};
 
 /// The value of a keyword line: (0-based line, value text without quotes).
-pub fn keyword_value(text: &str, key: &str, file: &str) -> Result<(usize, String), String> {
+pub fn keyword_value(text: &str, key: &str, file: &str) -> Result<(usize, String), KeywordError> {
     let hits: Vec<(usize, String)> = text
         .lines()
         .enumerate()
@@ -44,13 +45,16 @@ pub fn keyword_value(text: &str, key: &str, file: &str) -> Result<(usize, String
         .collect();
     match hits.len() {
         1 => Ok(hits.into_iter().next().expect("one")),
-        0 => Err(format!("{file}: keyword `{key}` not found")),
-        n => Err(format!("{file}: keyword `{key}` found {n} times")),
+        found => Err(KeywordError {
+            file: file.to_string(),
+            key: key.to_string(),
+            found,
+        }),
     }
 }
 
 /// Replace a keyword's value; the keyword and comment stay as they were.
-pub fn set_keyword(text: &str, key: &str, value: &str, file: &str) -> Result<String, String> {
+pub fn set_keyword(text: &str, key: &str, value: &str, file: &str) -> Result<String, KeywordError> {
     let (line, _) = keyword_value(text, key, file)?;
     let mut out = String::with_capacity(text.len() + value.len());
     for (i, l) in text.split_inclusive('\n').enumerate() {
@@ -190,25 +194,23 @@ pub fn default_library() -> Option<PathBuf> {
 pub const MEASURED_COST_S_PER_SIM_S: f64 = 8.0;
 
 impl OpenFast {
-    pub fn new(c: &OpenFastConfig) -> Result<OpenFast, String> {
+    pub fn new(c: &OpenFastConfig) -> Result<OpenFast, CampaignError> {
         let exe = c
             .executable
             .clone()
             .or_else(|| std::env::var_os("HYDROPITCH_OPENFAST").map(PathBuf::from))
-            .ok_or("the openfast engine needs `openfast.executable` in the matrix or env HYDROPITCH_OPENFAST")?;
-        let fst = c.template_fst.clone().ok_or(
-            "the openfast engine needs `openfast.template_fst` (the template deck's .fst)",
-        )?;
+            .ok_or(Unset::OpenFastExecutable)?;
+        let fst = c.template_fst.clone().ok_or(Unset::TemplateFst)?;
         let library = c
             .library
             .clone()
             .or_else(default_library)
-            .ok_or("cannot find libhydropitch beside the executable: set `openfast.library` or env HYDROPITCH_LIBRARY")?;
+            .ok_or(Unset::Library)?;
         if !library.is_file() {
-            return Err(format!(
-                "openfast.library '{}': no such file (the DLL every case deck loads)",
-                library.display()
-            ));
+            return Err(CampaignError::NotFound {
+                file: Needed::ConfiguredLibrary,
+                path: library,
+            });
         }
         Ok(OpenFast {
             exe: abs(&exe),
@@ -225,13 +227,18 @@ impl OpenFast {
         self.fst.parent().map(Path::to_path_buf).unwrap_or_default()
     }
 
-    fn read(p: &Path) -> Result<String, String> {
-        std::fs::read_to_string(p)
-            .map_err(|e| format!("deck file '{}': cannot read: {e}", p.display()))
+    fn read(p: &Path) -> Result<String, CampaignError> {
+        std::fs::read_to_string(p).map_err(|error| CampaignError::ReadDeck {
+            path: p.to_path_buf(),
+            error,
+        })
     }
 
     /// The module files of the template deck: (keyword, module, absolute path, needed).
-    fn modules(&self, fst_text: &str) -> Result<Vec<(String, String, PathBuf, bool)>, String> {
+    fn modules(
+        &self,
+        fst_text: &str,
+    ) -> Result<Vec<(String, String, PathBuf, bool)>, CampaignError> {
         let f = self.fst.display().to_string();
         let mut v = Vec::new();
         for (key, module, switch) in FST_FILES {
@@ -253,7 +260,7 @@ impl OpenFast {
     /// The turbulent case's `.bts`: made (or reused) by TurbSim when `turbsim` is given, in
     /// `bts_dir` or else `<out>/wind/` (the case folder is `<out>/cases/<id>/`); otherwise
     /// from `bts_dir`. Checked complete and long enough for the case.
-    pub fn wind_file(&self, case: &Case, case_dir: &Path) -> Result<PathBuf, String> {
+    pub fn wind_file(&self, case: &Case, case_dir: &Path) -> Result<PathBuf, CampaignError> {
         if let Some(ts) = &self.turbsim {
             let folder = match &self.bts_dir {
                 Some(d) => d.clone(),
@@ -261,21 +268,21 @@ impl OpenFast {
                     .parent()
                     .and_then(Path::parent)
                     .map(|out| out.join("wind"))
-                    .ok_or_else(|| format!("no campaign folder above '{}'", case_dir.display()))?,
+                    .ok_or_else(|| CampaignError::NoCampaignFolder {
+                        case_dir: case_dir.to_path_buf(),
+                    })?,
             };
             return ts.ensure(case, &folder);
         }
-        let d = self.bts_dir.as_ref().ok_or_else(|| {
-            "turbulent wind needs `openfast.bts_dir` (a folder of TurbSim .bts files) or `openfast.turbsim` (to make them)".to_string()
-        })?;
+        let d = self.bts_dir.as_ref().ok_or(Unset::WindSource)?;
         let b = d.join(bts_name(case));
         if !b.is_file() {
-            return Err(format!(
-                "wind file '{}' does not exist (bts_dir holds one .bts per wind speed, class and seed)",
-                b.display()
-            ));
+            return Err(CampaignError::NotFound {
+                file: Needed::WindFile,
+                path: b,
+            });
         }
-        check_bts(&b, case.duration_s).map_err(|e| e.to_string())?;
+        check_bts(&b, case.duration_s)?;
         Ok(b)
     }
 
@@ -290,7 +297,11 @@ impl OpenFast {
     }
 
     /// Write the case's deck into `dir`; returns the case `.fst` and warnings.
-    pub fn write_deck(&self, case: &Case, dir: &Path) -> Result<(PathBuf, Vec<String>), String> {
+    pub fn write_deck(
+        &self,
+        case: &Case,
+        dir: &Path,
+    ) -> Result<(PathBuf, Vec<String>), CampaignError> {
         let fname = self.fst.display().to_string();
         let mut fst = Self::read(&self.fst)?;
         let mods = self.modules(&fst)?;
@@ -299,10 +310,13 @@ impl OpenFast {
         let mut warnings = Vec::new();
         for (key, _, p, needed) in &mods {
             if *needed && !p.is_file() {
-                return Err(format!(
-                    "deck file '{}' ({key} in '{fname}') does not exist",
-                    p.display()
-                ));
+                return Err(CampaignError::NotFound {
+                    file: Needed::DeckFile {
+                        key: key.clone(),
+                        fst: fname.clone(),
+                    },
+                    path: p.clone(),
+                });
             }
         }
         let waves_in = if mods.iter().any(|m| m.0 == "SeaStFile" && m.3) {
@@ -317,11 +331,11 @@ impl OpenFast {
         for m in self.overrides.keys() {
             if m != "fst" && !changed.contains(m) {
                 if !mods.iter().any(|x| &x.1 == m) {
-                    let known: Vec<&str> = mods.iter().map(|x| x.1.as_str()).collect();
-                    return Err(format!(
-                        "openfast.overrides: no module `{m}` in '{fname}' (known: fst, {})",
-                        known.join(", ")
-                    ));
+                    return Err(CampaignError::UnknownModule {
+                        module: m.clone(),
+                        fst: fname.clone(),
+                        known: mods.iter().map(|x| x.1.clone()).collect(),
+                    });
                 }
                 changed.push(m.clone());
             }
@@ -330,9 +344,11 @@ impl OpenFast {
         for (key, module, path, needed) in &mods {
             let val = if changed.contains(module) {
                 if !needed {
-                    return Err(format!(
-                        "'{fname}': the case changes {module} but {key}'s module is switched off"
-                    ));
+                    return Err(CampaignError::ModuleOff {
+                        fst: fname.clone(),
+                        module: module.clone(),
+                        key: key.clone(),
+                    });
                 }
                 let what = path.display().to_string();
                 let mut t = Self::read(path)?;
@@ -397,8 +413,12 @@ impl OpenFast {
                 }
                 if let Some(ov) = self.overrides.get(module) {
                     for (k, v) in ov {
-                        t = set_keyword(&t, k, v, &what)
-                            .map_err(|e| format!("openfast.overrides.{module}: {e}"))?;
+                        t = set_keyword(&t, k, v, &what).map_err(|error| {
+                            CampaignError::Override {
+                                key: format!("openfast.overrides.{module}"),
+                                error,
+                            }
+                        })?;
                     }
                 }
                 let name = path
@@ -406,7 +426,7 @@ impl OpenFast {
                     .map(|n| n.to_string_lossy().into_owned())
                     .unwrap_or_else(|| format!("{module}.dat"));
                 std::fs::write(dir.join(&name), t)
-                    .map_err(|e| format!("cannot write '{}': {e}", dir.join(&name).display()))?;
+                    .map_err(CampaignError::fs(FsOp::Write, dir.join(&name)))?;
                 quoted(&name)
             } else {
                 quoted(&path.to_string_lossy())
@@ -427,15 +447,17 @@ impl OpenFast {
                     "ElastoDyn '{}': PitchDOF = {v}; hydropitch returns each actuator's actual angle and expects PitchDOF = False",
                     used.display()
                 )),
-                Err(e) => warnings.push(e),
+                Err(e) => warnings.push(e.to_string()),
             }
         }
         fst = set_keyword(&fst, "TMax", &format!("{}", case.duration_s), &fname)?;
         fst = set_keyword(&fst, "OutFileFmt", "1", &fname)?;
         if let Some(ov) = self.overrides.get("fst") {
             for (k, v) in ov {
-                fst = set_keyword(&fst, k, v, &fname)
-                    .map_err(|e| format!("openfast.overrides.fst: {e}"))?;
+                fst = set_keyword(&fst, k, v, &fname).map_err(|error| CampaignError::Override {
+                    key: "openfast.overrides.fst".into(),
+                    error,
+                })?;
             }
         }
         let name = self
@@ -444,7 +466,7 @@ impl OpenFast {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| "case.fst".into());
         let out = dir.join(&name);
-        std::fs::write(&out, fst).map_err(|e| format!("cannot write '{}': {e}", out.display()))?;
+        std::fs::write(&out, fst).map_err(CampaignError::fs(FsOp::Write, &out))?;
         Ok((out, warnings))
     }
 }
@@ -459,18 +481,18 @@ impl Engine for OpenFast {
     fn cost_s_per_sim_s(&self) -> f64 {
         self.cost
     }
-    fn prepare(&self) -> Result<(), String> {
+    fn prepare(&self) -> Result<(), CampaignError> {
         if !self.exe.is_file() {
-            return Err(format!(
-                "OpenFAST executable '{}' does not exist",
-                self.exe.display()
-            ));
+            return Err(CampaignError::NotFound {
+                file: Needed::OpenFastExecutable,
+                path: self.exe.clone(),
+            });
         }
         if !self.library.is_file() {
-            return Err(format!(
-                "library '{}' does not exist",
-                self.library.display()
-            ));
+            return Err(CampaignError::NotFound {
+                file: Needed::Library,
+                path: self.library.clone(),
+            });
         }
         if let Some(ts) = &self.turbsim {
             ts.prepare()?;
@@ -478,11 +500,13 @@ impl Engine for OpenFast {
         let text = Self::read(&self.fst)?;
         for (key, _, p, needed) in self.modules(&text)? {
             if needed && !p.is_file() {
-                return Err(format!(
-                    "deck file '{}' ({key} in '{}') does not exist",
-                    p.display(),
-                    self.fst.display()
-                ));
+                return Err(CampaignError::NotFound {
+                    file: Needed::DeckFile {
+                        key,
+                        fst: self.fst.display().to_string(),
+                    },
+                    path: p,
+                });
             }
         }
         Ok(())
@@ -522,7 +546,7 @@ impl Engine for OpenFast {
                     (Some(ts), Some(d)) => ts.state(c, d),
                     (Some(ts), None) => match ts.input_text(c) {
                         Ok(_) => BoxState::Make("no --out given to look in".into()),
-                        Err(e) => BoxState::Fails(e),
+                        Err(e) => BoxState::Fails(e.to_string()),
                     },
                     (None, Some(d)) => {
                         let b = d.join(&name);
@@ -552,7 +576,7 @@ impl Engine for OpenFast {
         })
     }
 
-    fn run(&self, case: &Case, dir: &Path) -> Result<CaseOutputs, String> {
+    fn run(&self, case: &Case, dir: &Path) -> Result<CaseOutputs, CampaignError> {
         // The case config, with the DLL's log in the case folder.
         let mut cfg = case.config.clone();
         cfg["log"]["path"] =
@@ -561,22 +585,24 @@ impl Engine for OpenFast {
             dir.join(super::runner::CONFIG_FILE),
             serde_json::to_string_pretty(&cfg).expect("config serialises"),
         )
-        .map_err(|e| e.to_string())?;
+        .map_err(CampaignError::Io)?;
         let (fst, warnings) = self.write_deck(case, dir)?;
         for w in &warnings {
             eprintln!("warning: case {}: {w}", case.id);
         }
         let root = fst.with_extension("");
         let log = root.with_extension("log");
-        let logf = std::fs::File::create(&log)
-            .map_err(|e| format!("cannot create '{}': {e}", log.display()))?;
+        let logf = std::fs::File::create(&log).map_err(CampaignError::fs(FsOp::Create, &log))?;
         let status = Command::new(&self.exe)
             .arg(&fst)
             .current_dir(dir)
-            .stdout(logf.try_clone().map_err(|e| e.to_string())?)
+            .stdout(logf.try_clone().map_err(CampaignError::Io)?)
             .stderr(logf)
             .status()
-            .map_err(|e| format!("cannot start OpenFAST '{}': {e}", self.exe.display()))?;
+            .map_err(|error| CampaignError::StartOpenFast {
+                exe: self.exe.clone(),
+                error,
+            })?;
         let text = std::fs::read_to_string(&log).unwrap_or_default();
         let tail = || {
             let lines: Vec<&str> = text
@@ -586,18 +612,14 @@ impl Engine for OpenFast {
             lines[lines.len().saturating_sub(6)..].join(" | ")
         };
         if !status.success() {
-            return Err(format!(
-                "OpenFAST exited with {status} (log '{}': {})",
-                log.display(),
-                tail()
-            ));
+            return Err(CampaignError::OpenFastExit {
+                status,
+                log,
+                tail: tail(),
+            });
         }
         if !text.contains("OpenFAST terminated normally") {
-            return Err(format!(
-                "OpenFAST log '{}' does not say it terminated normally: {}",
-                log.display(),
-                tail()
-            ));
+            return Err(CampaignError::OpenFastAbnormal { log, tail: tail() });
         }
         Ok(CaseOutputs {
             out: root.with_extension("out"),
@@ -618,7 +640,7 @@ mod tests {
         assert_eq!(keyword_value(T, "TMax", "f").unwrap(), (1, "60".into()));
         assert_eq!(keyword_value(T, "EDFile", "f").unwrap().1, "../a b/x.dat");
         assert_eq!(keyword_value(T, "WaveSeed(1)", "f").unwrap().1, "123");
-        let e = keyword_value(T, "DT", "f.fst").unwrap_err();
+        let e = keyword_value(T, "DT", "f.fst").unwrap_err().to_string();
         assert!(e.contains("f.fst") && e.contains("`DT`"), "{e}");
         let t = set_keyword(T, "TMax", "3600", "f").unwrap();
         assert!(
@@ -631,6 +653,7 @@ mod tests {
         let twice = format!("{T}  5  TMax - again\n");
         assert!(keyword_value(&twice, "TMax", "f")
             .unwrap_err()
+            .to_string()
             .contains("2 times"));
     }
 }

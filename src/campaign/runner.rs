@@ -13,6 +13,7 @@ use std::time::{Duration, Instant};
 use serde::{Deserialize, Serialize};
 
 use super::engine::Engine;
+use super::error::{CampaignError, FsOp};
 use super::matrix::Case;
 use super::metrics::{case_metrics, CaseMetrics};
 use crate::outfile::OutFile;
@@ -50,10 +51,10 @@ pub fn finished(out: &Path, c: &Case, engine: &str) -> Option<CaseResult> {
 }
 
 /// Write `text` to `path` so that a reader sees the old file or the whole new one.
-pub fn write_atomic(path: &Path, text: &str) -> Result<(), String> {
+pub fn write_atomic(path: &Path, text: &str) -> Result<(), CampaignError> {
     let tmp = path.with_extension("tmp~");
-    std::fs::write(&tmp, text).map_err(|e| format!("cannot write '{}': {e}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| format!("cannot write '{}': {e}", path.display()))
+    std::fs::write(&tmp, text).map_err(CampaignError::fs(FsOp::Write, &tmp))?;
+    std::fs::rename(&tmp, path).map_err(CampaignError::fs(FsOp::Write, path))
 }
 
 fn rel(dir: &Path, p: &Path) -> String {
@@ -64,21 +65,22 @@ fn rel(dir: &Path, p: &Path) -> String {
 }
 
 /// Run one case from scratch in its folder and record it. Errors name the case.
-pub fn run_case(engine: &dyn Engine, out: &Path, c: &Case) -> Result<CaseResult, String> {
-    let tag = |e: String| format!("case {}: {e}", c.id);
+pub fn run_case(engine: &dyn Engine, out: &Path, c: &Case) -> Result<CaseResult, CampaignError> {
+    run_case_in(engine, out, c).map_err(|e| e.in_case(&c.id))
+}
+
+fn run_case_in(engine: &dyn Engine, out: &Path, c: &Case) -> Result<CaseResult, CampaignError> {
     let dir = case_dir(out, c);
     if dir.exists() {
-        std::fs::remove_dir_all(&dir)
-            .map_err(|e| tag(format!("cannot clear '{}': {e}", dir.display())))?;
+        std::fs::remove_dir_all(&dir).map_err(CampaignError::fs(FsOp::Clear, &dir))?;
     }
-    std::fs::create_dir_all(&dir)
-        .map_err(|e| tag(format!("cannot create '{}': {e}", dir.display())))?;
+    std::fs::create_dir_all(&dir).map_err(CampaignError::fs(FsOp::Create, &dir))?;
     let cfg = serde_json::to_string_pretty(&c.config).expect("config serialises");
-    std::fs::write(dir.join(CONFIG_FILE), cfg).map_err(|e| tag(e.to_string()))?;
+    std::fs::write(dir.join(CONFIG_FILE), cfg).map_err(CampaignError::Io)?;
     let t0 = Instant::now();
-    let outputs = engine.run(c, &dir).map_err(tag)?;
+    let outputs = engine.run(c, &dir)?;
     let wall_s = t0.elapsed().as_secs_f64();
-    let o = OutFile::read(&outputs.out).map_err(|e| tag(e.to_string()))?;
+    let o = OutFile::read(&outputs.out).map_err(CampaignError::OutFile)?;
     let what = outputs.out.display().to_string();
     o.check_complete(
         c.duration_s,
@@ -86,18 +88,18 @@ pub fn run_case(engine: &dyn Engine, out: &Path, c: &Case) -> Result<CaseResult,
         &engine.required_channels(),
         &what,
     )
-    .map_err(|e| tag(e.to_string()))?;
+    .map_err(CampaignError::OutFile)?;
     let pitch = if outputs.pitch == outputs.out {
         o.clone()
     } else {
-        let p = OutFile::read(&outputs.pitch).map_err(|e| tag(e.to_string()))?;
+        let p = OutFile::read(&outputs.pitch).map_err(CampaignError::OutFile)?;
         p.check_complete(
             c.duration_s,
             engine.end_tolerance_s(),
             &[],
             &outputs.pitch.display().to_string(),
         )
-        .map_err(|e| tag(e.to_string()))?;
+        .map_err(CampaignError::OutFile)?;
         p
     };
     let mut metrics = case_metrics(&o, &pitch, c.t_fault_s);
@@ -118,14 +120,13 @@ pub fn run_case(engine: &dyn Engine, out: &Path, c: &Case) -> Result<CaseResult,
     }
     let b = (c.blade - 1) as usize;
     if metrics.e_iebp_rad2s[b].is_none() {
-        return Err(tag(format!(
-            "'{}' has no actual and commanded pitch channels of blade {} for e_IEBP",
-            outputs.pitch.display(),
-            c.blade
-        )));
+        return Err(CampaignError::NoPitch {
+            file: outputs.pitch.clone(),
+            blade: c.blade,
+        });
     }
     let out_bytes = std::fs::metadata(&outputs.out)
-        .map_err(|e| tag(e.to_string()))?
+        .map_err(CampaignError::Io)?
         .len();
     let r = CaseResult {
         case: c.clone(),
@@ -136,7 +137,7 @@ pub fn run_case(engine: &dyn Engine, out: &Path, c: &Case) -> Result<CaseResult,
         wall_s,
     };
     let text = serde_json::to_string_pretty(&r).expect("result serialises");
-    write_atomic(&dir.join(RESULT_FILE), &text).map_err(tag)?;
+    write_atomic(&dir.join(RESULT_FILE), &text)?;
     Ok(r)
 }
 
@@ -147,8 +148,8 @@ pub struct RunReport {
     pub skipped: Vec<String>,
     /// Cases run now and finished.
     pub done: Vec<String>,
-    /// Cases that failed, with the message (naming the case).
-    pub failed: Vec<(String, String)>,
+    /// Cases that failed, with the error (naming the case).
+    pub failed: Vec<(String, CampaignError)>,
     pub wall: Duration,
 }
 
@@ -180,7 +181,7 @@ pub fn run_all(engine: &dyn Engine, cases: &[Case], out: &Path, jobs: usize) -> 
     bar.set_message("0 failed");
     bar.enable_steady_tick(Duration::from_millis(500));
     let next = AtomicUsize::new(0);
-    let (tx, rx) = mpsc::channel::<(usize, Result<CaseResult, String>)>();
+    let (tx, rx) = mpsc::channel::<(usize, Result<CaseResult, CampaignError>)>();
     std::thread::scope(|s| {
         for _ in 0..jobs.max(1).min(todo.len().max(1)) {
             let tx = tx.clone();
@@ -197,7 +198,7 @@ pub fn run_all(engine: &dyn Engine, cases: &[Case], out: &Path, jobs: usize) -> 
                         .cloned()
                         .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
                         .unwrap_or_default();
-                    Err(format!("case {}: the engine panicked: {m}", c.id))
+                    Err(CampaignError::Panicked(m).in_case(&c.id))
                 });
                 if tx.send((i, r)).is_err() {
                     break;

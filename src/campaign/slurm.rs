@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use super::engine::EngineKind;
+use super::error::{CampaignError, FsOp};
 use super::matrix::{Matrix, SlurmConfig};
 
 /// Shell-quote a path or word for a bash script.
@@ -61,10 +62,9 @@ pub fn write_scripts(
     exe: &Path,
     indices: &[usize],
     est_case_s: f64,
-) -> Result<Scripts, String> {
+) -> Result<Scripts, CampaignError> {
     let dir = out_abs.join("slurm");
-    std::fs::create_dir_all(dir.join("logs"))
-        .map_err(|e| format!("cannot create '{}': {e}", dir.display()))?;
+    std::fs::create_dir_all(dir.join("logs")).map_err(CampaignError::fs(FsOp::Create, &dir))?;
     let c = &m.spec.slurm;
     let time_min = c
         .time_min
@@ -120,7 +120,7 @@ pub fn write_scripts(
     let array = dir.join("array.sh");
     let collect = dir.join("collect.sh");
     for (p, t) in [(&array, a), (&collect, k)] {
-        std::fs::write(p, t).map_err(|e| format!("cannot write '{}': {e}", p.display()))?;
+        std::fs::write(p, t).map_err(CampaignError::fs(FsOp::Write, p))?;
     }
     Ok(Scripts {
         array,
@@ -129,31 +129,32 @@ pub fn write_scripts(
     })
 }
 
-fn sbatch(args: &[&str]) -> Result<String, String> {
+fn sbatch(args: &[&str]) -> Result<String, CampaignError> {
     let o = Command::new("sbatch")
         .args(args)
         .output()
-        .map_err(|e| format!("cannot run sbatch (is SLURM installed?): {e}"))?;
+        .map_err(CampaignError::SbatchStart)?;
     if !o.status.success() {
-        return Err(format!(
-            "sbatch {} failed ({}): {}",
-            args.join(" "),
-            o.status,
-            String::from_utf8_lossy(&o.stderr).trim()
-        ));
+        return Err(CampaignError::SbatchFailed {
+            args: args.join(" "),
+            status: o.status,
+            stderr: String::from_utf8_lossy(&o.stderr).trim().to_string(),
+        });
     }
     let s = String::from_utf8_lossy(&o.stdout);
     // --parsable prints "jobid" or "jobid;cluster".
     let id = s.trim().split(';').next().unwrap_or("").to_string();
     if id.is_empty() || !id.chars().all(|c| c.is_ascii_digit()) {
-        return Err(format!("sbatch printed no job id: `{}`", s.trim()));
+        return Err(CampaignError::SbatchNoId {
+            stdout: s.trim().to_string(),
+        });
     }
     Ok(id)
 }
 
 /// Submit the array (if it has tasks) and the dependent collect job; returns (array id,
 /// collect id) and records them in `DIR/slurm/jobs.txt`.
-pub fn submit(s: &Scripts, out_abs: &Path) -> Result<(Option<String>, String), String> {
+pub fn submit(s: &Scripts, out_abs: &Path) -> Result<(Option<String>, String), CampaignError> {
     let array = if s.indices.is_empty() {
         None
     } else {
@@ -171,6 +172,6 @@ pub fn submit(s: &Scripts, out_abs: &Path) -> Result<(Option<String>, String), S
         "array {}\ncollect {collect}\n",
         array.as_deref().unwrap_or("-")
     );
-    std::fs::write(out_abs.join("slurm/jobs.txt"), text).map_err(|e| e.to_string())?;
+    std::fs::write(out_abs.join("slurm/jobs.txt"), text).map_err(CampaignError::Io)?;
     Ok((array, collect))
 }

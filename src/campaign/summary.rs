@@ -14,6 +14,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use super::error::CampaignError;
 use super::matrix::{fmt_num, Matrix};
 use super::metrics::RESPONSE_CHANNELS;
 use super::runner::{finished, write_atomic, CaseResult};
@@ -616,7 +617,7 @@ impl Summary {
     }
 
     /// Write the CSVs, the Markdown and the figures into `out` (each file atomically).
-    pub fn write(&self, m: &Matrix, out: &Path) -> Result<Vec<String>, String> {
+    pub fn write(&self, m: &Matrix, out: &Path) -> Result<Vec<String>, CampaignError> {
         let groups = self.groups();
         write_atomic(&out.join("summary.csv"), &self.csv())?;
         write_atomic(&out.join("summary_by_fault.csv"), &self.groups_csv(&groups))?;

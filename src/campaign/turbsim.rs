@@ -36,6 +36,7 @@ use std::process::Command;
 use std::sync::{Arc, Mutex};
 
 use super::abs;
+use super::error::{BoxProblem, CampaignError, FsOp, Needed, Unset, WindBoxError};
 use super::matrix::{bts_name, fmt_num, Case, TurbSimConfig, Turbulence};
 use super::openfast::{absolutise, keyword_value, quoted, set_keyword};
 
@@ -350,34 +351,29 @@ impl std::fmt::Display for BoxState {
     }
 }
 
+/// One box's failure in this process, shared by the cases that wait for the box.
+type Slot = Arc<Mutex<Option<Arc<CampaignError>>>>;
+
 /// Makes and keeps the boxes of one campaign.
 pub struct TurbSim {
     pub exe: PathBuf,
     pub template: PathBuf,
     pub overrides: BTreeMap<String, String>,
     /// Per box name: the error of a failed generation in this process (waiters reuse it).
-    slots: Mutex<HashMap<String, Arc<Mutex<Option<String>>>>>,
+    slots: Mutex<HashMap<String, Slot>>,
 }
 
 impl TurbSim {
-    pub fn new(c: &TurbSimConfig) -> Result<TurbSim, String> {
+    pub fn new(c: &TurbSimConfig) -> Result<TurbSim, CampaignError> {
         let exe = c
             .executable
             .clone()
             .or_else(|| std::env::var_os("HYDROPITCH_TURBSIM").map(PathBuf::from))
-            .ok_or(
-                "`openfast.turbsim` needs `executable` in the matrix or env HYDROPITCH_TURBSIM",
-            )?;
-        let template = c
-            .template_inp
-            .clone()
-            .ok_or("`openfast.turbsim` needs `template_inp` (a TurbSim .inp)")?;
+            .ok_or(Unset::TurbSimExecutable)?;
+        let template = c.template_inp.clone().ok_or(Unset::TurbSimTemplate)?;
         for k in c.overrides.keys() {
             if PER_BOX_KEYS.contains(&k.as_str()) {
-                return Err(format!(
-                    "openfast.turbsim.overrides: `{k}` is set per box from the case ({})",
-                    PER_BOX_KEYS.join(", ")
-                ));
+                return Err(CampaignError::PerBoxOverride { key: k.clone() });
             }
         }
         Ok(TurbSim {
@@ -390,12 +386,12 @@ impl TurbSim {
 
     /// Checks before any case: the executable exists, the template reads, has every key this
     /// module sets and an IEC turbulence model, and its overrides apply.
-    pub fn prepare(&self) -> Result<(), String> {
+    pub fn prepare(&self) -> Result<(), CampaignError> {
         if !self.exe.is_file() {
-            return Err(format!(
-                "TurbSim executable '{}' does not exist (openfast.turbsim.executable or env HYDROPITCH_TURBSIM)",
-                self.exe.display()
-            ));
+            return Err(CampaignError::NotFound {
+                file: Needed::TurbSimExecutable,
+                path: self.exe.clone(),
+            });
         }
         let t = self.base_text()?;
         let what = self.template.display().to_string();
@@ -407,44 +403,43 @@ impl TurbSim {
         }
         let (_, model) = keyword_value(&t, "TurbModel", &what)?;
         if !matches!(model.to_ascii_uppercase().as_str(), "IECKAI" | "IECVKM") {
-            return Err(format!(
-                "{what}: TurbModel = {model}; the boxes need an IEC model (\"IECKAI\" or \"IECVKM\") for the class letter to apply"
-            ));
+            return Err(CampaignError::TurbModel { file: what, model });
         }
         Ok(())
     }
 
     /// The template with its file names made absolute and the overrides applied.
-    fn base_text(&self) -> Result<String, String> {
+    fn base_text(&self) -> Result<String, CampaignError> {
         let what = self.template.display().to_string();
-        let mut t = std::fs::read_to_string(&self.template)
-            .map_err(|e| format!("TurbSim template '{what}': cannot read: {e}"))?;
+        let mut t = std::fs::read_to_string(&self.template).map_err(|error| {
+            CampaignError::ReadTemplate {
+                path: self.template.clone(),
+                error,
+            }
+        })?;
         t = absolutise(&t, self.template.parent().unwrap_or(Path::new(".")));
         for (k, v) in &self.overrides {
-            t = set_keyword(&t, k, v, &what)
-                .map_err(|e| format!("openfast.turbsim.overrides: {e}"))?;
+            t = set_keyword(&t, k, v, &what).map_err(|error| CampaignError::Override {
+                key: "openfast.turbsim.overrides".into(),
+                error,
+            })?;
         }
         Ok(t)
     }
 
     /// The input file of the case's box.
-    pub fn input_text(&self, case: &Case) -> Result<String, String> {
+    pub fn input_text(&self, case: &Case) -> Result<String, CampaignError> {
         let what = self.template.display().to_string();
         if case.turbulence == Turbulence::None {
-            return Err("steady wind needs no TurbSim box".into());
+            return Err(CampaignError::SteadyBox);
         }
-        let seed = i32::try_from(case.seed).map_err(|_| {
-            format!(
-                "seed {} does not fit TurbSim's RandSeed1 (-2147483648 to 2147483647)",
-                case.seed
-            )
-        })?;
+        let seed = i32::try_from(case.seed).map_err(|_| CampaignError::Seed { seed: case.seed })?;
         let mut t = self.base_text()?;
         let (_, gw) = keyword_value(&t, "GridWidth", &what)?;
-        let gw: f64 = gw
-            .trim()
-            .parse()
-            .map_err(|_| format!("{what}: GridWidth `{gw}` is not a number"))?;
+        let gw: f64 = gw.trim().parse().map_err(|_| CampaignError::GridWidth {
+            file: what.clone(),
+            value: gw.clone(),
+        })?;
         let analysis = ((case.duration_s + gw / case.wind_mps) * 1000.0).ceil() / 1000.0;
         for (k, v) in [
             ("RandSeed1", seed.to_string()),
@@ -468,7 +463,7 @@ impl TurbSim {
         let bts = folder.join(&name);
         let inp = match self.input_text(case) {
             Ok(t) => t,
-            Err(e) => return BoxState::Fails(e),
+            Err(e) => return BoxState::Fails(e.to_string()),
         };
         if !bts.is_file() {
             return BoxState::Make("no box yet".into());
@@ -488,23 +483,22 @@ impl TurbSim {
         }
     }
 
-    fn slot(&self, name: &str) -> Arc<Mutex<Option<String>>> {
+    fn slot(&self, name: &str) -> Slot {
         let mut m = self.slots.lock().unwrap_or_else(|p| p.into_inner());
         m.entry(name.to_string()).or_default().clone()
     }
 
     /// The case's box in `folder`: reused when finished, else generated (see the module docs).
-    pub fn ensure(&self, case: &Case, folder: &Path) -> Result<PathBuf, String> {
+    pub fn ensure(&self, case: &Case, folder: &Path) -> Result<PathBuf, CampaignError> {
         let name = bts_name(case);
         let stem = name.trim_end_matches(".bts").to_string();
         let inp = self.input_text(case)?;
         let slot = self.slot(&name);
         let mut failed = slot.lock().unwrap_or_else(|p| p.into_inner());
         if let Some(e) = failed.as_ref() {
-            return Err(e.clone());
+            return Err(CampaignError::Shared(e.clone()));
         }
-        std::fs::create_dir_all(folder)
-            .map_err(|e| format!("cannot create '{}': {e}", folder.display()))?;
+        std::fs::create_dir_all(folder).map_err(CampaignError::fs(FsOp::Create, folder))?;
         let _lock = FileLock::exclusive(&folder.join(format!(".{stem}.lock")))?;
         let bts = folder.join(&name);
         let inp_path = folder.join(format!("{stem}.inp"));
@@ -518,7 +512,7 @@ impl TurbSim {
                 Ok(_) => {}
                 Err(_) => {
                     // The user's own box (we always write the .inp before the .bts).
-                    check_bts(&bts, case.duration_s).map_err(|e| e.to_string())?;
+                    check_bts(&bts, case.duration_s)?;
                     return Ok(bts);
                 }
             }
@@ -526,13 +520,20 @@ impl TurbSim {
         match self.generate(case, folder, &stem, &inp) {
             Ok(()) => Ok(bts),
             Err(e) => {
+                let e = Arc::new(e);
                 *failed = Some(e.clone());
-                Err(e)
+                Err(CampaignError::Shared(e))
             }
         }
     }
 
-    fn generate(&self, case: &Case, folder: &Path, stem: &str, inp: &str) -> Result<(), String> {
+    fn generate(
+        &self,
+        case: &Case,
+        folder: &Path,
+        stem: &str,
+        inp: &str,
+    ) -> Result<(), CampaignError> {
         let fin = |ext: &str| folder.join(format!("{stem}.{ext}"));
         for ext in ["bts", "inp", "sum", "log"] {
             remove(&fin(ext))?;
@@ -547,27 +548,28 @@ impl TurbSim {
             }
         }
         let tmp = folder.join(format!("{prefix}{}", std::process::id()));
-        std::fs::create_dir_all(&tmp)
-            .map_err(|e| format!("cannot create '{}': {e}", tmp.display()))?;
+        std::fs::create_dir_all(&tmp).map_err(CampaignError::fs(FsOp::Create, &tmp))?;
         let t = |ext: &str| tmp.join(format!("{stem}.{ext}"));
-        std::fs::write(t("inp"), inp)
-            .map_err(|e| format!("cannot write '{}': {e}", t("inp").display()))?;
-        let logf = std::fs::File::create(t("log"))
-            .map_err(|e| format!("cannot create '{}': {e}", t("log").display()))?;
-        let what = format!(
-            "TurbSim '{}' on '{}' (from template '{}')",
-            self.exe.display(),
-            t("inp").display(),
-            self.template.display()
-        );
+        std::fs::write(t("inp"), inp).map_err(CampaignError::fs(FsOp::Write, t("inp")))?;
+        let logf =
+            std::fs::File::create(t("log")).map_err(CampaignError::fs(FsOp::Create, t("log")))?;
+        let fail = |problem| {
+            CampaignError::WindBox(Box::new(WindBoxError {
+                stem: stem.to_string(),
+                exe: self.exe.clone(),
+                inp: t("inp"),
+                template: self.template.clone(),
+                problem,
+            }))
+        };
         let status = Command::new(&self.exe)
             .arg(format!("{stem}.inp"))
             .current_dir(&tmp)
             .stdin(std::process::Stdio::null())
-            .stdout(logf.try_clone().map_err(|e| e.to_string())?)
+            .stdout(logf.try_clone().map_err(CampaignError::Io)?)
             .stderr(logf)
             .status()
-            .map_err(|e| format!("cannot start {what}: {e}"))?;
+            .map_err(|e| fail(BoxProblem::Start(e)))?;
         let log = std::fs::read_to_string(t("log")).unwrap_or_default();
         let tail = || {
             let lines: Vec<&str> = log.lines().filter(|l| !l.trim().is_empty()).collect();
@@ -578,44 +580,39 @@ impl TurbSim {
                 .join(" | ")
         };
         if !status.success() {
-            return Err(format!(
-                "wind box {stem}: {what} exited with {status} (log '{}': {})",
-                t("log").display(),
-                tail()
-            ));
+            return Err(fail(BoxProblem::Exit {
+                status,
+                log: t("log"),
+                tail: tail(),
+            }));
         }
         let sum_ok = std::fs::metadata(t("sum")).is_ok_and(|m| m.len() > 0);
         if !sum_ok {
-            return Err(format!(
-                "wind box {stem}: {what} wrote no summary '{}' (log: {})",
-                t("sum").display(),
-                tail()
-            ));
+            return Err(fail(BoxProblem::NoSummary {
+                sum: t("sum"),
+                tail: tail(),
+            }));
         }
-        let h = check_bts(&t("bts"), case.duration_s)
-            .map_err(|e| format!("wind box {stem}: {what}: {e}"))?;
+        let h = check_bts(&t("bts"), case.duration_s).map_err(|e| fail(BoxProblem::Bts(e)))?;
         let want = |k: &str| -> Option<u32> {
             keyword_value(inp, k, "")
                 .ok()
                 .and_then(|(_, v)| v.trim().parse().ok())
         };
         if want("NumGrid_Z") != Some(h.nz) || want("NumGrid_Y") != Some(h.ny) {
-            return Err(format!(
-                "wind box {stem}: {what}: the .bts grid is {} x {}, the input asks for {:?} x {:?}",
-                h.nz,
-                h.ny,
-                want("NumGrid_Z"),
-                want("NumGrid_Y")
-            ));
+            return Err(fail(BoxProblem::Grid {
+                nz: h.nz,
+                ny: h.ny,
+                want_z: want("NumGrid_Z"),
+                want_y: want("NumGrid_Y"),
+            }));
         }
         // The .bts last: its presence with this .inp beside it marks a finished box.
         for ext in ["sum", "log", "inp", "bts"] {
-            std::fs::rename(t(ext), fin(ext)).map_err(|e| {
-                format!(
-                    "cannot move '{}' into '{}': {e}",
-                    t(ext).display(),
-                    folder.display()
-                )
+            std::fs::rename(t(ext), fin(ext)).map_err(|error| CampaignError::Move {
+                from: t(ext),
+                into: folder.to_path_buf(),
+                error,
             })?;
         }
         let _ = std::fs::remove_dir_all(&tmp);
@@ -623,11 +620,11 @@ impl TurbSim {
     }
 }
 
-fn remove(p: &Path) -> Result<(), String> {
+fn remove(p: &Path) -> Result<(), CampaignError> {
     match std::fs::remove_file(p) {
         Ok(()) => Ok(()),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
-        Err(e) => Err(format!("cannot remove stale '{}': {e}", p.display())),
+        Err(e) => Err(CampaignError::fs(FsOp::RemoveStale, p)(e)),
     }
 }
 
@@ -638,14 +635,14 @@ struct FileLock {
 }
 
 impl FileLock {
-    fn exclusive(path: &Path) -> Result<FileLock, String> {
+    fn exclusive(path: &Path) -> Result<FileLock, CampaignError> {
         let file = std::fs::OpenOptions::new()
             .create(true)
             .truncate(false)
             .write(true)
             .open(path)
-            .map_err(|e| format!("cannot open lock '{}': {e}", path.display()))?;
-        flock_exclusive(&file).map_err(|e| format!("cannot lock '{}': {e}", path.display()))?;
+            .map_err(CampaignError::fs(FsOp::OpenLock, path))?;
+        flock_exclusive(&file).map_err(CampaignError::fs(FsOp::Lock, path))?;
         Ok(FileLock { _file: file })
     }
 }

@@ -58,11 +58,39 @@ fn name(k: u32) -> Vec<u8> {
     format!("dtu-{k}").into_bytes()
 }
 
-fn init(k_raw: f64) -> Result<(), String> {
+/// Why `init_regulation` failed (printed as the message, prefixed `hydropitch: `).
+#[derive(Debug)]
+enum InitError {
+    /// array1[1] is not a turbine number.
+    TurbineNumber(f64),
+    /// The parameter file does not load or resolve.
+    Config(crate::config::LoadError),
+}
+
+impl std::fmt::Display for InitError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            InitError::TurbineNumber(k) => write!(
+                f,
+                "hydropitch: init_regulation array1[1] (turbine number) = {k:?}: must be an integer >= 1"
+            ),
+            InitError::Config(e) => write!(f, "hydropitch: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for InitError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            InitError::Config(e) => Some(e),
+            InitError::TurbineNumber(_) => None,
+        }
+    }
+}
+
+fn init(k_raw: f64) -> Result<(), InitError> {
     if !((1.0..=1.0e6).contains(&k_raw) && k_raw.fract() == 0.0) {
-        return Err(format!(
-            "hydropitch: init_regulation array1[1] (turbine number) = {k_raw:?}: must be an integer >= 1"
-        ));
+        return Err(InitError::TurbineNumber(k_raw));
     }
     let k = k_raw as u32;
     let var = std::env::var_os(format!("HYDROPITCH_CONFIG_{k}"))
@@ -75,8 +103,8 @@ fn init(k_raw: f64) -> Result<(), String> {
     };
     #[cfg(not(unix))]
     let bytes = var.to_string_lossy().into_owned().into_bytes();
-    let (cfg, path) = Config::load_bytes(&bytes).map_err(|e| format!("hydropitch: {e}"))?;
-    let resolved = cfg.resolve(&path).map_err(|e| format!("hydropitch: {e}"))?;
+    let (cfg, path) = Config::load_bytes(&bytes).map_err(InitError::Config)?;
+    let resolved = cfg.resolve(&path).map_err(InitError::Config)?;
     let mut map = TURBINES.lock().unwrap_or_else(|e| e.into_inner());
     map.insert(
         k,
