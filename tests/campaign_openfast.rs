@@ -102,6 +102,29 @@ fn campaign_env(args: &[&str], mode: &str, env: &[(&str, &Path)]) -> Output {
     c.output().unwrap()
 }
 
+/// `<action> --matrix M [--out OUT] --engine openfast [extra]`: the arguments of
+/// `hydropitch campaign` on the OpenFAST engine.
+fn openfast_args<'a>(
+    action: &'a str,
+    m: &'a Path,
+    out: Option<&'a Path>,
+    extra: &[&'a str],
+) -> Vec<&'a str> {
+    let mut a = vec![action, "--matrix", m.to_str().unwrap()];
+    if let Some(o) = out {
+        a.extend(["--out", o.to_str().unwrap()]);
+    }
+    a.extend(["--engine", "openfast"]);
+    a.extend_from_slice(extra);
+    a
+}
+
+/// `hydropitch campaign run --matrix M --out OUT --engine openfast [extra]`, the stand-in
+/// OpenFAST in `mode`.
+fn run_openfast(m: &Path, out: &Path, extra: &[&str], mode: &str) -> Output {
+    campaign(&openfast_args("run", m, Some(out), extra), mode)
+}
+
 fn text(o: &Output) -> String {
     format!(
         "{}{}",
@@ -119,20 +142,7 @@ fn case_decks_change_only_what_the_case_needs() {
         r#", "overrides": {"ElastoDyn": {"PitchDOF": "True"}}"#,
     );
     let out = d.join("c");
-    let o = campaign(
-        &[
-            "run",
-            "--matrix",
-            m.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--engine",
-            "openfast",
-            "--jobs",
-            "2",
-        ],
-        "ok",
-    );
+    let o = run_openfast(&m, &out, &["--jobs", "2"], "ok");
     let t = text(&o);
     assert!(o.status.success(), "{t}");
     // The ElastoDyn override sets PitchDOF = True: the engine warns, naming the case.
@@ -255,18 +265,7 @@ fn failing_runs_and_truncated_output_name_the_case_and_stay_out_of_the_summary()
         let d = tmp(mode);
         let m = matrix(&d, &template(), "");
         let out = d.join("c");
-        let o = campaign(
-            &[
-                "run",
-                "--matrix",
-                m.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-                "--engine",
-                "openfast",
-            ],
-            mode,
-        );
+        let o = run_openfast(&m, &out, &[], mode);
         let t = text(&o);
         assert_eq!(o.status.code(), Some(1), "{mode}: {t}");
         assert!(t.contains(want), "{mode}: {t}");
@@ -280,18 +279,7 @@ fn failing_runs_and_truncated_output_name_the_case_and_stay_out_of_the_summary()
         let un = std::fs::read_to_string(out.join("unfinished.txt")).unwrap();
         assert_eq!(un.lines().count(), 3, "{un}");
         // A rerun with a working OpenFAST redoes them and completes the summary.
-        let o = campaign(
-            &[
-                "run",
-                "--matrix",
-                m.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-                "--engine",
-                "openfast",
-            ],
-            "ok",
-        );
+        let o = run_openfast(&m, &out, &[], "ok");
         assert!(o.status.success(), "{}", text(&o));
         let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
         assert_eq!(csv.lines().count(), 4, "{csv}");
@@ -308,18 +296,7 @@ fn missing_deck_file_and_unknown_fault_are_clear() {
     let t = std::fs::read_to_string(template()).unwrap();
     std::fs::write(&fst, t).unwrap();
     let m = matrix(&d, &fst, "");
-    let o = campaign(
-        &[
-            "run",
-            "--matrix",
-            m.to_str().unwrap(),
-            "--out",
-            d.join("c").to_str().unwrap(),
-            "--engine",
-            "openfast",
-        ],
-        "ok",
-    );
+    let o = run_openfast(&m, &d.join("c"), &[], "ok");
     let t = text(&o);
     assert_eq!(o.status.code(), Some(2), "{t}");
     assert!(
@@ -335,18 +312,7 @@ fn missing_deck_file_and_unknown_fault_are_clear() {
         &template(),
         r#", "library": "/nonexistent/libhydropitch.so""#,
     );
-    let o = campaign(
-        &[
-            "run",
-            "--matrix",
-            m.to_str().unwrap(),
-            "--out",
-            d.join("c2").to_str().unwrap(),
-            "--engine",
-            "openfast",
-        ],
-        "ok",
-    );
+    let o = run_openfast(&m, &d.join("c2"), &[], "ok");
     let t = text(&o);
     assert_eq!(o.status.code(), Some(2), "{t}");
     assert!(
@@ -394,20 +360,7 @@ fn openfast_end_to_end() {
     let mp = d.join("m.json");
     std::fs::write(&mp, m).unwrap();
     let out = d.join("c");
-    let o = campaign(
-        &[
-            "run",
-            "--matrix",
-            mp.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--engine",
-            "openfast",
-            "--jobs",
-            "1",
-        ],
-        "ok",
-    );
+    let o = run_openfast(&mp, &out, &["--jobs", "1"], "ok");
     let t = text(&o);
     assert!(o.status.success(), "{t}");
     let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
@@ -508,27 +461,9 @@ fn turbsim_makes_each_box_once_writes_its_inp_and_reuses_it() {
         &ts,
     );
     let out = d.join("c");
-    let args = [
-        "run",
-        "--matrix",
-        m.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--engine",
-        "openfast",
-        "--jobs",
-        "2",
-    ];
+    let args = openfast_args("run", &m, Some(out.as_path()), &["--jobs", "2"]);
     let env = [("TS_COUNT", count.as_path())];
-    let plan_args = [
-        "plan",
-        "--matrix",
-        m.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--engine",
-        "openfast",
-    ];
+    let plan_args = openfast_args("plan", &m, Some(out.as_path()), &[]);
     // `plan` lists the boxes before anything runs, and makes none.
     let p = campaign_env(&plan_args, "ok", &env);
     assert!(p.status.success(), "{}", text(&p));
@@ -665,21 +600,11 @@ fn failing_turbsim_names_the_case_and_the_input_and_leaves_no_box() {
     let lc = r#"[{"wind_mps": 17, "turbulence": "C"}]"#;
     let m = turbulent_matrix(&d, lc, r#"["none", "VSL+"]"#, "[1]", &ts);
     let out = d.join("c");
-    let args = [
-        "run",
-        "--matrix",
-        m.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--engine",
-        "openfast",
-        "--jobs",
-        "2",
-    ];
+    let args = openfast_args("run", &m, Some(out.as_path()), &["--jobs", "2"]);
     let run = |mode: &str| {
         let mut c = Command::new(exe());
         c.arg("campaign")
-            .args(args)
+            .args(&args)
             .env("FAKE_TS_MODE", mode)
             .env("TS_COUNT", &count)
             .env("HYDROPITCH_LIBRARY", common::cdylib());
@@ -725,18 +650,7 @@ fn failing_turbsim_names_the_case_and_the_input_and_leaves_no_box() {
             inp_template().display()
         );
         let m = turbulent_matrix(&d, lc, r#"["none"]"#, "[1]", &ts);
-        let o = campaign(
-            &[
-                "run",
-                "--matrix",
-                m.to_str().unwrap(),
-                "--out",
-                d.join("c2").to_str().unwrap(),
-                "--engine",
-                "openfast",
-            ],
-            "ok",
-        );
+        let o = run_openfast(&m, &d.join("c2"), &[], "ok");
         let t = text(&o);
         assert_eq!(o.status.code(), Some(2), "{t}");
         assert!(t.contains(want), "{want}: {t}");
@@ -767,17 +681,9 @@ fn turbsim_end_to_end() {
     let out = d.join("c");
     let t0 = std::time::Instant::now();
     let o = campaign_env(
-        &[
-            "run",
-            "--matrix",
-            m.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--engine",
-            "openfast",
-        ],
+        &openfast_args("run", &m, Some(out.as_path()), &[]),
         "ok",
-        &[("HYDROPITCH_TURBSIM", Path::new(&ts))],
+        &[("HYDROPITCH_TURBSIM", Path::new(&ts))]
     );
     let t = text(&o);
     assert!(o.status.success(), "{t}");
@@ -847,16 +753,7 @@ fn plan_names_the_wind_files_a_bts_dir_lacks() {
     );
     let mp = d.join("m.json");
     std::fs::write(&mp, m).unwrap();
-    let o = campaign(
-        &[
-            "plan",
-            "--matrix",
-            mp.to_str().unwrap(),
-            "--engine",
-            "openfast",
-        ],
-        "ok",
-    );
+    let o = campaign(&openfast_args("plan", &mp, None, &[]), "ok");
     assert!(o.status.success(), "{}", text(&o));
     let pt = text(&o);
     // Two seeds of the turbulent load case; the steady one needs no box.

@@ -1,41 +1,18 @@
 //! Reactions (fault-tolerant control) to the detector's report on the built-in rotor
 //! (`docs/detection.md` §8). Each test prints what it measured.
 
+#[path = "common/closed_loop.rs"]
+mod closed_loop;
+
 use std::path::Path;
 
-use hydropitch::config::{Config, Resolved};
-use hydropitch::harness::simulate::{simulate, SimResult, SimSpec};
-use hydropitch::sim::{Turbulence, TurbulenceClass, Wind};
-
-fn resolved(json: &str) -> Resolved {
-    let mut c = Config::from_json(json, Path::new("t.json")).unwrap();
-    c.log.enabled = false;
-    c.resolve(Path::new("t.json")).unwrap()
-}
+use closed_loop::turbulent;
+use hydropitch::config::Config;
+use hydropitch::harness::simulate::SimResult;
+use hydropitch::sim::Wind;
 
 fn run(json: &str, wind: &Wind, duration_s: f64) -> SimResult {
-    simulate(
-        resolved(json),
-        &SimSpec {
-            wind,
-            duration_s,
-            outname: "react-test",
-            config_file: Path::new("t.json"),
-        },
-        &mut |_| {},
-    )
-    .unwrap()
-}
-
-fn turbulent(v: f64, seed: u64, t: f64) -> Wind {
-    Wind::Turbulent(Box::new(Turbulence::generate(
-        v,
-        TurbulenceClass::C,
-        seed,
-        t,
-        90.0,
-        63.0,
-    )))
+    closed_loop::run(json, wind, duration_s, "react-test")
 }
 
 fn cfg(faults: &str, reactions: &str) -> String {

@@ -1,32 +1,17 @@
 //! Closed-loop runs on the built-in rotor through the DLL's session (issue 7 done-when).
 //! Each test prints what it measured.
 
-use std::path::Path;
+#[path = "common/closed_loop.rs"]
+mod closed_loop;
 
-use hydropitch::config::{Config, Resolved};
-use hydropitch::harness::simulate::{simulate, stats, SimResult, SimSpec};
-use hydropitch::sim::{Turbulence, TurbulenceClass, Wind};
+use closed_loop::turbulent;
+use hydropitch::harness::simulate::{stats, SimResult};
+use hydropitch::sim::Wind;
 
 const RATED_GEN_RADPS: f64 = 122.9096;
 
-fn resolved(json: &str) -> Resolved {
-    let mut c = Config::from_json(json, Path::new("t.json")).unwrap();
-    c.log.enabled = false;
-    c.resolve(Path::new("t.json")).unwrap()
-}
-
 fn run(json: &str, wind: &Wind, duration_s: f64) -> SimResult {
-    simulate(
-        resolved(json),
-        &SimSpec {
-            wind,
-            duration_s,
-            outname: "sim-test",
-            config_file: Path::new("t.json"),
-        },
-        &mut |_| {},
-    )
-    .unwrap()
+    closed_loop::run(json, wind, duration_s, "sim-test")
 }
 
 fn second_half_mean_gen_speed(r: &SimResult) -> f64 {
@@ -57,14 +42,7 @@ fn healthy_steady_17_mps_holds_rated_speed() {
 fn healthy_turbulent_lc3_holds_rated_speed_on_average() {
     // The paper's load case 3: 17 m/s, IEC class C, seed 1, 600 s.
     let t0 = std::time::Instant::now();
-    let wind = Wind::Turbulent(Box::new(Turbulence::generate(
-        17.0,
-        TurbulenceClass::C,
-        1,
-        600.0,
-        90.0,
-        63.0,
-    )));
+    let wind = turbulent(17.0, 1, 600.0);
     let r = run("{}", &wind, 600.0);
     let m = second_half_mean_gen_speed(&r);
     let (_, sd, mx) = stats(r.rows.iter().map(|x| x.gen_speed_radps));

@@ -9,11 +9,8 @@ use plotters::prelude::*;
 use super::error::CampaignError;
 use super::summary::{by_load_case, Group};
 
-const COLOURS: [RGBColor; 3] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-];
+/// One colour per metric of a figure (at most three): the plots' first three.
+const COLOURS: &[RGBColor] = crate::plot::COLOURS.split_at(3).0;
 
 /// (file, title, y label, [(column, legend)], include the fault-free bar).
 type FigureSpec = (
@@ -231,12 +228,7 @@ fn bars(
                 });
             chart.draw_series(whiskers).map_err(|e| err(&e))?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| err(&e))?;
+        crate::plot::legend(&mut chart).map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))?;
     Ok(())

@@ -19,18 +19,10 @@ use super::matrix::{fmt_num, Matrix};
 use super::metrics::RESPONSE_CHANNELS;
 use super::runner::{finished, write_atomic, CaseResult};
 
-/// Channels whose NRMS is a column of `summary.csv` when any case has them, in this order.
-pub const NRMS_CHANNELS: &[&str] = &[
-    "RotSpeed",
-    "GenPwr",
-    "RotThrust",
-    "PtfmRoll",
-    "PtfmPitch",
-    "PtfmYaw",
-    "TwrBsMxt",
-    "TwrBsMyt",
-    "TwrBsMzt",
-];
+/// Channels whose NRMS is a column of `summary.csv` when any case has them, in this order:
+/// the response channels before the blade-root moments (rotor, platform, tower base), whose
+/// imbalance is eq 24's ([`ROOT_AXES`]) instead.
+pub const NRMS_CHANNELS: &[&str] = RESPONSE_CHANNELS.split_at(9).0;
 
 /// Blade-root axes of eq 24: channel stem and the paper's name.
 pub const ROOT_AXES: &[(&str, &str)] = &[
@@ -667,6 +659,14 @@ mod tests {
             };
             std::fs::write(d.join(RESULT_FILE), serde_json::to_string(&r).unwrap()).unwrap();
         }
+    }
+
+    #[test]
+    fn nrms_columns_are_the_response_channels_before_the_blade_root_moments() {
+        let (nrms, root) = RESPONSE_CHANNELS.split_at(NRMS_CHANNELS.len());
+        assert!(nrms.iter().all(|c| !c.starts_with("Root")), "{nrms:?}");
+        assert!(root.iter().all(|c| c.starts_with("Root")), "{root:?}");
+        assert_eq!(root.len(), 3 * ROOT_AXES.len());
     }
 
     #[test]

@@ -94,25 +94,9 @@ pub fn max_errors(a: &Run, b: &Run) -> (f64, f64) {
 }
 
 /// The fault cases of the preset experiment: fault-free, then every named preset on
-/// `blade` (1–3) from `t_on_s`.
+/// `blade` (1–3) from `t_on_s` (the Table 7 cases, [`super::presets::fault_cases`]).
 pub fn preset_cases(params: &HydraulicParams, blade: i64, t_on_s: f64) -> Vec<(String, FaultSet)> {
-    let limits = crate::config::fault_limits(params);
-    let mut cases = vec![("fault-free".to_string(), FaultSet::default())];
-    for (name, _, _) in crate::faults::PRESETS {
-        let e = crate::faults::FaultEntry {
-            blade,
-            kind: None,
-            preset: Some(name.to_string()),
-            t_on_s,
-            t_off_s: None,
-            friction_mps2: None,
-            spool_m: None,
-            k_u_m_per_v: None,
-        };
-        let set = FaultSet::from_entries(&[e], &limits).expect("named presets are valid");
-        cases.push((name.to_string(), set));
-    }
-    cases
+    super::presets::fault_cases(params, blade, t_on_s).expect("named presets are valid")
 }
 
 /// A setting compared with the reference on one experiment.

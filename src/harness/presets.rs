@@ -17,15 +17,13 @@ pub struct CaseResult {
     pub e_iebp_rad2s: [f64; 3],
 }
 
-/// The paper's Table 7 experiment on a stand-alone actuator: the command series run fault-free
-/// and with each named preset on `blade` (1–3) from `t_on_s`, e_IEBP from `t_on_s` to the end.
-/// Cases run on parallel threads; each is an independent plant.
-pub fn preset_campaign(
+/// The cases of the Table 7 experiment: fault-free, then every named preset on `blade` (1–3)
+/// from `t_on_s`, each resolved against the plant's fault limits.
+pub fn fault_cases(
     params: &HydraulicParams,
-    cmds: &[CommandRow],
     blade: i64,
     t_on_s: f64,
-) -> Result<Vec<CaseResult>, ConfigError> {
+) -> Result<Vec<(String, FaultSet)>, ConfigError> {
     let limits = crate::config::fault_limits(params);
     let mut cases: Vec<(String, FaultSet)> = vec![("fault-free".to_string(), FaultSet::default())];
     for (name, _, _) in crate::faults::PRESETS {
@@ -42,6 +40,19 @@ pub fn preset_campaign(
         let set = FaultSet::from_entries(&[e], &limits)?;
         cases.push((name.to_string(), set));
     }
+    Ok(cases)
+}
+
+/// The paper's Table 7 experiment on a stand-alone actuator: the command series run fault-free
+/// and with each named preset on `blade` (1–3) from `t_on_s`, e_IEBP from `t_on_s` to the end.
+/// Cases run on parallel threads; each is an independent plant.
+pub fn preset_campaign(
+    params: &HydraulicParams,
+    cmds: &[CommandRow],
+    blade: i64,
+    t_on_s: f64,
+) -> Result<Vec<CaseResult>, ConfigError> {
+    let cases = fault_cases(params, blade, t_on_s)?;
     let results: Vec<CaseResult> = std::thread::scope(|s| {
         let handles: Vec<_> = cases
             .into_iter()

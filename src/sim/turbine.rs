@@ -69,17 +69,22 @@ impl Turbine {
 mod tests {
     use super::*;
     use crate::controller::Variant;
-    use crate::sim::rotor::operating_point;
+    use crate::sim::rotor::{operating_point, OperatingPoint};
 
-    #[test]
-    fn the_operating_point_is_an_equilibrium() {
-        let wind = Wind::Steady(17.0);
-        let op = operating_point(
+    /// The OC3-Hywind controller's steady operating point at 17 m/s on the built-in rotor.
+    fn steady_17mps() -> OperatingPoint {
+        operating_point(
             RotorTable::nrel5mw(),
             &RotorParams::NREL5MW,
             Variant::Oc3Hywind,
             17.0,
-        );
+        )
+    }
+
+    #[test]
+    fn the_operating_point_is_an_equilibrium() {
+        let wind = Wind::Steady(17.0);
+        let op = steady_17mps();
         let mut tb = Turbine::new(op.rotor_speed_radps, 0.0);
         for _ in 0..8000 {
             tb.advance(0.0125, &wind, [op.pitch_rad; 3], op.gen_torque_nm);
@@ -109,12 +114,7 @@ mod tests {
     #[test]
     fn more_pitch_on_one_blade_decelerates_the_rotor() {
         let wind = Wind::Steady(17.0);
-        let op = operating_point(
-            RotorTable::nrel5mw(),
-            &RotorParams::NREL5MW,
-            Variant::Oc3Hywind,
-            17.0,
-        );
+        let op = steady_17mps();
         let mut a = Turbine::new(op.rotor_speed_radps, 0.0);
         let mut b = a.clone();
         for _ in 0..80 {
