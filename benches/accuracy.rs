@@ -1,7 +1,9 @@
 //! The accuracy–cost table of docs/performance.md: each integrator setting against the
 //! 0.05-ms fixed-step RK4 reference on a 600-s tracking run and on every fault preset (blade 3
 //! from 100 s over fixtures/hydraulic/cmd_500s.csv.gz), with the e_IEBP of every preset.
-//! Run with `cargo bench --bench accuracy` (add `-- tracking` for the tracking run only).
+//! Run with `cargo bench --bench accuracy` (add `-- tracking` for the tracking run only; any
+//! numbers after `--`, e.g. `-- 1e-3 1e-4`, restrict the adaptive settings to those rtol, and
+//! `no-fixed` leaves out the fixed steps other than the reference).
 //! Not a test: nothing is asserted here (tests/integrator_accuracy.rs holds the default to
 //! its claims on a shorter run).
 
@@ -60,7 +62,10 @@ fn runs(
 }
 
 fn main() {
-    let tracking_only = std::env::args().any(|a| a == "tracking");
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let tracking_only = args.iter().any(|a| a == "tracking");
+    let no_fixed = args.iter().any(|a| a == "no-fixed");
+    let only_rtol: Vec<f64> = args.iter().filter_map(|a| a.parse().ok()).collect();
     let base = HydraulicConfig::default().resolve("bench").unwrap();
     let track_cmds = accuracy::tracking_commands(600.0, 0.0125);
     let fixture =
@@ -86,7 +91,9 @@ fn main() {
     let default_kind = base.integrator;
     let mut settings: Vec<(String, HydraulicParams)> = Vec::new();
     for h in [0.0001, 0.0002, 0.0004, 0.0005, 0.0008] {
-        settings.push((format!("rk4-fixed h = {:.1} ms", h * 1e3), fixed(h)));
+        if !no_fixed {
+            settings.push((format!("rk4-fixed h = {:.1} ms", h * 1e3), fixed(h)));
+        }
     }
     for (rtol, atol) in [
         (1e-2, 1e-4),
@@ -96,6 +103,9 @@ fn main() {
         (1e-5, 1e-7),
         (1e-6, 1e-8),
     ] {
+        if !only_rtol.is_empty() && !only_rtol.contains(&rtol) {
+            continue;
+        }
         settings.push((
             format!("bs32-adaptive rtol {rtol:.0e} atol {atol:.0e}"),
             adaptive(rtol, atol),

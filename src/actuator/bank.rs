@@ -144,7 +144,10 @@ impl BladeState {
         }
         if dt_s > 0.0 {
             let method = method_of(p);
-            let hermite = !matches!(method, Method::Rk4Fixed { .. });
+            let adaptive = !matches!(method, Method::Rk4Fixed { .. });
+            // Long steps: the PI's saturation and anti-windup switch as located modes, and
+            // the Hermite quadrature of eq 22.
+            inp.pi_modes = adaptive;
             let mut stepper = Stepper {
                 method,
                 h_next_s: self.h_next_s,
@@ -157,7 +160,7 @@ impl BladeState {
                 &mut y,
                 dt_s,
                 |pc| {
-                    sq += sq_err_piece(pc.h_s, pc.y0, pc.y1, beta_cmd_rad, hermite);
+                    sq += sq_err_piece(pc.h_s, pc.y0, pc.y1, beta_cmd_rad, adaptive);
                 },
             );
             self.sq_err_integral_rad2s = sq;

@@ -1,6 +1,7 @@
 //! One blade's actuator as an [`integrate::System`]: the right-hand side from `model`, the
-//! event guards of the mode changes (spool stiction, spool hard stops, orifice branch at
-//! x_vs = 0, pitch end stops), their transitions with the state projected onto the
+//! event guards of the mode changes (the spool PI's ±u_max saturation and its conditional
+//! integration, spool stiction, spool hard stops, orifice branch at x_vs = 0, pitch end
+//! stops), their transitions with the state projected onto the
 //! constraint, and the hard bounds kept after each step. The stepping itself (fixed RK4 or
 //! the adaptive pair, event location) is [`crate::integrate`]'s.
 //!
@@ -16,6 +17,10 @@ use crate::integrate::{self, fixed, Stats};
 /// Event kinds; each has a guard function that is ≥ 0 while the current mode is valid.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Ev {
+    PiSaturates,
+    PiDesaturates,
+    PiFreezes,
+    PiThaws,
     SlideStops,
     StuckBreaks,
     SpoolHitsHi,
@@ -27,7 +32,13 @@ enum Ev {
     PitchLeavesStop,
 }
 
-const EVENTS: [Ev; 9] = [
+/// The PI's events come first: the stiction guards' spool drive depends on its saturation, so
+/// [`integrate::events::make_consistent`] settles it before them.
+const EVENTS: [Ev; 13] = [
+    Ev::PiSaturates,
+    Ev::PiDesaturates,
+    Ev::PiFreezes,
+    Ev::PiThaws,
     Ev::SlideStops,
     Ev::StuckBreaks,
     Ev::SpoolHitsHi,
@@ -46,14 +57,27 @@ fn guard(p: &HydraulicParams, inp: &StepInput, mode: &Mode, ev: Ev, y: &Y) -> Op
     let locked = inp.locked_at_m.is_some();
     let fc = inp.friction_mps2;
     let spool_free = !locked && mode.spool_limit == 0 && !mode.spool_stuck;
+    let lim = mode.pi_limit;
+    let pim = inp.pi_modes;
     match ev {
+        // Eq 11's ±u_max clamp: u_max − |u| ≥ 0 within the limits, s·u − u_max ≥ 0 at limit s.
+        Ev::PiSaturates => {
+            (pim && lim == 0).then(|| p.u_max_v - model::pi_error_and_output(p, inp, y).1.abs())
+        }
+        Ev::PiDesaturates => (pim && lim != 0)
+            .then(|| f64::from(lim) * model::pi_error_and_output(p, inp, y).1 - p.u_max_v),
+        // Conditional integration at limit s: integrating while s·e ≤ 0, held while s·e ≥ 0.
+        Ev::PiFreezes => (pim && lim != 0 && p.pi.anti_windup && !mode.pi_frozen)
+            .then(|| -f64::from(lim) * model::pi_error_and_output(p, inp, y).0),
+        Ev::PiThaws => (pim && mode.pi_frozen)
+            .then(|| f64::from(lim) * model::pi_error_and_output(p, inp, y).0),
         Ev::SlideStops => (spool_free && fc > 0.0).then(|| y[IX_V] * f64::from(mode.slide)),
         Ev::StuckBreaks => (!locked && mode.spool_stuck && mode.spool_limit == 0)
-            .then(|| fc - model::spool_drive(p, inp, y).abs()),
+            .then(|| fc - model::spool_drive(p, inp, mode, y).abs()),
         Ev::SpoolHitsHi => spool_free.then(|| p.x_vs_max_m - y[IX_X]),
         Ev::SpoolHitsLo => spool_free.then(|| y[IX_X] + p.x_vs_max_m),
         Ev::SpoolLeavesLimit => (!locked && mode.spool_limit != 0)
-            .then(|| fc + f64::from(mode.spool_limit) * model::spool_drive(p, inp, y)),
+            .then(|| fc + f64::from(mode.spool_limit) * model::spool_drive(p, inp, mode, y)),
         Ev::Branch => (!locked).then(|| y[IX_X] * f64::from(mode.branch)),
         Ev::PitchHitsLo => (mode.pitch_stop == 0).then(|| y[IX_BETA] - p.beta_min_rad),
         Ev::PitchHitsHi => (mode.pitch_stop == 0).then(|| p.beta_max_rad - y[IX_BETA]),
@@ -75,9 +99,20 @@ fn sgn(x: f64, fallback: i8) -> i8 {
 /// Switch the mode for event `ev` and project the state onto the new constraint.
 fn transition(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, ev: Ev, y: &mut Y) {
     match ev {
+        Ev::PiSaturates => {
+            let (e, u) = model::pi_error_and_output(p, inp, y);
+            mode.pi_limit = sgn(u, 1);
+            mode.pi_frozen = p.pi.anti_windup && e * u > 0.0;
+        }
+        Ev::PiDesaturates => {
+            mode.pi_limit = 0;
+            mode.pi_frozen = false;
+        }
+        Ev::PiFreezes => mode.pi_frozen = true,
+        Ev::PiThaws => mode.pi_frozen = false,
         Ev::SlideStops => {
             y[IX_V] = 0.0;
-            let d = model::spool_drive(p, inp, y);
+            let d = model::spool_drive(p, inp, mode, y);
             if d.abs() <= inp.friction_mps2 {
                 mode.spool_stuck = true;
             } else {
@@ -87,7 +122,7 @@ fn transition(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, ev: Ev, y: 
         Ev::StuckBreaks => {
             mode.spool_stuck = false;
             y[IX_V] = 0.0;
-            mode.slide = sgn(model::spool_drive(p, inp, y), mode.slide);
+            mode.slide = sgn(model::spool_drive(p, inp, mode, y), mode.slide);
         }
         Ev::SpoolHitsHi | Ev::SpoolHitsLo => {
             let s: i8 = if ev == Ev::SpoolHitsHi { 1 } else { -1 };
@@ -196,10 +231,17 @@ impl integrate::System<N> for Blade<'_> {
     }
 }
 
-/// Mode fields that follow from the state and input rather than from a guard sign: friction
-/// gone → not stuck; unset slide/branch signs from v and x; a spool at rest whose drive does
+/// Mode fields that follow from the state and input rather than from a guard sign: the PI's
+/// saturation and conditional integration where the state contradicts them (so the stiction
+/// check below sees the voltage the step will use); friction gone → not stuck; unset slide/branch signs from v and x; a spool at rest whose drive does
 /// not exceed static friction is stuck (stiction).
 fn prepare(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y: &mut Y) {
+    if inp.pi_modes {
+        let (e, u) = model::pi_error_and_output(p, inp, y);
+        mode.settle_pi(p, e, u);
+    } else {
+        (mode.pi_limit, mode.pi_frozen) = (0, false);
+    }
     if inp.friction_mps2 <= 0.0 {
         mode.spool_stuck = false;
     }
@@ -214,7 +256,7 @@ fn prepare(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y: &mut Y) {
         && mode.spool_limit == 0
         && !mode.spool_stuck
         && y[IX_V] == 0.0
-        && model::spool_drive(p, inp, y).abs() <= inp.friction_mps2
+        && model::spool_drive(p, inp, mode, y).abs() <= inp.friction_mps2
     {
         mode.spool_stuck = true;
     }
@@ -283,5 +325,144 @@ mod tests {
         }
         assert_eq!(mode.pitch_stop, -1);
         assert_eq!((y[IX_BETA], y[IX_OMEGA]), (p.beta_min_rad, 0.0));
+    }
+
+    /// A blade held at its lower end stop (a load moment far beyond what the piston can lift)
+    /// keeps the PI error e constant, so ∫e grows as z₀ + e·t and u = k_p(e + z/T_i) reaches
+    /// +u_max at the known t* = (T_i(u_max/k_p − e) − z₀)/e. With conditional integration the
+    /// integral then stops at exactly z* = T_i(u_max/k_p − e): a straddled switch would leave
+    /// it up to e·h past z* (h the step). Both steppers with the PI modes on
+    /// ([`StepInput::pi_modes`]), t* off their sub-step grid.
+    #[test]
+    fn pi_saturation_and_integrator_freeze_are_located_at_the_known_time() {
+        use crate::integrate::{Method, Stepper, System};
+        let cfg = HydraulicConfig {
+            anti_windup: true,
+            ..HydraulicConfig::default()
+        };
+        let p = cfg.resolve("a").unwrap();
+        let beta_cmd = p.beta_min_rad + 0.1;
+        let mut i = StepInput::new(&p, beta_cmd, -1.0e8, 0.0, p.k_u_m_per_v, false, None)
+            .anchored_at(&p, p.beta_min_rad);
+        i.pi_modes = true;
+        let blade = Blade { p: &p, inp: &i };
+        let mut y0 = [0.0; N];
+        (y0[IX_PA], y0[IX_PB]) = (p.p_s_pa / 2.0, p.p_s_pa / 2.0);
+        y0[IX_BETA] = p.beta_min_rad;
+        let (e, _) = model::pi_error_and_output(&p, &i, &y0);
+        assert!(e > 0.0, "{e}");
+        let z_star = p.pi.ti_s * (p.u_max_v / p.pi.kp - e);
+        let dt = 0.0125;
+        let t_star = 0.0171;
+        y0[IX_Z] = z_star - e * t_star;
+        for method in [
+            Method::Rk4Fixed { h_max_s: 5e-4 },
+            Method::Bs32 {
+                rtol: 1e-3,
+                atol: 1e-5,
+                h_max_s: dt,
+            },
+        ] {
+            let mut y = y0;
+            let mut mode = Mode {
+                slide: 1,
+                branch: 1,
+                pitch_stop: -1,
+                ..Mode::default()
+            };
+            let mut st = Stepper::new(method);
+            // Before the crossing: integrating, within the limits.
+            st.advance(&blade, &mut mode, &mut y, dt, |_| {}).unwrap();
+            assert_eq!((mode.pi_limit, mode.pi_frozen), (0, false), "{method:?}");
+            let z1 = z_star - e * (t_star - dt);
+            assert!((y[IX_Z] - z1).abs() <= 1e-12 * z1.abs(), "{method:?}");
+            for _ in 0..3 {
+                st.advance(&blade, &mut mode, &mut y, dt, |_| {}).unwrap();
+            }
+            assert_eq!(mode.pitch_stop, -1, "{method:?}: the blade left the stop");
+            assert_eq!((mode.pi_limit, mode.pi_frozen), (1, true), "{method:?}");
+            // Held at z*: the crossing located to the locator's 1e-9 of the step.
+            let err = (y[IX_Z] - z_star).abs();
+            assert!(
+                err <= 1e-9 * e * dt,
+                "{method:?}: |z − z*| = {err:e}, e·dt = {:e}",
+                e * dt
+            );
+            let (_, u) = model::pi_error_and_output(&p, &i, &y);
+            assert!(
+                (u - p.u_max_v).abs() <= 1e-9 * p.u_max_v,
+                "{method:?}: u = {u}"
+            );
+            assert!(st.stats.events >= 1 && st.stats.locate_iters >= 1);
+            assert_eq!(blade.guard(&mode, 1, &y).map(|g| g >= -1e-9), Some(true));
+        }
+    }
+
+    /// Desaturation at a known time: without conditional integration and with the blade held
+    /// as above, ∫e rises as z₀ + e·t from below −T_i(u_max/k_p + e), so the PI sits at −u_max
+    /// and leaves it at the known t* where z = −T_i(u_max/k_p + e). The adaptive step is cut
+    /// there (a piece ends at t*); ∫e stays linear in both modes.
+    #[test]
+    fn pi_desaturation_is_located_at_the_known_time() {
+        use crate::integrate::{Method, Stepper};
+        let p = HydraulicConfig::default().resolve("a").unwrap();
+        assert!(!p.pi.anti_windup);
+        let mut i = StepInput::new(
+            &p,
+            p.beta_min_rad + 0.1,
+            -1.0e8,
+            0.0,
+            p.k_u_m_per_v,
+            false,
+            None,
+        )
+        .anchored_at(&p, p.beta_min_rad);
+        i.pi_modes = true;
+        let mut y0 = [0.0; N];
+        (y0[IX_PA], y0[IX_PB]) = (p.p_s_pa / 2.0, p.p_s_pa / 2.0);
+        y0[IX_BETA] = p.beta_min_rad;
+        let (e, _) = model::pi_error_and_output(&p, &i, &y0);
+        assert!(e > 0.0, "{e}");
+        let z_off = -p.pi.ti_s * (p.u_max_v / p.pi.kp + e);
+        let (t_star, dt) = (0.0093, 0.0125);
+        y0[IX_Z] = z_off - e * t_star;
+        for method in [
+            Method::Rk4Fixed { h_max_s: 5e-4 },
+            Method::Bs32 {
+                rtol: 1e-3,
+                atol: 1e-5,
+                h_max_s: dt,
+            },
+        ] {
+            let mut y = y0;
+            let mut mode = Mode {
+                slide: 1,
+                branch: 1,
+                pitch_stop: -1,
+                ..Mode::default()
+            };
+            let mut st = Stepper::new(method);
+            let mut t = 0.0;
+            let mut piece_ends = Vec::new();
+            st.advance(&Blade { p: &p, inp: &i }, &mut mode, &mut y, dt, |pc| {
+                t += pc.h_s;
+                piece_ends.push(t);
+            })
+            .unwrap();
+            assert_eq!((mode.pi_limit, mode.pitch_stop), (0, -1), "{method:?}");
+            assert!(st.stats.events >= 1, "{method:?}: {:?}", st.stats);
+            if let Method::Bs32 { .. } = method {
+                let near = piece_ends
+                    .iter()
+                    .map(|&te| (te - t_star).abs())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    near <= 1e-9 * dt,
+                    "{method:?}: no piece ends at t* ({near:e} s off)"
+                );
+            }
+            let z = z_off + e * (dt - t_star);
+            assert!((y[IX_Z] - z).abs() <= 1e-12 * z.abs(), "{method:?}");
+        }
     }
 }

@@ -39,6 +39,12 @@ pub struct StepInput {
     pub anchor: AngleAnchor,
     /// The spool PI's fault-tolerant adjustment of this blade (neutral unless a reaction set it).
     pub trim: PiTrim,
+    /// The PI's ±u_max saturation and conditional integration are located modes
+    /// ([`Mode::pi_limit`], [`Mode::pi_frozen`]: the adaptive stepper, whose steps would
+    /// otherwise straddle them) rather than evaluated pointwise from the state at every
+    /// derivative evaluation (`false`, the fixed-step reference, which keeps its results bit
+    /// for bit). The same equations either way.
+    pub pi_modes: bool,
 }
 
 /// A fault-tolerant adjustment of one blade's spool PI (eq 11), set by the detector's reactions
@@ -108,6 +114,7 @@ impl StepInput {
             locked_at_m,
             anchor: AngleAnchor::new(p, beta_cmd_rad),
             trim: PiTrim::NEUTRAL,
+            pi_modes: false,
         }
     }
 
@@ -142,6 +149,68 @@ pub struct Mode {
     pub pitch_stop: i8,
     /// Orifice branch of eq 2: +1 uses eq 2a (x_vs > 0), −1 eq 2b.
     pub branch: i8,
+    /// The spool PI's output at its ±u_max saturation (eq 11's clamp as a mode): +1 at +u_max,
+    /// −1 at −u_max, 0 within the limits. Within a step the voltage follows the mode (the
+    /// unsaturated output is continued past the limit, the saturated one stays at it), so
+    /// every step sees a smooth right-hand side and the crossing is a located event.
+    #[serde(default)]
+    pub pi_limit: i8,
+    /// Conditional integration (`anti_windup`): ∫e held while the PI is saturated with the
+    /// error pushing it further (pi_limit·e > 0); a located event like [`Mode::pi_limit`].
+    #[serde(default)]
+    pub pi_frozen: bool,
+}
+
+impl Mode {
+    /// Bring the PI modes in line with PI error `e` and unsaturated output `u_unsat_v` where
+    /// they contradict them: the saturation side of eq 11's clamp (|u| > u_max), and the
+    /// conditional integration's switch (held iff saturated, `anti_windup` and e·u > 0).
+    /// On a boundary (|u| = u_max, e = 0), where both modes give the same derivative, the
+    /// mode is kept, so that a transition just applied at a located crossing stands.
+    #[inline]
+    pub fn settle_pi(&mut self, p: &HydraulicParams, e: f64, u_unsat_v: f64) {
+        let s = f64::from(self.pi_limit);
+        if self.pi_limit == 0 {
+            if u_unsat_v.abs() > p.u_max_v {
+                self.pi_limit = if u_unsat_v > 0.0 { 1 } else { -1 };
+                self.pi_frozen = p.pi.anti_windup && e * u_unsat_v > 0.0;
+                return;
+            }
+        } else if s * u_unsat_v < p.u_max_v {
+            self.pi_limit = 0;
+        }
+        if self.pi_limit == 0 || !p.pi.anti_windup {
+            self.pi_frozen = false;
+        } else if self.pi_frozen && f64::from(self.pi_limit) * e < 0.0 {
+            self.pi_frozen = false;
+        } else if !self.pi_frozen && f64::from(self.pi_limit) * e > 0.0 {
+            self.pi_frozen = true;
+        }
+    }
+
+    /// The PI output after the saturation (V): as this mode holds it with
+    /// [`StepInput::pi_modes`], else eq 11's clamp of `u_unsat_v`.
+    #[inline]
+    pub fn pi_saturated_v(&self, p: &HydraulicParams, inp: &StepInput, u_unsat_v: f64) -> f64 {
+        if !inp.pi_modes {
+            u_unsat_v.clamp(-p.u_max_v, p.u_max_v)
+        } else if self.pi_limit == 0 {
+            u_unsat_v
+        } else {
+            f64::from(self.pi_limit) * p.u_max_v
+        }
+    }
+
+    /// ∫e held (conditional integration): as this mode holds it with [`StepInput::pi_modes`],
+    /// else from the state (|u| > u_max and e·u > 0, with `anti_windup`).
+    #[inline]
+    pub fn pi_held(&self, p: &HydraulicParams, inp: &StepInput, e: f64, u_unsat_v: f64) -> bool {
+        if inp.pi_modes {
+            self.pi_frozen
+        } else {
+            p.pi.anti_windup && u_unsat_v.abs() > p.u_max_v && e * u_unsat_v > 0.0
+        }
+    }
 }
 
 /// Signed square root sign(Δ)·√|Δ|, replaced below |Δ| < δ by the odd cubic
@@ -195,6 +264,19 @@ fn pi_voltage_with(p: &HydraulicParams, inp: &StepInput, y: &Y, x_p_m: f64) -> (
     (e, u, u.clamp(-p.u_max_v, p.u_max_v))
 }
 
+/// PI error e and unsaturated output u (V) at `y`, with x_p(β) from the interval's angle
+/// anchor as [`deriv`] takes it (the PI guards and modes use the same values as the
+/// derivative).
+#[inline]
+pub fn pi_error_and_output(p: &HydraulicParams, inp: &StepInput, y: &Y) -> (f64, f64) {
+    let x_p = match p.pi.error {
+        PiError::PistonM => p.x_p_and_slope_near_m(y[IX_BETA], &inp.anchor).0,
+        PiError::PitchRad => 0.0,
+    };
+    let (e, u, _) = pi_voltage_with(p, inp, y, x_p);
+    (e, u)
+}
+
 /// Voltage reaching the solenoid (V): the saturated PI output, or 0 under a short (eq 21).
 #[inline]
 pub fn valve_voltage(p: &HydraulicParams, inp: &StepInput, y: &Y) -> f64 {
@@ -205,11 +287,18 @@ pub fn valve_voltage(p: &HydraulicParams, inp: &StepInput, y: &Y) -> f64 {
     }
 }
 
-/// Solenoid-and-spring drive of the spool at v = 0, ω²(k_u·u − x_vs) (m/s²), eq 1.
+/// Solenoid-and-spring drive of the spool at v = 0, ω²(k_u·u − x_vs) (m/s²), eq 1, with the
+/// PI's saturation as `mode` holds it (the same value as the clamp when the mode is
+/// consistent with `y`).
 #[inline]
-pub fn spool_drive(p: &HydraulicParams, inp: &StepInput, y: &Y) -> f64 {
+pub fn spool_drive(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> f64 {
     let w = p.omega_vs_radps;
-    w * w * (inp.k_u_m_per_v * valve_voltage(p, inp, y) - y[IX_X])
+    let u = if inp.voltage_short {
+        0.0
+    } else {
+        mode.pi_saturated_v(p, inp, pi_voltage(p, inp, y).1)
+    };
+    w * w * (inp.k_u_m_per_v * u - y[IX_X])
 }
 
 /// Piston force F = p_A A_A − p_B A_B (N), eq 7.
@@ -231,8 +320,14 @@ pub fn deriv(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> Y {
     let beta = y[IX_BETA];
     // One root for x_p, dx_p/dβ and the PI error; sine and cosine from the interval's anchor.
     let (xp, dxdb) = p.x_p_and_slope_near_m(beta, &inp.anchor);
-    let (e, u_unsat, u_sat) = pi_voltage_with(p, inp, y, xp);
-    let u = if inp.voltage_short { 0.0 } else { u_sat };
+    let (e, u_unsat, _) = pi_voltage_with(p, inp, y, xp);
+    // Saturation and conditional integration: pointwise, or as the mode holds them
+    // (consistent with the state at every step start, switched at located crossings).
+    let u = if inp.voltage_short {
+        0.0
+    } else {
+        mode.pi_saturated_v(p, inp, u_unsat)
+    };
 
     // Spool (eq 1 / eq 17 with stiction), hard stop at ±x_max, or seized (eq 19).
     let spool_free = inp.locked_at_m.is_none() && mode.spool_limit == 0 && !mode.spool_stuck;
@@ -271,8 +366,11 @@ pub fn deriv(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> Y {
     dy[IX_PB] = dpb;
 
     // PI integrator (eq 11), optional conditional integration.
-    let windup = p.pi.anti_windup && u_unsat.abs() > p.u_max_v && e * u_unsat > 0.0;
-    dy[IX_Z] = if windup { 0.0 } else { e };
+    dy[IX_Z] = if mode.pi_held(p, inp, e, u_unsat) {
+        0.0
+    } else {
+        e
+    };
     dy
 }
 

@@ -71,9 +71,9 @@ pub fn earliest_crossing<S: System<N>, const N: usize>(
 /// Step length τ ∈ (0, h] at which a guard crosses zero, given g(0) = `g0` ≥ 0 and
 /// g(h) = `g1` < 0, where `g(τ)` evaluates the guard at the end of a step of length τ
 /// (`None` counts as 0). Illinois regula falsi, stopped when the bracket is below 1e-9·h
-/// or after 40 iterations. Returns the bracket end on the violated side (g < 0 there, unless
-/// g hit 0 exactly), so the transition is applied at or just past the surface; and the
-/// number of guard evaluations.
+/// or after 40 iterations. Returns the bracket end on the violated side (g < 0 there), or the
+/// point where g is exactly 0 if an iterate hits it, so the transition is applied at or just
+/// past the surface; and the number of guard evaluations.
 pub fn locate(h: f64, g0: f64, g1: f64, mut g: impl FnMut(f64) -> Option<f64>) -> (f64, u32) {
     let (mut a, mut ga, mut b, mut gb) = (0.0, g0, h, g1);
     let mut side = 0i8;
@@ -90,7 +90,12 @@ pub fn locate(h: f64, g0: f64, g1: f64, mut g: impl FnMut(f64) -> Option<f64>) -
         let t = t.clamp(a + 1e-3 * (b - a), b - 1e-3 * (b - a));
         let gt = g(t).unwrap_or(0.0);
         iters += 1;
-        if gt >= 0.0 {
+        if gt == 0.0 {
+            // On the surface (a guard linear in τ is hit at the first iteration): this is the
+            // crossing, not the end b on the violated side, which may still be the whole step.
+            return (t, iters);
+        }
+        if gt > 0.0 {
             a = t;
             ga = gt;
             if side == 1 {
@@ -104,9 +109,6 @@ pub fn locate(h: f64, g0: f64, g1: f64, mut g: impl FnMut(f64) -> Option<f64>) -
                 ga *= 0.5;
             }
             side = -1;
-        }
-        if gt.abs() == 0.0 {
-            break;
         }
     }
     (b, iters)

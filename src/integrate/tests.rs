@@ -129,6 +129,76 @@ fn locator_finds_a_known_root() {
 
 use events::locate;
 
+#[test]
+fn locator_returns_an_exact_hit_of_a_linear_guard() {
+    // g(τ) = 1 − 4τ on [0, 1]: regula falsi lands on τ = 1/4 at its first iterate, g = 0
+    // there exactly; that is the crossing (not the end of the step).
+    let (tau, iters) = locate(1.0, 1.0, -3.0, |t| Some(1.0 - 4.0 * t));
+    assert_eq!((tau, iters), (0.25, 1));
+}
+
+/// A conditional integrator, the shape of the spool PI's anti-windup switch: y' = c while
+/// y < level (guard level − y ≥ 0), then held (y' = 0). The guard is linear in time, so
+/// the locator's first iterate hits it exactly; the crossing is t* = level / c and y stays
+/// at `level` exactly after it. State 1 is the clock.
+struct Freeze {
+    c: f64,
+    level: f64,
+}
+
+impl System<2> for Freeze {
+    type Mode = bool; // true once held
+    const GUARDS: usize = 1;
+    fn deriv(&self, held: &bool, _: &[f64; 2]) -> [f64; 2] {
+        [if *held { 0.0 } else { self.c }, 1.0]
+    }
+    fn guard(&self, held: &bool, _: usize, y: &[f64; 2]) -> Option<f64> {
+        (!*held).then(|| self.level - y[0])
+    }
+    fn transition(&self, held: &mut bool, _: usize, _: &mut [f64; 2]) {
+        *held = true;
+    }
+}
+
+#[test]
+fn a_freeze_switch_is_located_at_its_known_time_by_both_steppers() {
+    let sys = Freeze {
+        c: 0.37,
+        level: 0.37 * 0.0171,
+    };
+    for method in [
+        Method::Rk4Fixed { h_max_s: 5e-4 },
+        Method::Bs32 {
+            rtol: 1e-3,
+            atol: 1e-5,
+            h_max_s: 0.0125,
+        },
+    ] {
+        let mut st = Stepper::new(method);
+        let (mut y, mut held, mut t) = ([0.0, 0.0], false, 0.0);
+        let mut ends = Vec::new();
+        for _ in 0..4 {
+            st.advance(&sys, &mut held, &mut y, 0.0125, |p| {
+                t += p.h_s;
+                ends.push(t);
+            })
+            .unwrap();
+        }
+        assert!(held, "{method:?}");
+        assert!(
+            (y[0] - sys.level).abs() <= 1e-15,
+            "{method:?}: {} vs {}",
+            y[0],
+            sys.level
+        );
+        assert_eq!(st.stats.events, 1, "{method:?}");
+        if let Method::Bs32 { .. } = method {
+            let near = ends.iter().map(|&e| (e - 0.0171).abs()).fold(1.0, f64::min);
+            assert!(near <= 1e-12, "{method:?}: no piece ends at t* ({near:e})");
+        }
+    }
+}
+
 fn crossing_run(method: Method, dt: f64, calls: u32) -> (f64, f64, f64, Stats) {
     let sys = DecayThenRamp {
         level: 0.25,
