@@ -179,11 +179,10 @@ impl Mode {
         } else if s * u_unsat_v < p.u_max_v {
             self.pi_limit = 0;
         }
-        if self.pi_limit == 0 || !p.pi.anti_windup {
+        let se = f64::from(self.pi_limit) * e;
+        if self.pi_limit == 0 || !p.pi.anti_windup || (self.pi_frozen && se < 0.0) {
             self.pi_frozen = false;
-        } else if self.pi_frozen && f64::from(self.pi_limit) * e < 0.0 {
-            self.pi_frozen = false;
-        } else if !self.pi_frozen && f64::from(self.pi_limit) * e > 0.0 {
+        } else if !self.pi_frozen && se > 0.0 {
             self.pi_frozen = true;
         }
     }
