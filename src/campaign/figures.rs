@@ -6,13 +6,11 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
+use super::error::CampaignError;
 use super::summary::{by_load_case, Group};
 
-const COLOURS: [RGBColor; 3] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-];
+/// One colour per metric of a figure (at most three): the plots' first three.
+const COLOURS: &[RGBColor] = crate::plot::COLOURS.split_at(3).0;
 
 /// (file, title, y label, [(column, legend)], include the fault-free bar).
 type FigureSpec = (
@@ -111,7 +109,7 @@ const FIGURES: &[FigureSpec] = &[
 ];
 
 /// Write every figure whose metrics exist; returns the files written.
-pub fn write_all(groups: &[Group], out: &Path) -> Result<Vec<String>, String> {
+pub fn write_all(groups: &[Group], out: &Path) -> Result<Vec<String>, CampaignError> {
     let mut written = Vec::new();
     for (file, title, ylabel, metrics, with_free) in FIGURES {
         let present: Vec<(&str, &str)> = metrics
@@ -136,8 +134,11 @@ fn bars(
     metrics: &[(&str, &str)],
     groups: &[Group],
     with_free: bool,
-) -> Result<(), String> {
-    let err = |e: &dyn std::fmt::Display| format!("figure '{}': {e}", path.display());
+) -> Result<(), CampaignError> {
+    let err = |e: &dyn std::fmt::Display| CampaignError::Figure {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
     let lcs = by_load_case(groups);
     let n = lcs.len().max(1);
     let root = SVGBackend::new(path, (1000, 280 * n as u32 + 40)).into_drawing_area();
@@ -227,12 +228,7 @@ fn bars(
                 });
             chart.draw_series(whiskers).map_err(|e| err(&e))?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| err(&e))?;
+        crate::plot::legend(&mut chart).map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))?;
     Ok(())
