@@ -683,7 +683,7 @@ fn turbsim_end_to_end() {
     let o = campaign_env(
         &openfast_args("run", &m, Some(out.as_path()), &[]),
         "ok",
-        &[("HYDROPITCH_TURBSIM", Path::new(&ts))]
+        &[("HYDROPITCH_TURBSIM", Path::new(&ts))],
     );
     let t = text(&o);
     assert!(o.status.success(), "{t}");

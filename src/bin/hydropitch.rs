@@ -470,13 +470,7 @@ fn cmd_replay(a: &ReplayArgs) -> CliResult<()> {
             .log
             .enabled
             .then(|| hydropitch::session::log_path(&resolved, name.to_str().unwrap()));
-        let faulty = resolved
-            .faults
-            .faults
-            .first()
-            .map(|f| f.blade)
-            .unwrap_or(0)
-            .min(2);
+        let faulty = inputs::faulty_blade(&resolved);
         let title = format!("replay of {what}");
         let drawn = match &log {
             Some(l) if l.exists() => inputs::plot_from_log(p, &title, l, &trace, faulty)?,

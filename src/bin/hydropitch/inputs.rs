@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::CliResult;
-use hydropitch::config::{AeroMomentConfig, Config};
+use hydropitch::config::{AeroMomentConfig, Config, Resolved};
 use hydropitch::harness::synth::SynthSpec;
 use hydropitch::harness::{self, CommandRow, Moments, TraceRow};
 use hydropitch::outfile::OutFile;
@@ -161,8 +161,7 @@ pub fn plot_from_log(
     let tw: Vec<f64> = trace.iter().map(|r| r.time_s).collect();
     let w: Vec<f64> = trace.iter().map(|r| r.wind_mps).collect();
     let pitch = plot::pitch_and_commands(&t, &beta, &cmd);
-    let lx = format!("spool blade {fb} (mm)");
-    let lp = format!("pressure blade {fb} (bar)");
+    let labels = blade_labels(fb);
     let mut panels = Vec::new();
     if w.iter().any(|&v| v != 0.0) {
         panels.push(Panel {
@@ -186,31 +185,65 @@ pub fn plot_from_log(
         y_label: "pitch (deg)",
         series: pitch,
     });
-    panels.push(Panel {
-        y_label: &lx,
-        series: vec![Series {
-            name: "x_vs",
-            x: &t,
-            y: &xvs,
-        }],
-    });
-    panels.push(Panel {
-        y_label: &lp,
-        series: vec![
-            Series {
-                name: "p_A",
-                x: &t,
-                y: &pa,
-            },
-            Series {
-                name: "p_B",
-                x: &t,
-                y: &pb,
-            },
-        ],
-    });
+    panels.extend(blade_panels(&labels, &t, &xvs, &pa, &pb));
     plot::panels(plot_path, title, "time (s)", &panels)?;
     Ok(true)
+}
+
+/// The y labels of [`blade_panels`] for blade `blade` (1-based).
+pub fn blade_labels(blade: usize) -> [String; 2] {
+    [
+        format!("spool blade {blade} (mm)"),
+        format!("pressure blade {blade} (bar)"),
+    ]
+}
+
+/// One blade's actuator panels of the replay and simulate plots: spool position x_vs (mm),
+/// then the chamber pressures p_A and p_B (bar), over the times `t`.
+pub fn blade_panels<'a>(
+    labels: &'a [String; 2],
+    t: &'a [f64],
+    x_vs_mm: &'a [f64],
+    p_a_bar: &'a [f64],
+    p_b_bar: &'a [f64],
+) -> [Panel<'a>; 2] {
+    [
+        Panel {
+            y_label: &labels[0],
+            series: vec![Series {
+                name: "x_vs",
+                x: t,
+                y: x_vs_mm,
+            }],
+        },
+        Panel {
+            y_label: &labels[1],
+            series: vec![
+                Series {
+                    name: "p_A",
+                    x: t,
+                    y: p_a_bar,
+                },
+                Series {
+                    name: "p_B",
+                    x: t,
+                    y: p_b_bar,
+                },
+            ],
+        },
+    ]
+}
+
+/// The blade the plots show the actuator of (0-based): the first configured fault's, else
+/// blade 1.
+pub fn faulty_blade(resolved: &Resolved) -> usize {
+    resolved
+        .faults
+        .faults
+        .first()
+        .map(|f| f.blade)
+        .unwrap_or(0)
+        .min(2)
 }
 
 /// `<out>` with `.records.json` in place of its extension.

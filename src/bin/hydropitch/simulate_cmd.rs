@@ -192,35 +192,12 @@ fn plot_sim(path: &Path, title: &str, res: &SimResult, faulty: usize) -> CliResu
     ];
     let hyd = rows.first().is_some_and(|r| r.blades.is_some());
     let (xvs, pa, pb);
-    let label_x = format!("spool blade {} (mm)", faulty + 1);
-    let label_p = format!("pressure blade {} (bar)", faulty + 1);
+    let labels = super::inputs::blade_labels(faulty + 1);
     if hyd {
         xvs = col(&|r| r.blades.unwrap()[faulty].x_vs_m * 1e3);
         pa = col(&|r| r.blades.unwrap()[faulty].p_a_pa * 1e-5);
         pb = col(&|r| r.blades.unwrap()[faulty].p_b_pa * 1e-5);
-        panels.push(Panel {
-            y_label: &label_x,
-            series: vec![Series {
-                name: "x_vs",
-                x: &t,
-                y: &xvs,
-            }],
-        });
-        panels.push(Panel {
-            y_label: &label_p,
-            series: vec![
-                Series {
-                    name: "p_A",
-                    x: &t,
-                    y: &pa,
-                },
-                Series {
-                    name: "p_B",
-                    x: &t,
-                    y: &pb,
-                },
-            ],
-        });
+        panels.extend(super::inputs::blade_panels(&labels, &t, &xvs, &pa, &pb));
     }
     Ok(plot::panels(path, title, "time (s)", &panels)?)
 }
@@ -232,13 +209,7 @@ pub fn run(a: &SimulateArgs) -> CliResult<()> {
     std::fs::create_dir_all(&a.out)
         .map_err(|e| format!("{}: cannot create: {e}", a.out.display()))?;
     let hydraulic = matches!(resolved.actuator, ActuatorSetup::Hydraulic(_));
-    let faulty = resolved
-        .faults
-        .faults
-        .first()
-        .map(|f| f.blade)
-        .unwrap_or(0)
-        .min(2);
+    let faulty = super::inputs::faulty_blade(&resolved);
     let n_faults = resolved.faults.faults.len();
     let outname = a.out.join("simulate");
     let outname_s = outname
