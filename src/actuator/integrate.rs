@@ -32,6 +32,9 @@ enum Ev {
     PitchLeavesStop,
 }
 
+/// Number of the PI's events, the first entries of [`EVENTS`].
+const PI_EVENTS: usize = 4;
+
 /// The PI's events come first: the stiction guards' spool drive depends on its saturation, so
 /// [`integrate::events::make_consistent`] settles it before them.
 const EVENTS: [Ev; 13] = [
@@ -193,6 +196,17 @@ impl integrate::System<N> for Blade<'_> {
         model::deriv(self.p, self.inp, mode, y)
     }
 
+    /// Without [`StepInput::pi_modes`] (the fixed step) the PI's four events, which come
+    /// first in [`EVENTS`], are never active: the search starts after them.
+    #[inline(always)]
+    fn guards(&self) -> core::ops::Range<usize> {
+        if self.inp.pi_modes {
+            0..EVENTS.len()
+        } else {
+            PI_EVENTS..EVENTS.len()
+        }
+    }
+
     #[inline(always)]
     fn guard(&self, mode: &Mode, i: usize, y: &Y) -> Option<f64> {
         guard(self.p, self.inp, mode, EVENTS[i], y)
@@ -282,6 +296,51 @@ mod tests {
     fn inp(beta_cmd_rad: f64) -> StepInput {
         let p = HydraulicConfig::default().resolve("a").unwrap();
         StepInput::new(&p, beta_cmd_rad, 0.0, 0.0, 0.002, false, None)
+    }
+
+    #[test]
+    fn the_guards_skipped_without_pi_modes_are_the_pi_events_and_never_active() {
+        use integrate::System;
+        let p = HydraulicConfig::default().resolve("a").unwrap();
+        let mut y = [0.0; N];
+        y[IX_PA] = 90e5;
+        y[IX_PB] = 148e5;
+        y[IX_BETA] = 0.2;
+        assert_eq!(
+            &EVENTS[..PI_EVENTS],
+            &[
+                Ev::PiSaturates,
+                Ev::PiDesaturates,
+                Ev::PiFreezes,
+                Ev::PiThaws
+            ]
+        );
+        for cmd in [0.2, 0.6, -0.4] {
+            let mut i = inp(cmd);
+            let modes = [
+                Mode::default(),
+                Mode {
+                    pi_limit: 1,
+                    pi_frozen: true,
+                    ..Mode::default()
+                },
+                Mode {
+                    pi_limit: -1,
+                    ..Mode::default()
+                },
+            ];
+            for mode in modes {
+                i.pi_modes = false;
+                let b = Blade { p: &p, inp: &i };
+                assert_eq!(b.guards(), PI_EVENTS..EVENTS.len());
+                for k in 0..PI_EVENTS {
+                    assert_eq!(b.guard(&mode, k, &y), None, "event {:?}", EVENTS[k]);
+                }
+                i.pi_modes = true;
+                let b = Blade { p: &p, inp: &i };
+                assert_eq!(b.guards(), 0..EVENTS.len());
+            }
+        }
     }
 
     #[test]

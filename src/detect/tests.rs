@@ -379,9 +379,8 @@ fn synthetic(gain: f64, stroke_m: f64, n: usize, seed: u64) -> Synthetic {
     let mut d = BladeDetector::new();
     let mut truth = [0.0; 2];
     let mut rng = Normal(seed);
-    let u = |k: usize| {
-        stroke_m / v.k_u_m_per_v * (std::f64::consts::TAU * 2.0 * k as f64 * dt).sin()
-    };
+    let u =
+        |k: usize| stroke_m / v.k_u_m_per_v * (std::f64::consts::TAU * 2.0 * k as f64 * dt).sin();
     let mut out = Synthetic {
         gain_max: 0.0,
         magnitude_max: 0.0,
@@ -438,7 +437,11 @@ fn gain_likelihood_ratio_gathers_the_evidence_an_unpowered_spool_gives_below_the
         r.evidence
     );
     // The magnitude CUSUM stays far below its threshold on the same samples.
-    assert!(r.magnitude_max < 0.5 * cfg.threshold_sigma, "{}", r.magnitude_max);
+    assert!(
+        r.magnitude_max < 0.5 * cfg.threshold_sigma,
+        "{}",
+        r.magnitude_max
+    );
 }
 
 #[test]

@@ -18,7 +18,7 @@ pub fn make_consistent<S: System<N>, const N: usize>(
     sys.prepare(mode, y);
     for _ in 0..CONSISTENCY_PASSES {
         let mut changed = false;
-        for i in 0..S::GUARDS {
+        for i in sys.guards() {
             if let Some(g) = sys.guard(mode, i, y) {
                 if g < 0.0 {
                     sys.transition(mode, i, y);
@@ -46,7 +46,7 @@ pub fn earliest_crossing<S: System<N>, const N: usize>(
     mut trial: impl FnMut(f64) -> [f64; N],
 ) -> Option<(f64, usize)> {
     let mut best: Option<(f64, usize)> = None;
-    for i in 0..S::GUARDS {
+    for i in sys.guards() {
         // The end first: a guard still ≥ 0 there needs no value at the start.
         let Some(g1) = sys.guard(mode, i, y1) else {
             continue;

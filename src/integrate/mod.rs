@@ -26,6 +26,15 @@ pub trait System<const N: usize> {
     /// Number of guard functions (indices 0..GUARDS).
     const GUARDS: usize;
 
+    /// The guards that can be active for this system's inputs, a sub-range of 0..GUARDS; the
+    /// event search visits only these. A guard outside it must be `None` in every mode (a
+    /// system whose inputs switch a group of events off says so once here instead of in
+    /// every guard call).
+    #[inline(always)]
+    fn guards(&self) -> core::ops::Range<usize> {
+        0..Self::GUARDS
+    }
+
     /// y' in `mode` at `y`.
     fn deriv(&self, mode: &Self::Mode, y: &[f64; N]) -> [f64; N];
 
