@@ -333,8 +333,8 @@ mod tests {
                 i.pi_modes = false;
                 let b = Blade { p: &p, inp: &i };
                 assert_eq!(b.guards(), PI_EVENTS..EVENTS.len());
-                for k in 0..PI_EVENTS {
-                    assert_eq!(b.guard(&mode, k, &y), None, "event {:?}", EVENTS[k]);
+                for (k, ev) in EVENTS.iter().enumerate().take(PI_EVENTS) {
+                    assert_eq!(b.guard(&mode, k, &y), None, "event {ev:?}");
                 }
                 i.pi_modes = true;
                 let b = Blade { p: &p, inp: &i };
