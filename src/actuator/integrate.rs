@@ -197,7 +197,7 @@ impl integrate::System<N> for Blade<'_> {
     }
 
     /// Without [`StepInput::pi_modes`] (the fixed step) the PI's four events, which come
-    /// first in [`EVENTS`], are never active: the search starts after them.
+    /// first in the event table, are never active: the search starts after them.
     #[inline(always)]
     fn guards(&self) -> core::ops::Range<usize> {
         if self.inp.pi_modes {
