@@ -11,7 +11,7 @@
 use super::model::{
     self, Mode, StepInput, IX_BETA, IX_OMEGA, IX_PA, IX_PB, IX_V, IX_X, IX_Z, N, Y,
 };
-use super::params::HydraulicParams;
+use super::params::{HydraulicParams, PiError};
 use crate::integrate::{self, fixed, Stats};
 
 /// Event kinds; each has a guard function that is ≥ 0 while the current mode is valid.
@@ -225,13 +225,13 @@ impl integrate::System<N> for Blade<'_> {
         prepare(self.p, self.inp, mode, y)
     }
 
-    /// x_vs,max; ω_vs·x_vs,max; p_S; p_S; 1 rad; 1 rad/s; the PI integral that alone drives
-    /// the voltage to its limit, T_i·u_max/k_p.
+    /// x_vs,max; the spool velocity of [`spool_velocity_scale_mps`]; p_S; p_S; 1 rad;
+    /// 1 rad/s; the PI integral that alone drives the voltage to its limit, T_i·u_max/k_p.
     fn scale(&self) -> Y {
         let p = self.p;
         let mut s = [0.0; N];
         s[IX_X] = p.x_vs_max_m;
-        s[IX_V] = p.omega_vs_radps * p.x_vs_max_m;
+        s[IX_V] = spool_velocity_scale_mps(p, self.inp);
         s[IX_PA] = p.p_s_pa;
         s[IX_PB] = p.p_s_pa;
         s[IX_BETA] = 1.0;
@@ -242,6 +242,49 @@ impl integrate::System<N> for Blade<'_> {
             1.0
         };
         s
+    }
+}
+
+/// Rate at which the spool PI moves the spool through the closed loop (1/s): a spool
+/// displacement x_vs drives the piston at ẋ_p = K·x_vs, K = k_q·√((p_S − p_R)/2)/A_A (the
+/// small-signal flow gain of [`super::tune::null_flow_gains`] at mid pressures, per cap-side
+/// area), the PI error then moves at ė = (∂e/∂x_p)·ẋ_p and the voltage at u̇ ≈ k_p·ė, which
+/// moves the spool's equilibrium k_u·u at λ = k_u·k_p·|∂e/∂x_p|·K times x_vs.
+/// ∂e/∂x_p is 1 for the piston-metre error and 1/(dx_p/dβ) for the pitch-radian one.
+pub fn loop_rate_per_s(p: &HydraulicParams, inp: &StepInput) -> f64 {
+    let k = p.k_q_m2_per_s_per_sqrt_pa * (0.5 * (p.p_s_pa - p.p_r_pa)).max(0.0).sqrt() / p.a_a_m2;
+    let de_dxp = match p.pi.error {
+        PiError::PistonM => 1.0,
+        PiError::PitchRad => {
+            1.0 / p
+                .x_p_and_slope_near_m(inp.beta_cmd_rad, &inp.anchor)
+                .1
+                .abs()
+        }
+    };
+    inp.k_u_m_per_v.abs() * p.pi.kp * de_dxp * k
+}
+
+/// Absolute-tolerance scale of the spool velocity (m/s), the velocity below which its
+/// error no longer matters.
+///
+/// Without spool friction the fastest spool motion is its own oscillation at ω_vs over the
+/// stroke: ω_vs·x_vs,max. With Coulomb friction F_C (VEF) the spool moves in stick–slip
+/// hops far slower than that, and how accurately a hop's velocity is followed decides where
+/// it stops and sticks, hence the flow (and pitch) over the whole stuck phase that follows.
+/// A stuck spool breaks free when its drive ω_vs²(k_u·u − x_vs) reaches ±F_C; static and
+/// kinetic friction being equal, it starts from zero net force and creeps after its sliding
+/// equilibrium k_u·u ∓ F_C/ω_vs², i.e. with the PI voltage, at v ≈ k_u·u̇; from one reversal
+/// to the next k_u·u crosses the dead band 2F_C/ω_vs². The voltage moves at the loop's rate
+/// λ ([`loop_rate_per_s`]), so a hop's velocity is λ·2F_C/ω_vs² (capped by the frictionless
+/// scale). docs/performance.md §2 compares it with the hops of the fine reference.
+pub fn spool_velocity_scale_mps(p: &HydraulicParams, inp: &StepInput) -> f64 {
+    let full_stroke = p.omega_vs_radps * p.x_vs_max_m;
+    if inp.friction_mps2 > 0.0 {
+        let band_m = 2.0 * inp.friction_mps2 / (p.omega_vs_radps * p.omega_vs_radps);
+        (loop_rate_per_s(p, inp) * band_m).min(full_stroke)
+    } else {
+        full_stroke
     }
 }
 

@@ -23,12 +23,13 @@ pub const SUBSTEP_MAX_LIMIT_S: f64 = 0.0008;
 pub const SUBSTEP_DEFAULT_S: f64 = 0.0005;
 
 /// Defaults of the adaptive integrator (`integrator = "bs32-adaptive"`), chosen from the
-/// accuracy–cost table in docs/performance.md (the loosest setting there that keeps every
-/// fault preset's e_IEBP within 1 % of the 0.05-ms reference; 1e-4 / 1e-6 missed by 3 %):
-/// relative tolerance, absolute tolerance (in units of each state's natural scale, see
+/// accuracy–cost table in docs/performance.md §2 (the loosest setting there that meets the
+/// tracking bounds, 1e-6 rad and 0.01 bar, and keeps every fault preset's e_IEBP within 1 %
+/// of the 0.05-ms reference; 3e-3 / 3e-5 misses the pressure bound): relative tolerance,
+/// absolute tolerance (in units of each state's natural scale, see
 /// `actuator::integrate::Blade`), largest step (s).
-pub const RTOL_DEFAULT: f64 = 1e-5;
-pub const ATOL_DEFAULT: f64 = 1e-7;
+pub const RTOL_DEFAULT: f64 = 1e-3;
+pub const ATOL_DEFAULT: f64 = 1e-5;
 pub const STEP_MAX_DEFAULT_S: f64 = 0.0125;
 
 /// Upper bound of `step_max_s` (s).
