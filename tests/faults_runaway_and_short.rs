@@ -129,12 +129,29 @@ fn locked_stiffness(p: &HydraulicParams, beta: f64) -> (f64, f64) {
     (kh, kh * p.dx_p_dbeta_m(beta).powi(2))
 }
 
+/// The fixed step, the reference: the spool within its decay envelope to rounding (10⁻⁶
+/// relative).
 #[test]
 fn short_circuit_centres_the_spool_within_the_valve_decay_and_locks_the_blade() {
+    short_circuit_case("rk4-fixed");
+}
+
+/// The adaptive pair: the spool within its decay envelope plus the integrator's own spool
+/// error, bounded from its error test (see `short_circuit_case`).
+#[test]
+fn short_circuit_decay_with_the_adaptive_integrator_within_its_error_bound() {
+    short_circuit_case("bs32-adaptive");
+}
+
+fn short_circuit_case(integrator: &str) {
     let cmds = commands();
-    let free = fault_free_e(cmds);
-    let json = format!(r#"{{"faults": [{{"blade": 3, "preset": "VCS", "t_on_s": {T_ON}}}]}}"#);
+    let actuator = format!(r#""actuator": {{"hydraulic": {{"integrator": "{integrator}"}}}}"#);
+    let (_, _, e_free) = run(&format!("{{{actuator}}}"), cmds);
+    let free = e_free[0];
+    let json =
+        format!(r#"{{{actuator}, "faults": [{{"blade": 3, "preset": "VCS", "t_on_s": {T_ON}}}]}}"#);
     let (p, faults) = resolve(&json);
+    let adaptive = integrator == "bs32-adaptive";
     let c0 = cmds[0];
     let mut plant = HydraulicPlant::new(
         p.clone(),
@@ -146,14 +163,17 @@ fn short_circuit_centres_the_spool_within_the_valve_decay_and_locks_the_blade() 
     );
     let mut onset = None;
     let mut samples = Vec::new();
+    let mut steps: Vec<u64> = Vec::new();
     for w in cmds.windows(2) {
         if w[0].t_s == T_ON {
             onset = Some((plant.bank.blades[2].clone(), w[0].m_a_nm));
         }
+        let steps_before = plant.bank.blades[2].stats.steps;
         plant.advance_to(w[1].t_s, [w[0].beta_cmd_rad; 3], [w[0].m_a_nm; 3]);
         if w[1].t_s > T_ON {
             let s = &plant.bank.blades[2];
             samples.push((w[1].t_s, s.x_vs_m, s.beta_rad, s.u_v, w[1].m_a_nm));
+            steps.push(s.stats.steps - steps_before);
         }
     }
     assert_healthy_blades_unchanged(plant.e_iebp_rad2s(), free);
@@ -167,13 +187,39 @@ fn short_circuit_centres_the_spool_within_the_valve_decay_and_locks_the_blade() 
     let wd = w * (1.0 - z * z).sqrt();
     let (x0, v0) = (s0.x_vs_m, s0.v_vs_mps);
     let amp = (x0 * x0 + ((v0 + sigma * x0) / wd).powi(2)).sqrt();
-    for &(t, x, _, u, _) in &samples {
+    // The adaptive pair's own spool error. Its error test bounds each accepted step's local
+    // error by |δx| ≤ atol·x_vs,max + rtol·|x|, |δv| ≤ atol·s_v + rtol·|v| (s_v = ω·x_vs,max,
+    // the frictionless velocity scale; docs/configuration.md). An error (δx, δv) made at time
+    // t_k is carried by the same oscillator, so at t ≥ t_k it adds at most
+    // √(δx² + ((δv + σδx)/ω_d)²)·exp(−σ(t − t_k)) to |x|. Bounding |x| ≤ A_k, |v| ≤ ω·A_k in
+    // interval k (A_k the envelope at its start plus the bound so far) and dating every step
+    // of interval k at its end gives E_n = Σ_k n_k·c_k·exp(−σ(t_n − t_k)), n_k the steps of
+    // interval k. The fixed step: rounding only (10⁻⁶ relative, 10⁻¹⁵ m).
+    let (rtol, atol) = (p.rtol, p.atol);
+    let dt = cmds[1].t_s - cmds[0].t_s;
+    let mut err_bound = 0.0f64;
+    let mut worst_excess = 0.0f64;
+    for (k, &(t, x, _, u, _)) in samples.iter().enumerate() {
         assert_eq!(u, 0.0, "valve voltage under VCS at {t}");
+        let env = amp * (-sigma * (t - T_ON)).exp();
+        let bound = if adaptive {
+            let a_k = amp * (-sigma * (t - dt - T_ON)).exp() + err_bound;
+            let dx = atol * p.x_vs_max_m + rtol * a_k;
+            let dv = atol * w * p.x_vs_max_m + rtol * w * a_k;
+            let c = (dx * dx + ((dv + sigma * dx) / wd).powi(2)).sqrt();
+            err_bound = err_bound * (-sigma * dt).exp() + steps[k] as f64 * c;
+            env + err_bound
+        } else {
+            env * (1.0 + 1e-6) + 1e-15
+        };
+        worst_excess = worst_excess.max(x.abs() - env);
         assert!(
-            x.abs() <= amp * (-sigma * (t - T_ON)).exp() * (1.0 + 1e-6) + 1e-15,
-            "spool {x} at {t} s outside the decay envelope"
+            x.abs() <= bound,
+            "{integrator}: spool {x} at {t} s outside the decay envelope {env} + error bound {}",
+            bound - env
         );
     }
+    eprintln!("VCS, {integrator}: largest |x| above the envelope {worst_excess:.3e} m");
     // Within five time constants (≈ 48 ms) the spool is back to < 1 % of its envelope.
     let t5 = T_ON + 5.0 / sigma;
     let x5 = samples.iter().find(|s| s.0 >= t5).unwrap().1;
