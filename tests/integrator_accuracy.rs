@@ -101,6 +101,10 @@ fn the_stick_slip_velocity_scale_is_the_hop_speed_of_the_friction_presets() {
             .filter(|w| w[0].t_s >= 10.0)
             .map(|w| (w[1].blades[2].x_vs_m - w[0].blades[2].x_vs_m).abs() / (w[1].t_s - w[0].t_s))
             .fold(0.0, f64::max);
+        eprintln!(
+            "{name}: F_C = {fc} m/s², derived hop velocity {v_hop:.4} m/s, fastest mean spool \
+             speed over one call {fastest:.4} m/s"
+        );
         assert!(
             fastest > 0.5 * v_hop && fastest < 1.5 * v_hop,
             "{name}: fastest hop {fastest} m/s, derived {v_hop} m/s"
