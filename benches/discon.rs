@@ -1,14 +1,15 @@
 //! Per-call cost of DISCON through the exported C symbol with an in-process host, steady
-//! above rated after a warm-up: (a) ideal actuator, (b) hydraulic default, (c) (b) with
-//! logging, (d) (b) with VEF-M3 on blade 3 and VSL− on blade 2 active; at DT = 12.5 ms and
-//! 5 ms; and the ratios b/a, c/b, d/b, all measured in this one process. Times are the
+//! above rated after a warm-up: (a) ideal actuator, (b) hydraulic default (the adaptive
+//! pair), (c) (b) with logging, (d) (b) with VEF-M3 on blade 3 and VSL− on blade 2 active,
+//! and the fixed-step reference (r) with its (s), (t) as (c), (d); at DT = 12.5 ms and 5 ms;
+//! and the ratios b/a, c/b, d/b, b/r, all measured in this one process. Times are the
 //! thread's CPU time (on a shared machine wall time also counts the waits for a core), median
 //! of 5 runs. Run with `cargo bench --bench discon`. Not a test: nothing is asserted.
 //!
 //! Then the default `hydropitch simulate` (600 s) and a 3600-s one, as a fault campaign case
 //! of one hour would run it: wall and CPU time, simulated seconds per wall second.
 //!
-//! `cargo bench --bench discon -- profile CASE [DT]` (CASE = a … j) runs one case only,
+//! `cargo bench --bench discon -- profile CASE [DT]` (CASE = a … f, r, s, t) runs one case only,
 //! for `valgrind --tool=callgrind --toggle-collect='*steady*'` (docs/performance.md): the
 //! steady calls only, 4000 of them.
 
@@ -120,17 +121,20 @@ fn main() {
     let dir = std::env::temp_dir().join(format!("hydropitch-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let log = dir.join("bench.out");
+    // The hydraulic default is the adaptive pair at its default tolerances (docs/performance.md
+    // §3); (r), (s), (t) are the fixed-step reference as (b), (c), (d).
+    let fixed = r#""actuator": {"hydraulic": {"integrator": "rk4-fixed"}}"#;
+    let vef_vsl = r#""faults": [{"blade": 3, "preset": "VEF-M3", "t_on_s": 1}, {"blade": 2, "preset": "VSL-", "t_on_s": 20}]"#;
     let cases = [
         ("a", "ideal actuator", r#"{"actuator": {"model": "ideal"}, "log": {"enabled": false}}"#.to_string()),
-        ("b", "hydraulic default (rk4-fixed 0.5 ms), log off", r#"{"log": {"enabled": false}}"#.to_string()),
+        ("b", "hydraulic default (bs32-adaptive 1e-3/1e-5), log off", r#"{"log": {"enabled": false}}"#.to_string()),
         ("c", "(b) with logging", format!(r#"{{"log": {{"path": "{}"}}}}"#, log.display())),
-        ("d", "(b) with VEF-M3 + VSL- active", r#"{"faults": [{"blade": 3, "preset": "VEF-M3", "t_on_s": 1}, {"blade": 2, "preset": "VSL-", "t_on_s": 20}], "log": {"enabled": false}}"#.to_string()),
-        ("e", "(b) with bs32-adaptive, rtol 1e-4, atol 1e-6", r#"{"actuator": {"hydraulic": {"integrator": "bs32-adaptive", "rtol": 1e-4, "atol": 1e-6}}, "log": {"enabled": false}}"#.to_string()),
+        ("d", "(b) with VEF-M3 + VSL- active", format!(r#"{{{vef_vsl}, "log": {{"enabled": false}}}}"#)),
         ("f", "(b) with the fault detector off", r#"{"detector": {"enabled": false}, "log": {"enabled": false}}"#.to_string()),
-        ("g", "(e) at rtol 1e-3, atol 1e-5", r#"{"actuator": {"hydraulic": {"integrator": "bs32-adaptive", "rtol": 1e-3, "atol": 1e-5}}, "log": {"enabled": false}}"#.to_string()),
-        ("j", "(b) with bs32-adaptive at its default tolerances", r#"{"actuator": {"hydraulic": {"integrator": "bs32-adaptive"}}, "log": {"enabled": false}}"#.to_string()),
-        ("h", "(e) with logging", format!(r#"{{"actuator": {{"hydraulic": {{"integrator": "bs32-adaptive", "rtol": 1e-4, "atol": 1e-6}}}}, "log": {{"path": "{}"}}}}"#, log.display())),
-        ("i", "(e) with VEF-M3 + VSL- active", r#"{"actuator": {"hydraulic": {"integrator": "bs32-adaptive", "rtol": 1e-4, "atol": 1e-6}}, "faults": [{"blade": 3, "preset": "VEF-M3", "t_on_s": 1}, {"blade": 2, "preset": "VSL-", "t_on_s": 20}], "log": {"enabled": false}}"#.to_string()),
+        ("e", "(b) at rtol 1e-4, atol 1e-6", r#"{"actuator": {"hydraulic": {"rtol": 1e-4, "atol": 1e-6}}, "log": {"enabled": false}}"#.to_string()),
+        ("r", "rk4-fixed 0.5 ms (the reference), log off", format!(r#"{{{fixed}, "log": {{"enabled": false}}}}"#)),
+        ("s", "(r) with logging", format!(r#"{{{fixed}, "log": {{"path": "{}"}}}}"#, log.display())),
+        ("t", "(r) with VEF-M3 + VSL- active", format!(r#"{{{fixed}, {vef_vsl}, "log": {{"enabled": false}}}}"#)),
     ];
     let args: Vec<String> = std::env::args().skip(1).collect();
     if let Some(i) = args.iter().position(|a| a == "profile") {
@@ -139,7 +143,10 @@ fn main() {
             .get(i + 2)
             .and_then(|s| s.parse().ok())
             .unwrap_or(0.0125);
-        let (_, label, json) = cases.iter().find(|c| c.0 == which).expect("case a-j");
+        let (_, label, json) = cases
+            .iter()
+            .find(|c| c.0 == which)
+            .expect("case a-f, r, s, t");
         let cfg = config(&dir, "profile", json);
         let ns = per_call_ns(&cfg, "profile", dt, 4000, 1);
         println!("profile {which} ({label}), DT {dt} s: {ns:.0} ns/call");
@@ -158,19 +165,18 @@ fn main() {
             println!("({tag}) {label:<46} {v:>9.0} ns/call");
         }
         println!(
-            "ratios: b/a = {:.2}   c/b = {:.2}   d/b = {:.2}   e/b = {:.2}",
+            "ratios: b/a = {:.2}   c/b = {:.2}   d/b = {:.2}   e/b = {:.2}   b/r = {:.3}",
             ns["b"] / ns["a"],
             ns["c"] / ns["b"],
             ns["d"] / ns["b"],
-            ns["e"] / ns["b"]
+            ns["e"] / ns["b"],
+            ns["b"] / ns["r"]
         );
         println!(
-            "adaptive: e/a = {:.2}   h/e = {:.2}   i/e = {:.2}   g/e = {:.2}   j/b = {:.2}",
-            ns["e"] / ns["a"],
-            ns["h"] / ns["e"],
-            ns["i"] / ns["e"],
-            ns["g"] / ns["e"],
-            ns["j"] / ns["b"]
+            "reference: r/a = {:.2}   s/r = {:.2}   t/r = {:.2}",
+            ns["r"] / ns["a"],
+            ns["s"] / ns["r"],
+            ns["t"] / ns["r"]
         );
         // The fault detector (on by default) against the same hydraulic run without it.
         println!(

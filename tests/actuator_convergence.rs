@@ -35,6 +35,8 @@ fn run(
     valve: ValveCondition,
 ) -> (Vec<[f64; 3]>, f64) {
     let mut p = HydraulicConfig::default().resolve("a").unwrap();
+    // The fixed step's convergence (the adaptive pair is not the default of this test).
+    p.integrator = IntegratorKind::Rk4Fixed;
     p.substep_max_s = h;
     let mut bank = HydraulicBank::new(&p, [beta0; 3], [m_a(0.0); 3]);
     let n = (secs / CALL_S).round() as usize;

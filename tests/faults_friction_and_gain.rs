@@ -148,9 +148,10 @@ fn reduced_voltage_gain_caps_the_spool_opening_at_k_u_times_u_max() {
 
 #[test]
 fn friction_results_agree_at_half_the_sub_step() {
-    // e_IEBP of each friction preset at h = 0.5 ms (the campaign) and h/2 = 0.25 ms, set via
-    // `actuator.hydraulic.substep_max_s`. Stick-slip hunting is phase-sensitive, so the
-    // comparison is of the integral, within 5 %.
+    // e_IEBP of each friction preset with the default integrator (the campaign: the adaptive
+    // pair, within 1 % of the 0.05-ms reference, docs/performance.md §2) and with the fixed
+    // step at 0.25 ms, half its default, set via `actuator.hydraulic.substep_max_s`.
+    // Stick-slip hunting is phase-sensitive, so the comparison is of the integral, within 5 %.
     let names = ["VEF-M1", "VEF-M2", "VEF-M3"];
     let half: Vec<f64> = std::thread::scope(|s| {
         let h: Vec<_> = names
@@ -158,7 +159,7 @@ fn friction_results_agree_at_half_the_sub_step() {
             .map(|name| {
                 s.spawn(move || {
                     let (p, faults) = resolve(&format!(
-                        r#"{{"actuator": {{"hydraulic": {{"substep_max_s": 0.00025}}}},
+                        r#"{{"actuator": {{"hydraulic": {{"integrator": "rk4-fixed", "substep_max_s": 0.00025}}}},
                             "faults": [{{"blade": 3, "preset": "{name}", "t_on_s": 100}}]}}"#
                     ));
                     assert_eq!(p.substep_max_s, 0.00025);

@@ -21,7 +21,7 @@ pub struct HydraulicConfig {
     pub preset: Preset,
     /// Largest sub-step (s), 0 < h ≤ 0.0008, of the fixed-step integrator.
     pub substep_max_s: f64,
-    /// `"rk4-fixed"` (the reference, default) or `"bs32-adaptive"`.
+    /// `"bs32-adaptive"` (the default) or `"rk4-fixed"` (the reference).
     pub integrator: IntegratorKind,
     /// Relative tolerance of the adaptive integrator, 0 ≤ rtol ≤ 0.01.
     pub rtol: Option<f64>,
@@ -410,7 +410,10 @@ mod tests {
         assert_eq!(p.integrator, IntegratorKind::Bs32Adaptive);
         assert_eq!((p.rtol, p.atol, p.step_max_s), (1e-4, 1e-6, 0.005));
         let d = HydraulicConfig::default().resolve("a").unwrap();
-        assert_eq!(d.integrator, IntegratorKind::Rk4Fixed);
+        // The adaptive pair by default (docs/performance.md §3); the fixed step on request.
+        assert_eq!(d.integrator, IntegratorKind::Bs32Adaptive);
+        let f: HydraulicConfig = serde_json::from_str(r#"{"integrator":"rk4-fixed"}"#).unwrap();
+        assert_eq!(f.resolve("a").unwrap().integrator, IntegratorKind::Rk4Fixed);
         assert_eq!((d.rtol, d.atol), (RTOL_DEFAULT, ATOL_DEFAULT));
         assert!(serde_json::from_str::<HydraulicConfig>(r#"{"integrator":"rk45"}"#).is_err());
         for (json, key) in [

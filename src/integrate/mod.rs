@@ -64,11 +64,11 @@ pub trait System<const N: usize> {
 /// Which stepper the configuration names (`actuator.hydraulic.integrator`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum Kind {
-    /// Fixed-step classical RK4, the reference (and the default: see docs/performance.md).
-    #[default]
+    /// Fixed-step classical RK4, the reference.
     #[serde(rename = "rk4-fixed")]
     Rk4Fixed,
-    /// Bogacki–Shampine 3(2) with error control.
+    /// Bogacki–Shampine 3(2) with error control, the default (docs/performance.md §3).
+    #[default]
     #[serde(rename = "bs32-adaptive")]
     Bs32Adaptive,
 }
