@@ -97,10 +97,10 @@ fn a_step_does_not_allocate() {
             r#"{"faults": [{"blade": 3, "preset": "VEF-M2", "t_on_s": 5}, {"blade": 1, "kind": "VSL", "spool_m": "hold", "t_on_s": 10, "t_off_s": 12}], "aero_moment": {"source": "records", "records": [130, 131, 132]}, "log": {"enabled": false}}"#.to_string(),
         ),
         ("hydraulic-log", format!(r#"{{"log": {{"path": "{}"}}}}"#, log.display())),
-        // The adaptive integrator too (the cases above use the fixed-step default).
+        // The fixed-step reference too (the cases above use the adaptive default).
         (
-            "hydraulic-bs32-faults",
-            r#"{"actuator": {"hydraulic": {"integrator": "bs32-adaptive"}}, "faults": [{"blade": 3, "preset": "VEF-M2", "t_on_s": 5}, {"blade": 2, "preset": "VSL-", "t_on_s": 8}], "log": {"enabled": false}}"#.to_string(),
+            "hydraulic-rk4-faults",
+            r#"{"actuator": {"hydraulic": {"integrator": "rk4-fixed"}}, "faults": [{"blade": 3, "preset": "VEF-M2", "t_on_s": 5}, {"blade": 2, "preset": "VSL-", "t_on_s": 8}], "log": {"enabled": false}}"#.to_string(),
         ),
         // The detector's reactions acting (friction compensation on blade 3, the shutdown
         // that blade 2's seized spool starts), logged with their channels: checked below.
