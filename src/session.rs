@@ -458,8 +458,8 @@ impl Session {
         check_demands(&out, inp.time_s)?;
         self.command_rad = d.pitch_rad;
         self.last_time_s = inp.time_s;
-        if let (Some(m), Plant::Hydraulic(h)) = (self.monitor.as_mut(), &self.plant) {
-            m.command_issued(h, d.pitch_rad);
+        if let (Some(m), Plant::Hydraulic(h)) = (self.monitor.as_mut(), &mut self.plant) {
+            m.issue(h, d.pitch_rad);
         }
         for (b, r) in reacted.iter().enumerate() {
             if let (Some(r), None) = (r, alarms[b]) {

@@ -53,7 +53,9 @@ pub struct StepInput {
 /// with u_PI = k_p (e + ∫e / T_i) and k_u, ω_vs the valve's design values: `gain` rescales the
 /// loop for a valve whose voltage gain is wrong (VWV), the second term is a Coulomb-friction
 /// compensation (VEF) pushing the spool toward where the healthy valve would put it. Neutral
-/// (gain 1, friction 0) it is the PI of eq 11 bit for bit.
+/// (gain 1, friction 0) it is the PI of eq 11 bit for bit. `probe_v` is the detector's
+/// excitation (`docs/detection.md` §9): a known voltage held over the interval and added after
+/// the trim, before the saturation; 0 (the default) leaves the PI's output untouched.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PiTrim {
     /// Factor on the PI output (–).
@@ -62,6 +64,9 @@ pub struct PiTrim {
     pub friction_mps2: f64,
     /// Width of the compensation's smooth sign (m), > 0.
     pub band_m: f64,
+    /// Excitation voltage added over this interval (V); 0: none.
+    #[serde(default)]
+    pub probe_v: f64,
 }
 
 impl Default for PiTrim {
@@ -76,12 +81,23 @@ impl PiTrim {
         gain: 1.0,
         friction_mps2: 0.0,
         band_m: 1.0,
+        probe_v: 0.0,
     };
 
     /// The voltage sent for the PI output `u_pi_v` with the spool at `x_vs_m` (V, before
     /// saturation).
     #[inline]
     pub fn apply(&self, p: &PlantParams, u_pi_v: f64, x_vs_m: f64) -> f64 {
+        let u = self.apply_trim(p, u_pi_v, x_vs_m);
+        if self.probe_v != 0.0 {
+            u + self.probe_v
+        } else {
+            u
+        }
+    }
+
+    #[inline]
+    fn apply_trim(&self, p: &PlantParams, u_pi_v: f64, x_vs_m: f64) -> f64 {
         if self.friction_mps2 > 0.0 {
             let w2 = p.omega_vs_radps * p.omega_vs_radps;
             let c = self.friction_mps2 / (w2 * p.k_u_m_per_v);

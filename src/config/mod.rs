@@ -414,6 +414,18 @@ impl Config {
             }
         }
         self.detector.check()?;
+        let ex = &self.detector.excitation;
+        match &actuator {
+            ActuatorSetup::Hydraulic(h) => ex.check(h.u_max_v)?,
+            ActuatorSetup::Ideal if ex.enabled => {
+                return Err(ConfigError::new(
+                    "actuator.model",
+                    "\"ideal\"",
+                    "detector.excitation probes the hydraulic valves: it needs \"hydraulic\"",
+                ))
+            }
+            ActuatorSetup::Ideal => {}
+        }
         if self.detector.reactions.any() && matches!(actuator, ActuatorSetup::Ideal) {
             return Err(ConfigError::new(
                 "actuator.model",

@@ -143,6 +143,12 @@ impl BladeDetector {
         (self.stat / s.threshold).max(self.gain_stat_max() / s.gain_threshold)
     }
 
+    /// A statistic is at its threshold and no class is named yet (the isolation waits).
+    pub fn isolating(&self, s: &Settings) -> bool {
+        self.alarm.is_none()
+            && (self.stat >= s.threshold || self.gain_stat_max() >= s.gain_threshold)
+    }
+
     /// The magnitude CUSUM statistic (units of σ_r).
     pub fn magnitude_stat(&self) -> f64 {
         self.stat

@@ -9,6 +9,8 @@
 //! - [`blade`]: per blade, the spool residual, a CUSUM on it, isolation of the class from the
 //!   residual signature and magnitude estimates.
 //!
+//! - [`excite`]: the active excitation (off by default): a known square-wave probe voltage
+//!   added to each valve's voltage, so that the spool shows whether it can follow.
 //! - [`react`]: the reactions (fault-tolerant control) to the detector's report, each
 //!   switched on in `detector.reactions`, all off by default.
 //!
@@ -18,6 +20,7 @@
 use serde::{Deserialize, Serialize};
 
 pub mod blade;
+pub mod excite;
 pub mod react;
 pub mod reading;
 pub mod sensors;
@@ -27,6 +30,7 @@ pub mod spool;
 mod tests;
 
 pub use blade::{Alarm, BladeDetector, Estimates};
+pub use excite::{Excitation, ExcitationConfig};
 pub use react::{ReactionConfig, ReactionRow, Reactions, Shutdown};
 pub use reading::BladeReading;
 pub use sensors::{Monitor, SensorConfig, Sensors};
@@ -82,6 +86,8 @@ pub struct DetectorConfig {
     pub swap_record: Option<usize>,
     /// Reactions to the detector's report (fault-tolerant control); all off by default.
     pub reactions: ReactionConfig,
+    /// The active excitation of the valves (a known probe voltage); off by default.
+    pub excitation: ExcitationConfig,
 }
 
 impl Default for DetectorConfig {
@@ -97,6 +103,7 @@ impl Default for DetectorConfig {
             max_wait_s: 10.0,
             swap_record: None,
             reactions: ReactionConfig::default(),
+            excitation: ExcitationConfig::default(),
         }
     }
 }
@@ -145,6 +152,13 @@ impl DetectorConfig {
         pos("model_error_m", self.model_error_m)?;
         pos("max_wait_s", self.max_wait_s)?;
         self.reactions.check()?;
+        if self.excitation.enabled && !self.enabled {
+            return Err(ConfigError::new(
+                "detector.enabled",
+                false,
+                "detector.excitation is switched on: the probe serves the detector, so the detector must run",
+            ));
+        }
         if self.reactions.any() && !self.enabled {
             return Err(ConfigError::new(
                 "detector.enabled",

@@ -178,7 +178,9 @@ impl Reactions {
         for (b, d) in det.blades.iter().enumerate() {
             let Some(a) = d.alarm else { continue };
             let blade = &mut plant.bank.blades[b];
-            let neutral = blade.trim == PiTrim::NEUTRAL;
+            // The excitation's probe (if on) is not a reaction.
+            let neutral = blade.trim.gain == PiTrim::NEUTRAL.gain
+                && blade.trim.friction_mps2 == PiTrim::NEUTRAL.friction_mps2;
             if a.class == FaultClassBits::VWV && cfg.vwv_rescale_pi {
                 let est = d.estimates.k_u_m_per_v;
                 if est > 0.0 && est.is_finite() {

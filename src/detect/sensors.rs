@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{BladeReading, Detector, DetectorConfig, ValveDesign};
+use super::{BladeReading, Detector, DetectorConfig, Excitation, ValveDesign};
 use crate::actuator::{BladeState, HydraulicParams, HydraulicPlant};
 use crate::error::ConfigError;
 
@@ -202,6 +202,9 @@ pub struct Monitor {
     /// Voltage sent at the start of the current interval (after the last command).
     u_start_v: [f64; 3],
     pub last_readings: [BladeReading; 3],
+    /// The probe generator (`detector.excitation`; None: off).
+    #[serde(default)]
+    pub excitation: Option<Excitation>,
 }
 
 impl Monitor {
@@ -217,9 +220,24 @@ impl Monitor {
             last_time_s: plant.time_s,
             u_start_v: [0.0; 3],
             last_readings: [BladeReading::default(); 3],
+            excitation: Excitation::new(&cfg.excitation),
         };
         m.command_issued(plant, command_rad);
         m
+    }
+
+    /// The controller has issued `command_rad` at the plant's current time: with the
+    /// excitation on, set each blade's probe for the coming interval in its PI trim first
+    /// (so that the voltage sent, and read, contains it); then [`Monitor::command_issued`].
+    pub fn issue(&mut self, plant: &mut HydraulicPlant, command_rad: [f64; 3]) {
+        if let Some(ex) = self.excitation.as_mut() {
+            let d = &self.detector;
+            let isolating = [0, 1, 2].map(|b| d.blades[b].isolating(&d.settings));
+            for (blade, p) in plant.bank.blades.iter_mut().zip(ex.next(isolating)) {
+                blade.trim.probe_v = p;
+            }
+        }
+        self.command_issued(plant, command_rad);
     }
 
     /// The plant has reached its time under `held_cmd_rad`: read the sensors, run the detector.
