@@ -133,3 +133,80 @@ impl Excitation {
         self.amplitude_v
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::actuator::params::{PlantParams, Preset};
+    use crate::actuator::PiTrim;
+
+    fn on(amplitude_v: f64, hold_calls: u32, isolation_amplitude_v: f64) -> Excitation {
+        Excitation::new(&ExcitationConfig {
+            enabled: true,
+            amplitude_v,
+            hold_calls,
+            isolation_amplitude_v,
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn off_gives_no_generator() {
+        assert!(Excitation::new(&ExcitationConfig::default()).is_none());
+    }
+
+    #[test]
+    fn square_wave_of_period_two_holds_each_blade_one_call_behind_the_previous() {
+        let mut e = on(1.5, 2, 0.0);
+        let seq: Vec<[f64; 3]> = (0..8).map(|_| e.next([false; 3])).collect();
+        // Blade 1 (b = 0): commands 1..8 → ⌊k/2⌋ = 0,1,1,2,2,3,3,4.
+        let b1: Vec<f64> = seq.iter().map(|p| p[0]).collect();
+        assert_eq!(b1, [1.5, -1.5, -1.5, 1.5, 1.5, -1.5, -1.5, 1.5]);
+        for k in 1..8 {
+            // Blade b+1 is where blade b was one call later.
+            assert_eq!(seq[k - 1][1], seq[k][0]);
+            assert_eq!(seq[k - 1][2], seq[k][1]);
+        }
+        // Zero mean over a period, every value ±A.
+        for b in 0..3 {
+            let s: f64 = seq[..4].iter().map(|p| p[b]).sum();
+            assert_eq!(s, 0.0);
+        }
+    }
+
+    #[test]
+    fn the_isolating_blade_gets_the_isolation_amplitude_with_the_same_sign() {
+        let mut a = on(1.0, 1, 10.0);
+        let mut b = on(1.0, 1, 10.0);
+        for _ in 0..5 {
+            let p = a.next([false; 3]);
+            let q = b.next([false, true, false]);
+            assert_eq!(p[0], q[0]);
+            assert_eq!(p[2], q[2]);
+            assert_eq!(10.0 * p[1], q[1]);
+        }
+        // 0: the isolation amplitude is the probe's own.
+        let mut c = on(2.0, 3, 0.0);
+        assert_eq!(c.next([true; 3]).map(f64::abs), [2.0; 3]);
+    }
+
+    #[test]
+    fn a_zero_probe_leaves_the_pi_voltage_bit_for_bit_and_a_probe_adds_exactly() {
+        let plant = &PlantParams::preset(Preset::Default);
+        let mut trims = [PiTrim::NEUTRAL; 2];
+        trims[1].gain = 3.5;
+        trims[1].friction_mps2 = 120.0;
+        trims[1].band_m = 4e-4;
+        for t in trims {
+            for u in [-0.0, 0.0, 1e-300, -3.7, 12.0, 0.123_456_789] {
+                for x in [0.0, -2e-3, 5e-3] {
+                    let base = t.apply(plant, u, x);
+                    let zero = PiTrim { probe_v: 0.0, ..t };
+                    assert_eq!(zero.apply(plant, u, x).to_bits(), base.to_bits());
+                    let probed = PiTrim { probe_v: 1.25, ..t };
+                    assert_eq!(probed.apply(plant, u, x), base + 1.25);
+                }
+            }
+        }
+    }
+}
