@@ -156,7 +156,7 @@ fn excitation_keys_are_checked() {
             "isolation_amplitude_v",
             "1",
         ),
-        (r#"{"isolation_amplitude_v": 11}"#, "isolation_amplitude_v", "11"),
+        (r#"{"isolation_amplitude_v": 21}"#, "isolation_amplitude_v", "21"),
         (r#"{"amplitud_v": 1}"#, "amplitud_v", "unknown field"),
     ] {
         let m = err(&format!(r#"{{"detector": {{"excitation": {json}}}}}"#));

@@ -58,6 +58,12 @@ struct Window {
     drive_pending_m: f64,
     m_last: f64,
     t_start_s: f64,
+    /// Largest and smallest voltage sent at the end of a sample (V; the excitation's test of
+    /// a spool that withstands the full drive).
+    #[serde(default)]
+    u_hi_v: f64,
+    #[serde(default)]
+    u_lo_v: f64,
 }
 
 /// The spool gains g of the likelihood-ratio bank (the spool moves g·x̂ + (1 − g)·f instead of
@@ -323,6 +329,8 @@ impl BladeDetector {
             let out = (lo - m).max(m - hi).max(0.0);
             w.jump_m = w.jump_m.max(out);
         }
+        w.u_hi_v = w.u_hi_v.max(u_end);
+        w.u_lo_v = w.u_lo_v.min(u_end);
         let drive = (v.k_u_m_per_v * u_end - m).abs();
         w.drive_max_m = w.drive_max_m.max(drive);
         // A sample counts as stuck when the spool stood still into it and out of it.
@@ -361,7 +369,20 @@ impl BladeDetector {
         let const_ok = sse_c <= tol;
         let gain_ok = sse_g <= tol;
         let w2 = v.omega_vs_radps * v.omega_vs_radps;
-        let friction_cannot_hold = w2 * w.drive_stuck_m > s.friction_max_mps2;
+        let n = f64::from(w.n);
+        // With the excitation on, the isolation amplitude puts the full voltage on the valve
+        // in both directions: a spool that stayed at ĉ over the window (the constant or the
+        // zero-gain model fits) withstood the drive ω²|k_u u − ĉ| at the window's extreme
+        // voltages, judged on the window mean ĉ (σ_r/√n) rather than on one noisy sample.
+        // At the centre that drive is ω² k_u u_max, the largest friction counted as VEF, which
+        // any VEF (F_C below it) cannot hold; 3σ of ĉ is allowed for the noise.
+        let full_drive_withstood = s.excited && {
+            let k = v.k_u_m_per_v;
+            let d = (k * w.u_hi_v - c).abs().max((k * w.u_lo_v - c).abs());
+            w2 * d >= s.friction_max_mps2 - 3.0 * w2 * s.sigma_m / n.sqrt()
+        };
+        let friction_cannot_hold = w2 * w.drive_stuck_m > s.friction_max_mps2
+            || (full_drive_withstood && (const_ok || (gain_ok && g + 2.0 * sigma_g < s.vwv_min_ratio)));
         // VWV with a small ratio and VCS differ only in g: report VCS once g is clearly (2σ_g)
         // below the smallest ratio counted as VWV, VWV only once g is clearly above zero, and
         // wait while both are plausible (one rule for both sides: a weak valve whose g is
@@ -383,7 +404,6 @@ impl BladeDetector {
             }
             return Verdict::Class(FaultClassBits::VCS);
         }
-        let n = f64::from(w.n);
         let tight = s.sigma_m * s.sigma_m * (n + 2.0 * (2.0 * n).sqrt());
         let vwv_fit = sse_g <= tight && w.n >= 2 * s.min_samples && (g - 1.0).abs() > 5.0 * sigma_g;
         if const_ok && gain_ok {

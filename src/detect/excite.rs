@@ -15,9 +15,10 @@
 //! the detector needs no other knowledge of it.
 //!
 //! While a blade's detector statistic is at its threshold and the isolation has not yet named
-//! the class, that blade's amplitude is `isolation_amplitude_v` (default: the valve's
-//! saturation): a spool that stays put under the full drive of the solenoid is seized or
-//! unpowered, not held by friction (any friction the valve can overcome is below that drive).
+//! the class, that blade's amplitude is `isolation_amplitude_v` (default 2 u_max, so that the
+//! sent voltage is at the saturation ±u_max whatever the PI asks): a spool that stays put
+//! under the full drive of the solenoid is seized or unpowered, not held by friction (any
+//! friction the valve can overcome is below that drive).
 
 use serde::{Deserialize, Serialize};
 
@@ -34,8 +35,9 @@ pub struct ExcitationConfig {
     /// Calls per half-period H (the probe holds its sign this many calls).
     pub hold_calls: u32,
     /// Amplitude on a blade whose detector statistic is at its threshold while the isolation
-    /// has not named the class yet (V; 0: the same as `amplitude_v`). The default, the
-    /// valve's saturation, drives a stuck spool harder than any friction can hold.
+    /// has not named the class yet (V; 0: the same as `amplitude_v`). The default, twice the
+    /// valve's saturation, puts the sent voltage at ±u_max whatever the PI asks (|u_PI| <
+    /// u_max): a full drive no friction counted as VEF can hold.
     pub isolation_amplitude_v: f64,
 }
 
@@ -45,7 +47,7 @@ impl Default for ExcitationConfig {
             enabled: false,
             amplitude_v: 1.0,
             hold_calls: 2,
-            isolation_amplitude_v: 10.0,
+            isolation_amplitude_v: 20.0,
         }
     }
 }
@@ -67,11 +69,14 @@ impl ExcitationConfig {
             ));
         }
         let i = self.isolation_amplitude_v;
-        if !(i.is_finite() && (i == 0.0 || (i >= a && i <= u_max_v))) {
+        if !(i.is_finite() && (i == 0.0 || (i >= a && i <= 2.0 * u_max_v))) {
             return Err(ConfigError::new(
                 "detector.excitation.isolation_amplitude_v",
                 i,
-                format!("must be 0 (none) or within amplitude_v = {a} ... u_max = {u_max_v} V"),
+                format!(
+                    "must be 0 (none) or within amplitude_v = {a} ... 2 u_max = {} V",
+                    2.0 * u_max_v
+                ),
             ));
         }
         let h = self.hold_calls;

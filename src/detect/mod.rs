@@ -129,6 +129,10 @@ pub struct Settings {
     /// Smallest gain ratio k_u,WV/k_u reported as VWV; below it the valve is as good as
     /// unpowered and the class is VCS.
     pub vwv_min_ratio: f64,
+    /// The excitation is on (`detector.excitation.enabled`): the isolation may use the full
+    /// drive its isolation amplitude applies (docs/detection.md §9).
+    #[serde(default)]
+    pub excited: bool,
 }
 
 impl DetectorConfig {
@@ -184,6 +188,7 @@ impl DetectorConfig {
             min_samples: 3,
             max_wait_s: self.max_wait_s,
             vwv_min_ratio: 0.05,
+            excited: self.excitation.enabled,
             friction_max_mps2: v.omega_vs_radps * v.omega_vs_radps * v.k_u_m_per_v * v.u_max_v,
         }
     }
