@@ -155,10 +155,34 @@ fn restart_with_reactions_active_continues_bit_identically() {
     );
 }
 
+/// The detector's excitation on across the checkpoint: the probe's call count and each
+/// blade's probe voltage (in its PI trim) carry over, so the restarted run goes on bit for bit.
+#[test]
+fn restart_with_the_excitation_on_continues_bit_identically() {
+    // (`restart_case` puts its second argument after `"reactions": `.)
+    let log = restart_case("rk4-fixed", r#"{}, "excitation": {"enabled": true}"#);
+    let text = std::fs::read_to_string(log).unwrap();
+    let body = &text[text.find("\nTime").unwrap() + 1..];
+    let names: Vec<&str> = body.lines().next().unwrap().split('\t').collect();
+    let u = names.iter().position(|c| *c == "U2").unwrap();
+    // The probe is on: blade 2's voltage swings by about ±1 V call to call around 50 s.
+    let volts: Vec<f64> = body
+        .lines()
+        .skip(2)
+        .filter(|l| l.starts_with("49.9") || l.starts_with("50.0"))
+        .map(|l| l.split('\t').nth(u).unwrap().trim().parse().unwrap())
+        .collect();
+    let swing = volts.iter().cloned().fold(f64::MIN, f64::max)
+        - volts.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(swing > 1.5, "blade 2's voltage around 50 s: {volts:?}");
+}
+
 /// Runs the case; returns the uninterrupted run's log.
 fn restart_case(integrator: &str, reactions: &str) -> PathBuf {
     let tag = if reactions == "{}" {
         integrator.to_string()
+    } else if reactions.contains("excitation") {
+        format!("{integrator}-excite")
     } else {
         format!("{integrator}-react")
     };
