@@ -64,6 +64,14 @@ struct Window {
     u_hi_v: f64,
     #[serde(default)]
     u_lo_v: f64,
+    /// The gain sums over the samples whose probe was at the base amplitude (not the
+    /// isolation amplitude): the excitation's test of a gain that depends on the amplitude.
+    #[serde(default)]
+    n_lo: u32,
+    #[serde(default)]
+    s_mg_lo: f64,
+    #[serde(default)]
+    s_gg_lo: f64,
 }
 
 /// The spool gains g of the likelihood-ratio bank (the spool moves g·x̂ + (1 − g)·f instead of
@@ -76,6 +84,14 @@ pub const GAIN_BANK: [f64; 3] = [0.0, 0.1, 0.25];
 /// (the gain model and the constant spool) must beat the other before the isolation picks it:
 /// odds of e⁵ ≈ 150 : 1; both models have one parameter.
 const MODEL_LR_NATS: f64 = 5.0;
+
+/// With the excitation on: the gain at the isolation amplitude counts as known once its σ_g is
+/// this small (Σ(x̂ − f)² ≥ (σ_r / this)²); the probe then returns to the base amplitude for
+/// the comparison of the gain at both amplitudes (a valve is linear; friction is not).
+const GAIN_KNOWN: f64 = 0.01;
+
+/// Base-amplitude samples needed in a window before the excitation's linearity test.
+const LINEARITY_MIN_SAMPLES: u32 = 4;
 
 /// Healthy samples over which the LVDT auto-zero starts as a running mean before it becomes
 /// the slow exponential tracker (at 80 Hz: 10 s).
@@ -121,6 +137,14 @@ pub struct BladeDetector {
     pub max_stat_fraction: f64,
     /// First time the statistic reached the threshold (s): detection, before isolation.
     pub crossed_s: Option<f64>,
+    /// The probe of the interval that ends at the next reading is at the isolation amplitude
+    /// ([`BladeDetector::isolating`] after the last update).
+    #[serde(default)]
+    probe_boosted: bool,
+    /// The gain at the isolation amplitude is known (σ_g ≤ [`GAIN_KNOWN`]): back to the base
+    /// amplitude, to compare the gain there (cleared when the statistics return to zero).
+    #[serde(default)]
+    low_wanted: bool,
 }
 
 impl BladeDetector {
@@ -140,6 +164,8 @@ impl BladeDetector {
             estimates: Estimates::default(),
             max_stat_fraction: 0.0,
             crossed_s: None,
+            probe_boosted: false,
+            low_wanted: false,
         }
     }
 
@@ -152,6 +178,7 @@ impl BladeDetector {
     /// A statistic is at its threshold and no class is named yet (the isolation waits).
     pub fn isolating(&self, s: &Settings) -> bool {
         self.alarm.is_none()
+            && !self.low_wanted
             && (self.stat >= s.threshold || self.gain_stat_max() >= s.gain_threshold)
     }
 
@@ -185,6 +212,20 @@ impl BladeDetector {
         time_s: f64,
         r: &BladeReading,
     ) -> Option<Alarm> {
+        let out = self.update_inner(s, v, step, time_s, r);
+        // The excitation sets the next interval's probe from this (`Monitor::issue`).
+        self.probe_boosted = self.isolating(s);
+        out
+    }
+
+    fn update_inner(
+        &mut self,
+        s: &Settings,
+        v: &ValveDesign,
+        step: &SpoolStep,
+        time_s: f64,
+        r: &BladeReading,
+    ) -> Option<Alarm> {
         if !r.is_finite() {
             return None;
         }
@@ -196,6 +237,7 @@ impl BladeDetector {
             self.gain_window.m_last = r.x_vs_meas_m();
             return None;
         }
+        let boosted = self.probe_boosted;
         let prev = self.nominal;
         self.nominal = step.apply(prev, r.u_start_v(), r.u_end_v(), v.x_vs_max_m);
         let m = r.x_vs_meas_m() - self.bias_m;
@@ -253,10 +295,10 @@ impl BladeDetector {
                 self.gain_window = Window::start(self.gain_window.m_last, prev[1], time_s);
             }
             if self.stat > 0.0 {
-                Self::accumulate(&mut self.window, s, v, step, m, h, r.u_end_v());
+                Self::accumulate(&mut self.window, s, v, step, m, h, r.u_end_v(), boosted);
             }
             if !gain_zero {
-                Self::accumulate(&mut self.gain_window, s, v, step, m, h, r.u_end_v());
+                Self::accumulate(&mut self.gain_window, s, v, step, m, h, r.u_end_v(), boosted);
             }
         } else {
             let w = if self.alarm_on_gain {
@@ -264,7 +306,7 @@ impl BladeDetector {
             } else {
                 &mut self.window
             };
-            Self::accumulate(w, s, v, step, m, h, r.u_end_v());
+            Self::accumulate(w, s, v, step, m, h, r.u_end_v(), boosted);
         }
         if let Some(a) = self.alarm {
             self.estimate(v, a.class);
@@ -273,6 +315,7 @@ impl BladeDetector {
         let mag_cross = self.stat >= s.threshold;
         let gain_cross = gain_max >= s.gain_threshold;
         if !mag_cross && !gain_cross {
+            self.low_wanted = false;
             return None;
         }
         self.crossed_s.get_or_insert(time_s);
@@ -284,6 +327,10 @@ impl BladeDetector {
         } else {
             &self.window
         };
+        if s.excited && (w.s_gg - w.s_gg_lo) * GAIN_KNOWN * GAIN_KNOWN >= s.sigma_m * s.sigma_m {
+            // The gain at the isolation amplitude is known: compare it at the base amplitude.
+            self.low_wanted = true;
+        }
         if w.n < s.min_samples {
             return None;
         }
@@ -303,6 +350,7 @@ impl BladeDetector {
         None
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn accumulate(
         w: &mut Window,
         s: &Settings,
@@ -311,6 +359,7 @@ impl BladeDetector {
         m: f64,
         h: f64,
         u_end: f64,
+        boosted: bool,
     ) {
         w.free = step.free(w.free);
         let f = w.free[0];
@@ -321,6 +370,11 @@ impl BladeDetector {
         w.s_gg += b * b;
         w.s_m += m;
         w.s_m2 += m * m;
+        if !boosted {
+            w.n_lo += 1;
+            w.s_mg_lo += a * b;
+            w.s_gg_lo += b * b;
+        }
         if w.n <= 2 {
             // Friction only slows the spool: it stays between where it was and where the
             // healthy spool goes. A sample outside that envelope is a jump friction cannot make.
@@ -405,7 +459,28 @@ impl BladeDetector {
             return Verdict::Class(FaultClassBits::VCS);
         }
         let tight = s.sigma_m * s.sigma_m * (n + 2.0 * (2.0 * n).sqrt());
-        let vwv_fit = sse_g <= tight && w.n >= 2 * s.min_samples && (g - 1.0).abs() > 5.0 * sigma_g;
+        // With the excitation on, a weak valve is linear: the gain fitted on the samples at the
+        // base amplitude and on those at the isolation amplitude must agree (3σ). Friction is
+        // not: it holds the spool against the small probe and lets it move under the large
+        // one, so the gain grows with the amplitude — VEF.
+        let (linear, nonlinear) = if s.excited {
+            let s_gg_hi = w.s_gg - w.s_gg_lo;
+            if w.n_lo >= LINEARITY_MIN_SAMPLES && w.s_gg_lo > 0.0 && s_gg_hi > 0.0 {
+                let g_lo = w.s_mg_lo / w.s_gg_lo;
+                let g_hi = (w.s_mg - w.s_mg_lo) / s_gg_hi;
+                let sd = s.sigma_m * (1.0 / w.s_gg_lo + 1.0 / s_gg_hi).sqrt();
+                let differ = (g_hi - g_lo).abs() > 3.0 * sd;
+                (!differ, differ)
+            } else {
+                (false, false)
+            }
+        } else {
+            (true, false)
+        };
+        let vwv_fit = sse_g <= tight
+            && w.n >= 2 * s.min_samples
+            && (g - 1.0).abs() > 5.0 * sigma_g
+            && linear;
         if const_ok && gain_ok {
             // Both fit: a spool asked for less than the noise. The log-likelihood ratio of the
             // gain model against the constant one decides, once it is beyond ±MODEL_LR_NATS.
@@ -437,6 +512,9 @@ impl BladeDetector {
         // enough samples that stick-slip would show.
         if vwv_fit {
             return Verdict::Class(FaultClassBits::VWV);
+        }
+        if nonlinear && !friction_cannot_hold {
+            return Verdict::Class(FaultClassBits::VEF);
         }
         if gain_ok && !vcs_plausible {
             // A scaled copy of the healthy spool fits within the loose bound, clearly above
