@@ -45,7 +45,11 @@ fn vcs_on_blade_2_with_the_excitation_is_classed_vcs_within_0_1_s() {
     println!("VCS blade 2, 14 m/s: with the excitation {a_on:?}, without {a_off:?}");
     let (t, class) = a_on.expect("no alarm on blade 2 with the excitation");
     assert_eq!(class, 8, "classed {class}, not VCS");
-    assert!(t - T_ON_S <= 0.1 + 1e-9, "alarm {} s after the onset", t - T_ON_S);
+    assert!(
+        t - T_ON_S <= 0.1 + 1e-9,
+        "alarm {} s after the onset",
+        t - T_ON_S
+    );
     for b in [0, 2] {
         assert!(alarm(&on, b).is_none(), "blade {} alarmed", b + 1);
     }
@@ -118,7 +122,12 @@ fn excitation_off_changes_nothing_and_on_costs_a_bounded_ripple() {
     let on = run(&cfg("", ON), &wind, 40.0);
     assert!(default.rows.len() == on.rows.len());
     let (mut dpitch, mut dspeed, mut dpower): (f64, f64, f64) = (0.0, 0.0, 0.0);
-    for (a, b) in default.rows.iter().zip(&on.rows).filter(|(a, _)| a.time_s >= 10.0) {
+    for (a, b) in default
+        .rows
+        .iter()
+        .zip(&on.rows)
+        .filter(|(a, _)| a.time_s >= 10.0)
+    {
         for k in 0..3 {
             dpitch = dpitch.max((a.pitch_rad[k] - b.pitch_rad[k]).abs().to_degrees());
         }
@@ -156,18 +165,25 @@ fn excitation_keys_are_checked() {
             "isolation_amplitude_v",
             "1",
         ),
-        (r#"{"isolation_amplitude_v": 21}"#, "isolation_amplitude_v", "21"),
+        (
+            r#"{"isolation_amplitude_v": 21}"#,
+            "isolation_amplitude_v",
+            "21",
+        ),
         (r#"{"amplitud_v": 1}"#, "amplitud_v", "unknown field"),
     ] {
         let m = err(&format!(r#"{{"detector": {{"excitation": {json}}}}}"#));
         assert!(
-            m.contains("x.json") && m.contains(&format!("detector.excitation.{key}")) && m.contains(value),
+            m.contains("x.json")
+                && m.contains(&format!("detector.excitation.{key}"))
+                && m.contains(value),
             "{json}: {m}"
         );
     }
     let m = err(r#"{"detector": {"enabled": false, "excitation": {"enabled": true}}}"#);
     assert!(m.contains("detector.enabled") && m.contains("false"), "{m}");
-    let m = err(r#"{"actuator": {"model": "ideal"}, "detector": {"excitation": {"enabled": true}}}"#);
+    let m =
+        err(r#"{"actuator": {"model": "ideal"}, "detector": {"excitation": {"enabled": true}}}"#);
     assert!(m.contains("actuator.model") && m.contains("ideal"), "{m}");
     // Accepted: the defaults, switched on.
     let f = Path::new("x.json");

@@ -298,7 +298,16 @@ impl BladeDetector {
                 Self::accumulate(&mut self.window, s, v, step, m, h, r.u_end_v(), boosted);
             }
             if !gain_zero {
-                Self::accumulate(&mut self.gain_window, s, v, step, m, h, r.u_end_v(), boosted);
+                Self::accumulate(
+                    &mut self.gain_window,
+                    s,
+                    v,
+                    step,
+                    m,
+                    h,
+                    r.u_end_v(),
+                    boosted,
+                );
             }
         } else {
             let w = if self.alarm_on_gain {
@@ -436,7 +445,8 @@ impl BladeDetector {
             w2 * d >= s.friction_max_mps2 - 3.0 * w2 * s.sigma_m / n.sqrt()
         };
         let friction_cannot_hold = w2 * w.drive_stuck_m > s.friction_max_mps2
-            || (full_drive_withstood && (const_ok || (gain_ok && g + 2.0 * sigma_g < s.vwv_min_ratio)));
+            || (full_drive_withstood
+                && (const_ok || (gain_ok && g + 2.0 * sigma_g < s.vwv_min_ratio)));
         // VWV with a small ratio and VCS differ only in g: report VCS once g is clearly (2σ_g)
         // below the smallest ratio counted as VWV, VWV only once g is clearly above zero, and
         // wait while both are plausible (one rule for both sides: a weak valve whose g is
@@ -477,10 +487,8 @@ impl BladeDetector {
         } else {
             (true, false)
         };
-        let vwv_fit = sse_g <= tight
-            && w.n >= 2 * s.min_samples
-            && (g - 1.0).abs() > 5.0 * sigma_g
-            && linear;
+        let vwv_fit =
+            sse_g <= tight && w.n >= 2 * s.min_samples && (g - 1.0).abs() > 5.0 * sigma_g && linear;
         if const_ok && gain_ok {
             // Both fit: a spool asked for less than the noise. The log-likelihood ratio of the
             // gain model against the constant one decides, once it is beyond ±MODEL_LR_NATS.
