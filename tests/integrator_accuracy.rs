@@ -93,8 +93,11 @@ fn the_stick_slip_velocity_scale_is_the_hop_speed_of_the_friction_presets() {
         let inp = StepInput::new(&p, 0.2, 0.0, fc, p.k_u_m_per_v, false, None);
         let v_hop = spool_velocity_scale_mps(&p, &inp);
         assert!(v_hop < 0.1 * full, "{name}: {v_hop} m/s");
-        // The default fixed step: its e_IEBP is within 1e-4 of the fine reference's (§2).
-        let run = accuracy::run(&p, set, Some(10.0), cmds, no_clock);
+        // The fixed 0.5-ms step: its e_IEBP is within 1e-4 of the fine reference's (§2), and
+        // it does not depend on the tolerance scale under test.
+        let mut fixed = p.clone();
+        fixed.integrator = IntegratorKind::Rk4Fixed;
+        let run = accuracy::run(&fixed, set, Some(10.0), cmds, no_clock);
         let fastest = run
             .rows
             .windows(2)
