@@ -11,7 +11,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{BladeReading, Detector, DetectorConfig, Excitation, ValveDesign};
-use crate::actuator::{BladeState, HydraulicParams, HydraulicPlant};
+use crate::actuator::{BladeState, HydraulicParams, HydraulicPlant, PiError};
 use crate::error::ConfigError;
 
 /// `detector.sensors`.
@@ -174,9 +174,68 @@ impl Sensors {
 /// the solenoid gets 0 V, but the controller still sends this.
 pub fn sent_voltage(p: &HydraulicParams, s: &BladeState, beta_cmd_rad: f64) -> f64 {
     let e = p.pi_error_of(s.beta_rad, beta_cmd_rad);
+    voltage_of_error(p, s, e)
+}
+
+fn voltage_of_error(p: &HydraulicParams, s: &BladeState, e: f64) -> f64 {
     s.trim
         .apply(p, p.pi.kp * (e + s.pi_integral / p.pi.ti_s), s.x_vs_m)
         .clamp(-p.u_max_v, p.u_max_v)
+}
+
+/// [`sent_voltage`] with the piston positions x_p(β) (a cos and a sqrt each) taken from a
+/// memo of each blade's last two angles: every call needs x_p of the blade's angle twice (at
+/// the observation and at the new command) and x_p of each command twice (when it is issued
+/// and at the end of its interval), so half the evaluations are repeats. The memo is keyed on
+/// the angles' bits and returns the very value `PlantParams::x_p_m` gave, so the voltage is
+/// [`sent_voltage`]'s bit for bit (test `memoised_sent_voltage_is_sent_voltage_bit_for_bit`).
+pub(super) fn sent_voltage_memo(
+    p: &HydraulicParams,
+    s: &BladeState,
+    beta_cmd_rad: f64,
+    memo: &mut PistonMemo,
+    blade: usize,
+) -> f64 {
+    let e = match p.pi.error {
+        PiError::PistonM => memo.x_p_m(p, blade, s.beta_rad) - memo.x_p_m(p, blade, beta_cmd_rad),
+        PiError::PitchRad => p.pi_error_of(s.beta_rad, beta_cmd_rad),
+    };
+    voltage_of_error(p, s, e)
+}
+
+/// Per blade, the last two (angle bits, x_p) pairs; the least recently used one is replaced.
+/// A pure cache: it is not part of the checkpoint (a restored monitor starts empty and
+/// computes the same values) and not of the monitor's equality.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct PistonMemo {
+    entries: [[Option<(u64, f64)>; 2]; 3],
+    /// Per blade, the slot to replace on the next miss.
+    victim: [usize; 3],
+}
+
+impl PistonMemo {
+    fn x_p_m(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64) -> f64 {
+        let key = beta_rad.to_bits();
+        for (i, e) in self.entries[blade].iter().enumerate() {
+            if let Some((k, x)) = *e {
+                if k == key {
+                    self.victim[blade] = 1 - i;
+                    return x;
+                }
+            }
+        }
+        let x = p.x_p_m(beta_rad);
+        let i = self.victim[blade];
+        self.entries[blade][i] = Some((key, x));
+        self.victim[blade] = 1 - i;
+        x
+    }
+}
+
+impl PartialEq for PistonMemo {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// The valve design data the detector may know.
@@ -205,6 +264,8 @@ pub struct Monitor {
     /// The probe generator (`detector.excitation`; None: off).
     #[serde(default)]
     pub excitation: Option<Excitation>,
+    #[serde(skip)]
+    piston_memo: PistonMemo,
 }
 
 impl Monitor {
@@ -221,6 +282,7 @@ impl Monitor {
             u_start_v: [0.0; 3],
             last_readings: [BladeReading::default(); 3],
             excitation: Excitation::new(&cfg.excitation),
+            piston_memo: PistonMemo::default(),
         };
         m.command_issued(plant, command_rad);
         m
@@ -250,7 +312,7 @@ impl Monitor {
         let mut r = [BladeReading::default(); 3];
         for (b, rb) in r.iter_mut().enumerate() {
             let s = &plant.bank.blades[b];
-            let u_end = sent_voltage(p, s, held_cmd_rad[b]);
+            let u_end = sent_voltage_memo(p, s, held_cmd_rad[b], &mut self.piston_memo, b);
             let [beta, x, pa, pb] = self
                 .sensors
                 .measure(b, s.beta_rad, s.x_vs_m, s.p_a_pa, s.p_b_pa);
@@ -268,13 +330,8 @@ impl Monitor {
     /// The controller has issued `command_rad` at the plant's current time.
     pub fn command_issued(&mut self, plant: &HydraulicPlant, command_rad: [f64; 3]) {
         let p = &plant.params;
-        for ((u, s), &c) in self
-            .u_start_v
-            .iter_mut()
-            .zip(&plant.bank.blades)
-            .zip(&command_rad)
-        {
-            *u = sent_voltage(p, s, c);
+        for (b, (s, &c)) in plant.bank.blades.iter().zip(&command_rad).enumerate() {
+            self.u_start_v[b] = sent_voltage_memo(p, s, c, &mut self.piston_memo, b);
         }
     }
 }

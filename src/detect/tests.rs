@@ -461,3 +461,52 @@ fn gain_threshold_is_above_one_and_a_half_times_the_fault_free_statistic_at_low_
         );
     }
 }
+
+#[test]
+fn memoised_sent_voltage_is_sent_voltage_bit_for_bit() {
+    // A faulted plant (stick-slip on blade 3, a wrong gain on blade 1) over 20 s of the
+    // recorded command, the memo used in the monitor's order (angle and held command at the
+    // observation, angle and new command at the issue) and, every 7th call, out of order.
+    let faults = r#"[{"blade": 3, "preset": "VEF-M3", "t_on_s": 101},
+                     {"blade": 1, "preset": "VWV-M2", "t_on_s": 103}]"#;
+    let (p, faults) = setup(faults);
+    let cmds: Vec<CommandRow> = commands()
+        .iter()
+        .copied()
+        .filter(|c| c.t_s >= 100.0 && c.t_s <= 120.0)
+        .collect();
+    let c0 = cmds[0];
+    let mut plant = HydraulicPlant::new(
+        p.clone(),
+        faults,
+        None,
+        c0.t_s,
+        [c0.beta_cmd_rad; 3],
+        [c0.m_a_nm; 3],
+    );
+    let mut memo = sensors::PistonMemo::default();
+    let mut checked = 0;
+    for (k, w) in cmds.windows(2).enumerate() {
+        let (held, next) = (w[0], w[1]);
+        plant.advance_to(next.t_s, [held.beta_cmd_rad; 3], [held.m_a_nm; 3]);
+        for b in 0..3 {
+            let s = &plant.bank.blades[b];
+            let mut order = [held.beta_cmd_rad, next.beta_cmd_rad, s.beta_rad + 1e-3];
+            if k % 7 == 0 {
+                order.reverse();
+            }
+            for c in order {
+                let direct = sensors::sent_voltage(&p, s, c);
+                let memoised = sensors::sent_voltage_memo(&p, s, c, &mut memo, b);
+                assert_eq!(
+                    direct.to_bits(),
+                    memoised.to_bits(),
+                    "blade {b}, t = {} s",
+                    next.t_s
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 4000);
+}
