@@ -252,7 +252,8 @@ impl integrate::System<N> for Blade<'_> {
 /// moves the spool's equilibrium k_u·u at λ = k_u·k_p·|∂e/∂x_p|·K times x_vs.
 /// ∂e/∂x_p is 1 for the piston-metre error and 1/(dx_p/dβ) for the pitch-radian one.
 pub fn loop_rate_per_s(p: &HydraulicParams, inp: &StepInput) -> f64 {
-    let k = p.k_q_m2_per_s_per_sqrt_pa * (0.5 * (p.p_s_pa - p.p_r_pa)).max(0.0).sqrt() / p.a_a_m2;
+    let mid_pa = 0.5 * (p.p_s_pa + p.p_r_pa);
+    let k = super::tune::null_flow_gains(p, mid_pa, mid_pa).1.max(0.0) / p.a_a_m2;
     let de_dxp = match p.pi.error {
         PiError::PistonM => 1.0,
         PiError::PitchRad => {
