@@ -6,7 +6,7 @@ mod closed_loop;
 
 use std::path::Path;
 
-use closed_loop::turbulent;
+use closed_loop::{first_alarm as alarm, turbulent};
 use hydropitch::config::Config;
 use hydropitch::harness::simulate::SimResult;
 use hydropitch::sim::Wind;
@@ -19,14 +19,6 @@ fn cfg(faults: &str, detector: &str) -> String {
 
 fn run(json: &str, wind: &Wind, duration_s: f64) -> SimResult {
     closed_loop::run(json, wind, duration_s, "excite-test")
-}
-
-/// First time blade `b` (0-based) alarmed, with its class and the row's estimates.
-fn alarm(r: &SimResult, b: usize) -> Option<(f64, u32)> {
-    r.rows.iter().find_map(|x| {
-        let d = x.detector.unwrap()[b];
-        (d.alarm == 1).then_some((x.time_s, d.fault_class))
-    })
 }
 
 /// The onset: after the LVDT auto-zero's first 10 s (800 calls).

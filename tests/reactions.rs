@@ -6,7 +6,7 @@ mod closed_loop;
 
 use std::path::Path;
 
-use closed_loop::turbulent;
+use closed_loop::{first_alarm as alarm, turbulent};
 use hydropitch::config::Config;
 use hydropitch::harness::simulate::SimResult;
 use hydropitch::sim::Wind;
@@ -17,14 +17,6 @@ fn run(json: &str, wind: &Wind, duration_s: f64) -> SimResult {
 
 fn cfg(faults: &str, reactions: &str) -> String {
     format!(r#"{{"faults": [{faults}], "detector": {{"reactions": {{{reactions}}}}}}}"#)
-}
-
-/// First time blade `b` (0-based) alarmed, with its class.
-fn alarm(r: &SimResult, b: usize) -> Option<(f64, u32)> {
-    r.rows.iter().find_map(|x| {
-        let d = x.detector.unwrap()[b];
-        (d.alarm == 1).then_some((x.time_s, d.fault_class))
-    })
 }
 
 const RATED_GEN_RADPS: f64 = 122.9096;

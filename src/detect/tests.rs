@@ -39,8 +39,13 @@ pub(super) struct Run {
     pub crossed_s: [Option<f64>; 3],
 }
 
-/// Drive the plant with the fixture from `t0` to `t1` (s) under `faults_json`, monitored.
-pub(super) fn run(faults_json: &str, cfg: &DetectorConfig, t0: f64, t1: f64) -> Run {
+/// The plant under `faults_json` at the first recorded command of [t0, t1] (s), with those
+/// commands.
+fn plant_on_commands(
+    faults_json: &str,
+    t0: f64,
+    t1: f64,
+) -> (Box<HydraulicParams>, Vec<CommandRow>, HydraulicPlant) {
     let (p, faults) = setup(faults_json);
     let cmds: Vec<CommandRow> = commands()
         .iter()
@@ -48,7 +53,7 @@ pub(super) fn run(faults_json: &str, cfg: &DetectorConfig, t0: f64, t1: f64) -> 
         .filter(|c| c.t_s >= t0 - 1e-9 && c.t_s <= t1 + 1e-9)
         .collect();
     let c0 = cmds[0];
-    let mut plant = HydraulicPlant::new(
+    let plant = HydraulicPlant::new(
         p.clone(),
         faults,
         None,
@@ -56,6 +61,13 @@ pub(super) fn run(faults_json: &str, cfg: &DetectorConfig, t0: f64, t1: f64) -> 
         [c0.beta_cmd_rad; 3],
         [c0.m_a_nm; 3],
     );
+    (p, cmds, plant)
+}
+
+/// Drive the plant with the fixture from `t0` to `t1` (s) under `faults_json`, monitored.
+pub(super) fn run(faults_json: &str, cfg: &DetectorConfig, t0: f64, t1: f64) -> Run {
+    let (p, cmds, mut plant) = plant_on_commands(faults_json, t0, t1);
+    let c0 = cmds[0];
     let mut mon = Monitor::new(cfg, &p, &plant, [c0.beta_cmd_rad; 3]);
     let mut alarms = [None; 3];
     let mut sq = [0.0; 3];
@@ -469,21 +481,7 @@ fn memoised_sent_voltage_is_sent_voltage_bit_for_bit() {
     // observation, angle and new command at the issue) and, every 7th call, out of order.
     let faults = r#"[{"blade": 3, "preset": "VEF-M3", "t_on_s": 101},
                      {"blade": 1, "preset": "VWV-M2", "t_on_s": 103}]"#;
-    let (p, faults) = setup(faults);
-    let cmds: Vec<CommandRow> = commands()
-        .iter()
-        .copied()
-        .filter(|c| c.t_s >= 100.0 && c.t_s <= 120.0)
-        .collect();
-    let c0 = cmds[0];
-    let mut plant = HydraulicPlant::new(
-        p.clone(),
-        faults,
-        None,
-        c0.t_s,
-        [c0.beta_cmd_rad; 3],
-        [c0.m_a_nm; 3],
-    );
+    let (p, cmds, mut plant) = plant_on_commands(faults, 100.0, 120.0);
     let mut memo = sensors::PistonMemo::default();
     let mut checked = 0;
     for (k, w) in cmds.windows(2).enumerate() {

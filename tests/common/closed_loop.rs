@@ -43,3 +43,11 @@ pub fn turbulent(v: f64, seed: u64, t: f64) -> Wind {
         63.0,
     )))
 }
+
+/// First time blade `b` (0-based) alarmed in `r`, with the class it reported (`FaultClass<b>`).
+pub fn first_alarm(r: &SimResult, b: usize) -> Option<(f64, u32)> {
+    r.rows.iter().find_map(|x| {
+        let d = x.detector.unwrap()[b];
+        (d.alarm == 1).then_some((x.time_s, d.fault_class))
+    })
+}
