@@ -53,27 +53,48 @@ const EVENTS: [Ev; 13] = [
     Ev::PitchLeavesStop,
 ];
 
+/// The PI's four guards at `y` in `mode` (`None` where inactive; all `None` without
+/// [`StepInput::pi_modes`]), from one evaluation of its error and output: the one place their
+/// formulas are written, for [`guard`] and for the shared evaluation of
+/// [`integrate::System::negative_guards`].
+#[inline(always)]
+fn pi_guards(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> [Option<f64>; PI_EVENTS] {
+    if !inp.pi_modes {
+        return [None; PI_EVENTS];
+    }
+    let (e, u) = model::pi_error_and_output(p, inp, y);
+    let lim = mode.pi_limit;
+    let s = f64::from(lim);
+    [
+        // Eq 11's ±u_max clamp: u_max − |u| ≥ 0 within the limits, s·u − u_max ≥ 0 at limit s.
+        (lim == 0).then_some(p.u_max_v - u.abs()),
+        (lim != 0).then_some(s * u - p.u_max_v),
+        // Conditional integration at limit s: integrating while s·e ≤ 0, held while s·e ≥ 0.
+        (lim != 0 && p.pi.anti_windup && !mode.pi_frozen).then_some(-s * e),
+        mode.pi_frozen.then_some(s * e),
+    ]
+}
+
+// An event's index in EVENTS is its discriminant (the guard index and bit of each event).
+const _: () = {
+    let mut i = 0;
+    while i < EVENTS.len() {
+        assert!(EVENTS[i] as usize == i);
+        i += 1;
+    }
+};
+
 /// Guard of event `ev` in `mode` at `y`; `None` when the event is not active in this mode.
-/// Inlined so that the steppers' loop over the guards folds to the few active, cheap ones.
+/// Inlined so that a guard asked for by a constant event folds to its few operations.
 #[inline(always)]
 fn guard(p: &HydraulicParams, inp: &StepInput, mode: &Mode, ev: Ev, y: &Y) -> Option<f64> {
     let locked = inp.locked_at_m.is_some();
     let fc = inp.friction_mps2;
     let spool_free = !locked && mode.spool_limit == 0 && !mode.spool_stuck;
-    let lim = mode.pi_limit;
-    let pim = inp.pi_modes;
     match ev {
-        // Eq 11's ±u_max clamp: u_max − |u| ≥ 0 within the limits, s·u − u_max ≥ 0 at limit s.
-        Ev::PiSaturates => {
-            (pim && lim == 0).then(|| p.u_max_v - model::pi_error_and_output(p, inp, y).1.abs())
+        Ev::PiSaturates | Ev::PiDesaturates | Ev::PiFreezes | Ev::PiThaws => {
+            pi_guards(p, inp, mode, y)[ev as usize]
         }
-        Ev::PiDesaturates => (pim && lim != 0)
-            .then(|| f64::from(lim) * model::pi_error_and_output(p, inp, y).1 - p.u_max_v),
-        // Conditional integration at limit s: integrating while s·e ≤ 0, held while s·e ≥ 0.
-        Ev::PiFreezes => (pim && lim != 0 && p.pi.anti_windup && !mode.pi_frozen)
-            .then(|| -f64::from(lim) * model::pi_error_and_output(p, inp, y).0),
-        Ev::PiThaws => (pim && mode.pi_frozen)
-            .then(|| f64::from(lim) * model::pi_error_and_output(p, inp, y).0),
         Ev::SlideStops => (spool_free && fc > 0.0).then(|| y[IX_V] * f64::from(mode.slide)),
         Ev::StuckBreaks => (!locked && mode.spool_stuck && mode.spool_limit == 0)
             .then(|| fc - model::spool_drive(p, inp, mode, y).abs()),
@@ -87,6 +108,41 @@ fn guard(p: &HydraulicParams, inp: &StepInput, mode: &Mode, ev: Ev, y: &Y) -> Op
         Ev::PitchLeavesStop => (mode.pitch_stop != 0)
             .then(|| f64::from(mode.pitch_stop) * model::net_moment_nm(p, inp, y)),
     }
+}
+
+/// The active guards negative at `y` as a bit set over [`EVENTS`]' indices: every guard
+/// once, in straight-line code, the PI's four from one PI evaluation (the same values as
+/// [`guard`], which computes them by the same expressions).
+#[inline]
+fn negative_guards(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> u64 {
+    let mut neg = 0u64;
+    let mut mark = |ev: Ev, g: Option<f64>| {
+        if g.is_some_and(|g| g < 0.0) {
+            neg |= 1 << ev as u32;
+        }
+    };
+    let [g0, g1, g2, g3] = pi_guards(p, inp, mode, y);
+    mark(Ev::PiSaturates, g0);
+    mark(Ev::PiDesaturates, g1);
+    mark(Ev::PiFreezes, g2);
+    mark(Ev::PiThaws, g3);
+    // One line per event (not a loop) so that each guard's match folds away.
+    mark(Ev::SlideStops, guard(p, inp, mode, Ev::SlideStops, y));
+    mark(Ev::StuckBreaks, guard(p, inp, mode, Ev::StuckBreaks, y));
+    mark(Ev::SpoolHitsHi, guard(p, inp, mode, Ev::SpoolHitsHi, y));
+    mark(Ev::SpoolHitsLo, guard(p, inp, mode, Ev::SpoolHitsLo, y));
+    mark(
+        Ev::SpoolLeavesLimit,
+        guard(p, inp, mode, Ev::SpoolLeavesLimit, y),
+    );
+    mark(Ev::Branch, guard(p, inp, mode, Ev::Branch, y));
+    mark(Ev::PitchHitsLo, guard(p, inp, mode, Ev::PitchHitsLo, y));
+    mark(Ev::PitchHitsHi, guard(p, inp, mode, Ev::PitchHitsHi, y));
+    mark(
+        Ev::PitchLeavesStop,
+        guard(p, inp, mode, Ev::PitchLeavesStop, y),
+    );
+    neg
 }
 
 fn sgn(x: f64, fallback: i8) -> i8 {
@@ -210,6 +266,11 @@ impl integrate::System<N> for Blade<'_> {
     #[inline(always)]
     fn guard(&self, mode: &Mode, i: usize, y: &Y) -> Option<f64> {
         guard(self.p, self.inp, mode, EVENTS[i], y)
+    }
+
+    #[inline]
+    fn negative_guards(&self, mode: &Mode, y: &Y) -> u64 {
+        negative_guards(self.p, self.inp, mode, y)
     }
 
     fn transition(&self, mode: &mut Mode, i: usize, y: &mut Y) {
@@ -385,6 +446,83 @@ mod tests {
                 assert_eq!(b.guards(), 0..EVENTS.len());
             }
         }
+    }
+
+    /// The shared evaluation of the guards marks exactly the guards that are active and
+    /// negative one by one, over states near every guard's surface, every combination of the
+    /// mode fields, with and without the PI modes, friction, a seized spool, a short and
+    /// anti-windup.
+    #[test]
+    fn negative_guards_are_exactly_the_single_guards_below_zero() {
+        use integrate::System;
+        let mut cfg = HydraulicConfig::default();
+        let mut checked = 0u64;
+        let mut marked = 0u64;
+        for anti_windup in [false, true] {
+            cfg.anti_windup = anti_windup;
+            let p = cfg.resolve("a").unwrap();
+            // A small deterministic generator (xorshift) for the states.
+            let mut r = 0x9E37_79B9_7F4A_7C15u64;
+            let mut next = move || {
+                r ^= r << 13;
+                r ^= r >> 7;
+                r ^= r << 17;
+                (r >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+            };
+            for case in 0..4000 {
+                let friction = if case % 3 == 0 { 0.0 } else { 200.0 };
+                let locked = (case % 7 == 0).then_some(1e-4);
+                let mut i = StepInput::new(
+                    &p,
+                    0.3 + 0.3 * next(),
+                    -3e4 * next(),
+                    friction,
+                    p.k_u_m_per_v * (1.0 + 0.2 * next()),
+                    case % 11 == 0,
+                    locked,
+                );
+                i.pi_modes = case % 2 == 0;
+                let mut y = [0.0; N];
+                y[IX_X] = p.x_vs_max_m * 1.05 * next();
+                y[IX_V] = 0.05 * next();
+                y[IX_PA] = p.p_s_pa * (0.5 + 0.5 * next());
+                y[IX_PB] = p.p_s_pa * (0.5 + 0.5 * next());
+                y[IX_BETA] = if case % 5 == 0 {
+                    p.beta_min_rad + 1e-3 * next()
+                } else {
+                    0.3 + 0.3 * next()
+                };
+                y[IX_OMEGA] = 0.1 * next();
+                y[IX_Z] = 2.0 * p.pi.ti_s * p.u_max_v / p.pi.kp * next();
+                let i = i.anchored_at(&p, y[IX_BETA]);
+                let b = Blade { p: &p, inp: &i };
+                for bits in 0..(1u32 << 9) {
+                    let mode = Mode {
+                        spool_stuck: bits & 1 != 0,
+                        slide: if bits & 2 != 0 { 1 } else { -1 },
+                        spool_limit: [0, 1, -1][(bits >> 2) as usize % 3],
+                        pitch_stop: [0, 0, -1, 1][(bits >> 4) as usize & 3],
+                        branch: if bits & 64 != 0 { 1 } else { -1 },
+                        pi_limit: [0, 1, -1, 0][(bits >> 7) as usize & 3],
+                        pi_frozen: bits & 128 != 0,
+                    };
+                    let mut want = 0u64;
+                    for k in b.guards() {
+                        if b.guard(&mode, k, &y).is_some_and(|g| g < 0.0) {
+                            want |= 1 << k;
+                        }
+                    }
+                    assert_eq!(b.negative_guards(&mode, &y), want, "{mode:?} {y:?} {i:?}");
+                    checked += 1;
+                    marked += u64::from(want != 0);
+                }
+            }
+        }
+        // The states reach both sides of the surfaces.
+        assert!(
+            marked > checked / 10 && marked < checked,
+            "{marked} of {checked}"
+        );
     }
 
     #[test]

@@ -17,6 +17,11 @@ pub fn make_consistent<S: System<N>, const N: usize>(
 ) {
     sys.prepare(mode, y);
     for _ in 0..CONSISTENCY_PASSES {
+        // Usually nothing is negative: one pass of the shared guard evaluation settles it
+        // (the same answer as the loop below finding nothing to switch).
+        if sys.negative_guards(mode, y) == 0 {
+            break;
+        }
         let mut changed = false;
         for i in sys.guards() {
             if let Some(g) = sys.guard(mode, i, y) {
@@ -46,8 +51,12 @@ pub fn earliest_crossing<S: System<N>, const N: usize>(
     mut trial: impl FnMut(f64) -> [f64; N],
 ) -> Option<(f64, usize)> {
     let mut best: Option<(f64, usize)> = None;
-    for i in sys.guards() {
-        // The end first: a guard still ≥ 0 there needs no value at the start.
+    // The end first, all guards at once: a guard still ≥ 0 there needs no value at the start.
+    // Ascending order, as the ties below are broken in favour of the lower index.
+    let mut neg = sys.negative_guards(mode, y1);
+    while neg != 0 {
+        let i = neg.trailing_zeros() as usize;
+        neg &= neg - 1;
         let Some(g1) = sys.guard(mode, i, y1) else {
             continue;
         };

@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 pub trait System<const N: usize> {
     /// The discrete state, constant within a step.
     type Mode: Copy;
-    /// Number of guard functions (indices 0..GUARDS).
+    /// Number of guard functions (indices 0..GUARDS), at most 64.
     const GUARDS: usize;
 
     /// The guards that can be active for this system's inputs, a sub-range of 0..GUARDS; the
@@ -41,6 +41,23 @@ pub trait System<const N: usize> {
     /// Guard `i` in `mode` at `y`: ≥ 0 while the mode is valid, `None` when guard `i` is not
     /// active in this mode.
     fn guard(&self, mode: &Self::Mode, i: usize, y: &[f64; N]) -> Option<f64>;
+
+    /// The guards of [`System::guards`] that are active in `mode` and negative at `y`, as a
+    /// bit set (bit i: `guard(mode, i, y)` is `Some(g)` with g < 0; a NaN guard is not
+    /// negative). The event search and [`events::make_consistent`] ask this first and evaluate
+    /// single guards only for the set bits, which are rare: a system whose guards share work
+    /// (one PI output for several guards, the mode tests) overrides it with straight-line
+    /// code, which must give exactly this set. At most 64 guards.
+    #[inline]
+    fn negative_guards(&self, mode: &Self::Mode, y: &[f64; N]) -> u64 {
+        let mut neg = 0u64;
+        for i in self.guards() {
+            if self.guard(mode, i, y).is_some_and(|g| g < 0.0) {
+                neg |= 1 << i;
+            }
+        }
+        neg
+    }
 
     /// Guard `i` has crossed zero at `y`: switch the mode and project the state onto the new
     /// constraint.
