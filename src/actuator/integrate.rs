@@ -111,37 +111,60 @@ fn guard(p: &HydraulicParams, inp: &StepInput, mode: &Mode, ev: Ev, y: &Y) -> Op
 }
 
 /// The active guards negative at `y` as a bit set over [`EVENTS`]' indices: every guard
-/// once, in straight-line code, the PI's four from one PI evaluation (the same values as
-/// [`guard`], which computes them by the same expressions).
+/// once, in straight-line code branching on the mode once per group, the PI's four from one
+/// PI evaluation, skipped where a bound puts the PI output far within its limits. The same
+/// expressions as [`guard`] (test `negative_guards_are_exactly_the_single_guards_below_zero`
+/// holds the two to the same set).
 #[inline]
 fn negative_guards(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> u64 {
+    let bit = |ev: Ev, negative: bool| u64::from(negative) << (ev as u32);
     let mut neg = 0u64;
-    let mut mark = |ev: Ev, g: Option<f64>| {
-        if g.is_some_and(|g| g < 0.0) {
-            neg |= 1 << ev as u32;
+    // Within the limits (the PI's only guard then is u_max − |u|) and far from them, the
+    // bound settles the sign without evaluating x_p(β).
+    if inp.pi_modes
+        && !(mode.pi_limit == 0
+            && !mode.pi_frozen
+            && model::pi_output_surely_within_limits(p, inp, y))
+    {
+        let below = |g: Option<f64>| g.is_some_and(|g| g < 0.0);
+        let [g0, g1, g2, g3] = pi_guards(p, inp, mode, y);
+        neg |= bit(Ev::PiSaturates, below(g0))
+            | bit(Ev::PiDesaturates, below(g1))
+            | bit(Ev::PiFreezes, below(g2))
+            | bit(Ev::PiThaws, below(g3));
+    }
+    let fc = inp.friction_mps2;
+    if inp.locked_at_m.is_none() {
+        if mode.spool_limit == 0 {
+            if mode.spool_stuck {
+                neg |= bit(
+                    Ev::StuckBreaks,
+                    fc - model::spool_drive(p, inp, mode, y).abs() < 0.0,
+                );
+            } else {
+                neg |= bit(
+                    Ev::SlideStops,
+                    fc > 0.0 && y[IX_V] * f64::from(mode.slide) < 0.0,
+                ) | bit(Ev::SpoolHitsHi, p.x_vs_max_m - y[IX_X] < 0.0)
+                    | bit(Ev::SpoolHitsLo, y[IX_X] + p.x_vs_max_m < 0.0);
+            }
+        } else {
+            neg |= bit(
+                Ev::SpoolLeavesLimit,
+                fc + f64::from(mode.spool_limit) * model::spool_drive(p, inp, mode, y) < 0.0,
+            );
         }
-    };
-    let [g0, g1, g2, g3] = pi_guards(p, inp, mode, y);
-    mark(Ev::PiSaturates, g0);
-    mark(Ev::PiDesaturates, g1);
-    mark(Ev::PiFreezes, g2);
-    mark(Ev::PiThaws, g3);
-    // One line per event (not a loop) so that each guard's match folds away.
-    mark(Ev::SlideStops, guard(p, inp, mode, Ev::SlideStops, y));
-    mark(Ev::StuckBreaks, guard(p, inp, mode, Ev::StuckBreaks, y));
-    mark(Ev::SpoolHitsHi, guard(p, inp, mode, Ev::SpoolHitsHi, y));
-    mark(Ev::SpoolHitsLo, guard(p, inp, mode, Ev::SpoolHitsLo, y));
-    mark(
-        Ev::SpoolLeavesLimit,
-        guard(p, inp, mode, Ev::SpoolLeavesLimit, y),
-    );
-    mark(Ev::Branch, guard(p, inp, mode, Ev::Branch, y));
-    mark(Ev::PitchHitsLo, guard(p, inp, mode, Ev::PitchHitsLo, y));
-    mark(Ev::PitchHitsHi, guard(p, inp, mode, Ev::PitchHitsHi, y));
-    mark(
-        Ev::PitchLeavesStop,
-        guard(p, inp, mode, Ev::PitchLeavesStop, y),
-    );
+        neg |= bit(Ev::Branch, y[IX_X] * f64::from(mode.branch) < 0.0);
+    }
+    if mode.pitch_stop == 0 {
+        neg |= bit(Ev::PitchHitsLo, y[IX_BETA] - p.beta_min_rad < 0.0)
+            | bit(Ev::PitchHitsHi, p.beta_max_rad - y[IX_BETA] < 0.0);
+    } else {
+        neg |= bit(
+            Ev::PitchLeavesStop,
+            f64::from(mode.pitch_stop) * model::net_moment_nm(p, inp, y) < 0.0,
+        );
+    }
     neg
 }
 
@@ -356,8 +379,12 @@ pub fn spool_velocity_scale_mps(p: &HydraulicParams, inp: &StepInput) -> f64 {
 /// not exceed static friction is stuck (stiction).
 fn prepare(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y: &mut Y) {
     if inp.pi_modes {
-        let (e, u) = model::pi_error_and_output(p, inp, y);
-        mode.settle_pi(p, e, u);
+        // Within the limits and far from them settle_pi keeps the mode as it is.
+        if mode.pi_limit != 0 || mode.pi_frozen || !model::pi_output_surely_within_limits(p, inp, y)
+        {
+            let (e, u) = model::pi_error_and_output(p, inp, y);
+            mode.settle_pi(p, e, u);
+        }
     } else {
         (mode.pi_limit, mode.pi_frozen) = (0, false);
     }
@@ -396,6 +423,7 @@ pub fn substep(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y: &mut Y,
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::actuator::model::PiTrim;
     use crate::config::HydraulicConfig;
 
     fn inp(beta_cmd_rad: f64) -> StepInput {
@@ -450,14 +478,15 @@ mod tests {
 
     /// The shared evaluation of the guards marks exactly the guards that are active and
     /// negative one by one, over states near every guard's surface, every combination of the
-    /// mode fields, with and without the PI modes, friction, a seized spool, a short and
-    /// anti-windup.
+    /// mode fields, with and without the PI modes, friction, a seized spool, a short, PI trims
+    /// and anti-windup; and the PI's cheap bound is never wrong.
     #[test]
     fn negative_guards_are_exactly_the_single_guards_below_zero() {
         use integrate::System;
         let mut cfg = HydraulicConfig::default();
         let mut checked = 0u64;
         let mut marked = 0u64;
+        let mut surely = 0u64;
         for anti_windup in [false, true] {
             cfg.anti_windup = anti_windup;
             let p = cfg.resolve("a").unwrap();
@@ -482,6 +511,14 @@ mod tests {
                     locked,
                 );
                 i.pi_modes = case % 2 == 0;
+                if case % 4 == 1 {
+                    i.trim = PiTrim {
+                        gain: 1.0 + 0.3 * next(),
+                        friction_mps2: if case % 8 == 1 { 150.0 } else { 0.0 },
+                        band_m: 1e-5,
+                        probe_v: if case % 16 == 1 { next().signum() } else { 0.0 },
+                    };
+                }
                 let mut y = [0.0; N];
                 y[IX_X] = p.x_vs_max_m * 1.05 * next();
                 y[IX_V] = 0.05 * next();
@@ -494,7 +531,13 @@ mod tests {
                 };
                 y[IX_OMEGA] = 0.1 * next();
                 y[IX_Z] = 2.0 * p.pi.ti_s * p.u_max_v / p.pi.kp * next();
-                let i = i.anchored_at(&p, y[IX_BETA]);
+                // The anchor at the interval's start, the state up to 0.03 rad from it.
+                let i = i.anchored_at(&p, y[IX_BETA] + 0.03 * next());
+                if model::pi_output_surely_within_limits(&p, &i, &y) {
+                    let (_, u) = model::pi_error_and_output(&p, &i, &y);
+                    assert!(u.abs() < p.u_max_v, "{u} {y:?} {i:?}");
+                    surely += 1;
+                }
                 let b = Blade { p: &p, inp: &i };
                 for bits in 0..(1u32 << 9) {
                     let mode = Mode {
@@ -518,11 +561,13 @@ mod tests {
                 }
             }
         }
-        // The states reach both sides of the surfaces.
+        // The states reach both sides of the surfaces, and the PI's bound settles some of
+        // them (most of these states are near or beyond a PI limit).
         assert!(
             marked > checked / 10 && marked < checked,
             "{marked} of {checked}"
         );
+        assert!(surely > 40 && surely < 8000, "{surely} of 8000");
     }
 
     #[test]

@@ -96,6 +96,19 @@ impl PiTrim {
         }
     }
 
+    /// An upper bound of |[`Self::apply`]| (V) for |u_PI| ≤ `u_pi_bound_v`, whatever x_vs:
+    /// |gain|·(bound + c) + |probe| (the compensation's smooth sign is within ±1).
+    #[inline]
+    pub fn output_bound_v(&self, p: &PlantParams, u_pi_bound_v: f64) -> f64 {
+        let c = if self.friction_mps2 > 0.0 {
+            let w2 = p.omega_vs_radps * p.omega_vs_radps;
+            (self.friction_mps2 / (w2 * p.k_u_m_per_v)).abs()
+        } else {
+            0.0
+        };
+        self.gain.abs() * (u_pi_bound_v + c) + self.probe_v.abs()
+    }
+
     #[inline]
     fn apply_trim(&self, p: &PlantParams, u_pi_v: f64, x_vs_m: f64) -> f64 {
         if self.friction_mps2 > 0.0 {
@@ -290,6 +303,21 @@ pub fn pi_error_and_output(p: &HydraulicParams, inp: &StepInput, y: &Y) -> (f64,
     };
     let (e, u, _) = pi_voltage_with(p, inp, y, x_p);
     (e, u)
+}
+
+/// Whether the PI's unsaturated output is certainly within ±u_max at `y`, from a bound that
+/// does not evaluate x_p(β) ([`AngleAnchor::x_p_bound_m`], [`PiTrim::output_bound_v`]):
+/// `true` only where [`pi_error_and_output`]'s |u| < u_max. Relative margin 1e-9 above the
+/// roundings of the exact evaluation.
+#[inline]
+pub fn pi_output_surely_within_limits(p: &HydraulicParams, inp: &StepInput, y: &Y) -> bool {
+    let e_bound = match p.pi.error {
+        PiError::PistonM => inp.anchor.x_p_bound_m(p, y[IX_BETA], inp.x_p_cmd_m),
+        PiError::PitchRad => (inp.beta_cmd_rad - y[IX_BETA]).abs(),
+    };
+    let u_pi = (p.pi.kp * (e_bound + (y[IX_Z] / p.pi.ti_s).abs())).abs();
+    let bound = inp.trim.output_bound_v(p, u_pi) * (1.0 + 1e-9);
+    bound < p.u_max_v
 }
 
 /// Voltage reaching the solenoid (V): the saturated PI output, or 0 under a short (eq 21).

@@ -290,6 +290,9 @@ pub struct AngleAnchor {
     theta_rad: f64,
     sin: f64,
     cos: f64,
+    /// β_0 and x_p(β_0) (eq 8), for bounds on x_p near the anchor ([`Self::x_p_bound_m`]).
+    beta_rad: f64,
+    x_p_m: f64,
 }
 
 impl AngleAnchor {
@@ -300,11 +303,26 @@ impl AngleAnchor {
     pub fn new(p: &PlantParams, beta_rad: f64) -> Self {
         let theta_rad = p.alpha0_rad - beta_rad;
         let (sin, cos) = theta_rad.sin_cos();
+        let (l, r) = (p.pin_center_m, p.torque_arm_m);
         AngleAnchor {
             theta_rad,
             sin,
             cos,
+            beta_rad,
+            x_p_m: (l * l + r * r - 2.0 * l * r * cos).sqrt() - p.rod_length_m / 2.0,
         }
+    }
+
+    /// An upper bound of |x_p(β) − x_ref| (m) without evaluating x_p(β): x_p(β_0) from the
+    /// anchor plus the largest slope times |β − β_0|. |dx_p/dβ| = l·r·|sin θ|/√(l² + r² −
+    /// 2lr·cos θ) ≤ min(l, r), since l² + r² − 2lr·cos θ − l²·sin²θ = (l·cos θ − r)² ≥ 0 (and
+    /// symmetrically in l, r). Valid for every β, with a margin far above the roundings of the
+    /// x_p the derivative computes; for cheap rejections of guards far from their surface.
+    #[inline]
+    pub fn x_p_bound_m(&self, p: &PlantParams, beta_rad: f64, x_ref_m: f64) -> f64 {
+        let slope = p.pin_center_m.min(p.torque_arm_m);
+        ((self.x_p_m - x_ref_m).abs() + slope * (beta_rad - self.beta_rad).abs()) * (1.0 + 1e-9)
+            + 1e-12 * p.rod_length_m
     }
 
     /// (sin θ, cos θ).
