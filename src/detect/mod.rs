@@ -20,6 +20,7 @@
 use serde::{Deserialize, Serialize};
 
 pub mod blade;
+mod draw;
 pub mod excite;
 pub mod react;
 pub mod reading;

@@ -5,12 +5,13 @@
 //! drawn once per sensor, uniformly within ±bias; the noise is white Gaussian with the given
 //! standard deviation, per call. Defaults are typical data-sheet figures (docs/detection.md):
 //! LVDT 1 % of the ±20 mm stroke (0.2 mm), pressure transducer 0.5 bar, pitch encoder 0.05°.
-//! Draws come from a seeded generator (SplitMix64 + Box–Muller): the same seed gives the same
-//! readings. The readings go only to the detector; the controller keeps the actuator's angle.
+//! Draws come from a seeded generator (SplitMix64 + Box–Muller, its ln and sincos from
+//! [`super::draw`]): the same seed gives the same readings. The readings go only to the detector; the controller keeps the actuator's angle.
 
 use serde::{Deserialize, Serialize};
 
 use super::{BladeReading, Detector, DetectorConfig, Excitation, ValveDesign};
+use crate::actuator::params::AngleAnchor;
 use crate::actuator::{BladeState, HydraulicParams, HydraulicPlant, PiError};
 use crate::error::ConfigError;
 
@@ -90,16 +91,22 @@ impl Rng {
     }
     /// Uniform in (0, 1).
     fn uniform(&mut self) -> f64 {
-        ((self.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        (((self.next_u64() >> 11) as i64) as f64 + 0.5) / (1u64 << 53) as f64
     }
     fn normal(&mut self) -> f64 {
         if let Some(s) = self.spare.take() {
             return s;
         }
-        let r = (-2.0 * self.uniform().ln()).sqrt();
-        let t = std::f64::consts::TAU * self.uniform();
-        self.spare = Some(r * t.sin());
-        r * t.cos()
+        let (a, b) = self.pair();
+        self.spare = Some(b);
+        a
+    }
+    /// The two normals of one Box–Muller pair: the one [`Rng::normal`] returns, then its spare.
+    #[inline]
+    fn pair(&mut self) -> (f64, f64) {
+        let r = (-2.0 * super::draw::ln(self.uniform())).sqrt();
+        let (sin, cos) = super::draw::sin_cos(std::f64::consts::TAU * self.uniform());
+        (r * cos, r * sin)
     }
 }
 
@@ -120,6 +127,7 @@ pub struct Sensors {
 
 impl Sensors {
     pub fn new(cfg: &SensorConfig, seed: u64) -> Self {
+        super::draw::init();
         let mut rng = Rng::new(seed);
         let mut ch = [[Channel::default(); 4]; 3];
         if cfg.noise {
@@ -159,6 +167,19 @@ impl Sensors {
         p_a_pa: f64,
         p_b_pa: f64,
     ) -> [f64; 4] {
+        let ch = self.ch[b];
+        if self.rng.spare.is_none() && ch.iter().all(|c| c.sigma != 0.0 || c.bias != 0.0) {
+            // Four noisy channels and no spare: the draws of `read` in its order are the two
+            // pairs' normals in theirs (the same values, without the spare's round trip).
+            let (z0, z1) = self.rng.pair();
+            let (z2, z3) = self.rng.pair();
+            return [
+                beta_rad + ch[0].bias + ch[0].sigma * z0,
+                x_vs_m + ch[1].bias + ch[1].sigma * z1,
+                p_a_pa + ch[2].bias + ch[2].sigma * z2,
+                p_b_pa + ch[3].bias + ch[3].sigma * z3,
+            ];
+        }
         [
             self.read(b, 0, beta_rad),
             self.read(b, 1, x_vs_m),
@@ -183,56 +204,87 @@ fn voltage_of_error(p: &HydraulicParams, s: &BladeState, e: f64) -> f64 {
         .clamp(-p.u_max_v, p.u_max_v)
 }
 
-/// [`sent_voltage`] with the piston positions x_p(β) (a cos and a sqrt each) taken from a
-/// memo of each blade's last two angles: every call needs x_p of the blade's angle twice (at
-/// the observation and at the new command) and x_p of each command twice (when it is issued
-/// and at the end of its interval), so half the evaluations are repeats. The memo is keyed on
-/// the angles' bits and returns the very value `PlantParams::x_p_m` gave, so the voltage is
-/// [`sent_voltage`]'s bit for bit (test `memoised_sent_voltage_is_sent_voltage_bit_for_bit`).
-pub(super) fn sent_voltage_memo(
+/// [`sent_voltage`] with the piston positions x_p(β) from [`PistonAnchors`]: by angle addition
+/// from an anchor near the blade's angle instead of a libm `cos` each, and each computed once
+/// although every call needs x_p of the blade's angle twice (at the observation and at the new
+/// command) and x_p of each command twice (when it is issued and at the end of its interval).
+/// The voltage agrees with [`sent_voltage`]'s to a few ulp of x_p times k_p (test
+/// `anchored_sent_voltage_is_sent_voltage_to_rounding`).
+pub(super) fn sent_voltage_anchored(
     p: &HydraulicParams,
     s: &BladeState,
     beta_cmd_rad: f64,
-    memo: &mut PistonMemo,
+    anchors: &mut PistonAnchors,
     blade: usize,
 ) -> f64 {
     let e = match p.pi.error {
-        PiError::PistonM => memo.x_p_m(p, blade, s.beta_rad) - memo.x_p_m(p, blade, beta_cmd_rad),
+        PiError::PistonM => {
+            anchors.x_p_of_angle_m(p, blade, s.beta_rad)
+                - anchors.x_p_of_command_m(p, blade, beta_cmd_rad)
+        }
         PiError::PitchRad => p.pi_error_of(s.beta_rad, beta_cmd_rad),
     };
     voltage_of_error(p, s, e)
 }
 
-/// Per blade, the last two (angle bits, x_p) pairs; the least recently used one is replaced.
-/// A pure cache: it is not part of the checkpoint (a restored monitor starts empty and
-/// computes the same values) and not of the monitor's equality.
+/// Per blade, an [`AngleAnchor`] (sin and cos of α_0 − β at a recent angle of the blade),
+/// from which x_p of the blade's angle and of its command follow by the angle-addition
+/// formulas ([`AngleAnchor::sin_cos`]), a few ulp from
+/// [`crate::actuator::params::PlantParams::x_p_m`]'s libm `cos`; and the last angle's and the
+/// last command's x_p, keyed on their bits. A new anchor is set (one libm `sincos`) at an
+/// angle asked for more than half the anchor's span from the last one. A pure cache: it is not part of the checkpoint (a
+/// restored monitor starts without it and computes the same values to rounding) and not of
+/// the monitor's equality.
 #[derive(Clone, Copy, Debug, Default)]
-pub(super) struct PistonMemo {
-    entries: [[Option<(u64, f64)>; 2]; 3],
-    /// Per blade, the slot to replace on the next miss.
-    victim: [usize; 3],
+pub(super) struct PistonAnchors {
+    /// (anchor angle β_a, its anchor) per blade.
+    anchors: [Option<(f64, AngleAnchor)>; 3],
+    /// (angle bits, x_p) of the blade's last angle and of its last command.
+    angle: [Option<(u64, f64)>; 3],
+    command: [Option<(u64, f64)>; 3],
 }
 
-impl PistonMemo {
-    fn x_p_m(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64) -> f64 {
+impl PistonAnchors {
+    fn x_p_of_angle_m(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64) -> f64 {
         let key = beta_rad.to_bits();
-        for (i, e) in self.entries[blade].iter().enumerate() {
-            if let Some((k, x)) = *e {
-                if k == key {
-                    self.victim[blade] = 1 - i;
-                    return x;
-                }
+        match self.angle[blade] {
+            Some((k, x)) if k == key => x,
+            _ => {
+                let x = self.x_p_m(p, blade, beta_rad);
+                self.angle[blade] = Some((key, x));
+                x
             }
         }
-        let x = p.x_p_m(beta_rad);
-        let i = self.victim[blade];
-        self.entries[blade][i] = Some((key, x));
-        self.victim[blade] = 1 - i;
-        x
+    }
+
+    fn x_p_of_command_m(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64) -> f64 {
+        let key = beta_rad.to_bits();
+        match self.command[blade] {
+            Some((k, x)) if k == key => x,
+            _ => {
+                let x = self.x_p_m(p, blade, beta_rad);
+                self.command[blade] = Some((key, x));
+                x
+            }
+        }
+    }
+
+    fn x_p_m(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64) -> f64 {
+        let anchor = match self.anchors[blade] {
+            Some((beta_a, a)) if (beta_rad - beta_a).abs() <= 0.5 * AngleAnchor::SPAN_RAD => a,
+            _ => {
+                let a = AngleAnchor::new(p, beta_rad);
+                self.anchors[blade] = Some((beta_rad, a));
+                a
+            }
+        };
+        let (_, cos) = anchor.sin_cos(p.alpha0_rad - beta_rad);
+        let (l, r) = (p.pin_center_m, p.torque_arm_m);
+        (l * l + r * r - 2.0 * l * r * cos).sqrt() - p.rod_length_m / 2.0
     }
 }
 
-impl PartialEq for PistonMemo {
+impl PartialEq for PistonAnchors {
     fn eq(&self, _: &Self) -> bool {
         true
     }
@@ -265,7 +317,7 @@ pub struct Monitor {
     #[serde(default)]
     pub excitation: Option<Excitation>,
     #[serde(skip)]
-    piston_memo: PistonMemo,
+    piston_anchors: PistonAnchors,
 }
 
 impl Monitor {
@@ -282,7 +334,7 @@ impl Monitor {
             u_start_v: [0.0; 3],
             last_readings: [BladeReading::default(); 3],
             excitation: Excitation::new(&cfg.excitation),
-            piston_memo: PistonMemo::default(),
+            piston_anchors: PistonAnchors::default(),
         };
         m.command_issued(plant, command_rad);
         m
@@ -312,7 +364,7 @@ impl Monitor {
         let mut r = [BladeReading::default(); 3];
         for (b, rb) in r.iter_mut().enumerate() {
             let s = &plant.bank.blades[b];
-            let u_end = sent_voltage_memo(p, s, held_cmd_rad[b], &mut self.piston_memo, b);
+            let u_end = sent_voltage_anchored(p, s, held_cmd_rad[b], &mut self.piston_anchors, b);
             let [beta, x, pa, pb] = self
                 .sensors
                 .measure(b, s.beta_rad, s.x_vs_m, s.p_a_pa, s.p_b_pa);
@@ -331,7 +383,49 @@ impl Monitor {
     pub fn command_issued(&mut self, plant: &HydraulicPlant, command_rad: [f64; 3]) {
         let p = &plant.params;
         for (b, (s, &c)) in plant.bank.blades.iter().zip(&command_rad).enumerate() {
-            self.u_start_v[b] = sent_voltage_memo(p, s, c, &mut self.piston_memo, b);
+            self.u_start_v[b] = sent_voltage_anchored(p, s, c, &mut self.piston_anchors, b);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `measure`'s path for four noisy channels gives the generic path's readings bit for bit,
+    /// and the two stay in step through a blade with an ideal channel (where the spare carries
+    /// over to the next blade).
+    #[test]
+    fn paired_draws_are_the_sequential_draws() {
+        let ideal_pitch = SensorConfig {
+            pitch_noise_deg: 0.0,
+            pitch_bias_deg: 0.0,
+            ..SensorConfig::default()
+        };
+        for cfg in [SensorConfig::default(), ideal_pitch] {
+            let mut fast = Sensors::new(&cfg, 7);
+            // The ideal pitch channel on blade 2 only: an odd number of draws there.
+            if cfg.pitch_noise_deg == 0.0 {
+                let d = SensorConfig::default();
+                for b in [0, 2] {
+                    fast.ch[b][0] = Channel {
+                        sigma: d.pitch_noise_deg.to_radians(),
+                        bias: 1e-4,
+                    };
+                }
+            }
+            let mut slow = fast.clone();
+            let mut fast_paths = 0;
+            for k in 0..2000 {
+                for b in 0..3 {
+                    let t = [0.1 + 1e-3 * k as f64, 1e-3, 1.2e7, 3.4e6];
+                    fast_paths += usize::from(fast.rng.spare.is_none());
+                    let a = fast.measure(b, t[0], t[1], t[2], t[3]);
+                    let s = [0, 1, 2, 3].map(|i| slow.read(b, i, t[i]));
+                    assert_eq!(a.map(f64::to_bits), s.map(f64::to_bits), "call {k}, blade {b}");
+                }
+            }
+            assert!(fast_paths > 1000);
         }
     }
 }

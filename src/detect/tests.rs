@@ -475,36 +475,45 @@ fn gain_threshold_is_above_one_and_a_half_times_the_fault_free_statistic_at_low_
 }
 
 #[test]
-fn memoised_sent_voltage_is_sent_voltage_bit_for_bit() {
+fn anchored_sent_voltage_is_sent_voltage_to_rounding() {
     // A faulted plant (stick-slip on blade 3, a wrong gain on blade 1) over 20 s of the
-    // recorded command, the memo used in the monitor's order (angle and held command at the
-    // observation, angle and new command at the issue) and, every 7th call, out of order.
+    // recorded command, the anchors used in the monitor's order (angle and held command at the
+    // observation, angle and new command at the issue) and, every 7th call, out of order, with
+    // commands off the blade's angle by up to a span of the anchor and beyond it.
     let faults = r#"[{"blade": 3, "preset": "VEF-M3", "t_on_s": 101},
                      {"blade": 1, "preset": "VWV-M2", "t_on_s": 103}]"#;
     let (p, cmds, mut plant) = plant_on_commands(faults, 100.0, 120.0);
-    let mut memo = sensors::PistonMemo::default();
+    let mut anchors = sensors::PistonAnchors::default();
     let mut checked = 0;
+    let mut worst: f64 = 0.0;
     for (k, w) in cmds.windows(2).enumerate() {
         let (held, next) = (w[0], w[1]);
         plant.advance_to(next.t_s, [held.beta_cmd_rad; 3], [held.m_a_nm; 3]);
         for b in 0..3 {
             let s = &plant.bank.blades[b];
-            let mut order = [held.beta_cmd_rad, next.beta_cmd_rad, s.beta_rad + 1e-3];
+            let mut order = [
+                held.beta_cmd_rad,
+                next.beta_cmd_rad,
+                s.beta_rad + 1e-3,
+                s.beta_rad - 0.015,
+                s.beta_rad + 0.05,
+            ];
             if k % 7 == 0 {
                 order.reverse();
             }
             for c in order {
                 let direct = sensors::sent_voltage(&p, s, c);
-                let memoised = sensors::sent_voltage_memo(&p, s, c, &mut memo, b);
-                assert_eq!(
-                    direct.to_bits(),
-                    memoised.to_bits(),
-                    "blade {b}, t = {} s",
-                    next.t_s
-                );
+                let anchored = sensors::sent_voltage_anchored(&p, s, c, &mut anchors, b);
+                worst = worst.max((direct - anchored).abs());
                 checked += 1;
             }
         }
     }
-    assert!(checked > 4000);
+    assert!(checked > 6000);
+    // The voltage is k_p times a difference of two piston positions: a few ulp of x_p, times
+    // k_p (the libm form itself rounds x_p to half an ulp), not a different voltage.
+    let x_p_ulp_m = f64::EPSILON * p.x_p_m(cmds[0].beta_cmd_rad).abs();
+    let bound_v = 4.0 * x_p_ulp_m * p.pi.kp;
+    eprintln!("largest difference {worst:e} V, bound {bound_v:e} V (k_p {} V/m)", p.pi.kp);
+    assert!(worst <= bound_v, "largest difference {worst:e} V > {bound_v:e} V");
 }
