@@ -102,7 +102,7 @@ impl Rng {
         a
     }
     /// The two normals of one Box–Muller pair: the one [`Rng::normal`] returns, then its spare.
-    #[inline]
+    #[inline(always)]
     fn pair(&mut self) -> (f64, f64) {
         let r = (-2.0 * super::draw::ln(self.uniform())).sqrt();
         let (sin, cos) = super::draw::sin_cos(std::f64::consts::TAU * self.uniform());
