@@ -78,7 +78,7 @@ fn ln_1p_small(s: f64) -> f64 {
 #[inline]
 pub fn ln(u: f64) -> f64 {
     let t = &*TABLES;
-    if u >= 1.0 - 1.0 / 128.0 && u <= 1.0 + 1.0 / 128.0 {
+    if (u - 1.0).abs() <= 1.0 / 128.0 {
         // Near 1, where ln u → 0: u − 1 is exact, and the series alone keeps ln u accurate
         // relative to itself (no cancellation of e·ln 2 against ln c_j).
         return ln_1p_small(u - 1.0);
