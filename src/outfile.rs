@@ -92,26 +92,41 @@ impl OutFile {
                 channels: names.len(),
             });
         }
-        let mut rows = Vec::new();
+        let mut rows = Vec::with_capacity(lines.len().saturating_sub(i + 2));
         for (k, l) in lines.iter().enumerate().skip(i + 2) {
-            if l.trim().is_empty() {
-                continue;
+            let not_finite = |j: usize, v: &str| OutFileError::NotFinite {
+                what: w(),
+                line: k + 1,
+                channel: names.get(j).map(String::as_str).unwrap_or("?").into(),
+                value: v.into(),
+            };
+            let mut row: Vec<f64> = Vec::with_capacity(names.len());
+            if l.is_ascii() {
+                // The same words as `split_whitespace` (on ASCII text: space, \t, \n, \x0B,
+                // \x0C, \r) and the same values as `str::parse`, without the Unicode tables.
+                for v in l
+                    .split(|c: char| c.is_ascii_whitespace() || c == '\x0B')
+                    .filter(|v| !v.is_empty())
+                {
+                    match parse_finite(v) {
+                        Some(x) => row.push(x),
+                        None => return Err(not_finite(row.len(), v)),
+                    }
+                }
+                if row.is_empty() {
+                    continue;
+                }
+            } else {
+                if l.trim().is_empty() {
+                    continue;
+                }
+                for v in l.split_whitespace() {
+                    match parse_finite(v) {
+                        Some(x) => row.push(x),
+                        None => return Err(not_finite(row.len(), v)),
+                    }
+                }
             }
-            let row: Vec<f64> = l
-                .split_whitespace()
-                .enumerate()
-                .map(|(j, v)| {
-                    v.parse::<f64>()
-                        .ok()
-                        .filter(|x| x.is_finite())
-                        .ok_or_else(|| OutFileError::NotFinite {
-                            what: w(),
-                            line: k + 1,
-                            channel: names.get(j).map(String::as_str).unwrap_or("?").into(),
-                            value: v.into(),
-                        })
-                })
-                .collect::<Result<_, _>>()?;
             if row.len() != names.len() {
                 return Err(OutFileError::RowLength {
                     what: w(),
@@ -208,6 +223,98 @@ impl OutFile {
         }
         Ok(())
     }
+}
+
+/// 10^0 … 10^22, every one exact in f64.
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// `v.parse::<f64>()` when finite, else None; the same value bit for bit. The usual words of
+/// a `.out` (`-1.234567e-3`, `0.0125`, `3`: at most 19 digits, a decimal exponent within
+/// ±22 of them and a digit value below 2⁵³) are read directly — the digits as an exact
+/// integer, scaled by one exact power of ten in one correctly rounded operation, which is the
+/// correctly rounded value `parse` returns (Clinger's fast path); any other word goes to
+/// `parse`.
+pub fn parse_finite(v: &str) -> Option<f64> {
+    fast_decimal(v.as_bytes())
+        .or_else(|| v.parse::<f64>().ok())
+        .filter(|x| x.is_finite())
+}
+
+fn fast_decimal(b: &[u8]) -> Option<f64> {
+    let (neg, mut i) = match b.first()? {
+        b'-' => (true, 1),
+        b'+' => (false, 1),
+        _ => (false, 0),
+    };
+    let (mut m, mut digits, mut frac) = (0u64, 0u32, 0i32);
+    let mut point = false;
+    while i < b.len() {
+        match b[i] {
+            c @ b'0'..=b'9' => {
+                digits += 1;
+                if digits > 19 {
+                    return None;
+                }
+                m = m * 10 + u64::from(c - b'0');
+                frac += i32::from(point);
+            }
+            b'.' if !point => point = true,
+            _ => break,
+        }
+        i += 1;
+    }
+    if digits == 0 {
+        return None;
+    }
+    let mut e10 = 0i32;
+    if i < b.len() {
+        if b[i] != b'e' && b[i] != b'E' {
+            return None;
+        }
+        i += 1;
+        let eneg = match b.get(i) {
+            Some(b'-') => {
+                i += 1;
+                true
+            }
+            Some(b'+') => {
+                i += 1;
+                false
+            }
+            _ => false,
+        };
+        let start = i;
+        while i < b.len() && b[i].is_ascii_digit() {
+            if i - start >= 4 {
+                return None;
+            }
+            e10 = e10 * 10 + i32::from(b[i] - b'0');
+            i += 1;
+        }
+        if i == start || i < b.len() {
+            return None;
+        }
+        if eneg {
+            e10 = -e10;
+        }
+    }
+    let x = if m == 0 {
+        0.0
+    } else {
+        let e = e10 - frac;
+        if m >= 1 << 53 || !(-22..=22).contains(&e) {
+            return None;
+        }
+        if e >= 0 {
+            m as f64 * POW10[e as usize]
+        } else {
+            m as f64 / POW10[(-e) as usize]
+        }
+    };
+    Some(if neg { -x } else { x })
 }
 
 /// Why a text `.out` was rejected. `what` names the source (a path or a name); the messages
@@ -400,6 +507,67 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("no data rows"), "{e}");
+    }
+
+    #[test]
+    fn numbers_read_as_the_standard_library_reads_them() {
+        let std_finite = |v: &str| v.parse::<f64>().ok().filter(|x| x.is_finite());
+        let bits = |x: Option<f64>| x.map(f64::to_bits);
+        let mut words: Vec<String> = [
+            "0", "-0", "+0", "0.0", "-0.000000e0", "1.", ".5", "-.5", ".", "-", "+", "", "e5",
+            "1e", "1e+", "1e-", "1.2.3", "--1", "+-1", "1e-0", "1E5", "1e0005", "00001",
+            "1_0", "inf", "-inf", "NaN", "infinity", "1e400", "1e-400", "0x10", " 1", "1 ",
+            "3600.0000", "0.0125", "9007199254740992", "9007199254740993", "12345678901234567890",
+            "1234567890123456789", "0.1234567890123456789", "1e22", "1e23", "1e-22", "1e-23",
+            "4.9e-324", "2.2250738585072014e-308", "1.7976931348623157e308", "1.8e308",
+            "5e-324", "7.0e-22", "1.5e+3", "1.5e+03",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        // What the writers print: {:.6e}, {:.8e}, {:.4} and {} of spread values.
+        let mut x: u64 = 0x2545_F491_4F6C_DD1D;
+        for _ in 0..50_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let v = f64::from_bits(x);
+            let m = (x >> 11) as f64 / (1u64 << 53) as f64 * 10f64.powi((x % 40) as i32 - 20);
+            for w in [v, m, -m] {
+                words.push(format!("{w:.6e}"));
+                words.push(format!("{w:.8e}"));
+                words.push(format!("{w:.4}"));
+                words.push(format!("{w}"));
+            }
+        }
+        for w in &words {
+            assert_eq!(bits(parse_finite(w)), bits(std_finite(w)), "{w:?}");
+        }
+    }
+
+    #[test]
+    fn rows_split_at_the_same_whitespace_as_split_whitespace() {
+        // Every ASCII whitespace character Unicode calls whitespace (vertical tab included),
+        // and the ASCII separators it does not (0x1C–0x1F), in rows and blank lines.
+        for sep in ["\t", " ", "\x0B", "\x0C", "\r", " \t\x0B", "\x1C", "\x1F"] {
+            let text = format!("Time{sep}A\n(s) (-)\n0{sep}1\n{sep}\n1{sep}2{sep}\n");
+            let got = OutFile::parse(&text, "w.out").map(|o| o.rows);
+            let want: Result<Vec<Vec<f64>>, String> = text
+                .lines()
+                .skip(2)
+                .filter(|l| !l.trim().is_empty())
+                .map(|l| {
+                    l.split_whitespace()
+                        .map(|v| v.parse::<f64>().map_err(|_| v.to_string()))
+                        .collect()
+                })
+                .collect();
+            match (got, want) {
+                (Ok(g), Ok(w)) => assert_eq!(g, w, "{sep:?}"),
+                (Err(_), Err(_)) => {}
+                (g, w) => panic!("{sep:?}: {g:?} against {w:?}"),
+            }
+        }
     }
 
     #[test]

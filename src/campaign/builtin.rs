@@ -89,7 +89,8 @@ impl Engine for Builtin {
             .map_err(CampaignError::Config)?;
         let (wind, desc) = wind(case);
         let outname = dir.join(&case.id).to_string_lossy().into_owned();
-        let res = simulate::simulate(
+        // The rows of every `every`-th call and the last call's, as the `.out` has them.
+        let res = simulate::simulate_sampled(
             resolved,
             &SimSpec {
                 wind: &wind,
@@ -97,17 +98,11 @@ impl Engine for Builtin {
                 outname: &outname,
                 config_file: &cfg_path,
             },
+            self.every,
             &mut |_| {},
         )
         .map_err(CampaignError::Sim)?;
-        let n = res.rows.len();
-        let rows: Vec<simulate::SimRow> = res
-            .rows
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| i % self.every == 0 || *i + 1 == n)
-            .map(|(_, r)| *r)
-            .collect();
+        let rows = res.rows;
         let out = dir.join(format!("{}.out", case.id));
         simulate::write_out(
             &out,

@@ -22,7 +22,7 @@ use crate::log::DetectorRow;
 use crate::session::{detector_rows, CallError, Plant, Session, StartError};
 
 use super::io::DataError;
-use crate::sim::rotor::{electrical_power_w, operating_point};
+use crate::sim::rotor::{aero_loads, electrical_power_w, operating_point};
 use crate::sim::{Turbine, Wind};
 use crate::swap::{rec, Swap};
 
@@ -149,6 +149,20 @@ pub fn simulate(
     spec: &SimSpec,
     progress: &mut dyn FnMut(f64),
 ) -> Result<SimResult, SimError> {
+    simulate_sampled(resolved, spec, 1, progress)
+}
+
+/// [`simulate`], keeping the row of every `every`-th call only (calls 0, `every`, 2 `every`, …)
+/// and the last call's: the same rows as [`simulate`]'s at those calls, without assembling
+/// the others (the campaign's `.out` is written every 0.05 s, every 4th call). `every` = 0
+/// counts as 1.
+pub fn simulate_sampled(
+    resolved: Resolved,
+    spec: &SimSpec,
+    every: usize,
+    progress: &mut dyn FnMut(f64),
+) -> Result<SimResult, SimError> {
+    let every = every.max(1);
     if !(spec.duration_s.is_finite() && spec.duration_s > 0.0) {
         return Err(SimError::Duration {
             duration_s: spec.duration_s,
@@ -194,13 +208,14 @@ pub fn simulate(
             .map_err(SimError::Start)?
     };
     let steps = (spec.duration_s / SIM_DT_S).round() as usize;
-    let mut rows = Vec::with_capacity(steps + 1);
+    let mut rows = Vec::with_capacity(steps / every + 2);
     let mut warnings = Vec::new();
     let mut pitch = ok.outputs.pitch_rad;
     let mut torque = ok.outputs.gen_torque_nm;
     let record = |tb: &Turbine, session: &Session, pitch: [f64; 3], torque: f64| {
         let (wh, wr) = spec.wind.at(tb.time_s);
-        let loads = tb.loads(spec.wind, pitch);
+        // = tb.loads(spec.wind, pitch), with the wind just read.
+        let loads = aero_loads(tb.table, &tb.params, wr, tb.rotor_speed_radps, pitch);
         let blades = match &session.plant {
             Plant::Ideal => None,
             Plant::Hydraulic(h) => {
@@ -253,7 +268,9 @@ pub fn simulate(
         if !(tb.rotor_speed_radps.is_finite() && torque.is_finite()) {
             return Err(SimError::NonFinite { time_s: tb.time_s });
         }
-        rows.push(record(&tb, &session, pitch, torque));
+        if k % every == 0 || k == steps {
+            rows.push(record(&tb, &session, pitch, torque));
+        }
         progress(tb.time_s);
     }
     let e = match &session.plant {

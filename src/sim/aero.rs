@@ -37,6 +37,37 @@ pub struct RotorTable {
     cp: Vec<f64>,
     ct: Vec<f64>,
     cq: Vec<f64>,
+    /// Where to start looking for a value's cell on each grid ([`locate`]).
+    tsr_start: CellGuess,
+    pitch_start: CellGuess,
+}
+
+/// Where a value lies on one of the table's grids: the cell's lower node and the fraction of
+/// the way to the next (0 and 1 at the clamped edges), as the bilinear interpolation uses it.
+/// Found once ([`RotorTable::tsr_cell`], [`RotorTable::pitch_cell`]) and used for every
+/// surface and every evaluation at that value (a blade's pitch is held over an interval).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridCell {
+    index: usize,
+    frac: f64,
+}
+
+/// The cell a value would lie in if its grid were uniform: the first guess of [`locate`],
+/// which then steps to the true cell (the NREL 5-MW grids are uniform, so it is nearly always
+/// right at once).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct CellGuess {
+    first_node: f64,
+    cells_per_unit: f64,
+}
+
+impl CellGuess {
+    fn of(g: &[f64]) -> CellGuess {
+        CellGuess {
+            first_node: g[0],
+            cells_per_unit: (g.len() - 1) as f64 / (g[g.len() - 1] - g[0]),
+        }
+    }
 }
 
 /// Why a rotor table was rejected; `what` names the source, `line` is 1-based.
@@ -220,8 +251,11 @@ impl RotorTable {
             }
         }
         let [cp, ct, cq] = flat;
+        let pitch_rad: Vec<f64> = pitch_deg.iter().map(|d| d.to_radians()).collect();
         Ok(RotorTable {
-            pitch_rad: pitch_deg.iter().map(|d| d.to_radians()).collect(),
+            tsr_start: CellGuess::of(&tsr),
+            pitch_start: CellGuess::of(&pitch_rad),
+            pitch_rad,
             tsr,
             cp,
             ct,
@@ -231,13 +265,33 @@ impl RotorTable {
 
     /// Bilinear interpolation of one surface at (λ, β), clamped to the grid edges.
     pub fn coefficient(&self, c: Coefficient, tsr: f64, pitch_rad: f64) -> f64 {
+        self.at(c, self.tsr_cell(tsr), self.pitch_cell(pitch_rad))
+    }
+
+    /// The cell of tip-speed ratio `tsr` on the table's grid (clamped to its edges).
+    #[inline]
+    pub fn tsr_cell(&self, tsr: f64) -> GridCell {
+        locate(&self.tsr, self.tsr_start, tsr)
+    }
+
+    /// The cell of pitch angle `pitch_rad` on the table's grid (clamped to its edges).
+    #[inline]
+    pub fn pitch_cell(&self, pitch_rad: f64) -> GridCell {
+        locate(&self.pitch_rad, self.pitch_start, pitch_rad)
+    }
+
+    /// Bilinear interpolation of one surface in the cells `tsr` and `pitch` (from this
+    /// table's [`RotorTable::tsr_cell`], [`RotorTable::pitch_cell`]): the same value as
+    /// [`RotorTable::coefficient`] at the values those cells were found for.
+    #[inline]
+    pub fn at(&self, c: Coefficient, tsr: GridCell, pitch: GridCell) -> f64 {
         let m = match c {
             Coefficient::Power => &self.cp,
             Coefficient::Thrust => &self.ct,
             Coefficient::Torque => &self.cq,
         };
-        let (i, fi) = locate(&self.tsr, tsr);
-        let (j, fj) = locate(&self.pitch_rad, pitch_rad);
+        let (i, fi) = (tsr.index, tsr.frac);
+        let (j, fj) = (pitch.index, pitch.frac);
         let n = self.pitch_rad.len();
         let at = |r: usize, c: usize| m[r * n + c];
         let lo = at(i, j) * (1.0 - fj) + at(i, j + 1) * fj;
@@ -266,20 +320,35 @@ impl RotorTable {
     }
 }
 
-/// Cell index and fraction of `x` on the increasing grid `g`, clamped to the edges.
-fn locate(g: &[f64], x: f64) -> (usize, f64) {
+/// Cell index and fraction of `x` on the strictly increasing grid `g`, clamped to the edges.
+fn locate(g: &[f64], start: CellGuess, x: f64) -> GridCell {
     let n = g.len();
     if x.is_nan() || x <= g[0] {
         // NaN falls to the first cell.
-        return (0, 0.0);
+        return GridCell {
+            index: 0,
+            frac: 0.0,
+        };
     }
     if x >= g[n - 1] {
-        return (n - 2, 1.0);
+        return GridCell {
+            index: n - 2,
+            frac: 1.0,
+        };
     }
-    // partition_point: first index with g[k] > x; the cell is k-1.
-    let k = g.partition_point(|&v| v <= x);
-    let i = k - 1;
-    (i, (x - g[i]) / (g[i + 1] - g[i]))
+    // g[0] < x < g[n-1]: exactly one i has g[i] ≤ x < g[i+1]. Start where a uniform grid
+    // would have it and step to it (both loops stop inside the grid by those bounds).
+    let mut i = (((x - start.first_node) * start.cells_per_unit) as usize).min(n - 2);
+    while g[i] > x {
+        i -= 1;
+    }
+    while g[i + 1] <= x {
+        i += 1;
+    }
+    GridCell {
+        index: i,
+        frac: (x - g[i]) / (g[i + 1] - g[i]),
+    }
 }
 
 #[cfg(test)]
@@ -315,6 +384,45 @@ mod tests {
                 + t.node(Coefficient::Torque, i, j + 1)
                 + t.node(Coefficient::Torque, i + 1, j + 1));
         assert!((mid - want).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_cell_search_finds_the_cell_a_binary_search_finds() {
+        // The first cell k − 1 with g[k] > x (a binary search), against the guess-and-step
+        // search: on the table's uniform grids (nodes, between nodes, ulps either side of a
+        // node, outside) and on an uneven grid.
+        fn reference(g: &[f64], x: f64) -> (usize, f64) {
+            let n = g.len();
+            if x.is_nan() || x <= g[0] {
+                return (0, 0.0);
+            }
+            if x >= g[n - 1] {
+                return (n - 2, 1.0);
+            }
+            let i = g.partition_point(|&v| v <= x) - 1;
+            (i, (x - g[i]) / (g[i + 1] - g[i]))
+        }
+        let t = RotorTable::nrel5mw();
+        let uneven = [-1.0, -0.9, 0.0, 0.001, 0.5, 3.0, 3.1, 40.0];
+        for g in [&t.tsr[..], &t.pitch_rad[..], &uneven[..]] {
+            let start = CellGuess::of(g);
+            let (lo, hi) = (g[0], g[g.len() - 1]);
+            let mut xs = vec![f64::NAN, lo - 1.0, hi + 1.0, f64::INFINITY, f64::NEG_INFINITY];
+            for &v in g {
+                for u in [-2i64, -1, 0, 1, 2] {
+                    xs.push(f64::from_bits((v.to_bits() as i64 + u) as u64));
+                }
+                xs.push(-v);
+            }
+            for k in 0..=10_000 {
+                xs.push(lo - 0.1 + (hi - lo + 0.2) * k as f64 / 10_000.0);
+            }
+            for x in xs {
+                let c = locate(g, start, x);
+                let (i, f) = reference(g, x);
+                assert_eq!((c.index, c.frac.to_bits()), (i, f.to_bits()), "x = {x:e}");
+            }
+        }
     }
 
     #[test]

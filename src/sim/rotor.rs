@@ -15,7 +15,7 @@
 //! pitches agree; for unequal pitch it is the usual first-order treatment (see
 //! `docs/simulator.md`).
 
-use super::aero::RotorTable;
+use super::aero::{Coefficient, GridCell, RotorTable};
 use crate::controller::torque::TorqueLaw;
 use crate::controller::Variant;
 
@@ -82,22 +82,76 @@ pub fn aero_loads(
     rotor_speed_radps: f64,
     pitch_rad: [f64; 3],
 ) -> AeroLoads {
-    if wind_mps <= 0.1 {
-        return AeroLoads::default();
-    }
+    aero_loads_in(
+        table,
+        p,
+        wind_mps,
+        rotor_speed_radps,
+        &pitch_cells(table, pitch_rad),
+    )
+}
+
+/// The blades' pitch cells on the table's grid, for [`aero_loads_in`] and [`aero_torque_nm`]
+/// (found once for a pitch held over an interval).
+pub fn pitch_cells(table: &RotorTable, pitch_rad: [f64; 3]) -> [GridCell; 3] {
+    pitch_rad.map(|b| table.pitch_cell(b))
+}
+
+/// The dynamic pressure ½ρπR²V² (N) and the tip-speed ratio ΩR/V.
+#[inline]
+fn disc_pressure_and_tsr(p: &RotorParams, wind_mps: f64, rotor_speed_radps: f64) -> (f64, f64) {
     let tsr = rotor_speed_radps * p.radius_m / wind_mps;
     let q =
         0.5 * p.air_density_kgpm3 * std::f64::consts::PI * p.radius_m.powi(2) * wind_mps.powi(2);
+    (q, tsr)
+}
+
+/// [`aero_loads`] with the blades' pitch cells found already ([`pitch_cells`]): the same
+/// values, bit for bit.
+pub fn aero_loads_in(
+    table: &RotorTable,
+    p: &RotorParams,
+    wind_mps: f64,
+    rotor_speed_radps: f64,
+    pitch: &[GridCell; 3],
+) -> AeroLoads {
+    if wind_mps <= 0.1 {
+        return AeroLoads::default();
+    }
+    let (q, tsr) = disc_pressure_and_tsr(p, wind_mps, rotor_speed_radps);
+    let cell = table.tsr_cell(tsr);
     let (mut cq, mut ct) = (0.0, 0.0);
-    for &b in &pitch_rad {
-        cq += table.cq(tsr, b) / 3.0;
-        ct += table.ct(tsr, b) / 3.0;
+    for &b in pitch {
+        cq += table.at(Coefficient::Torque, cell, b) / 3.0;
+        ct += table.at(Coefficient::Thrust, cell, b) / 3.0;
     }
     AeroLoads {
         torque_nm: q * p.radius_m * cq,
         thrust_n: q * ct,
         tsr,
     }
+}
+
+/// The torque of [`aero_loads_in`] alone (N·m, low-speed shaft), bit for bit, without the
+/// thrust (the rotor's equation of motion needs only the torque).
+#[inline]
+pub fn aero_torque_nm(
+    table: &RotorTable,
+    p: &RotorParams,
+    wind_mps: f64,
+    rotor_speed_radps: f64,
+    pitch: &[GridCell; 3],
+) -> f64 {
+    if wind_mps <= 0.1 {
+        return AeroLoads::default().torque_nm;
+    }
+    let (q, tsr) = disc_pressure_and_tsr(p, wind_mps, rotor_speed_radps);
+    let cell = table.tsr_cell(tsr);
+    let mut cq = 0.0;
+    for &b in pitch {
+        cq += table.at(Coefficient::Torque, cell, b) / 3.0;
+    }
+    q * p.radius_m * cq
 }
 
 /// Rotor acceleration (rad/s²) for aerodynamic torque `q_aero_nm` and generator torque

@@ -2,7 +2,7 @@
 //! and generator torque held (zero-order hold, as a host holds a DLL's demands between calls).
 
 use super::aero::RotorTable;
-use super::rotor::{aero_loads, rotor_accel_radps2, AeroLoads, RotorParams};
+use super::rotor::{aero_loads, aero_torque_nm, pitch_cells, rotor_accel_radps2, AeroLoads, RotorParams};
 use super::wind::Wind;
 
 /// The built-in turbine: parameters, table and the rotor speed state.
@@ -49,17 +49,20 @@ impl Turbine {
     pub fn advance(&mut self, dt_s: f64, wind: &Wind, pitch_rad: [f64; 3], gen_torque_nm: f64) {
         let p = self.params;
         let t = self.table;
-        let f = |time: f64, om: f64| {
-            let v = wind.at(time).1;
-            let q = aero_loads(t, &p, v, om.max(0.0), pitch_rad).torque_nm;
+        // The pitch is held: its cells on the table's grid are the same at every stage.
+        let cells = pitch_cells(t, pitch_rad);
+        let f = |v: f64, om: f64| {
+            let q = aero_torque_nm(t, &p, v, om.max(0.0), &cells);
             let tq = if om > 0.0 { gen_torque_nm } else { 0.0 };
             rotor_accel_radps2(&p, q, tq)
         };
         let (t0, om) = (self.time_s, self.rotor_speed_radps);
-        let k1 = f(t0, om);
-        let k2 = f(t0 + 0.5 * dt_s, om + 0.5 * dt_s * k1);
-        let k3 = f(t0 + 0.5 * dt_s, om + 0.5 * dt_s * k2);
-        let k4 = f(t0 + dt_s, om + dt_s * k3);
+        // The rotor-effective wind at the stage times (the two midpoint stages share one).
+        let v_mid = wind.at(t0 + 0.5 * dt_s).1;
+        let k1 = f(wind.at(t0).1, om);
+        let k2 = f(v_mid, om + 0.5 * dt_s * k1);
+        let k3 = f(v_mid, om + 0.5 * dt_s * k2);
+        let k4 = f(wind.at(t0 + dt_s).1, om + dt_s * k3);
         self.rotor_speed_radps = (om + dt_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)).max(0.0);
         self.time_s = t0 + dt_s;
     }

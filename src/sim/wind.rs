@@ -61,8 +61,10 @@ pub fn iec_coherence(r_m: f64, f_hz: f64, v_hub_mps: f64, lc_m: f64) -> f64 {
 /// Disc-averaging of a field with the IEC coherence: A(f) = mean of Coh over all point pairs
 /// of an equal-area polar grid on the rotor disc (8 rings × 16 points).
 pub struct RotorAdmittance {
-    /// (separation m, weight) with weights summing to 1.
+    /// (separation m, weight) with weights summing to 1, by increasing separation.
     bins: Vec<(f64, f64)>,
+    /// The largest weight of the bins after each bin (0 after the last).
+    max_weight_after: Vec<f64>,
 }
 
 impl RotorAdmittance {
@@ -88,23 +90,46 @@ impl RotorAdmittance {
                 w[(d / bin).round() as usize] += 1.0 / n2;
             }
         }
-        let bins = w
+        let bins: Vec<(f64, f64)> = w
             .iter()
             .enumerate()
             .filter(|(_, &x)| x > 0.0)
             .map(|(k, &x)| (k as f64 * bin, x))
             .collect();
-        RotorAdmittance { bins }
+        let mut max_weight_after = vec![0.0f64; bins.len()];
+        for k in (0..bins.len().saturating_sub(1)).rev() {
+            max_weight_after[k] = max_weight_after[k + 1].max(bins[k + 1].1);
+        }
+        RotorAdmittance {
+            bins,
+            max_weight_after,
+        }
     }
 
     /// A(f) ∈ (0, 1].
+    ///
+    /// The sum over the bins in order of separation, stopped where no later bin can change
+    /// it: the coherence falls with the separation, so once the largest later weight times
+    /// this bin's coherence is at most 2⁻⁵⁵ of the sum (half of the smallest half-ulp a sum
+    /// of that size can have; the other half is a margin for the rounding of the later terms),
+    /// adding any later term would round back to the same sum. The result is the full sum bit for bit, with a fraction of the `exp` calls at the
+    /// higher frequencies.
     pub fn at(&self, f_hz: f64, v_hub_mps: f64, lc_m: f64) -> f64 {
-        self.bins
-            .iter()
-            .map(|&(r, w)| w * iec_coherence(r, f_hz, v_hub_mps, lc_m))
-            .sum()
+        let mut sum = 0.0;
+        for (&(r, w), &w_after) in self.bins.iter().zip(&self.max_weight_after) {
+            let coh = iec_coherence(r, f_hz, v_hub_mps, lc_m);
+            sum += w * coh;
+            if w_after * coh <= sum * NEGLIGIBLE_FRACTION {
+                break;
+            }
+        }
+        sum
     }
 }
+
+/// 2⁻⁵⁵: a positive term within a factor 1 + 2⁻⁴⁹ of this fraction of a positive sum is less
+/// than half the sum's ulp (ulp(s) > s·2⁻⁵³), so adding it leaves the sum unchanged.
+const NEGLIGIBLE_FRACTION: f64 = 1.0 / (1u64 << 55) as f64;
 
 /// SplitMix64 (Steele, Lea and Flood 2014): a tiny, fully specified generator, so that a seed
 /// gives the same wind on every platform and version.
@@ -145,12 +170,16 @@ pub fn fft(re: &mut [f64], im: &mut [f64], inverse: bool) {
         }
     }
     let sign = if inverse { 1.0 } else { -1.0 };
+    // The twiddle factors of a stage are the same for every block of it: computed once per
+    // stage (the same sin_cos calls, so the same values), not once per block.
+    let mut twiddle: Vec<(f64, f64)> = Vec::with_capacity(n / 2);
     let mut len = 2;
     while len <= n {
         let ang = sign * 2.0 * PI / len as f64;
+        twiddle.clear();
+        twiddle.extend((0..len / 2).map(|k| (ang * k as f64).sin_cos()));
         for start in (0..n).step_by(len) {
-            for k in 0..len / 2 {
-                let (s, c) = (ang * k as f64).sin_cos();
+            for (k, &(s, c)) in twiddle.iter().enumerate() {
                 let (a, b) = (start + k, start + k + len / 2);
                 let tr = re[b] * c - im[b] * s;
                 let ti = re[b] * s + im[b] * c;
@@ -237,7 +266,8 @@ impl Turbulence {
     fn interp(v: &[f64], dt: f64, t_s: f64) -> f64 {
         let n = v.len();
         let x = (t_s / dt).max(0.0);
-        let i = x.floor() as usize;
+        // x ≥ 0 (NaN became 0): truncation is the floor, without a libm call.
+        let i = x as usize;
         let f = x - i as f64;
         v[i % n] * (1.0 - f) + v[(i + 1) % n] * f
     }
@@ -546,6 +576,98 @@ mod tests {
             .sum::<f64>()
             / n as f64;
         assert!(cov / (var(&t.rotor_mps) * var(&t.point_mps)).sqrt() > 0.8);
+    }
+
+    #[test]
+    fn the_admittance_stops_only_where_the_rest_of_the_sum_cannot_change_it() {
+        // The full sum over every bin, in the same order, against the early-stopping one: the
+        // same bits at every frequency of a 1-h run's spectrum (and beyond), for two winds;
+        // and the stop does skip most of the bins at the higher frequencies.
+        let adm = RotorAdmittance::new(63.0);
+        let l1 = kaimal_length_m(90.0);
+        for v in [6.0, 11.2, 17.0, 25.0] {
+            let df = 1.0 / (131_072.0 * TURBULENCE_DT_S);
+            let mut k = 0usize;
+            while k < 200_000 {
+                let f = k as f64 * df;
+                let mut full = 0.0;
+                for &(r, w) in &adm.bins {
+                    full += w * iec_coherence(r, f, v, l1);
+                }
+                let fast = adm.at(f, v, l1);
+                assert_eq!(fast.to_bits(), full.to_bits(), "A({f} Hz) at {v} m/s");
+                k += 1 + k / 50;
+            }
+        }
+        let used = |f: f64| {
+            let mut sum = 0.0;
+            let mut n = 0;
+            for (&(r, w), &after) in adm.bins.iter().zip(&adm.max_weight_after) {
+                let coh = iec_coherence(r, f, 17.0, l1);
+                sum += w * coh;
+                n += 1;
+                if after * coh <= sum * NEGLIGIBLE_FRACTION {
+                    break;
+                }
+            }
+            n
+        };
+        println!("bins {}, used at 1 Hz {}, at 5 Hz {}", adm.bins.len(), used(1.0), used(5.0));
+        assert!(used(5.0) < adm.bins.len() / 4);
+    }
+
+    #[test]
+    fn the_fft_computes_each_stage_with_the_twiddles_of_a_direct_evaluation() {
+        // The radix-2 butterflies with sin_cos evaluated per block, as the FFT was written
+        // before its twiddles were computed once per stage: the same bits.
+        fn per_block(re: &mut [f64], im: &mut [f64], inverse: bool) {
+            let n = re.len();
+            let mut j = 0;
+            for i in 1..n {
+                let mut bit = n >> 1;
+                while j & bit != 0 {
+                    j ^= bit;
+                    bit >>= 1;
+                }
+                j |= bit;
+                if i < j {
+                    re.swap(i, j);
+                    im.swap(i, j);
+                }
+            }
+            let sign = if inverse { 1.0 } else { -1.0 };
+            let mut len = 2;
+            while len <= n {
+                let ang = sign * 2.0 * PI / len as f64;
+                for start in (0..n).step_by(len) {
+                    for k in 0..len / 2 {
+                        let (s, c) = (ang * k as f64).sin_cos();
+                        let (a, b) = (start + k, start + k + len / 2);
+                        let tr = re[b] * c - im[b] * s;
+                        let ti = re[b] * s + im[b] * c;
+                        re[b] = re[a] - tr;
+                        im[b] = im[a] - ti;
+                        re[a] += tr;
+                        im[a] += ti;
+                    }
+                }
+                len <<= 1;
+            }
+        }
+        let mut rng = SplitMix64::new(7);
+        for n in [1usize, 2, 8, 1024] {
+            for inverse in [false, true] {
+                let re: Vec<f64> = (0..n).map(|_| rng.next_f64() - 0.5).collect();
+                let im: Vec<f64> = (0..n).map(|_| rng.next_f64() - 0.5).collect();
+                let (mut a, mut b) = (re.clone(), im.clone());
+                let (mut c, mut d) = (re, im);
+                fft(&mut a, &mut b, inverse);
+                per_block(&mut c, &mut d, inverse);
+                let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&a), bits(&c), "re, n = {n}");
+                assert_eq!(bits(&b), bits(&d), "im, n = {n}");
+            }
+        }
     }
 
     #[test]
