@@ -54,6 +54,20 @@ impl Cell {
             Cell::Count(n) => push_u64(out, u64::from(n)),
         }
     }
+
+    /// A tab, then the value's bytes (a row's next cell), appended to `out`.
+    #[inline]
+    pub fn push_after_tab(self, out: &mut Vec<u8>) {
+        use crate::numfmt::{push_tab_exp, push_tab_fixed, push_u64};
+        match self {
+            Cell::Exp6(v) => push_tab_exp(out, v, 6),
+            Cell::Fixed4(v) => push_tab_fixed(out, v, 4),
+            Cell::Count(n) => {
+                out.push(b'\t');
+                push_u64(out, u64::from(n));
+            }
+        }
+    }
 }
 
 /// One per-blade channel of a row type `R`: the name prefix (the blade number follows it), the
@@ -188,8 +202,7 @@ impl DetectorColumns {
         fn push<R: Copy + Default>(cols: &[Column<R>], rows: Option<&[R; 3]>, out: &mut Vec<u8>) {
             for r in &rows.copied().unwrap_or_default() {
                 for c in cols {
-                    out.push(b'\t');
-                    (c.cell)(r).push(out);
+                    (c.cell)(r).push_after_tab(out);
                 }
             }
         }
@@ -466,31 +479,26 @@ impl Log {
     /// what `{:.6}`, `{:.6e}`, `{:.8e}`, `{:.4}` and `{}` print, into the buffer's kept
     /// capacity (rows do not allocate).
     fn format_row(&mut self, r: &Row) {
-        use crate::numfmt::{push_exp, push_fixed};
+        use crate::numfmt::{push_fixed, push_tab_exp};
         let l = &mut self.buf;
         let deg = f64::to_degrees;
         push_fixed(l, r.time_s, 6);
-        l.push(b'\t');
-        push_exp(l, r.gen_speed_radps * RPM_PER_RADPS, 6);
-        l.push(b'\t');
-        push_exp(l, r.gen_torque_nm * 1e-3, 6);
+        push_tab_exp(l, r.gen_speed_radps * RPM_PER_RADPS, 6);
+        push_tab_exp(l, r.gen_torque_nm * 1e-3, 6);
         for v in r.beta_cmd_rad {
-            l.push(b'\t');
-            push_exp(l, deg(v), 8);
+            push_tab_exp(l, deg(v), 8);
         }
         match (&r.blades, self.hydraulic) {
             (Some(bl), true) => {
                 for b in bl {
                     for v in blade_values(b) {
-                        l.push(b'\t');
-                        push_exp(l, v, 8);
+                        push_tab_exp(l, v, 8);
                     }
                 }
             }
             _ => {
                 for v in r.beta_meas_rad {
-                    l.push(b'\t');
-                    push_exp(l, deg(v), 8);
+                    push_tab_exp(l, deg(v), 8);
                 }
             }
         }

@@ -99,68 +99,108 @@ pub fn push_u64(out: &mut Vec<u8>, n: u64) {
     push_digits(out, n, w);
 }
 
+/// Bytes one formatted number may take in the fast paths: a tab, a sign, 16 integer digits,
+/// the point and 15 decimals ({:.15} below 9·10¹⁵), or d.ddd…(15)e-ddd.
+const CHUNK: usize = 40;
+
+/// Append the `len` first bytes of `chunk`. The whole chunk is copied (a fixed-size copy the
+/// compiler does in a few moves, where a variable length would be a `memcpy` call) and the
+/// rest cut off again.
+#[inline(always)]
+fn append(out: &mut Vec<u8>, chunk: &[u8; CHUNK], len: usize) {
+    let start = out.len();
+    out.extend_from_slice(chunk);
+    out.truncate(start + len);
+}
+
 /// Append `v` as `format!("{v:.prec$e}")` would.
+#[inline]
 pub fn push_exp(out: &mut Vec<u8>, v: f64, prec: usize) {
-    if !fast_exp(out, v, prec) {
-        let _ = write!(out, "{v:.prec$e}");
+    put_exp(out, v, prec, false);
+}
+
+/// Append a tab, then `v` as `format!("{v:.prec$e}")` would (a row's next cell).
+#[inline]
+pub fn push_tab_exp(out: &mut Vec<u8>, v: f64, prec: usize) {
+    put_exp(out, v, prec, true);
+}
+
+#[inline(always)]
+fn put_exp(out: &mut Vec<u8>, v: f64, prec: usize, tab: bool) {
+    let mut chunk = [0u8; CHUNK];
+    // The two precisions the outputs use get their own copies, with the digit loops unrolled.
+    let len = match prec {
+        6 => fast_exp(&mut chunk, v, 6, tab),
+        8 => fast_exp(&mut chunk, v, 8, tab),
+        p => fast_exp(&mut chunk, v, p, tab),
+    };
+    match len {
+        Some(n) => append(out, &chunk, n),
+        None => {
+            if tab {
+                out.push(b'\t');
+            }
+            let _ = write!(out, "{v:.prec$e}");
+        }
     }
 }
 
-fn fast_exp(out: &mut Vec<u8>, v: f64, prec: usize) -> bool {
-    if !v.is_finite() || prec > MAX_PREC {
-        return false;
+/// Fraction bits of the fixed-point digit generation of [`put_significand`].
+const FRAC_BITS: u32 = 57;
+const FRAC_MASK: u64 = (1 << FRAC_BITS) - 1;
+
+/// ⌈2⁵⁷ / 10^p⌉ for p = 0 … 8.
+const DIGIT_SCALE: [u64; 9] = {
+    let mut t = [0u64; 9];
+    let mut p = 0;
+    let mut d = 1u64;
+    while p < 9 {
+        t[p] = (1u64 << FRAC_BITS).div_ceil(d);
+        d *= 10;
+        p += 1;
     }
-    let neg = v.is_sign_negative();
-    let a = v.abs();
-    if a == 0.0 {
-        if neg {
-            out.push(b'-');
-        }
-        out.push(b'0');
+    t
+};
+
+/// Write the `prec + 1` decimal digits of `m` < 10^(prec+1) as d.ddd (no point when `prec` =
+/// 0) at `at`; returns the position after them.
+///
+/// Up to 9 digits: y = m·⌈2⁵⁷/10^prec⌉ holds m/10^prec in 57 fraction bits with an error
+/// below m/2⁵⁷ < 10^(prec+1)/2⁵⁷; its integer part is the first digit, and each further digit
+/// pair is the integer part after multiplying the fraction by 100. The error, multiplied by
+/// 100 with each pair, stays below the gap 10^−r between the true fraction (r digits left)
+/// and 1 as long as 10^(2 (prec+1) − 1) < 2⁵⁷, i.e. for up to 9 digits, so every digit is
+/// exact. More digits: pairs by division.
+#[inline(always)]
+fn put_significand(buf: &mut [u8; CHUNK], at: usize, m: u64, prec: usize) -> usize {
+    let mut p = at;
+    if prec <= 8 {
+        let mut y = m * DIGIT_SCALE[prec];
+        buf[p] = b'0' + (y >> FRAC_BITS) as u8;
+        p += 1;
         if prec > 0 {
-            out.push(b'.');
-            out.extend(std::iter::repeat_n(b'0', prec));
+            buf[p] = b'.';
+            p += 1;
         }
-        out.extend_from_slice(b"e0");
-        return true;
+        let mut left = prec;
+        while left >= 2 {
+            y = (y & FRAC_MASK) * 100;
+            let d = (y >> FRAC_BITS) as usize * 2;
+            buf[p] = PAIRS[d];
+            buf[p + 1] = PAIRS[d + 1];
+            p += 2;
+            left -= 2;
+        }
+        if left == 1 {
+            y = (y & FRAC_MASK) * 10;
+            buf[p] = b'0' + (y >> FRAC_BITS) as u8;
+            p += 1;
+        }
+        return p;
     }
-    // Decimal exponent from the binary one (may be one too small; corrected below).
-    let bexp = ((a.to_bits() >> 52) & 0x7ff) as i32 - 1023;
-    if bexp < -1000 {
-        return false; // subnormal or nearly: rare, let the standard library do it
-    }
-    // floor(bexp·log₁₀2) in integers (exact for |bexp| < 1650).
-    let mut e = (bexp * 78_913) >> 18;
-    let lo = POW10[prec];
-    let hi = POW10[prec + 1];
-    let mut s = match scale(a, prec as i32 - e) {
-        Some(s) => s,
-        None => return false,
-    };
-    if s >= hi {
-        e += 1;
-        s = match scale(a, prec as i32 - e) {
-            Some(s) => s,
-            None => return false,
-        };
-    }
-    if !(lo..hi).contains(&s) {
-        return false;
-    }
-    let Some(mut m) = round_certain(s) else {
-        return false;
-    };
-    if m as f64 >= hi {
-        // 9.99…95 rounded up to 10.0…0
-        m /= 10;
-        e += 1;
-    }
-    // Sign, d.ddd…d, 'e', exponent, assembled on the stack and appended in one piece.
-    let mut buf = [0u8; 40];
-    let mut n = usize::from(neg);
-    buf[0] = b'-';
     // All prec + 1 digits one place to the right, then the first moved left over the '.'.
-    let mut end = n + 1 + prec + 1;
+    let mut end = p + 1 + prec + 1;
+    let stop = end;
     let mut left = prec + 1;
     let mut r = m;
     while left >= 2 {
@@ -174,9 +214,64 @@ fn fast_exp(out: &mut Vec<u8>, v: f64, prec: usize) -> bool {
     if left == 1 {
         buf[end - 1] = b'0' + (r % 10) as u8;
     }
-    buf[n] = buf[n + 1];
-    buf[n + 1] = b'.';
-    n += if prec > 0 { prec + 2 } else { 1 };
+    buf[p] = buf[p + 1];
+    buf[p + 1] = b'.';
+    stop
+}
+
+/// `{v:.prec$e}` (after a tab when `tab`) into `buf`, returning its length; None for the
+/// standard library to do (non-finite, subnormal or nearly, beyond the exact powers of ten,
+/// within the rounding band of a tie, or prec > [`MAX_PREC`]).
+#[inline(always)]
+fn fast_exp(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<usize> {
+    if !v.is_finite() || prec > MAX_PREC {
+        return None;
+    }
+    buf[0] = b'\t';
+    let mut n = usize::from(tab);
+    let neg = v.is_sign_negative();
+    if neg {
+        buf[n] = b'-';
+        n += 1;
+    }
+    let a = v.abs();
+    if a == 0.0 {
+        buf[n] = b'0';
+        n += 1;
+        if prec > 0 {
+            buf[n] = b'.';
+            n += 1;
+            buf[n..n + prec].fill(b'0');
+            n += prec;
+        }
+        buf[n] = b'e';
+        buf[n + 1] = b'0';
+        return Some(n + 2);
+    }
+    // Decimal exponent from the binary one (may be one too small; corrected below).
+    let bexp = ((a.to_bits() >> 52) & 0x7ff) as i32 - 1023;
+    if bexp < -1000 {
+        return None; // subnormal or nearly: rare, let the standard library do it
+    }
+    // floor(bexp·log₁₀2) in integers (exact for |bexp| < 1650).
+    let mut e = (bexp * 78_913) >> 18;
+    let lo = POW10[prec];
+    let hi = POW10[prec + 1];
+    let mut s = scale(a, prec as i32 - e)?;
+    if s >= hi {
+        e += 1;
+        s = scale(a, prec as i32 - e)?;
+    }
+    if !(lo..hi).contains(&s) {
+        return None;
+    }
+    let mut m = round_certain(s)?;
+    if m as f64 >= hi {
+        // 9.99…95 rounded up to 10.0…0
+        m /= 10;
+        e += 1;
+    }
+    n = put_significand(buf, n, m, prec);
     buf[n] = b'e';
     n += 1;
     if e < 0 {
@@ -193,37 +288,84 @@ fn fast_exp(out: &mut Vec<u8>, v: f64, prec: usize) -> bool {
         n += 1;
     }
     buf[n] = PAIRS[(ea % 100) * 2 + 1];
-    n += 1;
-    out.extend_from_slice(&buf[..n]);
-    true
+    Some(n + 1)
 }
 
 /// Append `v` as `format!("{v:.prec$}")` would.
+#[inline]
 pub fn push_fixed(out: &mut Vec<u8>, v: f64, prec: usize) {
-    if !fast_fixed(out, v, prec) {
-        let _ = write!(out, "{v:.prec$}");
+    put_fixed(out, v, prec, false);
+}
+
+/// Append a tab, then `v` as `format!("{v:.prec$}")` would.
+#[inline]
+pub fn push_tab_fixed(out: &mut Vec<u8>, v: f64, prec: usize) {
+    put_fixed(out, v, prec, true);
+}
+
+#[inline(always)]
+fn put_fixed(out: &mut Vec<u8>, v: f64, prec: usize, tab: bool) {
+    let mut chunk = [0u8; CHUNK];
+    match fast_fixed(&mut chunk, v, prec, tab) {
+        Some(n) => append(out, &chunk, n),
+        None => {
+            if tab {
+                out.push(b'\t');
+            }
+            let _ = write!(out, "{v:.prec$}");
+        }
     }
 }
 
-fn fast_fixed(out: &mut Vec<u8>, v: f64, prec: usize) -> bool {
+/// `{v:.prec$}` (after a tab when `tab`) into `buf`, returning its length; None for the
+/// standard library to do.
+#[inline(always)]
+fn fast_fixed(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<usize> {
     if !v.is_finite() || prec > MAX_PREC {
-        return false;
+        return None;
     }
     let neg = v.is_sign_negative();
     let a = v.abs();
-    let Some(m) = round_certain(a * POW10[prec]) else {
-        return false;
-    };
+    // m < 9·10¹⁵: at most 16 digits, so tab, sign, digits and point fit the chunk.
+    let m = round_certain(a * POW10[prec])?;
+    buf[0] = b'\t';
+    let mut n = usize::from(tab);
     if neg {
-        out.push(b'-');
+        buf[n] = b'-';
+        n += 1;
     }
-    let unit = POW10[prec] as u64;
-    push_u64(out, m / unit);
+    // The digits of m right to left, at least prec + 1 of them (a zero before the point).
+    let mut tmp = [b'0'; 24];
+    let mut i = tmp.len();
+    let mut r = m;
+    while r >= 100 {
+        let d = (r % 100) as usize * 2;
+        r /= 100;
+        tmp[i - 2] = PAIRS[d];
+        tmp[i - 1] = PAIRS[d + 1];
+        i -= 2;
+    }
+    if r >= 10 {
+        tmp[i - 2] = PAIRS[r as usize * 2];
+        tmp[i - 1] = PAIRS[r as usize * 2 + 1];
+        i -= 2;
+    } else {
+        tmp[i - 1] = b'0' + r as u8;
+        i -= 1;
+    }
+    // Leading zeros up to prec + 1 digits are already in tmp.
+    let digits = (tmp.len() - i).max(prec + 1);
+    let first = tmp.len() - digits;
+    let int_digits = digits - prec;
+    buf[n..n + int_digits].copy_from_slice(&tmp[first..first + int_digits]);
+    n += int_digits;
     if prec > 0 {
-        out.push(b'.');
-        push_digits(out, m % unit, prec);
+        buf[n] = b'.';
+        n += 1;
+        buf[n..n + prec].copy_from_slice(&tmp[tmp.len() - prec..]);
+        n += prec;
     }
-    true
+    Some(n)
 }
 
 #[cfg(test)]
@@ -266,6 +408,69 @@ mod tests {
         v
     }
 
+    /// Values at and next to the places where formatting goes wrong: exact decimal ties
+    /// (odd multiples of a power of two, halves of every last digit), powers of ten and their
+    /// neighbouring doubles, the rounding carry 9.99…5 → 10, subnormals, the extremes, both
+    /// zeros, values of every decimal exponent the log sees and far beyond.
+    fn edges() -> Vec<f64> {
+        let near = |x: f64, n: i64| {
+            (-n..=n).map(move |u| f64::from_bits(x.to_bits().wrapping_add_signed(u)))
+        };
+        let ulps = |x: f64| near(x, 3);
+        let mut v = vec![
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            2.225e-308,
+            1e-310,
+            f64::MAX,
+            f64::MIN,
+            f64::EPSILON,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            123_456_789.5,
+            1.000_000_005,
+            9.999_999_995,
+            9.999_999_999_5e-5,
+            250.0e5,
+        ];
+        for k in -330..=310 {
+            let p = 10f64.powi(k);
+            v.extend(ulps(p));
+            v.extend(ulps(-p));
+            // The carry: 9.999…95 at every number of nines.
+            for nines in 1..=16 {
+                let x = (10.0 - 5.0 * 10f64.powi(-nines)) * 10f64.powi(k);
+                v.extend(near(x, 1));
+            }
+        }
+        // Exact binary ties: n + 1/2, odd multiples of 2^-k, and halves of a last digit
+        // (d.ddd5 · 10^k for small k are exact in binary when they are dyadic).
+        for n in 0..500u64 {
+            for k in 1..=12 {
+                let x = (2 * n + 1) as f64 / (1u64 << k) as f64;
+                v.push(x);
+                v.push(-x * 1024.0);
+            }
+        }
+        let mut x: u64 = 0x1234_5678_9ABC_DEF1;
+        for _ in 0..5_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            // d.ddddddd5 with 1…15 digits before the 5, at exponents −12 … 12.
+            let digits = 1 + (x % 15) as i32;
+            let m = (x >> 8) % 10u64.pow(digits as u32);
+            let t = (m as f64 * 10.0 + 5.0) / 10f64.powi(digits + 1) + 1.0;
+            v.extend(near(t * 10f64.powi((x >> 60) as i32 - 7), 1));
+        }
+        v
+    }
+
     #[test]
     fn exponent_form_matches_the_standard_library_byte_for_byte() {
         let edge = [
@@ -293,10 +498,26 @@ mod tests {
             1.000_000_005,
             250.0e5,
         ];
-        for p in [0, 1, 4, 6, 8, 12] {
-            for &v in edge.iter().chain(&samples()) {
+        let (samples, edges) = (samples(), edges());
+        for p in 0..=17 {
+            for &v in edge.iter().chain(&edges) {
                 assert_eq!(exp(v, p), format!("{v:.p$e}"), "{v:e} at precision {p}");
             }
+        }
+        for p in [0, 1, 4, 6, 8, 12] {
+            for &v in &samples {
+                assert_eq!(exp(v, p), format!("{v:.p$e}"), "{v:e} at precision {p}");
+            }
+        }
+        // After a tab, as the rows write them; appended to what the buffer holds.
+        for p in [6, 8] {
+            let mut b = b"x".to_vec();
+            let mut want = String::from("x");
+            for &v in samples.iter().chain(&edges).take(50_000) {
+                push_tab_exp(&mut b, v, p);
+                want.push_str(&format!("\t{v:.p$e}"));
+            }
+            assert_eq!(String::from_utf8(b).unwrap(), want);
         }
     }
 
@@ -309,10 +530,10 @@ mod tests {
             .collect();
         let (mut fe, mut ff) = (0, 0);
         for &x in &v {
-            fe += usize::from(fast_exp(&mut Vec::new(), x, 8));
+            fe += usize::from(fast_exp(&mut [0; CHUNK], x, 8, true).is_some());
             // Times and fractions: |x| < 10⁴ (larger values mod 10⁴ would be binary fractions
             // with exact decimal ties, which rightly go to the standard library).
-            ff += usize::from(fast_fixed(&mut Vec::new(), x / 1e26, 6));
+            ff += usize::from(fast_fixed(&mut [0; CHUNK], x / 1e26, 6, true).is_some());
         }
         let n = v.len() as f64;
         assert!(
@@ -340,10 +561,25 @@ mod tests {
             1e300,
             -7.25,
         ];
-        for p in [0, 1, 4, 6] {
-            for &v in edge.iter().chain(&samples()) {
+        let (samples, edges) = (samples(), edges());
+        for p in 0..=17 {
+            for &v in edge.iter().chain(&edges) {
                 assert_eq!(fixed(v, p), format!("{v:.p$}"), "{v:e} at precision {p}");
             }
+        }
+        for p in [0, 1, 4, 6] {
+            for &v in &samples {
+                assert_eq!(fixed(v, p), format!("{v:.p$}"), "{v:e} at precision {p}");
+            }
+        }
+        for p in [4, 6] {
+            let mut b = b"x".to_vec();
+            let mut want = String::from("x");
+            for &v in samples.iter().chain(&edges).take(50_000) {
+                push_tab_fixed(&mut b, v, p);
+                want.push_str(&format!("\t{v:.p$}"));
+            }
+            assert_eq!(String::from_utf8(b).unwrap(), want);
         }
     }
 

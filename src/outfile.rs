@@ -102,16 +102,10 @@ impl OutFile {
             };
             let mut row: Vec<f64> = Vec::with_capacity(names.len());
             if l.is_ascii() {
-                // The same words as `split_whitespace` (on ASCII text: space, \t, \n, \x0B,
-                // \x0C, \r) and the same values as `str::parse`, without the Unicode tables.
-                for v in l
-                    .split(|c: char| c.is_ascii_whitespace() || c == '\x0B')
-                    .filter(|v| !v.is_empty())
-                {
-                    match parse_finite(v) {
-                        Some(x) => row.push(x),
-                        None => return Err(not_finite(row.len(), v)),
-                    }
+                // The words `split_whitespace` finds and the values `str::parse` gives, in
+                // one pass over the bytes.
+                if let Err(v) = parse_ascii_row(l, &mut row) {
+                    return Err(not_finite(row.len(), v));
                 }
                 if row.is_empty() {
                     continue;
@@ -231,80 +225,135 @@ const POW10: [f64; 23] = [
     1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
 
-/// `v.parse::<f64>()` when finite, else None; the same value bit for bit. The usual words of
-/// a `.out` (`-1.234567e-3`, `0.0125`, `3`: at most 19 digits, a decimal exponent within
-/// ±22 of them and a digit value below 2⁵³) are read directly — the digits as an exact
-/// integer, scaled by one exact power of ten in one correctly rounded operation, which is the
-/// correctly rounded value `parse` returns (Clinger's fast path); any other word goes to
-/// `parse`.
+/// `v.parse::<f64>()` when finite, else None; the same value bit for bit (see
+/// [`fast_number`]).
 pub fn parse_finite(v: &str) -> Option<f64> {
-    fast_decimal(v.as_bytes())
-        .or_else(|| v.parse::<f64>().ok())
-        .filter(|x| x.is_finite())
+    let b = v.as_bytes();
+    let mut end = 0;
+    if !b.is_empty() {
+        if let Some(x) = fast_number(b, &mut end) {
+            if end == b.len() {
+                return Some(x);
+            }
+        }
+    }
+    v.parse::<f64>().ok().filter(|x| x.is_finite())
 }
 
-fn fast_decimal(b: &[u8]) -> Option<f64> {
-    let (neg, mut i) = match b.first()? {
-        b'-' => (true, 1),
-        b'+' => (false, 1),
-        _ => (false, 0),
-    };
-    let (mut m, mut digits, mut frac) = (0u64, 0u32, 0i32);
-    let mut point = false;
-    while i < b.len() {
-        match b[i] {
-            c @ b'0'..=b'9' => {
-                digits += 1;
-                if digits > 19 {
-                    return None;
-                }
-                m = m * 10 + u64::from(c - b'0');
-                frac += i32::from(point);
-            }
-            b'.' if !point => point = true,
-            _ => break,
+/// The whitespace of `char::is_whitespace` in ASCII: \t, \n, \x0B, \x0C, \r and space.
+#[inline(always)]
+fn is_space(c: u8) -> bool {
+    matches!(c, b'\t'..=b'\r' | b' ')
+}
+
+/// The finite numbers of an ASCII line, split at [`is_space`] as `split_whitespace` splits it,
+/// appended to `row`; Err with the first word that is not a finite number.
+fn parse_ascii_row<'a>(l: &'a str, row: &mut Vec<f64>) -> Result<(), &'a str> {
+    let b = l.as_bytes();
+    let mut i = 0;
+    loop {
+        while i < b.len() && is_space(b[i]) {
+            i += 1;
         }
+        if i == b.len() {
+            return Ok(());
+        }
+        let start = i;
+        match fast_number(b, &mut i) {
+            Some(x) => row.push(x),
+            None => {
+                while i < b.len() && !is_space(b[i]) {
+                    i += 1;
+                }
+                // A whole word (split at ASCII bytes of an ASCII line).
+                let w = &l[start..i];
+                match w.parse::<f64>().ok().filter(|x| x.is_finite()) {
+                    Some(x) => row.push(x),
+                    None => return Err(w),
+                }
+            }
+        }
+    }
+}
+
+/// Read the word at `b[*pos..]` (which is not a space) as `str::parse` would, when it has the
+/// usual form of a `.out` number — `[+-]digits[.digits][(e|E)[+-]digits]`, at most 19 digits
+/// and 4 exponent digits, a decimal exponent within ±22 of the digits and a digit value below
+/// 2⁵³ — and ends at a space or the end; then `*pos` moves past it. The digits are an exact
+/// integer and the power of ten is exact, so the one multiplication or division rounds the
+/// exact value once: the correctly rounded value `parse` returns (Clinger's fast path). None
+/// (and `*pos` unspecified) for every other word: the caller asks `parse`.
+#[inline]
+fn fast_number(b: &[u8], pos: &mut usize) -> Option<f64> {
+    let n = b.len();
+    let mut i = *pos;
+    let neg = b[i] == b'-';
+    if neg || b[i] == b'+' {
         i += 1;
     }
-    if digits == 0 {
+    let mut m = 0u64;
+    let int_start = i;
+    while i < n {
+        let d = b[i].wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        m = m.wrapping_mul(10).wrapping_add(u64::from(d));
+        i += 1;
+    }
+    let mut digits = i - int_start;
+    let mut frac = 0usize;
+    if i < n && b[i] == b'.' {
+        i += 1;
+        let frac_start = i;
+        while i < n {
+            let d = b[i].wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            m = m.wrapping_mul(10).wrapping_add(u64::from(d));
+            i += 1;
+        }
+        frac = i - frac_start;
+        digits += frac;
+    }
+    // More than 19 digits may have wrapped m: not read here.
+    if digits == 0 || digits > 19 {
         return None;
     }
     let mut e10 = 0i32;
-    if i < b.len() {
-        if b[i] != b'e' && b[i] != b'E' {
-            return None;
-        }
+    if i < n && (b[i] | 0x20) == b'e' {
         i += 1;
-        let eneg = match b.get(i) {
-            Some(b'-') => {
-                i += 1;
-                true
-            }
-            Some(b'+') => {
-                i += 1;
-                false
-            }
-            _ => false,
-        };
-        let start = i;
-        while i < b.len() && b[i].is_ascii_digit() {
-            if i - start >= 4 {
-                return None;
-            }
-            e10 = e10 * 10 + i32::from(b[i] - b'0');
+        let eneg = i < n && b[i] == b'-';
+        if i < n && (b[i] == b'-' || b[i] == b'+') {
             i += 1;
         }
-        if i == start || i < b.len() {
+        let exp_start = i;
+        while i < n {
+            let d = b[i].wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            if i - exp_start == 4 {
+                return None;
+            }
+            e10 = e10 * 10 + i32::from(d);
+            i += 1;
+        }
+        if i == exp_start {
             return None;
         }
         if eneg {
             e10 = -e10;
         }
     }
+    if i < n && !is_space(b[i]) {
+        return None;
+    }
     let x = if m == 0 {
         0.0
     } else {
-        let e = e10 - frac;
+        let e = e10 - frac as i32;
         if m >= 1 << 53 || !(-22..=22).contains(&e) {
             return None;
         }
@@ -314,6 +363,7 @@ fn fast_decimal(b: &[u8]) -> Option<f64> {
             m as f64 / POW10[(-e) as usize]
         }
     };
+    *pos = i;
     Some(if neg { -x } else { x })
 }
 
@@ -520,7 +570,8 @@ mod tests {
             "3600.0000", "0.0125", "9007199254740992", "9007199254740993", "12345678901234567890",
             "1234567890123456789", "0.1234567890123456789", "1e22", "1e23", "1e-22", "1e-23",
             "4.9e-324", "2.2250738585072014e-308", "1.7976931348623157e308", "1.8e308",
-            "5e-324", "7.0e-22", "1.5e+3", "1.5e+03",
+            "5e-324", "7.0e-22", "1.5e+3", "1.5e+03", "+.5", "5.", "-5.e3", "1.e5", ".e5", "1e5x",
+            "1.5-", "e", "E1", "1E-2", "-0e999", "0e99999", "1e-5.", "1x", "12345678901234567890e-5",
         ]
         .iter()
         .map(|s| s.to_string())

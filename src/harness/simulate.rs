@@ -384,21 +384,19 @@ pub fn write_out(
         .map_err(io)?;
     // One row at a time into a kept buffer by `crate::numfmt`: the bytes of `{:.4}`,
     // `{:.6e}` and `{}` (as the DLL log), several times faster than `write!`.
-    use crate::numfmt::{push_exp, push_fixed};
+    use crate::numfmt::{push_fixed, push_tab_exp};
     let mut l: Vec<u8> = Vec::with_capacity(4096);
     for r in rows {
         l.clear();
         let v = row_values(r);
         push_fixed(&mut l, v[0], 4);
         for &x in &v[1..] {
-            l.push(b'\t');
-            push_exp(&mut l, x, 6);
+            push_tab_exp(&mut l, x, 6);
         }
         if let Some(bl) = &r.blades {
             for b in bl {
                 for &x in &crate::log::blade_values(b)[1..] {
-                    l.push(b'\t');
-                    push_exp(&mut l, x, 6);
+                    push_tab_exp(&mut l, x, 6);
                 }
             }
         }
