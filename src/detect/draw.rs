@@ -70,8 +70,7 @@ fn ln_1p_small(s: f64) -> f64 {
     s * (1.0
         + s * (-0.5
             + s * (1.0 / 3.0
-                + s * (-0.25
-                    + s * (0.2 + s * (-1.0 / 6.0 + s * (1.0 / 7.0 + s * (-0.125))))))))
+                + s * (-0.25 + s * (0.2 + s * (-1.0 / 6.0 + s * (1.0 / 7.0 + s * (-0.125))))))))
 }
 
 /// ln u for u in (0, 1) (and any positive normal u).
@@ -107,8 +106,7 @@ pub fn sin_cos(t_rad: f64) -> (f64, f64) {
         * (1.0
             + r2 * (-1.0 / 6.0
                 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (1.0 / 362_880.0)))));
-    let cr = 1.0
-        + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40_320.0))));
+    let cr = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40_320.0))));
     let (sk, ck) = (tb.sin_k[i], tb.cos_k[i]);
     (sk * cr + ck * sr, ck * cr - sk * sr)
 }
@@ -170,6 +168,9 @@ mod tests {
         // Absolute error of a unit-scale value: a few ulp of 1 (2.2e-16) at most.
         assert!(worst_sc <= 1e-15, "sin/cos off libm by {worst_sc:e}");
         assert!(worst_ln <= 2e-14, "ln off libm by {worst_ln:e}");
-        assert!(worst_ln_rel <= 3e-14, "ln off libm by {worst_ln_rel:e} relative");
+        assert!(
+            worst_ln_rel <= 3e-14,
+            "ln off libm by {worst_ln_rel:e} relative"
+        );
     }
 }

@@ -246,27 +246,35 @@ pub(super) struct PistonAnchors {
 
 impl PistonAnchors {
     fn x_p_of_angle_m(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64) -> f64 {
-        let key = beta_rad.to_bits();
-        match self.angle[blade] {
-            Some((k, x)) if k == key => x,
-            _ => {
-                let x = self.x_p_m(p, blade, beta_rad);
-                self.angle[blade] = Some((key, x));
-                x
-            }
-        }
+        self.x_p_keyed_m(p, blade, beta_rad, false)
     }
 
     fn x_p_of_command_m(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64) -> f64 {
+        self.x_p_keyed_m(p, blade, beta_rad, true)
+    }
+
+    /// x_p of the angle from the angle's or the command's slot, computed on a miss.
+    #[inline]
+    fn x_p_keyed_m(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64, cmd: bool) -> f64 {
         let key = beta_rad.to_bits();
-        match self.command[blade] {
-            Some((k, x)) if k == key => x,
-            _ => {
-                let x = self.x_p_m(p, blade, beta_rad);
-                self.command[blade] = Some((key, x));
-                x
+        let slot = if cmd {
+            self.command[blade]
+        } else {
+            self.angle[blade]
+        };
+        if let Some((k, x)) = slot {
+            if k == key {
+                return x;
             }
         }
+        let x = self.x_p_m(p, blade, beta_rad);
+        let slot = if cmd {
+            &mut self.command[blade]
+        } else {
+            &mut self.angle[blade]
+        };
+        *slot = Some((key, x));
+        x
     }
 
     fn x_p_m(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64) -> f64 {
@@ -422,7 +430,11 @@ mod tests {
                     fast_paths += usize::from(fast.rng.spare.is_none());
                     let a = fast.measure(b, t[0], t[1], t[2], t[3]);
                     let s = [0, 1, 2, 3].map(|i| slow.read(b, i, t[i]));
-                    assert_eq!(a.map(f64::to_bits), s.map(f64::to_bits), "call {k}, blade {b}");
+                    assert_eq!(
+                        a.map(f64::to_bits),
+                        s.map(f64::to_bits),
+                        "call {k}, blade {b}"
+                    );
                 }
             }
             assert!(fast_paths > 1000);

@@ -514,6 +514,12 @@ fn anchored_sent_voltage_is_sent_voltage_to_rounding() {
     // k_p (the libm form itself rounds x_p to half an ulp), not a different voltage.
     let x_p_ulp_m = f64::EPSILON * p.x_p_m(cmds[0].beta_cmd_rad).abs();
     let bound_v = 4.0 * x_p_ulp_m * p.pi.kp;
-    eprintln!("largest difference {worst:e} V, bound {bound_v:e} V (k_p {} V/m)", p.pi.kp);
-    assert!(worst <= bound_v, "largest difference {worst:e} V > {bound_v:e} V");
+    eprintln!(
+        "largest difference {worst:e} V, bound {bound_v:e} V (k_p {} V/m)",
+        p.pi.kp
+    );
+    assert!(
+        worst <= bound_v,
+        "largest difference {worst:e} V > {bound_v:e} V"
+    );
 }
