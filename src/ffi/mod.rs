@@ -75,7 +75,7 @@ pub unsafe extern "C" fn DISCON(
     // Records 1–129 first, to learn the status, the string sizes and the array length.
     // SAFETY: the host guarantees at least MIN_SWAP_LEN records (documented contract).
     let head = unsafe { std::slice::from_raw_parts_mut(avrSWAP, MIN_SWAP_LEN) };
-    let (lens, array_len) = {
+    let (lens, array_len, stepping) = {
         let s = Swap::new(head);
         (
             [
@@ -84,6 +84,7 @@ pub unsafe extern "C" fn DISCON(
                 s.get(rec::OUTNAME_LEN),
             ],
             crate::swap::announced_array_len(s.get(rec::ARRAY_LEN)),
+            matches!(s.status(), Ok(1)),
         )
     };
     if lens[0] == 0.0 {
@@ -92,8 +93,14 @@ pub unsafe extern "C" fn DISCON(
     } else if let Some(n) = strings::announced_len(lens[0]) {
         msg = strings::MsgBuf::new(avcMSG, n);
     }
-    // SAFETY: null is handled inside; otherwise a host string of the announced size.
-    let infile = unsafe { strings::read_c_str(accINFILE, strings::announced_len(lens[1])) };
+    // The parameter file is read at status 0 (and named for checkpoints), not by a step: a
+    // step does not scan the host's path on every call.
+    let infile: &[u8] = if stepping {
+        &[]
+    } else {
+        // SAFETY: null is handled inside; otherwise a host string of the announced size.
+        unsafe { strings::read_c_str(accINFILE, strings::announced_len(lens[1])) }
+    };
     // SAFETY: as above.
     let outname =
         unsafe { strings::read_c_str(avcOUTNAME.cast_const(), strings::announced_len(lens[2])) };

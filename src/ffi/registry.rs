@@ -6,6 +6,7 @@
 //! wait on each other. A per-call lookup does not allocate.
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, RwLock};
 
@@ -24,9 +25,42 @@ pub enum Instance {
 
 type Slot = Arc<Mutex<Instance>>;
 
+/// 64-bit FNV-1a (Fowler, Noll, Vo: offset basis 14695981039346656037, prime 1099511628211)
+/// over a turbine name's bytes. The registry is looked up on every call with a short key the
+/// host controls; SipHash's resistance to chosen colliding keys buys nothing there and cost
+/// ≈ 200 instructions a call.
+struct NameHasher(u64);
+
+impl Default for NameHasher {
+    fn default() -> Self {
+        NameHasher(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Hasher for NameHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+}
+
+/// FNV-1a of `bytes` alone (the registry's hash without the length the map also writes).
+#[cfg(test)]
+pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h = NameHasher::default();
+    h.write(bytes);
+    h.finish()
+}
+
 /// Keyed by the host's `avcOUTNAME` bytes, not decoded: two names that differ only in bytes
 /// that are not UTF-8 are two turbines.
-static REGISTRY: Lazy<RwLock<HashMap<Vec<u8>, Slot>>> = Lazy::new(|| RwLock::new(HashMap::new()));
+static REGISTRY: Lazy<RwLock<HashMap<Vec<u8>, Slot, BuildHasherDefault<NameHasher>>>> =
+    Lazy::new(|| RwLock::new(HashMap::default()));
 
 /// Log files of live instances: the file (see [`file_identity`]) → the turbine writing it.
 static LOGS: Lazy<Mutex<HashMap<PathBuf, Vec<u8>>>> = Lazy::new(|| Mutex::new(HashMap::new()));

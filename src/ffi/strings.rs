@@ -9,7 +9,9 @@ use super::{FALLBACK_STR_LEN, MAX_STR_LEN};
 /// A size announced in a float record (49–51), if it is a sane positive integer.
 pub fn announced_len(v: f32) -> Option<usize> {
     if v.is_finite() && v >= 1.0 && (v as f64) <= MAX_STR_LEN as f64 {
-        Some(v.round() as usize)
+        // v.round() for 1 ≤ v ≤ 2^20: v + 0.5 is exact in f64 and truncation is the floor
+        // (without libm's roundf, a call on every DISCON call for three records).
+        Some((f64::from(v) + 0.5) as usize)
     } else {
         None
     }

@@ -80,3 +80,34 @@ fn injected_panic_is_caught_reported_and_only_that_instance_stops() {
         assert_eq!(fail, 0);
     }
 }
+
+/// The announced sizes are the records rounded as `f32::round` does, for every float32 in the
+/// accepted range near the half-integers and at its ends.
+#[test]
+fn announced_lengths_round_as_f32_round() {
+    for k in 1..=4096u32 {
+        let base = k as f32;
+        for v in [
+            base,
+            base - 0.5,
+            base + 0.5,
+            f32::from_bits((base + 0.5).to_bits() - 1),
+            f32::from_bits((base - 0.5).to_bits() + 1),
+        ] {
+            if v >= 1.0 {
+                assert_eq!(strings::announced_len(v), Some(v.round() as usize), "{v}");
+            }
+        }
+    }
+    let top = MAX_STR_LEN as f32;
+    assert_eq!(strings::announced_len(top), Some(MAX_STR_LEN));
+    assert_eq!(strings::announced_len(top + 1.0), None);
+    assert_eq!(strings::announced_len(0.999), None);
+}
+
+/// The registry's name hash is FNV-1a: the published 64-bit test values (empty input, "a").
+#[test]
+fn registry_hashes_names_by_fnv_1a() {
+    assert_eq!(registry::fnv1a(b""), 0xcbf2_9ce4_8422_2325);
+    assert_eq!(registry::fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
+}

@@ -204,7 +204,10 @@ impl<'a> Swap<'a> {
                 reason: "not a valid status",
             });
         }
-        Ok(v.round() as i32)
+        // v.round() as i32 for |v| ≤ 1e6 (half away from zero, as NINT): |v| + 0.5 is exact
+        // in f64 and truncation is the floor, without libm's roundf on every call.
+        let n = (f64::from(v.abs()) + 0.5) as i32;
+        Ok(if v < 0.0 { -n } else { n })
     }
 
     /// Read and check the measurements of a normal (status 0 or 1) call.
@@ -346,6 +349,44 @@ pub fn records_markdown() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The status is the record rounded half away from zero as `f32::round` does (Fortran's
+    /// NINT), over the float32s next to every half-integer up to ±2000 and at ±1e6.
+    #[test]
+    fn status_rounds_as_f32_round() {
+        let mut rec = vec![0.0f32; MIN_SWAP_LEN];
+        let mut check = |v: f32| {
+            rec[rec::STATUS - 1] = v;
+            assert_eq!(
+                Swap::new(&mut rec).status().ok(),
+                Some(v.round() as i32),
+                "{v}"
+            );
+        };
+        for k in -2000..=2000 {
+            let h = k as f32 + 0.5;
+            for v in [
+                h,
+                f32::from_bits(h.to_bits() - 1),
+                f32::from_bits(h.to_bits() + 1),
+            ] {
+                check(v);
+            }
+            check(k as f32);
+        }
+        for v in [
+            1.0e6,
+            -1.0e6,
+            999_999.5,
+            -999_999.5,
+            0.0,
+            -0.0,
+            1e-30,
+            -0.49999997,
+        ] {
+            check(v);
+        }
+    }
 
     #[test]
     fn docs_abi_carries_the_record_table() {
