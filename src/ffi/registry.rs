@@ -59,8 +59,9 @@ pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
 
 /// Keyed by the host's `avcOUTNAME` bytes, not decoded: two names that differ only in bytes
 /// that are not UTF-8 are two turbines.
-static REGISTRY: Lazy<RwLock<HashMap<Vec<u8>, Slot, BuildHasherDefault<NameHasher>>>> =
-    Lazy::new(|| RwLock::new(HashMap::default()));
+static REGISTRY: Lazy<RwLock<Slots>> = Lazy::new(|| RwLock::new(HashMap::default()));
+
+type Slots = HashMap<Vec<u8>, Slot, BuildHasherDefault<NameHasher>>;
 
 /// Log files of live instances: the file (see [`file_identity`]) → the turbine writing it.
 static LOGS: Lazy<Mutex<HashMap<PathBuf, Vec<u8>>>> = Lazy::new(|| Mutex::new(HashMap::new()));
