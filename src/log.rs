@@ -56,16 +56,13 @@ impl Cell {
     }
 
     /// A tab, then the value's bytes (a row's next cell), appended to `out`.
-    #[inline]
+    #[inline(always)]
     pub fn push_after_tab(self, out: &mut Vec<u8>) {
-        use crate::numfmt::{push_tab_exp, push_tab_fixed, push_u64};
+        use crate::numfmt::{push_tab_exp, push_tab_fixed, push_tab_u64};
         match self {
             Cell::Exp6(v) => push_tab_exp(out, v, 6),
             Cell::Fixed4(v) => push_tab_fixed(out, v, 4),
-            Cell::Count(n) => {
-                out.push(b'\t');
-                push_u64(out, u64::from(n));
-            }
+            Cell::Count(n) => push_tab_u64(out, u64::from(n)),
         }
     }
 }
@@ -199,7 +196,14 @@ impl DetectorColumns {
         detector: Option<&[DetectorRow; 3]>,
         reactions: Option<&[ReactionRow; 3]>,
     ) {
-        fn push<R: Copy + Default>(cols: &[Column<R>], rows: Option<&[R; 3]>, out: &mut Vec<u8>) {
+        // Inlined with the constant column tables, so that the loops unroll and each cell's
+        // function and format are known where the value is written.
+        #[inline(always)]
+        fn push<R: Copy + Default, const N: usize>(
+            cols: &[Column<R>; N],
+            rows: Option<&[R; 3]>,
+            out: &mut Vec<u8>,
+        ) {
             for r in &rows.copied().unwrap_or_default() {
                 for c in cols {
                     (c.cell)(r).push_after_tab(out);

@@ -24,22 +24,40 @@ const POW10: [f64; 23] = [
 /// Largest precision handled here (digits after the point); more goes to the standard library.
 const MAX_PREC: usize = 15;
 
-/// `s` scaled from the exact value by one rounding, as an integer if the rounding direction
-/// is certain: `None` within the error band around a half.
-#[inline]
+/// 10^0 … 10^16 as integers.
+const POW10_INT: [u64; 17] = {
+    let mut t = [1u64; 17];
+    let mut i = 1;
+    while i < 17 {
+        t[i] = t[i - 1] * 10;
+        i += 1;
+    }
+    t
+};
+
+/// 2⁵²: adding it to 0 ≤ s < 2⁵² rounds s to an integer, which the sum's mantissa holds.
+const TWO52: f64 = 4_503_599_627_370_496.0;
+
+/// `s` ≥ 0 scaled from the exact value by one rounding, rounded to the nearest integer if the
+/// rounding direction is certain: `None` within the error band around a half (and for
+/// s ≥ 4.5·10¹⁵ or NaN).
+#[inline(always)]
 fn round_certain(s: f64) -> Option<u64> {
     // Also rejects NaN.
-    if s.is_nan() || s >= 9.0e15 {
+    if !(s < 4.5e15) {
         return None;
     }
-    let n = s as u64; // floor, as s ≥ 0 (and no libm call)
-    let frac = s - n as f64; // exact: s < 2^53
-                             // |s − exact| ≤ ulp(s)/2 ≤ s·2⁻⁵³; keep a margin of four times that (and an absolute floor).
+    // s + 2⁵² < 2⁵³ has ulp 1: the sum is s rounded to the nearest integer r (ties do not
+    // matter: they fail the band below), and r is the sum's mantissa bits. No float–integer
+    // conversion instruction (the checked ones are several instructions each).
+    let big = s + TWO52;
+    let frac = s - (big - TWO52); // exact: s − r ∈ [−½, ½]
+    // |s − exact| ≤ ulp(s)/2 ≤ s·2⁻⁵³; keep a margin of four times that (and an absolute floor).
     let band = s * (4.0 * f64::EPSILON) + 1e-300;
-    if (frac - 0.5).abs() <= band {
+    if (frac.abs() - 0.5).abs() <= band {
         return None;
     }
-    Some(n + u64::from(frac > 0.5))
+    Some(big.to_bits() - TWO52.to_bits())
 }
 
 /// a·10^k with one rounding for |k| ≤ 22, two for |k| ≤ 44 (relative error ≤ 2⁻⁵³ resp.
@@ -60,6 +78,43 @@ fn scale(a: f64, k: i32) -> Option<f64> {
         None
     }
 }
+
+/// "00" … "99" as pairs, to be copied two bytes at a time.
+const PAIR: [[u8; 2]; 100] = {
+    let mut t = [[0u8; 2]; 100];
+    let mut i = 0;
+    while i < 100 {
+        t[i] = [b'0' + (i / 10) as u8, b'0' + (i % 10) as u8];
+        i += 1;
+    }
+    t
+};
+
+/// "e-99" … "e99": the exponent suffix of `{:e}` for |e| < 100, padded to 4 bytes, with its
+/// length, at index e + 99.
+const EXP_SUFFIX: [([u8; 4], u8); 199] = {
+    let mut t = [([0u8; 4], 0u8); 199];
+    let mut i = 0;
+    while i < 199 {
+        let e = i as i32 - 99;
+        let a = e.unsigned_abs() as u8;
+        let mut b = [b'e', 0, 0, 0];
+        let mut n = 1;
+        if e < 0 {
+            b[n] = b'-';
+            n += 1;
+        }
+        if a >= 10 {
+            b[n] = b'0' + a / 10;
+            n += 1;
+        }
+        b[n] = b'0' + a % 10;
+        n += 1;
+        t[i] = (b, n as u8);
+        i += 1;
+    }
+    t
+};
 
 /// "00" "01" … "99".
 const PAIRS: &[u8; 200] = b"\
@@ -111,6 +166,34 @@ fn append(out: &mut Vec<u8>, chunk: &[u8; CHUNK], len: usize) {
     let start = out.len();
     out.extend_from_slice(chunk);
     out.truncate(start + len);
+}
+
+/// Append a tab, then `n` as `{}` prints it.
+#[inline]
+pub fn push_tab_u64(out: &mut Vec<u8>, n: u64) {
+    let mut chunk = [0u8; CHUNK];
+    chunk[0] = b'\t';
+    // The digits right to left at the end of the chunk (20 at most), then moved after the tab.
+    let mut i = CHUNK;
+    let mut r = n;
+    while r >= 100 {
+        let d = (r % 100) as usize * 2;
+        r /= 100;
+        chunk[i - 2] = PAIRS[d];
+        chunk[i - 1] = PAIRS[d + 1];
+        i -= 2;
+    }
+    if r >= 10 {
+        chunk[i - 2] = PAIRS[r as usize * 2];
+        chunk[i - 1] = PAIRS[r as usize * 2 + 1];
+        i -= 2;
+    } else {
+        chunk[i - 1] = b'0' + r as u8;
+        i -= 1;
+    }
+    let len = CHUNK - i;
+    chunk.copy_within(i.., 1);
+    append(out, &chunk, len + 1);
 }
 
 /// Append `v` as `format!("{v:.prec$e}")` would.
@@ -185,9 +268,7 @@ fn put_significand(buf: &mut [u8; CHUNK], at: usize, m: u64, prec: usize) -> usi
         let mut left = prec;
         while left >= 2 {
             y = (y & FRAC_MASK) * 100;
-            let d = (y >> FRAC_BITS) as usize * 2;
-            buf[p] = PAIRS[d];
-            buf[p + 1] = PAIRS[d + 1];
+            buf[p..p + 2].copy_from_slice(&PAIR[(y >> FRAC_BITS) as usize]);
             p += 2;
             left -= 2;
         }
@@ -229,13 +310,16 @@ fn fast_exp(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<usi
     }
     buf[0] = b'\t';
     let mut n = usize::from(tab);
-    let neg = v.is_sign_negative();
-    if neg {
-        buf[n] = b'-';
-        n += 1;
-    }
+    // The sign, kept only when negative (the next byte overwrites it otherwise).
+    buf[n] = b'-';
+    n += usize::from(v.is_sign_negative());
     let a = v.abs();
-    if a == 0.0 {
+    // Decimal exponent from the binary one (may be one too small; corrected below).
+    let bexp = ((a.to_bits() >> 52) & 0x7ff) as i32 - 1023;
+    if bexp < -1000 {
+        if a != 0.0 {
+            return None; // subnormal or nearly: rare, let the standard library do it
+        }
         buf[n] = b'0';
         n += 1;
         if prec > 0 {
@@ -247,11 +331,6 @@ fn fast_exp(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<usi
         buf[n] = b'e';
         buf[n + 1] = b'0';
         return Some(n + 2);
-    }
-    // Decimal exponent from the binary one (may be one too small; corrected below).
-    let bexp = ((a.to_bits() >> 52) & 0x7ff) as i32 - 1023;
-    if bexp < -1000 {
-        return None; // subnormal or nearly: rare, let the standard library do it
     }
     // floor(bexp·log₁₀2) in integers (exact for |bexp| < 1650).
     let mut e = (bexp * 78_913) >> 18;
@@ -266,12 +345,16 @@ fn fast_exp(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<usi
         return None;
     }
     let mut m = round_certain(s)?;
-    if m as f64 >= hi {
+    if m >= POW10_INT[prec + 1] {
         // 9.99…95 rounded up to 10.0…0
         m /= 10;
         e += 1;
     }
     n = put_significand(buf, n, m, prec);
+    if let Some(&(suffix, len)) = EXP_SUFFIX.get((e + 99) as usize) {
+        buf[n..n + 4].copy_from_slice(&suffix);
+        return Some(n + usize::from(len));
+    }
     buf[n] = b'e';
     n += 1;
     if e < 0 {
@@ -279,16 +362,9 @@ fn fast_exp(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<usi
         n += 1;
     }
     let ea = e.unsigned_abs() as usize;
-    if ea >= 100 {
-        buf[n] = b'0' + (ea / 100) as u8;
-        n += 1;
-    }
-    if ea >= 10 {
-        buf[n] = PAIRS[(ea % 100) * 2];
-        n += 1;
-    }
-    buf[n] = PAIRS[(ea % 100) * 2 + 1];
-    Some(n + 1)
+    buf[n] = b'0' + (ea / 100) as u8;
+    buf[n + 1..n + 3].copy_from_slice(&PAIR[ea % 100]);
+    Some(n + 3)
 }
 
 /// Append `v` as `format!("{v:.prec$}")` would.
@@ -326,7 +402,7 @@ fn fast_fixed(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<u
     }
     let neg = v.is_sign_negative();
     let a = v.abs();
-    // m < 9·10¹⁵: at most 16 digits, so tab, sign, digits and point fit the chunk.
+    // m < 4.5·10¹⁵: at most 16 digits, so tab, sign, digits and point fit the chunk.
     let m = round_certain(a * POW10[prec])?;
     buf[0] = b'\t';
     let mut n = usize::from(tab);
@@ -585,10 +661,16 @@ mod tests {
 
     #[test]
     fn integers_match_the_standard_library() {
-        for n in [0u64, 1, 9, 10, 99, 100, 4_294_967_295, u64::MAX] {
+        let mut all = vec![0u64, 1, 9, 10, 99, 100, 4_294_967_295, u64::MAX, u64::MAX - 1];
+        all.extend((0..20).map(|k| 10u64.pow(k)));
+        all.extend((1..20).map(|k| 10u64.pow(k) - 1));
+        for n in all {
             let mut b = Vec::new();
             push_u64(&mut b, n);
             assert_eq!(String::from_utf8(b).unwrap(), n.to_string());
+            let mut b = b"x".to_vec();
+            push_tab_u64(&mut b, n);
+            assert_eq!(String::from_utf8(b).unwrap(), format!("x\t{n}"));
         }
     }
 }
