@@ -43,8 +43,7 @@ const TWO52: f64 = 4_503_599_627_370_496.0;
 /// s ≥ 4.5·10¹⁵ or NaN).
 #[inline(always)]
 fn round_certain(s: f64) -> Option<u64> {
-    // Also rejects NaN.
-    if !(s < 4.5e15) {
+    if s.is_nan() || s >= 4.5e15 {
         return None;
     }
     // s + 2⁵² < 2⁵³ has ulp 1: the sum is s rounded to the nearest integer r (ties do not

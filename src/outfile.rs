@@ -291,31 +291,27 @@ fn fast_number(b: &[u8], pos: &mut usize) -> Option<f64> {
     if neg || b[i] == b'+' {
         i += 1;
     }
+    // The integer part is one or a few digits in a `.out`: byte by byte.
     let mut m = 0u64;
-    let int_start = i;
-    while i < n {
-        let d = b[i].wrapping_sub(b'0');
+    let mut after = i;
+    while after < n {
+        let d = b[after].wrapping_sub(b'0');
         if d > 9 {
             break;
         }
         m = m.wrapping_mul(10).wrapping_add(u64::from(d));
-        i += 1;
+        after += 1;
     }
-    let mut digits = i - int_start;
+    let mut digits = after - i;
+    i = after;
     let mut frac = 0usize;
     if i < n && b[i] == b'.' {
         i += 1;
-        let frac_start = i;
-        while i < n {
-            let d = b[i].wrapping_sub(b'0');
-            if d > 9 {
-                break;
-            }
-            m = m.wrapping_mul(10).wrapping_add(u64::from(d));
-            i += 1;
-        }
-        frac = i - frac_start;
+        let (mf, after) = read_digits(b, i, m);
+        frac = after - i;
         digits += frac;
+        m = mf;
+        i = after;
     }
     // More than 19 digits may have wrapped m: not read here.
     if digits == 0 || digits > 19 {
@@ -365,6 +361,66 @@ fn fast_number(b: &[u8], pos: &mut usize) -> Option<f64> {
     };
     *pos = i;
     Some(if neg { -x } else { x })
+}
+
+/// 10^0 … 10^8 as integers.
+const POW10_INT: [u64; 9] = [
+    1,
+    10,
+    100,
+    1_000,
+    10_000,
+    100_000,
+    1_000_000,
+    10_000_000,
+    100_000_000,
+];
+
+/// The decimal digits at `b[i..]`, up to the first other byte, appended to `m` (m·10^k + their
+/// value, wrapping beyond 19 digits in all: the caller counts them); returns the new m and the
+/// position of that byte.
+///
+/// Eight bytes at a time while eight remain: t = bytes ⊕ 0x30 makes the digits 0…9 and every
+/// other byte larger; (t + 0x76) | t has bit 7 set exactly in the bytes above 9, up to the
+/// first of them (a carry out of a byte comes only from a non-digit and only disturbs the bytes
+/// after it), so its lowest set bit gives the number k of leading digits. Their value, with the
+/// bytes after them shifted out and zeros in front, is combined pairwise by three
+/// multiplications (10·d + d, 100·p + p, 10⁴·q + q).
+#[inline(always)]
+fn read_digits(b: &[u8], mut i: usize, mut m: u64) -> (u64, usize) {
+    while let Some(w) = b.get(i..i + 8) {
+        let mut word = [0u8; 8];
+        word.copy_from_slice(w);
+        let t = u64::from_le_bytes(word) ^ 0x3030_3030_3030_3030;
+        let above9 = (t.wrapping_add(0x7676_7676_7676_7676) | t) & 0x8080_8080_8080_8080;
+        let k = if above9 == 0 {
+            8
+        } else {
+            (above9.trailing_zeros() / 8) as usize
+        };
+        if k == 0 {
+            return (m, i);
+        }
+        // The k digits in the top bytes (the first digit the most significant), zeros below.
+        let mut v = t << (8 * (8 - k));
+        v = (v.wrapping_mul(10 * 256 + 1) >> 8) & 0x00FF_00FF_00FF_00FF;
+        v = (v.wrapping_mul(100 * 65_536 + 1) >> 16) & 0x0000_FFFF_0000_FFFF;
+        v = v.wrapping_mul(10_000 * (1 << 32) + 1) >> 32;
+        m = m.wrapping_mul(POW10_INT[k]).wrapping_add(v);
+        i += k;
+        if k < 8 {
+            return (m, i);
+        }
+    }
+    while i < b.len() {
+        let d = b[i].wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        m = m.wrapping_mul(10).wrapping_add(u64::from(d));
+        i += 1;
+    }
+    (m, i)
 }
 
 /// Why a text `.out` was rejected. `what` names the source (a path or a name); the messages
@@ -593,6 +649,19 @@ mod tests {
         }
         for w in &words {
             assert_eq!(bits(parse_finite(w)), bits(std_finite(w)), "{w:?}");
+        }
+        // Within rows (the eight-byte digit reads run across the words' ends): rows of
+        // finite words read as std reads each word.
+        let finite: Vec<&String> = words.iter().filter(|w| std_finite(w).is_some()).collect();
+        for (k, chunk) in finite.chunks(37).enumerate() {
+            let sep = ["\t", " ", "\t\t", " \t "][k % 4];
+            let line: Vec<&str> = chunk.iter().map(|w| w.as_str()).collect();
+            let line = line.join(sep);
+            let mut row = Vec::new();
+            parse_ascii_row(&line, &mut row).unwrap();
+            let want: Vec<Option<u64>> = chunk.iter().map(|w| bits(std_finite(w))).collect();
+            let got: Vec<Option<u64>> = row.iter().map(|x| Some(x.to_bits())).collect();
+            assert_eq!(got, want, "{line:?}");
         }
     }
 
