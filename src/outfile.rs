@@ -226,7 +226,7 @@ const POW10: [f64; 23] = [
 ];
 
 /// `v.parse::<f64>()` when finite, else None; the same value bit for bit (see
-/// [`fast_number`]).
+/// `fast_number`).
 pub fn parse_finite(v: &str) -> Option<f64> {
     let b = v.as_bytes();
     let mut end = 0;

@@ -6,7 +6,7 @@
 //! standard deviation, per call. Defaults are typical data-sheet figures (docs/detection.md):
 //! LVDT 1 % of the ±20 mm stroke (0.2 mm), pressure transducer 0.5 bar, pitch encoder 0.05°.
 //! Draws come from a seeded generator (SplitMix64 + Box–Muller, its ln and sincos from
-//! [`super::draw`]): the same seed gives the same readings. The readings go only to the detector; the controller keeps the actuator's angle.
+//! `detect::draw`): the same seed gives the same readings. The readings go only to the detector; the controller keeps the actuator's angle.
 
 use serde::{Deserialize, Serialize};
 
