@@ -51,7 +51,7 @@ fn round_certain(s: f64) -> Option<u64> {
     // conversion instruction (the checked ones are several instructions each).
     let big = s + TWO52;
     let frac = s - (big - TWO52); // exact: s − r ∈ [−½, ½]
-    // |s − exact| ≤ ulp(s)/2 ≤ s·2⁻⁵³; keep a margin of four times that (and an absolute floor).
+                                  // |s − exact| ≤ ulp(s)/2 ≤ s·2⁻⁵³; keep a margin of four times that (and an absolute floor).
     let band = s * (4.0 * f64::EPSILON) + 1e-300;
     if (frac.abs() - 0.5).abs() <= band {
         return None;
@@ -660,7 +660,17 @@ mod tests {
 
     #[test]
     fn integers_match_the_standard_library() {
-        let mut all = vec![0u64, 1, 9, 10, 99, 100, 4_294_967_295, u64::MAX, u64::MAX - 1];
+        let mut all = vec![
+            0u64,
+            1,
+            9,
+            10,
+            99,
+            100,
+            4_294_967_295,
+            u64::MAX,
+            u64::MAX - 1,
+        ];
         all.extend((0..20).map(|k| 10u64.pow(k)));
         all.extend((1..20).map(|k| 10u64.pow(k) - 1));
         for n in all {

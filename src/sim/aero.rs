@@ -407,7 +407,13 @@ mod tests {
         for g in [&t.tsr[..], &t.pitch_rad[..], &uneven[..]] {
             let start = CellGuess::of(g);
             let (lo, hi) = (g[0], g[g.len() - 1]);
-            let mut xs = vec![f64::NAN, lo - 1.0, hi + 1.0, f64::INFINITY, f64::NEG_INFINITY];
+            let mut xs = vec![
+                f64::NAN,
+                lo - 1.0,
+                hi + 1.0,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ];
             for &v in g {
                 for u in [-2i64, -1, 0, 1, 2] {
                     xs.push(f64::from_bits((v.to_bits() as i64 + u) as u64));

@@ -2,7 +2,9 @@
 //! and generator torque held (zero-order hold, as a host holds a DLL's demands between calls).
 
 use super::aero::RotorTable;
-use super::rotor::{aero_loads, aero_torque_nm, pitch_cells, rotor_accel_radps2, AeroLoads, RotorParams};
+use super::rotor::{
+    aero_loads, aero_torque_nm, pitch_cells, rotor_accel_radps2, AeroLoads, RotorParams,
+};
 use super::wind::Wind;
 
 /// The built-in turbine: parameters, table and the rotor speed state.

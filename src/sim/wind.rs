@@ -612,7 +612,12 @@ mod tests {
             }
             n
         };
-        println!("bins {}, used at 1 Hz {}, at 5 Hz {}", adm.bins.len(), used(1.0), used(5.0));
+        println!(
+            "bins {}, used at 1 Hz {}, at 5 Hz {}",
+            adm.bins.len(),
+            used(1.0),
+            used(5.0)
+        );
         assert!(used(5.0) < adm.bins.len() / 4);
     }
 
