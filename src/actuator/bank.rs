@@ -11,7 +11,7 @@ use super::integrate::Blade;
 use super::model::{
     self, Mode, PiTrim, StepInput, IX_BETA, IX_OMEGA, IX_PA, IX_PB, IX_V, IX_X, IX_Z, Y,
 };
-use super::params::{AngleAnchor, HydraulicParams};
+use super::params::HydraulicParams;
 use super::{SpoolLock, ValveCondition};
 use crate::integrate::{self, Kind, Method, Stats, Stepper};
 
@@ -121,20 +121,17 @@ impl BladeState {
             }
             SpoolLock::Hold => Some(*self.lock_latch_m.get_or_insert(self.x_vs_m)),
         };
-        // StepInput::new(..).anchored_at(p, β) with its trim, without the anchor at β_C that
-        // anchored_at would replace (one libm sincos per blade and call).
-        let mut inp = StepInput {
+        let mut inp = StepInput::anchored_new(
+            p,
             beta_cmd_rad,
-            x_p_cmd_m: p.x_p_m(beta_cmd_rad),
             m_a_nm,
-            friction_mps2: valve.friction_mps2.max(0.0),
-            k_u_m_per_v: valve.k_u_m_per_v.unwrap_or(p.k_u_m_per_v),
-            voltage_short: valve.voltage_short,
+            valve.friction_mps2.max(0.0),
+            valve.k_u_m_per_v.unwrap_or(p.k_u_m_per_v),
+            valve.voltage_short,
             locked_at_m,
-            anchor: AngleAnchor::new(p, self.beta_rad),
-            trim: self.trim,
-            pi_modes: false,
-        };
+            self.beta_rad,
+        );
+        inp.trim = self.trim;
         let mut y = self.y();
         if let Some(x) = locked_at_m {
             y[IX_X] = x;

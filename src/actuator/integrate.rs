@@ -111,9 +111,8 @@ fn guard(p: &HydraulicParams, inp: &StepInput, mode: &Mode, ev: Ev, y: &Y) -> Op
 }
 
 /// The active guards negative at `y` as a bit set over [`EVENTS`]' indices: every guard
-/// once, in straight-line code branching on the mode once per group, the PI's four from one
-/// PI evaluation, skipped where a bound puts the PI output far within its limits. The same
-/// expressions as [`guard`] (test `negative_guards_are_exactly_the_single_guards_below_zero`
+/// once, the PI's four from one PI evaluation, skipped where a bound puts the PI output far
+/// within its limits, the others from [`guard`] (test `negative_guards_are_exactly_the_single_guards_below_zero`
 /// holds the two to the same set).
 #[inline]
 fn negative_guards(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> u64 {
@@ -133,38 +132,19 @@ fn negative_guards(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> 
             | bit(Ev::PiFreezes, below(g2))
             | bit(Ev::PiThaws, below(g3));
     }
-    let fc = inp.friction_mps2;
-    if inp.locked_at_m.is_none() {
-        if mode.spool_limit == 0 {
-            if mode.spool_stuck {
-                neg |= bit(
-                    Ev::StuckBreaks,
-                    fc - model::spool_drive(p, inp, mode, y).abs() < 0.0,
-                );
-            } else {
-                neg |= bit(
-                    Ev::SlideStops,
-                    fc > 0.0 && y[IX_V] * f64::from(mode.slide) < 0.0,
-                ) | bit(Ev::SpoolHitsHi, p.x_vs_max_m - y[IX_X] < 0.0)
-                    | bit(Ev::SpoolHitsLo, y[IX_X] + p.x_vs_max_m < 0.0);
-            }
-        } else {
-            neg |= bit(
-                Ev::SpoolLeavesLimit,
-                fc + f64::from(mode.spool_limit) * model::spool_drive(p, inp, mode, y) < 0.0,
-            );
-        }
-        neg |= bit(Ev::Branch, y[IX_X] * f64::from(mode.branch) < 0.0);
-    }
-    if mode.pitch_stop == 0 {
-        neg |= bit(Ev::PitchHitsLo, y[IX_BETA] - p.beta_min_rad < 0.0)
-            | bit(Ev::PitchHitsHi, p.beta_max_rad - y[IX_BETA] < 0.0);
-    } else {
-        neg |= bit(
-            Ev::PitchLeavesStop,
-            f64::from(mode.pitch_stop) * model::net_moment_nm(p, inp, y) < 0.0,
-        );
-    }
+    // The other guards from `guard` itself (one place for their formulas): each asked for a
+    // constant event, so the inlined `match` folds to that guard's few operations, and the
+    // shared mode tests are computed once.
+    let below = |ev: Ev| bit(ev, guard(p, inp, mode, ev, y).is_some_and(|g| g < 0.0));
+    neg |= below(Ev::SlideStops)
+        | below(Ev::StuckBreaks)
+        | below(Ev::SpoolHitsHi)
+        | below(Ev::SpoolHitsLo)
+        | below(Ev::SpoolLeavesLimit)
+        | below(Ev::Branch)
+        | below(Ev::PitchHitsLo)
+        | below(Ev::PitchHitsHi)
+        | below(Ev::PitchLeavesStop);
     neg
 }
 

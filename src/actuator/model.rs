@@ -123,7 +123,8 @@ impl PiTrim {
 }
 
 impl StepInput {
-    /// Inputs for one interval (x_p(β_C) filled in from `beta_cmd_rad`).
+    /// Inputs for one interval (x_p(β_C) filled in from `beta_cmd_rad`), the angle anchor at
+    /// β_C.
     pub fn new(
         p: &PlantParams,
         beta_cmd_rad: f64,
@@ -133,6 +134,32 @@ impl StepInput {
         voltage_short: bool,
         locked_at_m: Option<f64>,
     ) -> Self {
+        Self::anchored_new(
+            p,
+            beta_cmd_rad,
+            m_a_nm,
+            friction_mps2,
+            k_u_m_per_v,
+            voltage_short,
+            locked_at_m,
+            beta_cmd_rad,
+        )
+    }
+
+    /// [`Self::new`] with the angle anchor at `anchor_beta_rad` (the blade's pitch at the start
+    /// of the interval, so that every evaluation in it is within the anchor's span): one
+    /// anchor, where `new(..).anchored_at(..)` computes two.
+    #[allow(clippy::too_many_arguments)]
+    pub fn anchored_new(
+        p: &PlantParams,
+        beta_cmd_rad: f64,
+        m_a_nm: f64,
+        friction_mps2: f64,
+        k_u_m_per_v: f64,
+        voltage_short: bool,
+        locked_at_m: Option<f64>,
+        anchor_beta_rad: f64,
+    ) -> Self {
         StepInput {
             beta_cmd_rad,
             x_p_cmd_m: p.x_p_m(beta_cmd_rad),
@@ -141,7 +168,7 @@ impl StepInput {
             k_u_m_per_v,
             voltage_short,
             locked_at_m,
-            anchor: AngleAnchor::new(p, beta_cmd_rad),
+            anchor: AngleAnchor::new(p, anchor_beta_rad),
             trim: PiTrim::NEUTRAL,
             pi_modes: false,
         }
