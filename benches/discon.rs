@@ -4,7 +4,7 @@
 //! and the fixed-step reference (r) with its (s), (t) as (c), (d); at DT = 12.5 ms and 5 ms;
 //! and the ratios b/a, c/b, d/b, b/r, all measured in this one process. Times are the
 //! thread's CPU time (on a shared machine wall time also counts the waits for a core), median
-//! of 5 runs. Run with `cargo bench --bench discon`. Not a test: nothing is asserted.
+//! of 7 interleaved rounds (and their minimum). Run with `cargo bench --bench discon`. Not a test: nothing is asserted.
 //!
 //! Then the default `hydropitch simulate` (600 s) and a 3600-s one, as a fault campaign case
 //! of one hour would run it: wall and CPU time, simulated seconds per wall second.
@@ -63,23 +63,25 @@ fn steady(h: &mut Host, k0: usize, k1: usize, dt: f64) {
     }
 }
 
-/// CPU ns per call of `calls` steady calls after the warm-up, median of `reps` runs.
-fn per_call_ns(cfg: &str, name: &str, dt: f64, calls: usize, reps: usize) -> f64 {
+/// CPU ns per call of `calls` steady calls after the warm-up, one run (a fresh host).
+fn per_call_ns(cfg: &str, name: &str, dt: f64, calls: usize) -> f64 {
     let warm = (WARM_UP_S / dt).round() as usize;
-    let mut times = Vec::new();
-    for r in 0..reps {
-        let mut h = Host::new(cfg, &format!("{name}-{r}")).unwrap();
-        for k in 0..=warm {
-            call(&mut h, k, dt);
-        }
-        let t0 = thread_cpu_s();
-        steady(&mut h, warm + 1, warm + calls, dt);
-        times.push((thread_cpu_s() - t0) * 1e9 / calls as f64);
-        h.set(1, -1.0);
-        h.call();
+    let mut h = Host::new(cfg, name).unwrap();
+    for k in 0..=warm {
+        call(&mut h, k, dt);
     }
-    times.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    times[times.len() / 2]
+    let t0 = thread_cpu_s();
+    steady(&mut h, warm + 1, warm + calls, dt);
+    let ns = (thread_cpu_s() - t0) * 1e9 / calls as f64;
+    h.set(1, -1.0);
+    h.call();
+    ns
+}
+
+/// Median and minimum of `v` (non-empty).
+fn median_min(v: &mut [f64]) -> (f64, f64) {
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    (v[v.len() / 2], v[0])
 }
 
 /// CPU time (user + system) of the finished children of this process (s).
@@ -148,41 +150,52 @@ fn main() {
             .find(|c| c.0 == which)
             .expect("case a-f, r, s, t");
         let cfg = config(&dir, "profile", json);
-        let ns = per_call_ns(&cfg, "profile", dt, 4000, 1);
+        let ns = per_call_ns(&cfg, "profile", dt, 4000);
         println!("profile {which} ({label}), DT {dt} s: {ns:.0} ns/call");
         return;
     }
     let calls = 8000;
-    println!("DISCON per-call cost through the C ABI: thread CPU ns per call, {calls} steady calls after {WARM_UP_S} s, median of 5 runs");
+    let reps = 7;
+    println!("DISCON per-call cost through the C ABI: thread CPU ns per call, {calls} steady calls after {WARM_UP_S} s;");
+    println!("{reps} rounds, each running every case once in turn (a slow spell of the shared machine hits all cases");
+    println!("alike); median and minimum over the rounds; the ratios from the medians, then from the minima");
     for dt in [0.0125, 0.005] {
         println!();
         println!("DT = {} ms", dt * 1e3);
-        let mut ns = std::collections::HashMap::new();
-        for (i, (tag, label, json)) in cases.iter().enumerate() {
-            let cfg = config(&dir, &format!("c{i}"), json);
-            let v = per_call_ns(&cfg, &format!("bench-{i}"), dt, calls, 5);
-            ns.insert(*tag, v);
-            println!("({tag}) {label:<46} {v:>9.0} ns/call");
+        let cfgs: Vec<String> = cases
+            .iter()
+            .enumerate()
+            .map(|(i, (_, _, json))| config(&dir, &format!("c{i}"), json))
+            .collect();
+        let mut runs = vec![Vec::new(); cases.len()];
+        for r in 0..reps {
+            for (i, cfg) in cfgs.iter().enumerate() {
+                runs[i].push(per_call_ns(cfg, &format!("bench-{i}-{r}"), dt, calls));
+            }
         }
-        println!(
-            "ratios: b/a = {:.2}   c/b = {:.2}   d/b = {:.2}   e/b = {:.2}   b/r = {:.3}",
-            ns["b"] / ns["a"],
-            ns["c"] / ns["b"],
-            ns["d"] / ns["b"],
-            ns["e"] / ns["b"],
-            ns["b"] / ns["r"]
-        );
-        println!(
-            "reference: r/a = {:.2}   s/r = {:.2}   t/r = {:.2}",
-            ns["r"] / ns["a"],
-            ns["s"] / ns["r"],
-            ns["t"] / ns["r"]
-        );
-        // The fault detector (on by default) against the same hydraulic run without it.
-        println!(
-            "detector cost: b/f = {:.3} (target <= 1.20)",
-            ns["b"] / ns["f"]
-        );
+        let mut med = std::collections::HashMap::new();
+        let mut min = std::collections::HashMap::new();
+        for ((tag, label, _), v) in cases.iter().zip(runs.iter_mut()) {
+            let (m, lo) = median_min(v);
+            med.insert(*tag, m);
+            min.insert(*tag, lo);
+            println!("({tag}) {label:<46} {m:>9.0} ns/call median, {lo:>9.0} min");
+        }
+        for (what, ns) in [("medians", &med), ("minima", &min)] {
+            println!(
+                "ratios of the {what}: b/a = {:.2}   c/b = {:.2}   d/b = {:.2}   e/b = {:.2}   b/r = {:.3}   r/a = {:.2}   s/r = {:.2}   t/r = {:.2}   detector b/f = {:.3}",
+                ns["b"] / ns["a"],
+                ns["c"] / ns["b"],
+                ns["d"] / ns["b"],
+                ns["e"] / ns["b"],
+                ns["b"] / ns["r"],
+                ns["r"] / ns["a"],
+                ns["s"] / ns["r"],
+                ns["t"] / ns["r"],
+                ns["b"] / ns["f"]
+            );
+        }
+        println!("targets (issue 10, 11): (b) <= 5000 ns, (a) <= 1000 ns, c/b <= 1.30, d/b <= 2.00, b/f <= 1.20");
     }
     println!();
     println!("`hydropitch simulate` (release binary, default config: load case 3, 17 m/s, class C, seed 1), end to end incl. turbulence, .out, plot and log:");
