@@ -20,8 +20,10 @@
 use once_cell::sync::Lazy;
 use std::f64::consts::{LN_2, PI};
 
-struct Tables {
-    /// ln c_j and 1/c_j for the 64 mantissa midpoints.
+/// The reference points of [`Tables::ln`] and [`Tables::sin_cos`].
+pub struct Tables {
+    /// c_j = 1 + (2j + 1)/128 (exact), ln c_j and 1/c_j for the 64 mantissa midpoints.
+    c: [f64; 64],
     ln_c: [f64; 64],
     inv_c: [f64; 64],
     /// sin and cos of kπ/32, k = 0 … 64.
@@ -34,6 +36,7 @@ struct Tables {
 
 static TABLES: Lazy<Tables> = Lazy::new(|| {
     let mut t = Tables {
+        c: [0.0; 64],
         ln_c: [0.0; 64],
         inv_c: [0.0; 64],
         sin_k: [0.0; 65],
@@ -43,6 +46,7 @@ static TABLES: Lazy<Tables> = Lazy::new(|| {
     };
     for j in 0..64 {
         let c = 1.0 + (2 * j + 1) as f64 / 128.0;
+        t.c[j] = c;
         t.ln_c[j] = c.ln();
         t.inv_c[j] = 1.0 / c;
     }
@@ -64,6 +68,13 @@ pub fn init() {
     Lazy::force(&TABLES);
 }
 
+/// The tables, for a caller that makes several draws (one look at the lazy cell instead of one
+/// per function call).
+#[inline]
+pub fn tables() -> &'static Tables {
+    &TABLES
+}
+
 /// ln(1 + s) for |s| ≤ 1/128: s − s²/2 + s³/3 − … − s⁸/8.
 #[inline]
 fn ln_1p_small(s: f64) -> f64 {
@@ -73,42 +84,44 @@ fn ln_1p_small(s: f64) -> f64 {
                 + s * (-0.25 + s * (0.2 + s * (-1.0 / 6.0 + s * (1.0 / 7.0 + s * (-0.125))))))))
 }
 
-/// ln u for u in (0, 1) (and any positive normal u).
-#[inline]
-pub fn ln(u: f64) -> f64 {
-    let t = &*TABLES;
-    if (u - 1.0).abs() <= 1.0 / 128.0 {
-        // Near 1, where ln u → 0: u − 1 is exact, and the series alone keeps ln u accurate
-        // relative to itself (no cancellation of e·ln 2 against ln c_j).
-        return ln_1p_small(u - 1.0);
+impl Tables {
+    /// ln u for u in (0, 1) (and any positive normal u).
+    #[inline]
+    pub fn ln(&self, u: f64) -> f64 {
+        if (u - 1.0).abs() <= 1.0 / 128.0 {
+            // Near 1, where ln u → 0: u − 1 is exact, and the series alone keeps ln u accurate
+            // relative to itself (no cancellation of e·ln 2 against ln c_j).
+            return ln_1p_small(u - 1.0);
+        }
+        let bits = u.to_bits();
+        let e = ((bits >> 52) & 0x7ff) as i32 - 1023;
+        let j = ((bits >> 46) & 0x3f) as usize;
+        let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+        // m − c is exact (both in [1, 2), multiples of 2^-52).
+        let s = (m - self.c[j]) * self.inv_c[j];
+        f64::from(e) * LN_2 + (self.ln_c[j] + ln_1p_small(s))
     }
-    let bits = u.to_bits();
-    let e = ((bits >> 52) & 0x7ff) as i64 - 1023;
-    let j = ((bits >> 46) & 0x3f) as usize;
-    let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
-    let c = 1.0 + (2 * j + 1) as f64 / 128.0;
-    // m − c is exact (both in [1, 2), multiples of 2^-52).
-    let s = (m - c) * t.inv_c[j];
-    e as f64 * LN_2 + (t.ln_c[j] + ln_1p_small(s))
-}
 
-/// (sin t, cos t) for t in [0, 2π].
-#[inline]
-pub fn sin_cos(t_rad: f64) -> (f64, f64) {
-    let tb = &*TABLES;
-    // The nearest k by truncation of a non-negative value (`round` is a library call on the
-    // baseline x86-64 target); `as` saturates, `min` keeps the index in the table.
-    let i = ((t_rad * (32.0 / PI) + 0.5) as usize).min(64);
-    let k = i as f64;
-    let r = (t_rad - k * tb.pi32_hi) - k * tb.pi32_lo;
-    let r2 = r * r;
-    let sr = r
-        * (1.0
-            + r2 * (-1.0 / 6.0
-                + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (1.0 / 362_880.0)))));
-    let cr = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40_320.0))));
-    let (sk, ck) = (tb.sin_k[i], tb.cos_k[i]);
-    (sk * cr + ck * sr, ck * cr - sk * sr)
+    /// (sin t, cos t) for t in [0, 2π].
+    #[inline]
+    pub fn sin_cos(&self, t_rad: f64) -> (f64, f64) {
+        // The nearest k by truncation of a non-negative value (`round` is a library call on
+        // the baseline x86-64 target); `as i32` saturates (NaN to 0) and the clamp keeps the
+        // index in the table: the k of a conversion to `usize` with `min(64)`, in fewer
+        // instructions (a signed conversion is one on x86-64, an unsigned one is not).
+        let i = ((t_rad * (32.0 / PI) + 0.5) as i32).clamp(0, 64) as usize;
+        let k = i as f64;
+        let r = (t_rad - k * self.pi32_hi) - k * self.pi32_lo;
+        let r2 = r * r;
+        let sr = r
+            * (1.0
+                + r2 * (-1.0 / 6.0
+                    + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (1.0 / 362_880.0)))));
+        let cr =
+            1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40_320.0))));
+        let (sk, ck) = (self.sin_k[i], self.cos_k[i]);
+        (sk * cr + ck * sr, ck * cr - sk * sr)
+    }
 }
 
 #[cfg(test)]
@@ -123,14 +136,14 @@ mod tests {
         let mut worst_ln_rel: f64 = 0.0;
         let mut worst_sc: f64 = 0.0;
         let mut check = |u: f64| {
-            let a = ln(u);
+            let a = tables().ln(u);
             let b = u.ln();
             worst_ln = worst_ln.max((a - b).abs());
             if b != 0.0 {
                 worst_ln_rel = worst_ln_rel.max(((a - b) / b).abs());
             }
             let t = std::f64::consts::TAU * u;
-            let (s, c) = sin_cos(t);
+            let (s, c) = tables().sin_cos(t);
             let (s0, c0) = t.sin_cos();
             worst_sc = worst_sc.max((s - s0).abs()).max((c - c0).abs());
         };

@@ -91,21 +91,22 @@ impl Rng {
     }
     /// Uniform in (0, 1).
     fn uniform(&mut self) -> f64 {
-        (((self.next_u64() >> 11) as i64) as f64 + 0.5) / (1u64 << 53) as f64
+        // × 2⁻⁵³ is the division by 2⁵³ exactly.
+        (((self.next_u64() >> 11) as i64) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)
     }
     fn normal(&mut self) -> f64 {
         if let Some(s) = self.spare.take() {
             return s;
         }
-        let (a, b) = self.pair();
+        let (a, b) = self.pair(super::draw::tables());
         self.spare = Some(b);
         a
     }
     /// The two normals of one Box–Muller pair: the one [`Rng::normal`] returns, then its spare.
     #[inline(always)]
-    fn pair(&mut self) -> (f64, f64) {
-        let r = (-2.0 * super::draw::ln(self.uniform())).sqrt();
-        let (sin, cos) = super::draw::sin_cos(std::f64::consts::TAU * self.uniform());
+    fn pair(&mut self, t: &super::draw::Tables) -> (f64, f64) {
+        let r = (-2.0 * t.ln(self.uniform())).sqrt();
+        let (sin, cos) = t.sin_cos(std::f64::consts::TAU * self.uniform());
         (r * cos, r * sin)
     }
 }
@@ -171,8 +172,9 @@ impl Sensors {
         if self.rng.spare.is_none() && ch.iter().all(|c| c.sigma != 0.0 || c.bias != 0.0) {
             // Four noisy channels and no spare: the draws of `read` in its order are the two
             // pairs' normals in theirs (the same values, without the spare's round trip).
-            let (z0, z1) = self.rng.pair();
-            let (z2, z3) = self.rng.pair();
+            let t = super::draw::tables();
+            let (z0, z1) = self.rng.pair(t);
+            let (z2, z3) = self.rng.pair(t);
             return [
                 beta_rad + ch[0].bias + ch[0].sigma * z0,
                 x_vs_m + ch[1].bias + ch[1].sigma * z1,
