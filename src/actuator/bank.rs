@@ -154,15 +154,9 @@ impl BladeState {
                 stats: self.stats,
             };
             let mut sq = self.sq_err_integral_rad2s;
-            let r = stepper.advance(
-                &Blade { p, inp: &inp },
-                &mut self.mode,
-                &mut y,
-                dt_s,
-                |pc| {
-                    sq += sq_err_piece(pc.h_s, pc.y0, pc.y1, beta_cmd_rad, adaptive);
-                },
-            );
+            let r = stepper.advance(&Blade::new(p, &inp), &mut self.mode, &mut y, dt_s, |pc| {
+                sq += sq_err_piece(pc.h_s, pc.y0, pc.y1, beta_cmd_rad, adaptive);
+            });
             self.sq_err_integral_rad2s = sq;
             self.stats = stepper.stats;
             self.h_next_s = stepper.h_next_s;

@@ -115,15 +115,19 @@ fn guard(p: &HydraulicParams, inp: &StepInput, mode: &Mode, ev: Ev, y: &Y) -> Op
 /// within its limits, the others from [`guard`] (test `negative_guards_are_exactly_the_single_guards_below_zero`
 /// holds the two to the same set).
 #[inline]
-fn negative_guards(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> u64 {
+fn negative_guards(
+    p: &HydraulicParams,
+    inp: &StepInput,
+    pi_bound: &model::PiBound,
+    mode: &Mode,
+    y: &Y,
+) -> u64 {
     let bit = |ev: Ev, negative: bool| u64::from(negative) << (ev as u32);
     let mut neg = 0u64;
     // Within the limits (the PI's only guard then is u_max − |u|) and far from them, the
     // bound settles the sign without evaluating x_p(β).
     if inp.pi_modes
-        && !(mode.pi_limit == 0
-            && !mode.pi_frozen
-            && model::pi_output_surely_within_limits(p, inp, y))
+        && !(mode.pi_limit == 0 && !mode.pi_frozen && pi_bound.surely_within_limits(p, inp, y))
     {
         let below = |g: Option<f64>| g.is_some_and(|g| g < 0.0);
         let [g0, g1, g2, g3] = pi_guards(p, inp, mode, y);
@@ -244,6 +248,20 @@ fn project(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &mut Y) {
 pub struct Blade<'a> {
     pub p: &'a HydraulicParams,
     pub inp: &'a StepInput,
+    /// The PI bound's interval constants, from `p` and `inp` ([`Blade::new`]).
+    pi_bound: model::PiBound,
+}
+
+impl<'a> Blade<'a> {
+    /// The blade with parameters `p` over an interval with input `inp`.
+    #[inline]
+    pub fn new(p: &'a HydraulicParams, inp: &'a StepInput) -> Self {
+        Blade {
+            p,
+            inp,
+            pi_bound: model::PiBound::new(p, inp),
+        }
+    }
 }
 
 impl integrate::System<N> for Blade<'_> {
@@ -273,7 +291,7 @@ impl integrate::System<N> for Blade<'_> {
 
     #[inline]
     fn negative_guards(&self, mode: &Mode, y: &Y) -> u64 {
-        negative_guards(self.p, self.inp, mode, y)
+        negative_guards(self.p, self.inp, &self.pi_bound, mode, y)
     }
 
     fn transition(&self, mode: &mut Mode, i: usize, y: &mut Y) {
@@ -286,7 +304,7 @@ impl integrate::System<N> for Blade<'_> {
     }
 
     fn prepare(&self, mode: &mut Mode, y: &mut Y) {
-        prepare(self.p, self.inp, mode, y)
+        prepare(self.p, self.inp, &self.pi_bound, mode, y)
     }
 
     /// x_vs,max; the spool velocity of [`spool_velocity_scale_mps`]; p_S; p_S; 1 rad;
@@ -357,11 +375,16 @@ pub fn spool_velocity_scale_mps(p: &HydraulicParams, inp: &StepInput) -> f64 {
 /// saturation and conditional integration where the state contradicts them (so the stiction
 /// check below sees the voltage the step will use); friction gone → not stuck; unset slide/branch signs from v and x; a spool at rest whose drive does
 /// not exceed static friction is stuck (stiction).
-fn prepare(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y: &mut Y) {
+fn prepare(
+    p: &HydraulicParams,
+    inp: &StepInput,
+    pi_bound: &model::PiBound,
+    mode: &mut Mode,
+    y: &mut Y,
+) {
     if inp.pi_modes {
         // Within the limits and far from them settle_pi keeps the mode as it is.
-        if mode.pi_limit != 0 || mode.pi_frozen || !model::pi_output_surely_within_limits(p, inp, y)
-        {
+        if mode.pi_limit != 0 || mode.pi_frozen || !pi_bound.surely_within_limits(p, inp, y) {
             let (e, u) = model::pi_error_and_output(p, inp, y);
             mode.settle_pi(p, e, u);
         }
@@ -391,13 +414,13 @@ fn prepare(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y: &mut Y) {
 /// Bring the mode in line with the state before stepping (after an input change, e.g. a new
 /// command or fault onset, a guard may already be negative): apply those transitions at once.
 pub fn make_consistent(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y: &mut Y) {
-    integrate::events::make_consistent(&Blade { p, inp }, mode, y);
+    integrate::events::make_consistent(&Blade::new(p, inp), mode, y);
 }
 
 /// Advance one fixed RK4 sub-step of length h with event location. Returns the number of
 /// events.
 pub fn substep(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y: &mut Y, h: f64) -> u32 {
-    fixed::substep(&Blade { p, inp }, mode, y, h, &mut Stats::default())
+    fixed::substep(&Blade::new(p, inp), mode, y, h, &mut Stats::default())
 }
 
 #[cfg(test)]
@@ -444,13 +467,13 @@ mod tests {
             ];
             for mode in modes {
                 i.pi_modes = false;
-                let b = Blade { p: &p, inp: &i };
+                let b = Blade::new(&p, &i);
                 assert_eq!(b.guards(), PI_EVENTS..EVENTS.len());
                 for (k, ev) in EVENTS.iter().enumerate().take(PI_EVENTS) {
                     assert_eq!(b.guard(&mode, k, &y), None, "event {ev:?}");
                 }
                 i.pi_modes = true;
-                let b = Blade { p: &p, inp: &i };
+                let b = Blade::new(&p, &i);
                 assert_eq!(b.guards(), 0..EVENTS.len());
             }
         }
@@ -518,7 +541,7 @@ mod tests {
                     assert!(u.abs() < p.u_max_v, "{u} {y:?} {i:?}");
                     surely += 1;
                 }
-                let b = Blade { p: &p, inp: &i };
+                let b = Blade::new(&p, &i);
                 for bits in 0..(1u32 << 9) {
                     let mode = Mode {
                         spool_stuck: bits & 1 != 0,
@@ -611,7 +634,7 @@ mod tests {
         let mut i = StepInput::new(&p, beta_cmd, -1.0e8, 0.0, p.k_u_m_per_v, false, None)
             .anchored_at(&p, p.beta_min_rad);
         i.pi_modes = true;
-        let blade = Blade { p: &p, inp: &i };
+        let blade = Blade::new(&p, &i);
         let mut y0 = [0.0; N];
         (y0[IX_PA], y0[IX_PB]) = (p.p_s_pa / 2.0, p.p_s_pa / 2.0);
         y0[IX_BETA] = p.beta_min_rad;
@@ -710,7 +733,7 @@ mod tests {
             let mut st = Stepper::new(method);
             let mut t = 0.0;
             let mut piece_ends = Vec::new();
-            st.advance(&Blade { p: &p, inp: &i }, &mut mode, &mut y, dt, |pc| {
+            st.advance(&Blade::new(&p, &i), &mut mode, &mut y, dt, |pc| {
                 t += pc.h_s;
                 piece_ends.push(t);
             })

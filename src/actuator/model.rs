@@ -6,7 +6,7 @@
 //! Owns pure functions of (parameters, per-step inputs, mode, state). It must not change modes,
 //! step time or allocate: event handling lives in `integrate`.
 
-use super::params::{AngleAnchor, HydraulicParams, PiError, PlantParams};
+use super::params::{AngleAnchor, HydraulicParams, PiError, PlantParams, XpBound};
 
 /// Index of each component in the state vector.
 pub const IX_X: usize = 0;
@@ -100,13 +100,23 @@ impl PiTrim {
     /// |gain|·(bound + c) + |probe| (the compensation's smooth sign is within ±1).
     #[inline]
     pub fn output_bound_v(&self, p: &PlantParams, u_pi_bound_v: f64) -> f64 {
+        self.output_bound(p).at_v(u_pi_bound_v)
+    }
+
+    /// The parts of [`Self::output_bound_v`] that do not depend on the bound of |u_PI|.
+    #[inline]
+    pub fn output_bound(&self, p: &PlantParams) -> TrimBound {
         let c = if self.friction_mps2 > 0.0 {
             let w2 = p.omega_vs_radps * p.omega_vs_radps;
             (self.friction_mps2 / (w2 * p.k_u_m_per_v)).abs()
         } else {
             0.0
         };
-        self.gain.abs() * (u_pi_bound_v + c) + self.probe_v.abs()
+        TrimBound {
+            gain_abs: self.gain.abs(),
+            c_v: c,
+            probe_abs_v: self.probe_v.abs(),
+        }
     }
 
     #[inline]
@@ -335,16 +345,64 @@ pub fn pi_error_and_output(p: &HydraulicParams, inp: &StepInput, y: &Y) -> (f64,
 /// Whether the PI's unsaturated output is certainly within ±u_max at `y`, from a bound that
 /// does not evaluate x_p(β) ([`AngleAnchor::x_p_bound_m`], [`PiTrim::output_bound_v`]):
 /// `true` only where [`pi_error_and_output`]'s |u| < u_max. Relative margin 1e-9 above the
-/// roundings of the exact evaluation.
+/// roundings of the exact evaluation. [`PiBound`] gives the same answer with the parts fixed
+/// over an interval taken once.
 #[inline]
 pub fn pi_output_surely_within_limits(p: &HydraulicParams, inp: &StepInput, y: &Y) -> bool {
-    let e_bound = match p.pi.error {
-        PiError::PistonM => inp.anchor.x_p_bound_m(p, y[IX_BETA], inp.x_p_cmd_m),
-        PiError::PitchRad => (inp.beta_cmd_rad - y[IX_BETA]).abs(),
-    };
-    let u_pi = (p.pi.kp * (e_bound + (y[IX_Z] / p.pi.ti_s).abs())).abs();
-    let bound = inp.trim.output_bound_v(p, u_pi) * (1.0 + 1e-9);
-    bound < p.u_max_v
+    PiBound::new(p, inp).surely_within_limits(p, inp, y)
+}
+
+/// [`PiTrim::output_bound_v`] with its parts that do not depend on the bound of |u_PI|
+/// taken once ([`PiTrim::output_bound`]); [`Self::at_v`] gives the same value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrimBound {
+    gain_abs: f64,
+    c_v: f64,
+    probe_abs_v: f64,
+}
+
+impl TrimBound {
+    /// The bound of |[`PiTrim::apply`]| (V) for |u_PI| ≤ `u_pi_bound_v`, the operations of
+    /// [`PiTrim::output_bound_v`] in its order.
+    #[inline]
+    pub fn at_v(&self, u_pi_bound_v: f64) -> f64 {
+        self.gain_abs * (u_pi_bound_v + self.c_v) + self.probe_abs_v
+    }
+}
+
+/// The bound of [`pi_output_surely_within_limits`] for one interval's input: the parts that
+/// depend only on the parameters and the input (the anchor's x_p(β_0) against x_p(β_C), the
+/// trim's gain, compensation and probe) computed once, so that each of the interval's many
+/// guard checks ([`super::integrate::Blade`]) does only the state-dependent operations, the
+/// same ones in the same order: the same answer bit for bit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PiBound {
+    /// For the piston-metre error; unused for the pitch-radian one.
+    x_p: XpBound,
+    trim: TrimBound,
+}
+
+impl PiBound {
+    #[inline]
+    pub fn new(p: &HydraulicParams, inp: &StepInput) -> Self {
+        PiBound {
+            x_p: inp.anchor.x_p_bound(p, inp.x_p_cmd_m),
+            trim: inp.trim.output_bound(p),
+        }
+    }
+
+    /// [`pi_output_surely_within_limits`] at `y` for the `p` and `inp` this bound was made
+    /// from.
+    #[inline]
+    pub fn surely_within_limits(&self, p: &HydraulicParams, inp: &StepInput, y: &Y) -> bool {
+        let e_bound = match p.pi.error {
+            PiError::PistonM => self.x_p.at_m(y[IX_BETA]),
+            PiError::PitchRad => (inp.beta_cmd_rad - y[IX_BETA]).abs(),
+        };
+        let u_pi = (p.pi.kp * (e_bound + (y[IX_Z] / p.pi.ti_s).abs())).abs();
+        let bound = self.trim.at_v(u_pi) * (1.0 + 1e-9);
+        bound < p.u_max_v
+    }
 }
 
 /// Voltage reaching the solenoid (V): the saturated PI output, or 0 under a short (eq 21).

@@ -295,6 +295,26 @@ pub struct AngleAnchor {
     x_p_m: f64,
 }
 
+/// [`AngleAnchor::x_p_bound_m`] with its β-independent parts taken once
+/// ([`AngleAnchor::x_p_bound`]); [`Self::at_m`] gives the same value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct XpBound {
+    offset_m: f64,
+    beta_rad: f64,
+    slope_m: f64,
+    pad_m: f64,
+}
+
+impl XpBound {
+    /// The bound of |x_p(β) − x_ref| (m) at `beta_rad`, the operations of
+    /// [`AngleAnchor::x_p_bound_m`] in its order.
+    #[inline]
+    pub fn at_m(&self, beta_rad: f64) -> f64 {
+        (self.offset_m + self.slope_m * (beta_rad - self.beta_rad).abs()) * (1.0 + 1e-9)
+            + self.pad_m
+    }
+}
+
 impl AngleAnchor {
     /// Largest |θ − θ_0| served by the series (rad); farther angles call libm.
     pub const SPAN_RAD: f64 = 0.02;
@@ -320,9 +340,19 @@ impl AngleAnchor {
     /// x_p the derivative computes; for cheap rejections of guards far from their surface.
     #[inline]
     pub fn x_p_bound_m(&self, p: &PlantParams, beta_rad: f64, x_ref_m: f64) -> f64 {
-        let slope = p.pin_center_m.min(p.torque_arm_m);
-        ((self.x_p_m - x_ref_m).abs() + slope * (beta_rad - self.beta_rad).abs()) * (1.0 + 1e-9)
-            + 1e-12 * p.rod_length_m
+        self.x_p_bound(p, x_ref_m).at_m(beta_rad)
+    }
+
+    /// The parts of [`Self::x_p_bound_m`] that do not depend on β, for a caller that asks
+    /// for the bound at many β with one anchor and one x_ref (an interval's steps).
+    #[inline]
+    pub fn x_p_bound(&self, p: &PlantParams, x_ref_m: f64) -> XpBound {
+        XpBound {
+            offset_m: (self.x_p_m - x_ref_m).abs(),
+            beta_rad: self.beta_rad,
+            slope_m: p.pin_center_m.min(p.torque_arm_m),
+            pad_m: 1e-12 * p.rod_length_m,
+        }
     }
 
     /// (sin θ, cos θ).

@@ -97,7 +97,13 @@ pub fn advance<S: System<N>, const N: usize>(
     stats: &mut Stats,
     mut on_piece: impl FnMut(Piece<'_, N>),
 ) -> Result<(), Error> {
+    // The absolute part of every weight of the error norm, once per interval (the same
+    // products as at every step).
     let scale = sys.scale();
+    let mut atol_w = [0.0; N];
+    for i in 0..N {
+        atol_w[i] = ctl.atol * scale[i];
+    }
     let h_max = ctl.h_max_s.min(dt_s);
     let mut h_try = if *h_next > 0.0 {
         h_next.min(ctl.h_max_s)
@@ -133,8 +139,15 @@ pub fn advance<S: System<N>, const N: usize>(
         let mut err: f64 = 0.0;
         for i in 0..N {
             let e = h * (E1 * k1[i] + E2 * k2[i] + E3 * k3[i] + E4 * k4[i]);
-            let w = ctl.atol * scale[i] + ctl.rtol * y[i].abs().max(y1[i].abs());
-            err = err.max(e.abs() / w);
+            let w = atol_w[i] + ctl.rtol * y[i].abs().max(y1[i].abs());
+            // `err = err.max(r)` without its NaN handling, the same value: `err` starts at
+            // +0 and is never NaN, a NaN r is skipped by both, and the only other difference
+            // could be the sign of a zero `err`, which nothing below can see (it is only
+            // compared with 0 and 1).
+            let r = e.abs() / w;
+            if r > err {
+                err = r;
+            }
         }
         if !err.is_finite() && all_finite(&y1) {
             // e.g. 0/0 with zero weights: treat as a failed test.
