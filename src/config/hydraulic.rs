@@ -10,8 +10,34 @@ use crate::actuator::params::{
     PlantParams, Preset, SpoolPi, ATOL_DEFAULT, PA_PER_BAR, RTOL_DEFAULT, STEP_MAX_DEFAULT_S,
     STEP_MAX_LIMIT_S, SUBSTEP_DEFAULT_S, SUBSTEP_MAX_LIMIT_S,
 };
-use crate::actuator::{tune, HydraulicParams, IntegratorKind, PiError};
+use crate::actuator::{tune, HydraulicParams, IntegratorKind, PiError, TuneReport};
 use crate::error::ConfigError;
+
+/// [`tune()`] of `p` for `error`, computed once per process for each plant: a campaign
+/// resolves the same plant for every case and for the matrix's check of each fault, and one
+/// tuning is ≈ 0.24 G instructions (`docs/performance.md` §10). The key is the plant's `Debug`
+/// text, which spells every `f64` field in the shortest form that reads back to the same bits
+/// (so two plants share an entry only when every field is identical); the last
+/// [`TUNE_CACHE_LEN`] plants are kept.
+pub fn tuned(p: &PlantParams, error: PiError) -> TuneReport {
+    use std::sync::Mutex;
+    static CACHE: Mutex<Vec<(String, TuneReport)>> = Mutex::new(Vec::new());
+    let key = format!("{error:?} {p:?}");
+    let lock = || CACHE.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, r)) = lock().iter().find(|(k, _)| *k == key) {
+        return r.clone();
+    }
+    let r = tune(p, error);
+    let mut c = lock();
+    if c.len() >= TUNE_CACHE_LEN {
+        c.remove(0);
+    }
+    c.push((key, r.clone()));
+    r
+}
+
+/// Plants whose tuning [`tuned`] keeps.
+pub const TUNE_CACHE_LEN: usize = 8;
 
 /// User-facing hydraulic configuration (the `actuator.hydraulic` object of the JSON file).
 /// Every physical key is optional and overrides the preset; the unit is in the key name.
@@ -373,7 +399,7 @@ impl HydraulicConfig {
         let (kp, ti_s) = match (kp, ti) {
             (Some(kp), Some(ti)) => (kp, ti),
             _ => {
-                let rep = tune(&p, pi_error);
+                let rep = tuned(&p, pi_error);
                 if !(rep.k_crit.is_finite() && rep.k_crit > 0.0) {
                     return Err(c.err(
                         kp_key,
@@ -399,6 +425,34 @@ impl HydraulicConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_kept_tuning_is_that_of_the_very_same_plant() {
+        let p = PlantParams::preset(Preset::Default);
+        let e = Preset::Default.pi_error();
+        let fresh = tune(&p, e);
+        // Computed, then found: both the tuning of this plant.
+        assert_eq!(tuned(&p, e), fresh);
+        assert_eq!(tuned(&p, e), fresh);
+        // A plant one ulp away in one field is another plant with its own tuning, and the
+        // other PI error another entry.
+        let mut q = p.clone();
+        q.k_u_m_per_v = f64::from_bits(q.k_u_m_per_v.to_bits() + 1);
+        assert_eq!(tuned(&q, e), tune(&q, e));
+        q.p_s_pa *= 1.2;
+        let tq = tune(&q, e);
+        assert_ne!(tq.kp, fresh.kp);
+        assert_eq!(tuned(&q, e), tq);
+        let other = match e {
+            PiError::PistonM => PiError::PitchRad,
+            PiError::PitchRad => PiError::PistonM,
+        };
+        assert_eq!(tuned(&p, other), tune(&p, other));
+        assert_eq!(tuned(&p, e), fresh);
+        // Resolving the default configuration gives the gains of a fresh tuning.
+        let d = HydraulicConfig::default().resolve("a").unwrap();
+        assert_eq!((d.pi.kp, d.pi.ti_s), (fresh.kp, fresh.ti_s));
+    }
 
     #[test]
     fn integrator_keys_are_read_and_checked() {
