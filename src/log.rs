@@ -16,6 +16,7 @@ use std::path::{Path, PathBuf};
 
 use crate::actuator::BladeSnapshot;
 use crate::detect::ReactionRow;
+use crate::numfmt::RowBuf;
 
 /// The detector's values of one blade for one row (SI), `docs/detection.md`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -57,12 +58,24 @@ impl Cell {
 
     /// A tab, then the value's bytes (a row's next cell), appended to `out`.
     #[inline(always)]
-    pub fn push_after_tab(self, out: &mut Vec<u8>) {
-        use crate::numfmt::{push_tab_exp, push_tab_fixed, push_tab_u64};
+    pub fn push_after_tab(self, out: &mut RowBuf) {
         match self {
-            Cell::Exp6(v) => push_tab_exp(out, v, 6),
-            Cell::Fixed4(v) => push_tab_fixed(out, v, 4),
-            Cell::Count(n) => push_tab_u64(out, u64::from(n)),
+            Cell::Exp6(v) => out.tab_exp(v, 6),
+            Cell::Fixed4(v) => out.tab_fixed(v, 4),
+            Cell::Count(n) => out.tab_u64(u64::from(n)),
+        }
+    }
+
+    /// [`Cell::push_after_tab`], returning the value `str::parse` reads from the bytes.
+    #[inline(always)]
+    pub fn push_after_tab_read(self, out: &mut RowBuf) -> f64 {
+        match self {
+            Cell::Exp6(v) => out.tab_exp_read(v, 6),
+            Cell::Fixed4(v) => out.tab_fixed_read(v, 4),
+            Cell::Count(n) => {
+                out.tab_u64(u64::from(n));
+                f64::from(n)
+            }
         }
     }
 }
@@ -192,29 +205,60 @@ impl DetectorColumns {
     /// defaults (zeros), so every row has every column. Does not allocate.
     pub fn push_values(
         &self,
-        out: &mut Vec<u8>,
+        out: &mut RowBuf,
         detector: Option<&[DetectorRow; 3]>,
         reactions: Option<&[ReactionRow; 3]>,
     ) {
-        // Inlined with the constant column tables, so that the loops unroll and each cell's
-        // function and format are known where the value is written.
-        #[inline(always)]
-        fn push<R: Copy + Default, const N: usize>(
-            cols: &[Column<R>; N],
-            rows: Option<&[R; 3]>,
-            out: &mut Vec<u8>,
-        ) {
-            for r in &rows.copied().unwrap_or_default() {
-                for c in cols {
-                    (c.cell)(r).push_after_tab(out);
-                }
-            }
-        }
         if self.detector {
-            push(&DETECTOR_COLUMNS, detector, out);
+            push_cells(&DETECTOR_COLUMNS, detector, out, &mut |c, out| {
+                c.push_after_tab(out)
+            });
         }
         if self.reactions {
-            push(&REACTION_COLUMNS, reactions, out);
+            push_cells(&REACTION_COLUMNS, reactions, out, &mut |c, out| {
+                c.push_after_tab(out)
+            });
+        }
+    }
+
+    /// [`DetectorColumns::push_values`], appending to `read` the value `str::parse` reads
+    /// from each cell.
+    pub fn push_values_read(
+        &self,
+        out: &mut RowBuf,
+        detector: Option<&[DetectorRow; 3]>,
+        reactions: Option<&[ReactionRow; 3]>,
+        read: &mut Vec<f64>,
+    ) {
+        if self.detector {
+            push_cells(&DETECTOR_COLUMNS, detector, out, &mut |c, out| {
+                read.push(c.push_after_tab_read(out))
+            });
+        }
+        if self.reactions {
+            push_cells(&REACTION_COLUMNS, reactions, out, &mut |c, out| {
+                read.push(c.push_after_tab_read(out))
+            });
+        }
+    }
+}
+
+/// Every blade's cells of a column table (a blade without values: the defaults), handed to
+/// `put` in column order. Inlined with the constant table: the cells of a blade are read
+/// through the table's functions first (a short loop the compiler unrolls, so each becomes the
+/// field read it is), then written.
+#[inline(always)]
+fn push_cells<R: Copy + Default, const N: usize>(
+    cols: &[Column<R>; N],
+    rows: Option<&[R; 3]>,
+    out: &mut RowBuf,
+    put: &mut impl FnMut(Cell, &mut RowBuf),
+) {
+    let none = [R::default(); 3];
+    for r in rows.unwrap_or(&none) {
+        let cells: [Cell; N] = std::array::from_fn(|i| (cols[i].cell)(r));
+        for c in cells {
+            put(c, out);
         }
     }
 }
@@ -323,7 +367,7 @@ pub struct Log {
     path: PathBuf,
     file: Box<dyn Sink>,
     /// Complete rows not yet handed to the file (never a partial row).
-    buf: Vec<u8>,
+    buf: RowBuf,
     hydraulic: bool,
     /// The detector's and reactions' channels the rows carry.
     columns: DetectorColumns,
@@ -412,7 +456,7 @@ impl Log {
         Log {
             path: path.to_path_buf(),
             file,
-            buf: Vec::with_capacity(BUF_BYTES + 16 * 1024),
+            buf: RowBuf::with_capacity(BUF_BYTES + 16 * 1024),
             hydraulic,
             columns: DetectorColumns::new(detector && hydraulic, false),
             flushed_at_s: f64::NEG_INFINITY,
@@ -483,26 +527,25 @@ impl Log {
     /// what `{:.6}`, `{:.6e}`, `{:.8e}`, `{:.4}` and `{}` print, into the buffer's kept
     /// capacity (rows do not allocate).
     fn format_row(&mut self, r: &Row) {
-        use crate::numfmt::{push_fixed, push_tab_exp};
         let l = &mut self.buf;
         let deg = f64::to_degrees;
-        push_fixed(l, r.time_s, 6);
-        push_tab_exp(l, r.gen_speed_radps * RPM_PER_RADPS, 6);
-        push_tab_exp(l, r.gen_torque_nm * 1e-3, 6);
+        l.fixed(r.time_s, 6);
+        l.tab_exp(r.gen_speed_radps * RPM_PER_RADPS, 6);
+        l.tab_exp(r.gen_torque_nm * 1e-3, 6);
         for v in r.beta_cmd_rad {
-            push_tab_exp(l, deg(v), 8);
+            l.tab_exp(deg(v), 8);
         }
         match (&r.blades, self.hydraulic) {
             (Some(bl), true) => {
                 for b in bl {
                     for v in blade_values(b) {
-                        push_tab_exp(l, v, 8);
+                        l.tab_exp(v, 8);
                     }
                 }
             }
             _ => {
                 for v in r.beta_meas_rad {
-                    push_tab_exp(l, deg(v), 8);
+                    l.tab_exp(deg(v), 8);
                 }
             }
         }
@@ -518,7 +561,7 @@ impl Log {
         }
         let r = self
             .file
-            .write_all(&self.buf)
+            .write_all(self.buf.as_bytes())
             .and_then(|_| self.file.flush());
         match r {
             Ok(()) => {

@@ -59,6 +59,20 @@ fn round_certain(s: f64) -> Option<u64> {
     Some(big.to_bits() - TWO52.to_bits())
 }
 
+/// [`round_certain`] with a given error band (at least the band of `s`'s own size).
+#[inline(always)]
+fn round_within(s: f64, band: f64) -> Option<u64> {
+    if !(s < 4.5e15) {
+        return None;
+    }
+    let big = s + TWO52;
+    let frac = s - (big - TWO52);
+    if (frac.abs() - 0.5).abs() <= band {
+        return None;
+    }
+    Some(big.to_bits() - TWO52.to_bits())
+}
+
 /// a·10^k with one rounding for |k| ≤ 22, two for |k| ≤ 44 (relative error ≤ 2⁻⁵³ resp.
 /// ≈ 2⁻⁵², inside the band of [`round_certain`]); None beyond.
 #[inline]
@@ -304,35 +318,42 @@ fn put_significand(buf: &mut [u8; CHUNK], at: usize, m: u64, prec: usize) -> usi
 /// within the rounding band of a tie, or prec > [`MAX_PREC`]).
 #[inline(always)]
 fn fast_exp(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<usize> {
-    if !v.is_finite() || prec > MAX_PREC {
+    exp_parts(buf, v, prec, tab).map(|p| p.0)
+}
+
+/// [`fast_exp`], returning with the length the printed significand's digits m (an integer
+/// below 10^(prec+1)) and decimal exponent e: the bytes read `±m·10^(e−prec)` (m = 0 for
+/// a zero).
+#[inline(always)]
+fn exp_parts(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<(usize, u64, i32)> {
+    if prec > MAX_PREC {
         return None;
     }
+    let bits = v.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i32;
     buf[0] = b'\t';
     let mut n = usize::from(tab);
     // The sign, kept only when negative (the next byte overwrites it otherwise).
     buf[n] = b'-';
-    n += usize::from(v.is_sign_negative());
-    let a = v.abs();
-    // Decimal exponent from the binary one (may be one too small; corrected below).
-    let bexp = ((a.to_bits() >> 52) & 0x7ff) as i32 - 1023;
-    if bexp < -1000 {
-        if a != 0.0 {
-            return None; // subnormal or nearly: rare, let the standard library do it
+    n += (bits >> 63) as usize;
+    // One range check for the usual values: normal, at least 2⁻¹⁰⁰⁰, finite (biased
+    // exponent 23 … 2046). Zeros are written here; the rest (subnormal or nearly,
+    // infinities, NaN) is rare and left to the standard library.
+    if (biased - 23) as u32 > 2046 - 23 {
+        if bits << 1 != 0 {
+            return None;
         }
-        buf[n] = b'0';
-        n += 1;
-        if prec > 0 {
-            buf[n] = b'.';
-            n += 1;
-            buf[n..n + prec].fill(b'0');
-            n += prec;
-        }
-        buf[n] = b'e';
-        buf[n + 1] = b'0';
-        return Some(n + 2);
+        // "0e0", "0.0…0e0": a copy of a constant and the length.
+        buf[n..n + ZERO_EXP.len()].copy_from_slice(&ZERO_EXP);
+        let at_e = if prec > 0 { n + 2 + prec } else { n + 1 };
+        buf[at_e] = b'e';
+        buf[at_e + 1] = b'0';
+        return Some((at_e + 2, 0, 0));
     }
-    // floor(bexp·log₁₀2) in integers (exact for |bexp| < 1650).
-    let mut e = (bexp * 78_913) >> 18;
+    let a = f64::from_bits(bits & !(1 << 63));
+    // floor(bexp·log₁₀2) in integers (exact for |bexp| < 1650): the decimal exponent, or one
+    // too small (corrected below).
+    let mut e = ((biased - 1023) * 78_913) >> 18;
     let lo = POW10[prec];
     let hi = POW10[prec + 1];
     let mut s = scale(a, prec as i32 - e)?;
@@ -343,7 +364,9 @@ fn fast_exp(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<usi
     if !(lo..hi).contains(&s) {
         return None;
     }
-    let mut m = round_certain(s)?;
+    // s < 10^(prec+1): the band of `round_certain` at its largest, a constant for a given
+    // precision (a few more values near ties go to the standard library).
+    let mut m = round_within(s, hi * (4.0 * f64::EPSILON))?;
     if m >= POW10_INT[prec + 1] {
         // 9.99…95 rounded up to 10.0…0
         m /= 10;
@@ -352,7 +375,7 @@ fn fast_exp(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<usi
     n = put_significand(buf, n, m, prec);
     if let Some(&(suffix, len)) = EXP_SUFFIX.get((e + 99) as usize) {
         buf[n..n + 4].copy_from_slice(&suffix);
-        return Some(n + usize::from(len));
+        return Some((n + usize::from(len), m, e));
     }
     buf[n] = b'e';
     n += 1;
@@ -363,7 +386,37 @@ fn fast_exp(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<usi
     let ea = e.unsigned_abs() as usize;
     buf[n] = b'0' + (ea / 100) as u8;
     buf[n + 1..n + 3].copy_from_slice(&PAIR[ea % 100]);
-    Some(n + 3)
+    Some((n + 3, m, e))
+}
+
+/// "0.000000000000000e0": a zero's digits at the largest precision ([`MAX_PREC`]); the point
+/// and the exponent are put where the precision wants them.
+const ZERO_EXP: [u8; MAX_PREC + 4] = {
+    let mut t = [b'0'; MAX_PREC + 4];
+    t[1] = b'.';
+    t[MAX_PREC + 2] = b'e';
+    t
+};
+
+/// The value `str::parse` reads from the digits m and decimal exponent `k` of a printed
+/// number, `±m·10^k`, when it is one correctly rounded operation on exact operands (m < 2⁵³,
+/// |k| ≤ 22; Clinger's fast path, as [`crate::outfile`]'s reader computes it): both are the
+/// correctly rounded value of the same decimal. None otherwise.
+#[inline(always)]
+fn read_value(m: u64, k: i32, neg: bool) -> Option<f64> {
+    let x = if m == 0 {
+        0.0
+    } else {
+        if m >= 1 << 53 || !(-22..=22).contains(&k) {
+            return None;
+        }
+        if k >= 0 {
+            m as f64 * POW10[k as usize]
+        } else {
+            m as f64 / POW10[(-k) as usize]
+        }
+    };
+    Some(if neg { -x } else { x })
 }
 
 /// Append `v` as `format!("{v:.prec$}")` would.
@@ -396,51 +449,293 @@ fn put_fixed(out: &mut Vec<u8>, v: f64, prec: usize, tab: bool) {
 /// standard library to do.
 #[inline(always)]
 fn fast_fixed(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<usize> {
+    fixed_parts(buf, v, prec, tab).map(|p| p.0)
+}
+
+/// [`fast_fixed`], returning with the length the printed digits m: the bytes read
+/// `±m·10^−prec`.
+#[inline(always)]
+fn fixed_parts(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<(usize, u64)> {
     if !v.is_finite() || prec > MAX_PREC {
         return None;
     }
-    let neg = v.is_sign_negative();
-    let a = v.abs();
+    let bits = v.to_bits();
+    let a = f64::from_bits(bits & !(1 << 63));
     // m < 4.5·10¹⁵: at most 16 digits, so tab, sign, digits and point fit the chunk.
     let m = round_certain(a * POW10[prec])?;
     buf[0] = b'\t';
     let mut n = usize::from(tab);
-    if neg {
-        buf[n] = b'-';
-        n += 1;
+    buf[n] = b'-';
+    n += (bits >> 63) as usize;
+    let unit = POW10_INT[prec];
+    let int = m / unit;
+    let frac = m - int * unit;
+    // The integer part's digits (at least one: a zero before the point).
+    let mut k = 1;
+    while k < 16 && int >= POW10_INT[k] {
+        k += 1;
     }
-    // The digits of m right to left, at least prec + 1 of them (a zero before the point).
-    let mut tmp = [b'0'; 24];
-    let mut i = tmp.len();
-    let mut r = m;
-    while r >= 100 {
-        let d = (r % 100) as usize * 2;
-        r /= 100;
-        tmp[i - 2] = PAIRS[d];
-        tmp[i - 1] = PAIRS[d + 1];
-        i -= 2;
-    }
-    if r >= 10 {
-        tmp[i - 2] = PAIRS[r as usize * 2];
-        tmp[i - 1] = PAIRS[r as usize * 2 + 1];
-        i -= 2;
+    let end = n + k + usize::from(prec > 0) + prec;
+    // Right to left from the end: the decimals, the point, the integer part.
+    let p = put_digits_rtl(buf, end, frac, prec);
+    let p = if prec > 0 {
+        buf[p - 1] = b'.';
+        p - 1
     } else {
-        tmp[i - 1] = b'0' + r as u8;
-        i -= 1;
+        p
+    };
+    put_digits_rtl(buf, p, int, k);
+    Some((end, m))
+}
+
+/// The `count` lowest decimal digits of `x` (with leading zeros) ending before `buf[end]`,
+/// two at a time; returns where they start.
+#[inline(always)]
+fn put_digits_rtl(buf: &mut [u8; CHUNK], end: usize, mut x: u64, count: usize) -> usize {
+    let mut p = end;
+    let mut left = count;
+    while left >= 2 {
+        buf[p - 2..p].copy_from_slice(&PAIR[(x % 100) as usize]);
+        x /= 100;
+        p -= 2;
+        left -= 2;
     }
-    // Leading zeros up to prec + 1 digits are already in tmp.
-    let digits = (tmp.len() - i).max(prec + 1);
-    let first = tmp.len() - digits;
-    let int_digits = digits - prec;
-    buf[n..n + int_digits].copy_from_slice(&tmp[first..first + int_digits]);
-    n += int_digits;
-    if prec > 0 {
-        buf[n] = b'.';
-        n += 1;
-        buf[n..n + prec].copy_from_slice(&tmp[tmp.len() - prec..]);
-        n += prec;
+    if left == 1 {
+        buf[p - 1] = b'0' + (x % 10) as u8;
+        p -= 1;
     }
-    Some(n)
+    p
+}
+
+/// A row (or many) being formatted, each cell written straight into the buffer: a fixed
+/// [`CHUNK`]-byte window at the end of what it holds, where a `Vec<u8>` would need a copy of a
+/// stack chunk, a capacity check and a cut per cell. The bytes are those of the `push_*`
+/// functions (the standard library's); the `*_read` forms also return the value that
+/// `str::parse` reads back from the cell, computed from the printed digits.
+///
+/// The buffer is kept initialised up to its size (zeros at first, old bytes later), so the
+/// window is always there; it grows (allocates) only when full.
+#[derive(Clone, Debug, Default)]
+pub struct RowBuf {
+    bytes: Vec<u8>,
+    len: usize,
+}
+
+impl RowBuf {
+    /// An empty buffer with room for `capacity` bytes.
+    pub fn with_capacity(capacity: usize) -> RowBuf {
+        RowBuf {
+            bytes: vec![0; capacity.max(CHUNK)],
+            len: 0,
+        }
+    }
+
+    /// What it holds.
+    #[inline]
+    pub fn as_bytes(&self) -> &[u8] {
+        &self.bytes[..self.len]
+    }
+
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Empty it (the room stays).
+    #[inline]
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn grow(&mut self, extra: usize) {
+        let want = (self.len + extra).max(2 * self.bytes.len());
+        self.bytes.resize(want, 0);
+    }
+
+    /// The next cell's window.
+    #[inline(always)]
+    fn window(&mut self) -> &mut [u8; CHUNK] {
+        if self.bytes.len() - self.len < CHUNK {
+            self.grow(CHUNK);
+        }
+        // len ≤ bytes.len() − CHUNK now: neither check below fails (one comparison each).
+        let (_, rest) = self.bytes.split_at_mut(self.len);
+        rest.first_chunk_mut::<CHUNK>()
+            .expect("a window of CHUNK bytes")
+    }
+
+    /// Append one byte.
+    #[inline]
+    pub fn push(&mut self, b: u8) {
+        self.window()[0] = b;
+        self.len += 1;
+    }
+
+    /// Append bytes.
+    pub fn extend_from_slice(&mut self, b: &[u8]) {
+        if self.bytes.len() - self.len < b.len() {
+            self.grow(b.len());
+        }
+        self.bytes[self.len..self.len + b.len()].copy_from_slice(b);
+        self.len += b.len();
+    }
+
+    /// Append `v` as `format!("{v:.prec$e}")` would, after a tab when `tab`; the two
+    /// precisions the outputs use get their own copies (the digit loops unrolled).
+    #[inline(always)]
+    fn exp_cell(&mut self, v: f64, prec: usize, tab: bool) -> Option<(u64, i32)> {
+        let w = self.window();
+        let parts = match prec {
+            6 => exp_parts(w, v, 6, tab),
+            8 => exp_parts(w, v, 8, tab),
+            p => exp_parts(w, v, p, tab),
+        };
+        match parts {
+            Some((n, m, e)) => {
+                self.len += n;
+                Some((m, e))
+            }
+            None => {
+                self.std_fmt(tab, format_args!("{v:.prec$e}"));
+                None
+            }
+        }
+    }
+
+    /// Append `v` as `format!("{v:.prec$}")` would, after a tab when `tab`.
+    #[inline(always)]
+    fn fixed_cell(&mut self, v: f64, prec: usize, tab: bool) -> Option<u64> {
+        let w = self.window();
+        let parts = match prec {
+            4 => fixed_parts(w, v, 4, tab),
+            6 => fixed_parts(w, v, 6, tab),
+            p => fixed_parts(w, v, p, tab),
+        };
+        match parts {
+            Some((n, m)) => {
+                self.len += n;
+                Some(m)
+            }
+            None => {
+                self.std_fmt(tab, format_args!("{v:.prec$}"));
+                None
+            }
+        }
+    }
+
+    /// The standard library's bytes (rare values), after a tab when `tab`.
+    #[cold]
+    #[inline(never)]
+    fn std_fmt(&mut self, tab: bool, a: std::fmt::Arguments) {
+        if tab {
+            self.push(b'\t');
+        }
+        let _ = self.write_fmt(a);
+    }
+
+    /// What `str::parse` reads from the bytes after `start` (a cell the standard library
+    /// wrote; NaN for a word that is not a number).
+    #[cold]
+    #[inline(never)]
+    fn parse_from(&self, start: usize) -> f64 {
+        std::str::from_utf8(&self.bytes[start..self.len])
+            .ok()
+            .and_then(|t| t.trim_start_matches('\t').parse().ok())
+            .unwrap_or(f64::NAN)
+    }
+
+    /// A tab, then `v` as `format!("{v:.prec$e}")` would.
+    #[inline(always)]
+    pub fn tab_exp(&mut self, v: f64, prec: usize) {
+        self.exp_cell(v, prec, true);
+    }
+
+    /// [`RowBuf::tab_exp`], returning the value `str::parse` reads from the number written.
+    #[inline(always)]
+    pub fn tab_exp_read(&mut self, v: f64, prec: usize) -> f64 {
+        let start = self.len;
+        self.exp_cell(v, prec, true)
+            .and_then(|(m, e)| read_value(m, e - prec as i32, v.is_sign_negative()))
+            .unwrap_or_else(|| self.parse_from(start))
+    }
+
+    /// `v` as `format!("{v:.prec$}")` would.
+    #[inline(always)]
+    pub fn fixed(&mut self, v: f64, prec: usize) {
+        self.fixed_cell(v, prec, false);
+    }
+
+    /// A tab, then `v` as `format!("{v:.prec$}")` would.
+    #[inline(always)]
+    pub fn tab_fixed(&mut self, v: f64, prec: usize) {
+        self.fixed_cell(v, prec, true);
+    }
+
+    /// [`RowBuf::fixed`], returning the value `str::parse` reads from the number written.
+    #[inline(always)]
+    pub fn fixed_read(&mut self, v: f64, prec: usize) -> f64 {
+        self.fixed_read_at(v, prec, false)
+    }
+
+    /// [`RowBuf::tab_fixed`], returning the value `str::parse` reads from the number written.
+    #[inline(always)]
+    pub fn tab_fixed_read(&mut self, v: f64, prec: usize) -> f64 {
+        self.fixed_read_at(v, prec, true)
+    }
+
+    #[inline(always)]
+    fn fixed_read_at(&mut self, v: f64, prec: usize, tab: bool) -> f64 {
+        let start = self.len;
+        self.fixed_cell(v, prec, tab)
+            .and_then(|m| read_value(m, -(prec as i32), v.is_sign_negative()))
+            .unwrap_or_else(|| self.parse_from(start))
+    }
+
+    /// A tab, then `n` as `{}` prints it (a flag or a bitmask: one digit is the usual case).
+    #[inline(always)]
+    pub fn tab_u64(&mut self, n: u64) {
+        let w = self.window();
+        w[0] = b'\t';
+        if n < 10 {
+            w[1] = b'0' + n as u8;
+            self.len += 2;
+        } else {
+            let mut k = 2;
+            while k < 20 && n >= POW10_INT_20[k] {
+                k += 1;
+            }
+            put_digits_rtl(w, 1 + k, n, k);
+            self.len += 1 + k;
+        }
+    }
+}
+
+/// 10^0 … 10^19 as integers (every power below 2⁶⁴).
+const POW10_INT_20: [u64; 20] = {
+    let mut t = [1u64; 20];
+    let mut i = 1;
+    while i < 20 {
+        t[i] = t[i - 1] * 10;
+        i += 1;
+    }
+    t
+};
+
+impl Write for RowBuf {
+    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+        self.extend_from_slice(b);
+        Ok(b.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -656,6 +951,96 @@ mod tests {
             }
             assert_eq!(String::from_utf8(b).unwrap(), want);
         }
+    }
+
+    /// The row buffer's cells: std's bytes, and the values `str::parse` reads from std's text
+    /// (bit for bit, the sign of zero included), for every precision on the edge values and
+    /// the usual ones on the random values; from a small buffer that has to grow.
+    #[test]
+    fn row_buffer_cells_are_std_bytes_and_read_back_as_parse_reads_them() {
+        let (samples, edges) = (samples(), edges());
+        let check = |vals: &mut dyn Iterator<Item = f64>, precs: &[usize]| {
+            for &p in precs {
+                let mut b = RowBuf::with_capacity(0);
+                let mut want = String::new();
+                let mut n = 0usize;
+                for v in (&mut *vals).take(40_000) {
+                    // Alternate the four cell kinds over the values.
+                    let (text, got) = match n % 4 {
+                        0 => (format!("\t{v:.p$e}"), Some(b.tab_exp_read(v, p))),
+                        1 => (format!("\t{v:.p$}"), Some(b.tab_fixed_read(v, p))),
+                        2 => {
+                            b.tab_exp(v, p);
+                            (format!("\t{v:.p$e}"), None)
+                        }
+                        _ => {
+                            b.tab_fixed(v, p);
+                            (format!("\t{v:.p$}"), None)
+                        }
+                    };
+                    if let Some(got) = got {
+                        let read: f64 = text[1..].parse().unwrap_or(f64::NAN);
+                        assert!(
+                            got.to_bits() == read.to_bits() || (got.is_nan() && read.is_nan()),
+                            "{v:e} at precision {p}: read {got:e}, parse {read:e} of {text:?}"
+                        );
+                    }
+                    want.push_str(&text);
+                    n += 1;
+                }
+                assert_eq!(
+                    std::str::from_utf8(b.as_bytes()).unwrap(),
+                    want,
+                    "precision {p}"
+                );
+            }
+        };
+        let all: Vec<usize> = (0..=17).collect();
+        check(
+            &mut edges.iter().copied().cycle().take(edges.len() * 18),
+            &all,
+        );
+        check(
+            &mut samples.iter().copied().cycle(),
+            &[0, 1, 4, 6, 8, 12, 15],
+        );
+        // The first cell of a row, without a tab.
+        for &v in edges.iter().chain(&samples).step_by(7) {
+            for p in [4, 6] {
+                let mut b = RowBuf::with_capacity(64);
+                let got = b.fixed_read(v, p);
+                let text = format!("{v:.p$}");
+                assert_eq!(std::str::from_utf8(b.as_bytes()).unwrap(), text);
+                let read: f64 = text.parse().unwrap_or(f64::NAN);
+                assert!(got.to_bits() == read.to_bits() || (got.is_nan() && read.is_nan()));
+                b.clear();
+                b.fixed(v, p);
+                assert_eq!(std::str::from_utf8(b.as_bytes()).unwrap(), text);
+            }
+        }
+    }
+
+    #[test]
+    fn row_buffer_integers_and_bytes_match_the_standard_library() {
+        let mut all: Vec<u64> = (0..1000).collect();
+        all.extend([4_294_967_295, u64::MAX, u64::MAX - 1]);
+        all.extend((0..20).map(|k| 10u64.pow(k)));
+        all.extend((1..20).map(|k| 10u64.pow(k) - 1));
+        let mut b = RowBuf::with_capacity(1);
+        let mut want = String::new();
+        for &n in &all {
+            b.tab_u64(n);
+            want.push_str(&format!("\t{n}"));
+        }
+        b.push(b'\n');
+        b.extend_from_slice(b"end");
+        use std::io::Write as _;
+        write!(b, "{}", 1.5).unwrap();
+        want.push_str("\nend1.5");
+        assert_eq!(std::str::from_utf8(b.as_bytes()).unwrap(), want);
+        assert_eq!(b.len(), want.len());
+        b.clear();
+        assert!(b.is_empty() && b.as_bytes().is_empty());
     }
 
     #[test]

@@ -384,25 +384,24 @@ pub fn write_out(
         .map_err(io)?;
     // One row at a time into a kept buffer by `crate::numfmt`: the bytes of `{:.4}`,
     // `{:.6e}` and `{}` (as the DLL log), several times faster than `write!`.
-    use crate::numfmt::{push_fixed, push_tab_exp};
-    let mut l: Vec<u8> = Vec::with_capacity(4096);
+    let mut l = crate::numfmt::RowBuf::with_capacity(4096);
     for r in rows {
         l.clear();
         let v = row_values(r);
-        push_fixed(&mut l, v[0], 4);
+        l.fixed(v[0], 4);
         for &x in &v[1..] {
-            push_tab_exp(&mut l, x, 6);
+            l.tab_exp(x, 6);
         }
         if let Some(bl) = &r.blades {
             for b in bl {
                 for &x in &crate::log::blade_values(b)[1..] {
-                    push_tab_exp(&mut l, x, 6);
+                    l.tab_exp(x, 6);
                 }
             }
         }
         columns.push_values(&mut l, r.detector.as_ref(), r.reactions.as_ref());
         l.push(b'\n');
-        w.write_all(&l).map_err(io)?;
+        w.write_all(l.as_bytes()).map_err(io)?;
     }
     w.flush().map_err(io)
 }
