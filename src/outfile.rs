@@ -219,6 +219,163 @@ impl OutFile {
     }
 }
 
+/// A 64-bit digest of a byte stream that does not depend on how the stream is cut into
+/// pieces ([`Digest::update`] any number of times). Each 8-byte little-endian word w enters
+/// as h ← rotl((h ⊕ w)·K, 29) with an odd K, the last 1–7 bytes zero-padded as one more word,
+/// then the length. A step is a bijection of h for a given word and of the word for a given
+/// h, so two streams of the same length that differ in one word always differ in digest;
+/// other differences go unseen with a chance of about 2⁻⁶⁴. For telling whether a file is
+/// what was written (cut short, a lost write, changed since), not against an adversary.
+#[derive(Clone, Copy, Debug)]
+pub struct Digest {
+    h: u64,
+    len: u64,
+    tail: [u8; 8],
+    tail_len: usize,
+}
+
+/// Equal when the streams' lengths and digests are.
+impl PartialEq for Digest {
+    fn eq(&self, o: &Digest) -> bool {
+        (self.len, self.value()) == (o.len, o.value())
+    }
+}
+
+impl Eq for Digest {}
+
+impl Default for Digest {
+    fn default() -> Digest {
+        Digest::new()
+    }
+}
+
+impl Digest {
+    const K: u64 = 0x9E37_79B9_7F4A_7C15;
+
+    pub fn new() -> Digest {
+        Digest {
+            h: 0,
+            len: 0,
+            tail: [0; 8],
+            tail_len: 0,
+        }
+    }
+
+    #[inline(always)]
+    fn step(h: u64, w: u64) -> u64 {
+        (h ^ w).wrapping_mul(Self::K).rotate_left(29)
+    }
+
+    /// Take the next bytes of the stream.
+    pub fn update(&mut self, mut b: &[u8]) {
+        self.len += b.len() as u64;
+        if self.tail_len > 0 {
+            let take = (8 - self.tail_len).min(b.len());
+            self.tail[self.tail_len..self.tail_len + take].copy_from_slice(&b[..take]);
+            self.tail_len += take;
+            b = &b[take..];
+            if self.tail_len < 8 {
+                return;
+            }
+            self.h = Self::step(self.h, u64::from_le_bytes(self.tail));
+            self.tail_len = 0;
+        }
+        let mut words = b.chunks_exact(8);
+        let mut h = self.h;
+        for w in &mut words {
+            h = Self::step(h, u64::from_le_bytes(w.try_into().expect("8 bytes")));
+        }
+        self.h = h;
+        let rest = words.remainder();
+        self.tail[..rest.len()].copy_from_slice(rest);
+        self.tail_len = rest.len();
+    }
+
+    /// Bytes taken so far.
+    pub fn len(&self) -> u64 {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The digest of the bytes taken so far.
+    pub fn value(&self) -> u64 {
+        let mut h = self.h;
+        if self.tail_len > 0 {
+            let mut t = [0u8; 8];
+            t[..self.tail_len].copy_from_slice(&self.tail[..self.tail_len]);
+            h = Self::step(h, u64::from_le_bytes(t));
+        }
+        Self::step(h, self.len)
+    }
+
+    /// Length and digest of a file's bytes, read in pieces of 1 MiB.
+    pub fn of_file(path: &std::path::Path) -> io::Result<Digest> {
+        use std::io::Read;
+        let mut f = std::fs::File::open(path)?;
+        let mut buf = vec![0u8; 1 << 20];
+        let mut d = Digest::new();
+        loop {
+            let n = match f.read(&mut buf) {
+                Ok(0) => return Ok(d),
+                Ok(n) => n,
+                Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(e),
+            };
+            d.update(&buf[..n]);
+        }
+    }
+}
+
+/// A writer that passes everything to `inner` and digests what `inner` took.
+pub struct DigestWriter<W> {
+    pub inner: W,
+    pub digest: Digest,
+}
+
+impl<W: Write> Write for DigestWriter<W> {
+    fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+        let n = self.inner.write(b)?;
+        self.digest.update(&b[..n]);
+        Ok(n)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+/// A `.out` its writer has just written, as the writer knows it: the [`OutFile`] that
+/// [`OutFile::read`] of the whole file returns, and the file's length and [`Digest`]. What
+/// [`Written::verify`] checks against the file on disk, so that the writer's own reading need
+/// not parse the text again.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Written {
+    pub file: OutFile,
+    pub digest: Digest,
+}
+
+impl Written {
+    /// The [`OutFile`], once the file at `path` has been read whole and found to hold exactly
+    /// the bytes written (same length, same digest); else an error naming `what` (a file cut
+    /// short, a lost write, a file changed since it was written).
+    pub fn verify(self, path: &std::path::Path, what: &str) -> Result<OutFile, OutFileError> {
+        let found = Digest::of_file(path).map_err(|error| OutFileError::Read {
+            what: what.to_string(),
+            error,
+        })?;
+        if found.len() != self.digest.len() || found.value() != self.digest.value() {
+            return Err(OutFileError::Changed {
+                what: what.to_string(),
+                written_bytes: self.digest.len(),
+                found_bytes: found.len(),
+            });
+        }
+        Ok(self.file)
+    }
+}
+
 /// 10^0 … 10^22, every one exact in f64.
 const POW10: [f64; 23] = [
     1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
@@ -462,6 +619,12 @@ pub enum OutFileError {
     },
     /// [`OutFile::check_complete`]: the run is not complete.
     Incomplete { what: String, why: Incomplete },
+    /// [`Written::verify`]: the file does not hold the bytes its writer wrote.
+    Changed {
+        what: String,
+        written_bytes: u64,
+        found_bytes: u64,
+    },
 }
 
 /// How a run's `.out` falls short of complete ([`OutFile::check_complete`]).
@@ -521,6 +684,19 @@ impl std::fmt::Display for OutFileError {
                     "{what}: ends at {last_s} s, before the end {t_end_s} s (truncated or the run stopped early)"
                 ),
             },
+            OutFileError::Changed { what, written_bytes, found_bytes } => {
+                if written_bytes == found_bytes {
+                    write!(
+                        f,
+                        "{what}: does not hold what was written ({written_bytes} bytes, but other bytes): changed since, or a write was lost"
+                    )
+                } else {
+                    write!(
+                        f,
+                        "{what}: {found_bytes} bytes on disk, {written_bytes} written (truncated, a write lost, or changed since)"
+                    )
+                }
+            }
         }
     }
 }

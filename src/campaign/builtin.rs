@@ -104,7 +104,8 @@ impl Engine for Builtin {
         .map_err(CampaignError::Sim)?;
         let rows = res.rows;
         let out = dir.join(format!("{}.out", case.id));
-        simulate::write_out(
+        // With what a reader finds in it, for the runner to check the file against.
+        let written = simulate::write_out_written(
             &out,
             &rows,
             [
@@ -122,6 +123,7 @@ impl Engine for Builtin {
             out: out.clone(),
             pitch: out,
             e_iebp_rad2s: res.e_iebp_rad2s,
+            written,
         })
     }
 }

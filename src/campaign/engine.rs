@@ -16,6 +16,11 @@ pub struct CaseOutputs {
     /// e_IEBP per blade from TF as the engine measured it at every integration step (the
     /// built-in engine: the DLL's own integral); `None`: computed from `pitch`'s rows.
     pub e_iebp_rad2s: Option<[f64; 3]>,
+    /// What the engine wrote into `out` when it wrote that file itself (the built-in
+    /// engine): the runner then checks the file on disk against it
+    /// ([`crate::outfile::Written::verify`]: every byte, by length and digest) instead of
+    /// parsing the text again. `None`: the runner reads and parses `out`.
+    pub written: Option<crate::outfile::Written>,
 }
 
 /// One wind file of a campaign's plan.

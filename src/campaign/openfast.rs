@@ -625,6 +625,7 @@ impl Engine for OpenFast {
             out: root.with_extension("out"),
             pitch: dir.join(DLL_LOG),
             e_iebp_rad2s: None,
+            written: None,
         })
     }
 }

@@ -1,8 +1,10 @@
 //! Running cases: one folder per case under `DIR/cases/<id>/`, a worker pool of threads, and
 //! resuming. A case is finished only when its `result.json` exists, records this very case and
 //! engine, and names an output whose size still matches; `result.json` is written (atomically,
-//! by rename) only after the `.out` was read back and checked complete. Anything else in a case
-//! folder is an unfinished run: it is deleted and run again.
+//! by rename) only after the `.out` was read back and checked complete: parsed, or, when the
+//! engine wrote the file itself and says what a reader finds in it (the built-in engine,
+//! [`crate::outfile::Written`]), read whole and checked to hold exactly the bytes written.
+//! Anything else in a case folder is an unfinished run: it is deleted and run again.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -80,8 +82,14 @@ fn run_case_in(engine: &dyn Engine, out: &Path, c: &Case) -> Result<CaseResult, 
     let t0 = Instant::now();
     let outputs = engine.run(c, &dir)?;
     let wall_s = t0.elapsed().as_secs_f64();
-    let o = OutFile::read(&outputs.out).map_err(CampaignError::OutFile)?;
     let what = outputs.out.display().to_string();
+    // The file as a reader finds it: parsed, or (an engine that wrote it and knows what it
+    // wrote) checked to hold exactly those bytes.
+    let o = match outputs.written {
+        Some(w) => w.verify(&outputs.out, &what),
+        None => OutFile::read(&outputs.out),
+    }
+    .map_err(CampaignError::OutFile)?;
     o.check_complete(
         c.duration_s,
         engine.end_tolerance_s(),
@@ -89,8 +97,9 @@ fn run_case_in(engine: &dyn Engine, out: &Path, c: &Case) -> Result<CaseResult, 
         &what,
     )
     .map_err(CampaignError::OutFile)?;
+    let other;
     let pitch = if outputs.pitch == outputs.out {
-        o.clone()
+        &o
     } else {
         let p = OutFile::read(&outputs.pitch).map_err(CampaignError::OutFile)?;
         p.check_complete(
@@ -100,9 +109,10 @@ fn run_case_in(engine: &dyn Engine, out: &Path, c: &Case) -> Result<CaseResult, 
             &outputs.pitch.display().to_string(),
         )
         .map_err(CampaignError::OutFile)?;
-        p
+        other = p;
+        &other
     };
-    let mut metrics = case_metrics(&o, &pitch, c.t_fault_s);
+    let mut metrics = case_metrics(&o, pitch, c.t_fault_s);
     let mut onset = [None::<f64>; 3];
     for f in &c.faults {
         if let Some(slot) = usize::try_from(f.blade - 1)
@@ -114,7 +124,7 @@ fn run_case_in(engine: &dyn Engine, out: &Path, c: &Case) -> Result<CaseResult, 
     }
     // The built-in engine's `.out` has the detector channels; under OpenFAST the DLL's log does.
     metrics.detection = super::metrics::detection_from(&o, onset)
-        .or_else(|| super::metrics::detection_from(&pitch, onset));
+        .or_else(|| super::metrics::detection_from(pitch, onset));
     if let Some(e) = outputs.e_iebp_rad2s {
         metrics.e_iebp_rad2s = e.map(Some);
     }
@@ -221,4 +231,88 @@ pub fn run_all(engine: &dyn Engine, cases: &[Case], out: &Path, jobs: usize) -> 
     bar.finish_and_clear();
     report.wall = t0.elapsed();
     report
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::campaign::builtin::Builtin;
+    use crate::campaign::engine::CaseOutputs;
+    use crate::campaign::matrix::Matrix;
+
+    /// The built-in engine, with its `.out` damaged by `spoil` after it was written (a disk
+    /// that lost a write, another process cutting or changing the file).
+    struct Spoiled<F> {
+        inner: Builtin,
+        spoil: F,
+    }
+
+    impl<F: Fn(&Path) + Sync> Engine for Spoiled<F> {
+        fn name(&self) -> &'static str {
+            "builtin"
+        }
+        fn cost_s_per_sim_s(&self) -> f64 {
+            self.inner.cost_s_per_sim_s()
+        }
+        fn run(&self, case: &Case, dir: &Path) -> Result<CaseOutputs, CampaignError> {
+            let o = self.inner.run(case, dir)?;
+            assert!(
+                o.written.is_some(),
+                "the built-in engine says what it wrote"
+            );
+            (self.spoil)(&o.out);
+            Ok(o)
+        }
+    }
+
+    #[test]
+    fn a_case_whose_out_is_not_what_was_written_fails_and_is_not_recorded() {
+        let m = Matrix::from_json(
+            r#"{"load_cases": [{"wind_mps": 17}], "faults": ["none"], "seeds": [1], "duration_s": 8, "t_fault_s": 2}"#,
+            Path::new("m.json"),
+        )
+        .unwrap();
+        let c = &m.cases[0];
+        let out = std::env::temp_dir().join(format!("hp-runner-spoil-{}", std::process::id()));
+        let rewrite = |p: &Path, f: &dyn Fn(&mut Vec<u8>)| {
+            let mut b = std::fs::read(p).unwrap();
+            f(&mut b);
+            std::fs::write(p, b).unwrap();
+        };
+        let cut = |p: &Path| {
+            rewrite(p, &|b| {
+                // The last row's end lost: still complete rows up to t = 7.95 s.
+                let n = b[..b.len() - 1].iter().rposition(|&c| c == b'\n').unwrap();
+                b.truncate(n + 1);
+            })
+        };
+        let flip = |p: &Path| rewrite(p, &|b| *b.iter_mut().rev().nth(200).unwrap() ^= 0x02);
+        let spoils: [&(dyn Fn(&Path) + Sync); 3] = [&cut, &flip, &|_| {}];
+        for (k, spoil) in spoils.into_iter().enumerate() {
+            let e = Spoiled {
+                inner: Builtin::new(&m.spec).unwrap(),
+                spoil,
+            };
+            let r = run_case(&e, &out, c);
+            let recorded = case_dir(&out, c).join(RESULT_FILE).exists();
+            if k < 2 {
+                let msg = r
+                    .expect_err("a spoiled .out must fail the case")
+                    .to_string();
+                assert!(msg.contains(&c.id) && msg.contains(".out"), "{msg}");
+                assert!(!recorded, "{msg}");
+                assert!(finished(&out, c, "builtin").is_none());
+            } else {
+                // Unspoiled: the same case finishes, with the file's own statistics.
+                let r = r.unwrap();
+                assert!(recorded);
+                let o = OutFile::read(&case_dir(&out, c).join(&r.out_file)).unwrap();
+                let again = case_metrics(&o, &o, c.t_fault_s);
+                assert_eq!(r.metrics.rms, again.rms);
+                assert_eq!(r.metrics.max_abs, again.max_abs);
+                assert_eq!(finished(&out, c, "builtin"), Some(r));
+            }
+        }
+        let _ = std::fs::remove_dir_all(&out);
+    }
 }

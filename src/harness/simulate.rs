@@ -352,6 +352,33 @@ pub fn write_out(
     provenance: [&str; 2],
     description: &str,
 ) -> Result<(), DataError> {
+    write_rows(path, rows, provenance, description, false).map(|_| ())
+}
+
+/// [`write_out`], returning what a reader of the file will find in it
+/// ([`crate::outfile::Written`]): the [`crate::outfile::OutFile`] that `OutFile::read` of the
+/// file returns — its channel rows parsed from the header written, every value the one
+/// `str::parse` reads from the number printed, computed from the printed digits
+/// ([`crate::numfmt::RowBuf`]'s `*_read` cells) — with the file's length and digest, to be
+/// checked against the file on disk ([`crate::outfile::Written::verify`]). `None` (the file
+/// still written) when a reader would reject the file: a non-finite value.
+pub fn write_out_written(
+    path: &Path,
+    rows: &[SimRow],
+    provenance: [&str; 2],
+    description: &str,
+) -> Result<Option<crate::outfile::Written>, DataError> {
+    write_rows(path, rows, provenance, description, true)
+}
+
+fn write_rows(
+    path: &Path,
+    rows: &[SimRow],
+    provenance: [&str; 2],
+    description: &str,
+    read: bool,
+) -> Result<Option<crate::outfile::Written>, DataError> {
+    use crate::outfile::{DigestWriter, OutFile, Written};
     use std::io::Write;
     let what = || path.display().to_string();
     let io = |error| DataError::Write {
@@ -362,7 +389,13 @@ pub fn write_out(
         what: what(),
         error,
     })?;
-    let mut w = std::io::BufWriter::with_capacity(1 << 16, f);
+    let mut w = std::io::BufWriter::with_capacity(
+        1 << 16,
+        DigestWriter {
+            inner: f,
+            digest: Default::default(),
+        },
+    );
     let hydraulic = rows.first().is_some_and(|r| r.blades.is_some());
     let mut names: Vec<String> = SIM_CHANNELS.iter().map(|c| c.0.to_string()).collect();
     let mut units: Vec<&str> = SIM_CHANNELS.iter().map(|c| c.1).collect();
@@ -380,28 +413,73 @@ pub fn write_out(
     );
     columns.push_channels(&mut names, &mut units);
     let names_ref: Vec<&str> = names.iter().map(String::as_str).collect();
-    crate::outfile::write_header(&mut w, provenance, description, &names_ref, &units)
+    let mut header = Vec::new();
+    crate::outfile::write_header(&mut header, provenance, description, &names_ref, &units)
         .map_err(io)?;
+    w.write_all(&header).map_err(io)?;
+    // What a reader finds: the header as it reads it, then the rows' values as read.
+    let mut table = if read {
+        std::str::from_utf8(&header)
+            .ok()
+            .and_then(|h| OutFile::parse(h, &what()).ok())
+    } else {
+        None
+    };
+    if let Some(t) = &mut table {
+        t.rows.reserve_exact(rows.len());
+    }
     // One row at a time into a kept buffer by `crate::numfmt`: the bytes of `{:.4}`,
     // `{:.6e}` and `{}` (as the DLL log), several times faster than `write!`.
     let mut l = crate::numfmt::RowBuf::with_capacity(4096);
     for r in rows {
         l.clear();
         let v = row_values(r);
-        l.fixed(v[0], 4);
-        for &x in &v[1..] {
-            l.tab_exp(x, 6);
-        }
-        if let Some(bl) = &r.blades {
-            for b in bl {
-                for &x in &crate::log::blade_values(b)[1..] {
+        match &mut table {
+            None => {
+                l.fixed(v[0], 4);
+                for &x in &v[1..] {
                     l.tab_exp(x, 6);
+                }
+                if let Some(bl) = &r.blades {
+                    for b in bl {
+                        for &x in &crate::log::blade_values(b)[1..] {
+                            l.tab_exp(x, 6);
+                        }
+                    }
+                }
+                columns.push_values(&mut l, r.detector.as_ref(), r.reactions.as_ref());
+            }
+            Some(t) => {
+                let mut got = Vec::with_capacity(t.names.len());
+                got.push(l.fixed_read(v[0], 4));
+                for &x in &v[1..] {
+                    got.push(l.tab_exp_read(x, 6));
+                }
+                if let Some(bl) = &r.blades {
+                    for b in bl {
+                        for &x in &crate::log::blade_values(b)[1..] {
+                            got.push(l.tab_exp_read(x, 6));
+                        }
+                    }
+                }
+                columns.push_values_read(
+                    &mut l,
+                    r.detector.as_ref(),
+                    r.reactions.as_ref(),
+                    &mut got,
+                );
+                if got.len() == t.names.len() && got.iter().all(|x| x.is_finite()) {
+                    t.rows.push(got);
+                } else {
+                    // A reader would reject this row: let it, from the file.
+                    table = None;
                 }
             }
         }
-        columns.push_values(&mut l, r.detector.as_ref(), r.reactions.as_ref());
         l.push(b'\n');
         w.write_all(l.as_bytes()).map_err(io)?;
     }
-    w.flush().map_err(io)
+    w.flush().map_err(io)?;
+    let digest = w.get_ref().digest;
+    Ok(table.map(|file| Written { file, digest }))
 }
