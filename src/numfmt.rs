@@ -62,7 +62,8 @@ fn round_certain(s: f64) -> Option<u64> {
 /// [`round_certain`] with a given error band (at least the band of `s`'s own size).
 #[inline(always)]
 fn round_within(s: f64, band: f64) -> Option<u64> {
-    if !(s < 4.5e15) {
+    // (NaN fails too.)
+    if s.partial_cmp(&4.5e15) != Some(std::cmp::Ordering::Less) {
         return None;
     }
     let big = s + TWO52;
@@ -508,7 +509,7 @@ fn put_digits_rtl(buf: &mut [u8; CHUNK], end: usize, mut x: u64, count: usize) -
 }
 
 /// A row (or many) being formatted, each cell written straight into the buffer: a fixed
-/// [`CHUNK`]-byte window at the end of what it holds, where a `Vec<u8>` would need a copy of a
+/// 40-byte window at the end of what it holds, where a `Vec<u8>` would need a copy of a
 /// stack chunk, a capacity check and a cut per cell. The bytes are those of the `push_*`
 /// functions (the standard library's); the `*_read` forms also return the value that
 /// `str::parse` reads back from the cell, computed from the printed digits.
@@ -963,8 +964,7 @@ mod tests {
             for &p in precs {
                 let mut b = RowBuf::with_capacity(0);
                 let mut want = String::new();
-                let mut n = 0usize;
-                for v in (&mut *vals).take(40_000) {
+                for (n, v) in (&mut *vals).take(40_000).enumerate() {
                     // Alternate the four cell kinds over the values.
                     let (text, got) = match n % 4 {
                         0 => (format!("\t{v:.p$e}"), Some(b.tab_exp_read(v, p))),
@@ -986,7 +986,6 @@ mod tests {
                         );
                     }
                     want.push_str(&text);
-                    n += 1;
                 }
                 assert_eq!(
                     std::str::from_utf8(b.as_bytes()).unwrap(),
