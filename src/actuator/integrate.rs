@@ -250,6 +250,8 @@ pub struct Blade<'a> {
     pub inp: &'a StepInput,
     /// The PI bound's interval constants, from `p` and `inp` ([`Blade::new`]).
     pi_bound: model::PiBound,
+    /// The derivative's parameter products, from `p`.
+    k: model::DerivConsts,
 }
 
 impl<'a> Blade<'a> {
@@ -260,6 +262,7 @@ impl<'a> Blade<'a> {
             p,
             inp,
             pi_bound: model::PiBound::new(p, inp),
+            k: model::DerivConsts::new(p),
         }
     }
 }
@@ -270,7 +273,7 @@ impl integrate::System<N> for Blade<'_> {
 
     #[inline]
     fn deriv(&self, mode: &Mode, y: &Y) -> Y {
-        model::deriv(self.p, self.inp, mode, y)
+        model::deriv_with(self.p, self.inp, &self.k, mode, y)
     }
 
     /// Without [`StepInput::pi_modes`] (the fixed step) the PI's four events, which come

@@ -6,7 +6,7 @@
 //! Owns pure functions of (parameters, per-step inputs, mode, state). It must not change modes,
 //! step time or allocate: event handling lives in `integrate`.
 
-use super::params::{AngleAnchor, HydraulicParams, PiError, PlantParams, XpBound};
+use super::params::{AngleAnchor, HydraulicParams, Linkage, PiError, PlantParams, XpBound};
 
 /// Index of each component in the state vector.
 pub const IX_X: usize = 0;
@@ -444,10 +444,42 @@ pub fn net_moment_nm(p: &HydraulicParams, inp: &StepInput, y: &Y) -> f64 {
 /// The state derivative for fixed modes.
 #[inline]
 pub fn deriv(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> Y {
+    deriv_with(p, inp, &DerivConsts::new(p), mode, y)
+}
+
+/// Products of parameters that every [`deriv`] evaluation needs (the linkage's, ω_vs² and
+/// 2ζ_vs·ω_vs), taken once for a caller that evaluates it many times with the same
+/// parameters (an interval's steps, [`super::integrate::Blade`]): [`deriv_with`] with them is
+/// [`deriv`] bit for bit, the same operations in the same order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DerivConsts {
+    linkage: Linkage,
+    /// ω_vs² (1/s²).
+    w2: f64,
+    /// 2ζ_vs·ω_vs (1/s).
+    damp: f64,
+}
+
+impl DerivConsts {
+    #[inline]
+    pub fn new(p: &HydraulicParams) -> Self {
+        let w = p.omega_vs_radps;
+        DerivConsts {
+            linkage: Linkage::new(p),
+            w2: w * w,
+            damp: 2.0 * p.zeta_vs * w,
+        }
+    }
+}
+
+/// [`deriv`] with its parameter products from `k`, made by [`DerivConsts::new`] from the
+/// same `p`.
+#[inline]
+pub fn deriv_with(p: &HydraulicParams, inp: &StepInput, k: &DerivConsts, mode: &Mode, y: &Y) -> Y {
     let mut dy = [0.0; N];
     let beta = y[IX_BETA];
     // One root for x_p, dx_p/dβ and the PI error; sine and cosine from the interval's anchor.
-    let (xp, dxdb) = p.x_p_and_slope_near_m(beta, &inp.anchor);
+    let (xp, dxdb) = k.linkage.x_p_and_slope_near_m(beta, &inp.anchor);
     let (e, u_unsat, _) = pi_voltage_with(p, inp, y, xp);
     // Saturation and conditional integration: pointwise, or as the mode holds them
     // (consistent with the state at every step start, switched at located crossings).
@@ -460,8 +492,8 @@ pub fn deriv(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> Y {
     // Spool (eq 1 / eq 17 with stiction), hard stop at ±x_max, or seized (eq 19).
     let spool_free = inp.locked_at_m.is_none() && mode.spool_limit == 0 && !mode.spool_stuck;
     if spool_free {
-        let w = p.omega_vs_radps;
-        let mut a = w * w * (inp.k_u_m_per_v * u - y[IX_X]) - 2.0 * p.zeta_vs * w * y[IX_V];
+        // ω²(k_u·u − x_vs) − 2ζω·v_vs.
+        let mut a = k.w2 * (inp.k_u_m_per_v * u - y[IX_X]) - k.damp * y[IX_V];
         if inp.friction_mps2 > 0.0 {
             a -= inp.friction_mps2 * f64::from(mode.slide);
         }

@@ -239,10 +239,7 @@ impl PlantParams {
     /// [`Self::x_p_and_slope_m`].
     #[inline]
     pub fn x_p_and_slope_near_m(&self, beta_rad: f64, anchor: &AngleAnchor) -> (f64, f64) {
-        let (s, c) = anchor.sin_cos(self.alpha0_rad - beta_rad);
-        let (l, r) = (self.pin_center_m, self.torque_arm_m);
-        let root = (l * l + r * r - 2.0 * l * r * c).sqrt();
-        (root - self.rod_length_m / 2.0, -l * r * s / root)
+        Linkage::new(self).x_p_and_slope_near_m(beta_rad, anchor)
     }
 
     /// dx_p/dβ (m/rad) = r_p·g(β) (eq 9); negative over 0…90° with Table 4.
@@ -293,6 +290,46 @@ pub struct AngleAnchor {
     /// β_0 and x_p(β_0) (eq 8), for bounds on x_p near the anchor ([`Self::x_p_bound_m`]).
     beta_rad: f64,
     x_p_m: f64,
+}
+
+/// The products of the linkage's lengths (eqs 8–9) that [`PlantParams::x_p_and_slope_near_m`]
+/// needs, taken once for a caller that evaluates it many times with the same parameters (an
+/// interval's derivative evaluations): [`Self::x_p_and_slope_near_m`] is that function, the
+/// same operations in the same order, bit for bit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Linkage {
+    alpha0_rad: f64,
+    /// l² + r².
+    l2_r2_m2: f64,
+    /// 2·l·r.
+    two_lr_m2: f64,
+    /// −l·r.
+    neg_lr_m2: f64,
+    /// L/2.
+    half_rod_m: f64,
+}
+
+impl Linkage {
+    #[inline]
+    pub fn new(p: &PlantParams) -> Self {
+        let (l, r) = (p.pin_center_m, p.torque_arm_m);
+        Linkage {
+            alpha0_rad: p.alpha0_rad,
+            l2_r2_m2: l * l + r * r,
+            two_lr_m2: 2.0 * l * r,
+            neg_lr_m2: -l * r,
+            half_rod_m: p.rod_length_m / 2.0,
+        }
+    }
+
+    /// x_p(β) (m) and dx_p/dβ (m/rad) with sin θ, cos θ from `anchor`
+    /// ([`PlantParams::x_p_and_slope_near_m`]).
+    #[inline]
+    pub fn x_p_and_slope_near_m(&self, beta_rad: f64, anchor: &AngleAnchor) -> (f64, f64) {
+        let (s, c) = anchor.sin_cos(self.alpha0_rad - beta_rad);
+        let root = (self.l2_r2_m2 - self.two_lr_m2 * c).sqrt();
+        (root - self.half_rod_m, self.neg_lr_m2 * s / root)
+    }
 }
 
 /// [`AngleAnchor::x_p_bound_m`] with its β-independent parts taken once
