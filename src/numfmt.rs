@@ -520,6 +520,8 @@ fn put_digits_rtl(buf: &mut [u8; CHUNK], end: usize, mut x: u64, count: usize) -
 pub struct RowBuf {
     bytes: Vec<u8>,
     len: usize,
+    /// A `*_read` cell read back as a non-finite value since [`RowBuf::take_nonfinite`].
+    nonfinite: bool,
 }
 
 impl RowBuf {
@@ -528,6 +530,7 @@ impl RowBuf {
         RowBuf {
             bytes: vec![0; capacity.max(CHUNK)],
             len: 0,
+            nonfinite: false,
         }
     }
 
@@ -593,6 +596,13 @@ impl RowBuf {
     #[inline(always)]
     fn exp_cell(&mut self, v: f64, prec: usize, tab: bool) -> Option<(u64, i32)> {
         let w = self.window();
+        // +0 (unset estimates, fault codes, moments of a run without them): its whole cell
+        // is a constant.
+        if v.to_bits() == 0 && tab && prec <= MAX_PREC {
+            w[..TAB_ZERO_EXP[0].len()].copy_from_slice(&TAB_ZERO_EXP[prec]);
+            self.len += if prec > 0 { prec + 5 } else { 4 };
+            return Some((0, 0));
+        }
         let parts = match prec {
             6 => exp_parts(w, v, 6, tab),
             8 => exp_parts(w, v, 8, tab),
@@ -645,11 +655,19 @@ impl RowBuf {
     /// wrote; NaN for a word that is not a number).
     #[cold]
     #[inline(never)]
-    fn parse_from(&self, start: usize) -> f64 {
-        std::str::from_utf8(&self.bytes[start..self.len])
+    fn parse_from(&mut self, start: usize) -> f64 {
+        let x = std::str::from_utf8(&self.bytes[start..self.len])
             .ok()
             .and_then(|t| t.trim_start_matches('\t').parse().ok())
-            .unwrap_or(f64::NAN)
+            .unwrap_or(f64::NAN);
+        self.nonfinite |= !x.is_finite();
+        x
+    }
+
+    /// Whether a `*_read` cell since the last call read back as a non-finite value (which a
+    /// reader rejects); clears it. The digits' values are always finite (below 2⁵³·10²²).
+    pub fn take_nonfinite(&mut self) -> bool {
+        std::mem::take(&mut self.nonfinite)
     }
 
     /// A tab, then `v` as `format!("{v:.prec$e}")` would.
@@ -717,6 +735,30 @@ impl RowBuf {
         }
     }
 }
+
+/// "\t0e0", "\t0.0e0", …, "\t0.000000000000000e0": a tab and `{:.P$e}` of +0 for every
+/// precision P ≤ [`MAX_PREC`] (padded).
+const TAB_ZERO_EXP: [[u8; MAX_PREC + 5]; MAX_PREC + 1] = {
+    let mut t = [[0u8; MAX_PREC + 5]; MAX_PREC + 1];
+    let mut p = 0;
+    while p <= MAX_PREC {
+        t[p][0] = b'\t';
+        t[p][1] = b'0';
+        let mut i = 2;
+        if p > 0 {
+            t[p][2] = b'.';
+            i = 3;
+            while i < 3 + p {
+                t[p][i] = b'0';
+                i += 1;
+            }
+        }
+        t[p][i] = b'e';
+        t[p][i + 1] = b'0';
+        p += 1;
+    }
+    t
+};
 
 /// 10^0 … 10^19 as integers (every power below 2⁶⁴).
 const POW10_INT_20: [u64; 20] = {
@@ -1040,6 +1082,19 @@ mod tests {
         assert_eq!(b.len(), want.len());
         b.clear();
         assert!(b.is_empty() && b.as_bytes().is_empty());
+        // Only a value read back as non-finite raises the flag, and taking it clears it.
+        for v in [1.0, -0.0, 0.0, 1e-310, 1e300, f64::MAX] {
+            b.tab_exp_read(v, 6);
+            b.tab_fixed_read(v, 4);
+        }
+        assert!(!b.take_nonfinite());
+        for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert!(!b.tab_exp_read(v, 6).is_finite());
+            assert!(b.take_nonfinite());
+            assert!(!b.tab_fixed_read(v, 4).is_finite());
+            assert!(b.take_nonfinite());
+            assert!(!b.take_nonfinite());
+        }
     }
 
     #[test]

@@ -104,6 +104,21 @@ fn what_the_writer_says_it_wrote_is_what_a_reader_reads_and_any_change_is_caught
     });
     assert!(m.contains("does not hold what was written"), "{m}");
     changed(&|b| b.push(b'\n'));
+    // A row a reader would reject (a non-finite value): no table, the file still written.
+    let mut bad = res.rows[..3].to_vec();
+    bad[1].power_w = f64::NAN;
+    assert!(write_out_written(&out, &bad, ["test", "nan"], "check")
+        .unwrap()
+        .is_none());
+    assert!(matches!(
+        OutFile::read(&out),
+        Err(OutFileError::NotFinite { .. })
+    ));
+    assert!(
+        write_out_written(&out, &res.rows[..3], ["test", "ok"], "check")
+            .unwrap()
+            .is_some()
+    );
     // A missing file is a read error.
     std::fs::remove_file(&out).unwrap();
     assert!(matches!(

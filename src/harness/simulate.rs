@@ -162,6 +162,22 @@ pub fn simulate_sampled(
     every: usize,
     progress: &mut dyn FnMut(f64),
 ) -> Result<SimResult, SimError> {
+    let mut rows = Vec::new();
+    let mut res = simulate_streamed(resolved, spec, every, progress, &mut |r| rows.push(r))?;
+    res.rows = rows;
+    Ok(res)
+}
+
+/// [`simulate_sampled`], handing each kept row to `sink` as it is made instead of keeping
+/// them (the result's `rows` is empty): the campaign writes its `.out` on another thread
+/// while the loop runs.
+pub fn simulate_streamed(
+    resolved: Resolved,
+    spec: &SimSpec,
+    every: usize,
+    progress: &mut dyn FnMut(f64),
+    sink: &mut dyn FnMut(SimRow),
+) -> Result<SimResult, SimError> {
     let every = every.max(1);
     if !(spec.duration_s.is_finite() && spec.duration_s > 0.0) {
         return Err(SimError::Duration {
@@ -208,7 +224,6 @@ pub fn simulate_sampled(
             .map_err(SimError::Start)?
     };
     let steps = (spec.duration_s / SIM_DT_S).round() as usize;
-    let mut rows = Vec::with_capacity(steps / every + 2);
     let mut warnings = Vec::new();
     let mut pitch = ok.outputs.pitch_rad;
     let mut torque = ok.outputs.gen_torque_nm;
@@ -244,7 +259,7 @@ pub fn simulate_sampled(
             reactions: session.reaction_rows(),
         }
     };
-    rows.push(record(&tb, &session, pitch, torque));
+    sink(record(&tb, &session, pitch, torque));
     for k in 1..=steps {
         tb.advance(SIM_DT_S, spec.wind, pitch, torque);
         // Keep the time on the grid (no drift from repeated addition).
@@ -269,7 +284,7 @@ pub fn simulate_sampled(
             return Err(SimError::NonFinite { time_s: tb.time_s });
         }
         if k % every == 0 || k == steps {
-            rows.push(record(&tb, &session, pitch, torque));
+            sink(record(&tb, &session, pitch, torque));
         }
         progress(tb.time_s);
     }
@@ -280,7 +295,7 @@ pub fn simulate_sampled(
     let log_path = session.log_path().map(|p| p.to_path_buf());
     session.finish().map_err(SimError::LogFlush)?;
     Ok(SimResult {
-        rows,
+        rows: Vec::new(),
         e_iebp_rad2s: e,
         warnings,
         log_path,
@@ -378,63 +393,102 @@ fn write_rows(
     description: &str,
     read: bool,
 ) -> Result<Option<crate::outfile::Written>, DataError> {
-    use crate::outfile::{DigestWriter, OutFile, Written};
-    use std::io::Write;
-    let what = || path.display().to_string();
-    let io = |error| DataError::Write {
-        what: what(),
-        error,
-    };
-    let f = std::fs::File::create(path).map_err(|error| DataError::Create {
-        what: what(),
-        error,
-    })?;
-    let mut w = std::io::BufWriter::with_capacity(
-        1 << 16,
-        DigestWriter {
-            inner: f,
-            digest: Default::default(),
-        },
-    );
-    let hydraulic = rows.first().is_some_and(|r| r.blades.is_some());
-    let mut names: Vec<String> = SIM_CHANNELS.iter().map(|c| c.0.to_string()).collect();
-    let mut units: Vec<&str> = SIM_CHANNELS.iter().map(|c| c.1).collect();
-    if hydraulic {
-        for b in 1..=3 {
-            for (n, u) in &crate::log::BLADE_CHANNELS[1..] {
-                names.push(format!("{n}{b}"));
-                units.push(u);
+    let mut w = OutWriter::create(path, rows.first(), provenance, description, read)?;
+    for r in rows {
+        w.write(r)?;
+    }
+    w.finish()
+}
+
+/// [`write_out`] and [`write_out_written`] a row at a time: the header from the first row's
+/// channels (hydraulic, detector, reactions), then each row as it comes.
+pub struct OutWriter {
+    path: std::path::PathBuf,
+    w: std::io::BufWriter<crate::outfile::DigestWriter<std::fs::File>>,
+    columns: crate::log::DetectorColumns,
+    /// What a reader finds, while every row is one a reader accepts (with `read`).
+    table: Option<crate::outfile::OutFile>,
+    line: crate::numfmt::RowBuf,
+}
+
+impl OutWriter {
+    /// Create the file and write the header for rows like `first` (`None`: no rows, the
+    /// header of an ideal-actuator run). With `read`, [`OutWriter::finish`] also returns what
+    /// a reader finds in the file.
+    pub fn create(
+        path: &Path,
+        first: Option<&SimRow>,
+        provenance: [&str; 2],
+        description: &str,
+        read: bool,
+    ) -> Result<OutWriter, DataError> {
+        use crate::outfile::{DigestWriter, OutFile};
+        use std::io::Write;
+        let f = std::fs::File::create(path).map_err(|error| DataError::Create {
+            what: path.display().to_string(),
+            error,
+        })?;
+        let w = std::io::BufWriter::with_capacity(
+            1 << 16,
+            DigestWriter {
+                inner: f,
+                digest: Default::default(),
+            },
+        );
+        let hydraulic = first.is_some_and(|r| r.blades.is_some());
+        let mut names: Vec<String> = SIM_CHANNELS.iter().map(|c| c.0.to_string()).collect();
+        let mut units: Vec<&str> = SIM_CHANNELS.iter().map(|c| c.1).collect();
+        if hydraulic {
+            for b in 1..=3 {
+                for (n, u) in &crate::log::BLADE_CHANNELS[1..] {
+                    names.push(format!("{n}{b}"));
+                    units.push(u);
+                }
             }
         }
+        let columns = crate::log::DetectorColumns::new(
+            first.is_some_and(|r| r.detector.is_some()),
+            first.is_some_and(|r| r.reactions.is_some()),
+        );
+        columns.push_channels(&mut names, &mut units);
+        let names_ref: Vec<&str> = names.iter().map(String::as_str).collect();
+        let mut header = Vec::new();
+        crate::outfile::write_header(&mut header, provenance, description, &names_ref, &units)
+            .expect("a Vec takes every write");
+        let mut out = OutWriter {
+            path: path.to_path_buf(),
+            w,
+            columns,
+            // What a reader finds: the header as it reads it, then the rows' values as read.
+            table: if read {
+                std::str::from_utf8(&header)
+                    .ok()
+                    .and_then(|h| OutFile::parse(h, &path.display().to_string()).ok())
+            } else {
+                None
+            },
+            // One row at a time into a kept buffer by `crate::numfmt`: the bytes of `{:.4}`,
+            // `{:.6e}` and `{}` (as the DLL log), several times faster than `write!`.
+            line: crate::numfmt::RowBuf::with_capacity(4096),
+        };
+        out.w.write_all(&header).map_err(|e| out.io(e))?;
+        Ok(out)
     }
-    let columns = crate::log::DetectorColumns::new(
-        rows.first().is_some_and(|r| r.detector.is_some()),
-        rows.first().is_some_and(|r| r.reactions.is_some()),
-    );
-    columns.push_channels(&mut names, &mut units);
-    let names_ref: Vec<&str> = names.iter().map(String::as_str).collect();
-    let mut header = Vec::new();
-    crate::outfile::write_header(&mut header, provenance, description, &names_ref, &units)
-        .map_err(io)?;
-    w.write_all(&header).map_err(io)?;
-    // What a reader finds: the header as it reads it, then the rows' values as read.
-    let mut table = if read {
-        std::str::from_utf8(&header)
-            .ok()
-            .and_then(|h| OutFile::parse(h, &what()).ok())
-    } else {
-        None
-    };
-    if let Some(t) = &mut table {
-        t.rows.reserve_exact(rows.len());
+
+    fn io(&self, error: std::io::Error) -> DataError {
+        DataError::Write {
+            what: self.path.display().to_string(),
+            error,
+        }
     }
-    // One row at a time into a kept buffer by `crate::numfmt`: the bytes of `{:.4}`,
-    // `{:.6e}` and `{}` (as the DLL log), several times faster than `write!`.
-    let mut l = crate::numfmt::RowBuf::with_capacity(4096);
-    for r in rows {
+
+    /// Append one row.
+    pub fn write(&mut self, r: &SimRow) -> Result<(), DataError> {
+        use std::io::Write;
+        let l = &mut self.line;
         l.clear();
         let v = row_values(r);
-        match &mut table {
+        match &mut self.table {
             None => {
                 l.fixed(v[0], 4);
                 for &x in &v[1..] {
@@ -447,7 +501,8 @@ fn write_rows(
                         }
                     }
                 }
-                columns.push_values(&mut l, r.detector.as_ref(), r.reactions.as_ref());
+                self.columns
+                    .push_values(l, r.detector.as_ref(), r.reactions.as_ref());
             }
             Some(t) => {
                 let mut got = Vec::with_capacity(t.names.len());
@@ -462,24 +517,34 @@ fn write_rows(
                         }
                     }
                 }
-                columns.push_values_read(
-                    &mut l,
+                self.columns.push_values_read(
+                    l,
                     r.detector.as_ref(),
                     r.reactions.as_ref(),
                     &mut got,
                 );
-                if got.len() == t.names.len() && got.iter().all(|x| x.is_finite()) {
+                if got.len() == t.names.len() && !l.take_nonfinite() {
                     t.rows.push(got);
                 } else {
                     // A reader would reject this row: let it, from the file.
-                    table = None;
+                    self.table = None;
                 }
             }
         }
         l.push(b'\n');
-        w.write_all(l.as_bytes()).map_err(io)?;
+        let r = self.w.write_all(self.line.as_bytes());
+        r.map_err(|e| self.io(e))
     }
-    w.flush().map_err(io)?;
-    let digest = w.get_ref().digest;
-    Ok(table.map(|file| Written { file, digest }))
+
+    /// Flush the file; with `read`, what a reader finds in it (`None` when a reader would
+    /// reject it: a non-finite value).
+    pub fn finish(mut self) -> Result<Option<crate::outfile::Written>, DataError> {
+        use std::io::Write;
+        let r = self.w.flush();
+        r.map_err(|e| self.io(e))?;
+        let digest = self.w.get_ref().digest;
+        Ok(self
+            .table
+            .map(|file| crate::outfile::Written { file, digest }))
+    }
 }
