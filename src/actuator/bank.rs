@@ -11,7 +11,7 @@ use super::integrate::Blade;
 use super::model::{
     self, Mode, PiTrim, StepInput, IX_BETA, IX_OMEGA, IX_PA, IX_PB, IX_V, IX_X, IX_Z, Y,
 };
-use super::params::HydraulicParams;
+use super::params::{HydraulicParams, PiError};
 use super::{SpoolLock, ValveCondition};
 use crate::integrate::{self, Kind, Method, Stats, Stepper};
 
@@ -48,6 +48,35 @@ pub struct BladeState {
     /// finite value.
     #[serde(default, skip)]
     pub error: Option<integrate::Error>,
+    /// x_p(β) as the end of the last interval computed it for the valve voltage, for the
+    /// snapshot of the same state (a logged row) to take instead of a second libm `cos`.
+    #[serde(skip)]
+    pub x_p_end: XpAtAngle,
+}
+
+/// x_p(β) (eq 8, [`HydraulicParams::x_p_m`]) kept with the bits of the angle it was computed
+/// at. A pure cache: [`XpAtAngle::x_p_m`] returns the kept value only for that very angle and
+/// computes it otherwise, so a state whose angle was set any other way (a restored
+/// checkpoint, which does not carry it, or a test) gets the same value; it is not part of the
+/// state's equality.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct XpAtAngle(Option<(u64, f64)>);
+
+impl PartialEq for XpAtAngle {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl XpAtAngle {
+    /// `p.x_p_m(beta_rad)`, bit for bit.
+    #[inline]
+    pub fn x_p_m(&self, p: &HydraulicParams, beta_rad: f64) -> f64 {
+        match self.0 {
+            Some((k, x)) if k == beta_rad.to_bits() => x,
+            _ => p.x_p_m(beta_rad),
+        }
+    }
 }
 
 impl BladeState {
@@ -164,7 +193,13 @@ impl BladeState {
                 self.error = Some(e);
             }
         }
-        self.u_v = model::valve_voltage(p, &inp, &y);
+        self.u_v = if !inp.voltage_short && matches!(p.pi.error, PiError::PistonM) {
+            let x_p = p.x_p_m(y[IX_BETA]);
+            self.x_p_end = XpAtAngle(Some((y[IX_BETA].to_bits(), x_p)));
+            model::valve_voltage_at(p, &inp, &y, x_p)
+        } else {
+            model::valve_voltage(p, &inp, &y)
+        };
         self.set_y(&y);
     }
 }

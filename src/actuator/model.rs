@@ -415,6 +415,21 @@ pub fn valve_voltage(p: &HydraulicParams, inp: &StepInput, y: &Y) -> f64 {
     }
 }
 
+/// [`valve_voltage`] with the piston position x_p(β) given (m): the same value when `x_p_m` is
+/// `p.x_p_m(y[IX_BETA])` (and ignored with the pitch-angle PI error, as [`pi_voltage`] does).
+#[inline]
+pub fn valve_voltage_at(p: &HydraulicParams, inp: &StepInput, y: &Y, x_p_m: f64) -> f64 {
+    if inp.voltage_short {
+        0.0
+    } else {
+        let x_p = match p.pi.error {
+            PiError::PistonM => x_p_m,
+            PiError::PitchRad => 0.0,
+        };
+        pi_voltage_with(p, inp, y, x_p).2
+    }
+}
+
 /// Solenoid-and-spring drive of the spool at v = 0, ω²(k_u·u − x_vs) (m/s²), eq 1, with the
 /// PI's saturation as `mode` holds it (the same value as the clamp when the mode is
 /// consistent with `y`).

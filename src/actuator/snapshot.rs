@@ -45,7 +45,7 @@ impl HydraulicPlant {
                 u_v: s.u_v,
                 p_a_pa: s.p_a_pa,
                 p_b_pa: s.p_b_pa,
-                x_p_m: self.params.x_p_m(s.beta_rad),
+                x_p_m: s.x_p_end.x_p_m(&self.params, s.beta_rad),
                 m_a_nm: m_a_nm[b],
                 fault_code: self.fault_codes[b],
                 e_iebp_rad2s: e[b],
@@ -94,5 +94,14 @@ mod tests {
         assert_ne!(s[1].fault_code, 0);
         assert_eq!(s[1].u_v, 0.0);
         assert_ne!(s[0].u_v, 0.0);
+        // x_p is the end of the interval's own value only for that very angle: an angle set
+        // any other way gets its own.
+        plant.bank.blades[0].beta_rad += 0.01;
+        let moved = plant.snapshot([0.0; 3]);
+        assert_eq!(
+            moved[0].x_p_m,
+            plant.params.x_p_m(plant.bank.blades[0].beta_rad)
+        );
+        assert_ne!(moved[0].x_p_m, s[0].x_p_m);
     }
 }
