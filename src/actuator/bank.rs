@@ -54,7 +54,7 @@ pub struct BladeState {
     pub x_p_end: XpAtAngle,
 }
 
-/// x_p(β) (eq 8, [`HydraulicParams::x_p_m`]) kept with the bits of the angle it was computed
+/// x_p(β) (eq 8, [`PlantParams::x_p_m`](super::params::PlantParams::x_p_m)) kept with the bits of the angle it was computed
 /// at. A pure cache: [`XpAtAngle::x_p_m`] returns the kept value only for that very angle and
 /// computes it otherwise, so a state whose angle was set any other way (a restored
 /// checkpoint, which does not carry it, or a test) gets the same value; it is not part of the
