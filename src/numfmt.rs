@@ -182,61 +182,19 @@ fn append(out: &mut Vec<u8>, chunk: &[u8; CHUNK], len: usize) {
     out.truncate(start + len);
 }
 
-/// Append a tab, then `n` as `{}` prints it.
-#[inline]
-pub fn push_tab_u64(out: &mut Vec<u8>, n: u64) {
-    let mut chunk = [0u8; CHUNK];
-    chunk[0] = b'\t';
-    // The digits right to left at the end of the chunk (20 at most), then moved after the tab.
-    let mut i = CHUNK;
-    let mut r = n;
-    while r >= 100 {
-        let d = (r % 100) as usize * 2;
-        r /= 100;
-        chunk[i - 2] = PAIRS[d];
-        chunk[i - 1] = PAIRS[d + 1];
-        i -= 2;
-    }
-    if r >= 10 {
-        chunk[i - 2] = PAIRS[r as usize * 2];
-        chunk[i - 1] = PAIRS[r as usize * 2 + 1];
-        i -= 2;
-    } else {
-        chunk[i - 1] = b'0' + r as u8;
-        i -= 1;
-    }
-    let len = CHUNK - i;
-    chunk.copy_within(i.., 1);
-    append(out, &chunk, len + 1);
-}
-
 /// Append `v` as `format!("{v:.prec$e}")` would.
 #[inline]
 pub fn push_exp(out: &mut Vec<u8>, v: f64, prec: usize) {
-    put_exp(out, v, prec, false);
-}
-
-/// Append a tab, then `v` as `format!("{v:.prec$e}")` would (a row's next cell).
-#[inline]
-pub fn push_tab_exp(out: &mut Vec<u8>, v: f64, prec: usize) {
-    put_exp(out, v, prec, true);
-}
-
-#[inline(always)]
-fn put_exp(out: &mut Vec<u8>, v: f64, prec: usize, tab: bool) {
     let mut chunk = [0u8; CHUNK];
     // The two precisions the outputs use get their own copies, with the digit loops unrolled.
     let len = match prec {
-        6 => fast_exp(&mut chunk, v, 6, tab),
-        8 => fast_exp(&mut chunk, v, 8, tab),
-        p => fast_exp(&mut chunk, v, p, tab),
+        6 => fast_exp(&mut chunk, v, 6, false),
+        8 => fast_exp(&mut chunk, v, 8, false),
+        p => fast_exp(&mut chunk, v, p, false),
     };
     match len {
         Some(n) => append(out, &chunk, n),
         None => {
-            if tab {
-                out.push(b'\t');
-            }
             let _ = write!(out, "{v:.prec$e}");
         }
     }
@@ -423,24 +381,10 @@ fn read_value(m: u64, k: i32, neg: bool) -> Option<f64> {
 /// Append `v` as `format!("{v:.prec$}")` would.
 #[inline]
 pub fn push_fixed(out: &mut Vec<u8>, v: f64, prec: usize) {
-    put_fixed(out, v, prec, false);
-}
-
-/// Append a tab, then `v` as `format!("{v:.prec$}")` would.
-#[inline]
-pub fn push_tab_fixed(out: &mut Vec<u8>, v: f64, prec: usize) {
-    put_fixed(out, v, prec, true);
-}
-
-#[inline(always)]
-fn put_fixed(out: &mut Vec<u8>, v: f64, prec: usize, tab: bool) {
     let mut chunk = [0u8; CHUNK];
-    match fast_fixed(&mut chunk, v, prec, tab) {
+    match fast_fixed(&mut chunk, v, prec, false) {
         Some(n) => append(out, &chunk, n),
         None => {
-            if tab {
-                out.push(b'\t');
-            }
             let _ = write!(out, "{v:.prec$}");
         }
     }
@@ -924,13 +868,14 @@ mod tests {
         }
         // After a tab, as the rows write them; appended to what the buffer holds.
         for p in [6, 8] {
-            let mut b = b"x".to_vec();
+            let mut b = RowBuf::with_capacity(0);
+            b.push(b'x');
             let mut want = String::from("x");
             for &v in samples.iter().chain(&edges).take(50_000) {
-                push_tab_exp(&mut b, v, p);
+                b.tab_exp(v, p);
                 want.push_str(&format!("\t{v:.p$e}"));
             }
-            assert_eq!(String::from_utf8(b).unwrap(), want);
+            assert_eq!(std::str::from_utf8(b.as_bytes()).unwrap(), want);
         }
     }
 
@@ -986,13 +931,14 @@ mod tests {
             }
         }
         for p in [4, 6] {
-            let mut b = b"x".to_vec();
+            let mut b = RowBuf::with_capacity(0);
+            b.push(b'x');
             let mut want = String::from("x");
             for &v in samples.iter().chain(&edges).take(50_000) {
-                push_tab_fixed(&mut b, v, p);
+                b.tab_fixed(v, p);
                 want.push_str(&format!("\t{v:.p$}"));
             }
-            assert_eq!(String::from_utf8(b).unwrap(), want);
+            assert_eq!(std::str::from_utf8(b.as_bytes()).unwrap(), want);
         }
     }
 
@@ -1116,9 +1062,6 @@ mod tests {
             let mut b = Vec::new();
             push_u64(&mut b, n);
             assert_eq!(String::from_utf8(b).unwrap(), n.to_string());
-            let mut b = b"x".to_vec();
-            push_tab_u64(&mut b, n);
-            assert_eq!(String::from_utf8(b).unwrap(), format!("x\t{n}"));
         }
     }
 }
