@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 
 use crate::actuator::BladeSnapshot;
 use crate::detect::ReactionRow;
-use crate::numfmt::RowBuf;
+use crate::numfmt::{Cells, RowBuf};
 
 /// The detector's values of one blade for one row (SI), `docs/detection.md`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -58,7 +58,7 @@ impl Cell {
 
     /// A tab, then the value's bytes (a row's next cell), appended to `out`.
     #[inline(always)]
-    pub fn push_after_tab(self, out: &mut RowBuf) {
+    pub fn push_after_tab(self, out: &mut Cells) {
         match self {
             Cell::Exp6(v) => out.tab_exp(v, 6),
             Cell::Fixed4(v) => out.tab_fixed(v, 4),
@@ -68,7 +68,7 @@ impl Cell {
 
     /// [`Cell::push_after_tab`], returning the value `str::parse` reads from the bytes.
     #[inline(always)]
-    pub fn push_after_tab_read(self, out: &mut RowBuf) -> f64 {
+    pub fn push_after_tab_read(self, out: &mut Cells) -> f64 {
         match self {
             Cell::Exp6(v) => out.tab_exp_read(v, 6),
             Cell::Fixed4(v) => out.tab_fixed_read(v, 4),
@@ -203,63 +203,67 @@ impl DetectorColumns {
     /// Append one row's values, each after a tab, in the order of
     /// [`DetectorColumns::push_channels`]. A row without the values (`None`) prints the
     /// defaults (zeros), so every row has every column. Does not allocate.
+    #[inline(always)]
     pub fn push_values(
         &self,
-        out: &mut RowBuf,
+        out: &mut Cells,
         detector: Option<&[DetectorRow; 3]>,
         reactions: Option<&[ReactionRow; 3]>,
     ) {
         if self.detector {
-            push_cells(&DETECTOR_COLUMNS, detector, out, &mut |c, out| {
-                c.push_after_tab(out)
-            });
+            push_cells(&DETECTOR_COLUMNS, detector, out, None);
         }
         if self.reactions {
-            push_cells(&REACTION_COLUMNS, reactions, out, &mut |c, out| {
-                c.push_after_tab(out)
-            });
+            push_cells(&REACTION_COLUMNS, reactions, out, None);
         }
     }
 
     /// [`DetectorColumns::push_values`], appending to `read` the value `str::parse` reads
     /// from each cell.
+    #[inline(always)]
     pub fn push_values_read(
         &self,
-        out: &mut RowBuf,
+        out: &mut Cells,
         detector: Option<&[DetectorRow; 3]>,
         reactions: Option<&[ReactionRow; 3]>,
         read: &mut Vec<f64>,
     ) {
         if self.detector {
-            push_cells(&DETECTOR_COLUMNS, detector, out, &mut |c, out| {
-                read.push(c.push_after_tab_read(out))
-            });
+            push_cells(&DETECTOR_COLUMNS, detector, out, Some(&mut *read));
         }
         if self.reactions {
-            push_cells(&REACTION_COLUMNS, reactions, out, &mut |c, out| {
-                read.push(c.push_after_tab_read(out))
-            });
+            push_cells(&REACTION_COLUMNS, reactions, out, Some(read));
         }
     }
 }
 
-/// Every blade's cells of a column table (a blade without values: the defaults), handed to
-/// `put` in column order. Inlined with the constant table: the cells of a blade are read
-/// through the table's functions first (a short loop the compiler unrolls, so each becomes the
-/// field read it is), then written.
+/// Every blade's cells of a column table (a blade without values: the defaults), in column
+/// order, each value read back into `read` when given. Inlined with the constant table and
+/// unrolled over its columns, so that each column's function is a known call that inlines to
+/// its field read and its cell kind is known where the cell is written (no `Cell` tag tested
+/// per cell at run time).
 #[inline(always)]
 fn push_cells<R: Copy + Default, const N: usize>(
     cols: &[Column<R>; N],
     rows: Option<&[R; 3]>,
-    out: &mut RowBuf,
-    put: &mut impl FnMut(Cell, &mut RowBuf),
+    out: &mut Cells,
+    mut read: Option<&mut Vec<f64>>,
 ) {
+    const { assert!(N <= 8, "push_cells unrolls up to 8 columns") };
     let none = [R::default(); 3];
     for r in rows.unwrap_or(&none) {
-        let cells: [Cell; N] = std::array::from_fn(|i| (cols[i].cell)(r));
-        for c in cells {
-            put(c, out);
+        macro_rules! each {
+            ($($i:literal)*) => {$(
+                if let Some(col) = cols.get($i) {
+                    let cell = (col.cell)(r);
+                    match read.as_deref_mut() {
+                        None => cell.push_after_tab(out),
+                        Some(v) => v.push(cell.push_after_tab_read(out)),
+                    }
+                }
+            )*};
         }
+        each!(0 1 2 3 4 5 6 7);
     }
 }
 
@@ -349,6 +353,11 @@ pub const FLUSH_INTERVAL_S: f64 = 1.0;
 /// Rows are also written out once this many bytes are buffered (before [`FLUSH_INTERVAL_S`]
 /// when rows are long or the step is short).
 const BUF_BYTES: usize = 60 * 1024;
+
+/// Room reserved for one row ([`RowBuf::row`]): a usual row (the detector's and reactions'
+/// channels included) is about 1 kB; a longer one (the standard library's long forms of huge
+/// values) is written again with more room.
+const ROW_ROOM: usize = 2048;
 
 /// Where the rows go: a file, or (in tests) a stand-in. After a failed write the sink is cut
 /// back to the last complete row, so that a full disk does not leave a cut line either.
@@ -527,31 +536,32 @@ impl Log {
     /// what `{:.6}`, `{:.6e}`, `{:.8e}`, `{:.4}` and `{}` print, into the buffer's kept
     /// capacity (rows do not allocate).
     fn format_row(&mut self, r: &Row) {
-        let l = &mut self.buf;
         let deg = f64::to_degrees;
-        l.fixed(r.time_s, 6);
-        l.tab_exp(r.gen_speed_radps * RPM_PER_RADPS, 6);
-        l.tab_exp(r.gen_torque_nm * 1e-3, 6);
-        for v in r.beta_cmd_rad {
-            l.tab_exp(deg(v), 8);
-        }
-        match (&r.blades, self.hydraulic) {
-            (Some(bl), true) => {
-                for b in bl {
-                    for v in blade_values(b) {
-                        l.tab_exp(v, 8);
+        let (hydraulic, columns) = (self.hydraulic, self.columns);
+        self.buf.row(ROW_ROOM, |l| {
+            l.fixed(r.time_s, 6);
+            l.tab_exp(r.gen_speed_radps * RPM_PER_RADPS, 6);
+            l.tab_exp(r.gen_torque_nm * 1e-3, 6);
+            for v in r.beta_cmd_rad {
+                l.tab_exp(deg(v), 8);
+            }
+            match (&r.blades, hydraulic) {
+                (Some(bl), true) => {
+                    for b in bl {
+                        for v in blade_values(b) {
+                            l.tab_exp(v, 8);
+                        }
+                    }
+                }
+                _ => {
+                    for v in r.beta_meas_rad {
+                        l.tab_exp(deg(v), 8);
                     }
                 }
             }
-            _ => {
-                for v in r.beta_meas_rad {
-                    l.tab_exp(deg(v), 8);
-                }
-            }
-        }
-        self.columns
-            .push_values(l, r.detector.as_ref(), r.reactions.as_ref());
-        l.push(b'\n');
+            columns.push_values(l, r.detector.as_ref(), r.reactions.as_ref());
+            l.push(b'\n');
+        });
     }
 
     /// Hand the buffered rows to the file and flush it.
@@ -738,5 +748,121 @@ mod tests {
         for c in ["Fault1", "EIEBP3"] {
             assert!(names.iter().any(|(n, _)| n == c), "{c}");
         }
+    }
+
+    /// Every row's bytes are std's formatting of the documented formats: `{:.6}` time,
+    /// `{:.6e}` generator speed and torque, `{:.8e}` commands and blade channels, and the
+    /// detector's and reactions' cells as their [`Cell`] says (`{:.6e}`, `{:.4}`, `{}`),
+    /// on random values of every magnitude and sign, zeros of both signs, and a few
+    /// non-finite and huge values (the rare paths, and rows longer than their room).
+    #[test]
+    fn rows_are_the_standard_librarys_bytes_of_each_channels_format() {
+        let mut x: u64 = 0xC0FF_EE00_1234_5678;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut value = move |k: usize| -> f64 {
+            let r = next();
+            match (r >> 56) % 16 {
+                0 => 0.0,
+                1 => -0.0,
+                2 if k % 5 == 0 => [f64::NAN, f64::INFINITY, -1e300, f64::MAX][(r % 4) as usize],
+                3 => f64::from_bits(r),
+                _ => {
+                    let m = 1.0 + (r >> 11) as f64 / (1u64 << 53) as f64 * 9.0;
+                    let s = if r & 1 == 0 { 1.0 } else { -1.0 };
+                    s * m * 10f64.powi(((r >> 3) % 40) as i32 - 20)
+                }
+            }
+        };
+        let got = Arc::new(Mutex::new(Vec::new()));
+        let w = Filling {
+            room: usize::MAX / 2,
+            got: got.clone(),
+        };
+        let mut log =
+            Log::with_writer(Path::new("x.out"), Box::new(w), true, true).with_reactions(true);
+        let mut want = String::new();
+        for k in 0..3000 {
+            let mut f = || value(k);
+            let blades = std::array::from_fn(|_| BladeSnapshot {
+                beta_rad: f(),
+                beta_dot_radps: f(),
+                x_vs_m: f(),
+                u_v: f(),
+                p_a_pa: f(),
+                p_b_pa: f(),
+                x_p_m: f(),
+                m_a_nm: f(),
+                fault_code: (f().abs() * 1e3) as u32 % 16,
+                e_iebp_rad2s: f(),
+            });
+            let detector = std::array::from_fn(|_| DetectorRow {
+                residual_m: f(),
+                stat_fraction: f(),
+                alarm: (f().abs() * 1e3) as u32 % 2,
+                fault_class: (f().abs() * 1e3) as u32 % 20,
+                est_spool_m: f(),
+                est_k_u_m_per_v: f(),
+                est_friction_mps2: f(),
+            });
+            let reactions = std::array::from_fn(|_| ReactionRow {
+                pi_gain: f(),
+                friction_mps2: f(),
+                shutdown: (f().abs() * 1e3) as u32 % 2,
+            });
+            let r = Row {
+                time_s: f(),
+                gen_speed_radps: f(),
+                gen_torque_nm: f(),
+                beta_cmd_rad: [f(), f(), f()],
+                beta_meas_rad: [f(), f(), f()],
+                blades: Some(blades),
+                detector: (k % 7 != 3).then_some(detector),
+                reactions: (k % 5 != 2).then_some(reactions),
+            };
+            log.write_row(&r).unwrap();
+            let e8 = |v: f64| format!("\t{v:.8e}");
+            let t = r.time_s;
+            want.push_str(&format!(
+                "{t:.6}\t{:.6e}\t{:.6e}",
+                r.gen_speed_radps * RPM_PER_RADPS,
+                r.gen_torque_nm * 1e-3
+            ));
+            for v in r.beta_cmd_rad {
+                want.push_str(&e8(v.to_degrees()));
+            }
+            for b in &blades {
+                for v in blade_values(b) {
+                    want.push_str(&e8(v));
+                }
+            }
+            let std_cell = |c: Cell| match c {
+                Cell::Exp6(v) => format!("\t{v:.6e}"),
+                Cell::Fixed4(v) => format!("\t{v:.4}"),
+                Cell::Count(n) => format!("\t{n}"),
+            };
+            for d in r.detector.unwrap_or_default() {
+                for c in &DETECTOR_COLUMNS {
+                    want.push_str(&std_cell((c.cell)(&d)));
+                }
+            }
+            for d in r.reactions.unwrap_or_default() {
+                for c in &REACTION_COLUMNS {
+                    want.push_str(&std_cell((c.cell)(&d)));
+                }
+            }
+            want.push('\n');
+        }
+        log.finish().unwrap();
+        let got = got.lock().unwrap();
+        let got = std::str::from_utf8(&got).unwrap();
+        for (n, (g, w)) in got.lines().zip(want.lines()).enumerate() {
+            assert_eq!(g, w, "row {n}");
+        }
+        assert_eq!(got, want);
     }
 }

@@ -348,6 +348,196 @@ fn exp_parts(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<(u
     Some((n + 3, m, e))
 }
 
+/// Binary exponents k = biased − 1023 of the scaling tables ([`SCALE6`], [`SCALE8`]): values
+/// 2⁻¹¹² ≤ |v| < 2¹¹² (≈ 1.9·10⁻³⁴ … 5.2·10³³), the log's and `simulate.out`'s magnitudes
+/// and far beyond; the rest goes through [`exp_parts`].
+const SCALE_K_MIN: i32 = -112;
+const SCALE_LEN: usize = 224;
+
+/// What `{:.P$e}` needs of one binary exponent k: the decimal exponent e = ⌊k·log₁₀2⌋ of
+/// 2^k (a value 2^k ≤ |v| < 2^(k+1) has exponent e or e + 1), the factors 10^(P−e) and
+/// 10^(P−e−1) as [`pow10_f64`] rounds them (exact for 0 ≤ P − e ≤ 22), and e's suffix in the
+/// form of [`EXP_PACKED`].
+#[derive(Clone, Copy, Debug)]
+struct Scale {
+    mul: f64,
+    /// The factor when the exponent is e + 1.
+    mul_next: f64,
+    suffix: u64,
+}
+
+/// 10^j rounded to f64: once (correctly rounded) for |j| ≤ 22 and for 22 < j ≤ 44 (the
+/// product of two exact powers), twice for −44 ≤ j < −22 (the reciprocal of that product):
+/// within 2.0001·2⁻⁵³ of 10^j relatively.
+const fn pow10_f64(j: i32) -> f64 {
+    let a = j.unsigned_abs() as usize;
+    let p = if a <= 22 {
+        POW10[a]
+    } else {
+        POW10[22] * POW10[a - 22]
+    };
+    if j >= 0 {
+        p
+    } else {
+        1.0 / p
+    }
+}
+
+/// The exponent suffix of `{:e}` for |e| < 100 ("e-14", "e7") as one word: its bytes (padded)
+/// in the low four bytes as they are stored, its length in the fifth, e (as i16) in the top
+/// two; index e + 99.
+const EXP_PACKED: [u64; 199] = {
+    let mut t = [0u64; 199];
+    let mut i = 0;
+    while i < 199 {
+        let (b, len) = EXP_SUFFIX[i];
+        let e = i as i64 - 99;
+        t[i] = u32::from_le_bytes(b) as u64 | (len as u64) << 32 | ((e as i16 as u16 as u64) << 48);
+        i += 1;
+    }
+    t
+};
+
+/// The decimal exponent e of an [`EXP_PACKED`] word.
+#[inline(always)]
+fn packed_exp(w: u64) -> i32 {
+    i32::from((w >> 48) as u16 as i16)
+}
+
+/// The table of [`Scale`] for precision `p`, index k − [`SCALE_K_MIN`].
+const fn scales(p: usize) -> [Scale; SCALE_LEN] {
+    let mut t = [Scale {
+        mul: 0.0,
+        mul_next: 0.0,
+        suffix: 0,
+    }; SCALE_LEN];
+    let mut i = 0;
+    while i < SCALE_LEN {
+        let k = SCALE_K_MIN + i as i32;
+        // ⌊k·log₁₀2⌋, exact for |k| < 1650 (as in exp_parts).
+        let e = (k * 78_913) >> 18;
+        let j = p as i32 - e;
+        // Both e and e + 1 are within the factors' ±44 and the suffixes' ±99.
+        assert!(j > -44 && j <= 44 && e > -99 && e + 2 < 99);
+        t[i] = Scale {
+            mul: pow10_f64(j),
+            mul_next: pow10_f64(j - 1),
+            suffix: EXP_PACKED[(e + 99) as usize],
+        };
+        i += 1;
+    }
+    t
+}
+
+/// [`Scale`]s for `{:.6e}` and `{:.8e}`, the precisions of the log's and `simulate.out`'s
+/// cells.
+static SCALE6: [Scale; SCALE_LEN] = scales(6);
+static SCALE8: [Scale; SCALE_LEN] = scales(8);
+
+/// `{v:.P$e}` (after a tab when `tab`) of the value with bits `bits` into `w` for P = 6 or 8
+/// through their [`Scale`] table: one look-up by the binary exponent instead of the exponent
+/// estimate, its correction and the power's range checks of [`exp_parts`]; the same bytes.
+/// Returns the length, the digits m and the decimal exponent as [`exp_parts`] does; None
+/// outside the table (zeros, subnormals, huge values, non-finite) or within the rounding
+/// band of a tie: [`exp_parts`] or the standard library decide those.
+///
+/// Why the bytes are std's: 2^k ≤ a = |v| < 2^(k+1) gives 10^e ≤ a < 10^(e+2), so the
+/// exponent is e or e + 1. s = a·10^(P−e) rounded: the factor is within 2.0001·2⁻⁵³ of
+/// 10^(P−e) and the product rounds once more, so |s − a·10^(P−e)| ≤ 3.01·2⁻⁵³·s. If
+/// s ≥ 10^(P+1), the exponent is e + 1 (or the value rounds up to 10^(e+2), which the carry
+/// below gives too) and s is made again with 10^(P−e−1). s < 10^(P+1) is then rounded to
+/// the grid 2^−F of [`round_grid`] and to an integer m, which is the nearest integer of the
+/// exact product unless that lies within the grid's band of a half (None); m ≥ 10^P because
+/// the exact product is (s lies within 0.5 of it). m = 10^(P+1) (9.99…95 rounded up) is 10^P
+/// with the next exponent.
+#[inline(always)]
+fn exp_scaled<const P: usize>(
+    w: &mut [u8; CHUNK],
+    bits: u64,
+    table: &[Scale; SCALE_LEN],
+    tab: bool,
+) -> Option<(usize, u64, i32)> {
+    let i = ((bits << 1) >> 53) as usize;
+    let sc = table.get(i.wrapping_sub((1023 + SCALE_K_MIN) as usize))?;
+    let a = f64::from_bits(bits & !(1 << 63));
+    let hi = POW10[P + 1];
+    let mut s = a * sc.mul;
+    let mut suffix = sc.suffix;
+    if s >= hi {
+        suffix = EXP_PACKED[(packed_exp(suffix) + 1 + 99) as usize];
+        s = a * sc.mul_next;
+    }
+    let mut m = round_grid::<P>(s)?;
+    if m >= POW10_INT[P + 1] {
+        m = POW10_INT[P];
+        suffix = EXP_PACKED[(packed_exp(suffix) + 1 + 99) as usize];
+    }
+    w[0] = b'\t';
+    let mut n = usize::from(tab);
+    w[n] = b'-';
+    n += (bits >> 63) as usize;
+    n = put_significand_wide::<P>(w, n, m);
+    w[n..n + 4].copy_from_slice(&(suffix as u32).to_le_bytes());
+    Some((n + ((suffix >> 32) & 7) as usize, m, packed_exp(suffix)))
+}
+
+/// The nearest integer of s (0 ≤ s < 10^(P+1), made by [`exp_scaled`]), or None near a half.
+/// s + 2^(52−F), with 2^(52−F) the power of two above 10^(P+1), is s on the grid 2^−F
+/// (within 2^−(F+1)), and its significand bits count that grid: q = round(s·2^F). The
+/// rounding of s may not decide m when q lies within T grid steps of a half, T covering
+/// s's own error (below 2⁻⁵⁰·10^(P+1), the band of [`round_within`]) and the grid's.
+#[inline(always)]
+fn round_grid<const P: usize>(s: f64) -> Option<u64> {
+    let f = const { grid_bits(P) };
+    let t: u64 = const { (POW10_INT_20[P + 1] >> (50 - grid_bits(P))) + 2 };
+    let grid = const { (1u64 << (52 - grid_bits(P))) as f64 };
+    let q = (s + grid).to_bits() - grid.to_bits();
+    let half = 1u64 << (f - 1);
+    if (q & ((1 << f) - 1)).wrapping_sub(half - t) <= 2 * t {
+        return None;
+    }
+    Some((q + half) >> f)
+}
+
+/// F of [`round_grid`] at precision `p`: 52 − the bits of 10^(p+1).
+const fn grid_bits(p: usize) -> u32 {
+    52 - (64 - POW10_INT_20[p + 1].leading_zeros())
+}
+
+/// [`put_significand`] for 1 ≤ P ≤ 9 by 128-bit products. y = m·d with d = ⌈2⁶⁴/10^P⌉ =
+/// 2⁶⁴/10^P + ε (0 < ε < 1) is m·2⁶⁴/10^P + m·ε, m·ε < 10^(P+1): its high word is the
+/// first digit (m·ε/2⁶⁴ < 10^(P+1)/2⁶⁴ is below the gap 10^−P of m/10^P's fraction to 1)
+/// and its low word the rest as a 64-bit fraction with that error. Each digit pair is the
+/// high word of the fraction times 100; the error, times 100 per pair, stays below the gap
+/// 10^−r·2⁶⁴ of the true fraction (r digits left) to the next integer while
+/// 10^(P+1)·10^P < 2⁶⁴, i.e. for P ≤ 9, so every digit is exact.
+#[inline(always)]
+fn put_significand_wide<const P: usize>(buf: &mut [u8; CHUNK], at: usize, m: u64) -> usize {
+    const { assert!(P >= 1 && P <= 9) };
+    let d: u64 = const { u64::MAX / POW10_INT_20[P] + 1 };
+    let y = u128::from(m) * u128::from(d);
+    buf[at] = b'0' + (y >> 64) as u8;
+    let mut f = y as u64;
+    let mut p = at + 1;
+    if P > 0 {
+        buf[p] = b'.';
+        p += 1;
+    }
+    let mut left = P;
+    while left >= 2 {
+        let y = u128::from(f) * 100;
+        buf[p..p + 2].copy_from_slice(&PAIR[(y >> 64) as usize]);
+        f = y as u64;
+        p += 2;
+        left -= 2;
+    }
+    if left == 1 {
+        buf[p] = b'0' + ((u128::from(f) * 10) >> 64) as u8;
+        p += 1;
+    }
+    p
+}
+
 /// "0.000000000000000e0": a zero's digits at the largest precision ([`MAX_PREC`]); the point
 /// and the exponent are put where the precision wants them.
 const ZERO_EXP: [u8; MAX_PREC + 4] = {
@@ -452,19 +642,37 @@ fn put_digits_rtl(buf: &mut [u8; CHUNK], end: usize, mut x: u64, count: usize) -
     p
 }
 
-/// A row (or many) being formatted, each cell written straight into the buffer: a fixed
-/// 40-byte window at the end of what it holds, where a `Vec<u8>` would need a copy of a
-/// stack chunk, a capacity check and a cut per cell. The bytes are those of the `push_*`
-/// functions (the standard library's); the `*_read` forms also return the value that
-/// `str::parse` reads back from the cell, computed from the printed digits.
+/// A row (or many) being formatted, each cell written straight into the buffer. A row is
+/// written by [`RowBuf::row`] through [`Cells`] into room reserved for it once: each cell gets
+/// a fixed 40-byte window at its position (no capacity check per cell, no copy of a stack
+/// chunk). The bytes are those of the `push_*` functions (the standard library's); the
+/// `*_read` forms also return the value that `str::parse` reads back from the cell, computed
+/// from the printed digits.
 ///
 /// The buffer is kept initialised up to its size (zeros at first, old bytes later), so the
-/// window is always there; it grows (allocates) only when full.
+/// room is always there; it grows (allocates) only when full.
 #[derive(Clone, Debug, Default)]
 pub struct RowBuf {
     bytes: Vec<u8>,
     len: usize,
     /// A `*_read` cell read back as a non-finite value since [`RowBuf::take_nonfinite`].
+    nonfinite: bool,
+}
+
+/// One row's cells being written into the room [`RowBuf::row`] reserved for them. Each cell
+/// needs a 40-byte window at its start (more only for the standard library's rare long
+/// forms); a cell that does not fit marks the row short, and [`RowBuf::row`] writes the row
+/// again with more room, so a row is never cut and nothing is written past the room.
+///
+/// Lives in registers while a row is written: the cells and the rare paths take and return
+/// plain values, never the writer itself.
+#[derive(Debug)]
+pub struct Cells<'a> {
+    /// The room not written yet.
+    rest: &'a mut [u8],
+    /// A cell did not fit: the row is written again with more room.
+    short: bool,
+    /// A `*_read` cell read back as a non-finite value.
     nonfinite: bool,
 }
 
@@ -507,23 +715,41 @@ impl RowBuf {
         self.bytes.resize(want, 0);
     }
 
-    /// The next cell's window.
+    /// Append one row (or any run of cells): `cells` writes them through [`Cells`] into room
+    /// for at least `room` bytes, reserved once (the buffer grows first if it has less).
+    /// When a cell does not fit (a row longer than `room`, or the standard library's long
+    /// form of a huge value), `cells` runs again with four times the room, so it must write
+    /// the same cells each time (it may run more than once; what it returns the last time
+    /// is returned). Only a run that fits is kept.
     #[inline(always)]
-    fn window(&mut self) -> &mut [u8; CHUNK] {
-        if self.bytes.len() - self.len < CHUNK {
-            self.grow(CHUNK);
+    pub fn row<T>(&mut self, room: usize, mut cells: impl FnMut(&mut Cells<'_>) -> T) -> T {
+        let mut room = room.max(CHUNK);
+        loop {
+            if self.bytes.len() - self.len < room {
+                self.grow(room);
+            }
+            let rest = &mut self.bytes[self.len..];
+            let total = rest.len();
+            let mut c = Cells {
+                rest,
+                short: false,
+                nonfinite: false,
+            };
+            let t = cells(&mut c);
+            if !c.short {
+                let (pos, nonfinite) = (total - c.rest.len(), c.nonfinite);
+                self.len += pos;
+                self.nonfinite |= nonfinite;
+                return t;
+            }
+            room = room.saturating_mul(4);
         }
-        // len ≤ bytes.len() − CHUNK now: neither check below fails (one comparison each).
-        let (_, rest) = self.bytes.split_at_mut(self.len);
-        rest.first_chunk_mut::<CHUNK>()
-            .expect("a window of CHUNK bytes")
     }
 
     /// Append one byte.
     #[inline]
     pub fn push(&mut self, b: u8) {
-        self.window()[0] = b;
-        self.len += 1;
+        self.row(CHUNK, |c| c.push(b))
     }
 
     /// Append bytes.
@@ -535,79 +761,6 @@ impl RowBuf {
         self.len += b.len();
     }
 
-    /// Append `v` as `format!("{v:.prec$e}")` would, after a tab when `tab`; the two
-    /// precisions the outputs use get their own copies (the digit loops unrolled).
-    #[inline(always)]
-    fn exp_cell(&mut self, v: f64, prec: usize, tab: bool) -> Option<(u64, i32)> {
-        let w = self.window();
-        // +0 (unset estimates, fault codes, moments of a run without them): its whole cell
-        // is a constant.
-        if v.to_bits() == 0 && tab && prec <= MAX_PREC {
-            w[..TAB_ZERO_EXP[0].len()].copy_from_slice(&TAB_ZERO_EXP[prec]);
-            self.len += if prec > 0 { prec + 5 } else { 4 };
-            return Some((0, 0));
-        }
-        let parts = match prec {
-            6 => exp_parts(w, v, 6, tab),
-            8 => exp_parts(w, v, 8, tab),
-            p => exp_parts(w, v, p, tab),
-        };
-        match parts {
-            Some((n, m, e)) => {
-                self.len += n;
-                Some((m, e))
-            }
-            None => {
-                self.std_fmt(tab, format_args!("{v:.prec$e}"));
-                None
-            }
-        }
-    }
-
-    /// Append `v` as `format!("{v:.prec$}")` would, after a tab when `tab`.
-    #[inline(always)]
-    fn fixed_cell(&mut self, v: f64, prec: usize, tab: bool) -> Option<u64> {
-        let w = self.window();
-        let parts = match prec {
-            4 => fixed_parts(w, v, 4, tab),
-            6 => fixed_parts(w, v, 6, tab),
-            p => fixed_parts(w, v, p, tab),
-        };
-        match parts {
-            Some((n, m)) => {
-                self.len += n;
-                Some(m)
-            }
-            None => {
-                self.std_fmt(tab, format_args!("{v:.prec$}"));
-                None
-            }
-        }
-    }
-
-    /// The standard library's bytes (rare values), after a tab when `tab`.
-    #[cold]
-    #[inline(never)]
-    fn std_fmt(&mut self, tab: bool, a: std::fmt::Arguments) {
-        if tab {
-            self.push(b'\t');
-        }
-        let _ = self.write_fmt(a);
-    }
-
-    /// What `str::parse` reads from the bytes after `start` (a cell the standard library
-    /// wrote; NaN for a word that is not a number).
-    #[cold]
-    #[inline(never)]
-    fn parse_from(&mut self, start: usize) -> f64 {
-        let x = std::str::from_utf8(&self.bytes[start..self.len])
-            .ok()
-            .and_then(|t| t.trim_start_matches('\t').parse().ok())
-            .unwrap_or(f64::NAN);
-        self.nonfinite |= !x.is_finite();
-        x
-    }
-
     /// Whether a `*_read` cell since the last call read back as a non-finite value (which a
     /// reader rejects); clears it. The digits' values are always finite (below 2⁵³·10²²).
     pub fn take_nonfinite(&mut self) -> bool {
@@ -617,67 +770,273 @@ impl RowBuf {
     /// A tab, then `v` as `format!("{v:.prec$e}")` would.
     #[inline(always)]
     pub fn tab_exp(&mut self, v: f64, prec: usize) {
-        self.exp_cell(v, prec, true);
+        self.row(CHUNK, |c| c.tab_exp(v, prec))
     }
 
     /// [`RowBuf::tab_exp`], returning the value `str::parse` reads from the number written.
     #[inline(always)]
     pub fn tab_exp_read(&mut self, v: f64, prec: usize) -> f64 {
-        let start = self.len;
-        self.exp_cell(v, prec, true)
-            .and_then(|(m, e)| read_value(m, e - prec as i32, v.is_sign_negative()))
-            .unwrap_or_else(|| self.parse_from(start))
+        self.row(CHUNK, |c| c.tab_exp_read(v, prec))
     }
 
     /// `v` as `format!("{v:.prec$}")` would.
     #[inline(always)]
     pub fn fixed(&mut self, v: f64, prec: usize) {
-        self.fixed_cell(v, prec, false);
+        self.row(CHUNK, |c| c.fixed(v, prec))
     }
 
     /// A tab, then `v` as `format!("{v:.prec$}")` would.
     #[inline(always)]
     pub fn tab_fixed(&mut self, v: f64, prec: usize) {
-        self.fixed_cell(v, prec, true);
+        self.row(CHUNK, |c| c.tab_fixed(v, prec))
     }
 
     /// [`RowBuf::fixed`], returning the value `str::parse` reads from the number written.
     #[inline(always)]
     pub fn fixed_read(&mut self, v: f64, prec: usize) -> f64 {
-        self.fixed_read_at(v, prec, false)
+        self.row(CHUNK, |c| c.fixed_read(v, prec))
     }
 
     /// [`RowBuf::tab_fixed`], returning the value `str::parse` reads from the number written.
     #[inline(always)]
     pub fn tab_fixed_read(&mut self, v: f64, prec: usize) -> f64 {
-        self.fixed_read_at(v, prec, true)
+        self.row(CHUNK, |c| c.tab_fixed_read(v, prec))
     }
 
+    /// A tab, then `n` as `{}` prints it.
     #[inline(always)]
-    fn fixed_read_at(&mut self, v: f64, prec: usize, tab: bool) -> f64 {
-        let start = self.len;
-        self.fixed_cell(v, prec, tab)
-            .and_then(|m| read_value(m, -(prec as i32), v.is_sign_negative()))
-            .unwrap_or_else(|| self.parse_from(start))
+    pub fn tab_u64(&mut self, n: u64) {
+        self.row(CHUNK, |c| c.tab_u64(n))
+    }
+}
+
+/// The cells' common part: `$w`, the 40-byte window at the next cell, for `$put`, which
+/// writes the cell there and gives its length (≤ 40), or None for `$rare` to write it into
+/// the rest of the room, giving its length (None: it does not fit).
+macro_rules! cell {
+    ($c:expr, |$w:ident| $put:expr, |$room:ident| $rare:expr) => {{
+        let c: &mut Cells = $c;
+        let rest = std::mem::take(&mut c.rest);
+        match rest.first_chunk_mut::<CHUNK>() {
+            None => {
+                c.rest = rest;
+                c.short = true;
+            }
+            Some($w) => match $put {
+                Some(n) => c.rest = &mut rest[n..],
+                None => {
+                    let $room = &mut *rest;
+                    match $rare {
+                        Some(n) => c.rest = &mut rest[n..],
+                        None => {
+                            c.rest = rest;
+                            c.short = true;
+                        }
+                    }
+                }
+            },
+        }
+    }};
+}
+
+impl Cells<'_> {
+    /// Append one byte.
+    #[inline(always)]
+    pub fn push(&mut self, b: u8) {
+        cell!(
+            self,
+            |w| {
+                w[0] = b;
+                Some(1)
+            },
+            |_r| None
+        );
+    }
+
+    /// Append `v` as `format!("{v:.prec$e}")` would, after a tab when `tab`; the two
+    /// precisions the outputs use through their [`Scale`] tables. With `read`, returns the
+    /// value `str::parse` reads from the bytes (NaN when not `read`).
+    #[inline(always)]
+    fn exp_cell(&mut self, v: f64, prec: usize, tab: bool, read: bool) -> f64 {
+        let mut got = f64::NAN;
+        cell!(
+            self,
+            |w| {
+                let bits = v.to_bits();
+                let fast = match prec {
+                    6 => exp_scaled::<6>(w, bits, &SCALE6, tab),
+                    8 => exp_scaled::<8>(w, bits, &SCALE8, tab),
+                    _ => None,
+                };
+                let parts = match fast {
+                    Some(x) => Some(x),
+                    // +0 (unset estimates, fault codes, moments of a run without them): its
+                    // whole cell is a constant.
+                    None if bits == 0 && tab && prec <= MAX_PREC => {
+                        w[..TAB_ZERO_EXP[0].len()].copy_from_slice(&TAB_ZERO_EXP[prec]);
+                        Some((if prec > 0 { prec + 5 } else { 4 }, 0, 0))
+                    }
+                    None => exp_other(w, v, prec, tab),
+                };
+                match parts {
+                    Some((n, m, e)) if read => {
+                        got = match read_value(m, e - prec as i32, v.is_sign_negative()) {
+                            Some(x) => x,
+                            None => parse_cell(&w[..n]),
+                        };
+                        Some(n)
+                    }
+                    Some((n, _, _)) => Some(n),
+                    None => None,
+                }
+            },
+            |room| {
+                let n = std_bytes(room, tab, format_args!("{v:.prec$e}"));
+                if let (Some(n), true) = (n, read) {
+                    got = parse_cell(&room[..n]);
+                }
+                n
+            }
+        );
+        if read && !got.is_finite() {
+            self.nonfinite = true;
+        }
+        got
+    }
+
+    /// Append `v` as `format!("{v:.prec$}")` would, after a tab when `tab`. With `read`,
+    /// returns the value `str::parse` reads from the bytes (NaN when not `read`).
+    #[inline(always)]
+    fn fixed_cell(&mut self, v: f64, prec: usize, tab: bool, read: bool) -> f64 {
+        let mut got = f64::NAN;
+        cell!(
+            self,
+            |w| {
+                let parts = match prec {
+                    4 => fixed_parts(w, v, 4, tab),
+                    6 => fixed_parts(w, v, 6, tab),
+                    p => fixed_parts(w, v, p, tab),
+                };
+                match parts {
+                    Some((n, m)) if read => {
+                        got = match read_value(m, -(prec as i32), v.is_sign_negative()) {
+                            Some(x) => x,
+                            None => parse_cell(&w[..n]),
+                        };
+                        Some(n)
+                    }
+                    Some((n, _)) => Some(n),
+                    None => None,
+                }
+            },
+            |room| {
+                let n = std_bytes(room, tab, format_args!("{v:.prec$}"));
+                if let (Some(n), true) = (n, read) {
+                    got = parse_cell(&room[..n]);
+                }
+                n
+            }
+        );
+        if read && !got.is_finite() {
+            self.nonfinite = true;
+        }
+        got
+    }
+
+    /// A tab, then `v` as `format!("{v:.prec$e}")` would.
+    #[inline(always)]
+    pub fn tab_exp(&mut self, v: f64, prec: usize) {
+        self.exp_cell(v, prec, true, false);
+    }
+
+    /// [`Cells::tab_exp`], returning the value `str::parse` reads from the number written.
+    #[inline(always)]
+    pub fn tab_exp_read(&mut self, v: f64, prec: usize) -> f64 {
+        self.exp_cell(v, prec, true, true)
+    }
+
+    /// `v` as `format!("{v:.prec$}")` would.
+    #[inline(always)]
+    pub fn fixed(&mut self, v: f64, prec: usize) {
+        self.fixed_cell(v, prec, false, false);
+    }
+
+    /// A tab, then `v` as `format!("{v:.prec$}")` would.
+    #[inline(always)]
+    pub fn tab_fixed(&mut self, v: f64, prec: usize) {
+        self.fixed_cell(v, prec, true, false);
+    }
+
+    /// [`Cells::fixed`], returning the value `str::parse` reads from the number written.
+    #[inline(always)]
+    pub fn fixed_read(&mut self, v: f64, prec: usize) -> f64 {
+        self.fixed_cell(v, prec, false, true)
+    }
+
+    /// [`Cells::tab_fixed`], returning the value `str::parse` reads from the number written.
+    #[inline(always)]
+    pub fn tab_fixed_read(&mut self, v: f64, prec: usize) -> f64 {
+        self.fixed_cell(v, prec, true, true)
     }
 
     /// A tab, then `n` as `{}` prints it (a flag or a bitmask: one digit is the usual case).
     #[inline(always)]
     pub fn tab_u64(&mut self, n: u64) {
-        let w = self.window();
-        w[0] = b'\t';
-        if n < 10 {
-            w[1] = b'0' + n as u8;
-            self.len += 2;
-        } else {
-            let mut k = 2;
-            while k < 20 && n >= POW10_INT_20[k] {
-                k += 1;
-            }
-            put_digits_rtl(w, 1 + k, n, k);
-            self.len += 1 + k;
-        }
+        cell!(
+            self,
+            |w| {
+                w[0] = b'\t';
+                if n < 10 {
+                    w[1] = b'0' + n as u8;
+                    Some(2)
+                } else {
+                    let mut k = 2;
+                    while k < 20 && n >= POW10_INT_20[k] {
+                        k += 1;
+                    }
+                    put_digits_rtl(w, 1 + k, n, k);
+                    Some(1 + k)
+                }
+            },
+            |_r| None
+        );
     }
+}
+
+/// [`exp_parts`] for the cells outside the [`Scale`] tables (other precisions, −0,
+/// subnormals, huge values, ties): out of line, on plain values.
+#[inline(never)]
+fn exp_other(w: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<(usize, u64, i32)> {
+    match prec {
+        6 => exp_parts(w, v, 6, tab),
+        8 => exp_parts(w, v, 8, tab),
+        p => exp_parts(w, v, p, tab),
+    }
+}
+
+/// The standard library's bytes of `a`, after a tab when `tab`, at the start of `room`:
+/// their length, or None when they do not fit.
+#[cold]
+#[inline(never)]
+fn std_bytes(room: &mut [u8], tab: bool, a: std::fmt::Arguments) -> Option<usize> {
+    let total = room.len();
+    let mut rest = room;
+    if tab {
+        rest.write_all(b"\t").ok()?;
+    }
+    rest.write_fmt(a).ok()?;
+    Some(total - rest.len())
+}
+
+/// What `str::parse` reads from a cell's bytes (after its tab; NaN for a word that is not a
+/// number).
+#[cold]
+#[inline(never)]
+fn parse_cell(b: &[u8]) -> f64 {
+    std::str::from_utf8(b)
+        .ok()
+        .and_then(|t| t.trim_start_matches('\t').parse().ok())
+        .unwrap_or(f64::NAN)
 }
 
 /// "\t0e0", "\t0.0e0", …, "\t0.000000000000000e0": a tab and `{:.P$e}` of +0 for every
@@ -876,6 +1235,210 @@ mod tests {
                 want.push_str(&format!("\t{v:.p$e}"));
             }
             assert_eq!(std::str::from_utf8(b.as_bytes()).unwrap(), want);
+        }
+    }
+
+    /// The [`Scale`]-table path of `{:.6e}` and `{:.8e}` against std on every binary exponent
+    /// of its table and a few beyond (random significands, both signs, the ends of each
+    /// binade), on exact decimal ties (m + ½ and their multiples by powers of ten, which are
+    /// doubles) and their neighbours, and on the edge values (powers of ten ± 3 ulps, the
+    /// 9.99…95 carries at every exponent, subnormals, zeros, NaN, infinities, which it must
+    /// leave to the other paths); and that it takes nearly all normal values of its range (so
+    /// that the comparison tests it, not the fallback).
+    #[test]
+    fn the_scaled_path_is_std_on_every_exponent_ties_and_carries() {
+        fn scaled(v: f64, p: usize) -> Option<String> {
+            let mut w = [0u8; CHUNK];
+            let got = match p {
+                6 => exp_scaled::<6>(&mut w, v.to_bits(), &SCALE6, true),
+                8 => exp_scaled::<8>(&mut w, v.to_bits(), &SCALE8, true),
+                _ => unreachable!(),
+            };
+            got.map(|(n, m, e)| {
+                let s = String::from_utf8(w[..n].to_vec()).unwrap();
+                // The digits and exponent returned are those printed.
+                let digits: String = s.chars().filter(char::is_ascii_digit).collect();
+                let mant = s[..s.find('e').unwrap()]
+                    .chars()
+                    .filter(char::is_ascii_digit);
+                assert_eq!(mant.collect::<String>(), m.to_string(), "{s}");
+                assert_eq!(
+                    s[s.find('e').unwrap() + 1..].parse::<i32>().unwrap(),
+                    e,
+                    "{digits}"
+                );
+                s
+            })
+        }
+        let mut x: u64 = 0x0DDB_A11C_AFE5_EED5;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut vals = Vec::new();
+        for biased in (1023 + SCALE_K_MIN - 3)..(1023 + SCALE_K_MIN + SCALE_LEN as i32 + 3) {
+            let b = (biased as u64) << 52;
+            // The binade's ends and random significands between, both signs.
+            for frac in [0, 1, 2, (1 << 52) - 2, (1 << 52) - 1] {
+                vals.push(f64::from_bits(b | frac));
+            }
+            for _ in 0..300 {
+                vals.push(f64::from_bits(b | (next() >> 12) | (next() & 1 << 63)));
+            }
+        }
+        // Random bit patterns over all exponents.
+        for _ in 0..50_000 {
+            vals.push(f64::from_bits(next()));
+        }
+        // (The values above, nearly all of which the path must take.)
+        let random = vals.len();
+        for p in [6u32, 8] {
+            // Exact ties of the last digit: m + ½ (m of p + 1 digits) times 10^k, and their
+            // neighbours.
+            for _ in 0..5_000 {
+                let m = 10u64.pow(p) + next() % (9 * 10u64.pow(p));
+                for k in 0..6 {
+                    let t = (2 * m + 1) * 10u64.pow(k);
+                    if t < 1 << 53 {
+                        let v = t as f64 / 2.0;
+                        vals.extend(
+                            [-1i64, 0, 1]
+                                .map(|u| f64::from_bits(v.to_bits().wrapping_add_signed(u))),
+                        );
+                    }
+                }
+            }
+        }
+        vals.extend(edges());
+        for p in [6, 8] {
+            let (mut taken, mut normal_in_range) = (0usize, 0usize);
+            for (i, &v) in vals.iter().enumerate() {
+                let in_range = v.is_normal()
+                    && (SCALE_K_MIN..SCALE_K_MIN + SCALE_LEN as i32)
+                        .contains(&(((v.to_bits() >> 52) & 0x7ff) as i32 - 1023));
+                normal_in_range += usize::from(in_range && i < random);
+                match scaled(v, p) {
+                    Some(s) => {
+                        assert!(in_range, "{v:e} taken outside the table");
+                        assert_eq!(s, format!("\t{v:.p$e}"), "{v:e} at precision {p}");
+                        taken += usize::from(i < random);
+                    }
+                    None => {
+                        // Left to the other paths, which give std's bytes too.
+                        let mut b = RowBuf::with_capacity(0);
+                        b.tab_exp(v, p);
+                        assert_eq!(b.as_bytes(), format!("\t{v:.p$e}").as_bytes(), "{v:e}");
+                    }
+                }
+            }
+            // Of the random values in its range only near-ties are left to the others.
+            assert!(
+                taken as f64 > 0.999 * normal_in_range as f64,
+                "precision {p}: {taken} of {normal_in_range}"
+            );
+        }
+    }
+
+    /// [`round_grid`] leaves every value within its band of a half to the standard library and
+    /// rounds the others to the nearest integer.
+    #[test]
+    fn the_grid_rounding_declines_near_halves_and_rounds_the_rest() {
+        for (p, hi) in [(6usize, 1e7), (8, 1e9)] {
+            let round = |s: f64| match p {
+                6 => round_grid::<6>(s),
+                _ => round_grid::<8>(s),
+            };
+            let band = hi * 4.0 * f64::EPSILON;
+            let mut x: u64 = 0x5EED_0000_0000_0001;
+            for _ in 0..200_000 {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                let int = (x >> 11) % (hi as u64 - 1) + 1;
+                // Offsets from the half above int, out to several bands and beyond.
+                let d = ((x & 0x7ff) as f64 - 1024.0) / 1024.0 * 8.0 * band;
+                let s = int as f64 + 0.5 + d;
+                let got = round(s);
+                if (s - (int as f64 + 0.5)).abs() <= band {
+                    assert_eq!(got, None, "{s} at precision {p}");
+                } else if let Some(m) = got {
+                    assert_eq!(m, s.round() as u64, "{s} at precision {p}");
+                }
+                let far = int as f64 + [0.0, 0.25, 0.75][((x >> 40) % 3) as usize];
+                assert_eq!(round(far), Some(far.round() as u64), "{far}");
+            }
+            assert_eq!(round(0.0), Some(0));
+            assert_eq!(round(hi - 0.25), Some(hi as u64));
+        }
+    }
+
+    /// A row that does not fit its room is written again with more: the same bytes as std,
+    /// however small the room and however long the cells (the standard library's forms of
+    /// huge fixed values), and only the final run's cells and flags are kept.
+    #[test]
+    fn a_row_longer_than_its_room_is_written_whole() {
+        let vals = [
+            1.5,
+            f64::MAX,
+            -1e300,
+            f64::NAN,
+            0.0,
+            -0.0,
+            3.25e-7,
+            f64::INFINITY,
+        ];
+        for room in [0, 1, 40, 100, 1000] {
+            let mut b = RowBuf::with_capacity(8);
+            b.extend_from_slice(b"head");
+            let mut want = String::from("head");
+            let mut runs = 0;
+            let got: Vec<f64> = b.row(room, |c| {
+                runs += 1;
+                let mut got = Vec::new();
+                for &v in &vals {
+                    got.push(c.tab_fixed_read(v, 4));
+                    got.push(c.tab_exp_read(v, 8));
+                    c.tab_fixed(v, 17);
+                    c.tab_u64(v.abs().min(1e19) as u64);
+                }
+                c.push(b'\n');
+                got
+            });
+            for &v in &vals {
+                want.push_str(&format!(
+                    "\t{v:.4}\t{v:.8e}\t{v:.17}\t{}",
+                    v.abs().min(1e19) as u64
+                ));
+            }
+            want.push('\n');
+            assert_eq!(
+                std::str::from_utf8(b.as_bytes()).unwrap(),
+                want,
+                "room {room}"
+            );
+            assert!(
+                room >= 1000 || runs > 1,
+                "room {room}: written {runs} times"
+            );
+            for (i, &v) in vals.iter().enumerate() {
+                for (g, text) in [
+                    (got[2 * i], format!("{v:.4}")),
+                    (got[2 * i + 1], format!("{v:.8e}")),
+                ] {
+                    let read: f64 = text.parse().unwrap_or(f64::NAN);
+                    assert!(g.to_bits() == read.to_bits() || (g.is_nan() && read.is_nan()));
+                }
+            }
+            // NaN and the infinities read back as non-finite: flagged once.
+            assert!(b.take_nonfinite() && !b.take_nonfinite());
+            // A row of finite values that had to be written again raises no flag.
+            b.row(1, |c| {
+                c.tab_fixed_read(1e300, 4);
+                c.tab_exp_read(2.5, 6);
+            });
+            assert!(!b.take_nonfinite());
         }
     }
 

@@ -400,6 +400,10 @@ fn write_rows(
     w.finish()
 }
 
+/// Room reserved for one `simulate.out` row ([`crate::numfmt::RowBuf::row`]; a usual row with
+/// every channel is about 1.3 kB, a longer one is written again with more room).
+const ROW_ROOM: usize = 4096;
+
 /// [`write_out`] and [`write_out_written`] a row at a time: the header from the first row's
 /// channels (hydraulic, detector, reactions), then each row as it comes.
 pub struct OutWriter {
@@ -488,8 +492,9 @@ impl OutWriter {
         let l = &mut self.line;
         l.clear();
         let v = row_values(r);
+        let columns = self.columns;
         match &mut self.table {
-            None => {
+            None => l.row(ROW_ROOM, |l| {
                 l.fixed(v[0], 4);
                 for &x in &v[1..] {
                     l.tab_exp(x, 6);
@@ -501,28 +506,31 @@ impl OutWriter {
                         }
                     }
                 }
-                self.columns
-                    .push_values(l, r.detector.as_ref(), r.reactions.as_ref());
-            }
+                columns.push_values(l, r.detector.as_ref(), r.reactions.as_ref());
+            }),
             Some(t) => {
                 let mut got = Vec::with_capacity(t.names.len());
-                got.push(l.fixed_read(v[0], 4));
-                for &x in &v[1..] {
-                    got.push(l.tab_exp_read(x, 6));
-                }
-                if let Some(bl) = &r.blades {
-                    for b in bl {
-                        for &x in &crate::log::blade_values(b)[1..] {
-                            got.push(l.tab_exp_read(x, 6));
+                l.row(ROW_ROOM, |l| {
+                    // (Written again, from the start, when the row needs more room.)
+                    got.clear();
+                    got.push(l.fixed_read(v[0], 4));
+                    for &x in &v[1..] {
+                        got.push(l.tab_exp_read(x, 6));
+                    }
+                    if let Some(bl) = &r.blades {
+                        for b in bl {
+                            for &x in &crate::log::blade_values(b)[1..] {
+                                got.push(l.tab_exp_read(x, 6));
+                            }
                         }
                     }
-                }
-                self.columns.push_values_read(
-                    l,
-                    r.detector.as_ref(),
-                    r.reactions.as_ref(),
-                    &mut got,
-                );
+                    columns.push_values_read(
+                        l,
+                        r.detector.as_ref(),
+                        r.reactions.as_ref(),
+                        &mut got,
+                    );
+                });
                 if got.len() == t.names.len() && !l.take_nonfinite() {
                     t.rows.push(got);
                 } else {
