@@ -16,9 +16,11 @@ pub struct Builtin {
     every: usize,
 }
 
-/// CPU seconds per simulated second of the built-in rotor with the hydraulic actuators, as
-/// measured on the development machine (docs/campaign.md).
-pub const MEASURED_COST_S_PER_SIM_S: f64 = 0.005;
+/// CPU seconds per simulated second of a default case (hydraulic actuators, monitoring
+/// detector, `.out` every 4th call), as measured on the development machine and rounded up:
+/// a 1-h case takes 1.78–1.93 CPU-s (docs/campaign.md, "Cost"). The active excitation costs
+/// about twice that, rows at every call more: `builtin_cost_s_per_sim_s` overrides it.
+pub const MEASURED_COST_S_PER_SIM_S: f64 = 0.0006;
 
 /// Default output interval of a case's `.out` (s).
 pub const DT_OUT_S: f64 = 0.05;
