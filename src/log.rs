@@ -267,9 +267,10 @@ fn push_cells<R: Copy + Default, const N: usize>(
     }
 }
 
-/// One row.
+/// One row. The per-blade arrays are borrowed from the caller (a row is written once, from
+/// values the call has at hand: no copy of them into the row).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Row {
+pub struct Row<'a> {
     pub time_s: f64,
     pub gen_speed_radps: f64,
     pub gen_torque_nm: f64,
@@ -277,11 +278,11 @@ pub struct Row {
     /// Ideal actuator: the measured pitch; hydraulic: unused (see `blades`).
     pub beta_meas_rad: [f64; 3],
     /// `Some` for the hydraulic actuator: the blades at the start of the call's interval.
-    pub blades: Option<[BladeSnapshot; 3]>,
+    pub blades: Option<&'a [BladeSnapshot; 3]>,
     /// `Some` when the detector runs (hydraulic only).
-    pub detector: Option<[DetectorRow; 3]>,
+    pub detector: Option<&'a [DetectorRow; 3]>,
     /// `Some` when a reaction is switched on (with the detector).
-    pub reactions: Option<[ReactionRow; 3]>,
+    pub reactions: Option<&'a [ReactionRow; 3]>,
 }
 
 /// Channel names and units (ASCII, without parentheses), in column order. Names and units
@@ -545,7 +546,7 @@ impl Log {
             for v in r.beta_cmd_rad {
                 l.tab_exp(deg(v), 8);
             }
-            match (&r.blades, hydraulic) {
+            match (r.blades, hydraulic) {
                 (Some(bl), true) => {
                     for b in bl {
                         for v in blade_values(b) {
@@ -559,7 +560,7 @@ impl Log {
                     }
                 }
             }
-            columns.push_values(l, r.detector.as_ref(), r.reactions.as_ref());
+            columns.push_values(l, r.detector, r.reactions);
             l.push(b'\n');
         });
     }
@@ -638,14 +639,27 @@ mod tests {
         }
     }
 
-    fn row(t: f64) -> Row {
+    fn row(t: f64) -> Row<'static> {
         Row {
             time_s: t,
             gen_speed_radps: 122.9,
             gen_torque_nm: 43093.5,
             beta_cmd_rad: [0.1; 3],
             beta_meas_rad: [0.1; 3],
-            blades: Some([BladeSnapshot::default(); 3]),
+            blades: Some(
+                &[BladeSnapshot {
+                    beta_rad: 0.0,
+                    beta_dot_radps: 0.0,
+                    x_vs_m: 0.0,
+                    u_v: 0.0,
+                    p_a_pa: 0.0,
+                    p_b_pa: 0.0,
+                    x_p_m: 0.0,
+                    m_a_nm: 0.0,
+                    fault_code: 0,
+                    e_iebp_rad2s: 0.0,
+                }; 3],
+            ),
             detector: None,
             reactions: None,
         }
@@ -820,9 +834,9 @@ mod tests {
                 gen_torque_nm: f(),
                 beta_cmd_rad: [f(), f(), f()],
                 beta_meas_rad: [f(), f(), f()],
-                blades: Some(blades),
-                detector: (k % 7 != 3).then_some(detector),
-                reactions: (k % 5 != 2).then_some(reactions),
+                blades: Some(&blades),
+                detector: (k % 7 != 3).then_some(&detector),
+                reactions: (k % 5 != 2).then_some(&reactions),
             };
             log.write_row(&r).unwrap();
             let e8 = |v: f64| format!("\t{v:.8e}");
@@ -845,12 +859,12 @@ mod tests {
                 Cell::Fixed4(v) => format!("\t{v:.4}"),
                 Cell::Count(n) => format!("\t{n}"),
             };
-            for d in r.detector.unwrap_or_default() {
+            for d in r.detector.copied().unwrap_or_default() {
                 for c in &DETECTOR_COLUMNS {
                     want.push_str(&std_cell((c.cell)(&d)));
                 }
             }
-            for d in r.reactions.unwrap_or_default() {
+            for d in r.reactions.copied().unwrap_or_default() {
                 for c in &REACTION_COLUMNS {
                     want.push_str(&std_cell((c.cell)(&d)));
                 }

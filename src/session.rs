@@ -513,6 +513,9 @@ impl Session {
         d: &Demands,
         m_a: [f64; 3],
     ) -> Result<(), LogWriteError> {
+        if self.log.is_none() {
+            return Ok(());
+        }
         let reactions = self.reaction_rows();
         let Some(log) = self.log.as_mut() else {
             return Ok(());
@@ -528,9 +531,9 @@ impl Session {
             gen_torque_nm: d.gen_torque_nm,
             beta_cmd_rad: d.pitch_rad,
             beta_meas_rad: inp.pitch_rad,
-            blades,
-            detector,
-            reactions,
+            blades: blades.as_ref(),
+            detector: detector.as_ref(),
+            reactions: reactions.as_ref(),
         };
         log.write_row(&row).map_err(|e| LogWriteError {
             path: log.path().to_path_buf(),

@@ -34,9 +34,11 @@ pub struct BladeSnapshot {
 
 impl HydraulicPlant {
     /// The three blades now, with `m_a_nm` the moment on each blade over the coming interval.
+    #[inline]
     pub fn snapshot(&self, m_a_nm: [f64; 3]) -> [BladeSnapshot; 3] {
         let e = self.e_iebp_rad2s();
-        std::array::from_fn(|b| {
+        // Each blade written in place (no array built through a closure per element).
+        let blade = |b: usize| {
             let s = &self.bank.blades[b];
             BladeSnapshot {
                 beta_rad: s.beta_rad,
@@ -50,7 +52,8 @@ impl HydraulicPlant {
                 fault_code: self.fault_codes[b],
                 e_iebp_rad2s: e[b],
             }
-        })
+        };
+        [blade(0), blade(1), blade(2)]
     }
 }
 
