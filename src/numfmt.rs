@@ -354,16 +354,15 @@ fn exp_parts(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<(u
 const SCALE_K_MIN: i32 = -112;
 const SCALE_LEN: usize = 224;
 
-/// What `{:.P$e}` needs of one binary exponent k: the decimal exponent e = ⌊k·log₁₀2⌋ of
-/// 2^k (a value 2^k ≤ |v| < 2^(k+1) has exponent e or e + 1), the factors 10^(P−e) and
-/// 10^(P−e−1) as [`pow10_f64`] rounds them (exact for 0 ≤ P − e ≤ 22), and e's suffix in the
-/// form of [`EXP_PACKED`].
+/// What `{:.P$e}` needs of one binary exponent k: with e = ⌊k·log₁₀2⌋ (a value
+/// 2^k ≤ a < 2^(k+1) has exponent e or e + 1), the threshold 10^(e+1) and, for the exponent
+/// e and e + 1, the factor 10^(P−e) resp. 10^(P−e−1) and the suffix in the form of
+/// [`EXP_PACKED`], all as [`pow10_f64`] rounds them (exact from 10⁰ to 10²²).
 #[derive(Clone, Copy, Debug)]
 struct Scale {
-    mul: f64,
-    /// The factor when the exponent is e + 1.
-    mul_next: f64,
-    suffix: u64,
+    thr: f64,
+    mul: [f64; 2],
+    suffix: [u64; 2],
 }
 
 /// 10^j rounded to f64: once (correctly rounded) for |j| ≤ 22 and for 22 < j ≤ 44 (the
@@ -407,9 +406,9 @@ fn packed_exp(w: u64) -> i32 {
 /// The table of [`Scale`] for precision `p`, index k − [`SCALE_K_MIN`].
 const fn scales(p: usize) -> [Scale; SCALE_LEN] {
     let mut t = [Scale {
-        mul: 0.0,
-        mul_next: 0.0,
-        suffix: 0,
+        thr: 0.0,
+        mul: [0.0; 2],
+        suffix: [0; 2],
     }; SCALE_LEN];
     let mut i = 0;
     while i < SCALE_LEN {
@@ -420,9 +419,12 @@ const fn scales(p: usize) -> [Scale; SCALE_LEN] {
         // Both e and e + 1 are within the factors' ±44 and the suffixes' ±99.
         assert!(j > -44 && j <= 44 && e > -99 && e + 2 < 99);
         t[i] = Scale {
-            mul: pow10_f64(j),
-            mul_next: pow10_f64(j - 1),
-            suffix: EXP_PACKED[(e + 99) as usize],
+            thr: pow10_f64(e + 1),
+            mul: [pow10_f64(j), pow10_f64(j - 1)],
+            suffix: [
+                EXP_PACKED[(e + 99) as usize],
+                EXP_PACKED[(e + 100) as usize],
+            ],
         };
         i += 1;
     }
@@ -442,14 +444,15 @@ static SCALE8: [Scale; SCALE_LEN] = scales(8);
 /// band of a tie: [`exp_parts`] or the standard library decide those.
 ///
 /// Why the bytes are std's: 2^k ≤ a = |v| < 2^(k+1) gives 10^e ≤ a < 10^(e+2), so the
-/// exponent is e or e + 1. s = a·10^(P−e) rounded: the factor is within 2.0001·2⁻⁵³ of
-/// 10^(P−e) and the product rounds once more, so |s − a·10^(P−e)| ≤ 3.01·2⁻⁵³·s. If
-/// s ≥ 10^(P+1), the exponent is e + 1 (or the value rounds up to 10^(e+2), which the carry
-/// below gives too) and s is made again with 10^(P−e−1). s < 10^(P+1) is then rounded to
-/// the grid 2^−F of [`round_grid`] and to an integer m, which is the nearest integer of the
-/// exact product unless that lies within the grid's band of a half (None); m ≥ 10^P because
-/// the exact product is (s lies within 0.5 of it). m = 10^(P+1) (9.99…95 rounded up) is 10^P
-/// with the next exponent.
+/// exponent is e or e + 1, e + 1 when a ≥ 10^(e+1): the threshold decides, where its
+/// rounding (below an ulp) can only move values within an ulp of 10^(e+1), whose digits are
+/// 10^(P+1) (or 10^P at e + 1) either way, as below. s = a·10^(P−e′) rounded (e′ the exponent
+/// taken): the factor is within 2.0001·2⁻⁵³ of 10^(P−e′) and the product rounds once more, so
+/// |s − a·10^(P−e′)| ≤ 3.01·2⁻⁵³·s. s is rounded to the grid 2^−F of [`round_grid`] and to an
+/// integer m, which is the nearest integer of the exact product unless that lies within the
+/// grid's band of a half (None); 10^P ≤ m ≤ 10^(P+1) because the exact product is within an
+/// ulp of that range and s within 0.5 of it; m = 10^(P+1) (9.99…95 rounded up, or a value
+/// just above the threshold taken at e) is 10^P with the next exponent.
 #[inline(always)]
 fn exp_scaled<const P: usize>(
     w: &mut [u8; CHUNK],
@@ -460,14 +463,9 @@ fn exp_scaled<const P: usize>(
     let i = ((bits << 1) >> 53) as usize;
     let sc = table.get(i.wrapping_sub((1023 + SCALE_K_MIN) as usize))?;
     let a = f64::from_bits(bits & !(1 << 63));
-    let hi = POW10[P + 1];
-    let mut s = a * sc.mul;
-    let mut suffix = sc.suffix;
-    if s >= hi {
-        suffix = EXP_PACKED[(packed_exp(suffix) + 1 + 99) as usize];
-        s = a * sc.mul_next;
-    }
-    let mut m = round_grid::<P>(s)?;
+    let up = usize::from(a >= sc.thr);
+    let mut suffix = sc.suffix[up];
+    let mut m = round_grid::<P>(a * sc.mul[up])?;
     if m >= POW10_INT[P + 1] {
         m = POW10_INT[P];
         suffix = EXP_PACKED[(packed_exp(suffix) + 1 + 99) as usize];
@@ -481,8 +479,9 @@ fn exp_scaled<const P: usize>(
     Some((n + ((suffix >> 32) & 7) as usize, m, packed_exp(suffix)))
 }
 
-/// The nearest integer of s (0 ≤ s < 10^(P+1), made by [`exp_scaled`]), or None near a half.
-/// s + 2^(52−F), with 2^(52−F) the power of two above 10^(P+1), is s on the grid 2^−F
+/// The nearest integer of s (0 ≤ s ≤ 10^(P+1)·(1 + 2⁻⁵⁰), made by [`exp_scaled`]), or None
+/// near a half. s + 2^(52−F), with 2^(52−F) the power of two above 10^(P+1) (and above s by
+/// far: 2³⁰ against 10⁹ at P = 8, 2²⁴ against 10⁷ at P = 6), is s on the grid 2^−F
 /// (within 2^−(F+1)), and its significand bits count that grid: q = round(s·2^F). The
 /// rounding of s may not decide m when q lies within T grid steps of a half, T covering
 /// s's own error (below 2⁻⁵⁰·10^(P+1), the band of [`round_within`]) and the grid's.
@@ -621,6 +620,79 @@ fn fixed_parts(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<
     };
     put_digits_rtl(buf, p, int, k);
     Some((end, m))
+}
+
+/// [`fixed_parts`] for 1 ≤ P ≤ 9 and |v| < 10⁴ (times, fractions and flags of the rows):
+/// the same rounding ([`round_certain`] of v·10^P, one rounding), then the integer part's up
+/// to four digits by their count and the P decimals by 128-bit products as in
+/// [`put_significand_wide`] (frac·⌈2⁶⁴/10^P⌉ holds frac/10^P with an error below 10^P units,
+/// exact digits while 10^(2P) < 2⁶⁴). None otherwise (larger, non-finite, near a tie).
+#[inline(always)]
+fn fixed_small<const P: usize>(buf: &mut [u8; CHUNK], v: f64, tab: bool) -> Option<(usize, u64)> {
+    const { assert!(P >= 1 && P <= 9) };
+    let bits = v.to_bits();
+    let a = f64::from_bits(bits & !(1 << 63));
+    // (NaN fails too.)
+    if a.partial_cmp(&1e4) != Some(std::cmp::Ordering::Less) {
+        return None;
+    }
+    let m = round_certain(a * POW10[P])?;
+    let int = m / POW10_INT[P];
+    let frac = m - int * POW10_INT[P];
+    buf[0] = b'\t';
+    let mut n = usize::from(tab);
+    buf[n] = b'-';
+    n += (bits >> 63) as usize;
+    let i = int as usize;
+    n += match int {
+        0..=9 => {
+            buf[n] = b'0' + int as u8;
+            1
+        }
+        10..=99 => {
+            buf[n..n + 2].copy_from_slice(&PAIR[i]);
+            2
+        }
+        100..=999 => {
+            buf[n] = b'0' + (i / 100) as u8;
+            buf[n + 1..n + 3].copy_from_slice(&PAIR[i % 100]);
+            3
+        }
+        1000..=9999 => {
+            buf[n..n + 2].copy_from_slice(&PAIR[i / 100]);
+            buf[n + 2..n + 4].copy_from_slice(&PAIR[i % 100]);
+            4
+        }
+        // 10⁴ (a value just below rounded up).
+        _ => return None,
+    };
+    buf[n] = b'.';
+    n += 1;
+    let d: u64 = const { u64::MAX / POW10_INT_20[P] + 1 };
+    let mut f = frac.wrapping_mul(d);
+    let mut left = P;
+    while left >= 2 {
+        let y = u128::from(f) * 100;
+        buf[n..n + 2].copy_from_slice(&PAIR[(y >> 64) as usize]);
+        f = y as u64;
+        n += 2;
+        left -= 2;
+    }
+    if left == 1 {
+        buf[n] = b'0' + ((u128::from(f) * 10) >> 64) as u8;
+        n += 1;
+    }
+    Some((n, m))
+}
+
+/// [`fixed_parts`] for the cells [`fixed_small`] does not take: out of line, on plain values.
+#[inline(never)]
+fn fixed_other(w: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<(usize, u64)> {
+    match prec {
+        4 => fixed_parts(w, v, 4, tab),
+        6 => fixed_parts(w, v, 6, tab),
+        p => fixed_parts(w, v, p, tab),
+    }
 }
 
 /// The `count` lowest decimal digits of `x` (with leading zeros) ending before `buf[end]`,
@@ -912,10 +984,14 @@ impl Cells<'_> {
         cell!(
             self,
             |w| {
-                let parts = match prec {
-                    4 => fixed_parts(w, v, 4, tab),
-                    6 => fixed_parts(w, v, 6, tab),
-                    p => fixed_parts(w, v, p, tab),
+                let fast = match prec {
+                    4 => fixed_small::<4>(w, v, tab),
+                    6 => fixed_small::<6>(w, v, tab),
+                    _ => None,
+                };
+                let parts = match fast {
+                    Some(x) => Some(x),
+                    None => fixed_other(w, v, prec, tab),
                 };
                 match parts {
                     Some((n, m)) if read => {
@@ -1337,6 +1413,74 @@ mod tests {
             assert!(
                 taken as f64 > 0.999 * normal_in_range as f64,
                 "precision {p}: {taken} of {normal_in_range}"
+            );
+        }
+    }
+
+    /// [`fixed_small`] against std on every integer-part length it takes (1–4 digits) with
+    /// random decimals, on exact ties of the last decimal (odd multiples of 2⁻ᵏ), the carries
+    /// 9.99…95 → 10 at each length and 9999.99…95 → 10⁴ (which it leaves to
+    /// [`fixed_parts`]), zeros and the edge values; and that it takes nearly all of its range.
+    #[test]
+    fn the_small_fixed_path_is_std_on_each_length_ties_and_carries() {
+        let mut x: u64 = 0xF1ED_0000_0000_0007;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut vals = Vec::new();
+        for digits in 0..=4 {
+            for _ in 0..20_000 {
+                let r = next();
+                let scale = 10f64.powi(digits);
+                let v = (r >> 11) as f64 / (1u64 << 53) as f64 * scale;
+                vals.push(if r & 1 == 0 { v } else { -v });
+            }
+        }
+        let random = vals.len();
+        for k in 1..=14 {
+            for n in 0..2000u64 {
+                vals.push((2 * n + 1) as f64 / (1u64 << k) as f64);
+                vals.push(-((2 * n + 1) as f64 * 9.75) / (1u64 << k) as f64);
+            }
+        }
+        for p in [4, 6] {
+            for int in [0.0, 9.0, 99.0, 999.0, 9999.0] {
+                let x: f64 = int + 1.0 - 0.5 * 10f64.powi(-p);
+                vals.extend(
+                    (-2i64..=2).map(|u| f64::from_bits(x.to_bits().wrapping_add_signed(u))),
+                );
+            }
+        }
+        vals.extend(edges());
+        for p in [4, 6] {
+            let mut taken = 0;
+            for (i, &v) in vals.iter().enumerate() {
+                let mut w = [0u8; CHUNK];
+                let got = match p {
+                    4 => fixed_small::<4>(&mut w, v, true),
+                    _ => fixed_small::<6>(&mut w, v, true),
+                };
+                let want = format!("\t{v:.p$}");
+                match got {
+                    Some((n, m)) => {
+                        assert_eq!(std::str::from_utf8(&w[..n]).unwrap(), want, "{v:e}");
+                        let digits: String = want.chars().filter(char::is_ascii_digit).collect();
+                        assert_eq!(digits.parse::<u64>().unwrap(), m, "{want}");
+                        taken += usize::from(i < random);
+                    }
+                    None => {
+                        let mut b = RowBuf::with_capacity(0);
+                        b.tab_fixed(v, p);
+                        assert_eq!(b.as_bytes(), want.as_bytes(), "{v:e}");
+                    }
+                }
+            }
+            assert!(
+                taken as f64 > 0.999 * random as f64,
+                "precision {p}: {taken} of {random}"
             );
         }
     }
