@@ -17,8 +17,9 @@
 //! `draws_agree_with_libm`): a noise sample differs by about 1e-15 of its standard deviation,
 //! so every statistic and alarm time of the documents is the same.
 
+use super::lanes::F2;
 use once_cell::sync::Lazy;
-use std::f64::consts::{LN_2, PI};
+use std::f64::consts::{LN_2, PI, TAU};
 
 /// The reference points of [`Tables::ln`] and [`Tables::sin_cos`].
 pub struct Tables {
@@ -124,9 +125,173 @@ impl Tables {
     }
 }
 
+/// [`ln_1p_small`] on two lanes, the same operations in the same order.
+#[inline(always)]
+fn ln_1p_small_x2(s: F2) -> F2 {
+    let c = F2::splat;
+    let mut p = s.mul(c(-0.125));
+    p = s.mul(c(1.0 / 7.0).add(p));
+    p = s.mul(c(-1.0 / 6.0).add(p));
+    p = s.mul(c(0.2).add(p));
+    p = s.mul(c(-0.25).add(p));
+    p = s.mul(c(1.0 / 3.0).add(p));
+    p = s.mul(c(-0.5).add(p));
+    s.mul(c(1.0).add(p))
+}
+
+/// 2⁵², to round a value in [0, 2⁵²) to an integer by adding and subtracting it.
+const ROUND_2_52: f64 = 4_503_599_627_370_496.0;
+
+impl Tables {
+    /// [`Tables::ln`] of two values, lane by lane the same bits (the arithmetic on two lanes
+    /// at once, [`F2`]); either value within 1/128 of 1 takes the scalar function for both.
+    #[inline(always)]
+    fn ln_x2(&self, u: [f64; 2]) -> F2 {
+        if (u[0] - 1.0).abs() <= 1.0 / 128.0 || (u[1] - 1.0).abs() <= 1.0 / 128.0 {
+            return F2::new(self.ln(u[0]), self.ln(u[1]));
+        }
+        let b = [u[0].to_bits(), u[1].to_bits()];
+        let e = b.map(|b| f64::from(((b >> 52) & 0x7ff) as i32 - 1023));
+        let j = b.map(|b| ((b >> 46) & 0x3f) as usize);
+        let m = F2::new(u[0], u[1]).mask_bits(0x000f_ffff_ffff_ffff, 0x3ff0_0000_0000_0000);
+        let s = m
+            .sub(F2::new(self.c[j[0]], self.c[j[1]]))
+            .mul(F2::new(self.inv_c[j[0]], self.inv_c[j[1]]));
+        F2::new(e[0], e[1])
+            .mul(F2::splat(LN_2))
+            .add(F2::new(self.ln_c[j[0]], self.ln_c[j[1]]).add(ln_1p_small_x2(s)))
+    }
+
+    /// [`Tables::sin_cos`] of two angles, lane by lane the same bits. The table index is
+    /// found without the scalar conversion's saturation code: x = t·32/π + 0.5 clamped to
+    /// [0, 64] by `max`/`min` (NaN to 0), truncated by rounding with 2⁵² and stepping down
+    /// where that rounded up — the `(x as i32).clamp(0, 64)` of the scalar function for every
+    /// x, and its low mantissa bits give the index.
+    #[inline(always)]
+    fn sin_cos_x2(&self, t: F2) -> (F2, F2) {
+        let c = F2::splat;
+        let x = t.mul(c(32.0 / PI)).add(c(0.5)).max(c(0.0)).min(c(64.0));
+        let rounded = x.add(c(ROUND_2_52)).sub(c(ROUND_2_52));
+        let k = rounded.sub(rounded.gt_as_one(x));
+        let i = k.add(c(ROUND_2_52)).bits().map(|b| (b & 0x7f) as usize);
+        let r = t.sub(k.mul(c(self.pi32_hi))).sub(k.mul(c(self.pi32_lo)));
+        let r2 = r.mul(r);
+        let mut sp = r2.mul(c(1.0 / 362_880.0));
+        sp = r2.mul(c(-1.0 / 5040.0).add(sp));
+        sp = r2.mul(c(1.0 / 120.0).add(sp));
+        sp = r2.mul(c(-1.0 / 6.0).add(sp));
+        let sr = r.mul(c(1.0).add(sp));
+        let mut cp = r2.mul(c(1.0 / 40_320.0));
+        cp = r2.mul(c(-1.0 / 720.0).add(cp));
+        cp = r2.mul(c(1.0 / 24.0).add(cp));
+        cp = r2.mul(c(-0.5).add(cp));
+        let cr = c(1.0).add(cp);
+        let sk = F2::new(self.sin_k[i[0]], self.sin_k[i[1]]);
+        let ck = F2::new(self.cos_k[i[0]], self.cos_k[i[1]]);
+        (sk.mul(cr).add(ck.mul(sr)), ck.mul(cr).sub(sk.mul(sr)))
+    }
+
+    /// Six Box–Muller pairs from twelve uniforms in (0, 1), uniforms 2k and 2k + 1 making
+    /// pair k: out[2k] = √(−2 ln u_2k)·cos(2π u_2k+1), out[2k+1] = the same with sin — what
+    /// [`Tables::ln`] and [`Tables::sin_cos`] give pair by pair, bit for bit (test
+    /// `six_pairs_are_the_scalar_pairs`), two pairs at a time.
+    #[inline]
+    pub fn box_muller_6(&self, u: &[f64; 12]) -> [f64; 12] {
+        let mut out = [0.0; 12];
+        for g in 0..3 {
+            let q = &u[4 * g..4 * g + 4];
+            let r = self.ln_x2([q[0], q[2]]).mul(F2::splat(-2.0)).sqrt();
+            let (sin, cos) = self.sin_cos_x2(F2::new(q[1], q[3]).mul(F2::splat(TAU)));
+            let (rc, rs) = (r.mul(cos).lanes(), r.mul(sin).lanes());
+            out[4 * g..4 * g + 4].copy_from_slice(&[rc[0], rs[0], rc[1], rs[1]]);
+        }
+        out
+    }
+
+    /// One pair the scalar way (the reference of [`Tables::box_muller_6`]).
+    #[cfg(test)]
+    fn box_muller(&self, u_ln: f64, u_angle: f64) -> (f64, f64) {
+        let r = (-2.0 * self.ln(u_ln)).sqrt();
+        let (sin, cos) = self.sin_cos(TAU * u_angle);
+        (r * cos, r * sin)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The six lane-wise pairs are the scalar pairs bit for bit: on the generator's uniforms,
+    /// on uniforms within 1/128 of 1 (the scalar ln's own branch, alone and beside an
+    /// ordinary lane), at the ends of the range and on both sides of every table joint of the
+    /// angle (t·32/π + 0.5 at an integer) and of the mantissa.
+    #[test]
+    fn six_pairs_are_the_scalar_pairs() {
+        let t = tables();
+        let check = |u: &[f64; 12]| {
+            let v = t.box_muller_6(u);
+            for k in 0..6 {
+                let (c, s) = t.box_muller(u[2 * k], u[2 * k + 1]);
+                assert_eq!(
+                    [v[2 * k].to_bits(), v[2 * k + 1].to_bits()],
+                    [c.to_bits(), s.to_bits()],
+                    "pair {k} of {u:?}"
+                );
+            }
+        };
+        let mut state = 0x0bad_5eed_u64;
+        let mut next = || {
+            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^= z >> 31;
+            ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        };
+        for _ in 0..100_000 {
+            let u: [f64; 12] = std::array::from_fn(|_| next());
+            check(&u);
+        }
+        let n53 = (1u64 << 53) as f64;
+        let mut special = vec![
+            0.5 / n53,
+            1.5 / n53,
+            1.0 - 0.5 / n53,
+            0.5,
+            0.25,
+            0.999,
+            1e-20,
+        ];
+        for k in 0..=64 {
+            // The angle's joints: u with 2πu·32/π + 0.5 = k, and its neighbours.
+            let u = (k as f64 - 0.5) / 64.0;
+            for d in -2i64..=2 {
+                let v = f64::from_bits((u.to_bits() as i64 + d) as u64);
+                if v > 0.0 && v < 1.0 {
+                    special.push(v);
+                }
+            }
+        }
+        for j in 0..64 {
+            let m = 1.0 + j as f64 / 64.0;
+            special.push(m / 2.0);
+            special.push(f64::from_bits((m / 2.0).to_bits() - 1));
+        }
+        for d in 0..40 {
+            // Near 1 from below, inside and outside the series' 1/128.
+            special.push(1.0 - d as f64 / 4096.0 - 0.5 / n53);
+        }
+        for (i, &a) in special.iter().enumerate() {
+            for &b in special.iter().skip(i % 7).step_by(7) {
+                let mut u: [f64; 12] = std::array::from_fn(|_| next());
+                u[(i % 6) * 2] = a;
+                u[(i % 6) * 2 + 1] = b;
+                u[((i + 3) % 6) * 2] = b;
+                u[((i + 3) % 6) * 2 + 1] = a;
+                check(&u);
+            }
+        }
+    }
 
     /// Largest difference from libm over n uniforms of the generator's form, and at the ends.
     #[test]

@@ -22,6 +22,7 @@ use serde::{Deserialize, Serialize};
 pub mod blade;
 mod draw;
 pub mod excite;
+mod lanes;
 pub mod react;
 pub mod reading;
 pub mod sensors;

@@ -159,6 +159,31 @@ impl Sensors {
         truth + c.bias + c.sigma * self.rng.normal()
     }
 
+    /// (β, x_vs, p_A, p_B) of the three blades (`truth[b]`) as their sensors read them:
+    /// [`Sensors::measure`] of blades 0, 1, 2 in turn, bit for bit. With every channel noisy
+    /// and no spare, the twelve normals are six Box–Muller pairs of the same uniforms in the
+    /// same order, computed two at a time (`detect::draw`'s `box_muller_6`; test
+    /// `paired_draws_are_the_sequential_draws`).
+    pub fn measure_all(&mut self, truth: &[[f64; 4]; 3]) -> [[f64; 4]; 3] {
+        let all_noisy = self
+            .ch
+            .iter()
+            .flatten()
+            .all(|c| c.sigma != 0.0 || c.bias != 0.0);
+        if self.rng.spare.is_none() && all_noisy {
+            let u: [f64; 12] = std::array::from_fn(|_| self.rng.uniform());
+            let z = super::draw::tables().box_muller_6(&u);
+            let ch = &self.ch;
+            return std::array::from_fn(|b| {
+                std::array::from_fn(|i| truth[b][i] + ch[b][i].bias + ch[b][i].sigma * z[4 * b + i])
+            });
+        }
+        std::array::from_fn(|b| {
+            let t = truth[b];
+            self.measure(b, t[0], t[1], t[2], t[3])
+        })
+    }
+
     /// (β, x_vs, p_A, p_B) as the sensors of blade `b` read them.
     pub fn measure(
         &mut self,
@@ -371,13 +396,17 @@ impl Monitor {
         held_cmd_rad: [f64; 3],
     ) -> [Option<super::Alarm>; 3] {
         let p = &plant.params;
+        let blades = &plant.bank.blades;
+        let truth = [0, 1, 2].map(|b| {
+            let s = &blades[b];
+            [s.beta_rad, s.x_vs_m, s.p_a_pa, s.p_b_pa]
+        });
+        let meas = self.sensors.measure_all(&truth);
         let mut r = [BladeReading::default(); 3];
         for (b, rb) in r.iter_mut().enumerate() {
-            let s = &plant.bank.blades[b];
+            let s = &blades[b];
             let u_end = sent_voltage_anchored(p, s, held_cmd_rad[b], &mut self.piston_anchors, b);
-            let [beta, x, pa, pb] = self
-                .sensors
-                .measure(b, s.beta_rad, s.x_vs_m, s.p_a_pa, s.p_b_pa);
+            let [beta, x, pa, pb] = meas[b];
             *rb = BladeReading::new(held_cmd_rad[b], self.u_start_v[b], u_end, beta, x, pa, pb);
         }
         let dt = plant.time_s - self.last_time_s;
@@ -440,6 +469,47 @@ mod tests {
                 }
             }
             assert!(fast_paths > 1000);
+        }
+    }
+
+    /// `measure_all` gives the three blades' `measure` in turn bit for bit: with every channel
+    /// noisy (its six pairs at once), with a spare left over (an odd draw before), and with an
+    /// ideal channel.
+    #[test]
+    fn measure_all_is_measure_blade_by_blade() {
+        for (case, cfg) in [
+            SensorConfig::default(),
+            SensorConfig::default(),
+            SensorConfig {
+                spool_bias_m: 0.0,
+                spool_noise_m: 0.0,
+                ..SensorConfig::default()
+            },
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let mut all = Sensors::new(&cfg, 11);
+            if case == 1 {
+                all.rng.normal();
+            }
+            let mut each = all.clone();
+            for k in 0..3000 {
+                let truth = [0, 1, 2].map(|b| {
+                    let x = k as f64 * 1e-3 + b as f64;
+                    [0.1 + x.sin(), 1e-3 * x.cos(), 1.2e7 + x, 3.4e6 - x]
+                });
+                let a = all.measure_all(&truth);
+                for (b, t) in truth.iter().enumerate() {
+                    let e = each.measure(b, t[0], t[1], t[2], t[3]);
+                    assert_eq!(
+                        a[b].map(f64::to_bits),
+                        e.map(f64::to_bits),
+                        "case {case}, call {k}, blade {b}"
+                    );
+                }
+                assert_eq!(all, each);
+            }
         }
     }
 }
