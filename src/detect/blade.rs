@@ -177,9 +177,11 @@ impl BladeDetector {
 
     /// A statistic is at its threshold and no class is named yet (the isolation waits).
     pub fn isolating(&self, s: &Settings) -> bool {
+        // A statistic of the bank at its threshold: `gain_stat_max() >= h_g` without the
+        // maximum (the same answer for every value: h_g > 0, and a NaN counts in neither).
         self.alarm.is_none()
             && !self.low_wanted
-            && (self.stat >= s.threshold || self.gain_stat_max() >= s.gain_threshold)
+            && (self.stat >= s.threshold || self.gain_stat.iter().any(|&g| g >= s.gain_threshold))
     }
 
     /// The magnitude CUSUM statistic (units of σ_r).
@@ -212,12 +214,28 @@ impl BladeDetector {
         time_s: f64,
         r: &BladeReading,
     ) -> Option<Alarm> {
-        let out = self.update_inner(s, v, step, time_s, r);
+        self.update_scaled(s, v, step, time_s, r, 1.0 / (s.sigma_m * s.sigma_m))
+    }
+
+    /// [`Self::update`] with 1/σ_r² given (`inv_var`, the same value, taken once for the
+    /// three blades by [`super::Detector::update`]).
+    #[inline]
+    pub(super) fn update_scaled(
+        &mut self,
+        s: &Settings,
+        v: &ValveDesign,
+        step: &SpoolStep,
+        time_s: f64,
+        r: &BladeReading,
+        inv_var: f64,
+    ) -> Option<Alarm> {
+        let out = self.update_inner(s, v, step, time_s, r, inv_var);
         // The excitation sets the next interval's probe from this (`Monitor::issue`).
         self.probe_boosted = self.isolating(s);
         out
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn update_inner(
         &mut self,
         s: &Settings,
@@ -225,6 +243,7 @@ impl BladeDetector {
         step: &SpoolStep,
         time_s: f64,
         r: &BladeReading,
+        inv_var: f64,
     ) -> Option<Alarm> {
         if !r.is_finite() {
             return None;
@@ -261,7 +280,6 @@ impl BladeDetector {
         } else {
             step.free(self.gain_window.free)[0]
         };
-        let inv_var = 1.0 / (s.sigma_m * s.sigma_m);
         for (st, &g) in self.gain_stat.iter_mut().zip(GAIN_BANK.iter()) {
             let d = (1.0 - g) * (h - f);
             *st = (*st - d * (res + 0.5 * d) * inv_var).max(0.0);

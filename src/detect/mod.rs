@@ -242,7 +242,8 @@ impl Detector {
         readings: &[BladeReading; 3],
     ) -> [Option<Alarm>; 3] {
         let mut out = [None; 3];
-        if !(dt_s > 0.0 && dt_s.is_finite()) {
+        // 0 < dt < ∞: positive and finite (NaN fails both), in two comparisons.
+        if !(dt_s > 0.0 && dt_s < f64::INFINITY) {
             return out;
         }
         let tol = 1e-9 * dt_s.max(1e-3);
@@ -257,8 +258,11 @@ impl Detector {
             }
         }
         let step = &self.steps[self.last];
+        let s = &self.settings;
+        let inv_var = 1.0 / (s.sigma_m * s.sigma_m);
         for b in 0..3 {
-            out[b] = self.blades[b].update(&self.settings, &self.valve, step, time_s, &readings[b]);
+            out[b] =
+                self.blades[b].update_scaled(s, &self.valve, step, time_s, &readings[b], inv_var);
         }
         out
     }

@@ -11,7 +11,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{BladeReading, Detector, DetectorConfig, Excitation, ValveDesign};
-use crate::actuator::params::AngleAnchor;
+use crate::actuator::params::{AngleAnchor, Linkage};
 use crate::actuator::{BladeState, HydraulicParams, HydraulicPlant, PiError};
 use crate::error::ConfigError;
 
@@ -237,8 +237,11 @@ fn voltage_of_error(p: &HydraulicParams, s: &BladeState, e: f64) -> f64 {
 /// command) and x_p of each command twice (when it is issued and at the end of its interval).
 /// The voltage agrees with [`sent_voltage`]'s to a few ulp of x_p times k_p (test
 /// `anchored_sent_voltage_is_sent_voltage_to_rounding`).
+/// `linkage` is `Linkage::new(p)` (its products of the lengths, taken once per call).
+#[inline]
 pub(super) fn sent_voltage_anchored(
     p: &HydraulicParams,
+    linkage: &Linkage,
     s: &BladeState,
     beta_cmd_rad: f64,
     anchors: &mut PistonAnchors,
@@ -246,8 +249,8 @@ pub(super) fn sent_voltage_anchored(
 ) -> f64 {
     let e = match p.pi.error {
         PiError::PistonM => {
-            anchors.x_p_of_angle_m(p, blade, s.beta_rad)
-                - anchors.x_p_of_command_m(p, blade, beta_cmd_rad)
+            anchors.x_p_of_angle_m(p, linkage, blade, s.beta_rad)
+                - anchors.x_p_of_command_m(p, linkage, blade, beta_cmd_rad)
         }
         PiError::PitchRad => p.pi_error_of(s.beta_rad, beta_cmd_rad),
     };
@@ -272,17 +275,38 @@ pub(super) struct PistonAnchors {
 }
 
 impl PistonAnchors {
-    fn x_p_of_angle_m(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64) -> f64 {
-        self.x_p_keyed_m(p, blade, beta_rad, false)
+    #[inline(always)]
+    fn x_p_of_angle_m(
+        &mut self,
+        p: &HydraulicParams,
+        lk: &Linkage,
+        blade: usize,
+        beta_rad: f64,
+    ) -> f64 {
+        self.x_p_keyed_m(p, lk, blade, beta_rad, false)
     }
 
-    fn x_p_of_command_m(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64) -> f64 {
-        self.x_p_keyed_m(p, blade, beta_rad, true)
+    #[inline(always)]
+    fn x_p_of_command_m(
+        &mut self,
+        p: &HydraulicParams,
+        lk: &Linkage,
+        blade: usize,
+        beta_rad: f64,
+    ) -> f64 {
+        self.x_p_keyed_m(p, lk, blade, beta_rad, true)
     }
 
     /// x_p of the angle from the angle's or the command's slot, computed on a miss.
-    #[inline]
-    fn x_p_keyed_m(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64, cmd: bool) -> f64 {
+    #[inline(always)]
+    fn x_p_keyed_m(
+        &mut self,
+        p: &HydraulicParams,
+        lk: &Linkage,
+        blade: usize,
+        beta_rad: f64,
+        cmd: bool,
+    ) -> f64 {
         let key = beta_rad.to_bits();
         let slot = if cmd {
             self.command[blade]
@@ -294,7 +318,7 @@ impl PistonAnchors {
                 return x;
             }
         }
-        let x = self.x_p_m(p, blade, beta_rad);
+        let x = self.x_p_m(p, lk, blade, beta_rad);
         let slot = if cmd {
             &mut self.command[blade]
         } else {
@@ -304,7 +328,11 @@ impl PistonAnchors {
         x
     }
 
-    fn x_p_m(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64) -> f64 {
+    /// x_p(β) from the blade's anchor: `Linkage::x_p_and_slope_near_m`'s x_p, the operations
+    /// of `(l·l + r·r − 2·l·r·cos θ).sqrt() − L/2` in their order (the slope, unused, is
+    /// not computed once inlined).
+    #[inline]
+    fn x_p_m(&mut self, p: &HydraulicParams, lk: &Linkage, blade: usize, beta_rad: f64) -> f64 {
         let anchor = match self.anchors[blade] {
             Some((beta_a, a)) if (beta_rad - beta_a).abs() <= 0.5 * AngleAnchor::SPAN_RAD => a,
             _ => {
@@ -313,9 +341,7 @@ impl PistonAnchors {
                 a
             }
         };
-        let (_, cos) = anchor.sin_cos(p.alpha0_rad - beta_rad);
-        let (l, r) = (p.pin_center_m, p.torque_arm_m);
-        (l * l + r * r - 2.0 * l * r * cos).sqrt() - p.rod_length_m / 2.0
+        lk.x_p_and_slope_near_m(beta_rad, &anchor).0
     }
 }
 
@@ -402,27 +428,28 @@ impl Monitor {
             [s.beta_rad, s.x_vs_m, s.p_a_pa, s.p_b_pa]
         });
         let meas = self.sensors.measure_all(&truth);
-        let mut r = [BladeReading::default(); 3];
-        for (b, rb) in r.iter_mut().enumerate() {
+        let lk = Linkage::new(p);
+        for (b, rb) in self.last_readings.iter_mut().enumerate() {
             let s = &blades[b];
-            let u_end = sent_voltage_anchored(p, s, held_cmd_rad[b], &mut self.piston_anchors, b);
+            let anchors = &mut self.piston_anchors;
+            let u_end = sent_voltage_anchored(p, &lk, s, held_cmd_rad[b], anchors, b);
             let [beta, x, pa, pb] = meas[b];
             *rb = BladeReading::new(held_cmd_rad[b], self.u_start_v[b], u_end, beta, x, pa, pb);
         }
         let dt = plant.time_s - self.last_time_s;
         self.last_time_s = plant.time_s;
-        self.last_readings = r;
         if dt <= 0.0 {
             return [None; 3];
         }
-        self.detector.update(plant.time_s, dt, &r)
+        self.detector.update(plant.time_s, dt, &self.last_readings)
     }
 
     /// The controller has issued `command_rad` at the plant's current time.
     pub fn command_issued(&mut self, plant: &HydraulicPlant, command_rad: [f64; 3]) {
         let p = &plant.params;
+        let lk = Linkage::new(p);
         for (b, (s, &c)) in plant.bank.blades.iter().zip(&command_rad).enumerate() {
-            self.u_start_v[b] = sent_voltage_anchored(p, s, c, &mut self.piston_anchors, b);
+            self.u_start_v[b] = sent_voltage_anchored(p, &lk, s, c, &mut self.piston_anchors, b);
         }
     }
 }

@@ -503,7 +503,8 @@ fn anchored_sent_voltage_is_sent_voltage_to_rounding() {
             }
             for c in order {
                 let direct = sensors::sent_voltage(&p, s, c);
-                let anchored = sensors::sent_voltage_anchored(&p, s, c, &mut anchors, b);
+                let lk = crate::actuator::params::Linkage::new(&p);
+                let anchored = sensors::sent_voltage_anchored(&p, &lk, s, c, &mut anchors, b);
                 worst = worst.max((direct - anchored).abs());
                 checked += 1;
             }
