@@ -181,7 +181,11 @@ impl BladeDetector {
         // maximum (the same answer for every value: h_g > 0, and a NaN counts in neither).
         self.alarm.is_none()
             && !self.low_wanted
-            && (self.stat >= s.threshold || self.gain_stat.iter().any(|&g| g >= s.gain_threshold))
+            && (self.stat >= s.threshold || {
+                let [g0, g1, g2] = self.gain_stat;
+                let h = s.gain_threshold;
+                g0 >= h || g1 >= h || g2 >= h
+            })
     }
 
     /// The magnitude CUSUM statistic (units of σ_r).
@@ -191,7 +195,10 @@ impl BladeDetector {
 
     /// The largest likelihood-ratio CUSUM of the gain bank (nats).
     pub fn gain_stat_max(&self) -> f64 {
-        self.gain_stat.iter().copied().fold(0.0, f64::max)
+        // The fold `0.0.max(g₀).max(g₁).max(g₂)` written out (the iterator's form was not
+        // unrolled).
+        let [g0, g1, g2] = self.gain_stat;
+        0.0f64.max(g0).max(g1).max(g2)
     }
 
     /// The gain of the bank's largest statistic (1 when all are at zero).
@@ -274,16 +281,24 @@ impl BladeDetector {
         // the state where the statistics last left zero), so m − (g·x̂ + (1−g)·f) = res + d,
         // d = (1 − g)(x̂ − f), and the log-likelihood ratio of H_g against g = 1 is
         // (res² − (res + d)²) / (2σ²) = −d (res + d/2) / σ².
-        let gain_was_zero = self.gain_stat.iter().all(|&g| g == 0.0);
+        let [g0, g1, g2] = self.gain_stat;
+        let gain_was_zero = g0 == 0.0 && g1 == 0.0 && g2 == 0.0;
         let f = if gain_was_zero && pre_alarm {
             step.free([self.gain_window.m_last, prev[1]])[0]
         } else {
             step.free(self.gain_window.free)[0]
         };
-        for (st, &g) in self.gain_stat.iter_mut().zip(GAIN_BANK.iter()) {
-            let d = (1.0 - g) * (h - f);
-            *st = (*st - d * (res + 0.5 * d) * inv_var).max(0.0);
-        }
+        // The bank's three statistics written out (the zipped iterators were not unrolled).
+        let h_f = h - f;
+        let lr_step = |st: f64, g: f64| {
+            let d = (1.0 - g) * h_f;
+            (st - d * (res + 0.5 * d) * inv_var).max(0.0)
+        };
+        self.gain_stat = [
+            lr_step(g0, GAIN_BANK[0]),
+            lr_step(g1, GAIN_BANK[1]),
+            lr_step(g2, GAIN_BANK[2]),
+        ];
         let gain_max = self.gain_stat_max();
         if pre_alarm {
             self.max_stat_fraction = self

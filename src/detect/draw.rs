@@ -18,8 +18,8 @@
 //! so every statistic and alarm time of the documents is the same.
 
 use super::lanes::F2;
-use once_cell::sync::Lazy;
 use std::f64::consts::{LN_2, PI, TAU};
+use std::sync::LazyLock;
 
 /// The reference points of [`Tables::ln`] and [`Tables::sin_cos`].
 pub struct Tables {
@@ -35,7 +35,7 @@ pub struct Tables {
     pi32_lo: f64,
 }
 
-static TABLES: Lazy<Tables> = Lazy::new(|| {
+static TABLES: LazyLock<Tables> = LazyLock::new(|| {
     let mut t = Tables {
         c: [0.0; 64],
         ln_c: [0.0; 64],
@@ -66,7 +66,7 @@ static TABLES: Lazy<Tables> = Lazy::new(|| {
 
 /// Fill the tables now (so that the first draw of a call costs what every other one does).
 pub fn init() {
-    Lazy::force(&TABLES);
+    LazyLock::force(&TABLES);
 }
 
 /// The tables, for a caller that makes several draws (one look at the lazy cell instead of one

@@ -118,12 +118,27 @@ struct Channel {
     bias: f64,
 }
 
+/// Whether every channel of the three blades is noisy, found at the first
+/// [`Sensors::measure_all`]: a function of the channels, which do not change after
+/// [`Sensors::new`]. A cache: not part of the checkpoint (a restored instance finds it again)
+/// or of the equality.
+#[derive(Clone, Copy, Debug, Default)]
+struct AllNoisy(Option<bool>);
+
+impl PartialEq for AllNoisy {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
 /// The four sensors of the three blades.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Sensors {
     rng: Rng,
     /// Per blade: pitch, spool, p_A, p_B.
     ch: [[Channel; 4]; 3],
+    #[serde(skip)]
+    all_noisy: AllNoisy,
 }
 
 impl Sensors {
@@ -148,7 +163,11 @@ impl Sensors {
                 }
             }
         }
-        Sensors { rng, ch }
+        Sensors {
+            rng,
+            ch,
+            all_noisy: AllNoisy::default(),
+        }
     }
 
     fn read(&mut self, b: usize, i: usize, truth: f64) -> f64 {
@@ -165,18 +184,32 @@ impl Sensors {
     /// same order, computed two at a time (`detect::draw`'s `box_muller_6`; test
     /// `paired_draws_are_the_sequential_draws`).
     pub fn measure_all(&mut self, truth: &[[f64; 4]; 3]) -> [[f64; 4]; 3] {
-        let all_noisy = self
-            .ch
-            .iter()
-            .flatten()
-            .all(|c| c.sigma != 0.0 || c.bias != 0.0);
+        let all_noisy = match self.all_noisy.0 {
+            Some(a) => a,
+            None => {
+                let a = self
+                    .ch
+                    .iter()
+                    .flatten()
+                    .all(|c| c.sigma != 0.0 || c.bias != 0.0);
+                self.all_noisy.0 = Some(a);
+                a
+            }
+        };
         if self.rng.spare.is_none() && all_noisy {
-            let u: [f64; 12] = std::array::from_fn(|_| self.rng.uniform());
+            let mut u = [0.0; 12];
+            for x in u.iter_mut() {
+                *x = self.rng.uniform();
+            }
             let z = super::draw::tables().box_muller_6(&u);
-            let ch = &self.ch;
-            return std::array::from_fn(|b| {
-                std::array::from_fn(|i| truth[b][i] + ch[b][i].bias + ch[b][i].sigma * z[4 * b + i])
-            });
+            let mut out = [[0.0; 4]; 3];
+            for b in 0..3 {
+                for i in 0..4 {
+                    let c = self.ch[b][i];
+                    out[b][i] = truth[b][i] + c.bias + c.sigma * z[4 * b + i];
+                }
+            }
+            return out;
         }
         std::array::from_fn(|b| {
             let t = truth[b];
@@ -225,10 +258,20 @@ pub fn sent_voltage(p: &HydraulicParams, s: &BladeState, beta_cmd_rad: f64) -> f
     voltage_of_error(p, s, e)
 }
 
+#[inline(always)]
 fn voltage_of_error(p: &HydraulicParams, s: &BladeState, e: f64) -> f64 {
-    s.trim
-        .apply(p, p.pi.kp * (e + s.pi_integral / p.pi.ti_s), s.x_vs_m)
-        .clamp(-p.u_max_v, p.u_max_v)
+    let u = s
+        .trim
+        .apply(p, p.pi.kp * (e + s.pi_integral / p.pi.ti_s), s.x_vs_m);
+    // `f64::clamp(-u_max, u_max)`'s two comparisons (NaN passes, as there), without its
+    // check that the bounds are ordered (u_max > 0 is validated with the configuration).
+    let (lo, hi) = (-p.u_max_v, p.u_max_v);
+    let u = if u < lo { lo } else { u };
+    if u > hi {
+        hi
+    } else {
+        u
+    }
 }
 
 /// [`sent_voltage`] with the piston positions x_p(β) from [`PistonAnchors`]: by angle addition
@@ -238,7 +281,7 @@ fn voltage_of_error(p: &HydraulicParams, s: &BladeState, e: f64) -> f64 {
 /// The voltage agrees with [`sent_voltage`]'s to a few ulp of x_p times k_p (test
 /// `anchored_sent_voltage_is_sent_voltage_to_rounding`).
 /// `linkage` is `Linkage::new(p)` (its products of the lengths, taken once per call).
-#[inline]
+#[inline(always)]
 pub(super) fn sent_voltage_anchored(
     p: &HydraulicParams,
     linkage: &Linkage,
