@@ -97,6 +97,41 @@ const LINEARITY_MIN_SAMPLES: u32 = 4;
 /// the slow exponential tracker (at 80 Hz: 10 s).
 const BIAS_MEAN_SAMPLES: u32 = 800;
 
+/// `a.max(b)` for operands that are never NaN and never −0.0 (statistics, drives and maxima
+/// that start at +0 and are only ever replaced by such values): the larger, by one comparison
+/// (one `maxsd`), where `f64::max` also tests for NaN. For these operands the two are the same
+/// value; which of two equal operands is returned does not matter, equal means equal bits here.
+#[inline(always)]
+fn max_of(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
+/// `a.min(b)` for operands that are never NaN and never −0.0 ([`max_of`]).
+#[inline(always)]
+fn min_of(a: f64, b: f64) -> f64 {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+/// `e.max(0.0)` for an `e` that is never −0.0: e where it is positive, else +0 (NaN included,
+/// as `f64::max` gives). A CUSUM update `st + … − c` with st ≥ +0 and c ≠ 0 (or st never −0)
+/// is never −0: in round-to-nearest x − y is −0 only for x = −0 and y = +0.
+#[inline(always)]
+fn pos(e: f64) -> f64 {
+    if e > 0.0 {
+        e
+    } else {
+        0.0
+    }
+}
+
 impl Window {
     /// A window starting after the healthy sample `x_prev` (m), the nominal spool's velocity
     /// there `v_prev` (m/s), at `time_s`.
@@ -197,8 +232,9 @@ impl BladeDetector {
     pub fn gain_stat_max(&self) -> f64 {
         // The fold `0.0.max(g₀).max(g₁).max(g₂)` written out (the iterator's form was not
         // unrolled).
+        // The statistics are never NaN or −0 ([`pos`]): [`max_of`] is `f64::max` for them.
         let [g0, g1, g2] = self.gain_stat;
-        0.0f64.max(g0).max(g1).max(g2)
+        max_of(max_of(max_of(0.0, g0), g1), g2)
     }
 
     /// The gain of the bank's largest statistic (1 when all are at zero).
@@ -275,7 +311,8 @@ impl BladeDetector {
         // Magnitude CUSUM: residuals beyond κσ.
         let z = res.abs() / s.sigma_m;
         let was_zero = self.stat == 0.0;
-        self.stat = (self.stat + z - s.drift).max(0.0);
+        // `.max(0.0)` ([`pos`]: the drift κ > 0 is validated, so the sum is never −0).
+        self.stat = pos(self.stat + z - s.drift);
 
         // Gain bank: under H_g the spool is g·x̂ + (1 − g)·f (f the zero-voltage response from
         // the state where the statistics last left zero), so m − (g·x̂ + (1−g)·f) = res + d,
@@ -292,7 +329,8 @@ impl BladeDetector {
         let h_f = h - f;
         let lr_step = |st: f64, g: f64| {
             let d = (1.0 - g) * h_f;
-            (st - d * (res + 0.5 * d) * inv_var).max(0.0)
+            // `.max(0.0)` ([`pos`]: st is +0 or positive, so st − … is never −0).
+            pos(st - d * (res + 0.5 * d) * inv_var)
         };
         self.gain_stat = [
             lr_step(g0, GAIN_BANK[0]),
@@ -301,10 +339,11 @@ impl BladeDetector {
         ];
         let gain_max = self.gain_stat_max();
         if pre_alarm {
-            self.max_stat_fraction = self
-                .max_stat_fraction
-                .max(self.stat / s.threshold)
-                .max(gain_max / s.gain_threshold);
+            // `.max(…).max(…)` ([`max_of`]: ratios of statistics ≥ +0 to thresholds > 0).
+            self.max_stat_fraction = max_of(
+                max_of(self.max_stat_fraction, self.stat / s.threshold),
+                gain_max / s.gain_threshold,
+            );
         }
         let gain_zero = gain_max == 0.0;
 
@@ -314,7 +353,8 @@ impl BladeDetector {
                 // (so a fault cannot hide in it). Conditioned only on the magnitude statistic,
                 // which is symmetric in the residual, so the estimate stays unbiased.
                 self.bias_n = (self.bias_n + 1).min(BIAS_MEAN_SAMPLES);
-                let k = (1.0 / f64::from(self.bias_n)).max(s.bias_gain);
+                // `.max(bias_gain)` ([`max_of`]: two positive gains).
+                let k = max_of(1.0 / f64::from(self.bias_n), s.bias_gain);
                 self.bias_m += k * res;
                 self.window.n = 0;
                 self.window.m_last = m;
@@ -393,6 +433,7 @@ impl BladeDetector {
     }
 
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn accumulate(
         w: &mut Window,
         s: &Settings,
@@ -425,14 +466,17 @@ impl BladeDetector {
             let out = (lo - m).max(m - hi).max(0.0);
             w.jump_m = w.jump_m.max(out);
         }
-        w.u_hi_v = w.u_hi_v.max(u_end);
-        w.u_lo_v = w.u_lo_v.min(u_end);
+        // `.max`/`.min` ([`max_of`], [`min_of`]): the extremes start at +0 and the voltage sent
+        // is finite (a reading is checked) and never −0 (k_p·(x_p − x_p,C + I/T_i) is −0 only
+        // if the difference x_p − x_p,C is, which a difference never is); drives are `abs`.
+        w.u_hi_v = max_of(w.u_hi_v, u_end);
+        w.u_lo_v = min_of(w.u_lo_v, u_end);
         let drive = (v.k_u_m_per_v * u_end - m).abs();
-        w.drive_max_m = w.drive_max_m.max(drive);
+        w.drive_max_m = max_of(w.drive_max_m, drive);
         // A sample counts as stuck when the spool stood still into it and out of it.
         let still = (m - w.m_last).abs() <= 2.0 * std::f64::consts::SQRT_2 * s.sigma_m;
         if still && w.drive_pending_m >= 0.0 {
-            w.drive_stuck_m = w.drive_stuck_m.max(w.drive_pending_m);
+            w.drive_stuck_m = max_of(w.drive_stuck_m, w.drive_pending_m);
         }
         w.drive_pending_m = if still { drive } else { -1.0 };
         w.m_last = m;

@@ -491,7 +491,8 @@ impl Monitor {
     pub fn command_issued(&mut self, plant: &HydraulicPlant, command_rad: [f64; 3]) {
         let p = &plant.params;
         let lk = Linkage::new(p);
-        for (b, (s, &c)) in plant.bank.blades.iter().zip(&command_rad).enumerate() {
+        for (b, &c) in command_rad.iter().enumerate() {
+            let s = &plant.bank.blades[b];
             self.u_start_v[b] = sent_voltage_anchored(p, &lk, s, c, &mut self.piston_anchors, b);
         }
     }
