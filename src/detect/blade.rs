@@ -97,6 +97,41 @@ const LINEARITY_MIN_SAMPLES: u32 = 4;
 /// the slow exponential tracker (at 80 Hz: 10 s).
 const BIAS_MEAN_SAMPLES: u32 = 800;
 
+/// `a.max(b)` for operands that are never NaN and never −0.0 (statistics, drives and maxima
+/// that start at +0 and are only ever replaced by such values): the larger, by one comparison
+/// (one `maxsd`), where `f64::max` also tests for NaN. For these operands the two are the same
+/// value; which of two equal operands is returned does not matter, equal means equal bits here.
+#[inline(always)]
+fn max_of(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
+/// `a.min(b)` for operands that are never NaN and never −0.0 ([`max_of`]).
+#[inline(always)]
+fn min_of(a: f64, b: f64) -> f64 {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+/// `e.max(0.0)` for an `e` that is never −0.0: e where it is positive, else +0 (NaN included,
+/// as `f64::max` gives). A CUSUM update `st + … − c` with st ≥ +0 and c ≠ 0 (or st never −0)
+/// is never −0: in round-to-nearest x − y is −0 only for x = −0 and y = +0.
+#[inline(always)]
+fn pos(e: f64) -> f64 {
+    if e > 0.0 {
+        e
+    } else {
+        0.0
+    }
+}
+
 impl Window {
     /// A window starting after the healthy sample `x_prev` (m), the nominal spool's velocity
     /// there `v_prev` (m/s), at `time_s`.
@@ -177,9 +212,15 @@ impl BladeDetector {
 
     /// A statistic is at its threshold and no class is named yet (the isolation waits).
     pub fn isolating(&self, s: &Settings) -> bool {
+        // A statistic of the bank at its threshold: `gain_stat_max() >= h_g` without the
+        // maximum (the same answer for every value: h_g > 0, and a NaN counts in neither).
         self.alarm.is_none()
             && !self.low_wanted
-            && (self.stat >= s.threshold || self.gain_stat_max() >= s.gain_threshold)
+            && (self.stat >= s.threshold || {
+                let [g0, g1, g2] = self.gain_stat;
+                let h = s.gain_threshold;
+                g0 >= h || g1 >= h || g2 >= h
+            })
     }
 
     /// The magnitude CUSUM statistic (units of σ_r).
@@ -189,7 +230,11 @@ impl BladeDetector {
 
     /// The largest likelihood-ratio CUSUM of the gain bank (nats).
     pub fn gain_stat_max(&self) -> f64 {
-        self.gain_stat.iter().copied().fold(0.0, f64::max)
+        // The fold `0.0.max(g₀).max(g₁).max(g₂)` written out (the iterator's form was not
+        // unrolled).
+        // The statistics are never NaN or −0 ([`pos`]): [`max_of`] is `f64::max` for them.
+        let [g0, g1, g2] = self.gain_stat;
+        max_of(max_of(max_of(0.0, g0), g1), g2)
     }
 
     /// The gain of the bank's largest statistic (1 when all are at zero).
@@ -212,12 +257,28 @@ impl BladeDetector {
         time_s: f64,
         r: &BladeReading,
     ) -> Option<Alarm> {
-        let out = self.update_inner(s, v, step, time_s, r);
+        self.update_scaled(s, v, step, time_s, r, 1.0 / (s.sigma_m * s.sigma_m))
+    }
+
+    /// [`Self::update`] with 1/σ_r² given (`inv_var`, the same value, taken once for the
+    /// three blades by [`super::Detector::update`]).
+    #[inline]
+    pub(super) fn update_scaled(
+        &mut self,
+        s: &Settings,
+        v: &ValveDesign,
+        step: &SpoolStep,
+        time_s: f64,
+        r: &BladeReading,
+        inv_var: f64,
+    ) -> Option<Alarm> {
+        let out = self.update_inner(s, v, step, time_s, r, inv_var);
         // The excitation sets the next interval's probe from this (`Monitor::issue`).
         self.probe_boosted = self.isolating(s);
         out
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn update_inner(
         &mut self,
         s: &Settings,
@@ -225,6 +286,7 @@ impl BladeDetector {
         step: &SpoolStep,
         time_s: f64,
         r: &BladeReading,
+        inv_var: f64,
     ) -> Option<Alarm> {
         if !r.is_finite() {
             return None;
@@ -249,29 +311,39 @@ impl BladeDetector {
         // Magnitude CUSUM: residuals beyond κσ.
         let z = res.abs() / s.sigma_m;
         let was_zero = self.stat == 0.0;
-        self.stat = (self.stat + z - s.drift).max(0.0);
+        // `.max(0.0)` ([`pos`]: the drift κ > 0 is validated, so the sum is never −0).
+        self.stat = pos(self.stat + z - s.drift);
 
         // Gain bank: under H_g the spool is g·x̂ + (1 − g)·f (f the zero-voltage response from
         // the state where the statistics last left zero), so m − (g·x̂ + (1−g)·f) = res + d,
         // d = (1 − g)(x̂ − f), and the log-likelihood ratio of H_g against g = 1 is
         // (res² − (res + d)²) / (2σ²) = −d (res + d/2) / σ².
-        let gain_was_zero = self.gain_stat.iter().all(|&g| g == 0.0);
+        let [g0, g1, g2] = self.gain_stat;
+        let gain_was_zero = g0 == 0.0 && g1 == 0.0 && g2 == 0.0;
         let f = if gain_was_zero && pre_alarm {
             step.free([self.gain_window.m_last, prev[1]])[0]
         } else {
             step.free(self.gain_window.free)[0]
         };
-        let inv_var = 1.0 / (s.sigma_m * s.sigma_m);
-        for (st, &g) in self.gain_stat.iter_mut().zip(GAIN_BANK.iter()) {
-            let d = (1.0 - g) * (h - f);
-            *st = (*st - d * (res + 0.5 * d) * inv_var).max(0.0);
-        }
+        // The bank's three statistics written out (the zipped iterators were not unrolled).
+        let h_f = h - f;
+        let lr_step = |st: f64, g: f64| {
+            let d = (1.0 - g) * h_f;
+            // `.max(0.0)` ([`pos`]: st is +0 or positive, so st − … is never −0).
+            pos(st - d * (res + 0.5 * d) * inv_var)
+        };
+        self.gain_stat = [
+            lr_step(g0, GAIN_BANK[0]),
+            lr_step(g1, GAIN_BANK[1]),
+            lr_step(g2, GAIN_BANK[2]),
+        ];
         let gain_max = self.gain_stat_max();
         if pre_alarm {
-            self.max_stat_fraction = self
-                .max_stat_fraction
-                .max(self.stat / s.threshold)
-                .max(gain_max / s.gain_threshold);
+            // `.max(…).max(…)` ([`max_of`]: ratios of statistics ≥ +0 to thresholds > 0).
+            self.max_stat_fraction = max_of(
+                max_of(self.max_stat_fraction, self.stat / s.threshold),
+                gain_max / s.gain_threshold,
+            );
         }
         let gain_zero = gain_max == 0.0;
 
@@ -281,7 +353,8 @@ impl BladeDetector {
                 // (so a fault cannot hide in it). Conditioned only on the magnitude statistic,
                 // which is symmetric in the residual, so the estimate stays unbiased.
                 self.bias_n = (self.bias_n + 1).min(BIAS_MEAN_SAMPLES);
-                let k = (1.0 / f64::from(self.bias_n)).max(s.bias_gain);
+                // `.max(bias_gain)` ([`max_of`]: two positive gains).
+                let k = max_of(1.0 / f64::from(self.bias_n), s.bias_gain);
                 self.bias_m += k * res;
                 self.window.n = 0;
                 self.window.m_last = m;
@@ -360,6 +433,7 @@ impl BladeDetector {
     }
 
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn accumulate(
         w: &mut Window,
         s: &Settings,
@@ -392,14 +466,17 @@ impl BladeDetector {
             let out = (lo - m).max(m - hi).max(0.0);
             w.jump_m = w.jump_m.max(out);
         }
-        w.u_hi_v = w.u_hi_v.max(u_end);
-        w.u_lo_v = w.u_lo_v.min(u_end);
+        // `.max`/`.min` ([`max_of`], [`min_of`]): the extremes start at +0 and the voltage sent
+        // is finite (a reading is checked) and never −0 (k_p·(x_p − x_p,C + I/T_i) is −0 only
+        // if the difference x_p − x_p,C is, which a difference never is); drives are `abs`.
+        w.u_hi_v = max_of(w.u_hi_v, u_end);
+        w.u_lo_v = min_of(w.u_lo_v, u_end);
         let drive = (v.k_u_m_per_v * u_end - m).abs();
-        w.drive_max_m = w.drive_max_m.max(drive);
+        w.drive_max_m = max_of(w.drive_max_m, drive);
         // A sample counts as stuck when the spool stood still into it and out of it.
         let still = (m - w.m_last).abs() <= 2.0 * std::f64::consts::SQRT_2 * s.sigma_m;
         if still && w.drive_pending_m >= 0.0 {
-            w.drive_stuck_m = w.drive_stuck_m.max(w.drive_pending_m);
+            w.drive_stuck_m = max_of(w.drive_stuck_m, w.drive_pending_m);
         }
         w.drive_pending_m = if still { drive } else { -1.0 };
         w.m_last = m;

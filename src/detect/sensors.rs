@@ -11,7 +11,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{BladeReading, Detector, DetectorConfig, Excitation, ValveDesign};
-use crate::actuator::params::AngleAnchor;
+use crate::actuator::params::{AngleAnchor, Linkage};
 use crate::actuator::{BladeState, HydraulicParams, HydraulicPlant, PiError};
 use crate::error::ConfigError;
 
@@ -118,12 +118,27 @@ struct Channel {
     bias: f64,
 }
 
+/// Whether every channel of the three blades is noisy, found at the first
+/// [`Sensors::measure_all`]: a function of the channels, which do not change after
+/// [`Sensors::new`]. A cache: not part of the checkpoint (a restored instance finds it again)
+/// or of the equality.
+#[derive(Clone, Copy, Debug, Default)]
+struct AllNoisy(Option<bool>);
+
+impl PartialEq for AllNoisy {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
 /// The four sensors of the three blades.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Sensors {
     rng: Rng,
     /// Per blade: pitch, spool, p_A, p_B.
     ch: [[Channel; 4]; 3],
+    #[serde(skip)]
+    all_noisy: AllNoisy,
 }
 
 impl Sensors {
@@ -148,7 +163,11 @@ impl Sensors {
                 }
             }
         }
-        Sensors { rng, ch }
+        Sensors {
+            rng,
+            ch,
+            all_noisy: AllNoisy::default(),
+        }
     }
 
     fn read(&mut self, b: usize, i: usize, truth: f64) -> f64 {
@@ -157,6 +176,45 @@ impl Sensors {
             return truth;
         }
         truth + c.bias + c.sigma * self.rng.normal()
+    }
+
+    /// (β, x_vs, p_A, p_B) of the three blades (`truth[b]`) as their sensors read them:
+    /// [`Sensors::measure`] of blades 0, 1, 2 in turn, bit for bit. With every channel noisy
+    /// and no spare, the twelve normals are six Box–Muller pairs of the same uniforms in the
+    /// same order, computed two at a time (`detect::draw`'s `box_muller_6`; test
+    /// `paired_draws_are_the_sequential_draws`).
+    pub fn measure_all(&mut self, truth: &[[f64; 4]; 3]) -> [[f64; 4]; 3] {
+        let all_noisy = match self.all_noisy.0 {
+            Some(a) => a,
+            None => {
+                let a = self
+                    .ch
+                    .iter()
+                    .flatten()
+                    .all(|c| c.sigma != 0.0 || c.bias != 0.0);
+                self.all_noisy.0 = Some(a);
+                a
+            }
+        };
+        if self.rng.spare.is_none() && all_noisy {
+            let mut u = [0.0; 12];
+            for x in u.iter_mut() {
+                *x = self.rng.uniform();
+            }
+            let z = super::draw::tables().box_muller_6(&u);
+            let mut out = [[0.0; 4]; 3];
+            for b in 0..3 {
+                for i in 0..4 {
+                    let c = self.ch[b][i];
+                    out[b][i] = truth[b][i] + c.bias + c.sigma * z[4 * b + i];
+                }
+            }
+            return out;
+        }
+        std::array::from_fn(|b| {
+            let t = truth[b];
+            self.measure(b, t[0], t[1], t[2], t[3])
+        })
     }
 
     /// (β, x_vs, p_A, p_B) as the sensors of blade `b` read them.
@@ -200,10 +258,20 @@ pub fn sent_voltage(p: &HydraulicParams, s: &BladeState, beta_cmd_rad: f64) -> f
     voltage_of_error(p, s, e)
 }
 
+#[inline(always)]
 fn voltage_of_error(p: &HydraulicParams, s: &BladeState, e: f64) -> f64 {
-    s.trim
-        .apply(p, p.pi.kp * (e + s.pi_integral / p.pi.ti_s), s.x_vs_m)
-        .clamp(-p.u_max_v, p.u_max_v)
+    let u = s
+        .trim
+        .apply(p, p.pi.kp * (e + s.pi_integral / p.pi.ti_s), s.x_vs_m);
+    // `f64::clamp(-u_max, u_max)`'s two comparisons (NaN passes, as there), without its
+    // check that the bounds are ordered (u_max > 0 is validated with the configuration).
+    let (lo, hi) = (-p.u_max_v, p.u_max_v);
+    let u = if u < lo { lo } else { u };
+    if u > hi {
+        hi
+    } else {
+        u
+    }
 }
 
 /// [`sent_voltage`] with the piston positions x_p(β) from [`PistonAnchors`]: by angle addition
@@ -212,8 +280,11 @@ fn voltage_of_error(p: &HydraulicParams, s: &BladeState, e: f64) -> f64 {
 /// command) and x_p of each command twice (when it is issued and at the end of its interval).
 /// The voltage agrees with [`sent_voltage`]'s to a few ulp of x_p times k_p (test
 /// `anchored_sent_voltage_is_sent_voltage_to_rounding`).
+/// `linkage` is `Linkage::new(p)` (its products of the lengths, taken once per call).
+#[inline(always)]
 pub(super) fn sent_voltage_anchored(
     p: &HydraulicParams,
+    linkage: &Linkage,
     s: &BladeState,
     beta_cmd_rad: f64,
     anchors: &mut PistonAnchors,
@@ -221,8 +292,8 @@ pub(super) fn sent_voltage_anchored(
 ) -> f64 {
     let e = match p.pi.error {
         PiError::PistonM => {
-            anchors.x_p_of_angle_m(p, blade, s.beta_rad)
-                - anchors.x_p_of_command_m(p, blade, beta_cmd_rad)
+            anchors.x_p_of_angle_m(p, linkage, blade, s.beta_rad)
+                - anchors.x_p_of_command_m(p, linkage, blade, beta_cmd_rad)
         }
         PiError::PitchRad => p.pi_error_of(s.beta_rad, beta_cmd_rad),
     };
@@ -247,17 +318,38 @@ pub(super) struct PistonAnchors {
 }
 
 impl PistonAnchors {
-    fn x_p_of_angle_m(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64) -> f64 {
-        self.x_p_keyed_m(p, blade, beta_rad, false)
+    #[inline(always)]
+    fn x_p_of_angle_m(
+        &mut self,
+        p: &HydraulicParams,
+        lk: &Linkage,
+        blade: usize,
+        beta_rad: f64,
+    ) -> f64 {
+        self.x_p_keyed_m(p, lk, blade, beta_rad, false)
     }
 
-    fn x_p_of_command_m(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64) -> f64 {
-        self.x_p_keyed_m(p, blade, beta_rad, true)
+    #[inline(always)]
+    fn x_p_of_command_m(
+        &mut self,
+        p: &HydraulicParams,
+        lk: &Linkage,
+        blade: usize,
+        beta_rad: f64,
+    ) -> f64 {
+        self.x_p_keyed_m(p, lk, blade, beta_rad, true)
     }
 
     /// x_p of the angle from the angle's or the command's slot, computed on a miss.
-    #[inline]
-    fn x_p_keyed_m(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64, cmd: bool) -> f64 {
+    #[inline(always)]
+    fn x_p_keyed_m(
+        &mut self,
+        p: &HydraulicParams,
+        lk: &Linkage,
+        blade: usize,
+        beta_rad: f64,
+        cmd: bool,
+    ) -> f64 {
         let key = beta_rad.to_bits();
         let slot = if cmd {
             self.command[blade]
@@ -269,7 +361,7 @@ impl PistonAnchors {
                 return x;
             }
         }
-        let x = self.x_p_m(p, blade, beta_rad);
+        let x = self.x_p_m(p, lk, blade, beta_rad);
         let slot = if cmd {
             &mut self.command[blade]
         } else {
@@ -279,7 +371,11 @@ impl PistonAnchors {
         x
     }
 
-    fn x_p_m(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64) -> f64 {
+    /// x_p(β) from the blade's anchor: `Linkage::x_p_and_slope_near_m`'s x_p, the operations
+    /// of `(l·l + r·r − 2·l·r·cos θ).sqrt() − L/2` in their order (the slope, unused, is
+    /// not computed once inlined).
+    #[inline]
+    fn x_p_m(&mut self, p: &HydraulicParams, lk: &Linkage, blade: usize, beta_rad: f64) -> f64 {
         let anchor = match self.anchors[blade] {
             Some((beta_a, a)) if (beta_rad - beta_a).abs() <= 0.5 * AngleAnchor::SPAN_RAD => a,
             _ => {
@@ -288,9 +384,7 @@ impl PistonAnchors {
                 a
             }
         };
-        let (_, cos) = anchor.sin_cos(p.alpha0_rad - beta_rad);
-        let (l, r) = (p.pin_center_m, p.torque_arm_m);
-        (l * l + r * r - 2.0 * l * r * cos).sqrt() - p.rod_length_m / 2.0
+        lk.x_p_and_slope_near_m(beta_rad, &anchor).0
     }
 }
 
@@ -371,29 +465,35 @@ impl Monitor {
         held_cmd_rad: [f64; 3],
     ) -> [Option<super::Alarm>; 3] {
         let p = &plant.params;
-        let mut r = [BladeReading::default(); 3];
-        for (b, rb) in r.iter_mut().enumerate() {
-            let s = &plant.bank.blades[b];
-            let u_end = sent_voltage_anchored(p, s, held_cmd_rad[b], &mut self.piston_anchors, b);
-            let [beta, x, pa, pb] = self
-                .sensors
-                .measure(b, s.beta_rad, s.x_vs_m, s.p_a_pa, s.p_b_pa);
+        let blades = &plant.bank.blades;
+        let truth = [0, 1, 2].map(|b| {
+            let s = &blades[b];
+            [s.beta_rad, s.x_vs_m, s.p_a_pa, s.p_b_pa]
+        });
+        let meas = self.sensors.measure_all(&truth);
+        let lk = Linkage::new(p);
+        for (b, rb) in self.last_readings.iter_mut().enumerate() {
+            let s = &blades[b];
+            let anchors = &mut self.piston_anchors;
+            let u_end = sent_voltage_anchored(p, &lk, s, held_cmd_rad[b], anchors, b);
+            let [beta, x, pa, pb] = meas[b];
             *rb = BladeReading::new(held_cmd_rad[b], self.u_start_v[b], u_end, beta, x, pa, pb);
         }
         let dt = plant.time_s - self.last_time_s;
         self.last_time_s = plant.time_s;
-        self.last_readings = r;
         if dt <= 0.0 {
             return [None; 3];
         }
-        self.detector.update(plant.time_s, dt, &r)
+        self.detector.update(plant.time_s, dt, &self.last_readings)
     }
 
     /// The controller has issued `command_rad` at the plant's current time.
     pub fn command_issued(&mut self, plant: &HydraulicPlant, command_rad: [f64; 3]) {
         let p = &plant.params;
-        for (b, (s, &c)) in plant.bank.blades.iter().zip(&command_rad).enumerate() {
-            self.u_start_v[b] = sent_voltage_anchored(p, s, c, &mut self.piston_anchors, b);
+        let lk = Linkage::new(p);
+        for (b, &c) in command_rad.iter().enumerate() {
+            let s = &plant.bank.blades[b];
+            self.u_start_v[b] = sent_voltage_anchored(p, &lk, s, c, &mut self.piston_anchors, b);
         }
     }
 }
@@ -440,6 +540,47 @@ mod tests {
                 }
             }
             assert!(fast_paths > 1000);
+        }
+    }
+
+    /// `measure_all` gives the three blades' `measure` in turn bit for bit: with every channel
+    /// noisy (its six pairs at once), with a spare left over (an odd draw before), and with an
+    /// ideal channel.
+    #[test]
+    fn measure_all_is_measure_blade_by_blade() {
+        for (case, cfg) in [
+            SensorConfig::default(),
+            SensorConfig::default(),
+            SensorConfig {
+                spool_bias_m: 0.0,
+                spool_noise_m: 0.0,
+                ..SensorConfig::default()
+            },
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let mut all = Sensors::new(&cfg, 11);
+            if case == 1 {
+                all.rng.normal();
+            }
+            let mut each = all.clone();
+            for k in 0..3000 {
+                let truth = [0, 1, 2].map(|b| {
+                    let x = k as f64 * 1e-3 + b as f64;
+                    [0.1 + x.sin(), 1e-3 * x.cos(), 1.2e7 + x, 3.4e6 - x]
+                });
+                let a = all.measure_all(&truth);
+                for (b, t) in truth.iter().enumerate() {
+                    let e = each.measure(b, t[0], t[1], t[2], t[3]);
+                    assert_eq!(
+                        a[b].map(f64::to_bits),
+                        e.map(f64::to_bits),
+                        "case {case}, call {k}, blade {b}"
+                    );
+                }
+                assert_eq!(all, each);
+            }
         }
     }
 }
