@@ -4,12 +4,15 @@
 //! The standard formatter converts the exact binary value digit by digit (Grisu with a
 //! Dragon fallback) through `core::fmt`'s padding machinery; for the log's ~57 numbers per
 //! row that was most of the cost of logging (`docs/performance.md`). Here the value is scaled
-//! by an exact power of ten in one correctly rounded floating-point operation, so the scaled
-//! value differs from the exact product by at most half an ulp; it is rounded to an integer
-//! unless it lies so close to a rounding boundary (a half) that the ulp could decide the
-//! digit, and those rare values, non-finite values and magnitudes outside the exact powers
-//! of ten go to the standard formatter. The result is therefore the correctly rounded decimal
-//! the standard library prints, by construction; `tests` compare both on many values.
+//! by a power of ten in one floating-point operation (the power exact from 10⁰ to 10²², else
+//! rounded once or twice), so the scaled value differs from the exact product by a few ulps
+//! at most; it is rounded to an integer unless it lies so close to a rounding boundary (a
+//! half) that those ulps could decide the digit, and those rare values, non-finite values and
+//! magnitudes outside the tables go to the standard formatter. The result is therefore the
+//! correctly rounded decimal the standard library prints, by construction; `tests` compare
+//! both on many values. `{:.6e}` and `{:.8e}`, the rows' precisions, take the power from a
+//! table by the binary exponent (`exp_scaled`); rows are written through [`Cells`]
+//! ([`RowBuf::row`]), `docs/performance.md` §12.
 //!
 //! Owns only byte formatting into a caller's buffer; no allocation unless the buffer grows.
 
@@ -716,8 +719,8 @@ fn put_digits_rtl(buf: &mut [u8; CHUNK], end: usize, mut x: u64, count: usize) -
 
 /// A row (or many) being formatted, each cell written straight into the buffer. A row is
 /// written by [`RowBuf::row`] through [`Cells`] into room reserved for it once: each cell gets
-/// a fixed 40-byte window at its position (no capacity check per cell, no copy of a stack
-/// chunk). The bytes are those of the `push_*` functions (the standard library's); the
+/// a fixed 40-byte window at its position (the capacity is checked once per row, per cell
+/// only that the window lies in the room; no copy of a stack chunk). The bytes are those of the `push_*` functions (the standard library's); the
 /// `*_read` forms also return the value that `str::parse` reads back from the cell, computed
 /// from the printed digits.
 ///
