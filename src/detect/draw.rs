@@ -147,18 +147,18 @@ impl Tables {
     /// at once, [`F2`]); either value within 1/128 of 1 takes the scalar function for both.
     #[inline(always)]
     fn ln_x2(&self, u: [f64; 2]) -> F2 {
-        let v = F2::new(u[0], u[1]);
-        if v.sub(F2::splat(1.0)).abs().any_le(F2::splat(1.0 / 128.0)) {
+        if (u[0] - 1.0).abs() <= 1.0 / 128.0 || (u[1] - 1.0).abs() <= 1.0 / 128.0 {
             return F2::new(self.ln(u[0]), self.ln(u[1]));
         }
-        // e − 1023 exactly (integers below 2¹¹): the scalar function's `f64::from(e)`.
-        let e = v.exponent_field().sub(F2::splat(1023.0));
-        let j = v.bits().map(|b| ((b >> 46) & 0x3f) as usize);
-        let m = v.mask_bits(0x000f_ffff_ffff_ffff, 0x3ff0_0000_0000_0000);
+        let b = [u[0].to_bits(), u[1].to_bits()];
+        let e = b.map(|b| f64::from(((b >> 52) & 0x7ff) as i32 - 1023));
+        let j = b.map(|b| ((b >> 46) & 0x3f) as usize);
+        let m = F2::new(u[0], u[1]).mask_bits(0x000f_ffff_ffff_ffff, 0x3ff0_0000_0000_0000);
         let s = m
             .sub(F2::new(self.c[j[0]], self.c[j[1]]))
             .mul(F2::new(self.inv_c[j[0]], self.inv_c[j[1]]));
-        e.mul(F2::splat(LN_2))
+        F2::new(e[0], e[1])
+            .mul(F2::splat(LN_2))
             .add(F2::new(self.ln_c[j[0]], self.ln_c[j[1]]).add(ln_1p_small_x2(s)))
     }
 

@@ -78,28 +78,6 @@ mod imp {
                 ]
             }
         }
-        /// Per lane |self| (the sign bit cleared).
-        #[inline(always)]
-        pub fn abs(self) -> F2 {
-            self.mask_bits(0x7fff_ffff_ffff_ffff, 0)
-        }
-        /// Whether `self <= o` in either lane.
-        #[inline(always)]
-        pub fn any_le(self, o: F2) -> bool {
-            unsafe { _mm_movemask_pd(_mm_cmple_pd(self.0, o.0)) != 0 }
-        }
-        /// Per lane the biased exponent field (bits 52–62) as an f64, exactly.
-        #[inline(always)]
-        pub fn exponent_field(self) -> F2 {
-            unsafe {
-                let e = _mm_srli_epi64::<52>(_mm_castpd_si128(self.0));
-                let e = _mm_and_si128(e, _mm_set1_epi64x(0x7ff));
-                // 2⁵² + e as an f64 (e < 2¹¹ fills the low mantissa bits), minus 2⁵²: exact.
-                let magic = _mm_set1_epi64x(0x4330_0000_0000_0000);
-                let v = _mm_castsi128_pd(_mm_or_si128(e, magic));
-                F2(_mm_sub_pd(v, _mm_set1_pd(4_503_599_627_370_496.0)))
-            }
-        }
         #[inline(always)]
         pub fn bits(self) -> [u64; 2] {
             unsafe {
@@ -174,22 +152,6 @@ mod imp {
         pub fn lanes(self) -> [f64; 2] {
             self.0
         }
-        /// Per lane |self| (the sign bit cleared).
-        #[inline(always)]
-        pub fn abs(self) -> F2 {
-            F2([self.0[0].abs(), self.0[1].abs()])
-        }
-        /// Whether `self <= o` in either lane.
-        #[inline(always)]
-        pub fn any_le(self, o: F2) -> bool {
-            self.0[0] <= o.0[0] || self.0[1] <= o.0[1]
-        }
-        /// Per lane the biased exponent field (bits 52–62) as an f64, exactly.
-        #[inline(always)]
-        pub fn exponent_field(self) -> F2 {
-            let e = |a: f64| ((a.to_bits() >> 52) & 0x7ff) as f64;
-            F2([e(self.0[0]), e(self.0[1])])
-        }
         #[inline(always)]
         pub fn bits(self) -> [u64; 2] {
             [self.0[0].to_bits(), self.0[1].to_bits()]
@@ -246,11 +208,6 @@ mod tests {
                     },
                 );
                 assert_eq!(x.bits(), [a.to_bits(), b.to_bits()]);
-                check(x.abs(), &|a, _| a.abs());
-                check(x.exponent_field(), &|a, _| {
-                    ((a.to_bits() >> 52) & 0x7ff) as f64
-                });
-                assert_eq!(x.any_le(y), a <= b || b <= a, "{a} {b}");
                 let s = F2::splat(a).lanes();
                 assert!(same(s[0], a) && same(s[1], a));
             }
