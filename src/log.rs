@@ -771,13 +771,7 @@ mod tests {
     /// non-finite and huge values (the rare paths, and rows longer than their room).
     #[test]
     fn rows_are_the_standard_librarys_bytes_of_each_channels_format() {
-        let mut x: u64 = 0xC0FF_EE00_1234_5678;
-        let mut next = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            x
-        };
+        let mut next = crate::numfmt::xorshift64(0xC0FF_EE00_1234_5678);
         let mut value = move |k: usize| -> f64 {
             let r = next();
             match (r >> 56) % 16 {

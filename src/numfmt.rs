@@ -1163,6 +1163,19 @@ impl Write for RowBuf {
     }
 }
 
+/// The tests' deterministic bit source (Marsaglia's xorshift64 from `seed`, nonzero): one
+/// generator for the formatter's, the log's and the `.out` writer's tests.
+#[cfg(test)]
+pub(crate) fn xorshift64(seed: u64) -> impl FnMut() -> u64 {
+    let mut x = seed;
+    move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1181,13 +1194,7 @@ mod tests {
 
     /// A deterministic spread of doubles: random mantissas over many decades, both signs.
     fn samples() -> Vec<f64> {
-        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
-        let mut next = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            x
-        };
+        let mut next = crate::numfmt::xorshift64(0x9E37_79B9_7F4A_7C15);
         let mut v = Vec::new();
         for _ in 0..100_000 {
             let r = next();
@@ -1349,13 +1356,7 @@ mod tests {
                 s
             })
         }
-        let mut x: u64 = 0x0DDB_A11C_AFE5_EED5;
-        let mut next = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            x
-        };
+        let mut next = crate::numfmt::xorshift64(0x0DDB_A11C_AFE5_EED5);
         let mut vals = Vec::new();
         for biased in (1023 + SCALE_K_MIN - 3)..(1023 + SCALE_K_MIN + SCALE_LEN as i32 + 3) {
             let b = (biased as u64) << 52;
@@ -1426,13 +1427,7 @@ mod tests {
     /// [`fixed_parts`]), zeros and the edge values; and that it takes nearly all of its range.
     #[test]
     fn the_small_fixed_path_is_std_on_each_length_ties_and_carries() {
-        let mut x: u64 = 0xF1ED_0000_0000_0007;
-        let mut next = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            x
-        };
+        let mut next = crate::numfmt::xorshift64(0xF1ED_0000_0000_0007);
         let mut vals = Vec::new();
         for digits in 0..=4 {
             for _ in 0..20_000 {
