@@ -1,9 +1,11 @@
 //! Per-call cost of DISCON through the exported C symbol with an in-process host, steady
 //! above rated after a warm-up: (a) ideal actuator, (b) hydraulic default (the adaptive
 //! pair), (c) (b) with logging, (d) (b) with VEF-M3 on blade 3 and VSL− on blade 2 active,
-//! (f) (b) with the fault detector off, (x) (b) with the detector's active excitation, and the
+//! (g) (d) with logging (no two blades print alike, so no group of cells is copied: the log's
+//! cost without that shortcut), (n) (c) with the log written to `/dev/null` (the rows'
+//! formatting without the file system's part), (f) (b) with the fault detector off, (x) (b) with the detector's active excitation, and the
 //! fixed-step reference (r) with its (s), (t) as (c), (d); at DT = 12.5 ms and 5 ms; and the
-//! ratios b/a, c/b, d/b, b/r, b/f, x/f, all measured in this one process. Times are the
+//! ratios b/a, c/b, n/b, (c − n)/b, g/d, d/b, b/r, b/f, x/f, all measured in this one process. Times are the
 //! thread's CPU time (on a shared machine wall time also counts the waits for a core), median
 //! of 7 interleaved rounds (and their minimum). Run with `cargo bench --bench discon`. Not a
 //! test: nothing is asserted.
@@ -11,7 +13,7 @@
 //! Then the default `hydropitch simulate` (600 s) and a 3600-s one, as a fault campaign case
 //! of one hour would run it: wall and CPU time, simulated seconds per wall second.
 //!
-//! `cargo bench --bench discon -- profile CASE [DT]` (CASE = a … f, x, r, s, t) runs one case only,
+//! `cargo bench --bench discon -- profile CASE [DT]` (CASE = a … g, n, x, r, s, t) runs one case only,
 //! for `valgrind --tool=callgrind --toggle-collect='*steady*'` (docs/performance.md): the
 //! steady calls only, 4000 of them.
 
@@ -134,6 +136,8 @@ fn main() {
         ("b", "hydraulic default (bs32-adaptive 1e-3/1e-5), log off", r#"{"log": {"enabled": false}}"#.to_string()),
         ("c", "(b) with logging", format!(r#"{{"log": {{"path": "{}"}}}}"#, log.display())),
         ("d", "(b) with VEF-M3 + VSL- active", format!(r#"{{{vef_vsl}, "log": {{"enabled": false}}}}"#)),
+        ("g", "(d) with logging (no two blades alike)", format!(r#"{{{vef_vsl}, "log": {{"path": "{}"}}}}"#, dir.join("bench-g.out").display())),
+        ("n", "(c) into /dev/null (formatting, no file)", r#"{"log": {"path": "/dev/null"}}"#.to_string()),
         ("f", "(b) with the fault detector off", r#"{"detector": {"enabled": false}, "log": {"enabled": false}}"#.to_string()),
         ("x", "(b) with the detector's excitation on", r#"{"detector": {"excitation": {"enabled": true}}, "log": {"enabled": false}}"#.to_string()),
         ("e", "(b) at rtol 1e-4, atol 1e-6", r#"{"actuator": {"hydraulic": {"rtol": 1e-4, "atol": 1e-6}}, "log": {"enabled": false}}"#.to_string()),
@@ -151,7 +155,7 @@ fn main() {
         let (_, label, json) = cases
             .iter()
             .find(|c| c.0 == which)
-            .expect("case a-f, x, r, s, t");
+            .expect("case a-g, n, x, r, s, t");
         let cfg = config(&dir, "profile", json);
         let ns = per_call_ns(&cfg, "profile", dt, 4000);
         println!("profile {which} ({label}), DT {dt} s: {ns:.0} ns/call");
@@ -186,9 +190,12 @@ fn main() {
         }
         for (what, ns) in [("medians", &med), ("minima", &min)] {
             println!(
-                "ratios of the {what}: b/a = {:.2}   c/b = {:.2}   d/b = {:.2}   e/b = {:.2}   b/r = {:.3}   r/a = {:.2}   s/r = {:.2}   t/r = {:.2}   detector b/f = {:.3}, with its excitation x/f = {:.3}",
+                "ratios of the {what}: b/a = {:.2}   c/b = {:.2} (formatting n/b = {:.2}, the file (c-n)/b = {:.2})   g/d = {:.2}   d/b = {:.2}   e/b = {:.2}   b/r = {:.3}   r/a = {:.2}   s/r = {:.2}   t/r = {:.2}   detector b/f = {:.3}, with its excitation x/f = {:.3}",
                 ns["b"] / ns["a"],
                 ns["c"] / ns["b"],
+                ns["n"] / ns["b"],
+                (ns["c"] - ns["n"]) / ns["b"],
+                ns["g"] / ns["d"],
                 ns["d"] / ns["b"],
                 ns["e"] / ns["b"],
                 ns["b"] / ns["r"],
@@ -199,7 +206,7 @@ fn main() {
                 ns["x"] / ns["f"]
             );
         }
-        println!("targets (issue 10, 11): (b) <= 5000 ns, (a) <= 1000 ns, c/b <= 1.30, d/b <= 2.00, b/f and x/f <= 1.20");
+        println!("targets (issue 10, 11): (b) <= 5000 ns, (a) <= 1000 ns, c/b and g/d <= 1.30, d/b <= 2.00, b/f and x/f <= 1.20");
     }
     println!();
     println!("`hydropitch simulate` (release binary, default config: load case 3, 17 m/s, class C, seed 1), end to end incl. turbulence, .out, plot and log:");

@@ -343,6 +343,13 @@ pub fn blade_values(b: &BladeSnapshot) -> [f64; 10] {
     ]
 }
 
+/// Whether `a` and `b` hold the same bits (so print the same bytes): −0 and +0 differ, a NaN
+/// equals only its own bits.
+#[inline(always)]
+fn same_bits<const N: usize>(a: &[f64; N], b: &[f64; N]) -> bool {
+    a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 /// rad/s → rpm.
 pub const RPM_PER_RADPS: f64 = 30.0 / std::f64::consts::PI;
 
@@ -536,6 +543,13 @@ impl Log {
     /// One row into the buffer. The numbers are formatted by [`crate::numfmt`], byte for byte
     /// what `{:.6}`, `{:.6e}`, `{:.8e}`, `{:.4}` and `{}` print, into the buffer's kept
     /// capacity (rows do not allocate).
+    ///
+    /// A blade's group of cells (its commanded pitch; its actuator channels) whose values
+    /// have the same bits as the previous blade's is the same bytes, since a cell is a
+    /// function of its value's bits alone: those bytes are copied instead of formatted again
+    /// ([`RowBuf::repeat`]). Identical actuators under a collective command stay
+    /// identical bit for bit unless a fault, a per-blade moment or individual pitch sets one
+    /// apart (`docs/performance.md` §15).
     fn format_row(&mut self, r: &Row) {
         let deg = f64::to_degrees;
         let (hydraulic, columns) = (self.hydraulic, self.columns);
@@ -543,26 +557,36 @@ impl Log {
             l.fixed(r.time_s, 6);
             l.tab_exp(r.gen_speed_radps * RPM_PER_RADPS, 6);
             l.tab_exp(r.gen_torque_nm * 1e-3, 6);
-            for v in r.beta_cmd_rad {
-                l.tab_exp(deg(v), 8);
-            }
-            match (r.blades, hydraulic) {
-                (Some(bl), true) => {
-                    for b in bl {
-                        for v in blade_values(b) {
-                            l.tab_exp(v, 8);
-                        }
-                    }
-                }
-                _ => {
-                    for v in r.beta_meas_rad {
-                        l.tab_exp(deg(v), 8);
-                    }
-                }
-            }
+        });
+        self.blade_groups(r.beta_cmd_rad.map(|v| [deg(v)]));
+        match (r.blades, hydraulic) {
+            (Some(bl), true) => self.blade_groups(bl.each_ref().map(blade_values)),
+            _ => self.blade_groups(r.beta_meas_rad.map(|v| [deg(v)])),
+        }
+        self.buf.row(ROW_ROOM, |l| {
             columns.push_values(l, r.detector, r.reactions);
             l.push(b'\n');
         });
+    }
+
+    /// The three blades' groups of `{:.8e}` cells, each after a tab; a group with the bits of
+    /// the one before it is a copy of that group's bytes.
+    #[inline(always)]
+    fn blade_groups<const N: usize>(&mut self, groups: [[f64; N]; 3]) {
+        let (mut from, mut to) = (0, 0);
+        for (b, g) in groups.iter().enumerate() {
+            let start = self.buf.len();
+            if b > 0 && same_bits(g, &groups[b - 1]) {
+                self.buf.repeat(from, to);
+            } else {
+                self.buf.row(ROW_ROOM, |l| {
+                    for &v in g {
+                        l.tab_exp(v, 8);
+                    }
+                });
+            }
+            (from, to) = (start, self.buf.len());
+        }
     }
 
     /// Hand the buffered rows to the file and flush it.
@@ -796,7 +820,7 @@ mod tests {
         let mut want = String::new();
         for k in 0..3000 {
             let mut f = || value(k);
-            let blades = std::array::from_fn(|_| BladeSnapshot {
+            let mut blades: [BladeSnapshot; 3] = std::array::from_fn(|_| BladeSnapshot {
                 beta_rad: f(),
                 beta_dot_radps: f(),
                 x_vs_m: f(),
@@ -808,6 +832,19 @@ mod tests {
                 fault_code: (f().abs() * 1e3) as u32 % 16,
                 e_iebp_rad2s: f(),
             });
+            // Blades alike (a collective command on healthy actuators) print as copies of
+            // the previous blade's bytes: all three, the last two, and two that differ only by
+            // the sign of a zero (which prints differently).
+            match k % 4 {
+                0 => blades = [blades[0]; 3],
+                1 => blades[2] = blades[1],
+                2 => {
+                    blades[1] = blades[0];
+                    blades[0].beta_rad = 0.0;
+                    blades[1].beta_rad = -0.0;
+                }
+                _ => {}
+            }
             let detector = std::array::from_fn(|_| DetectorRow {
                 residual_m: f(),
                 stat_fraction: f(),
@@ -826,7 +863,14 @@ mod tests {
                 time_s: f(),
                 gen_speed_radps: f(),
                 gen_torque_nm: f(),
-                beta_cmd_rad: [f(), f(), f()],
+                beta_cmd_rad: match k % 3 {
+                    0 => [f(); 3],
+                    1 => {
+                        let v = f();
+                        [v, -v, -v]
+                    }
+                    _ => [f(), f(), f()],
+                },
                 beta_meas_rad: [f(), f(), f()],
                 blades: Some(&blades),
                 detector: (k % 7 != 3).then_some(&detector),

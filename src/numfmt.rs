@@ -836,6 +836,20 @@ impl RowBuf {
         self.len += b.len();
     }
 
+    /// Append a copy of bytes `from..to` already in the buffer (an earlier run of cells of
+    /// the row being written). A range that is not within what the buffer holds is cut to it.
+    #[inline]
+    pub fn repeat(&mut self, from: usize, to: usize) {
+        let to = to.min(self.len);
+        let from = from.min(to);
+        let n = to - from;
+        if self.bytes.len() - self.len < n {
+            self.grow(n);
+        }
+        self.bytes.copy_within(from..to, self.len);
+        self.len += n;
+    }
+
     /// Whether a `*_read` cell since the last call read back as a non-finite value (which a
     /// reader rejects); clears it. The digits' values are always finite (below 2⁵³·10²²).
     pub fn take_nonfinite(&mut self) -> bool {
