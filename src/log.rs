@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 
 use crate::actuator::BladeSnapshot;
 use crate::detect::ReactionRow;
-use crate::numfmt::{Cells, RowBuf};
+use crate::numfmt::{CellRun, Cells, RowBuf};
 
 /// The detector's values of one blade for one row (SI), `docs/detection.md`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -63,6 +63,19 @@ impl Cell {
             Cell::Exp6(v) => out.tab_exp(v, 6),
             Cell::Fixed4(v) => out.tab_fixed(v, 4),
             Cell::Count(n) => out.tab_u64(u64::from(n)),
+        }
+    }
+
+    /// Whether `self` prints `other`'s bytes by construction: the same kind of cell and the
+    /// same bits (−0 and +0 differ).
+    #[inline(always)]
+    fn same_bits(self, other: Cell) -> bool {
+        match (self, other) {
+            (Cell::Exp6(a), Cell::Exp6(b)) | (Cell::Fixed4(a), Cell::Fixed4(b)) => {
+                a.to_bits() == b.to_bits()
+            }
+            (Cell::Count(a), Cell::Count(b)) => a == b,
+            _ => false,
         }
     }
 
@@ -130,6 +143,12 @@ pub const DETECTOR_COLUMNS: [Column<DetectorRow>; 7] = [
     },
 ];
 
+/// Where the run of [`DETECTOR_COLUMNS`] starts that is zero in the detector's normal state
+/// (Alarm, FaultClass and the three estimates, which are set only once a fault is isolated):
+/// a blade whose cells from here on have the bits of [`DetectorRow::default`]'s prints them as
+/// one copy of those constant bytes ([`DetectorColumns`]).
+pub const DETECTOR_ZERO_TAIL: usize = 2;
+
 /// The reaction channels per blade (`docs/detection.md` §8), appended after the detector's
 /// channels when a reaction is switched on in `detector.reactions`: the factor on the spool
 /// PI's output, the friction compensated, and 1 on the blade whose alarm started a shutdown.
@@ -155,19 +174,34 @@ pub const REACTION_COLUMNS: [Column<ReactionRow>; 3] = [
 /// those columns' names, units, order and number formats: the DLL log ([`Log`]) and
 /// `simulate.out` ([`crate::harness::simulate::write_out`]) both write them through
 /// [`DetectorColumns::push_channels`] and [`DetectorColumns::push_values`].
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct DetectorColumns {
     detector: bool,
     reactions: bool,
+    /// The bytes of [`DetectorRow::default`]'s cells from [`DETECTOR_ZERO_TAIL`] on, printed
+    /// by the cells' own code (None if they were longer than one window).
+    zero_tail: Option<CellRun>,
+}
+
+impl Default for DetectorColumns {
+    fn default() -> DetectorColumns {
+        DetectorColumns::new(false, false)
+    }
 }
 
 impl DetectorColumns {
     /// The detector's channels when `detector`; the reactions' after them when `reactions`
     /// too (never without the detector's).
     pub fn new(detector: bool, reactions: bool) -> DetectorColumns {
+        let zero = DetectorRow::default();
         DetectorColumns {
             detector,
             reactions: reactions && detector,
+            zero_tail: CellRun::of(|l| {
+                for c in &DETECTOR_COLUMNS[DETECTOR_ZERO_TAIL..] {
+                    (c.cell)(&zero).push_after_tab(l);
+                }
+            }),
         }
     }
 
@@ -202,7 +236,9 @@ impl DetectorColumns {
 
     /// Append one row's values, each after a tab, in the order of
     /// [`DetectorColumns::push_channels`]. A row without the values (`None`) prints the
-    /// defaults (zeros), so every row has every column. Does not allocate.
+    /// defaults (zeros), so every row has every column. Does not allocate. A blade whose
+    /// detector cells from [`DETECTOR_ZERO_TAIL`] on have the default's bits gets them as
+    /// one copy of their bytes.
     #[inline(always)]
     pub fn push_values(
         &self,
@@ -211,10 +247,16 @@ impl DetectorColumns {
         reactions: Option<&[ReactionRow; 3]>,
     ) {
         if self.detector {
-            push_cells(&DETECTOR_COLUMNS, detector, out, None);
+            push_cells::<_, 7, DETECTOR_ZERO_TAIL>(
+                &DETECTOR_COLUMNS,
+                detector,
+                out,
+                None,
+                self.zero_tail.as_ref(),
+            );
         }
         if self.reactions {
-            push_cells(&REACTION_COLUMNS, reactions, out, None);
+            push_cells::<_, 3, 3>(&REACTION_COLUMNS, reactions, out, None, None);
         }
     }
 
@@ -229,10 +271,10 @@ impl DetectorColumns {
         read: &mut Vec<f64>,
     ) {
         if self.detector {
-            push_cells(&DETECTOR_COLUMNS, detector, out, Some(&mut *read));
+            push_cells::<_, 7, 7>(&DETECTOR_COLUMNS, detector, out, Some(&mut *read), None);
         }
         if self.reactions {
-            push_cells(&REACTION_COLUMNS, reactions, out, Some(read));
+            push_cells::<_, 3, 3>(&REACTION_COLUMNS, reactions, out, Some(read), None);
         }
     }
 }
@@ -242,23 +284,45 @@ impl DetectorColumns {
 /// unrolled over its columns, so that each column's function is a known call that inlines to
 /// its field read and its cell kind is known where the cell is written (no `Cell` tag tested
 /// per cell at run time).
+///
+/// `tail` (not with `read`): the bytes of the default row's cells from column `Z` on
+/// ([`CellRun::of`]); a blade whose cells from `Z` on have the same kinds and bits as the
+/// default's (so print the same bytes) gets that copy instead (the comparison with the
+/// default's cells folds to constants once inlined: one test of the fields' bits).
 #[inline(always)]
-fn push_cells<R: Copy + Default, const N: usize>(
+fn push_cells<R: Copy + Default, const N: usize, const Z: usize>(
     cols: &[Column<R>; N],
     rows: Option<&[R; 3]>,
     out: &mut Cells,
     mut read: Option<&mut Vec<f64>>,
+    tail: Option<&CellRun>,
 ) {
-    const { assert!(N <= 8, "push_cells unrolls up to 8 columns") };
+    const { assert!(N <= 8 && Z <= N, "push_cells unrolls up to 8 columns") };
     let none = [R::default(); 3];
+    let zero = R::default();
+    let tail = tail.filter(|_| read.is_none() && Z < N);
     for r in rows.unwrap_or(&none) {
+        // Whether the cells from Z on print the default's bytes (`&`: no branch per field).
+        macro_rules! at_default {
+            ($($i:literal)*) => {
+                true $(& ($i < Z || cols.get($i).is_none_or(|c| (c.cell)(r).same_bits((c.cell)(&zero)))))*
+            };
+        }
+        let run = tail.filter(|_| at_default!(0 1 2 3 4 5 6 7));
         macro_rules! each {
             ($($i:literal)*) => {$(
                 if let Some(col) = cols.get($i) {
-                    let cell = (col.cell)(r);
-                    match read.as_deref_mut() {
-                        None => cell.push_after_tab(out),
-                        Some(v) => v.push(cell.push_after_tab_read(out)),
+                    if $i == Z {
+                        if let Some(t) = run {
+                            out.run(t);
+                        }
+                    }
+                    if $i < Z || run.is_none() {
+                        let cell = (col.cell)(r);
+                        match read.as_deref_mut() {
+                            None => cell.push_after_tab(out),
+                            Some(v) => v.push(cell.push_after_tab_read(out)),
+                        }
                     }
                 }
             )*};
@@ -845,7 +909,7 @@ mod tests {
                 }
                 _ => {}
             }
-            let detector = std::array::from_fn(|_| DetectorRow {
+            let mut detector: [DetectorRow; 3] = std::array::from_fn(|_| DetectorRow {
                 residual_m: f(),
                 stat_fraction: f(),
                 alarm: (f().abs() * 1e3) as u32 % 2,
@@ -854,6 +918,28 @@ mod tests {
                 est_k_u_m_per_v: f(),
                 est_friction_mps2: f(),
             });
+            // The detector's normal state: Alarm, FaultClass and the estimates all +0 (one
+            // copy of their bytes), on half the blades; on half of those one of them differs
+            // from +0 by a sign of zero, the least subnormal, a flag or a class (cells of
+            // their own).
+            for (b, d) in detector.iter_mut().enumerate() {
+                let j = k + b;
+                if j % 4 < 2 {
+                    (d.alarm, d.fault_class) = (0, 0);
+                    (d.est_spool_m, d.est_k_u_m_per_v, d.est_friction_mps2) = (0.0, 0.0, 0.0);
+                }
+                if j % 4 == 1 {
+                    match (j / 4) % 7 {
+                        0 => d.est_spool_m = -0.0,
+                        1 => d.est_k_u_m_per_v = -0.0,
+                        2 => d.est_friction_mps2 = -0.0,
+                        3 => d.est_friction_mps2 = f64::from_bits(1),
+                        4 => d.alarm = 1,
+                        5 => d.fault_class = 8,
+                        _ => d.est_spool_m = 1e-7,
+                    }
+                }
+            }
             let reactions = std::array::from_fn(|_| ReactionRow {
                 pi_gain: f(),
                 friction_mps2: f(),

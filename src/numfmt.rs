@@ -899,6 +899,37 @@ impl RowBuf {
     }
 }
 
+/// A run of cells whose bytes are known before the row (at most one 40-byte window), written
+/// by [`Cells::run`] as one copy: e.g. cells whose values are constants in the usual state.
+/// Made by [`CellRun::of`] through the cells' own code, so its bytes are by construction the
+/// ones those cells print.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CellRun {
+    bytes: [u8; CHUNK],
+    len: u8,
+}
+
+impl CellRun {
+    /// The bytes `cells` writes (through [`Cells`], as a row's cells are), when they fit one
+    /// window of 40 bytes; None when longer.
+    pub fn of(cells: impl FnMut(&mut Cells<'_>)) -> Option<CellRun> {
+        let mut b = RowBuf::with_capacity(4 * CHUNK);
+        b.row(CHUNK, cells);
+        let s = b.as_bytes();
+        let mut bytes = [0; CHUNK];
+        bytes.get_mut(..s.len())?.copy_from_slice(s);
+        Some(CellRun {
+            bytes,
+            len: s.len() as u8,
+        })
+    }
+
+    /// Its bytes.
+    pub fn as_bytes(&self) -> &[u8] {
+        &self.bytes[..usize::from(self.len)]
+    }
+}
+
 /// The cells' common part: `$w`, the 40-byte window at the next cell, for `$put`, which
 /// writes the cell there and gives its length (≤ 40), or None for `$rare` to write it into
 /// the rest of the room, giving its length (None: it does not fit).
@@ -1070,6 +1101,19 @@ impl Cells<'_> {
     #[inline(always)]
     pub fn tab_fixed_read(&mut self, v: f64, prec: usize) -> f64 {
         self.fixed_cell(v, prec, true, true)
+    }
+
+    /// The bytes of `run` (its whole window copied, the cell's length advanced).
+    #[inline(always)]
+    pub fn run(&mut self, run: &CellRun) {
+        cell!(
+            self,
+            |w| {
+                *w = run.bytes;
+                Some(usize::from(run.len))
+            },
+            |_r| None
+        );
     }
 
     /// A tab, then `n` as `{}` prints it (a flag or a bitmask: one digit is the usual case).
@@ -1760,6 +1804,66 @@ mod tests {
             assert!(b.take_nonfinite());
             assert!(!b.take_nonfinite());
         }
+    }
+
+    /// A run of cells made once is the cells' bytes (std's), and a row with it written by
+    /// [`Cells::run`] is the row with the cells written: at any position, between other
+    /// cells, in a room that has to grow and at a room's end (written again with more room);
+    /// a run longer than one window is refused.
+    #[test]
+    fn a_cell_run_is_the_bytes_of_its_cells() {
+        let cells = |l: &mut Cells<'_>, v: &[f64]| {
+            for (i, &x) in v.iter().enumerate() {
+                match i % 3 {
+                    0 => l.tab_exp(x, 6),
+                    1 => l.tab_fixed(x, 4),
+                    _ => l.tab_u64(x.abs() as u64),
+                }
+            }
+        };
+        let mut next = xorshift64(0x5EED_0FCE_1150);
+        for k in 0..2000 {
+            let n = 1 + k % 4;
+            let v: Vec<f64> = (0..n)
+                .map(|i| match next() % 5 {
+                    0 => 0.0,
+                    1 => -0.0,
+                    2 => (next() % 1000) as f64,
+                    _ => f64::from_bits(next()) * if i % 2 == 0 { 1.0 } else { 1e-300 },
+                })
+                .collect();
+            let want: String = v
+                .iter()
+                .enumerate()
+                .map(|(i, &x)| match i % 3 {
+                    0 => format!("\t{x:.6e}"),
+                    1 => format!("\t{x:.4}"),
+                    _ => format!("\t{}", x.abs() as u64),
+                })
+                .collect();
+            let run = CellRun::of(|l| cells(l, &v));
+            if want.len() > CHUNK {
+                assert_eq!(run, None, "{want:?}");
+                continue;
+            }
+            let run = run.expect("fits a window");
+            assert_eq!(run.as_bytes(), want.as_bytes());
+            let mut b = RowBuf::with_capacity(k % 97);
+            let lead = (k % 5) as f64 * 1.25;
+            b.row(k % 150, |l| {
+                l.fixed(lead, 6);
+                l.run(&run);
+                l.tab_u64(k as u64);
+                l.run(&run);
+            });
+            let row = format!("{lead:.6}{want}\t{k}{want}");
+            assert_eq!(std::str::from_utf8(b.as_bytes()).unwrap(), row);
+        }
+        // Five cells of 13, 7, 2, 13 and 7 bytes: 42 > 40.
+        assert_eq!(
+            CellRun::of(|l| cells(l, &[1.5, 2.5, 3.5, 4.5, 5.5].map(|x| x * 1e-10))),
+            None
+        );
     }
 
     #[test]
