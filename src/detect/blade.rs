@@ -147,6 +147,14 @@ impl Window {
     }
 }
 
+/// How [`BladeDetector::update_inner`] ended.
+enum Exit {
+    /// With the alarm latched or no statistic at its threshold: not isolating.
+    NotIsolating,
+    /// Otherwise, with the alarm raised on this call if any.
+    Done(Option<Alarm>),
+}
+
 /// Detector state of one blade.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BladeDetector {
@@ -272,13 +280,23 @@ impl BladeDetector {
         r: &BladeReading,
         inv_var: f64,
     ) -> Option<Alarm> {
-        let out = self.update_inner(s, v, step, time_s, r, inv_var);
-        // The excitation sets the next interval's probe from this (`Monitor::issue`).
-        self.probe_boosted = self.isolating(s);
-        out
+        // The excitation sets the next interval's probe from `isolating` after the update
+        // (`Monitor::issue`); where the update ended with no statistic at its threshold, or
+        // with the alarm latched, `isolating` is false without evaluating it.
+        match self.update_inner(s, v, step, time_s, r, inv_var) {
+            Exit::NotIsolating => {
+                self.probe_boosted = false;
+                None
+            }
+            Exit::Done(out) => {
+                self.probe_boosted = self.isolating(s);
+                out
+            }
+        }
     }
 
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn update_inner(
         &mut self,
         s: &Settings,
@@ -287,9 +305,9 @@ impl BladeDetector {
         time_s: f64,
         r: &BladeReading,
         inv_var: f64,
-    ) -> Option<Alarm> {
+    ) -> Exit {
         if !r.is_finite() {
-            return None;
+            return Exit::Done(None);
         }
         if !self.started {
             // The spool at rest where the LVDT says, as the healthy model would hold it.
@@ -297,7 +315,7 @@ impl BladeDetector {
             self.nominal = [v.k_u_m_per_v * r.u_end_v(), 0.0];
             self.window.m_last = r.x_vs_meas_m();
             self.gain_window.m_last = r.x_vs_meas_m();
-            return None;
+            return Exit::Done(None);
         }
         let boosted = self.probe_boosted;
         let prev = self.nominal;
@@ -392,13 +410,15 @@ impl BladeDetector {
         }
         if let Some(a) = self.alarm {
             self.estimate(v, a.class);
-            return None;
+            return Exit::NotIsolating;
         }
         let mag_cross = self.stat >= s.threshold;
         let gain_cross = gain_max >= s.gain_threshold;
         if !mag_cross && !gain_cross {
+            // Neither statistic at its threshold: the magnitude one below it, and every one of
+            // the bank at most their maximum, below h_g (none is NaN, [`pos`]).
             self.low_wanted = false;
-            return None;
+            return Exit::NotIsolating;
         }
         self.crossed_s.get_or_insert(time_s);
         // The window of the statistic that crossed; the magnitude one first (a seized spool
@@ -414,7 +434,7 @@ impl BladeDetector {
             self.low_wanted = true;
         }
         if w.n < s.min_samples {
-            return None;
+            return Exit::Done(None);
         }
         let verdict = match Self::isolate(w, s, v) {
             Verdict::Wait if time_s - w.t_start_s > s.max_wait_s => {
@@ -427,9 +447,9 @@ impl BladeDetector {
             self.alarm = Some(a);
             self.alarm_on_gain = on_gain;
             self.estimate(v, c);
-            return Some(a);
+            return Exit::Done(Some(a));
         }
-        None
+        Exit::Done(None)
     }
 
     #[allow(clippy::too_many_arguments)]

@@ -27,9 +27,10 @@ pub struct Tables {
     c: [f64; 64],
     ln_c: [f64; 64],
     inv_c: [f64; 64],
-    /// sin and cos of kπ/32, k = 0 … 64.
-    sin_k: [f64; 65],
-    cos_k: [f64; 65],
+    /// sin and cos of kπ/32, k = 0 … 64 (zero beyond: 128 entries, so that an index masked to
+    /// seven bits needs no bounds check; the clamp of k to [0, 64] never reaches them).
+    sin_k: [f64; 128],
+    cos_k: [f64; 128],
     /// π/32 = hi + lo, hi with its last 8 mantissa bits zero (k·hi exact for k ≤ 64).
     pi32_hi: f64,
     pi32_lo: f64,
@@ -40,8 +41,8 @@ static TABLES: LazyLock<Tables> = LazyLock::new(|| {
         c: [0.0; 64],
         ln_c: [0.0; 64],
         inv_c: [0.0; 64],
-        sin_k: [0.0; 65],
-        cos_k: [0.0; 65],
+        sin_k: [0.0; 128],
+        cos_k: [0.0; 128],
         pi32_hi: 0.0,
         pi32_lo: 0.0,
     };

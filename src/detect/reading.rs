@@ -68,18 +68,62 @@ impl BladeReading {
     pub fn p_b_meas_pa(&self) -> f64 {
         self.p_b_meas_pa
     }
-    /// All seven values finite.
+    /// All seven values finite: v − v is +0 for a finite v and NaN for ±∞ and NaN, so the sum
+    /// of the seven differences is +0 exactly when all are finite (a NaN term makes it NaN;
+    /// +0 + +0 = +0). The same answer as testing each with `f64::is_finite`, in fewer
+    /// instructions (test `is_finite_is_every_value_finite`).
     pub fn is_finite(&self) -> bool {
-        [
-            self.beta_cmd_rad,
-            self.u_start_v,
-            self.u_end_v,
-            self.beta_meas_rad,
-            self.x_vs_meas_m,
-            self.p_a_meas_pa,
-            self.p_b_meas_pa,
-        ]
-        .iter()
-        .all(|v| v.is_finite())
+        let d = |v: f64| v - v;
+        let sum = (d(self.beta_cmd_rad) + d(self.u_start_v))
+            + (d(self.u_end_v) + d(self.beta_meas_rad))
+            + (d(self.x_vs_meas_m) + d(self.p_a_meas_pa))
+            + d(self.p_b_meas_pa);
+        sum == 0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::BladeReading;
+
+    /// `is_finite` is `f64::is_finite` of every one of the seven values: each value in turn set
+    /// to each special and ordinary value, the others finite (including the extremes, whose
+    /// differences and sums must not overflow), and pairs of non-finite values.
+    #[test]
+    fn is_finite_is_every_value_finite() {
+        let values = [
+            0.0,
+            -0.0,
+            1.5,
+            -2.75e7,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            f64::from_bits(1),
+            -f64::from_bits(1),
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+        ];
+        let make = |v: [f64; 7]| BladeReading::new(v[0], v[1], v[2], v[3], v[4], v[5], v[6]);
+        let mut checked = 0;
+        for base in [0.0, f64::MAX, -f64::MAX, 1e-300] {
+            for i in 0..7 {
+                for &x in &values {
+                    for j in 0..7 {
+                        for &y in &values {
+                            let mut v = [base; 7];
+                            v[i] = x;
+                            v[j] = y;
+                            let expect = v.iter().all(|a| a.is_finite());
+                            assert_eq!(make(v).is_finite(), expect, "{v:?}");
+                            checked += usize::from(!expect);
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 1000);
     }
 }

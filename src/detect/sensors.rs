@@ -183,6 +183,7 @@ impl Sensors {
     /// and no spare, the twelve normals are six Box–Muller pairs of the same uniforms in the
     /// same order, computed two at a time (`detect::draw`'s `box_muller_6`; test
     /// `paired_draws_are_the_sequential_draws`).
+    #[inline(always)]
     pub fn measure_all(&mut self, truth: &[[f64; 4]; 3]) -> [[f64; 4]; 3] {
         let all_noisy = match self.all_noisy.0 {
             Some(a) => a,
@@ -488,6 +489,7 @@ impl Monitor {
     }
 
     /// The controller has issued `command_rad` at the plant's current time.
+    #[inline(always)]
     pub fn command_issued(&mut self, plant: &HydraulicPlant, command_rad: [f64; 3]) {
         let p = &plant.params;
         let lk = Linkage::new(p);
