@@ -357,11 +357,17 @@ impl BladeDetector {
         ];
         let gain_max = self.gain_stat_max();
         if pre_alarm {
-            // `.max(…).max(…)` ([`max_of`]: ratios of statistics ≥ +0 to thresholds > 0).
-            self.max_stat_fraction = max_of(
-                max_of(self.max_stat_fraction, self.stat / s.threshold),
-                gain_max / s.gain_threshold,
-            );
+            // `.max(…).max(…)` ([`max_of`]: ratios of statistics ≥ +0 to thresholds > 0). A
+            // statistic at +0 gives the ratio +0, which leaves the maximum (≥ +0) as it is: its
+            // division is skipped (the statistics are +0 on most healthy calls).
+            let mut fraction = self.max_stat_fraction;
+            if self.stat > 0.0 {
+                fraction = max_of(fraction, self.stat / s.threshold);
+            }
+            if gain_max > 0.0 {
+                fraction = max_of(fraction, gain_max / s.gain_threshold);
+            }
+            self.max_stat_fraction = fraction;
         }
         let gain_zero = gain_max == 0.0;
 
@@ -372,7 +378,14 @@ impl BladeDetector {
                 // which is symmetric in the residual, so the estimate stays unbiased.
                 self.bias_n = (self.bias_n + 1).min(BIAS_MEAN_SAMPLES);
                 // `.max(bias_gain)` ([`max_of`]: two positive gains).
-                let k = max_of(1.0 / f64::from(self.bias_n), s.bias_gain);
+                // 1/n, once saturated the constant 1/800 (the same quotient, without the
+                // division).
+                let inv_n = if self.bias_n == BIAS_MEAN_SAMPLES {
+                    1.0 / BIAS_MEAN_SAMPLES as f64
+                } else {
+                    1.0 / f64::from(self.bias_n)
+                };
+                let k = max_of(inv_n, s.bias_gain);
                 self.bias_m += k * res;
                 self.window.n = 0;
                 self.window.m_last = m;

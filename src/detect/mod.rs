@@ -242,8 +242,9 @@ impl Detector {
         readings: &[BladeReading; 3],
     ) -> [Option<Alarm>; 3] {
         let mut out = [None; 3];
-        // 0 < dt < ∞: positive and finite (NaN fails both), in two comparisons.
-        if !(dt_s > 0.0 && dt_s < f64::INFINITY) {
+        // 0 < dt < ∞: positive (NaN fails) and finite (dt − dt is +0 only for a finite dt),
+        // in two floating-point comparisons.
+        if !(dt_s > 0.0) || dt_s - dt_s != 0.0 {
             return out;
         }
         let tol = 1e-9 * dt_s.max(1e-3);
