@@ -244,7 +244,8 @@ impl Detector {
         let mut out = [None; 3];
         // 0 < dt < ∞: positive (NaN fails) and finite (dt − dt is +0 only for a finite dt),
         // in two floating-point comparisons.
-        if !(dt_s > 0.0) || dt_s - dt_s != 0.0 {
+        #[allow(clippy::eq_op)] // dt − dt is the point, as said.
+        if !(dt_s > 0.0 && dt_s - dt_s == 0.0) {
             return out;
         }
         let tol = 1e-9 * dt_s.max(1e-3);

@@ -73,6 +73,8 @@ impl BladeReading {
     /// +0 + +0 = +0). The same answer as testing each with `f64::is_finite`, in fewer
     /// instructions (test `is_finite_is_every_value_finite`).
     pub fn is_finite(&self) -> bool {
+        // v − v is the point (clippy's `eq_op`): +0 for a finite v, NaN otherwise.
+        #[allow(clippy::eq_op)]
         let d = |v: f64| v - v;
         let sum = (d(self.beta_cmd_rad) + d(self.u_start_v))
             + (d(self.u_end_v) + d(self.beta_meas_rad))
