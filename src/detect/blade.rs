@@ -147,6 +147,14 @@ impl Window {
     }
 }
 
+/// How [`BladeDetector::update_inner`] ended.
+enum Exit {
+    /// With the alarm latched or no statistic at its threshold: not isolating.
+    NotIsolating,
+    /// Otherwise, with the alarm raised on this call if any.
+    Done(Option<Alarm>),
+}
+
 /// Detector state of one blade.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BladeDetector {
@@ -272,13 +280,23 @@ impl BladeDetector {
         r: &BladeReading,
         inv_var: f64,
     ) -> Option<Alarm> {
-        let out = self.update_inner(s, v, step, time_s, r, inv_var);
-        // The excitation sets the next interval's probe from this (`Monitor::issue`).
-        self.probe_boosted = self.isolating(s);
-        out
+        // The excitation sets the next interval's probe from `isolating` after the update
+        // (`Monitor::issue`); where the update ended with no statistic at its threshold, or
+        // with the alarm latched, `isolating` is false without evaluating it.
+        match self.update_inner(s, v, step, time_s, r, inv_var) {
+            Exit::NotIsolating => {
+                self.probe_boosted = false;
+                None
+            }
+            Exit::Done(out) => {
+                self.probe_boosted = self.isolating(s);
+                out
+            }
+        }
     }
 
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn update_inner(
         &mut self,
         s: &Settings,
@@ -287,9 +305,9 @@ impl BladeDetector {
         time_s: f64,
         r: &BladeReading,
         inv_var: f64,
-    ) -> Option<Alarm> {
+    ) -> Exit {
         if !r.is_finite() {
-            return None;
+            return Exit::Done(None);
         }
         if !self.started {
             // The spool at rest where the LVDT says, as the healthy model would hold it.
@@ -297,7 +315,7 @@ impl BladeDetector {
             self.nominal = [v.k_u_m_per_v * r.u_end_v(), 0.0];
             self.window.m_last = r.x_vs_meas_m();
             self.gain_window.m_last = r.x_vs_meas_m();
-            return None;
+            return Exit::Done(None);
         }
         let boosted = self.probe_boosted;
         let prev = self.nominal;
@@ -339,11 +357,17 @@ impl BladeDetector {
         ];
         let gain_max = self.gain_stat_max();
         if pre_alarm {
-            // `.max(…).max(…)` ([`max_of`]: ratios of statistics ≥ +0 to thresholds > 0).
-            self.max_stat_fraction = max_of(
-                max_of(self.max_stat_fraction, self.stat / s.threshold),
-                gain_max / s.gain_threshold,
-            );
+            // `.max(…).max(…)` ([`max_of`]: ratios of statistics ≥ +0 to thresholds > 0). A
+            // statistic at +0 gives the ratio +0, which leaves the maximum (≥ +0) as it is: its
+            // division is skipped (the statistics are +0 on most healthy calls).
+            let mut fraction = self.max_stat_fraction;
+            if self.stat > 0.0 {
+                fraction = max_of(fraction, self.stat / s.threshold);
+            }
+            if gain_max > 0.0 {
+                fraction = max_of(fraction, gain_max / s.gain_threshold);
+            }
+            self.max_stat_fraction = fraction;
         }
         let gain_zero = gain_max == 0.0;
 
@@ -354,7 +378,14 @@ impl BladeDetector {
                 // which is symmetric in the residual, so the estimate stays unbiased.
                 self.bias_n = (self.bias_n + 1).min(BIAS_MEAN_SAMPLES);
                 // `.max(bias_gain)` ([`max_of`]: two positive gains).
-                let k = max_of(1.0 / f64::from(self.bias_n), s.bias_gain);
+                // 1/n, once saturated the constant 1/800 (the same quotient, without the
+                // division).
+                let inv_n = if self.bias_n == BIAS_MEAN_SAMPLES {
+                    1.0 / BIAS_MEAN_SAMPLES as f64
+                } else {
+                    1.0 / f64::from(self.bias_n)
+                };
+                let k = max_of(inv_n, s.bias_gain);
                 self.bias_m += k * res;
                 self.window.n = 0;
                 self.window.m_last = m;
@@ -392,13 +423,15 @@ impl BladeDetector {
         }
         if let Some(a) = self.alarm {
             self.estimate(v, a.class);
-            return None;
+            return Exit::NotIsolating;
         }
         let mag_cross = self.stat >= s.threshold;
         let gain_cross = gain_max >= s.gain_threshold;
         if !mag_cross && !gain_cross {
+            // Neither statistic at its threshold: the magnitude one below it, and every one of
+            // the bank at most their maximum, below h_g (none is NaN, [`pos`]).
             self.low_wanted = false;
-            return None;
+            return Exit::NotIsolating;
         }
         self.crossed_s.get_or_insert(time_s);
         // The window of the statistic that crossed; the magnitude one first (a seized spool
@@ -414,7 +447,7 @@ impl BladeDetector {
             self.low_wanted = true;
         }
         if w.n < s.min_samples {
-            return None;
+            return Exit::Done(None);
         }
         let verdict = match Self::isolate(w, s, v) {
             Verdict::Wait if time_s - w.t_start_s > s.max_wait_s => {
@@ -427,9 +460,9 @@ impl BladeDetector {
             self.alarm = Some(a);
             self.alarm_on_gain = on_gain;
             self.estimate(v, c);
-            return Some(a);
+            return Exit::Done(Some(a));
         }
-        None
+        Exit::Done(None)
     }
 
     #[allow(clippy::too_many_arguments)]
