@@ -423,8 +423,14 @@ pub const RPM_PER_RADPS: f64 = 30.0 / std::f64::consts::PI;
 pub const FLUSH_INTERVAL_S: f64 = 1.0;
 
 /// Rows are also written out once this many bytes are buffered (before [`FLUSH_INTERVAL_S`]
-/// when rows are long or the step is short).
-const BUF_BYTES: usize = 60 * 1024;
+/// when rows are long or the step is short). Large enough that at the steps hosts use
+/// (DT ≥ 5 ms, rows of about 625 bytes) the flush interval sets the writes: fewer, longer
+/// writes cost the file system less per byte (`docs/performance.md` §16).
+const BUF_BYTES: usize = 256 * 1024;
+
+/// The log's file is allocated this many bytes at a time ahead of the rows ([`Sink::reserve`]),
+/// and what is left over is freed when the log is finished or dropped.
+pub const RESERVE_BYTES: u64 = 1 << 20;
 
 /// Room reserved for one row ([`RowBuf::row`]): a usual row (the detector's and reactions'
 /// channels included) is about 1 kB; a longer one (the standard library's long forms of huge
@@ -434,13 +440,36 @@ const ROW_ROOM: usize = 2048;
 /// Where the rows go: a file, or (in tests) a stand-in. After a failed write the sink is cut
 /// back to the last complete row, so that a full disk does not leave a cut line either.
 pub trait Sink: Write + Send {
-    /// Cut the sink back to `len` bytes.
+    /// Cut the sink back to `len` bytes (on a file, this also frees what [`Sink::reserve`]
+    /// set aside past them).
     fn truncate(&mut self, len: u64) -> io::Result<()>;
+
+    /// Set aside room for bytes `from..from + len` before they are written, without changing
+    /// the length (a hint: a sink that cannot ignores it; the write that follows reports any
+    /// real failure). Whether the sink can: false stops further calls.
+    fn reserve(&mut self, _from: u64, _len: u64) -> bool {
+        false
+    }
 }
 
 impl Sink for File {
     fn truncate(&mut self, len: u64) -> io::Result<()> {
         self.set_len(len)
+    }
+
+    /// Linux: `fallocate(FALLOC_FL_KEEP_SIZE)`, so that the file system allocates the blocks
+    /// of [`RESERVE_BYTES`] at once instead of write by write (`docs/performance.md` §16).
+    /// Any error (a file system without it, a pipe, `/dev/null`, a full disk) ends the
+    /// reserving: the writes then go on as without it.
+    #[cfg(target_os = "linux")]
+    #[allow(unsafe_code)]
+    fn reserve(&mut self, from: u64, len: u64) -> bool {
+        use std::os::fd::AsRawFd;
+        let (Ok(from), Ok(len)) = (libc::off_t::try_from(from), libc::off_t::try_from(len)) else {
+            return false;
+        };
+        // SAFETY: the descriptor is this open file's; fallocate reads no memory of ours.
+        unsafe { libc::fallocate(self.as_raw_fd(), libc::FALLOC_FL_KEEP_SIZE, from, len) == 0 }
     }
 }
 
@@ -456,6 +485,10 @@ pub struct Log {
     flushed_at_s: f64,
     /// Bytes handed to the file so far.
     written_bytes: u64,
+    /// The file's room set aside so far ([`Sink::reserve`]): bytes `..reserved_to`.
+    reserved_to: u64,
+    /// Whether the sink takes [`Sink::reserve`] (until it first refuses).
+    reserving: bool,
     /// Set by the first failed write; every later write reports it again.
     broken: Option<String>,
 }
@@ -528,6 +561,7 @@ impl Log {
         f.seek(io::SeekFrom::End(0))?;
         let mut log = Log::with_writer(path, Box::new(f), hydraulic, detector);
         log.written_bytes = position;
+        log.reserved_to = position;
         Ok(log)
     }
 
@@ -542,6 +576,8 @@ impl Log {
             columns: DetectorColumns::new(detector && hydraulic, false),
             flushed_at_s: f64::NEG_INFINITY,
             written_bytes: 0,
+            reserved_to: 0,
+            reserving: true,
             broken: None,
         }
     }
@@ -658,6 +694,13 @@ impl Log {
         if let Some(e) = &self.broken {
             return Err(io::Error::other(e.clone()));
         }
+        let end = self.written_bytes + self.buf.len() as u64;
+        if self.reserving && end > self.reserved_to {
+            // From what is set aside to the first RESERVE_BYTES boundary past these rows.
+            let to = (end / RESERVE_BYTES + 1) * RESERVE_BYTES;
+            self.reserving = self.file.reserve(self.reserved_to, to - self.reserved_to);
+            self.reserved_to = to;
+        }
         let r = self
             .file
             .write_all(self.buf.as_bytes())
@@ -677,16 +720,29 @@ impl Log {
         }
     }
 
-    /// Write out everything buffered (the host's final call, a checkpoint).
+    /// Write out everything buffered (the host's final call, a checkpoint), and free the
+    /// file's room set aside past the rows.
     pub fn finish(&mut self) -> io::Result<()> {
-        self.write_out()
+        self.write_out()?;
+        self.release();
+        Ok(())
+    }
+
+    /// Free the room set aside past the bytes written ([`Sink::reserve`]): the file's length
+    /// is already theirs, so cutting it there changes no byte. An error leaves only the
+    /// unused room (at most [`RESERVE_BYTES`]), no row, so it is not reported.
+    fn release(&mut self) {
+        if self.reserved_to > self.written_bytes {
+            let _ = self.file.truncate(self.written_bytes);
+            self.reserved_to = self.written_bytes;
+        }
     }
 }
 
 impl Drop for Log {
     fn drop(&mut self) {
-        if self.broken.is_none() {
-            let _ = self.write_out();
+        if self.broken.is_none() && self.write_out().is_ok() {
+            self.release();
         }
     }
 }
@@ -826,6 +882,80 @@ mod tests {
                 "at t = {t} s the file ends at {t_file} s"
             );
         }
+    }
+
+    /// On a file system that allocates ahead (ext4, XFS, Btrfs, tmpfs), the log's file has
+    /// room set aside past its rows while the log runs ([`Sink::reserve`]), its length is
+    /// the rows' alone, and `finish` frees the room; on any file system the bytes are those
+    /// of the same log on a sink that reserves nothing.
+    #[cfg(target_os = "linux")]
+    #[allow(unsafe_code)]
+    #[test]
+    fn the_file_is_reserved_ahead_while_the_log_runs_and_freed_when_it_finishes() {
+        use std::os::unix::ffi::OsStrExt;
+        use std::os::unix::fs::MetadataExt;
+        let dir = std::env::temp_dir().join(format!("hydropitch-reserve-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("r.out");
+        let magic = {
+            let c = std::ffi::CString::new(dir.as_os_str().as_bytes()).unwrap();
+            // SAFETY: statfs is plain data (zero is a valid value of it); statfs(2) is given
+            // a NUL-terminated path and that record to fill.
+            let mut st: libc::statfs = unsafe { std::mem::zeroed() };
+            assert_eq!(unsafe { libc::statfs(c.as_ptr(), &mut st) }, 0);
+            st.f_type as i64
+        };
+        // ext4, XFS, tmpfs, Btrfs.
+        let allocates_ahead = [0xEF53, 0x5846_5342, 0x0102_1994, 0x9123_683E].contains(&magic);
+
+        let title = ["title".to_string()];
+        let mut log = Log::create(&path, true, &title).unwrap();
+        let got = Arc::new(Mutex::new(Vec::new()));
+        let sink = Filling {
+            room: usize::MAX,
+            got: got.clone(),
+        };
+        let mut plain = Log::with_writer(&path, Box::new(sink), true, false);
+        plain.write_header(&title).unwrap();
+        for k in 0..700 {
+            let r = row(k as f64 * 0.005);
+            log.write_row(&r).unwrap();
+            plain.write_row(&r).unwrap();
+        }
+        let m = std::fs::metadata(&path).unwrap();
+        assert_eq!(m.len(), log.written_bytes, "the length is the rows' alone");
+        assert!(
+            m.len() > 0 && !log.buf.is_empty(),
+            "rows written and rows buffered"
+        );
+        if allocates_ahead {
+            assert!(
+                m.blocks() * 512 >= RESERVE_BYTES,
+                "{} bytes allocated for {} written: nothing set aside",
+                m.blocks() * 512,
+                m.len()
+            );
+        } else {
+            eprintln!("file system {magic:#x}: not known to allocate ahead; bytes checked only");
+        }
+        log.finish().unwrap();
+        plain.finish().unwrap();
+        let m = std::fs::metadata(&path).unwrap();
+        if allocates_ahead {
+            assert!(
+                m.blocks() * 512 < m.len() + 64 * 1024,
+                "{} bytes allocated for {} written after finish",
+                m.blocks() * 512,
+                m.len()
+            );
+        }
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(bytes.len() as u64, log.written_bytes);
+        assert!(
+            bytes == *got.lock().unwrap(),
+            "the bytes differ from the plain sink's"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     fn header_of(hydraulic: bool) -> String {
