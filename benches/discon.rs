@@ -10,8 +10,10 @@
 //! of 7 interleaved rounds (and their minimum). Run with `cargo bench --bench discon`. Not a
 //! test: nothing is asserted.
 //!
-//! Then the default `hydropitch simulate` (600 s) and a 3600-s one, as a fault campaign case
-//! of one hour would run it: wall and CPU time, simulated seconds per wall second.
+//! Then the file system's part of a logged call alone (writing 625-byte rows in blocks to a new
+//! file, allocated write by write or reserved ahead as the log does), and the default
+//! `hydropitch simulate` (600 s) and a 3600-s one, as a fault campaign case of one hour would
+//! run it: wall and CPU time, simulated seconds per wall second.
 //!
 //! `cargo bench --bench discon -- profile CASE [DT]` (CASE = a … g, n, x, r, s, t) runs one case only,
 //! for `valgrind --tool=callgrind --toggle-collect='*steady*'` (docs/performance.md): the
@@ -80,6 +82,64 @@ fn per_call_ns(cfg: &str, name: &str, dt: f64, calls: usize) -> f64 {
     h.set(1, -1.0);
     h.call();
     ns
+}
+
+/// Thread CPU ns per 625-byte row of writing `rows` rows at a time to a new file in `dir`
+/// (32 000 rows, 20 MB: the length of 160 s of log at DT 5 ms), best of 7: the file system's part of
+/// a logged call alone, with the blocks allocated write by write or `reserve`d 1 MiB at a time
+/// ahead (fallocate with FALLOC_FL_KEEP_SIZE, as `log::Sink::reserve` does; Linux).
+fn write_ns_per_row(dir: &std::path::Path, rows: usize, reserve: bool) -> f64 {
+    use std::io::Write;
+    const ROW: usize = 625;
+    let block = vec![b'1'; rows * ROW];
+    let path = dir.join("write-floor.out");
+    let mut best = f64::INFINITY;
+    for _ in 0..7 {
+        let mut f = std::fs::File::create(&path).unwrap();
+        let (mut written, mut reserved) = (0u64, 0u64);
+        let t0 = thread_cpu_s();
+        for _ in 0..32_000 / rows {
+            let end = written + block.len() as u64;
+            if reserve && end > reserved {
+                let to = (end / (1 << 20) + 1) << 20;
+                #[cfg(target_os = "linux")]
+                {
+                    use std::os::fd::AsRawFd;
+                    // SAFETY: fallocate on this open file's descriptor; no memory is passed.
+                    unsafe {
+                        libc::fallocate(
+                            f.as_raw_fd(),
+                            libc::FALLOC_FL_KEEP_SIZE,
+                            reserved as libc::off_t,
+                            (to - reserved) as libc::off_t,
+                        )
+                    };
+                }
+                reserved = to;
+            }
+            f.write_all(&block).unwrap();
+            written = end;
+        }
+        let ns = (thread_cpu_s() - t0) * 1e9 / (32_000 / rows * rows) as f64;
+        best = best.min(ns);
+    }
+    let _ = std::fs::remove_file(&path);
+    best
+}
+
+/// The file system's part alone ([`write_ns_per_row`]): the log's former writes (60 kB,
+/// allocated write by write) and its writes of one simulated second at DT 12.5 ms and 5 ms
+/// (80 and 200 rows), reserved ahead as the log does now.
+fn file_system_part(dir: &std::path::Path) {
+    println!("the file system alone: thread CPU ns per 625-byte row written to a new file in {} (32 000 rows, best of 7):", dir.display());
+    for (rows, reserve, what) in [
+        (98, false, "60-kB writes, blocks allocated write by write (the log before docs/performance.md §16)"),
+        (80, true, "1 simulated second at DT 12.5 ms a write (50 kB), reserved ahead (the log now)"),
+        (200, false, "1 simulated second at DT 5 ms a write (125 kB), blocks allocated write by write"),
+        (200, true, "1 simulated second at DT 5 ms a write (125 kB), reserved ahead (the log now)"),
+    ] {
+        println!("  {:>4.0} ns  {rows:>3} rows a write: {what}", write_ns_per_row(dir, rows, reserve));
+    }
 }
 
 /// Median and minimum of `v` (non-empty).
@@ -208,6 +268,8 @@ fn main() {
         }
         println!("targets (issue 10, 11): (b) <= 5000 ns, (a) <= 1000 ns, c/b and g/d <= 1.30, d/b <= 2.00, b/f and x/f <= 1.20");
     }
+    println!();
+    file_system_part(&dir);
     println!();
     println!("`hydropitch simulate` (release binary, default config: load case 3, 17 m/s, class C, seed 1), end to end incl. turbulence, .out, plot and log:");
     for duration_s in [600.0, 3600.0] {
