@@ -7,7 +7,8 @@
 //! fixed-step reference (r) with its (s), (t) as (c), (d); at DT = 12.5 ms and 5 ms; and the
 //! ratios b/a, c/b, n/b, (c − n)/b, g/d, d/b, b/r, b/f, x/f, all measured in this one process. Times are the
 //! thread's CPU time (on a shared machine wall time also counts the waits for a core), median
-//! of 7 interleaved rounds (and their minimum). Run with `cargo bench --bench discon`. Not a
+//! of 15 interleaved rounds (and their minimum), and each ratio also within each round (its
+//! median and quartiles over the rounds). Run with `cargo bench --bench discon`. Not a
 //! test: nothing is asserted.
 //!
 //! Then the file system's part of a logged call alone (writing 625-byte rows in blocks to a new
@@ -222,10 +223,11 @@ fn main() {
         return;
     }
     let calls = 8000;
-    let reps = 7;
+    let reps = 15;
     println!("DISCON per-call cost through the C ABI: thread CPU ns per call, {calls} steady calls after {WARM_UP_S} s;");
     println!("{reps} rounds, each running every case once in turn (a slow spell of the shared machine hits all cases");
-    println!("alike); median and minimum over the rounds; the ratios from the medians, then from the minima");
+    println!("alike); median and minimum over the rounds; the ratios from the medians, then from the minima, then");
+    println!("the median and quartiles over the rounds of each round's own ratio");
     for dt in [0.0125, 0.005] {
         println!();
         println!("DT = {} ms", dt * 1e3);
@@ -240,6 +242,12 @@ fn main() {
                 runs[i].push(per_call_ns(cfg, &format!("bench-{i}-{r}"), dt, calls));
             }
         }
+        // Each round's values in case order, before the sort of `median_min`.
+        let by_round: std::collections::HashMap<&str, Vec<f64>> = cases
+            .iter()
+            .zip(&runs)
+            .map(|(c, v)| (c.0, v.clone()))
+            .collect();
         let mut med = std::collections::HashMap::new();
         let mut min = std::collections::HashMap::new();
         for ((tag, label, _), v) in cases.iter().zip(runs.iter_mut()) {
@@ -266,6 +274,30 @@ fn main() {
                 ns["x"] / ns["f"]
             );
         }
+        // The ratio of two cases within each round (run well within a second of each other),
+        // then its median and quartiles over the rounds: a slow spell of the machine longer
+        // than a round, which moves each case's own median, cancels in it.
+        let paired = |num: &[f64], den: &str| {
+            let mut q: Vec<f64> = num.iter().zip(&by_round[den]).map(|(n, d)| n / d).collect();
+            q.sort_by(|a, b| a.partial_cmp(b).unwrap());
+            let at = |f: f64| q[((q.len() - 1) as f64 * f).round() as usize];
+            format!("{:.3} [{:.3}, {:.3}]", at(0.5), at(0.25), at(0.75))
+        };
+        let file: Vec<f64> = by_round["c"]
+            .iter()
+            .zip(&by_round["n"])
+            .map(|(c, n)| c - n)
+            .collect();
+        println!(
+            "ratios within each round, median [quartiles]: c/b = {} (formatting n/b = {}, the file (c-n)/b = {})   g/d = {}   d/b = {}   detector b/f = {}, x/f = {}",
+            paired(&by_round["c"], "b"),
+            paired(&by_round["n"], "b"),
+            paired(&file, "b"),
+            paired(&by_round["g"], "d"),
+            paired(&by_round["d"], "b"),
+            paired(&by_round["b"], "f"),
+            paired(&by_round["x"], "f"),
+        );
         println!("targets (issue 10, 11): (b) <= 5000 ns, (a) <= 1000 ns, c/b and g/d <= 1.30, d/b <= 2.00, b/f and x/f <= 1.20");
     }
     println!();
