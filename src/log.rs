@@ -298,10 +298,18 @@ fn push_cells<R: Copy + Default, const N: usize, const Z: usize>(
     tail: Option<&CellRun>,
 ) {
     const { assert!(N <= 8 && Z <= N, "push_cells unrolls up to 8 columns") };
-    let none = [R::default(); 3];
+    // The defaults are built only for a row without values.
+    let none;
+    let rows = match rows {
+        Some(r) => r,
+        None => {
+            none = [R::default(); 3];
+            &none
+        }
+    };
     let zero = R::default();
     let tail = tail.filter(|_| read.is_none() && Z < N);
-    for r in rows.unwrap_or(&none) {
+    for r in rows {
         // Whether the cells from Z on print the default's bytes (`&`: no branch per field).
         macro_rules! at_default {
             ($($i:literal)*) => {

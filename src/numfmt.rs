@@ -421,12 +421,15 @@ const fn scales(p: usize) -> [Scale; SCALE_LEN] {
         let j = p as i32 - e;
         // Both e and e + 1 are within the factors' ±44 and the suffixes' ±99.
         assert!(j > -44 && j <= 44 && e > -99 && e + 2 < 99);
+        // The fifth byte: the whole cell's length after a tab and without a sign (the
+        // digits d.ddd, P + 2 bytes, and the suffix).
+        let cell = ((p as u64) + 3) << 32;
         t[i] = Scale {
             thr: pow10_f64(e + 1),
             mul: [pow10_f64(j), pow10_f64(j - 1)],
             suffix: [
-                EXP_PACKED[(e + 99) as usize],
-                EXP_PACKED[(e + 100) as usize],
+                EXP_PACKED[(e + 99) as usize] + cell,
+                EXP_PACKED[(e + 100) as usize] + cell,
             ],
         };
         i += 1;
@@ -454,8 +457,12 @@ static SCALE8: [Scale; SCALE_LEN] = scales(8);
 /// |s − a·10^(P−e′)| ≤ 3.01·2⁻⁵³·s. s is rounded to the grid 2^−F of [`round_grid`] and to an
 /// integer m, which is the nearest integer of the exact product unless that lies within the
 /// grid's band of a half (None); 10^P ≤ m ≤ 10^(P+1) because the exact product is within an
-/// ulp of that range and s within 0.5 of it; m = 10^(P+1) (9.99…95 rounded up, or a value
-/// just above the threshold taken at e) is 10^P with the next exponent.
+/// ulp of that range and s within 0.5 of it. The rare s ≥ 10^(P+1) − ½, whose m may be
+/// 10^(P+1) (9.99…95 rounded up, or a value just above the threshold taken at e), go to
+/// [`exp_parts`] before rounding; below that bound an exact product that rounds to 10^(P+1)
+/// lies within s's error of the half, which [`round_grid`] declines, so m < 10^(P+1). The
+/// cell's length is that of the suffix word (the digits' P + 2 bytes and the tab added to the
+/// suffix's length in the table) and the sign.
 #[inline(always)]
 fn exp_scaled<const P: usize>(
     w: &mut [u8; CHUNK],
@@ -467,43 +474,71 @@ fn exp_scaled<const P: usize>(
     let sc = table.get(i.wrapping_sub((1023 + SCALE_K_MIN) as usize))?;
     let a = f64::from_bits(bits & !(1 << 63));
     let up = usize::from(a >= sc.thr);
-    let mut suffix = sc.suffix[up];
-    let mut m = round_grid::<P>(a * sc.mul[up])?;
-    if m >= POW10_INT[P + 1] {
-        m = POW10_INT[P];
-        suffix = EXP_PACKED[(packed_exp(suffix) + 1 + 99) as usize];
+    let s = a * sc.mul[up];
+    // s that rounds to 10^(P+1) (9.99…95 rounded up, or a value just above the threshold
+    // taken at e) is 10^P at the next exponent: exp_parts writes those. Below, a product
+    // within the error of that half is declined by round_grid.
+    if s >= const { POW10_INT_20[P + 1] as f64 - 0.5 } {
+        return None;
     }
+    let m = round_grid::<P>(s)?;
+    let suffix = sc.suffix[up];
+    let sign = (bits >> 63) as usize;
     w[0] = b'\t';
     let mut n = usize::from(tab);
     w[n] = b'-';
-    n += (bits >> 63) as usize;
+    n += sign;
     n = put_significand_wide::<P>(w, n, m);
     w[n..n + 4].copy_from_slice(&(suffix as u32).to_le_bytes());
-    Some((n + ((suffix >> 32) & 7) as usize, m, packed_exp(suffix)))
+    let len = sign + ((suffix >> 32) & 31) as usize - usize::from(!tab);
+    Some((len, m, packed_exp(suffix)))
 }
 
 /// The nearest integer of s (0 ≤ s ≤ 10^(P+1)·(1 + 2⁻⁵⁰), made by [`exp_scaled`]), or None
-/// near a half. s + 2^(52−F), with 2^(52−F) the power of two above 10^(P+1) (and above s by
-/// far: 2³⁰ against 10⁹ at P = 8, 2²⁴ against 10⁷ at P = 6), is s on the grid 2^−F
-/// (within 2^−(F+1)), and its significand bits count that grid: q = round(s·2^F). The
-/// rounding of s may not decide m when q lies within T grid steps of a half, T covering
-/// s's own error (below 2⁻⁵⁰·10^(P+1), the band of [`round_within`]) and the grid's.
+/// near a half: [`Grid::below`] 10^(P+1) (2³⁰ against 10⁹ at P = 8, 2²⁴ against 10⁷ at P = 6).
 #[inline(always)]
 fn round_grid<const P: usize>(s: f64) -> Option<u64> {
-    let f = const { grid_bits(P) };
-    let t: u64 = const { (POW10_INT_20[P + 1] >> (50 - grid_bits(P))) + 2 };
-    let grid = const { (1u64 << (52 - grid_bits(P))) as f64 };
-    let q = (s + grid).to_bits() - grid.to_bits();
-    let half = 1u64 << (f - 1);
-    if (q & ((1 << f) - 1)).wrapping_sub(half - t) <= 2 * t {
-        return None;
-    }
-    Some((q + half) >> f)
+    const { Grid::below(P + 1) }.round(s)
 }
 
-/// F of [`round_grid`] at precision `p`: 52 − the bits of 10^(p+1).
-const fn grid_bits(p: usize) -> u32 {
-    52 - (64 - POW10_INT_20[p + 1].leading_zeros())
+/// Rounding to an integer on a grid of 2^−F, for values 0 ≤ s ≤ 10^D·(1 + 2⁻⁵⁰) whose error
+/// from the exact value they stand for is below 2⁻⁵⁰·10^D (the band of [`round_within`]).
+/// s + 2^(52−F), with 2^(52−F) the power of two above 10^D (and above s by far), is s on the
+/// grid 2^−F (within 2^−(F+1)), and its significand bits count that grid: q = round(s·2^F).
+/// The rounding of s may not decide the integer when q lies within T grid steps of a half, T
+/// covering s's own error and the grid's: those are declined (None).
+#[derive(Clone, Copy)]
+struct Grid {
+    /// F.
+    f: u32,
+    /// T.
+    t: u64,
+    /// 2^(52−F).
+    grid: f64,
+}
+
+impl Grid {
+    /// The grid for values below 10^d (d ≤ 15).
+    const fn below(d: usize) -> Grid {
+        let f = 52 - (64 - POW10_INT_20[d].leading_zeros());
+        Grid {
+            f,
+            t: (POW10_INT_20[d] >> (50 - f)) + 2,
+            grid: (1u64 << (52 - f)) as f64,
+        }
+    }
+
+    /// The nearest integer of `s`, or None within the band of a half.
+    #[inline(always)]
+    fn round(self, s: f64) -> Option<u64> {
+        let (f, t) = (self.f, self.t);
+        let q = (s + self.grid).to_bits() - self.grid.to_bits();
+        let half = 1u64 << (f - 1);
+        if (q & ((1 << f) - 1)).wrapping_sub(half - t) <= 2 * t {
+            return None;
+        }
+        Some((q + half) >> f)
+    }
 }
 
 /// [`put_significand`] for 1 ≤ P ≤ 9 by 128-bit products. y = m·d with d = ⌈2⁶⁴/10^P⌉ =
@@ -518,13 +553,11 @@ fn put_significand_wide<const P: usize>(buf: &mut [u8; CHUNK], at: usize, m: u64
     const { assert!(P >= 1 && P <= 9) };
     let d: u64 = const { u64::MAX / POW10_INT_20[P] + 1 };
     let y = u128::from(m) * u128::from(d);
-    buf[at] = b'0' + (y >> 64) as u8;
+    // The first digit and the point as one store.
+    let lead = (y >> 64) as u16 + (u16::from(b'.') << 8 | u16::from(b'0'));
+    buf[at..at + 2].copy_from_slice(&lead.to_le_bytes());
     let mut f = y as u64;
-    let mut p = at + 1;
-    if P > 0 {
-        buf[p] = b'.';
-        p += 1;
-    }
+    let mut p = at + 2;
     let mut left = P;
     while left >= 2 {
         let y = u128::from(f) * 100;
@@ -626,8 +659,9 @@ fn fixed_parts(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<
 }
 
 /// [`fixed_parts`] for 1 ≤ P ≤ 9 and |v| < 10⁴ (times, fractions and flags of the rows):
-/// the same rounding ([`round_certain`] of v·10^P, one rounding), then the integer part's up
-/// to four digits by their count and the P decimals by 128-bit products as in
+/// v·10^P (one rounding) rounded on the [`Grid`] below 10^(P+4) (declining the values near a
+/// half, ties among them, as [`round_certain`] does with its narrower band), then the integer
+/// part's up to four digits by their count and the P decimals by 128-bit products as in
 /// [`put_significand_wide`] (frac·⌈2⁶⁴/10^P⌉ holds frac/10^P with an error below 10^P units,
 /// exact digits while 10^(2P) < 2⁶⁴). None otherwise (larger, non-finite, near a tie).
 #[inline(always)]
@@ -639,7 +673,8 @@ fn fixed_small<const P: usize>(buf: &mut [u8; CHUNK], v: f64, tab: bool) -> Opti
     if a.partial_cmp(&1e4) != Some(std::cmp::Ordering::Less) {
         return None;
     }
-    let m = round_certain(a * POW10[P])?;
+    // a·10^P < 10^(P+4), one rounding from the exact product (10^P is exact).
+    let m = const { Grid::below(P + 4) }.round(a * POW10[P])?;
     let int = m / POW10_INT[P];
     let frac = m - int * POW10_INT[P];
     buf[0] = b'\t';
@@ -996,7 +1031,8 @@ impl Cells<'_> {
                         w[..TAB_ZERO_EXP[0].len()].copy_from_slice(&TAB_ZERO_EXP[prec]);
                         Some((if prec > 0 { prec + 5 } else { 4 }, 0, 0))
                     }
-                    None => exp_other(w, v, prec, tab),
+                    // (Its bytes are within the window: a bound the row's code can use.)
+                    None => exp_other(w, v, prec, tab).filter(|p| p.0 <= CHUNK),
                 };
                 match parts {
                     Some((n, m, e)) if read => {
@@ -1103,7 +1139,7 @@ impl Cells<'_> {
         self.fixed_cell(v, prec, true, true)
     }
 
-    /// The bytes of `run` (its whole window copied, the cell's length advanced).
+    /// The bytes of `run` (its whole window copied, the cell's length advanced).    /// The bytes of `run` (its whole window copied, the cell's length advanced).
     #[inline(always)]
     pub fn run(&mut self, run: &CellRun) {
         cell!(
@@ -1864,6 +1900,54 @@ mod tests {
             CellRun::of(|l| cells(l, &[1.5, 2.5, 3.5, 4.5, 5.5].map(|x| x * 1e-10))),
             None
         );
+    }
+
+    /// [`put_significand_wide`]'s digits of m (10^P ≤ m < 10^(P+1)) are `format!`'s of m, with
+    /// the point after the first: random significands, both ends, every single nonzero digit
+    /// among zeros and every single zero among nines.
+    #[test]
+    fn the_wide_significand_digits_are_the_integers_digits() {
+        fn check<const P: usize>(m: u64) {
+            let mut w = [b'#'; CHUNK];
+            let at = (m % 3) as usize;
+            let end = put_significand_wide::<P>(&mut w, at, m);
+            let d = m.to_string();
+            assert_eq!(d.len(), P + 1, "{m}");
+            let want = format!("{}.{}", &d[..1], &d[1..]);
+            assert_eq!(
+                std::str::from_utf8(&w[at..end]).unwrap(),
+                want,
+                "{m} at precision {P}"
+            );
+            assert!(w[..at].iter().chain(&w[end..]).all(|&b| b == b'#'));
+        }
+        fn all<const P: usize>(next: &mut impl FnMut() -> u64) {
+            let lo = POW10_INT[P];
+            let hi = POW10_INT[P + 1];
+            let mut ms = vec![lo, lo + 1, hi - 1, hi - 2, 5 * lo, 9 * lo];
+            for (i, &p) in POW10_INT[..=P].iter().enumerate() {
+                for d in 1..10 {
+                    // One digit d at place i among zeros (over a leading 1 when i < P).
+                    ms.push(if i == P { d * p } else { lo + d * p });
+                    // One digit 9 − d at place i among nines.
+                    ms.push(hi - 1 - d * p.min(lo));
+                }
+            }
+            for _ in 0..200_000 {
+                ms.push(lo + next() % (hi - lo));
+            }
+            for m in ms {
+                if (lo..hi).contains(&m) {
+                    check::<P>(m);
+                }
+            }
+        }
+        let mut next = xorshift64(0xD161_7500_0011);
+        all::<1>(&mut next);
+        all::<4>(&mut next);
+        all::<6>(&mut next);
+        all::<8>(&mut next);
+        all::<9>(&mut next);
     }
 
     #[test]
