@@ -422,6 +422,30 @@ fn same_bits<const N: usize>(a: &[f64; N], b: &[f64; N]) -> bool {
     a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
+/// The three blades' groups of `{:.8e}` cells, each after a tab; a group with the bits of
+/// the one before it prints the same bytes, so a run of such groups is written once and
+/// copied ([`Cells::repeated`]).
+#[inline(always)]
+fn blade_groups<const N: usize>(l: &mut Cells, groups: [[f64; N]; 3]) {
+    let mut b = 0;
+    while b < 3 {
+        let mut times = 1;
+        while b + times < 3 && same_bits(&groups[b + times], &groups[b + times - 1]) {
+            times += 1;
+        }
+        l.repeated(
+            times,
+            #[inline(always)]
+            |l| {
+                for &v in &groups[b] {
+                    l.tab_exp(v, 8);
+                }
+            },
+        );
+        b += times;
+    }
+}
+
 /// rad/s → rpm.
 pub const RPM_PER_RADPS: f64 = 30.0 / std::f64::consts::PI;
 
@@ -655,7 +679,7 @@ impl Log {
     /// A blade's group of cells (its commanded pitch; its actuator channels) whose values
     /// have the same bits as the previous blade's is the same bytes, since a cell is a
     /// function of its value's bits alone: those bytes are copied instead of formatted again
-    /// ([`RowBuf::repeat`]). Identical actuators under a collective command stay
+    /// ([`Cells::repeated`]). Identical actuators under a collective command stay
     /// identical bit for bit unless a fault, a per-blade moment or individual pitch sets one
     /// apart (`docs/performance.md` §15).
     fn format_row(&mut self, r: &Row) {
@@ -665,36 +689,14 @@ impl Log {
             l.fixed(r.time_s, 6);
             l.tab_exp(r.gen_speed_radps * RPM_PER_RADPS, 6);
             l.tab_exp(r.gen_torque_nm * 1e-3, 6);
-        });
-        self.blade_groups(r.beta_cmd_rad.map(|v| [deg(v)]));
-        match (r.blades, hydraulic) {
-            (Some(bl), true) => self.blade_groups(bl.each_ref().map(blade_values)),
-            _ => self.blade_groups(r.beta_meas_rad.map(|v| [deg(v)])),
-        }
-        self.buf.row(ROW_ROOM, |l| {
+            blade_groups(l, r.beta_cmd_rad.map(|v| [deg(v)]));
+            match (r.blades, hydraulic) {
+                (Some(bl), true) => blade_groups(l, bl.each_ref().map(blade_values)),
+                _ => blade_groups(l, r.beta_meas_rad.map(|v| [deg(v)])),
+            }
             columns.push_values(l, r.detector, r.reactions);
             l.push(b'\n');
         });
-    }
-
-    /// The three blades' groups of `{:.8e}` cells, each after a tab; a group with the bits of
-    /// the one before it is a copy of that group's bytes.
-    #[inline(always)]
-    fn blade_groups<const N: usize>(&mut self, groups: [[f64; N]; 3]) {
-        let (mut from, mut to) = (0, 0);
-        for (b, g) in groups.iter().enumerate() {
-            let start = self.buf.len();
-            if b > 0 && same_bits(g, &groups[b - 1]) {
-                self.buf.repeat(from, to);
-            } else {
-                self.buf.row(ROW_ROOM, |l| {
-                    for &v in g {
-                        l.tab_exp(v, 8);
-                    }
-                });
-            }
-            (from, to) = (start, self.buf.len());
-        }
     }
 
     /// Hand the buffered rows to the file and flush it.

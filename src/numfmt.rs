@@ -1139,7 +1139,38 @@ impl Cells<'_> {
         self.fixed_cell(v, prec, true, true)
     }
 
-    /// The bytes of `run` (its whole window copied, the cell's length advanced).    /// The bytes of `run` (its whole window copied, the cell's length advanced).
+    /// The cells `cells` writes, `times` times over (at least once): written once, then
+    /// copied `times − 1` times (a cell's bytes are a function of its value alone, so the
+    /// copies are the bytes the cells would print again).
+    #[inline(always)]
+    pub fn repeated(&mut self, times: usize, cells: impl FnOnce(&mut Cells<'_>)) {
+        let rest = std::mem::take(&mut self.rest);
+        let total = rest.len();
+        let mut once = Cells {
+            rest: &mut *rest,
+            short: self.short,
+            nonfinite: false,
+        };
+        cells(&mut once);
+        let (n, short) = (total - once.rest.len(), once.short);
+        self.nonfinite |= once.nonfinite;
+        let copies = (times - 1) * n;
+        if short || total - n < copies {
+            self.rest = rest;
+            self.short = true;
+            return;
+        }
+        let (first, after) = rest.split_at_mut(n);
+        let (copied, next) = after.split_at_mut(copies);
+        if n > 0 {
+            for dst in copied.chunks_exact_mut(n) {
+                copy_bytes(dst, first);
+            }
+        }
+        self.rest = next;
+    }
+
+    /// The bytes of `run` (its whole window copied, the cell's length advanced).
     #[inline(always)]
     pub fn run(&mut self, run: &CellRun) {
         cell!(
@@ -1173,6 +1204,28 @@ impl Cells<'_> {
             },
             |_r| None
         );
+    }
+}
+
+/// `dst.copy_from_slice(src)` for the short runs of a row's bytes, by fixed-size moves (the
+/// last one overlapping those before it) instead of a call for a copy of a variable length.
+#[inline(always)]
+fn copy_bytes(dst: &mut [u8], src: &[u8]) {
+    let n = src.len();
+    let dst = &mut dst[..n];
+    if n >= 32 {
+        for (d, s) in dst.chunks_exact_mut(32).zip(src.chunks_exact(32)) {
+            d.copy_from_slice(s);
+        }
+        dst[n - 32..].copy_from_slice(&src[n - 32..]);
+    } else if n >= 16 {
+        dst[..16].copy_from_slice(&src[..16]);
+        dst[n - 16..].copy_from_slice(&src[n - 16..]);
+    } else if n >= 8 {
+        dst[..8].copy_from_slice(&src[..8]);
+        dst[n - 8..].copy_from_slice(&src[n - 8..]);
+    } else {
+        dst.copy_from_slice(src);
     }
 }
 
@@ -1948,6 +2001,53 @@ mod tests {
         all::<6>(&mut next);
         all::<8>(&mut next);
         all::<9>(&mut next);
+    }
+
+    /// [`Cells::repeated`] writes std's bytes of its cells the given number of times, for
+    /// runs of every length from 1 byte to a few hundred (each way [`copy_bytes`] copies),
+    /// among other cells and in rooms that have to grow.
+    #[test]
+    fn repeated_cells_are_the_cells_written_again() {
+        let mut next = xorshift64(0x0EE7_5EED_0042);
+        for k in 0..3000usize {
+            let cells = 1 + k % 23;
+            let v: Vec<f64> = (0..cells)
+                .map(|_| match next() % 4 {
+                    0 => 0.0,
+                    1 => (next() % 10) as f64,
+                    _ => f64::from_bits(next() >> 2) * 1e-150,
+                })
+                .collect();
+            let times = 1 + k % 4;
+            // Single digits alone for the shortest runs (2 bytes a cell).
+            let small = k % 5 == 0;
+            let text: String = v
+                .iter()
+                .map(|&x| {
+                    if small {
+                        format!("\t{}", x as u64 % 10)
+                    } else {
+                        format!("\t{x:.8e}")
+                    }
+                })
+                .collect();
+            let want = format!("{k}{}\n", text.repeat(times));
+            let mut b = RowBuf::with_capacity(k % 300);
+            b.row(k % 700, |l| {
+                l.fixed(k as f64, 0);
+                l.repeated(times, |l| {
+                    for &x in &v {
+                        if small {
+                            l.tab_u64(x as u64 % 10);
+                        } else {
+                            l.tab_exp(x, 8);
+                        }
+                    }
+                });
+                l.push(b'\n');
+            });
+            assert_eq!(std::str::from_utf8(b.as_bytes()).unwrap(), want, "case {k}");
+        }
     }
 
     #[test]
