@@ -427,6 +427,7 @@ fn same_bits<const N: usize>(a: &[f64; N], b: &[f64; N]) -> bool {
 /// copied ([`Cells::repeated`]).
 #[inline(always)]
 fn blade_groups<const N: usize>(l: &mut Cells, groups: [[f64; N]; 3]) {
+    const { assert!(N <= 10, "blade_groups unrolls up to 10 cells") };
     let mut b = 0;
     while b < 3 {
         let mut times = 1;
@@ -437,9 +438,15 @@ fn blade_groups<const N: usize>(l: &mut Cells, groups: [[f64; N]; 3]) {
             times,
             #[inline(always)]
             |l| {
-                for &v in &groups[b] {
-                    l.tab_exp(v, 8);
+                // Unrolled: each cell's code in line, without a loop's counter.
+                macro_rules! each {
+                    ($($i:literal)*) => {$(
+                        if let Some(&v) = groups[b].get($i) {
+                            l.tab_exp(v, 8);
+                        }
+                    )*};
                 }
+                each!(0 1 2 3 4 5 6 7 8 9);
             },
         );
         b += times;

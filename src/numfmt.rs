@@ -1047,7 +1047,7 @@ impl Cells<'_> {
                 }
             },
             |room| {
-                let n = std_bytes(room, tab, format_args!("{v:.prec$e}"));
+                let n = std_value(room, tab, v, prec, true);
                 if let (Some(n), true) = (n, read) {
                     got = parse_cell(&room[..n]);
                 }
@@ -1090,7 +1090,7 @@ impl Cells<'_> {
                 }
             },
             |room| {
-                let n = std_bytes(room, tab, format_args!("{v:.prec$}"));
+                let n = std_value(room, tab, v, prec, false);
                 if let (Some(n), true) = (n, read) {
                     got = parse_cell(&room[..n]);
                 }
@@ -1252,6 +1252,18 @@ fn std_bytes(room: &mut [u8], tab: bool, a: std::fmt::Arguments) -> Option<usize
     }
     rest.write_fmt(a).ok()?;
     Some(total - rest.len())
+}
+
+/// [`std_bytes`] of `{v:.prec$e}` (`exp`) or `{v:.prec$}`: the value passed in a register,
+/// so that the cells' common path keeps no copy of it in memory for this rare one.
+#[cold]
+#[inline(never)]
+fn std_value(room: &mut [u8], tab: bool, v: f64, prec: usize, exp: bool) -> Option<usize> {
+    if exp {
+        std_bytes(room, tab, format_args!("{v:.prec$e}"))
+    } else {
+        std_bytes(room, tab, format_args!("{v:.prec$}"))
+    }
 }
 
 /// What `str::parse` reads from a cell's bytes (after its tab; NaN for a word that is not a
