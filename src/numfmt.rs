@@ -833,7 +833,35 @@ impl RowBuf {
     /// is returned). Only a run that fits is kept.
     #[inline(always)]
     pub fn row<T>(&mut self, room: usize, mut cells: impl FnMut(&mut Cells<'_>) -> T) -> T {
-        let mut room = room.max(CHUNK);
+        // The first run in line and without a loop (whose invariants the compiler would
+        // compute ahead of the cells and keep on the stack); the rare runs again out of line.
+        let room = room.max(CHUNK);
+        if self.bytes.len() - self.len < room {
+            self.grow(room);
+        }
+        let rest = &mut self.bytes[self.len..];
+        let total = rest.len();
+        let mut c = Cells {
+            rest,
+            short: false,
+            nonfinite: false,
+        };
+        let t = cells(&mut c);
+        if !c.short {
+            let (pos, nonfinite) = (total - c.rest.len(), c.nonfinite);
+            self.len += pos;
+            self.nonfinite |= nonfinite;
+            return t;
+        }
+        self.row_again(room.saturating_mul(4), cells)
+    }
+
+    /// [`RowBuf::row`] after a run that did not fit: again with `room`, four times more
+    /// each time, until the cells fit.
+    #[cold]
+    #[inline(never)]
+    fn row_again<T>(&mut self, room: usize, mut cells: impl FnMut(&mut Cells<'_>) -> T) -> T {
+        let mut room = room;
         loop {
             if self.bytes.len() - self.len < room {
                 self.grow(room);
