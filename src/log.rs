@@ -298,10 +298,18 @@ fn push_cells<R: Copy + Default, const N: usize, const Z: usize>(
     tail: Option<&CellRun>,
 ) {
     const { assert!(N <= 8 && Z <= N, "push_cells unrolls up to 8 columns") };
-    let none = [R::default(); 3];
+    // The defaults are built only for a row without values.
+    let none;
+    let rows = match rows {
+        Some(r) => r,
+        None => {
+            none = [R::default(); 3];
+            &none
+        }
+    };
     let zero = R::default();
     let tail = tail.filter(|_| read.is_none() && Z < N);
-    for r in rows.unwrap_or(&none) {
+    for r in rows {
         // Whether the cells from Z on print the default's bytes (`&`: no branch per field).
         macro_rules! at_default {
             ($($i:literal)*) => {
@@ -412,6 +420,37 @@ pub fn blade_values(b: &BladeSnapshot) -> [f64; 10] {
 #[inline(always)]
 fn same_bits<const N: usize>(a: &[f64; N], b: &[f64; N]) -> bool {
     a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+/// The three blades' groups of `{:.8e}` cells, each after a tab; a group with the bits of
+/// the one before it prints the same bytes, so a run of such groups is written once and
+/// copied ([`Cells::repeated`]).
+#[inline(always)]
+fn blade_groups<const N: usize>(l: &mut Cells, groups: [[f64; N]; 3]) {
+    const { assert!(N <= 10, "blade_groups unrolls up to 10 cells") };
+    let mut b = 0;
+    while b < 3 {
+        let mut times = 1;
+        while b + times < 3 && same_bits(&groups[b + times], &groups[b + times - 1]) {
+            times += 1;
+        }
+        l.repeated(
+            times,
+            #[inline(always)]
+            |l| {
+                // Unrolled: each cell's code in line, without a loop's counter.
+                macro_rules! each {
+                    ($($i:literal)*) => {$(
+                        if let Some(&v) = groups[b].get($i) {
+                            l.tab_exp(v, 8);
+                        }
+                    )*};
+                }
+                each!(0 1 2 3 4 5 6 7 8 9);
+            },
+        );
+        b += times;
+    }
 }
 
 /// rad/s → rpm.
@@ -647,7 +686,7 @@ impl Log {
     /// A blade's group of cells (its commanded pitch; its actuator channels) whose values
     /// have the same bits as the previous blade's is the same bytes, since a cell is a
     /// function of its value's bits alone: those bytes are copied instead of formatted again
-    /// ([`RowBuf::repeat`]). Identical actuators under a collective command stay
+    /// ([`Cells::repeated`]). Identical actuators under a collective command stay
     /// identical bit for bit unless a fault, a per-blade moment or individual pitch sets one
     /// apart (`docs/performance.md` §15).
     fn format_row(&mut self, r: &Row) {
@@ -657,36 +696,14 @@ impl Log {
             l.fixed(r.time_s, 6);
             l.tab_exp(r.gen_speed_radps * RPM_PER_RADPS, 6);
             l.tab_exp(r.gen_torque_nm * 1e-3, 6);
-        });
-        self.blade_groups(r.beta_cmd_rad.map(|v| [deg(v)]));
-        match (r.blades, hydraulic) {
-            (Some(bl), true) => self.blade_groups(bl.each_ref().map(blade_values)),
-            _ => self.blade_groups(r.beta_meas_rad.map(|v| [deg(v)])),
-        }
-        self.buf.row(ROW_ROOM, |l| {
+            blade_groups(l, r.beta_cmd_rad.map(|v| [deg(v)]));
+            match (r.blades, hydraulic) {
+                (Some(bl), true) => blade_groups(l, bl.each_ref().map(blade_values)),
+                _ => blade_groups(l, r.beta_meas_rad.map(|v| [deg(v)])),
+            }
             columns.push_values(l, r.detector, r.reactions);
             l.push(b'\n');
         });
-    }
-
-    /// The three blades' groups of `{:.8e}` cells, each after a tab; a group with the bits of
-    /// the one before it is a copy of that group's bytes.
-    #[inline(always)]
-    fn blade_groups<const N: usize>(&mut self, groups: [[f64; N]; 3]) {
-        let (mut from, mut to) = (0, 0);
-        for (b, g) in groups.iter().enumerate() {
-            let start = self.buf.len();
-            if b > 0 && same_bits(g, &groups[b - 1]) {
-                self.buf.repeat(from, to);
-            } else {
-                self.buf.row(ROW_ROOM, |l| {
-                    for &v in g {
-                        l.tab_exp(v, 8);
-                    }
-                });
-            }
-            (from, to) = (start, self.buf.len());
-        }
     }
 
     /// Hand the buffered rows to the file and flush it.

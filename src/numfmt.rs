@@ -421,12 +421,15 @@ const fn scales(p: usize) -> [Scale; SCALE_LEN] {
         let j = p as i32 - e;
         // Both e and e + 1 are within the factors' ±44 and the suffixes' ±99.
         assert!(j > -44 && j <= 44 && e > -99 && e + 2 < 99);
+        // The fifth byte: the whole cell's length after a tab and without a sign (the
+        // digits d.ddd, P + 2 bytes, and the suffix).
+        let cell = ((p as u64) + 3) << 32;
         t[i] = Scale {
             thr: pow10_f64(e + 1),
             mul: [pow10_f64(j), pow10_f64(j - 1)],
             suffix: [
-                EXP_PACKED[(e + 99) as usize],
-                EXP_PACKED[(e + 100) as usize],
+                EXP_PACKED[(e + 99) as usize] + cell,
+                EXP_PACKED[(e + 100) as usize] + cell,
             ],
         };
         i += 1;
@@ -454,8 +457,12 @@ static SCALE8: [Scale; SCALE_LEN] = scales(8);
 /// |s − a·10^(P−e′)| ≤ 3.01·2⁻⁵³·s. s is rounded to the grid 2^−F of [`round_grid`] and to an
 /// integer m, which is the nearest integer of the exact product unless that lies within the
 /// grid's band of a half (None); 10^P ≤ m ≤ 10^(P+1) because the exact product is within an
-/// ulp of that range and s within 0.5 of it; m = 10^(P+1) (9.99…95 rounded up, or a value
-/// just above the threshold taken at e) is 10^P with the next exponent.
+/// ulp of that range and s within 0.5 of it. The rare s ≥ 10^(P+1) − ½, whose m may be
+/// 10^(P+1) (9.99…95 rounded up, or a value just above the threshold taken at e), go to
+/// [`exp_parts`] before rounding; below that bound an exact product that rounds to 10^(P+1)
+/// lies within s's error of the half, which [`round_grid`] declines, so m < 10^(P+1). The
+/// cell's length is that of the suffix word (the digits' P + 2 bytes and the tab added to the
+/// suffix's length in the table) and the sign.
 #[inline(always)]
 fn exp_scaled<const P: usize>(
     w: &mut [u8; CHUNK],
@@ -467,43 +474,71 @@ fn exp_scaled<const P: usize>(
     let sc = table.get(i.wrapping_sub((1023 + SCALE_K_MIN) as usize))?;
     let a = f64::from_bits(bits & !(1 << 63));
     let up = usize::from(a >= sc.thr);
-    let mut suffix = sc.suffix[up];
-    let mut m = round_grid::<P>(a * sc.mul[up])?;
-    if m >= POW10_INT[P + 1] {
-        m = POW10_INT[P];
-        suffix = EXP_PACKED[(packed_exp(suffix) + 1 + 99) as usize];
+    let s = a * sc.mul[up];
+    // s that rounds to 10^(P+1) (9.99…95 rounded up, or a value just above the threshold
+    // taken at e) is 10^P at the next exponent: exp_parts writes those. Below, a product
+    // within the error of that half is declined by round_grid.
+    if s >= const { POW10_INT_20[P + 1] as f64 - 0.5 } {
+        return None;
     }
+    let m = round_grid::<P>(s)?;
+    let suffix = sc.suffix[up];
+    let sign = (bits >> 63) as usize;
     w[0] = b'\t';
     let mut n = usize::from(tab);
     w[n] = b'-';
-    n += (bits >> 63) as usize;
+    n += sign;
     n = put_significand_wide::<P>(w, n, m);
     w[n..n + 4].copy_from_slice(&(suffix as u32).to_le_bytes());
-    Some((n + ((suffix >> 32) & 7) as usize, m, packed_exp(suffix)))
+    let len = sign + ((suffix >> 32) & 31) as usize - usize::from(!tab);
+    Some((len, m, packed_exp(suffix)))
 }
 
 /// The nearest integer of s (0 ≤ s ≤ 10^(P+1)·(1 + 2⁻⁵⁰), made by [`exp_scaled`]), or None
-/// near a half. s + 2^(52−F), with 2^(52−F) the power of two above 10^(P+1) (and above s by
-/// far: 2³⁰ against 10⁹ at P = 8, 2²⁴ against 10⁷ at P = 6), is s on the grid 2^−F
-/// (within 2^−(F+1)), and its significand bits count that grid: q = round(s·2^F). The
-/// rounding of s may not decide m when q lies within T grid steps of a half, T covering
-/// s's own error (below 2⁻⁵⁰·10^(P+1), the band of [`round_within`]) and the grid's.
+/// near a half: [`Grid::below`] 10^(P+1) (2³⁰ against 10⁹ at P = 8, 2²⁴ against 10⁷ at P = 6).
 #[inline(always)]
 fn round_grid<const P: usize>(s: f64) -> Option<u64> {
-    let f = const { grid_bits(P) };
-    let t: u64 = const { (POW10_INT_20[P + 1] >> (50 - grid_bits(P))) + 2 };
-    let grid = const { (1u64 << (52 - grid_bits(P))) as f64 };
-    let q = (s + grid).to_bits() - grid.to_bits();
-    let half = 1u64 << (f - 1);
-    if (q & ((1 << f) - 1)).wrapping_sub(half - t) <= 2 * t {
-        return None;
-    }
-    Some((q + half) >> f)
+    const { Grid::below(P + 1) }.round(s)
 }
 
-/// F of [`round_grid`] at precision `p`: 52 − the bits of 10^(p+1).
-const fn grid_bits(p: usize) -> u32 {
-    52 - (64 - POW10_INT_20[p + 1].leading_zeros())
+/// Rounding to an integer on a grid of 2^−F, for values 0 ≤ s ≤ 10^D·(1 + 2⁻⁵⁰) whose error
+/// from the exact value they stand for is below 2⁻⁵⁰·10^D (the band of [`round_within`]).
+/// s + 2^(52−F), with 2^(52−F) the power of two above 10^D (and above s by far), is s on the
+/// grid 2^−F (within 2^−(F+1)), and its significand bits count that grid: q = round(s·2^F).
+/// The rounding of s may not decide the integer when q lies within T grid steps of a half, T
+/// covering s's own error and the grid's: those are declined (None).
+#[derive(Clone, Copy)]
+struct Grid {
+    /// F.
+    f: u32,
+    /// T.
+    t: u64,
+    /// 2^(52−F).
+    grid: f64,
+}
+
+impl Grid {
+    /// The grid for values below 10^d (d ≤ 15).
+    const fn below(d: usize) -> Grid {
+        let f = 52 - (64 - POW10_INT_20[d].leading_zeros());
+        Grid {
+            f,
+            t: (POW10_INT_20[d] >> (50 - f)) + 2,
+            grid: (1u64 << (52 - f)) as f64,
+        }
+    }
+
+    /// The nearest integer of `s`, or None within the band of a half.
+    #[inline(always)]
+    fn round(self, s: f64) -> Option<u64> {
+        let (f, t) = (self.f, self.t);
+        let q = (s + self.grid).to_bits() - self.grid.to_bits();
+        let half = 1u64 << (f - 1);
+        if (q & ((1 << f) - 1)).wrapping_sub(half - t) <= 2 * t {
+            return None;
+        }
+        Some((q + half) >> f)
+    }
 }
 
 /// [`put_significand`] for 1 ≤ P ≤ 9 by 128-bit products. y = m·d with d = ⌈2⁶⁴/10^P⌉ =
@@ -518,13 +553,11 @@ fn put_significand_wide<const P: usize>(buf: &mut [u8; CHUNK], at: usize, m: u64
     const { assert!(P >= 1 && P <= 9) };
     let d: u64 = const { u64::MAX / POW10_INT_20[P] + 1 };
     let y = u128::from(m) * u128::from(d);
-    buf[at] = b'0' + (y >> 64) as u8;
+    // The first digit and the point as one store.
+    let lead = (y >> 64) as u16 + (u16::from(b'.') << 8 | u16::from(b'0'));
+    buf[at..at + 2].copy_from_slice(&lead.to_le_bytes());
     let mut f = y as u64;
-    let mut p = at + 1;
-    if P > 0 {
-        buf[p] = b'.';
-        p += 1;
-    }
+    let mut p = at + 2;
     let mut left = P;
     while left >= 2 {
         let y = u128::from(f) * 100;
@@ -626,8 +659,9 @@ fn fixed_parts(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<
 }
 
 /// [`fixed_parts`] for 1 ≤ P ≤ 9 and |v| < 10⁴ (times, fractions and flags of the rows):
-/// the same rounding ([`round_certain`] of v·10^P, one rounding), then the integer part's up
-/// to four digits by their count and the P decimals by 128-bit products as in
+/// v·10^P (one rounding) rounded on the [`Grid`] below 10^(P+4) (declining the values near a
+/// half, ties among them, as [`round_certain`] does with its narrower band), then the integer
+/// part's up to four digits by their count and the P decimals by 128-bit products as in
 /// [`put_significand_wide`] (frac·⌈2⁶⁴/10^P⌉ holds frac/10^P with an error below 10^P units,
 /// exact digits while 10^(2P) < 2⁶⁴). None otherwise (larger, non-finite, near a tie).
 #[inline(always)]
@@ -639,7 +673,8 @@ fn fixed_small<const P: usize>(buf: &mut [u8; CHUNK], v: f64, tab: bool) -> Opti
     if a.partial_cmp(&1e4) != Some(std::cmp::Ordering::Less) {
         return None;
     }
-    let m = round_certain(a * POW10[P])?;
+    // a·10^P < 10^(P+4), one rounding from the exact product (10^P is exact).
+    let m = const { Grid::below(P + 4) }.round(a * POW10[P])?;
     let int = m / POW10_INT[P];
     let frac = m - int * POW10_INT[P];
     buf[0] = b'\t';
@@ -798,7 +833,35 @@ impl RowBuf {
     /// is returned). Only a run that fits is kept.
     #[inline(always)]
     pub fn row<T>(&mut self, room: usize, mut cells: impl FnMut(&mut Cells<'_>) -> T) -> T {
-        let mut room = room.max(CHUNK);
+        // The first run in line and without a loop (whose invariants the compiler would
+        // compute ahead of the cells and keep on the stack); the rare runs again out of line.
+        let room = room.max(CHUNK);
+        if self.bytes.len() - self.len < room {
+            self.grow(room);
+        }
+        let rest = &mut self.bytes[self.len..];
+        let total = rest.len();
+        let mut c = Cells {
+            rest,
+            short: false,
+            nonfinite: false,
+        };
+        let t = cells(&mut c);
+        if !c.short {
+            let (pos, nonfinite) = (total - c.rest.len(), c.nonfinite);
+            self.len += pos;
+            self.nonfinite |= nonfinite;
+            return t;
+        }
+        self.row_again(room.saturating_mul(4), cells)
+    }
+
+    /// [`RowBuf::row`] after a run that did not fit: again with `room`, four times more
+    /// each time, until the cells fit.
+    #[cold]
+    #[inline(never)]
+    fn row_again<T>(&mut self, room: usize, mut cells: impl FnMut(&mut Cells<'_>) -> T) -> T {
+        let mut room = room;
         loop {
             if self.bytes.len() - self.len < room {
                 self.grow(room);
@@ -996,7 +1059,8 @@ impl Cells<'_> {
                         w[..TAB_ZERO_EXP[0].len()].copy_from_slice(&TAB_ZERO_EXP[prec]);
                         Some((if prec > 0 { prec + 5 } else { 4 }, 0, 0))
                     }
-                    None => exp_other(w, v, prec, tab),
+                    // (Its bytes are within the window: a bound the row's code can use.)
+                    None => exp_other(w, v, prec, tab).filter(|p| p.0 <= CHUNK),
                 };
                 match parts {
                     Some((n, m, e)) if read => {
@@ -1011,7 +1075,7 @@ impl Cells<'_> {
                 }
             },
             |room| {
-                let n = std_bytes(room, tab, format_args!("{v:.prec$e}"));
+                let n = std_value(room, tab, v, prec, true);
                 if let (Some(n), true) = (n, read) {
                     got = parse_cell(&room[..n]);
                 }
@@ -1054,7 +1118,7 @@ impl Cells<'_> {
                 }
             },
             |room| {
-                let n = std_bytes(room, tab, format_args!("{v:.prec$}"));
+                let n = std_value(room, tab, v, prec, false);
                 if let (Some(n), true) = (n, read) {
                     got = parse_cell(&room[..n]);
                 }
@@ -1103,6 +1167,37 @@ impl Cells<'_> {
         self.fixed_cell(v, prec, true, true)
     }
 
+    /// The cells `cells` writes, `times` times over (at least once): written once, then
+    /// copied `times − 1` times (a cell's bytes are a function of its value alone, so the
+    /// copies are the bytes the cells would print again).
+    #[inline(always)]
+    pub fn repeated(&mut self, times: usize, cells: impl FnOnce(&mut Cells<'_>)) {
+        let rest = std::mem::take(&mut self.rest);
+        let total = rest.len();
+        let mut once = Cells {
+            rest: &mut *rest,
+            short: self.short,
+            nonfinite: false,
+        };
+        cells(&mut once);
+        let (n, short) = (total - once.rest.len(), once.short);
+        self.nonfinite |= once.nonfinite;
+        let copies = (times - 1) * n;
+        if short || total - n < copies {
+            self.rest = rest;
+            self.short = true;
+            return;
+        }
+        let (first, after) = rest.split_at_mut(n);
+        let (copied, next) = after.split_at_mut(copies);
+        if n > 0 {
+            for dst in copied.chunks_exact_mut(n) {
+                copy_bytes(dst, first);
+            }
+        }
+        self.rest = next;
+    }
+
     /// The bytes of `run` (its whole window copied, the cell's length advanced).
     #[inline(always)]
     pub fn run(&mut self, run: &CellRun) {
@@ -1140,6 +1235,28 @@ impl Cells<'_> {
     }
 }
 
+/// `dst.copy_from_slice(src)` for the short runs of a row's bytes, by fixed-size moves (the
+/// last one overlapping those before it) instead of a call for a copy of a variable length.
+#[inline(always)]
+fn copy_bytes(dst: &mut [u8], src: &[u8]) {
+    let n = src.len();
+    let dst = &mut dst[..n];
+    if n >= 32 {
+        for (d, s) in dst.chunks_exact_mut(32).zip(src.chunks_exact(32)) {
+            d.copy_from_slice(s);
+        }
+        dst[n - 32..].copy_from_slice(&src[n - 32..]);
+    } else if n >= 16 {
+        dst[..16].copy_from_slice(&src[..16]);
+        dst[n - 16..].copy_from_slice(&src[n - 16..]);
+    } else if n >= 8 {
+        dst[..8].copy_from_slice(&src[..8]);
+        dst[n - 8..].copy_from_slice(&src[n - 8..]);
+    } else {
+        dst.copy_from_slice(src);
+    }
+}
+
 /// [`exp_parts`] for the cells outside the [`Scale`] tables (other precisions, −0,
 /// subnormals, huge values, ties): out of line, on plain values.
 #[inline(never)]
@@ -1163,6 +1280,18 @@ fn std_bytes(room: &mut [u8], tab: bool, a: std::fmt::Arguments) -> Option<usize
     }
     rest.write_fmt(a).ok()?;
     Some(total - rest.len())
+}
+
+/// [`std_bytes`] of `{v:.prec$e}` (`exp`) or `{v:.prec$}`: the value passed in a register,
+/// so that the cells' common path keeps no copy of it in memory for this rare one.
+#[cold]
+#[inline(never)]
+fn std_value(room: &mut [u8], tab: bool, v: f64, prec: usize, exp: bool) -> Option<usize> {
+    if exp {
+        std_bytes(room, tab, format_args!("{v:.prec$e}"))
+    } else {
+        std_bytes(room, tab, format_args!("{v:.prec$}"))
+    }
 }
 
 /// What `str::parse` reads from a cell's bytes (after its tab; NaN for a word that is not a
@@ -1864,6 +1993,101 @@ mod tests {
             CellRun::of(|l| cells(l, &[1.5, 2.5, 3.5, 4.5, 5.5].map(|x| x * 1e-10))),
             None
         );
+    }
+
+    /// [`put_significand_wide`]'s digits of m (10^P ≤ m < 10^(P+1)) are `format!`'s of m, with
+    /// the point after the first: random significands, both ends, every single nonzero digit
+    /// among zeros and every single zero among nines.
+    #[test]
+    fn the_wide_significand_digits_are_the_integers_digits() {
+        fn check<const P: usize>(m: u64) {
+            let mut w = [b'#'; CHUNK];
+            let at = (m % 3) as usize;
+            let end = put_significand_wide::<P>(&mut w, at, m);
+            let d = m.to_string();
+            assert_eq!(d.len(), P + 1, "{m}");
+            let want = format!("{}.{}", &d[..1], &d[1..]);
+            assert_eq!(
+                std::str::from_utf8(&w[at..end]).unwrap(),
+                want,
+                "{m} at precision {P}"
+            );
+            assert!(w[..at].iter().chain(&w[end..]).all(|&b| b == b'#'));
+        }
+        fn all<const P: usize>(next: &mut impl FnMut() -> u64) {
+            let lo = POW10_INT[P];
+            let hi = POW10_INT[P + 1];
+            let mut ms = vec![lo, lo + 1, hi - 1, hi - 2, 5 * lo, 9 * lo];
+            for (i, &p) in POW10_INT[..=P].iter().enumerate() {
+                for d in 1..10 {
+                    // One digit d at place i among zeros (over a leading 1 when i < P).
+                    ms.push(if i == P { d * p } else { lo + d * p });
+                    // One digit 9 − d at place i among nines.
+                    ms.push(hi - 1 - d * p.min(lo));
+                }
+            }
+            for _ in 0..200_000 {
+                ms.push(lo + next() % (hi - lo));
+            }
+            for m in ms {
+                if (lo..hi).contains(&m) {
+                    check::<P>(m);
+                }
+            }
+        }
+        let mut next = xorshift64(0xD161_7500_0011);
+        all::<1>(&mut next);
+        all::<4>(&mut next);
+        all::<6>(&mut next);
+        all::<8>(&mut next);
+        all::<9>(&mut next);
+    }
+
+    /// [`Cells::repeated`] writes std's bytes of its cells the given number of times, for
+    /// runs of every length from 1 byte to a few hundred (each way [`copy_bytes`] copies),
+    /// among other cells and in rooms that have to grow.
+    #[test]
+    fn repeated_cells_are_the_cells_written_again() {
+        let mut next = xorshift64(0x0EE7_5EED_0042);
+        for k in 0..3000usize {
+            let cells = 1 + k % 23;
+            let v: Vec<f64> = (0..cells)
+                .map(|_| match next() % 4 {
+                    0 => 0.0,
+                    1 => (next() % 10) as f64,
+                    _ => f64::from_bits(next() >> 2) * 1e-150,
+                })
+                .collect();
+            let times = 1 + k % 4;
+            // Single digits alone for the shortest runs (2 bytes a cell).
+            let small = k % 5 == 0;
+            let text: String = v
+                .iter()
+                .map(|&x| {
+                    if small {
+                        format!("\t{}", x as u64 % 10)
+                    } else {
+                        format!("\t{x:.8e}")
+                    }
+                })
+                .collect();
+            let want = format!("{k}{}\n", text.repeat(times));
+            let mut b = RowBuf::with_capacity(k % 300);
+            b.row(k % 700, |l| {
+                l.fixed(k as f64, 0);
+                l.repeated(times, |l| {
+                    for &x in &v {
+                        if small {
+                            l.tab_u64(x as u64 % 10);
+                        } else {
+                            l.tab_exp(x, 8);
+                        }
+                    }
+                });
+                l.push(b'\n');
+            });
+            assert_eq!(std::str::from_utf8(b.as_bytes()).unwrap(), want, "case {k}");
+        }
     }
 
     #[test]
