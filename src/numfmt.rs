@@ -836,6 +836,20 @@ impl RowBuf {
         // The first run in line and without a loop (whose invariants the compiler would
         // compute ahead of the cells and keep on the stack); the rare runs again out of line.
         let room = room.max(CHUNK);
+        match self.try_row(room, &mut cells) {
+            Some(t) => t,
+            None => self.row_again(room.saturating_mul(4), cells),
+        }
+    }
+
+    /// One run of `cells` into room for at least `room` bytes: what it returns, or None
+    /// (nothing kept) when a cell did not fit.
+    #[inline(always)]
+    fn try_row<T>(
+        &mut self,
+        room: usize,
+        cells: &mut impl FnMut(&mut Cells<'_>) -> T,
+    ) -> Option<T> {
         if self.bytes.len() - self.len < room {
             self.grow(room);
         }
@@ -847,37 +861,22 @@ impl RowBuf {
             nonfinite: false,
         };
         let t = cells(&mut c);
-        if !c.short {
-            let (pos, nonfinite) = (total - c.rest.len(), c.nonfinite);
-            self.len += pos;
-            self.nonfinite |= nonfinite;
-            return t;
+        if c.short {
+            return None;
         }
-        self.row_again(room.saturating_mul(4), cells)
+        let (pos, nonfinite) = (total - c.rest.len(), c.nonfinite);
+        self.len += pos;
+        self.nonfinite |= nonfinite;
+        Some(t)
     }
 
     /// [`RowBuf::row`] after a run that did not fit: again with `room`, four times more
     /// each time, until the cells fit.
     #[cold]
     #[inline(never)]
-    fn row_again<T>(&mut self, room: usize, mut cells: impl FnMut(&mut Cells<'_>) -> T) -> T {
-        let mut room = room;
+    fn row_again<T>(&mut self, mut room: usize, mut cells: impl FnMut(&mut Cells<'_>) -> T) -> T {
         loop {
-            if self.bytes.len() - self.len < room {
-                self.grow(room);
-            }
-            let rest = &mut self.bytes[self.len..];
-            let total = rest.len();
-            let mut c = Cells {
-                rest,
-                short: false,
-                nonfinite: false,
-            };
-            let t = cells(&mut c);
-            if !c.short {
-                let (pos, nonfinite) = (total - c.rest.len(), c.nonfinite);
-                self.len += pos;
-                self.nonfinite |= nonfinite;
+            if let Some(t) = self.try_row(room, &mut cells) {
                 return t;
             }
             room = room.saturating_mul(4);
@@ -897,20 +896,6 @@ impl RowBuf {
         }
         self.bytes[self.len..self.len + b.len()].copy_from_slice(b);
         self.len += b.len();
-    }
-
-    /// Append a copy of bytes `from..to` already in the buffer (an earlier run of cells of
-    /// the row being written). A range that is not within what the buffer holds is cut to it.
-    #[inline]
-    pub fn repeat(&mut self, from: usize, to: usize) {
-        let to = to.min(self.len);
-        let from = from.min(to);
-        let n = to - from;
-        if self.bytes.len() - self.len < n {
-            self.grow(n);
-        }
-        self.bytes.copy_within(from..to, self.len);
-        self.len += n;
     }
 
     /// Whether a `*_read` cell since the last call read back as a non-finite value (which a
