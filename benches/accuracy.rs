@@ -3,15 +3,18 @@
 //! from 100 s over fixtures/hydraulic/cmd_500s.csv.gz), with the e_IEBP of every preset.
 //! Run with `cargo bench --bench accuracy` (add `-- tracking` for the tracking run only; any
 //! numbers after `--`, e.g. `-- 1e-3 1e-4`, restrict the adaptive settings to those rtol, and
-//! `no-fixed` leaves out the fixed steps other than the reference).
+//! `no-fixed` leaves out the fixed steps other than the reference). `-- probe` runs the
+//! tracking command with the detector's square-wave probe of each amplitude added to every
+//! valve voltage instead (docs/detection.md §9: what the probe costs the simulated plant).
 //! Not a test: nothing is asserted here (tests/integrator_accuracy.rs holds the default to
 //! its claims on a shorter run).
 
-use hydropitch::actuator::{HydraulicParams, IntegratorKind};
+use hydropitch::actuator::{BladeSnapshot, HydraulicParams, HydraulicPlant, IntegratorKind};
 use hydropitch::config::HydraulicConfig;
 use hydropitch::faults::FaultSet;
 use hydropitch::harness::accuracy::{self, Run, REFERENCE_STEP_S};
 use hydropitch::harness::{read_commands, CommandRow};
+use hydropitch::integrate::Stats;
 
 /// CPU time of the calling thread (s).
 fn thread_cpu_s() -> f64 {
@@ -61,8 +64,119 @@ fn runs(
     out
 }
 
+/// The tracking command with the detector's probe of `amplitude_v` on every valve: blade b
+/// gets +A over the interval after command k if ⌊(k + b)/H⌋ is even, else −A
+/// (`detect::excite`, H = `hold_calls`). Rows at every command, and the integrator's counters
+/// over the calls after the first 10 s (summed over the blades).
+fn probe_run(
+    p: &HydraulicParams,
+    cmds: &[CommandRow],
+    amplitude_v: f64,
+    hold: usize,
+) -> (Vec<[BladeSnapshot; 3]>, Stats, f64) {
+    let c0 = cmds[0];
+    let mut plant = HydraulicPlant::new(
+        Box::new(p.clone()),
+        FaultSet::default(),
+        None,
+        c0.t_s,
+        [c0.beta_cmd_rad; 3],
+        [c0.m_a_nm; 3],
+    );
+    let mut rows = Vec::with_capacity(cmds.len());
+    rows.push(plant.snapshot([c0.m_a_nm; 3]));
+    let warm = cmds
+        .iter()
+        .position(|c| c.t_s >= c0.t_s + 10.0)
+        .unwrap_or(0);
+    let mut at_warm = Stats::default();
+    for (k, w) in cmds.windows(2).enumerate() {
+        if k == warm {
+            for b in &plant.bank.blades {
+                at_warm.add(&b.stats);
+            }
+        }
+        for (b, blade) in plant.bank.blades.iter_mut().enumerate() {
+            let even = ((k + b) / hold) % 2 == 0;
+            blade.trim.probe_v = if even { amplitude_v } else { -amplitude_v };
+        }
+        plant.advance_to(w[1].t_s, [w[0].beta_cmd_rad; 3], [w[0].m_a_nm; 3]);
+        rows.push(plant.snapshot([w[0].m_a_nm; 3]));
+    }
+    let mut s = Stats::default();
+    for b in &plant.bank.blades {
+        s.add(&b.stats);
+    }
+    let d = Stats {
+        steps: s.steps - at_warm.steps,
+        rejected: s.rejected - at_warm.rejected,
+        rhs_evals: s.rhs_evals - at_warm.rhs_evals,
+        events: s.events - at_warm.events,
+        locate_iters: s.locate_iters - at_warm.locate_iters,
+        event_cap_hits: s.event_cap_hits - at_warm.event_cap_hits,
+        forced_min_steps: s.forced_min_steps - at_warm.forced_min_steps,
+    };
+    let blade_calls = 3.0 * (cmds.len() - 1 - warm) as f64;
+    (rows, d, blade_calls)
+}
+
+/// `-- probe`: per blade and call, the default integrator's steps, rejected steps, derivative
+/// evaluations, located events and locator iterations with the probe at each amplitude, and
+/// its largest pitch and pressure errors against the 0.05-ms RK4 reference with the same probe.
+fn probe_table() {
+    let base = HydraulicConfig::default().resolve("bench").unwrap();
+    let cmds = accuracy::tracking_commands(600.0, 0.0125);
+    let reference = fixed(REFERENCE_STEP_S);
+    println!("The detector's probe (H = 2 calls, 20 Hz at DT 12.5 ms) on the 600-s tracking command, default integrator; per blade and call after 10 s; errors against RK4 at {} ms with the same probe", REFERENCE_STEP_S * 1e3);
+    println!(
+        "{:>6} {:>7} {:>7} {:>7} {:>7} {:>7} | {:>10} {:>10}",
+        "A (V)", "steps", "rej", "rhs", "events", "locate", "max dβ rad", "max dp Pa"
+    );
+    let amps = [0.0, 0.05, 0.25, 0.5, 1.0];
+    let results: Vec<_> = std::thread::scope(|s| {
+        let hs: Vec<_> = amps
+            .iter()
+            .map(|&a| {
+                let (base, reference, cmds) = (&base, &reference, &cmds);
+                s.spawn(move || {
+                    let (rows, st, n) = probe_run(base, cmds, a, 2);
+                    let (rrows, _, _) = probe_run(reference, cmds, a, 2);
+                    (a, rows, st, n, rrows)
+                })
+            })
+            .collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for (a, rows, st, n, rrows) in results {
+        let (mut db, mut dp) = (0.0f64, 0.0f64);
+        for (x, y) in rows.iter().zip(&rrows) {
+            for k in 0..3 {
+                db = db.max((x[k].beta_rad - y[k].beta_rad).abs());
+                dp = dp
+                    .max((x[k].p_a_pa - y[k].p_a_pa).abs())
+                    .max((x[k].p_b_pa - y[k].p_b_pa).abs());
+            }
+        }
+        println!(
+            "{:>6.2} {:>7.2} {:>7.3} {:>7.2} {:>7.3} {:>7.3} | {:>10.2e} {:>10.0}",
+            a,
+            st.steps as f64 / n,
+            st.rejected as f64 / n,
+            st.rhs_evals as f64 / n,
+            st.events as f64 / n,
+            st.locate_iters as f64 / n,
+            db,
+            dp
+        );
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.iter().any(|a| a == "probe") {
+        probe_table();
+        return;
+    }
     let tracking_only = args.iter().any(|a| a == "tracking");
     let no_fixed = args.iter().any(|a| a == "no-fixed");
     let only_rtol: Vec<f64> = args.iter().filter_map(|a| a.parse().ok()).collect();
