@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 
 use crate::actuator::BladeSnapshot;
 use crate::detect::ReactionRow;
-use crate::numfmt::{CellRun, Cells, RowBuf};
+use crate::numfmt::{CellRun, Cells, Kept, RowBuf};
 
 /// The detector's values of one blade for one row (SI), `docs/detection.md`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -415,25 +415,74 @@ pub fn blade_values(b: &BladeSnapshot) -> [f64; 10] {
     ]
 }
 
-/// Whether `a` and `b` hold the same bits (so print the same bytes): −0 and +0 differ, a NaN
-/// equals only its own bits.
+/// Whether two blades' snapshots hold the same bits in every field, so that their groups of
+/// cells ([`blade_values`], a function of those bits) print the same bytes: −0 and +0 differ,
+/// a NaN equals only its own bits. Branch-free (the fields' bits xor-ed and or-ed).
 #[inline(always)]
-fn same_bits<const N: usize>(a: &[f64; N], b: &[f64; N]) -> bool {
-    a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+fn same_snapshot(a: &BladeSnapshot, b: &BladeSnapshot) -> bool {
+    let x = |p: f64, q: f64| p.to_bits() ^ q.to_bits();
+    (x(a.beta_rad, b.beta_rad)
+        | x(a.beta_dot_radps, b.beta_dot_radps)
+        | x(a.x_vs_m, b.x_vs_m)
+        | x(a.u_v, b.u_v)
+        | x(a.p_a_pa, b.p_a_pa)
+        | x(a.p_b_pa, b.p_b_pa)
+        | x(a.x_p_m, b.x_p_m)
+        | x(a.m_a_nm, b.m_a_nm)
+        | u64::from(a.fault_code ^ b.fault_code)
+        | x(a.e_iebp_rad2s, b.e_iebp_rad2s))
+        == 0
 }
 
-/// The three blades' groups of `{:.8e}` cells, each after a tab; a group with the bits of
-/// the one before it prints the same bytes, so a run of such groups is written once and
-/// copied ([`Cells::repeated`]).
+/// The cells of [`blade_values`] kept from row to row per blade ([`Kept`]): `MA` and `Fault`,
+/// whose values usually stay (a host that sends no moment, a healthy blade or a fault that
+/// stays on).
+const BLADE_KEPT_FROM: usize = 7;
+
+/// The row's cells kept from the row before ([`Kept`]): channels whose values usually stay
+/// from one call to the next.
+#[derive(Clone, Copy, Debug)]
+struct RowKept {
+    /// `GenTq` (constant above rated).
+    torque: Kept,
+    /// Each blade's `MA` and `Fault` (from [`BLADE_KEPT_FROM`]).
+    blade: [[Kept; 2]; 3],
+}
+
+impl Default for RowKept {
+    fn default() -> RowKept {
+        RowKept {
+            torque: Kept::exp(6),
+            blade: [[Kept::exp(8); 2]; 3],
+        }
+    }
+}
+
+/// The three blades' groups of `{:.8e}` cells, each after a tab: blade b's values are
+/// `values(&src[b])`. A blade whose source has the bits of the one before it (`same`) prints
+/// the same bytes, so a run of such groups is written once and copied ([`Cells::repeated`]);
+/// only the groups written are converted. With `kept`, each blade's cells from
+/// [`BLADE_KEPT_FROM`] on go through its [`Kept`]s.
 #[inline(always)]
-fn blade_groups<const N: usize>(l: &mut Cells, groups: [[f64; N]; 3]) {
+fn blade_groups<S, const N: usize>(
+    l: &mut Cells,
+    src: [&S; 3],
+    same: impl Fn(&S, &S) -> bool,
+    values: impl Fn(&S) -> [f64; N],
+    mut kept: Option<&mut [[Kept; 2]; 3]>,
+) {
     const { assert!(N <= 10, "blade_groups unrolls up to 10 cells") };
+    // Both comparisons first (no loop of them between the groups).
+    let (same1, same2) = (same(src[1], src[0]), same(src[2], src[1]));
     let mut b = 0;
     while b < 3 {
-        let mut times = 1;
-        while b + times < 3 && same_bits(&groups[b + times], &groups[b + times - 1]) {
-            times += 1;
-        }
+        let times = match b {
+            0 => 1 + usize::from(same1) + usize::from(same1 & same2),
+            1 => 1 + usize::from(same2),
+            _ => 1,
+        };
+        let group = values(src[b]);
+        let mut kept_b = kept.as_deref_mut().map(|k| &mut k[b]);
         l.repeated(
             times,
             #[inline(always)]
@@ -441,8 +490,14 @@ fn blade_groups<const N: usize>(l: &mut Cells, groups: [[f64; N]; 3]) {
                 // Unrolled: each cell's code in line, without a loop's counter.
                 macro_rules! each {
                     ($($i:literal)*) => {$(
-                        if let Some(&v) = groups[b].get($i) {
-                            l.tab_exp(v, 8);
+                        if let Some(&v) = group.get($i) {
+                            match kept_b
+                                .as_deref_mut()
+                                .and_then(|k| k.get_mut(($i as usize).wrapping_sub(BLADE_KEPT_FROM)))
+                            {
+                                Some(k) => l.tab_exp_kept(v, 8, k),
+                                None => l.tab_exp(v, 8),
+                            }
                         }
                     )*};
                 }
@@ -530,6 +585,8 @@ pub struct Log {
     reserving: bool,
     /// Set by the first failed write; every later write reports it again.
     broken: Option<String>,
+    /// Cells kept from the row before ([`RowKept`]).
+    kept: RowKept,
 }
 
 impl std::fmt::Debug for Log {
@@ -618,6 +675,7 @@ impl Log {
             reserved_to: 0,
             reserving: true,
             broken: None,
+            kept: RowKept::default(),
         }
     }
 
@@ -690,16 +748,24 @@ impl Log {
     /// identical bit for bit unless a fault, a per-blade moment or individual pitch sets one
     /// apart (`docs/performance.md` §15).
     fn format_row(&mut self, r: &Row) {
-        let deg = f64::to_degrees;
+        let deg = |v: &f64| [v.to_degrees()];
+        let same = |a: &f64, b: &f64| a.to_bits() == b.to_bits();
         let (hydraulic, columns) = (self.hydraulic, self.columns);
+        let kept = &mut self.kept;
         self.buf.row(ROW_ROOM, |l| {
             l.fixed(r.time_s, 6);
             l.tab_exp(r.gen_speed_radps * RPM_PER_RADPS, 6);
-            l.tab_exp(r.gen_torque_nm * 1e-3, 6);
-            blade_groups(l, r.beta_cmd_rad.map(|v| [deg(v)]));
+            l.tab_exp_kept(r.gen_torque_nm * 1e-3, 6, &mut kept.torque);
+            blade_groups(l, r.beta_cmd_rad.each_ref(), same, deg, None);
             match (r.blades, hydraulic) {
-                (Some(bl), true) => blade_groups(l, bl.each_ref().map(blade_values)),
-                _ => blade_groups(l, r.beta_meas_rad.map(|v| [deg(v)])),
+                (Some(bl), true) => blade_groups(
+                    l,
+                    bl.each_ref(),
+                    same_snapshot,
+                    blade_values,
+                    Some(&mut kept.blade),
+                ),
+                _ => blade_groups(l, r.beta_meas_rad.each_ref(), same, deg, None),
             }
             columns.push_values(l, r.detector, r.reactions);
             l.push(b'\n');
@@ -1029,6 +1095,17 @@ mod tests {
         let mut log =
             Log::with_writer(Path::new("x.out"), Box::new(w), true, true).with_reactions(true);
         let mut want = String::new();
+        // The kept cells (GenTq; each blade's MA and Fault) see values with the bits of the
+        // row before, and values that differ from them by the sign of a zero, one ulp, a
+        // power of ten, or are longer than a kept cell (a three-digit exponent) or non-finite.
+        let (mut torque, mut moment, mut fault) = (0.0f64, [0.0f64; 3], [0u32; 3]);
+        let sticky = |j: usize, prev: f64, fresh: f64| match j % 7 {
+            0 => [prev * 10.0, -1.234_567_89e-97, f64::NAN, 0.0, -0.0][(j / 7) % 5],
+            1..=3 => prev,
+            4 => -prev,
+            5 => f64::from_bits(prev.to_bits() ^ 1),
+            _ => fresh,
+        };
         for k in 0..3000 {
             let mut f = || value(k);
             let mut blades: [BladeSnapshot; 3] = std::array::from_fn(|_| BladeSnapshot {
@@ -1043,6 +1120,12 @@ mod tests {
                 fault_code: (f().abs() * 1e3) as u32 % 16,
                 e_iebp_rad2s: f(),
             });
+            for (b, s) in blades.iter_mut().enumerate() {
+                s.m_a_nm = sticky(k / 2 + b, moment[b], s.m_a_nm);
+                if (k + b) % 3 != 0 {
+                    s.fault_code = fault[b];
+                }
+            }
             // Blades alike (a collective command on healthy actuators) print as copies of
             // the previous blade's bytes: all three, the last two, and two that differ only by
             // the sign of a zero (which prints differently).
@@ -1095,7 +1178,7 @@ mod tests {
             let r = Row {
                 time_s: f(),
                 gen_speed_radps: f(),
-                gen_torque_nm: f(),
+                gen_torque_nm: sticky(k, torque, f()),
                 beta_cmd_rad: match k % 3 {
                     0 => [f(); 3],
                     1 => {
@@ -1110,6 +1193,9 @@ mod tests {
                 reactions: (k % 5 != 2).then_some(&reactions),
             };
             log.write_row(&r).unwrap();
+            torque = r.gen_torque_nm;
+            moment = blades.map(|s| s.m_a_nm);
+            fault = blades.map(|s| s.fault_code);
             let e8 = |v: f64| format!("\t{v:.8e}");
             let t = r.time_s;
             want.push_str(&format!(

@@ -978,6 +978,44 @@ impl CellRun {
     }
 }
 
+/// Bytes a [`Kept`] holds at most: a `{:.8e}` cell after a tab with a sign and a two-digit
+/// exponent ("\t-1.23456789e-10").
+pub const KEPT_BYTES: usize = 16;
+
+/// A cell's bytes kept from one row to the next ([`Cells::tab_exp_kept`]): the bits of the
+/// value last written through it and that cell's bytes. A cell's bytes are a function of its
+/// value's bits alone (−0 and +0 differ, as their bits do), so a value with the same bits
+/// is written as a copy of them. Always a pair of bits and the bytes the cells print for them:
+/// made from +0 by the cells' own code, replaced only by a value written on the common path
+/// (a longer cell, or one the standard library writes, leaves the pair as it was).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Kept {
+    bits: u64,
+    bytes: [u8; KEPT_BYTES],
+    len: u8,
+}
+
+impl Kept {
+    /// For `{:.prec$e}` after a tab (prec ≤ 10), holding +0.
+    pub fn exp(prec: usize) -> Kept {
+        assert!(prec <= 10, "a kept cell holds at most {KEPT_BYTES} bytes");
+        let zero = CellRun::of(|l| l.tab_exp(0.0, prec)).expect("+0 fits a window");
+        let b = zero.as_bytes();
+        let mut bytes = [0; KEPT_BYTES];
+        bytes[..b.len()].copy_from_slice(b);
+        Kept {
+            bits: 0,
+            bytes,
+            len: b.len() as u8,
+        }
+    }
+
+    /// The bits of the value it holds and that value's bytes.
+    pub fn held(&self) -> (u64, &[u8]) {
+        (self.bits, &self.bytes[..usize::from(self.len)])
+    }
+}
+
 /// The cells' common part: `$w`, the 40-byte window at the next cell, for `$put`, which
 /// writes the cell there and gives its length (≤ 40), or None for `$rare` to write it into
 /// the rest of the room, giving its length (None: it does not fit).
@@ -1024,39 +1062,62 @@ impl Cells<'_> {
     /// Append `v` as `format!("{v:.prec$e}")` would, after a tab when `tab`; the two
     /// precisions the outputs use through their [`Scale`] tables. With `read`, returns the
     /// value `str::parse` reads from the bytes (NaN when not `read`).
+    ///
+    /// With `kept` (not with `read`): a value with the bits of the one it holds is written as
+    /// one copy of its bytes, and a value it does not hold, once written on the common path
+    /// in at most [`KEPT_BYTES`], replaces it.
     #[inline(always)]
-    fn exp_cell(&mut self, v: f64, prec: usize, tab: bool, read: bool) -> f64 {
+    fn exp_cell(
+        &mut self,
+        v: f64,
+        prec: usize,
+        tab: bool,
+        read: bool,
+        kept: Option<&mut Kept>,
+    ) -> f64 {
         let mut got = f64::NAN;
         cell!(
             self,
             |w| {
                 let bits = v.to_bits();
-                let fast = match prec {
-                    6 => exp_scaled::<6>(w, bits, &SCALE6, tab),
-                    8 => exp_scaled::<8>(w, bits, &SCALE8, tab),
-                    _ => None,
-                };
-                let parts = match fast {
-                    Some(x) => Some(x),
-                    // +0 (unset estimates, fault codes, moments of a run without them): its
-                    // whole cell is a constant.
-                    None if bits == 0 && tab && prec <= MAX_PREC => {
-                        w[..TAB_ZERO_EXP[0].len()].copy_from_slice(&TAB_ZERO_EXP[prec]);
-                        Some((if prec > 0 { prec + 5 } else { 4 }, 0, 0))
+                if let Some(k) = kept.as_deref().filter(|k| k.bits == bits) {
+                    w[..KEPT_BYTES].copy_from_slice(&k.bytes);
+                    Some(usize::from(k.len))
+                } else {
+                    let fast = match prec {
+                        6 => exp_scaled::<6>(w, bits, &SCALE6, tab),
+                        8 => exp_scaled::<8>(w, bits, &SCALE8, tab),
+                        _ => None,
+                    };
+                    let parts = match fast {
+                        Some(x) => Some(x),
+                        // +0 (unset estimates, fault codes, moments of a run without them): its
+                        // whole cell is a constant.
+                        None if bits == 0 && tab && prec <= MAX_PREC => {
+                            w[..TAB_ZERO_EXP[0].len()].copy_from_slice(&TAB_ZERO_EXP[prec]);
+                            Some((if prec > 0 { prec + 5 } else { 4 }, 0, 0))
+                        }
+                        // (Its bytes are within the window: a bound the row's code can use.)
+                        None => exp_other(w, v, prec, tab).filter(|p| p.0 <= CHUNK),
+                    };
+                    match parts {
+                        Some((n, m, e)) if read => {
+                            got = match read_value(m, e - prec as i32, v.is_sign_negative()) {
+                                Some(x) => x,
+                                None => parse_cell(&w[..n]),
+                            };
+                            Some(n)
+                        }
+                        Some((n, _, _)) => {
+                            if let Some(k) = kept.filter(|_| n <= KEPT_BYTES) {
+                                k.bits = bits;
+                                k.bytes.copy_from_slice(&w[..KEPT_BYTES]);
+                                k.len = n as u8;
+                            }
+                            Some(n)
+                        }
+                        None => None,
                     }
-                    // (Its bytes are within the window: a bound the row's code can use.)
-                    None => exp_other(w, v, prec, tab).filter(|p| p.0 <= CHUNK),
-                };
-                match parts {
-                    Some((n, m, e)) if read => {
-                        got = match read_value(m, e - prec as i32, v.is_sign_negative()) {
-                            Some(x) => x,
-                            None => parse_cell(&w[..n]),
-                        };
-                        Some(n)
-                    }
-                    Some((n, _, _)) => Some(n),
-                    None => None,
                 }
             },
             |room| {
@@ -1119,13 +1180,21 @@ impl Cells<'_> {
     /// A tab, then `v` as `format!("{v:.prec$e}")` would.
     #[inline(always)]
     pub fn tab_exp(&mut self, v: f64, prec: usize) {
-        self.exp_cell(v, prec, true, false);
+        self.exp_cell(v, prec, true, false, None);
+    }
+
+    /// [`Cells::tab_exp`] through `kept`, the bytes of the value last written through it: a
+    /// value with its bits is one copy of them (a channel that keeps its value from row to
+    /// row: the torque above rated, a fault bitmask, a moment the host does not send).
+    #[inline(always)]
+    pub fn tab_exp_kept(&mut self, v: f64, prec: usize, kept: &mut Kept) {
+        self.exp_cell(v, prec, true, false, Some(kept));
     }
 
     /// [`Cells::tab_exp`], returning the value `str::parse` reads from the number written.
     #[inline(always)]
     pub fn tab_exp_read(&mut self, v: f64, prec: usize) -> f64 {
-        self.exp_cell(v, prec, true, true)
+        self.exp_cell(v, prec, true, true, None)
     }
 
     /// `v` as `format!("{v:.prec$}")` would.
@@ -1175,10 +1244,11 @@ impl Cells<'_> {
         }
         let (first, after) = rest.split_at_mut(n);
         let (copied, next) = after.split_at_mut(copies);
-        if n > 0 {
-            for dst in copied.chunks_exact_mut(n) {
-                copy_bytes(dst, first);
-            }
+        // (A loop by offsets: `chunks_exact_mut(n)` divides by n.)
+        let mut at = 0;
+        while at < copies {
+            copy_bytes(&mut copied[at..], first);
+            at += n;
         }
         self.rest = next;
     }
@@ -2031,6 +2101,77 @@ mod tests {
     /// [`Cells::repeated`] writes std's bytes of its cells the given number of times, for
     /// runs of every length from 1 byte to a few hundred (each way [`copy_bytes`] copies),
     /// among other cells and in rooms that have to grow.
+    #[test]
+    fn a_kept_cell_is_the_cell_of_its_value_and_holds_a_true_pair() {
+        // Sequences where a value often has the bits of the one before it (the copy), and
+        // otherwise differs from it by the sign of a zero, one ulp, a power of ten (the same
+        // digits, another exponent), or is a carry into the next exponent, a cell longer than
+        // a kept one (a three-digit exponent at P = 8), a subnormal, NaN or an infinity.
+        let mut next = xorshift64(0x4B3F_7E11_CE11_0001);
+        for prec in [6, 8] {
+            let mut kept = Kept::exp(prec);
+            assert_eq!(kept.held().0, 0);
+            assert_eq!(kept.held().1, format!("\t{:.prec$e}", 0.0).as_bytes());
+            let mut prev = 0.0f64;
+            let (mut copies, mut replaced, mut kept_back) = (0, 0, 0);
+            for k in 0..20_000usize {
+                let r = next();
+                let v = match r % 12 {
+                    0..=4 => prev,
+                    5 => -prev,
+                    6 => f64::from_bits(prev.to_bits() ^ 1),
+                    7 => prev * 10.0,
+                    8 => [0.0, -0.0, 9.999_999_995, -9.999_999_5e-7, 1e-320][(r >> 8) as usize % 5],
+                    9 => [-1.234_567_89e-100, 5e300, f64::NAN, f64::NEG_INFINITY]
+                        [(r >> 8) as usize % 4],
+                    10 => f64::from_bits(r >> 1 | (r & 1) << 63),
+                    _ => {
+                        ((r >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
+                            * 10f64.powi((r % 41) as i32 - 20)
+                    }
+                };
+                let held = kept.held().0;
+                copies += usize::from(v.to_bits() == held);
+                let mut b = RowBuf::with_capacity(k % 64);
+                b.row(k % 90, |l| {
+                    l.fixed(k as f64, 0);
+                    l.tab_exp_kept(v, prec, &mut kept);
+                    l.push(b'\n');
+                });
+                let want = format!("{k}\t{v:.prec$e}\n");
+                assert_eq!(
+                    std::str::from_utf8(b.as_bytes()).unwrap(),
+                    want,
+                    "{v:e} after {:?}",
+                    f64::from_bits(held)
+                );
+                // What it holds is always a value's bits and those bits' cell.
+                let (bits, bytes) = kept.held();
+                let x = f64::from_bits(bits);
+                assert_eq!(bytes, format!("\t{x:.prec$e}").as_bytes(), "{x:e}");
+                // Either the new value (written on the common path in at most 16 bytes) or
+                // the one before (NaN, infinities, a longer cell, a rare tie: the standard
+                // library's).
+                assert!(bits == v.to_bits() || bits == held, "{v:e}");
+                // A cell longer than a kept one is never taken.
+                if want.len() - format!("{k}").len() - 1 > KEPT_BYTES {
+                    assert_ne!(bits, v.to_bits(), "{v:e}");
+                }
+                if bits != v.to_bits() {
+                    kept_back += 1;
+                } else if bits != held {
+                    replaced += 1;
+                }
+                prev = v;
+            }
+            assert!(copies > 3_000, "{copies} copies");
+            assert!(
+                replaced > 2_000 && kept_back > 500,
+                "{replaced} replaced, {kept_back} kept back"
+            );
+        }
+    }
+
     #[test]
     fn repeated_cells_are_the_cells_written_again() {
         let mut next = xorshift64(0x0EE7_5EED_0042);
