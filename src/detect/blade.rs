@@ -265,11 +265,14 @@ impl BladeDetector {
         time_s: f64,
         r: &BladeReading,
     ) -> Option<Alarm> {
-        self.update_scaled(s, v, step, time_s, r, 1.0 / (s.sigma_m * s.sigma_m))
+        self.update_scaled(s, v, step, time_s, r, 1.0 / (s.sigma_m * s.sigma_m), false)
     }
 
     /// [`Self::update`] with 1/σ_r² given (`inv_var`, the same value, taken once for the
-    /// three blades by [`super::Detector::update`]).
+    /// three blades by [`super::Detector::update`]), and `known_finite`: the reading is known
+    /// to be finite (`BladeReading::all_finite_quick` of the three said so), so that its own
+    /// `is_finite` (true then) is not evaluated.
+    #[allow(clippy::too_many_arguments)]
     #[inline]
     pub(super) fn update_scaled(
         &mut self,
@@ -279,11 +282,12 @@ impl BladeDetector {
         time_s: f64,
         r: &BladeReading,
         inv_var: f64,
+        known_finite: bool,
     ) -> Option<Alarm> {
         // The excitation sets the next interval's probe from `isolating` after the update
         // (`Monitor::issue`); where the update ended with no statistic at its threshold, or
         // with the alarm latched, `isolating` is false without evaluating it.
-        match self.update_inner(s, v, step, time_s, r, inv_var) {
+        match self.update_inner(s, v, step, time_s, r, inv_var, known_finite) {
             Exit::NotIsolating => {
                 self.probe_boosted = false;
                 None
@@ -305,8 +309,9 @@ impl BladeDetector {
         time_s: f64,
         r: &BladeReading,
         inv_var: f64,
+        known_finite: bool,
     ) -> Exit {
-        if !r.is_finite() {
+        if !known_finite && !r.is_finite() {
             return Exit::Done(None);
         }
         if !self.started {

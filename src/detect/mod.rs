@@ -262,9 +262,19 @@ impl Detector {
         let step = &self.steps[self.last];
         let s = &self.settings;
         let inv_var = 1.0 / (s.sigma_m * s.sigma_m);
+        // One quick test of the three readings instead of each one's `is_finite` (where it
+        // says no, each reading is tested).
+        let finite = BladeReading::all_finite_quick(readings);
         for b in 0..3 {
-            out[b] =
-                self.blades[b].update_scaled(s, &self.valve, step, time_s, &readings[b], inv_var);
+            out[b] = self.blades[b].update_scaled(
+                s,
+                &self.valve,
+                step,
+                time_s,
+                &readings[b],
+                inv_var,
+                finite,
+            );
         }
         out
     }

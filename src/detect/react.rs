@@ -73,6 +73,7 @@ impl Default for ReactionConfig {
 
 impl ReactionConfig {
     /// Whether any reaction is switched on (the log then carries the reaction channels).
+    #[inline]
     pub fn any(&self) -> bool {
         self.vwv_rescale_pi
             || self.vef_compensate_friction
@@ -161,6 +162,11 @@ impl Reactions {
     /// After the detector's update at `time_s`: set each blade's PI trim from its latched
     /// alarm and estimate, and start a shutdown on a VSL or VCS alarm. Returns, per blade, the
     /// reaction started on this call (for the host's message).
+    ///
+    /// Inlined into the caller for its test of the configuration (with every reaction off, the
+    /// default, nothing else runs: the call and its returned array cost more than the test);
+    /// the rest is [`Reactions::after_detection_on`].
+    #[inline(always)]
     pub fn after_detection(
         &mut self,
         cfg: &ReactionConfig,
@@ -169,10 +175,23 @@ impl Reactions {
         time_s: f64,
         command_rad: [f64; 3],
     ) -> [Option<&'static str>; 3] {
-        let mut started = [None; 3];
         if !cfg.any() {
-            return started;
+            return [None; 3];
         }
+        self.after_detection_on(cfg, det, plant, time_s, command_rad)
+    }
+
+    /// [`Reactions::after_detection`] with a reaction switched on.
+    #[inline(never)]
+    fn after_detection_on(
+        &mut self,
+        cfg: &ReactionConfig,
+        det: &Detector,
+        plant: &mut HydraulicPlant,
+        time_s: f64,
+        command_rad: [f64; 3],
+    ) -> [Option<&'static str>; 3] {
+        let mut started = [None; 3];
         let k_u = plant.params.k_u_m_per_v;
         let friction_max = det.settings.friction_max_mps2;
         for (b, d) in det.blades.iter().enumerate() {

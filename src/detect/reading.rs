@@ -82,6 +82,36 @@ impl BladeReading {
             + d(self.p_b_meas_pa);
         sum == 0.0
     }
+
+    /// A quick test of the three readings of a call: true only if all 21 values are finite
+    /// (then [`BladeReading::is_finite`] is true for each). Their sum s is finite when all
+    /// are and no partial sum overflows, so s − s = +0; a NaN makes s NaN, and an infinity
+    /// makes it ±∞ or NaN, s − s NaN. False may also come for finite values whose sum
+    /// overflows: the caller then asks each reading (test
+    /// `all_finite_quick_means_each_is_finite`). Two lanes at a time, ten additions for the
+    /// three readings' 21 values where `is_finite` takes thirteen operations for each.
+    #[inline(always)]
+    pub fn all_finite_quick(r: &[BladeReading; 3]) -> bool {
+        use super::lanes::F2;
+        let pair = |a: f64, b: f64| F2::new(a, b);
+        let [a, b, c] = r;
+        let s = pair(a.beta_cmd_rad, a.u_start_v)
+            .add(pair(a.u_end_v, a.beta_meas_rad))
+            .add(pair(a.x_vs_meas_m, a.p_a_meas_pa))
+            .add(pair(a.p_b_meas_pa, b.beta_cmd_rad))
+            .add(pair(b.u_start_v, b.u_end_v))
+            .add(pair(b.beta_meas_rad, b.x_vs_meas_m))
+            .add(pair(b.p_a_meas_pa, b.p_b_meas_pa))
+            .add(pair(c.beta_cmd_rad, c.u_start_v))
+            .add(pair(c.u_end_v, c.beta_meas_rad))
+            .add(pair(c.x_vs_meas_m, c.p_a_meas_pa))
+            .lanes();
+        let sum = (s[0] + s[1]) + c.p_b_meas_pa;
+        // s − s is the point (clippy's `eq_op`): +0 for a finite s, NaN otherwise.
+        #[allow(clippy::eq_op)]
+        let d = sum - sum;
+        d == 0.0
+    }
 }
 
 #[cfg(test)]
@@ -127,5 +157,55 @@ mod tests {
             }
         }
         assert!(checked > 1000);
+    }
+
+    /// `all_finite_quick` is true only where every reading `is_finite`, and true for ordinary
+    /// finite readings: each of the 21 values in turn set to each special and ordinary value,
+    /// over bases of zeros, ordinary values and extremes (whose sum overflows: false there is
+    /// allowed, as the caller then asks each reading).
+    #[test]
+    fn all_finite_quick_means_each_is_finite() {
+        let values = [
+            0.0,
+            -0.0,
+            1.5,
+            -2.75e7,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            f64::from_bits(1),
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+        ];
+        let make = |v: &[f64]| BladeReading::new(v[0], v[1], v[2], v[3], v[4], v[5], v[6]);
+        let mut quick_true = 0;
+        for base in [0.0, 1.0e-3, -3.4e6, f64::MAX, -f64::MAX] {
+            for i in 0..21 {
+                for &x in &values {
+                    for j in [0, 6, 10, 20] {
+                        for &y in &[1.0, f64::INFINITY, f64::NAN, f64::MAX] {
+                            let mut v = [base; 21];
+                            v[i] = x;
+                            v[j] = y;
+                            let r = [make(&v[0..7]), make(&v[7..14]), make(&v[14..21])];
+                            let each = r.iter().all(|r| r.is_finite());
+                            let quick = BladeReading::all_finite_quick(&r);
+                            assert!(!quick || each, "{v:?}");
+                            quick_true += usize::from(quick);
+                        }
+                    }
+                }
+            }
+        }
+        assert!(quick_true > 500);
+        let ordinary: Vec<f64> = (0..21).map(|k| (k as f64 - 10.0) * 1.0e5 + 0.25).collect();
+        let r = [
+            make(&ordinary[0..7]),
+            make(&ordinary[7..14]),
+            make(&ordinary[14..21]),
+        ];
+        assert!(BladeReading::all_finite_quick(&r));
     }
 }
