@@ -209,9 +209,19 @@ impl Tables {
         out
     }
 
-    /// One pair the scalar way (the reference of [`Tables::box_muller_6`]).
-    #[cfg(test)]
-    fn box_muller(&self, u_ln: f64, u_angle: f64) -> (f64, f64) {
+    /// Two Box–Muller pairs, pair k from `u_ln[k]` and `u_angle[k]`: ([r·cos] of both,
+    /// [r·sin] of both), the operations of one group of [`Tables::box_muller_6`] (its lanes),
+    /// so pair k is [`Tables::box_muller`]'s bit for bit (test `two_pairs_are_the_scalar_pairs`).
+    #[inline(always)]
+    pub fn box_muller_2(&self, u_ln: [f64; 2], u_angle: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+        let r = self.ln_x2(u_ln).mul(F2::splat(-2.0)).sqrt();
+        let (sin, cos) = self.sin_cos_x2(F2::new(u_angle[0], u_angle[1]).mul(F2::splat(TAU)));
+        (r.mul(cos).lanes(), r.mul(sin).lanes())
+    }
+
+    /// One pair the scalar way (the reference of [`Tables::box_muller_6`]): (r·cos, r·sin).
+    #[inline]
+    pub fn box_muller(&self, u_ln: f64, u_angle: f64) -> (f64, f64) {
         let r = (-2.0 * self.ln(u_ln)).sqrt();
         let (sin, cos) = self.sin_cos(TAU * u_angle);
         (r * cos, r * sin)
@@ -290,6 +300,37 @@ mod tests {
                 u[((i + 3) % 6) * 2] = b;
                 u[((i + 3) % 6) * 2 + 1] = a;
                 check(&u);
+            }
+        }
+    }
+
+    /// The two lane-wise pairs of `box_muller_2` are the scalar pairs bit for bit, on the
+    /// generator's uniforms and with uniforms within 1/128 of 1 in either lane.
+    #[test]
+    fn two_pairs_are_the_scalar_pairs() {
+        let t = tables();
+        let mut state = 0x5eed_0002_u64;
+        let mut next = || {
+            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^= z >> 31;
+            ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        };
+        for k in 0..200_000 {
+            let mut u = [next(), next(), next(), next()];
+            if k % 97 == 0 {
+                u[(k / 97) % 2 * 2] = 1.0 - (k % 50) as f64 / 8192.0 - 1e-17;
+            }
+            let (c, s) = t.box_muller_2([u[0], u[2]], [u[1], u[3]]);
+            for lane in 0..2 {
+                let (c0, s0) = t.box_muller(u[2 * lane], u[2 * lane + 1]);
+                assert_eq!(
+                    [c[lane].to_bits(), s[lane].to_bits()],
+                    [c0.to_bits(), s0.to_bits()],
+                    "{u:?}"
+                );
             }
         }
     }

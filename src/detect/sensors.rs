@@ -82,17 +82,34 @@ impl Rng {
             spare: None,
         }
     }
+    /// SplitMix64's step of the state.
+    const GAMMA: u64 = 0x9e37_79b9_7f4a_7c15;
     fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.state;
+        self.state = self.state.wrapping_add(Self::GAMMA);
+        Self::mix(self.state)
+    }
+    #[inline(always)]
+    fn mix(mut z: u64) -> u64 {
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
         z ^ (z >> 31)
     }
+    #[inline(always)]
+    fn to_uniform(x: u64) -> f64 {
+        // × 2⁻⁵³ is the division by 2⁵³ exactly.
+        (((x >> 11) as i64) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)
+    }
     /// Uniform in (0, 1).
     fn uniform(&mut self) -> f64 {
-        // × 2⁻⁵³ is the division by 2⁵³ exactly.
-        (((self.next_u64() >> 11) as i64) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)
+        Self::to_uniform(self.next_u64())
+    }
+    /// The uniform that the `k`-th [`Rng::uniform`] (from 0) after the state `state0` gives:
+    /// the state then is state0 + (k + 1)·γ (wrapping), whatever was drawn in between.
+    #[inline(always)]
+    fn uniform_at(state0: u64, k: u64) -> f64 {
+        Self::to_uniform(Self::mix(
+            state0.wrapping_add((k + 1).wrapping_mul(Self::GAMMA)),
+        ))
     }
     fn normal(&mut self) -> f64 {
         if let Some(s) = self.spare.take() {
@@ -139,7 +156,15 @@ pub struct Sensors {
     ch: [[Channel; 4]; 3],
     #[serde(skip)]
     all_noisy: AllNoisy,
+    /// Whether the pressure channels' σ and |bias| are all ≤ [`MODERATE`] (found with
+    /// `all_noisy`, a cache as it is).
+    #[serde(skip)]
+    pressures_moderate: AllNoisy,
 }
+
+/// A bound on the magnitudes for which truth + bias + σ·z is finite for every normal z of the
+/// draws (|z| ≤ √(−2 ln 2⁻⁵⁴) < 9): 1e300 + 1e300 + 9·1e300 < f64::MAX.
+const MODERATE: f64 = 1e300;
 
 impl Sensors {
     pub fn new(cfg: &SensorConfig, seed: u64) -> Self {
@@ -167,7 +192,104 @@ impl Sensors {
             rng,
             ch,
             all_noisy: AllNoisy::default(),
+            pressures_moderate: AllNoisy::default(),
         }
+    }
+
+    /// Every channel of the three blades noisy (a function of the channels, found once).
+    #[inline(always)]
+    fn all_noisy(&mut self) -> bool {
+        match self.all_noisy.0 {
+            Some(a) => a,
+            None => {
+                let a = self
+                    .ch
+                    .iter()
+                    .flatten()
+                    .all(|c| c.sigma != 0.0 || c.bias != 0.0);
+                self.all_noisy.0 = Some(a);
+                a
+            }
+        }
+    }
+
+    /// The pressure channels' σ and |bias| all ≤ [`MODERATE`] (found once).
+    #[inline(always)]
+    fn pressures_moderate(&mut self) -> bool {
+        match self.pressures_moderate.0 {
+            Some(a) => a,
+            None => {
+                let a = self.ch.iter().all(|b| {
+                    b[2..]
+                        .iter()
+                        .all(|c| c.sigma <= MODERATE && c.bias.abs() <= MODERATE)
+                });
+                self.pressures_moderate.0 = Some(a);
+                a
+            }
+        }
+    }
+
+    /// [`Sensors::measure_all`]'s pitch and spool readings (`[β, x_vs]` per blade), bit for
+    /// bit, with its pressure readings left to [`Sensors::pressures`]: the generator steps over
+    /// all twelve uniforms, but only the three pairs of the pitch and spool channels are
+    /// drawn. Returns the generator's state before the call's uniforms, which
+    /// [`Sensors::pressures`] takes. None (and nothing drawn) unless every channel is noisy,
+    /// no spare is pending, and the pressures' truths, σ and biases are within [`MODERATE`],
+    /// so that the pressure readings left out are finite (the detector tests every reading
+    /// for it; the caller passes the truths in their place, finite too).
+    #[inline(always)]
+    pub fn measure_pitch_spool(&mut self, truth: &[[f64; 4]; 3]) -> Option<(u64, [[f64; 2]; 3])> {
+        let ok = |p: f64| p.abs() <= MODERATE;
+        let pressures_ok = ok(truth[0][2])
+            & ok(truth[0][3])
+            & ok(truth[1][2])
+            & ok(truth[1][3])
+            & ok(truth[2][2])
+            & ok(truth[2][3]);
+        if self.rng.spare.is_some() || !pressures_ok || !self.all_noisy() {
+            return None;
+        }
+        if !self.pressures_moderate() {
+            return None;
+        }
+        let s0 = self.rng.state;
+        let u = |k: u64| Rng::uniform_at(s0, k);
+        // Blade b's pitch and spool normals are pair 2b of the call: uniforms 4b (ln) and
+        // 4b + 1 (angle), r·cos and r·sin (`box_muller_6`'s order).
+        let t = super::draw::tables();
+        let (cos01, sin01) = t.box_muller_2([u(0), u(4)], [u(1), u(5)]);
+        let (cos2, sin2) = t.box_muller(u(8), u(9));
+        self.rng.state = s0.wrapping_add(12u64.wrapping_mul(Rng::GAMMA));
+        let z = [[cos01[0], sin01[0]], [cos01[1], sin01[1]], [cos2, sin2]];
+        let read = |b: usize, i: usize| {
+            let c = self.ch[b][i];
+            truth[b][i] + c.bias + c.sigma * z[b][i]
+        };
+        Some((
+            s0,
+            [
+                [read(0, 0), read(0, 1)],
+                [read(1, 0), read(1, 1)],
+                [read(2, 0), read(2, 1)],
+            ],
+        ))
+    }
+
+    /// The pressure readings (`[p_A, p_B]` per blade) that [`Sensors::measure_all`] would
+    /// have given where [`Sensors::measure_pitch_spool`] returned `state0`, for the truths
+    /// `truth_pa` (pair 2b + 1 of that call: uniforms 4b + 2 and 4b + 3).
+    pub fn pressures(&self, state0: u64, truth_pa: [[f64; 2]; 3]) -> [[f64; 2]; 3] {
+        let t = super::draw::tables();
+        std::array::from_fn(|b| {
+            let k = 4 * b as u64 + 2;
+            let (z2, z3) = t.box_muller(Rng::uniform_at(state0, k), Rng::uniform_at(state0, k + 1));
+            let (a, c) = (self.ch[b][2], self.ch[b][3]);
+            [
+                truth_pa[b][0] + a.bias + a.sigma * z2,
+                truth_pa[b][1] + c.bias + c.sigma * z3,
+            ]
+        })
     }
 
     fn read(&mut self, b: usize, i: usize, truth: f64) -> f64 {
@@ -185,18 +307,7 @@ impl Sensors {
     /// `paired_draws_are_the_sequential_draws`).
     #[inline(always)]
     pub fn measure_all(&mut self, truth: &[[f64; 4]; 3]) -> [[f64; 4]; 3] {
-        let all_noisy = match self.all_noisy.0 {
-            Some(a) => a,
-            None => {
-                let a = self
-                    .ch
-                    .iter()
-                    .flatten()
-                    .all(|c| c.sigma != 0.0 || c.bias != 0.0);
-                self.all_noisy.0 = Some(a);
-                a
-            }
-        };
+        let all_noisy = self.all_noisy();
         if self.rng.spare.is_none() && all_noisy {
             let mut u = [0.0; 12];
             for x in u.iter_mut() {
@@ -564,19 +675,86 @@ pub fn valve_design(p: &HydraulicParams) -> ValveDesign {
 /// the session (and the tests) use. Call [`Monitor::observe`] after the plant has reached t_k
 /// under the command held over the interval, then [`Monitor::command_issued`] with the new
 /// command.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// The detector uses no pressure reading but for its test that every reading is finite, so
+/// the pressure transducers' readings of the last observation are drawn only when asked for
+/// ([`Monitor::last_readings`], the checkpoint, the equality): until then `last_readings`
+/// holds the true pressures (finite, as the readings are) and `pending_pressures` the
+/// generator's state they are drawn from. Serialised and compared as the readings themselves
+/// (`MonitorRepr`, the former derived form).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(into = "MonitorRepr", from = "MonitorRepr")]
 pub struct Monitor {
     pub sensors: Sensors,
     pub detector: Detector,
     last_time_s: f64,
     /// Voltage sent at the start of the current interval (after the last command).
     u_start_v: [f64; 3],
-    pub last_readings: [BladeReading; 3],
+    /// The last readings, with the true pressures in place of the readings while
+    /// `pending_pressures` is set.
+    last_readings: [BladeReading; 3],
     /// The probe generator (`detector.excitation`; None: off).
-    #[serde(default)]
     pub excitation: Option<Excitation>,
-    #[serde(skip)]
     piston_anchors: PistonAnchors,
+    /// The generator's state from which the pressure readings of `last_readings` are drawn
+    /// ([`Sensors::pressures`]); None: `last_readings` holds them.
+    pending_pressures: Option<u64>,
+}
+
+/// [`Monitor`]'s serialised form (its fields as they were derived before the pressure
+/// readings were drawn on demand): the same checkpoint.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(rename = "Monitor")]
+struct MonitorRepr {
+    sensors: Sensors,
+    detector: Detector,
+    last_time_s: f64,
+    u_start_v: [f64; 3],
+    last_readings: [BladeReading; 3],
+    #[serde(default)]
+    excitation: Option<Excitation>,
+}
+
+impl From<Monitor> for MonitorRepr {
+    fn from(m: Monitor) -> Self {
+        let last_readings = m.last_readings();
+        MonitorRepr {
+            sensors: m.sensors,
+            detector: m.detector,
+            last_time_s: m.last_time_s,
+            u_start_v: m.u_start_v,
+            last_readings,
+            excitation: m.excitation,
+        }
+    }
+}
+
+impl From<MonitorRepr> for Monitor {
+    fn from(r: MonitorRepr) -> Self {
+        Monitor {
+            sensors: r.sensors,
+            detector: r.detector,
+            last_time_s: r.last_time_s,
+            u_start_v: r.u_start_v,
+            last_readings: r.last_readings,
+            excitation: r.excitation,
+            piston_anchors: PistonAnchors::default(),
+            pending_pressures: None,
+        }
+    }
+}
+
+impl PartialEq for Monitor {
+    /// The derived equality of the fields, with the readings as drawn (the anchors are a
+    /// cache and always equal).
+    fn eq(&self, o: &Self) -> bool {
+        self.sensors == o.sensors
+            && self.detector == o.detector
+            && self.last_time_s == o.last_time_s
+            && self.u_start_v == o.u_start_v
+            && self.last_readings() == o.last_readings()
+            && self.excitation == o.excitation
+    }
 }
 
 impl Monitor {
@@ -594,6 +772,7 @@ impl Monitor {
             last_readings: [BladeReading::default(); 3],
             excitation: Excitation::new(&cfg.excitation),
             piston_anchors: PistonAnchors::default(),
+            pending_pressures: None,
         };
         m.command_issued(plant, command_rad);
         m
@@ -625,7 +804,18 @@ impl Monitor {
             let s = &blades[b];
             [s.beta_rad, s.x_vs_m, s.p_a_pa, s.p_b_pa]
         });
-        let meas = self.sensors.measure_all(&truth);
+        let meas = match self.sensors.measure_pitch_spool(&truth) {
+            Some((state0, m)) => {
+                // The pressure readings drawn when asked for; their truths in their place.
+                self.pending_pressures = Some(state0);
+                let t = |b: usize| [m[b][0], m[b][1], truth[b][2], truth[b][3]];
+                [t(0), t(1), t(2)]
+            }
+            None => {
+                self.pending_pressures = None;
+                self.sensors.measure_all(&truth)
+            }
+        };
         let lk = Linkage::new(p);
         let u_end = sent_voltages_3(p, &lk, blades, held_cmd_rad, &mut self.piston_anchors);
         for (b, rb) in self.last_readings.iter_mut().enumerate() {
@@ -639,6 +829,37 @@ impl Monitor {
             return [None; 3];
         }
         self.detector.update(plant.time_s, dt, &self.last_readings)
+    }
+
+    /// Whether the pressure readings of the last observation are still to be drawn.
+    #[cfg(test)]
+    pub(super) fn pressures_pending(&self) -> bool {
+        self.pending_pressures.is_some()
+    }
+
+    /// The readings of the last observation, the pressure transducers' drawn now if they
+    /// were left (the same values as drawn with the others).
+    pub fn last_readings(&self) -> [BladeReading; 3] {
+        let r = &self.last_readings;
+        match self.pending_pressures {
+            None => *r,
+            Some(state0) => {
+                let truth = [0, 1, 2].map(|b| [r[b].p_a_meas_pa(), r[b].p_b_meas_pa()]);
+                let p = self.sensors.pressures(state0, truth);
+                [0, 1, 2].map(|b| {
+                    let q = &r[b];
+                    BladeReading::new(
+                        q.beta_cmd_rad(),
+                        q.u_start_v(),
+                        q.u_end_v(),
+                        q.beta_meas_rad(),
+                        q.x_vs_meas_m(),
+                        p[b][0],
+                        p[b][1],
+                    )
+                })
+            }
+        }
     }
 
     /// The controller has issued `command_rad` at the plant's current time.
@@ -694,6 +915,51 @@ mod tests {
             }
             assert!(fast_paths > 1000);
         }
+    }
+
+    /// `measure_pitch_spool` and then `pressures` give `measure_all`'s readings bit for bit and
+    /// leave the generator where it does; it declines (drawing nothing) with a spare pending,
+    /// an ideal channel, or a pressure truth beyond `MODERATE` or not finite.
+    #[test]
+    fn pitch_spool_then_pressures_is_measure_all() {
+        let mut lazy = Sensors::new(&SensorConfig::default(), 13);
+        let mut eager = lazy.clone();
+        for k in 0..20_000 {
+            let truth = [0, 1, 2].map(|b| {
+                let x = k as f64 * 1e-3 + b as f64;
+                [0.1 + x.sin(), 1e-3 * x.cos(), 1.2e7 + x, 3.4e6 - x]
+            });
+            let e = eager.measure_all(&truth);
+            let (s0, m) = lazy.measure_pitch_spool(&truth).expect("every channel noisy");
+            let p = lazy.pressures(s0, truth.map(|t| [t[2], t[3]]));
+            for b in 0..3 {
+                assert_eq!(
+                    [m[b][0], m[b][1], p[b][0], p[b][1]].map(f64::to_bits),
+                    e[b].map(f64::to_bits),
+                    "call {k}, blade {b}"
+                );
+            }
+            assert_eq!(lazy, eager, "call {k}");
+        }
+        let truth = [[0.1, 1e-3, 1.2e7, 3.4e6]; 3];
+        let mut spare = lazy.clone();
+        spare.rng.normal();
+        let before = spare.clone();
+        assert!(spare.measure_pitch_spool(&truth).is_none());
+        assert_eq!(spare, before);
+        for bad in [2e300, f64::INFINITY, f64::NAN] {
+            let mut t = truth;
+            t[1][3] = bad;
+            let mut s = lazy.clone();
+            assert!(s.measure_pitch_spool(&t).is_none());
+            assert_eq!(s, lazy);
+        }
+        let ideal = SensorConfig {
+            pressure_noise_bar: 0.0,
+            pressure_bias_bar: 0.0,
+            ..SensorConfig::default()
+        };
+        assert!(Sensors::new(&ideal, 1).measure_pitch_spool(&truth).is_none());
     }
 
     /// `measure_all` gives the three blades' `measure` in turn bit for bit: with every channel

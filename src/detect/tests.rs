@@ -570,3 +570,46 @@ fn sent_voltages_3_are_sent_voltage_anchored() {
     }
     assert!(checked > 6000, "{checked}");
 }
+
+#[test]
+fn monitor_pressures_drawn_on_demand_are_the_drawn_readings() {
+    // The monitor leaves its pressure readings to be drawn when asked for: they are the
+    // readings `Sensors::measure_all` gives for the same state, bit for bit, the generator
+    // ends where it does, and the checkpoint's form carries them (restored, the same monitor
+    // and readings). A faulted plant over 10 s of the recorded command.
+    let faults = r#"[{"blade": 2, "preset": "VSL-", "t_on_s": 104}]"#;
+    let (p, cmds, mut plant) = plant_on_commands(faults, 100.0, 110.0);
+    let cfg = DetectorConfig::default();
+    let mut mon = Monitor::new(&cfg, &p, &plant, [cmds[0].beta_cmd_rad; 3]);
+    let mut lazy = 0;
+    for (k, w) in cmds.windows(2).enumerate() {
+        let (held, next) = (w[0], w[1]);
+        plant.advance_to(next.t_s, [held.beta_cmd_rad; 3], [held.m_a_nm; 3]);
+        let truth = [0, 1, 2].map(|b| {
+            let s = &plant.bank.blades[b];
+            [s.beta_rad, s.x_vs_m, s.p_a_pa, s.p_b_pa]
+        });
+        let mut eager = mon.sensors.clone();
+        let expect = eager.measure_all(&truth);
+        mon.observe(&plant, [held.beta_cmd_rad; 3]);
+        lazy += usize::from(mon.pressures_pending());
+        let got = mon.last_readings();
+        for b in 0..3 {
+            let r = &got[b];
+            let g = [r.beta_meas_rad(), r.x_vs_meas_m(), r.p_a_meas_pa(), r.p_b_meas_pa()];
+            assert_eq!(g.map(f64::to_bits), expect[b].map(f64::to_bits), "call {k}");
+        }
+        assert_eq!(mon.sensors, eager, "call {k}");
+        if k % 97 == 0 {
+            let json = serde_json::to_string(&mon).unwrap();
+            let back: Monitor = serde_json::from_str(&json).unwrap();
+            assert!(!back.pressures_pending());
+            assert_eq!(back, mon, "call {k}");
+            let again = serde_json::to_string(&back).unwrap();
+            assert_eq!(json, again, "call {k}");
+        }
+        mon.issue(&mut plant, [next.beta_cmd_rad; 3]);
+    }
+    assert!(lazy > 700, "{lazy}");
+}
+
