@@ -524,3 +524,92 @@ fn anchored_sent_voltage_is_sent_voltage_to_rounding() {
         "largest difference {worst:e} V > {bound_v:e} V"
     );
 }
+
+#[test]
+fn sent_voltages_3_are_sent_voltage_anchored() {
+    // The three blades' voltages at once (the lanes of `x_p_keyed_3`) against the per-blade
+    // function in blade order, bit for bit, and the caches after them value for value: on a
+    // faulted plant over 20 s of the recorded command, with the commands of the monitor's
+    // order (the held one, hit in its slot, then new ones) and per-blade commands off each
+    // other, off the blade's angle by up to the anchor's span and beyond it (a new anchor, the
+    // libm path), and repeated on one blade only (a hit beside misses).
+    let faults = r#"[{"blade": 3, "preset": "VEF-M3", "t_on_s": 101},
+                     {"blade": 1, "preset": "VWV-M2", "t_on_s": 103}]"#;
+    let (p, cmds, mut plant) = plant_on_commands(faults, 100.0, 120.0);
+    let lk = crate::actuator::params::Linkage::new(&p);
+    let mut three = sensors::PistonAnchors::default();
+    let mut each = sensors::PistonAnchors::default();
+    let mut checked = 0;
+    let offsets = [0.0, 1e-3, -0.009, 0.0101, -0.025, 0.05, 0.3];
+    for (k, w) in cmds.windows(2).enumerate() {
+        let (held, next) = (w[0], w[1]);
+        plant.advance_to(next.t_s, [held.beta_cmd_rad; 3], [held.m_a_nm; 3]);
+        let blades = &plant.bank.blades;
+        let o = |b: usize| offsets[(k + 3 * b) % offsets.len()];
+        let mut sets = vec![
+            [held.beta_cmd_rad; 3],
+            [next.beta_cmd_rad; 3],
+            [0, 1, 2].map(|b| next.beta_cmd_rad + o(b)),
+            [0, 1, 2].map(|b| blades[b].beta_rad + o(b)),
+        ];
+        if k % 5 == 0 {
+            // One blade's command repeated (its slot hits), the others new.
+            let last = sets[sets.len() - 1];
+            sets.push([last[0], last[1] + 2e-4, last[2] - 3e-4]);
+            sets.push([last[0] + 1e-4, last[1] + 2e-4, last[2] - 3e-4]);
+        }
+        for c in sets {
+            let a = sensors::sent_voltages_3(&p, &lk, blades, c, &mut three);
+            let e = [0, 1, 2].map(|b| {
+                sensors::sent_voltage_anchored(&p, &lk, &blades[b], c[b], &mut each, b)
+            });
+            assert_eq!(a.map(f64::to_bits), e.map(f64::to_bits), "call {k}, {c:?}");
+            assert_eq!(three.state_bits(), each.state_bits(), "call {k}, {c:?}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 6000, "{checked}");
+}
+
+#[test]
+fn monitor_pressures_drawn_on_demand_are_the_drawn_readings() {
+    // The monitor leaves its pressure readings to be drawn when asked for: they are the
+    // readings `Sensors::measure_all` gives for the same state, bit for bit, the generator
+    // ends where it does, and the checkpoint's form carries them (restored, the same monitor
+    // and readings). A faulted plant over 10 s of the recorded command.
+    let faults = r#"[{"blade": 2, "preset": "VSL-", "t_on_s": 104}]"#;
+    let (p, cmds, mut plant) = plant_on_commands(faults, 100.0, 110.0);
+    let cfg = DetectorConfig::default();
+    let mut mon = Monitor::new(&cfg, &p, &plant, [cmds[0].beta_cmd_rad; 3]);
+    let mut lazy = 0;
+    for (k, w) in cmds.windows(2).enumerate() {
+        let (held, next) = (w[0], w[1]);
+        plant.advance_to(next.t_s, [held.beta_cmd_rad; 3], [held.m_a_nm; 3]);
+        let truth = [0, 1, 2].map(|b| {
+            let s = &plant.bank.blades[b];
+            [s.beta_rad, s.x_vs_m, s.p_a_pa, s.p_b_pa]
+        });
+        let mut eager = mon.sensors.clone();
+        let expect = eager.measure_all(&truth);
+        mon.observe(&plant, [held.beta_cmd_rad; 3]);
+        lazy += usize::from(mon.pressures_pending());
+        let got = mon.last_readings();
+        for b in 0..3 {
+            let r = &got[b];
+            let g = [r.beta_meas_rad(), r.x_vs_meas_m(), r.p_a_meas_pa(), r.p_b_meas_pa()];
+            assert_eq!(g.map(f64::to_bits), expect[b].map(f64::to_bits), "call {k}");
+        }
+        assert_eq!(mon.sensors, eager, "call {k}");
+        if k % 97 == 0 {
+            let json = serde_json::to_string(&mon).unwrap();
+            let back: Monitor = serde_json::from_str(&json).unwrap();
+            assert!(!back.pressures_pending());
+            assert_eq!(back, mon, "call {k}");
+            let again = serde_json::to_string(&back).unwrap();
+            assert_eq!(json, again, "call {k}");
+        }
+        mon.issue(&mut plant, [next.beta_cmd_rad; 3]);
+    }
+    assert!(lazy > 700, "{lazy}");
+}
+
