@@ -74,9 +74,17 @@ impl XpAtAngle {
     pub fn x_p_m(&self, p: &HydraulicParams, beta_rad: f64) -> f64 {
         match self.0 {
             Some((k, x)) if k == beta_rad.to_bits() => x,
-            _ => p.x_p_m(beta_rad),
+            _ => x_p_computed(p, beta_rad),
         }
     }
+}
+
+/// `p.x_p_m(beta_rad)` out of line: the rare miss of [`XpAtAngle::x_p_m`] (its caller keeps
+/// its registers for the common hit).
+#[cold]
+#[inline(never)]
+fn x_p_computed(p: &HydraulicParams, beta_rad: f64) -> f64 {
+    p.x_p_m(beta_rad)
 }
 
 impl BladeState {

@@ -37,6 +37,13 @@ impl HydraulicPlant {
     #[inline]
     pub fn snapshot(&self, m_a_nm: [f64; 3]) -> [BladeSnapshot; 3] {
         let e = self.e_iebp_rad2s();
+        // x_p first (a kept value, computed out of line only on a miss), so that the blades'
+        // fields are read after it, straight into the snapshot (none held across the miss).
+        let x_p = |b: usize| {
+            let s = &self.bank.blades[b];
+            s.x_p_end.x_p_m(&self.params, s.beta_rad)
+        };
+        let x_p = [x_p(0), x_p(1), x_p(2)];
         // Each blade written in place (no array built through a closure per element).
         let blade = |b: usize| {
             let s = &self.bank.blades[b];
@@ -47,7 +54,7 @@ impl HydraulicPlant {
                 u_v: s.u_v,
                 p_a_pa: s.p_a_pa,
                 p_b_pa: s.p_b_pa,
-                x_p_m: s.x_p_end.x_p_m(&self.params, s.beta_rad),
+                x_p_m: x_p[b],
                 m_a_nm: m_a_nm[b],
                 fault_code: self.fault_codes[b],
                 e_iebp_rad2s: e[b],
