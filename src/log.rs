@@ -461,7 +461,7 @@ impl Default for RowKept {
 /// The three blades' groups of `{:.8e}` cells, each after a tab: blade b's values are
 /// `values(&src[b])`. A blade whose source has the bits of the one before it (`same`) prints
 /// the same bytes, so a run of such groups is written once and copied ([`Cells::repeated`]);
-/// only the groups written are converted. With `kept`, each blade's cells from
+/// only the groups written are converted, each value at its cell. With `kept`, each blade's cells from
 /// [`BLADE_KEPT_FROM`] on go through its [`Kept`]s.
 #[inline(always)]
 fn blade_groups<S, const N: usize>(
@@ -481,7 +481,7 @@ fn blade_groups<S, const N: usize>(
             1 => 1 + usize::from(same2),
             _ => 1,
         };
-        let group = values(src[b]);
+        let s = src[b];
         let mut kept_b = kept.as_deref_mut().map(|k| &mut k[b]);
         l.repeated(
             times,
@@ -490,7 +490,8 @@ fn blade_groups<S, const N: usize>(
                 // Unrolled: each cell's code in line, without a loop's counter.
                 macro_rules! each {
                     ($($i:literal)*) => {$(
-                        if let Some(&v) = group.get($i) {
+                        // Each value converted at its cell (none held across the cells).
+                        if let Some(&v) = values(s).get($i) {
                             match kept_b
                                 .as_deref_mut()
                                 .and_then(|k| k.get_mut(($i as usize).wrapping_sub(BLADE_KEPT_FROM)))
