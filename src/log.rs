@@ -461,8 +461,8 @@ impl Default for RowKept {
 /// The three blades' groups of `{:.8e}` cells, each after a tab: blade b's values are
 /// `values(&src[b])`. A blade whose source has the bits of the one before it (`same`) prints
 /// the same bytes, so a run of such groups is written once and copied ([`Cells::repeated`]);
-/// only the groups written are converted, each value at its cell. With `kept`, each blade's cells from
-/// [`BLADE_KEPT_FROM`] on go through its [`Kept`]s.
+/// only the groups written are converted, each value at its cell. With `kept`, each blade's
+/// cells from [`BLADE_KEPT_FROM`] on go through its [`Kept`]s.
 #[inline(always)]
 fn blade_groups<S, const N: usize>(
     l: &mut Cells,

@@ -34,7 +34,7 @@ pub struct BladeSnapshot {
 
 impl HydraulicPlant {
     /// The three blades now, with `m_a_nm` the moment on each blade over the coming interval.
-    #[inline]
+    #[inline(always)]
     pub fn snapshot(&self, m_a_nm: [f64; 3]) -> [BladeSnapshot; 3] {
         let e = self.e_iebp_rad2s();
         // x_p first (a kept value, computed out of line only on a miss), so that the blades'
