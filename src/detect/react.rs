@@ -165,7 +165,7 @@ impl Reactions {
     ///
     /// Inlined into the caller for its test of the configuration (with every reaction off, the
     /// default, nothing else runs: the call and its returned array cost more than the test);
-    /// the rest is [`Reactions::after_detection_on`].
+    /// the rest is `Reactions::after_detection_on`.
     #[inline(always)]
     pub fn after_detection(
         &mut self,

@@ -235,7 +235,7 @@ impl Sensors {
     /// all twelve uniforms, but only the three pairs of the pitch and spool channels are
     /// drawn. Returns the generator's state before the call's uniforms, which
     /// [`Sensors::pressures`] takes. None (and nothing drawn) unless every channel is noisy,
-    /// no spare is pending, and the pressures' truths, σ and biases are within [`MODERATE`],
+    /// no spare is pending, and the pressures' truths, σ and biases are within `MODERATE` (1e300),
     /// so that the pressure readings left out are finite (the detector tests every reading
     /// for it; the caller passes the truths in their place, finite too).
     #[inline(always)]

@@ -29,8 +29,8 @@ pub struct SpoolStep {
 }
 
 impl SpoolStep {
-    /// [`SpoolStep::reference`]'s discretisation, bit for bit, its four runs two at a time
-    /// (each lane of [`F2`] the same operations in the same order as the scalar run; test
+    /// `SpoolStep::reference`'s discretisation, bit for bit, its four runs two at a time
+    /// (each lane of `F2` the same operations in the same order as the scalar run; test
     /// `lanes_are_the_reference`): (Φ's columns) and (Γ₀, Γ₁).
     pub fn new(v: &ValveDesign, dt_s: f64) -> SpoolStep {
         let w = v.omega_vs_radps;
