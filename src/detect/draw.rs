@@ -232,6 +232,19 @@ impl Tables {
 mod tests {
     use super::*;
 
+    /// The sensors' generator (SplitMix64's step, uniforms in (0, 1) as `Rng::uniform`) from
+    /// `state`, for the tests' draws.
+    fn uniforms(mut state: u64) -> impl FnMut() -> f64 {
+        move || {
+            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^= z >> 31;
+            ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        }
+    }
+
     /// The six lane-wise pairs are the scalar pairs bit for bit: on the generator's uniforms,
     /// on uniforms within 1/128 of 1 (the scalar ln's own branch, alone and beside an
     /// ordinary lane), at the ends of the range and on both sides of every table joint of the
@@ -250,15 +263,7 @@ mod tests {
                 );
             }
         };
-        let mut state = 0x0bad_5eed_u64;
-        let mut next = || {
-            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            let mut z = state;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            z ^= z >> 31;
-            ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-        };
+        let mut next = uniforms(0x0bad_5eed_u64);
         for _ in 0..100_000 {
             let u: [f64; 12] = std::array::from_fn(|_| next());
             check(&u);
@@ -309,15 +314,7 @@ mod tests {
     #[test]
     fn two_pairs_are_the_scalar_pairs() {
         let t = tables();
-        let mut state = 0x5eed_0002_u64;
-        let mut next = || {
-            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            let mut z = state;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            z ^= z >> 31;
-            ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-        };
+        let mut next = uniforms(0x5eed_0002_u64);
         for k in 0..200_000 {
             let mut u = [next(), next(), next(), next()];
             if k % 97 == 0 {
@@ -338,7 +335,6 @@ mod tests {
     /// Largest difference from libm over n uniforms of the generator's form, and at the ends.
     #[test]
     fn draws_agree_with_libm() {
-        let mut state = 0x1234_5678_9abc_def0_u64;
         let mut worst_ln: f64 = 0.0;
         let mut worst_ln_rel: f64 = 0.0;
         let mut worst_sc: f64 = 0.0;
@@ -354,13 +350,9 @@ mod tests {
             let (s0, c0) = t.sin_cos();
             worst_sc = worst_sc.max((s - s0).abs()).max((c - c0).abs());
         };
+        let mut next = uniforms(0x1234_5678_9abc_def0_u64);
         for _ in 0..400_000 {
-            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            let mut z = state;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            z ^= z >> 31;
-            check(((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64);
+            check(next());
         }
         // The ends of the generator's range, the table's joints and the turn's quadrants.
         let n53 = (1u64 << 53) as f64;
