@@ -163,24 +163,18 @@ impl SpoolStep {
         let (s0, s1) = (F2::new(s[0][0], s[1][0]), F2::new(s[0][1], s[1][1]));
         let (u0, u1) = (F2::new(u0[0], u0[1]), F2::new(u1[0], u1[1]));
         let c = F2::splat;
-        let x2 = c(self.phi[0][0])
+        let x = c(self.phi[0][0])
             .mul(s0)
             .add(c(self.phi[0][1]).mul(s1))
             .add(c(self.g0[0]).mul(u0))
-            .add(c(self.g1[0]).mul(u1));
+            .add(c(self.g1[0]).mul(u1))
+            .lanes();
         let v = c(self.phi[1][0])
             .mul(s0)
             .add(c(self.phi[1][1]).mul(s1))
             .add(c(self.g0[1]).mul(u0))
             .add(c(self.g1[1]).mul(u1))
             .lanes();
-        // Neither lane past the stop (`x.abs() > x_max` false in both, NaN included): both
-        // as computed, which is what the per-lane stop below gives them.
-        let past = x2.mask_bits(!(1u64 << 63), 0).gt_as_one(c(x_max)).bits();
-        let x = x2.lanes();
-        if past[0] | past[1] == 0 {
-            return [[x[0], v[0]], [x[1], v[1]]];
-        }
         let stop = |mut x: f64, mut v: f64| {
             if x.abs() > x_max {
                 x = x_max.copysign(x);
