@@ -5,7 +5,6 @@
 //! the window since the statistic that crossed last left zero. Sees only [`BladeReading`]s and
 //! the valve's design data. Fixed-size state, no allocation.
 
-use super::lanes::F2;
 use super::reading::BladeReading;
 use super::spool::{SpoolStep, ValveDesign};
 use super::{FaultClassBits, Settings};
@@ -156,18 +155,6 @@ enum Exit {
     Done(Option<Alarm>),
 }
 
-/// What [`BladeDetector::front`] computed for the rest of the call.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Front {
-    prev: [f64; 2],
-    m: f64,
-    h: f64,
-    res: f64,
-    was_zero: bool,
-    gain_was_zero: bool,
-    pre_alarm: bool,
-}
-
 /// Detector state of one blade.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BladeDetector {
@@ -300,14 +287,7 @@ impl BladeDetector {
         // The excitation sets the next interval's probe from `isolating` after the update
         // (`Monitor::issue`); where the update ended with no statistic at its threshold, or
         // with the alarm latched, `isolating` is false without evaluating it.
-        let e = self.update_inner(s, v, step, time_s, r, inv_var, known_finite);
-        self.conclude(s, e)
-    }
-
-    /// A call's end: the probe of the next interval from how the update ended.
-    #[inline(always)]
-    fn conclude(&mut self, s: &Settings, e: Exit) -> Option<Alarm> {
-        match e {
+        match self.update_inner(s, v, step, time_s, r, inv_var, known_finite) {
             Exit::NotIsolating => {
                 self.probe_boosted = false;
                 None
@@ -317,42 +297,6 @@ impl BladeDetector {
                 out
             }
         }
-    }
-
-    /// Whether the call can take [`Self::front`] directly: the detector has started (and the
-    /// reading is finite, which the caller knows).
-    #[inline(always)]
-    pub(super) fn started(&self) -> bool {
-        self.started
-    }
-
-    /// [`Self::update_scaled`] of a finite reading on a started detector whose
-    /// [`Self::front`] (or [`Self::front_x2`]) has been done: the rest of the call.
-    #[inline]
-    pub(super) fn update_after_front(
-        &mut self,
-        s: &Settings,
-        v: &ValveDesign,
-        step: &SpoolStep,
-        time_s: f64,
-        r: &BladeReading,
-        fr: Front,
-    ) -> Option<Alarm> {
-        let e = self.back(s, v, step, time_s, r, fr);
-        self.conclude(s, e)
-    }
-
-    /// [`Self::front`] for the caller ([`super::Detector::update`]).
-    #[inline]
-    pub(super) fn front_one(
-        &mut self,
-        s: &Settings,
-        v: &ValveDesign,
-        step: &SpoolStep,
-        r: &BladeReading,
-        inv_var: f64,
-    ) -> Front {
-        self.front(s, v, step, r, inv_var)
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -378,22 +322,7 @@ impl BladeDetector {
             self.gain_window.m_last = r.x_vs_meas_m();
             return Exit::Done(None);
         }
-        let fr = self.front(s, v, step, r, inv_var);
-        self.back(s, v, step, time_s, r, fr)
-    }
-
-    /// The first part of a call after its tests (a reading that is finite, a detector that
-    /// has started): the nominal spool's step, the residual, the magnitude CUSUM and the gain
-    /// bank's statistics ([`Self::front_x2`] is it for two blades in lanes).
-    #[inline(always)]
-    fn front(
-        &mut self,
-        s: &Settings,
-        v: &ValveDesign,
-        step: &SpoolStep,
-        r: &BladeReading,
-        inv_var: f64,
-    ) -> Front {
+        let boosted = self.probe_boosted;
         let prev = self.nominal;
         self.nominal = step.apply(prev, r.u_start_v(), r.u_end_v(), v.x_vs_max_m);
         let m = r.x_vs_meas_m() - self.bias_m;
@@ -431,113 +360,6 @@ impl BladeDetector {
             lr_step(g1, GAIN_BANK[1]),
             lr_step(g2, GAIN_BANK[2]),
         ];
-        Front {
-            prev,
-            m,
-            h,
-            res,
-            was_zero,
-            gain_was_zero,
-            pre_alarm,
-        }
-    }
-
-    /// [`Self::front`] of two blades, their common arithmetic in two lanes (each lane the
-    /// scalar operations in their order; the selections per blade as there).
-    #[inline(always)]
-    pub(super) fn front_x2(
-        d: [&mut Self; 2],
-        s: &Settings,
-        v: &ValveDesign,
-        step: &SpoolStep,
-        r: [&BladeReading; 2],
-        inv_var: f64,
-    ) -> [Front; 2] {
-        let [a, b] = d;
-        let prev = [a.nominal, b.nominal];
-        let nom = step.apply_x2(
-            prev,
-            [r[0].u_start_v(), r[1].u_start_v()],
-            [r[0].u_end_v(), r[1].u_end_v()],
-            v.x_vs_max_m,
-        );
-        a.nominal = nom[0];
-        b.nominal = nom[1];
-        let c = F2::splat;
-        let m = F2::new(r[0].x_vs_meas_m(), r[1].x_vs_meas_m()).sub(F2::new(a.bias_m, b.bias_m));
-        let h = F2::new(nom[0][0], nom[1][0]);
-        let res = m.sub(h);
-        let res_l = res.lanes();
-        a.residual_m = res_l[0];
-        b.residual_m = res_l[1];
-        let pre_alarm = [a.alarm.is_none(), b.alarm.is_none()];
-        let z = res.mask_bits(!(1u64 << 63), 0).div(c(s.sigma_m));
-        let was_zero = [a.stat == 0.0, b.stat == 0.0];
-        let stat = F2::new(a.stat, b.stat)
-            .add(z)
-            .sub(c(s.drift))
-            .max(c(0.0))
-            .lanes();
-        a.stat = stat[0];
-        b.stat = stat[1];
-        let gain_was_zero = |g: [f64; 3]| g[0] == 0.0 && g[1] == 0.0 && g[2] == 0.0;
-        let gwz = [gain_was_zero(a.gain_stat), gain_was_zero(b.gain_stat)];
-        let free_in = |d: &Self, k: usize| {
-            if gwz[k] && pre_alarm[k] {
-                [d.gain_window.m_last, prev[k][1]]
-            } else {
-                d.gain_window.free
-            }
-        };
-        let f = step.free_x_x2([free_in(a, 0), free_in(b, 1)]);
-        let h_f = h.sub(F2::new(f[0], f[1]));
-        let inv_var = c(inv_var);
-        let lr = |k: usize| {
-            let d = c(1.0 - GAIN_BANK[k]).mul(h_f);
-            F2::new(a.gain_stat[k], b.gain_stat[k])
-                .sub(d.mul(res.add(c(0.5).mul(d))).mul(inv_var))
-                .max(c(0.0))
-                .lanes()
-        };
-        let (l0, l1, l2) = (lr(0), lr(1), lr(2));
-        a.gain_stat = [l0[0], l1[0], l2[0]];
-        b.gain_stat = [l0[1], l1[1], l2[1]];
-        let m = m.lanes();
-        let h = h.lanes();
-        let fr = |k: usize| Front {
-            prev: prev[k],
-            m: m[k],
-            h: h[k],
-            res: res_l[k],
-            was_zero: was_zero[k],
-            gain_was_zero: gwz[k],
-            pre_alarm: pre_alarm[k],
-        };
-        [fr(0), fr(1)]
-    }
-
-    /// The rest of a call after [`Self::front`] (or [`Self::front_x2`]).
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn back(
-        &mut self,
-        s: &Settings,
-        v: &ValveDesign,
-        step: &SpoolStep,
-        time_s: f64,
-        r: &BladeReading,
-        fr: Front,
-    ) -> Exit {
-        let Front {
-            prev,
-            m,
-            h,
-            res,
-            was_zero,
-            gain_was_zero,
-            pre_alarm,
-        } = fr;
-        let boosted = self.probe_boosted;
         let gain_max = self.gain_stat_max();
         if pre_alarm {
             // `.max(…).max(…)` ([`max_of`]: ratios of statistics ≥ +0 to thresholds > 0). A

@@ -265,26 +265,6 @@ impl Detector {
         // One quick test of the three readings instead of each one's `is_finite` (where it
         // says no, each reading is tested).
         let finite = BladeReading::all_finite_quick(readings);
-        let [b0, b1, b2] = &mut self.blades;
-        if finite && b0.started() && b1.started() && b2.started() {
-            // Blades 1 and 2's first part in two lanes, blade 3's scalar; then each one's rest
-            // (the blades share no state: the order of their parts does not matter).
-            let v = &self.valve;
-            let [f0, f1] = BladeDetector::front_x2(
-                [b0, b1],
-                s,
-                v,
-                step,
-                [&readings[0], &readings[1]],
-                inv_var,
-            );
-            let f2 = b2.front_one(s, v, step, &readings[2], inv_var);
-            return [
-                b0.update_after_front(s, v, step, time_s, &readings[0], f0),
-                b1.update_after_front(s, v, step, time_s, &readings[1], f1),
-                b2.update_after_front(s, v, step, time_s, &readings[2], f2),
-            ];
-        }
         for b in 0..3 {
             out[b] = self.blades[b].update_scaled(
                 s,

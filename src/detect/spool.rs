@@ -69,10 +69,7 @@ impl SpoolStep {
                         s[1].add(c(half_h).mul(k2[1])),
                     ],
                 );
-                let k4 = f(
-                    t + h,
-                    [s[0].add(c(h).mul(k3[0])), s[1].add(c(h).mul(k3[1]))],
-                );
+                let k4 = f(t + h, [s[0].add(c(h).mul(k3[0])), s[1].add(c(h).mul(k3[1]))]);
                 let sum = |j: usize| {
                     k1[j]
                         .add(c(2.0).mul(k2[j]))
@@ -150,51 +147,6 @@ impl SpoolStep {
         [x, v]
     }
 
-    /// [`Self::apply`] for two states at once (lanes: each the scalar operations in their
-    /// order), the hard stop per lane as there.
-    #[inline(always)]
-    pub fn apply_x2(
-        &self,
-        s: [[f64; 2]; 2],
-        u0: [f64; 2],
-        u1: [f64; 2],
-        x_max: f64,
-    ) -> [[f64; 2]; 2] {
-        let (s0, s1) = (F2::new(s[0][0], s[1][0]), F2::new(s[0][1], s[1][1]));
-        let (u0, u1) = (F2::new(u0[0], u0[1]), F2::new(u1[0], u1[1]));
-        let c = F2::splat;
-        let x = c(self.phi[0][0])
-            .mul(s0)
-            .add(c(self.phi[0][1]).mul(s1))
-            .add(c(self.g0[0]).mul(u0))
-            .add(c(self.g1[0]).mul(u1))
-            .lanes();
-        let v = c(self.phi[1][0])
-            .mul(s0)
-            .add(c(self.phi[1][1]).mul(s1))
-            .add(c(self.g0[1]).mul(u0))
-            .add(c(self.g1[1]).mul(u1))
-            .lanes();
-        let stop = |mut x: f64, mut v: f64| {
-            if x.abs() > x_max {
-                x = x_max.copysign(x);
-                v = 0.0;
-            }
-            [x, v]
-        };
-        [stop(x[0], v[0]), stop(x[1], v[1])]
-    }
-
-    /// The position of [`Self::free`] for two states at once (lanes, the scalar operations).
-    #[inline(always)]
-    pub fn free_x_x2(&self, s: [[f64; 2]; 2]) -> [f64; 2] {
-        let c = F2::splat;
-        c(self.phi[0][0])
-            .mul(F2::new(s[0][0], s[1][0]))
-            .add(c(self.phi[0][1]).mul(F2::new(s[0][1], s[1][1])))
-            .lanes()
-    }
-
     /// The zero-input response over one interval (a centred spring, u = 0).
     #[inline]
     pub fn free(&self, s: [f64; 2]) -> [f64; 2] {
@@ -212,40 +164,6 @@ mod tests {
     /// The discretisation in lanes is the scalar one bit for bit, for the default valve and
     /// others, at interval lengths around the hosts' (float32 neighbours included) and far
     /// from them.
-    /// apply_x2 and free_x_x2 are apply and free per lane, bit for bit (the hard stop
-    /// included, either side and in one lane only).
-    #[test]
-    fn x2_is_scalar() {
-        let v = ValveDesign {
-            omega_vs_radps: 2.0 * std::f64::consts::PI * 25.0,
-            zeta_vs: 0.7,
-            k_u_m_per_v: 5.0e-4,
-            x_vs_max_m: 0.02,
-            u_max_v: 10.0,
-        };
-        let mut r: u64 = 0x9e37_79b9_7f4a_7c15;
-        let mut next = |scale: f64| {
-            r ^= r << 13;
-            r ^= r >> 7;
-            r ^= r << 17;
-            (((r >> 11) as f64) / (1u64 << 53) as f64 * 2.0 - 1.0) * scale
-        };
-        for dt in [0.005, 0.0125, 0.01] {
-            let st = SpoolStep::new(&v, dt);
-            for _ in 0..2000 {
-                let s = [[next(0.03), next(5.0)], [next(0.03), next(5.0)]];
-                let (u0, u1) = ([next(60.0), next(60.0)], [next(60.0), next(60.0)]);
-                let got = st.apply_x2(s, u0, u1, v.x_vs_max_m);
-                let fx = st.free_x_x2(s);
-                for l in 0..2 {
-                    let want = st.apply(s[l], u0[l], u1[l], v.x_vs_max_m);
-                    assert_eq!(got[l].map(f64::to_bits), want.map(f64::to_bits));
-                    assert_eq!(fx[l].to_bits(), st.free(s[l])[0].to_bits());
-                }
-            }
-        }
-    }
-
     #[test]
     fn lanes_are_the_reference() {
         let valves = [
@@ -274,15 +192,8 @@ mod tests {
         }
         let bits = |s: &SpoolStep| {
             [
-                s.phi[0][0],
-                s.phi[0][1],
-                s.phi[1][0],
-                s.phi[1][1],
-                s.g0[0],
-                s.g0[1],
-                s.g1[0],
-                s.g1[1],
-                s.dt_s,
+                s.phi[0][0], s.phi[0][1], s.phi[1][0], s.phi[1][1], s.g0[0], s.g0[1], s.g1[0],
+                s.g1[1], s.dt_s,
             ]
             .map(f64::to_bits)
         };
@@ -295,3 +206,4 @@ mod tests {
         }
     }
 }
+

@@ -560,8 +560,9 @@ fn sent_voltages_3_are_sent_voltage_anchored() {
         }
         for c in sets {
             let a = sensors::sent_voltages_3(&p, &lk, blades, c, &mut three);
-            let e = [0, 1, 2]
-                .map(|b| sensors::sent_voltage_anchored(&p, &lk, &blades[b], c[b], &mut each, b));
+            let e = [0, 1, 2].map(|b| {
+                sensors::sent_voltage_anchored(&p, &lk, &blades[b], c[b], &mut each, b)
+            });
             assert_eq!(a.map(f64::to_bits), e.map(f64::to_bits), "call {k}, {c:?}");
             assert_eq!(three.state_bits(), each.state_bits(), "call {k}, {c:?}");
             checked += 1;
@@ -595,12 +596,7 @@ fn monitor_pressures_drawn_on_demand_are_the_drawn_readings() {
         let got = mon.last_readings();
         for b in 0..3 {
             let r = &got[b];
-            let g = [
-                r.beta_meas_rad(),
-                r.x_vs_meas_m(),
-                r.p_a_meas_pa(),
-                r.p_b_meas_pa(),
-            ];
+            let g = [r.beta_meas_rad(), r.x_vs_meas_m(), r.p_a_meas_pa(), r.p_b_meas_pa()];
             assert_eq!(g.map(f64::to_bits), expect[b].map(f64::to_bits), "call {k}");
         }
         assert_eq!(mon.sensors, eager, "call {k}");
@@ -617,90 +613,3 @@ fn monitor_pressures_drawn_on_demand_are_the_drawn_readings() {
     assert!(lazy > 700, "{lazy}");
 }
 
-/// Two blades' first part in lanes (`BladeDetector::front_x2`) is each one's scalar `front`
-/// bit for bit (state after it and what it hands on), over healthy, weak, unpowered and seized
-/// spools, alarms latched or not, the nominal spool at its hard stop or not, two interval
-/// lengths; `Detector::update`'s lane path is its per-blade loop.
-#[test]
-fn front_x2_is_front_per_blade() {
-    let cfg = DetectorConfig::default();
-    let (p, _) = setup("[]");
-    let v = sensors::valve_design(&p);
-    let s = cfg.settings(&v);
-    let inv_var = 1.0 / (s.sigma_m * s.sigma_m);
-    let mut rng = Normal(11);
-    let mut checked = 0;
-    for (dt, gains) in [
-        (0.0125, [1.0, 0.2]),
-        (0.005, [0.0, 1.0]),
-        (0.005, [1.0, 0.05]),
-    ] {
-        let step = SpoolStep::new(&v, dt);
-        let mut d = [BladeDetector::new(); 2];
-        let mut whole = Detector::new(&cfg, v, dt);
-        let mut per_blade = whole.clone();
-        let mut truth = [[0.0; 2]; 2];
-        let mut held = [0.0; 2];
-        let mut u_prev = [0.0; 2];
-        for k in 0..3000 {
-            let t = k as f64 * dt;
-            let mut r = [BladeReading::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0); 2];
-            for b in 0..2 {
-                // A 2-Hz sine, now and then past the hard stop; blade b's fault from k = 800
-                // (gain), the other seized from k = 1800.
-                let amp = if (k / 300) % 3 == 2 { 1.5 } else { 0.3 };
-                let u1 = amp * v.x_vs_max_m / v.k_u_m_per_v
-                    * (std::f64::consts::TAU * 2.0 * t + b as f64).sin();
-                truth[b] = step.apply(truth[b], u_prev[b], u1, v.x_vs_max_m);
-                let g = if k >= 800 { gains[b] } else { 1.0 };
-                if k < 1800 || b == 0 {
-                    held[b] = g * truth[b][0];
-                }
-                let x = held[b] + cfg.sensors.spool_noise_m * rng.next();
-                r[b] = BladeReading::new(0.0, u_prev[b], u1, 0.0, x, 0.0, 0.0);
-                u_prev[b] = u1;
-            }
-            if d[0].started() && d[1].started() {
-                let (mut a, mut b) = (d[0], d[1]);
-                let lanes = BladeDetector::front_x2(
-                    [&mut a, &mut b],
-                    &s,
-                    &v,
-                    &step,
-                    [&r[0], &r[1]],
-                    inv_var,
-                );
-                let (mut a1, mut b1) = (d[0], d[1]);
-                let each = [
-                    a1.front_one(&s, &v, &step, &r[0], inv_var),
-                    b1.front_one(&s, &v, &step, &r[1], inv_var),
-                ];
-                assert_eq!(format!("{lanes:?}"), format!("{each:?}"), "{dt} {k}");
-                assert_eq!(format!("{a:?}"), format!("{a1:?}"), "{dt} {k}");
-                assert_eq!(format!("{b:?}"), format!("{b1:?}"), "{dt} {k}");
-                checked += 1;
-            }
-            for b in 0..2 {
-                d[b].update(&s, &v, &step, t, &r[b]);
-            }
-            let three = [r[0], r[1], r[0]];
-            let got = whole.update(t, dt, &three);
-            let mut want = [None; 3];
-            for b in 0..3 {
-                let st = SpoolStep::new(&v, dt);
-                want[b] = per_blade.blades[b].update(&per_blade.settings, &v, &st, t, &three[b]);
-            }
-            assert_eq!(format!("{got:?}"), format!("{want:?}"), "{dt} {k}");
-            assert_eq!(
-                format!("{:?}", whole.blades),
-                format!("{:?}", per_blade.blades)
-            );
-        }
-        assert!(
-            d.iter().any(|d| d.alarm.is_some()),
-            "{dt}: {:?}",
-            d.map(|d| d.alarm)
-        );
-    }
-    assert!(checked > 8000, "{checked}");
-}
