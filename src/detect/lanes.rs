@@ -1,6 +1,4 @@
-//! Two f64 lanes ([`F2`]) for the sensors' Box–Muller draws (`detect::draw`), the piston
-//! positions of two blades (`detect::sensors`) and the nominal spool's discretisation
-//! (`detect::spool`): the same IEEE
+//! Two f64 lanes ([`F2`]) for the sensors' Box–Muller draws (`detect::draw`): the same IEEE
 //! operation on each lane, so a lane's result is the scalar code's bit for bit (no fused
 //! multiply-add: each `mul` and `add` rounds on its own, as Rust's `*` and `+` do).
 //!
@@ -42,10 +40,6 @@ mod imp {
         #[inline(always)]
         pub fn mul(self, o: F2) -> F2 {
             unsafe { F2(_mm_mul_pd(self.0, o.0)) }
-        }
-        #[inline(always)]
-        pub fn div(self, o: F2) -> F2 {
-            unsafe { F2(_mm_div_pd(self.0, o.0)) }
         }
         #[inline(always)]
         pub fn sqrt(self) -> F2 {
@@ -130,10 +124,6 @@ mod imp {
             self.map2(o, |a, b| a * b)
         }
         #[inline(always)]
-        pub fn div(self, o: F2) -> F2 {
-            self.map2(o, |a, b| a / b)
-        }
-        #[inline(always)]
         pub fn sqrt(self) -> F2 {
             F2([self.0[0].sqrt(), self.0[1].sqrt()])
         }
@@ -205,7 +195,6 @@ mod tests {
                 check(x.add(y), &|a, b| a + b);
                 check(x.sub(y), &|a, b| a - b);
                 check(x.mul(y), &|a, b| a * b);
-                check(x.div(y), &|a, b| a / b);
                 check(x.max(y), &|a, b| if a > b { a } else { b });
                 check(x.min(y), &|a, b| if a < b { a } else { b });
                 check(x.gt_as_one(y), &|a, b| if a > b { 1.0 } else { 0.0 });

@@ -7,8 +7,6 @@
 //! unit states and unit inputs. The hard stop at ±x_vs,max is applied after each step (position
 //! clamped, velocity zeroed). Knows nothing of faults.
 
-use super::lanes::F2;
-
 /// Healthy valve parameters the detector is allowed to know (the design data sheet).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ValveDesign {
@@ -29,71 +27,7 @@ pub struct SpoolStep {
 }
 
 impl SpoolStep {
-    /// `SpoolStep::reference`'s discretisation, bit for bit, its four runs two at a time
-    /// (each lane of `F2` the same operations in the same order as the scalar run; test
-    /// `lanes_are_the_reference`): (Φ's columns) and (Γ₀, Γ₁).
     pub fn new(v: &ValveDesign, dt_s: f64) -> SpoolStep {
-        let w = v.omega_vs_radps;
-        let z = v.zeta_vs;
-        let ku = v.k_u_m_per_v;
-        let c = F2::splat;
-        // Two runs from states s0 (lanes: the two runs) under the inputs u0 → u1 per lane.
-        let run2 = |s0: [F2; 2], u0: F2, u1: F2| -> [[f64; 2]; 2] {
-            let n = 256;
-            let h = dt_s / n as f64;
-            let (ww, zw2) = (w * w, 2.0 * z * w);
-            let du = u1.sub(u0);
-            let f = |t: f64, s: [F2; 2]| {
-                let u = u0.add(du.mul(c(t)).div(c(dt_s)));
-                [
-                    s[1],
-                    c(ww).mul(c(ku).mul(u).sub(s[0])).sub(c(zw2).mul(s[1])),
-                ]
-            };
-            let (half_h, h6) = (0.5 * h, h / 6.0);
-            let mut s = s0;
-            for i in 0..n {
-                let t = i as f64 * h;
-                let k1 = f(t, s);
-                let k2 = f(
-                    t + 0.5 * h,
-                    [
-                        s[0].add(c(half_h).mul(k1[0])),
-                        s[1].add(c(half_h).mul(k1[1])),
-                    ],
-                );
-                let k3 = f(
-                    t + 0.5 * h,
-                    [
-                        s[0].add(c(half_h).mul(k2[0])),
-                        s[1].add(c(half_h).mul(k2[1])),
-                    ],
-                );
-                let k4 = f(t + h, [s[0].add(c(h).mul(k3[0])), s[1].add(c(h).mul(k3[1]))]);
-                let sum = |j: usize| {
-                    k1[j]
-                        .add(c(2.0).mul(k2[j]))
-                        .add(c(2.0).mul(k3[j]))
-                        .add(k4[j])
-                };
-                s = [s[0].add(c(h6).mul(sum(0))), s[1].add(c(h6).mul(sum(1)))];
-            }
-            let (x, v) = (s[0].lanes(), s[1].lanes());
-            [[x[0], v[0]], [x[1], v[1]]]
-        };
-        let [c0, c1] = run2([F2::new(1.0, 0.0), F2::new(0.0, 1.0)], c(0.0), c(0.0));
-        let [g0, g1] = run2([c(0.0), c(0.0)], F2::new(1.0, 0.0), F2::new(0.0, 1.0));
-        SpoolStep {
-            dt_s,
-            phi: [[c0[0], c1[0]], [c0[1], c1[1]]],
-            g0,
-            g1,
-        }
-    }
-
-    /// The discretisation one run at a time (the reference of [`SpoolStep::new`]).
-    #[cfg(test)]
-    pub fn reference(v: &ValveDesign, dt_s: f64) -> SpoolStep {
         let w = v.omega_vs_radps;
         let z = v.zeta_vs;
         let ku = v.k_u_m_per_v;
@@ -156,54 +90,3 @@ impl SpoolStep {
         ]
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The discretisation in lanes is the scalar one bit for bit, for the default valve and
-    /// others, at interval lengths around the hosts' (float32 neighbours included) and far
-    /// from them.
-    #[test]
-    fn lanes_are_the_reference() {
-        let valves = [
-            ValveDesign {
-                omega_vs_radps: 2.0 * std::f64::consts::PI * 25.0,
-                zeta_vs: 0.7,
-                k_u_m_per_v: 5.0e-4,
-                x_vs_max_m: 0.02,
-                u_max_v: 10.0,
-            },
-            ValveDesign {
-                omega_vs_radps: 77.3,
-                zeta_vs: 0.31,
-                k_u_m_per_v: 1.7e-3,
-                x_vs_max_m: 0.01,
-                u_max_v: 24.0,
-            },
-        ];
-        let mut dts = vec![0.0125, 0.005, 0.01, 0.001, 0.05, 1.0e-4, 0.2];
-        for base in [0.005f32, 0.0125f32] {
-            for k in [31.0f32, 32.0, 63.0, 64.0, 100.0] {
-                let t = k + base;
-                dts.push(f64::from(t + base) - f64::from(t));
-                dts.push(f64::from(base));
-            }
-        }
-        let bits = |s: &SpoolStep| {
-            [
-                s.phi[0][0], s.phi[0][1], s.phi[1][0], s.phi[1][1], s.g0[0], s.g0[1], s.g1[0],
-                s.g1[1], s.dt_s,
-            ]
-            .map(f64::to_bits)
-        };
-        for v in &valves {
-            for &dt in &dts {
-                let a = SpoolStep::new(v, dt);
-                let b = SpoolStep::reference(v, dt);
-                assert_eq!(bits(&a), bits(&b), "dt {dt}");
-            }
-        }
-    }
-}
-
