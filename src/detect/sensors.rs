@@ -930,7 +930,9 @@ mod tests {
                 [0.1 + x.sin(), 1e-3 * x.cos(), 1.2e7 + x, 3.4e6 - x]
             });
             let e = eager.measure_all(&truth);
-            let (s0, m) = lazy.measure_pitch_spool(&truth).expect("every channel noisy");
+            let (s0, m) = lazy
+                .measure_pitch_spool(&truth)
+                .expect("every channel noisy");
             let p = lazy.pressures(s0, truth.map(|t| [t[2], t[3]]));
             for b in 0..3 {
                 assert_eq!(
@@ -959,7 +961,9 @@ mod tests {
             pressure_bias_bar: 0.0,
             ..SensorConfig::default()
         };
-        assert!(Sensors::new(&ideal, 1).measure_pitch_spool(&truth).is_none());
+        assert!(Sensors::new(&ideal, 1)
+            .measure_pitch_spool(&truth)
+            .is_none());
     }
 
     /// `measure_all` gives the three blades' `measure` in turn bit for bit: with every channel

@@ -560,9 +560,8 @@ fn sent_voltages_3_are_sent_voltage_anchored() {
         }
         for c in sets {
             let a = sensors::sent_voltages_3(&p, &lk, blades, c, &mut three);
-            let e = [0, 1, 2].map(|b| {
-                sensors::sent_voltage_anchored(&p, &lk, &blades[b], c[b], &mut each, b)
-            });
+            let e = [0, 1, 2]
+                .map(|b| sensors::sent_voltage_anchored(&p, &lk, &blades[b], c[b], &mut each, b));
             assert_eq!(a.map(f64::to_bits), e.map(f64::to_bits), "call {k}, {c:?}");
             assert_eq!(three.state_bits(), each.state_bits(), "call {k}, {c:?}");
             checked += 1;
@@ -596,7 +595,12 @@ fn monitor_pressures_drawn_on_demand_are_the_drawn_readings() {
         let got = mon.last_readings();
         for b in 0..3 {
             let r = &got[b];
-            let g = [r.beta_meas_rad(), r.x_vs_meas_m(), r.p_a_meas_pa(), r.p_b_meas_pa()];
+            let g = [
+                r.beta_meas_rad(),
+                r.x_vs_meas_m(),
+                r.p_a_meas_pa(),
+                r.p_b_meas_pa(),
+            ];
             assert_eq!(g.map(f64::to_bits), expect[b].map(f64::to_bits), "call {k}");
         }
         assert_eq!(mon.sensors, eager, "call {k}");
@@ -612,4 +616,3 @@ fn monitor_pressures_drawn_on_demand_are_the_drawn_readings() {
     }
     assert!(lazy > 700, "{lazy}");
 }
-
