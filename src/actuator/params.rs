@@ -322,18 +322,6 @@ impl Linkage {
         }
     }
 
-    /// (α_0, l² + r², 2·l·r, L/2): the operands of [`Self::x_p_and_slope_near_m`]'s x_p, for
-    /// a caller that evaluates it for several blades at once in the same operations.
-    #[inline(always)]
-    pub fn x_p_operands(&self) -> (f64, f64, f64, f64) {
-        (
-            self.alpha0_rad,
-            self.l2_r2_m2,
-            self.two_lr_m2,
-            self.half_rod_m,
-        )
-    }
-
     /// x_p(β) (m) and dx_p/dβ (m/rad) with sin θ, cos θ from `anchor`
     /// ([`PlantParams::x_p_and_slope_near_m`]).
     #[inline]
@@ -402,13 +390,6 @@ impl AngleAnchor {
             slope_m: p.pin_center_m.min(p.torque_arm_m),
             pad_m: 1e-12 * p.rod_length_m,
         }
-    }
-
-    /// (θ_0, sin θ_0, cos θ_0): the anchor's operands in [`Self::sin_cos`], for a caller that
-    /// evaluates it for several anchors at once in the same operations.
-    #[inline(always)]
-    pub fn series_operands(&self) -> (f64, f64, f64) {
-        (self.theta_rad, self.sin, self.cos)
     }
 
     /// (sin θ, cos θ).

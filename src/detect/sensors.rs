@@ -372,15 +372,9 @@ pub fn sent_voltage(p: &HydraulicParams, s: &BladeState, beta_cmd_rad: f64) -> f
 
 #[inline(always)]
 fn voltage_of_error(p: &HydraulicParams, s: &BladeState, e: f64) -> f64 {
-    let u_pi = p.pi.kp * (e + s.pi_integral / p.pi.ti_s);
-    let t = &s.trim;
-    // Without friction compensation or probe (the default), `PiTrim::apply` is gain · u_PI:
-    // its two tests in two branches, where its probe's select of u + probe and u took both.
-    let u = if t.friction_mps2 > 0.0 || t.probe_v != 0.0 {
-        t.apply(p, u_pi, s.x_vs_m)
-    } else {
-        t.gain * u_pi
-    };
+    let u = s
+        .trim
+        .apply(p, p.pi.kp * (e + s.pi_integral / p.pi.ti_s), s.x_vs_m);
     // `f64::clamp(-u_max, u_max)`'s two comparisons (NaN passes, as there), without its
     // check that the bounds are ordered (u_max > 0 is validated with the configuration).
     let (lo, hi) = (-p.u_max_v, p.u_max_v);
@@ -399,8 +393,7 @@ fn voltage_of_error(p: &HydraulicParams, s: &BladeState, e: f64) -> f64 {
 /// The voltage agrees with [`sent_voltage`]'s to a few ulp of x_p times k_p (test
 /// `anchored_sent_voltage_is_sent_voltage_to_rounding`).
 /// `linkage` is `Linkage::new(p)` (its products of the lengths, taken once per call).
-/// The reference of [`sent_voltages_3`], which the monitor uses.
-#[cfg(test)]
+#[inline(always)]
 pub(super) fn sent_voltage_anchored(
     p: &HydraulicParams,
     linkage: &Linkage,
@@ -417,75 +410,6 @@ pub(super) fn sent_voltage_anchored(
         PiError::PitchRad => p.pi_error_of(s.beta_rad, beta_cmd_rad),
     };
     voltage_of_error(p, s, e)
-}
-
-/// [`sent_voltage_anchored`] of blades 0, 1, 2 (`blades[b]`, command `beta_cmd_rad[b]`), bit
-/// for bit, with the three blades' x_p taken together ([`PistonAnchors::x_p_keyed_3`]: the
-/// angles', then the commands'; each blade's own order, angle then command, is kept). Test
-/// `sent_voltages_3_are_sent_voltage_anchored`.
-#[inline(always)]
-pub(super) fn sent_voltages_3(
-    p: &HydraulicParams,
-    linkage: &Linkage,
-    blades: &[BladeState; 3],
-    beta_cmd_rad: [f64; 3],
-    anchors: &mut PistonAnchors,
-) -> [f64; 3] {
-    match p.pi.error {
-        PiError::PistonM => {
-            let beta = [blades[0].beta_rad, blades[1].beta_rad, blades[2].beta_rad];
-            let x = anchors.x_p_keyed_3(p, linkage, beta, false);
-            let x_c = anchors.x_p_keyed_3(p, linkage, beta_cmd_rad, true);
-            // Written out: `[0, 1, 2].map(…)` was a call per element (not inlined).
-            [
-                voltage_of_error(p, &blades[0], x[0] - x_c[0]),
-                voltage_of_error(p, &blades[1], x[1] - x_c[1]),
-                voltage_of_error(p, &blades[2], x[2] - x_c[2]),
-            ]
-        }
-        PiError::PitchRad => {
-            let u = |b: usize| {
-                let e = p.pi_error_of(blades[b].beta_rad, beta_cmd_rad[b]);
-                voltage_of_error(p, &blades[b], e)
-            };
-            [u(0), u(1), u(2)]
-        }
-    }
-}
-
-/// x_p(β) of two blades from their anchors in two lanes: `Linkage::x_p_and_slope_near_m`'s
-/// x_p with [`AngleAnchor::sin_cos`]'s series, the same operations in the same order on each
-/// lane, so each value is the scalar one bit for bit. None where a lane's angle is beyond the
-/// anchor's series (the scalar function calls libm there).
-#[inline(always)]
-fn x_p_series_x2(lk: &Linkage, beta_rad: [f64; 2], a: [&AngleAnchor; 2]) -> Option<[f64; 2]> {
-    use super::lanes::F2;
-    let c = F2::splat;
-    let (alpha0, l2_r2, two_lr, half_rod) = lk.x_p_operands();
-    let (t0, s0, c0) = a[0].series_operands();
-    let (t1, s1, c1) = a[1].series_operands();
-    // θ = α_0 − β, δ = θ − θ_0.
-    let d = c(alpha0)
-        .sub(F2::new(beta_rad[0], beta_rad[1]))
-        .sub(F2::new(t0, t1));
-    let [d0, d1] = d.lanes();
-    if d0.abs() > AngleAnchor::SPAN_RAD || d1.abs() > AngleAnchor::SPAN_RAD {
-        return None;
-    }
-    let one = c(1.0);
-    let d2 = d.mul(d);
-    // sin δ = δ·(1 − δ²/6·(1 − δ²/20·(1 − δ²/42))).
-    let sd = one.sub(d2.mul(c(1.0 / 42.0)));
-    let sd = one.sub(d2.mul(c(1.0 / 20.0)).mul(sd));
-    let sd = d.mul(one.sub(d2.mul(c(1.0 / 6.0)).mul(sd)));
-    // cos δ − 1 = −δ²/2·(1 − δ²/12·(1 − δ²/30·(1 − δ²/56))).
-    let cm = one.sub(d2.mul(c(1.0 / 56.0)));
-    let cm = one.sub(d2.mul(c(1.0 / 30.0)).mul(cm));
-    let cm = c(-0.5).mul(d2).mul(one.sub(d2.mul(c(1.0 / 12.0)).mul(cm)));
-    let (sin0, cos0) = (F2::new(s0, s1), F2::new(c0, c1));
-    let cos = cos0.add(cos0.mul(cm).sub(sin0.mul(sd)));
-    let root = c(l2_r2).sub(c(two_lr).mul(cos)).sqrt();
-    Some(root.sub(c(half_rod)).lanes())
 }
 
 /// Per blade, an [`AngleAnchor`] (sin and cos of α_0 − β at a recent angle of the blade),
@@ -506,7 +430,7 @@ pub(super) struct PistonAnchors {
 }
 
 impl PistonAnchors {
-    #[cfg(test)]
+    #[inline(always)]
     fn x_p_of_angle_m(
         &mut self,
         p: &HydraulicParams,
@@ -517,7 +441,7 @@ impl PistonAnchors {
         self.x_p_keyed_m(p, lk, blade, beta_rad, false)
     }
 
-    #[cfg(test)]
+    #[inline(always)]
     fn x_p_of_command_m(
         &mut self,
         p: &HydraulicParams,
@@ -564,93 +488,15 @@ impl PistonAnchors {
     /// not computed once inlined).
     #[inline]
     fn x_p_m(&mut self, p: &HydraulicParams, lk: &Linkage, blade: usize, beta_rad: f64) -> f64 {
-        let anchor = self.anchor_at(p, blade, beta_rad);
-        lk.x_p_and_slope_near_m(beta_rad, &anchor).0
-    }
-
-    /// The blade's anchor for an x_p at `beta_rad`: the last one, or a new one (one libm
-    /// `sincos`) where the angle is more than half the anchor's span from it.
-    #[inline(always)]
-    fn anchor_at(&mut self, p: &HydraulicParams, blade: usize, beta_rad: f64) -> AngleAnchor {
-        match self.anchors[blade] {
+        let anchor = match self.anchors[blade] {
             Some((beta_a, a)) if (beta_rad - beta_a).abs() <= 0.5 * AngleAnchor::SPAN_RAD => a,
             _ => {
                 let a = AngleAnchor::new(p, beta_rad);
                 self.anchors[blade] = Some((beta_rad, a));
                 a
             }
-        }
-    }
-
-    /// x_p of the three blades' angles (`cmd` false) or commands (`cmd` true):
-    /// [`Self::x_p_keyed_m`] of blades 0, 1, 2, bit for bit (each blade's slots and anchor are
-    /// its own). Where all three miss their slot (the usual case: each call brings new angles
-    /// and new commands), blades 0 and 1 take the series in two lanes ([`x_p_series_x2`]).
-    #[inline(always)]
-    fn x_p_keyed_3(
-        &mut self,
-        p: &HydraulicParams,
-        lk: &Linkage,
-        beta_rad: [f64; 3],
-        cmd: bool,
-    ) -> [f64; 3] {
-        let key = [
-            beta_rad[0].to_bits(),
-            beta_rad[1].to_bits(),
-            beta_rad[2].to_bits(),
-        ];
-        let slots = if cmd { &self.command } else { &self.angle };
-        let hit = |b: usize| matches!(slots[b], Some((k, _)) if k == key[b]);
-        if hit(0) || hit(1) || hit(2) {
-            return [
-                self.x_p_keyed_m(p, lk, 0, beta_rad[0], cmd),
-                self.x_p_keyed_m(p, lk, 1, beta_rad[1], cmd),
-                self.x_p_keyed_m(p, lk, 2, beta_rad[2], cmd),
-            ];
-        }
-        let a0 = self.anchor_at(p, 0, beta_rad[0]);
-        let a1 = self.anchor_at(p, 1, beta_rad[1]);
-        let [x0, x1] = match x_p_series_x2(lk, [beta_rad[0], beta_rad[1]], [&a0, &a1]) {
-            Some(x) => x,
-            None => [
-                lk.x_p_and_slope_near_m(beta_rad[0], &a0).0,
-                lk.x_p_and_slope_near_m(beta_rad[1], &a1).0,
-            ],
         };
-        let x = [x0, x1, self.x_p_m(p, lk, 2, beta_rad[2])];
-        let slots = if cmd {
-            &mut self.command
-        } else {
-            &mut self.angle
-        };
-        for b in 0..3 {
-            slots[b] = Some((key[b], x[b]));
-        }
-        x
-    }
-}
-
-impl PistonAnchors {
-    /// Every value the cache holds, as bits (None as a marker), for the tests' comparison of
-    /// two caches (its `==` is always true).
-    #[cfg(test)]
-    pub(super) fn state_bits(&self) -> Vec<u64> {
-        let mut v = Vec::new();
-        let mut opt = |o: Option<[f64; 2]>| match o {
-            Some([a, b]) => v.extend([1, a.to_bits(), b.to_bits()]),
-            None => v.push(0),
-        };
-        for b in 0..3 {
-            opt(self.angle[b].map(|(k, x)| [f64::from_bits(k), x]));
-            opt(self.command[b].map(|(k, x)| [f64::from_bits(k), x]));
-            opt(self.anchors[b].map(|(beta, _)| [beta, 0.0]));
-            if let Some((_, a)) = self.anchors[b] {
-                let (t, s, c) = a.series_operands();
-                opt(Some([t, s]));
-                opt(Some([c, 0.0]));
-            }
-        }
-        v
+        lk.x_p_and_slope_near_m(beta_rad, &anchor).0
     }
 }
 
@@ -817,11 +663,12 @@ impl Monitor {
             }
         };
         let lk = Linkage::new(p);
-        let u_end = sent_voltages_3(p, &lk, blades, held_cmd_rad, &mut self.piston_anchors);
         for (b, rb) in self.last_readings.iter_mut().enumerate() {
+            let s = &blades[b];
+            let anchors = &mut self.piston_anchors;
+            let u_end = sent_voltage_anchored(p, &lk, s, held_cmd_rad[b], anchors, b);
             let [beta, x, pa, pb] = meas[b];
-            let (u0, u1) = (self.u_start_v[b], u_end[b]);
-            *rb = BladeReading::new(held_cmd_rad[b], u0, u1, beta, x, pa, pb);
+            *rb = BladeReading::new(held_cmd_rad[b], self.u_start_v[b], u_end, beta, x, pa, pb);
         }
         let dt = plant.time_s - self.last_time_s;
         self.last_time_s = plant.time_s;
@@ -867,8 +714,10 @@ impl Monitor {
     pub fn command_issued(&mut self, plant: &HydraulicPlant, command_rad: [f64; 3]) {
         let p = &plant.params;
         let lk = Linkage::new(p);
-        let blades = &plant.bank.blades;
-        self.u_start_v = sent_voltages_3(p, &lk, blades, command_rad, &mut self.piston_anchors);
+        for (b, &c) in command_rad.iter().enumerate() {
+            let s = &plant.bank.blades[b];
+            self.u_start_v[b] = sent_voltage_anchored(p, &lk, s, c, &mut self.piston_anchors, b);
+        }
     }
 }
 

@@ -526,51 +526,6 @@ fn anchored_sent_voltage_is_sent_voltage_to_rounding() {
 }
 
 #[test]
-fn sent_voltages_3_are_sent_voltage_anchored() {
-    // The three blades' voltages at once (the lanes of `x_p_keyed_3`) against the per-blade
-    // function in blade order, bit for bit, and the caches after them value for value: on a
-    // faulted plant over 20 s of the recorded command, with the commands of the monitor's
-    // order (the held one, hit in its slot, then new ones) and per-blade commands off each
-    // other, off the blade's angle by up to the anchor's span and beyond it (a new anchor, the
-    // libm path), and repeated on one blade only (a hit beside misses).
-    let faults = r#"[{"blade": 3, "preset": "VEF-M3", "t_on_s": 101},
-                     {"blade": 1, "preset": "VWV-M2", "t_on_s": 103}]"#;
-    let (p, cmds, mut plant) = plant_on_commands(faults, 100.0, 120.0);
-    let lk = crate::actuator::params::Linkage::new(&p);
-    let mut three = sensors::PistonAnchors::default();
-    let mut each = sensors::PistonAnchors::default();
-    let mut checked = 0;
-    let offsets = [0.0, 1e-3, -0.009, 0.0101, -0.025, 0.05, 0.3];
-    for (k, w) in cmds.windows(2).enumerate() {
-        let (held, next) = (w[0], w[1]);
-        plant.advance_to(next.t_s, [held.beta_cmd_rad; 3], [held.m_a_nm; 3]);
-        let blades = &plant.bank.blades;
-        let o = |b: usize| offsets[(k + 3 * b) % offsets.len()];
-        let mut sets = vec![
-            [held.beta_cmd_rad; 3],
-            [next.beta_cmd_rad; 3],
-            [0, 1, 2].map(|b| next.beta_cmd_rad + o(b)),
-            [0, 1, 2].map(|b| blades[b].beta_rad + o(b)),
-        ];
-        if k % 5 == 0 {
-            // One blade's command repeated (its slot hits), the others new.
-            let last = sets[sets.len() - 1];
-            sets.push([last[0], last[1] + 2e-4, last[2] - 3e-4]);
-            sets.push([last[0] + 1e-4, last[1] + 2e-4, last[2] - 3e-4]);
-        }
-        for c in sets {
-            let a = sensors::sent_voltages_3(&p, &lk, blades, c, &mut three);
-            let e = [0, 1, 2]
-                .map(|b| sensors::sent_voltage_anchored(&p, &lk, &blades[b], c[b], &mut each, b));
-            assert_eq!(a.map(f64::to_bits), e.map(f64::to_bits), "call {k}, {c:?}");
-            assert_eq!(three.state_bits(), each.state_bits(), "call {k}, {c:?}");
-            checked += 1;
-        }
-    }
-    assert!(checked > 6000, "{checked}");
-}
-
-#[test]
 fn monitor_pressures_drawn_on_demand_are_the_drawn_readings() {
     // The monitor leaves its pressure readings to be drawn when asked for: they are the
     // readings `Sensors::measure_all` gives for the same state, bit for bit, the generator
