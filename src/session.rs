@@ -424,8 +424,8 @@ impl Session {
                 h.advance_to(inp.time_s, self.command_rad, m_a);
                 if let Some(m) = self.monitor.as_mut() {
                     alarms = m.observe(h, self.command_rad);
-                    // With every reaction off (the default) `reacted` stays as it is (the
-                    // test is also after_detection's own; here it spares copying its answer).
+                    // With every reaction off (the default) nothing reacts and `reacted`
+                    // stays as it is.
                     if self.resolved.detector.reactions.any() {
                         reacted = self.reactions.after_detection(
                             &self.resolved.detector.reactions,

@@ -161,29 +161,11 @@ pub struct Reactions {
 impl Reactions {
     /// After the detector's update at `time_s`: set each blade's PI trim from its latched
     /// alarm and estimate, and start a shutdown on a VSL or VCS alarm. Returns, per blade, the
-    /// reaction started on this call (for the host's message).
-    ///
-    /// Inlined into the caller for its test of the configuration (with every reaction off, the
-    /// default, nothing else runs: the call and its returned array cost more than the test);
-    /// the rest is `Reactions::after_detection_on`.
-    #[inline(always)]
-    pub fn after_detection(
-        &mut self,
-        cfg: &ReactionConfig,
-        det: &Detector,
-        plant: &mut HydraulicPlant,
-        time_s: f64,
-        command_rad: [f64; 3],
-    ) -> [Option<&'static str>; 3] {
-        if !cfg.any() {
-            return [None; 3];
-        }
-        self.after_detection_on(cfg, det, plant, time_s, command_rad)
-    }
-
-    /// [`Reactions::after_detection`] with a reaction switched on.
+    /// reaction started on this call (for the host's message). The caller calls it only when
+    /// a reaction is switched on (`ReactionConfig::any`); with every reaction off, the
+    /// default, nothing here would act.
     #[inline(never)]
-    fn after_detection_on(
+    pub fn after_detection(
         &mut self,
         cfg: &ReactionConfig,
         det: &Detector,
