@@ -420,17 +420,31 @@ pub fn blade_values(b: &BladeSnapshot) -> [f64; 10] {
 /// a NaN equals only its own bits. Branch-free (the fields' bits xor-ed and or-ed).
 #[inline(always)]
 fn same_snapshot(a: &BladeSnapshot, b: &BladeSnapshot) -> bool {
+    // Every field, named (no `..`): a field added to the snapshot does not compile here until
+    // it is compared too.
+    let BladeSnapshot {
+        beta_rad,
+        beta_dot_radps,
+        x_vs_m,
+        u_v,
+        p_a_pa,
+        p_b_pa,
+        x_p_m,
+        m_a_nm,
+        fault_code,
+        e_iebp_rad2s,
+    } = *a;
     let x = |p: f64, q: f64| p.to_bits() ^ q.to_bits();
-    (x(a.beta_rad, b.beta_rad)
-        | x(a.beta_dot_radps, b.beta_dot_radps)
-        | x(a.x_vs_m, b.x_vs_m)
-        | x(a.u_v, b.u_v)
-        | x(a.p_a_pa, b.p_a_pa)
-        | x(a.p_b_pa, b.p_b_pa)
-        | x(a.x_p_m, b.x_p_m)
-        | x(a.m_a_nm, b.m_a_nm)
-        | u64::from(a.fault_code ^ b.fault_code)
-        | x(a.e_iebp_rad2s, b.e_iebp_rad2s))
+    (x(beta_rad, b.beta_rad)
+        | x(beta_dot_radps, b.beta_dot_radps)
+        | x(x_vs_m, b.x_vs_m)
+        | x(u_v, b.u_v)
+        | x(p_a_pa, b.p_a_pa)
+        | x(p_b_pa, b.p_b_pa)
+        | x(x_p_m, b.x_p_m)
+        | x(m_a_nm, b.m_a_nm)
+        | u64::from(fault_code ^ b.fault_code)
+        | x(e_iebp_rad2s, b.e_iebp_rad2s))
         == 0
 }
 
