@@ -72,14 +72,14 @@ fn doc_value(cell: &str) -> f64 {
     m.parse::<f64>().unwrap() * 10f64.powi(if neg { -exp } else { exp })
 }
 
-/// The convergence table of `docs/actuator-model.md` §7 quotes what these tests print
+/// The convergence table of `docs/design/actuator-model.md` §7 quotes what these tests print
 /// (`cargo test --test actuator_convergence -- --nocapture`). The differences are round-off
 /// and truncation residues, so the stated tolerance is the order of magnitude: within a
 /// factor of 3 either way.
 fn doc_row_agrees(row: &str, db_rad: f64, dp_pa: f64) {
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/docs/actuator-model.md"
+        "/docs/design/actuator-model.md"
     ))
     .unwrap();
     let cells: Vec<&str> = text
@@ -92,14 +92,14 @@ fn doc_row_agrees(row: &str, db_rad: f64, dp_pa: f64) {
                 .collect::<Vec<_>>()
         })
         .find(|c| c[0].starts_with(row))
-        .unwrap_or_else(|| panic!("docs/actuator-model.md: no convergence row `{row}`"));
+        .unwrap_or_else(|| panic!("docs/design/actuator-model.md: no convergence row `{row}`"));
     for (what, quoted, v) in [
         ("max |Δβ|", doc_value(cells[1]), db_rad),
         ("max |Δp|", doc_value(cells[2]), dp_pa),
     ] {
         assert!(
             v <= 3.0 * quoted && v >= quoted / 3.0,
-            "docs/actuator-model.md, convergence, `{row}`, {what}: quoted {quoted:e}, measured {v:e}"
+            "docs/design/actuator-model.md, convergence, `{row}`, {what}: quoted {quoted:e}, measured {v:e}"
         );
     }
 }

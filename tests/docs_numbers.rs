@@ -32,8 +32,8 @@ fn oc3_region_3_torque_as_quoted_in_the_docs() {
     // Region 3 (above rated speed): the constant torque of the OC3-Hywind variant.
     let q = TorqueLaw::new(Variant::Oc3Hywind).torque_nm(130.0, 0.2);
     for (file, before) in [
-        ("configuration.md", "constant torque"),
-        ("controller.md", "torque"),
+        ("reference/configuration.md", "constant torque"),
+        ("design/controller.md", "torque"),
     ] {
         let (v, tol) = number_after(&doc(file), before);
         assert!(
@@ -43,11 +43,11 @@ fn oc3_region_3_torque_as_quoted_in_the_docs() {
     }
 }
 
-/// `docs/actuator-model.md` §7, the 15° step table: every cell as `hydropitch step --to-deg 15
+/// `docs/design/actuator-model.md` §7, the 15° step table: every cell as `hydropitch step --to-deg 15
 /// --sample-s 0.0125` prints it (with the row's config), within one unit of its last digit.
 #[test]
 fn step_table_is_what_the_step_command_prints() {
-    let text = doc("actuator-model.md");
+    let text = doc("design/actuator-model.md");
     let dt = 0.0125;
     let to = 15f64.to_radians();
     for (row, json) in [
@@ -80,7 +80,7 @@ fn step_table_is_what_the_step_command_prints() {
             let (quoted, unit) = doc_number(&cells[k + 1]);
             assert!(
                 (quoted - v).abs() <= unit,
-                "docs/actuator-model.md, step table, `{row}`, {what}: quoted {quoted}, measured {v}"
+                "docs/design/actuator-model.md, step table, `{row}`, {what}: quoted {quoted}, measured {v}"
             );
         }
     }

@@ -197,12 +197,12 @@ fn friction_limit_comes_from_the_largest_solenoid_drive() {
     assert!(e.to_string().contains("faults[0].friction_mps2"), "{e}");
 }
 
-/// `docs/faults.md` §4 quotes what `hydropitch faults --command
+/// `docs/design/faults.md` §4 quotes what `hydropitch faults --command
 /// fixtures/hydraulic/cmd_500s.csv.gz` prints (this campaign): every case's blade-3 e_IEBP,
 /// within one unit of its last printed digit.
 #[test]
 fn the_table_7_comparison_in_the_docs_is_what_the_faults_command_prints() {
-    let text = common::doc("faults.md");
+    let text = common::doc("design/faults.md");
     for c in campaign() {
         // The doc writes VSL− with a minus sign and a magnitude beside VEF/VWV names.
         let label = c.name.replace("VSL-", "VSL−");
@@ -216,12 +216,12 @@ fn the_table_7_comparison_in_the_docs_is_what_the_faults_command_prints() {
                     .collect::<Vec<_>>()
             })
             .find(|cells| cells[0] == label || cells[0].starts_with(&format!("{label} (")))
-            .unwrap_or_else(|| panic!("docs/faults.md: no Table 7 row for {label}"));
+            .unwrap_or_else(|| panic!("docs/design/faults.md: no Table 7 row for {label}"));
         let (quoted, unit) = common::doc_number(row[1]);
         let e = c.e_iebp_rad2s[2];
         assert!(
             (quoted - e).abs() <= unit,
-            "docs/faults.md, Table 7 comparison, {label}: quoted {quoted}, the campaign gives {e:.6}"
+            "docs/design/faults.md, Table 7 comparison, {label}: quoted {quoted}, the campaign gives {e:.6}"
         );
     }
 }
