@@ -1,5 +1,5 @@
 #!/bin/bash
-# Are two builds' outputs the same, byte for byte? (docs/performance.md, "Bit-identical")
+# Are two builds' outputs the same, byte for byte? (docs/results/bit-identity/README.md)
 #
 # usage: compare.sh REF_BIN NEW_BIN OUTDIR
 #   REF_BIN, NEW_BIN: two `hydropitch` binaries (e.g. main's and a branch's

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Detection per preset over a campaign's summary.csv (docs/detection.md §7 (d), §9 (d)).
+"""Detection per preset over a campaign's summary.csv (docs/design/detector.md §7 (d), §9 (d)).
 
 Usage: python3 detection_table.py DIR/summary.csv
 Prints, per preset summed over the load cases: runs, right blade and class, the classes

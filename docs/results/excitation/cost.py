@@ -1,4 +1,4 @@
-"""Cost of the detector's excitation on a fault-free run (docs/detection.md §9).
+"""Cost of the detector's excitation on a fault-free run (docs/design/detector.md §9).
 
 Usage, from a directory with the two simulate runs of one wind speed W:
     hydropitch simulate --wind-mps W --out off-W

@@ -1,4 +1,4 @@
-"""Loads with and without the detector's excitation in OpenFAST (docs/detection.md §9).
+"""Loads with and without the detector's excitation in OpenFAST (docs/design/detector.md §9).
 
 Usage:
     python3 openfast_loads.py OFF.out ON.out [T0_S]
