@@ -4,7 +4,7 @@
 Usage: python3 detection_table.py DIR/summary.csv
 Prints, per preset summed over the load cases: runs, right blade and class, the classes
 reported, runs where another blade alarmed, delay median and maximum (s), runs right and
-within issue 11's target (VSL±, VCS 0.1 s; VWV 1 s; VEF 6 s), and for the fault-free runs the
+within the detector's targets (VSL±, VCS 0.1 s; VWV 1 s; VEF 6 s), and for the fault-free runs the
 alarms and the largest detector statistic as a fraction of its threshold.
 """
 import csv
