@@ -11,6 +11,7 @@
 //! in `docs/simulator.md`.
 
 pub mod aero;
+pub mod floating;
 pub mod rotor;
 pub mod turbine;
 pub mod wind;
