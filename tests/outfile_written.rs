@@ -38,6 +38,7 @@ fn what_the_writer_says_it_wrote_is_what_a_reader_reads_and_any_change_is_caught
             duration_s: 40.0,
             outname: dir.join("sim").to_str().unwrap(),
             config_file: Path::new("t.json"),
+            floating: None,
         },
         &mut |_| {},
     )

@@ -70,6 +70,7 @@ fn openfast_io_reads_simulate_out_with_our_channels_and_statistics() {
             duration_s: 80.0,
             outname: dir.join("sim").to_str().unwrap(),
             config_file: Path::new("t.json"),
+            floating: None,
         },
         &mut |_| {},
     )

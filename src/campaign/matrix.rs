@@ -190,6 +190,9 @@ pub struct MatrixFile {
     /// Built-in engine: output interval of each case's `.out` (s, default 0.05; the metrics
     /// use these rows, e_IEBP the DLL's own integral over every step).
     pub builtin_dt_out_s: Option<f64>,
+    /// Built-in engine: `"rigid"` (the one-DOF rotor on a fixed tower, default) or
+    /// `"floating"` (the OC3-Hywind spar, each load case in its own sea state `hs_m`, `tp_s`).
+    pub structure: crate::sim::floating::StructureKind,
 }
 
 impl Default for MatrixFile {
@@ -206,6 +209,7 @@ impl Default for MatrixFile {
             openfast: OpenFastConfig::default(),
             builtin_cost_s_per_sim_s: None,
             builtin_dt_out_s: None,
+            structure: Default::default(),
         }
     }
 }

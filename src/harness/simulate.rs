@@ -22,6 +22,7 @@ use crate::log::DetectorRow;
 use crate::session::{detector_rows, CallError, Plant, Session, StartError};
 
 use super::io::DataError;
+use crate::sim::floating::{Floating, FloatingError, FloatingModel, FloatingOutputs, FloatingSpec};
 use crate::sim::rotor::{aero_loads, electrical_power_w, operating_point};
 use crate::sim::{Turbine, Wind};
 use crate::swap::{rec, Swap};
@@ -44,7 +45,12 @@ pub struct SimSpec<'a> {
     pub outname: &'a str,
     /// Config file, for the log header.
     pub config_file: &'a Path,
+    /// The floating OC3-Hywind structure (`None`: the rigid one-DOF rotor on a fixed tower).
+    pub floating: Option<&'a FloatingSpec>,
 }
+
+/// Blade pitch of a parked rotor (rad): feathered.
+pub const PARKED_PITCH_RAD: f64 = std::f64::consts::FRAC_PI_2;
 
 /// One row per controller call.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -73,6 +79,8 @@ pub struct SimRow {
     pub detector: Option<[DetectorRow; 3]>,
     /// The reactions' values (None unless a reaction is switched on).
     pub reactions: Option<[ReactionRow; 3]>,
+    /// The floating structure's channels (None with the rigid structure).
+    pub floating: Option<FloatingOutputs>,
 }
 
 /// The result of a simulation.
@@ -111,6 +119,8 @@ pub enum SimError {
     NonFinite { time_s: f64 },
     /// The DLL's log could not be written out at the end.
     LogFlush(std::io::Error),
+    /// The floating structure could not continue.
+    Floating(FloatingError),
 }
 
 impl std::fmt::Display for SimError {
@@ -127,6 +137,7 @@ impl std::fmt::Display for SimError {
                 write!(f, "t = {time_s} s: the simulation became non-finite")
             }
             SimError::LogFlush(e) => write!(f, "DLL log: cannot flush: {e}"),
+            SimError::Floating(e) => write!(f, "floating structure: {e}"),
         }
     }
 }
@@ -208,13 +219,47 @@ pub fn simulate_streamed(
     let tb0 = Turbine::new(0.0, 0.0);
     let op = operating_point(tb0.table, &tb0.params, variant, w0_rot);
     let mut tb = Turbine::new(op.rotor_speed_radps, 0.0);
+    // The floating structure starts at its static equilibrium under the operating point's
+    // steady loads; the rigid turbine's rotor speed and time follow it.
+    let parked = spec.floating.is_some_and(|f| f.parked);
+    let mut fl = match spec.floating {
+        None => None,
+        Some(fs) => {
+            let (p0, tq0) = if parked {
+                ([PARKED_PITCH_RAD; 3], 0.0)
+            } else {
+                ([op.pitch_rad; 3], op.gen_torque_nm)
+            };
+            let f = Floating::new(
+                std::sync::Arc::new(FloatingModel::oc3()),
+                fs,
+                spec.duration_s,
+                op.rotor_speed_radps,
+                w0_rot,
+                p0,
+                tq0,
+                0.0,
+            )
+            .map_err(SimError::Floating)?;
+            tb.rotor_speed_radps = f.rotor_speed_radps;
+            Some(f)
+        }
+    };
+    // What the plant applies: the DLL's demands, or feathered blades and no torque when parked.
+    let applied = |pitch: [f64; 3], torque: f64| {
+        if parked {
+            ([PARKED_PITCH_RAD; 3], 0.0)
+        } else {
+            (pitch, torque)
+        }
+    };
 
     fill(
         &mut buf,
         0,
         0.0,
         tb.gen_speed_radps(),
-        [op.pitch_rad; 3],
+        if parked { [PARKED_PITCH_RAD; 3] } else { [op.pitch_rad; 3] },
         w0_hub,
     );
     write_m_a(&mut buf);
@@ -227,10 +272,19 @@ pub fn simulate_streamed(
     let mut warnings = Vec::new();
     let mut pitch = ok.outputs.pitch_rad;
     let mut torque = ok.outputs.gen_torque_nm;
-    let record = |tb: &Turbine, session: &Session, pitch: [f64; 3], torque: f64| {
+    let record = |tb: &Turbine,
+                  session: &Session,
+                  pitch: [f64; 3],
+                  torque: f64,
+                  fo: Option<FloatingOutputs>| {
         let (wh, wr) = spec.wind.at(tb.time_s);
         // = tb.loads(spec.wind, pitch), with the wind just read.
-        let loads = aero_loads(tb.table, &tb.params, wr, tb.rotor_speed_radps, pitch);
+        let mut loads = aero_loads(tb.table, &tb.params, wr, tb.rotor_speed_radps, pitch);
+        if let Some(o) = &fo {
+            // The floating rotor's loads act on the wind relative to the moving hub.
+            loads.torque_nm = o.aero_torque_nm;
+            loads.thrust_n = o.thrust_n;
+        }
         let blades = match &session.plant {
             Plant::Ideal => None,
             Plant::Hydraulic(h) => {
@@ -257,11 +311,29 @@ pub fn simulate_streamed(
             blades,
             detector: session.monitor().map(detector_rows),
             reactions: session.reaction_rows(),
+            floating: fo,
         }
     };
-    sink(record(&tb, &session, pitch, torque));
+    let float_out = |fl: &mut Option<Floating>, pitch: [f64; 3], torque: f64| {
+        fl.as_mut().map(|f| {
+            let (p, q) = applied(pitch, torque);
+            f.outputs(spec.wind.at(f.time_s).1, p, q)
+        })
+    };
+    let shown = |pitch: [f64; 3]| if parked { [PARKED_PITCH_RAD; 3] } else { pitch };
+    let fo = float_out(&mut fl, pitch, torque);
+    sink(record(&tb, &session, shown(pitch), torque, fo));
     for k in 1..=steps {
-        tb.advance(SIM_DT_S, spec.wind, pitch, torque);
+        match &mut fl {
+            None => tb.advance(SIM_DT_S, spec.wind, pitch, torque),
+            Some(f) => {
+                let (p, q) = applied(pitch, torque);
+                f.advance(SIM_DT_S, spec.wind, p, q)
+                    .map_err(SimError::Floating)?;
+                f.time_s = k as f64 * SIM_DT_S;
+                tb.rotor_speed_radps = f.rotor_speed_radps;
+            }
+        }
         // Keep the time on the grid (no drift from repeated addition).
         tb.time_s = k as f64 * SIM_DT_S;
         let (wh, _) = spec.wind.at(tb.time_s);
@@ -280,11 +352,15 @@ pub fn simulate_streamed(
         }
         pitch = ok.outputs.pitch_rad;
         torque = ok.outputs.gen_torque_nm;
-        if !(tb.rotor_speed_radps.is_finite() && torque.is_finite()) {
+        let structure_finite = fl
+            .as_ref()
+            .is_none_or(|f| f.q.iter().chain(f.qd.iter()).all(|v| v.is_finite()));
+        if !(tb.rotor_speed_radps.is_finite() && torque.is_finite() && structure_finite) {
             return Err(SimError::NonFinite { time_s: tb.time_s });
         }
         if k % every == 0 || k == steps {
-            sink(record(&tb, &session, pitch, torque));
+            let fo = float_out(&mut fl, pitch, torque);
+            sink(record(&tb, &session, shown(pitch), torque, fo));
         }
         progress(tb.time_s);
     }
@@ -333,6 +409,61 @@ pub const SIM_CHANNELS: [(&str, &str); 15] = [
     ("BlPitchC2", "deg"),
     ("BlPitchC3", "deg"),
 ];
+
+/// Channels of the floating structure, after [`SIM_CHANNELS`] (name, unit): ElastoDyn's
+/// platform motions, tower-base (`t`: platform-fixed) and yaw-bearing (`p`: nacelle) moments,
+/// tower-top deflections, azimuth and low-speed-shaft torque; MAP++'s fairlead tensions;
+/// SeaState's wave elevation at the platform.
+pub const FLOATING_CHANNELS: [(&str, &str); 20] = [
+    ("PtfmSurge", "m"),
+    ("PtfmSway", "m"),
+    ("PtfmHeave", "m"),
+    ("PtfmRoll", "deg"),
+    ("PtfmPitch", "deg"),
+    ("PtfmYaw", "deg"),
+    ("TwrBsMxt", "kN-m"),
+    ("TwrBsMyt", "kN-m"),
+    ("TwrBsMzt", "kN-m"),
+    ("YawBrMxp", "kN-m"),
+    ("YawBrMyp", "kN-m"),
+    ("YawBrMzp", "kN-m"),
+    ("TTDspFA", "m"),
+    ("TTDspSS", "m"),
+    ("FAIRTEN1", "N"),
+    ("FAIRTEN2", "N"),
+    ("FAIRTEN3", "N"),
+    ("Wave1Elev", "m"),
+    ("Azimuth", "deg"),
+    ("RotTorq", "kN-m"),
+];
+
+/// The values of [`FLOATING_CHANNELS`] in their units.
+pub fn floating_values(o: &FloatingOutputs) -> [f64; 20] {
+    let d = f64::to_degrees;
+    let q = &o.q;
+    [
+        q[0],
+        q[1],
+        q[2],
+        d(q[3]),
+        d(q[4]),
+        d(q[5]),
+        o.twr_bs_m_nm[0] * 1e-3,
+        o.twr_bs_m_nm[1] * 1e-3,
+        o.twr_bs_m_nm[2] * 1e-3,
+        o.yaw_br_m_nm[0] * 1e-3,
+        o.yaw_br_m_nm[1] * 1e-3,
+        o.yaw_br_m_nm[2] * 1e-3,
+        q[6],
+        q[7],
+        o.fairten_n[0],
+        o.fairten_n[1],
+        o.fairten_n[2],
+        o.wave1_elev_m,
+        d(o.azimuth_rad),
+        o.rot_torq_nm * 1e-3,
+    ]
+}
 
 fn row_values(r: &SimRow) -> [f64; 15] {
     let rpm = crate::log::RPM_PER_RADPS;
@@ -442,6 +573,12 @@ impl OutWriter {
         let hydraulic = first.is_some_and(|r| r.blades.is_some());
         let mut names: Vec<String> = SIM_CHANNELS.iter().map(|c| c.0.to_string()).collect();
         let mut units: Vec<&str> = SIM_CHANNELS.iter().map(|c| c.1).collect();
+        if first.is_some_and(|r| r.floating.is_some()) {
+            for (n, u) in &FLOATING_CHANNELS {
+                names.push(n.to_string());
+                units.push(u);
+            }
+        }
         if hydraulic {
             for b in 1..=3 {
                 for (n, u) in &crate::log::BLADE_CHANNELS[1..] {
@@ -499,6 +636,11 @@ impl OutWriter {
                 for &x in &v[1..] {
                     l.tab_exp(x, 6);
                 }
+                if let Some(o) = &r.floating {
+                    for x in floating_values(o) {
+                        l.tab_exp(x, 6);
+                    }
+                }
                 if let Some(bl) = &r.blades {
                     for b in bl {
                         for &x in &crate::log::blade_values(b)[1..] {
@@ -516,6 +658,11 @@ impl OutWriter {
                     got.push(l.fixed_read(v[0], 4));
                     for &x in &v[1..] {
                         got.push(l.tab_exp_read(x, 6));
+                    }
+                    if let Some(o) = &r.floating {
+                        for x in floating_values(o) {
+                            got.push(l.tab_exp_read(x, 6));
+                        }
                     }
                     if let Some(bl) = &r.blades {
                         for b in bl {

@@ -25,6 +25,7 @@ pub fn run(json: &str, wind: &Wind, duration_s: f64, outname: &str) -> SimResult
             duration_s,
             outname,
             config_file: Path::new("t.json"),
+            floating: None,
         },
         &mut |_| {},
     )

@@ -11,6 +11,8 @@ use crate::CliResult;
 use hydropitch::config::{ActuatorSetup, Config};
 use hydropitch::harness::simulate::{self, SimResult, SimSpec};
 use hydropitch::plot::{self, Panel, Series};
+use hydropitch::sim::floating::waves::SeaState;
+use hydropitch::sim::floating::{parse_initial, FloatingSpec};
 use hydropitch::sim::{RotorParams, Turbulence, TurbulenceClass, Wind};
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -54,6 +56,108 @@ pub struct SimulateArgs {
     /// Output directory
     #[arg(long, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
+    /// Structure: the OC3-Hywind floating turbine, or the one-DOF rotor on a rigid tower
+    #[arg(long, value_enum, default_value_t = StructureArg::Rigid)]
+    pub structure: StructureArg,
+    /// Significant wave height of the JONSWAP sea (m) [floating; default 4.2, the paper's LC3]
+    #[arg(long, value_name = "H", value_parser = super::finite)]
+    pub wave_hs_m: Option<f64>,
+    /// Peak spectral period (s) [floating; default 10.5, the paper's LC3]
+    #[arg(long, value_name = "T", value_parser = super::positive)]
+    pub wave_tp_s: Option<f64>,
+    /// JONSWAP peak-shape parameter [default: IEC 61400-3's from Tp/sqrt(Hs)]
+    #[arg(long, value_name = "G", value_parser = super::positive)]
+    pub wave_gamma: Option<f64>,
+    /// Wave seed
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub wave_seed: u64,
+    /// No waves [floating]
+    #[arg(long, conflicts_with_all = ["wave_hs_m", "wave_tp_s", "wave_gamma"])]
+    pub still_water: bool,
+    /// Parked [floating]: blades at 90 deg, no generator torque, rotor braked, no rotor
+    /// aerodynamics (use --wind-mps 0); for free-decay and static tests
+    #[arg(long)]
+    pub parked: bool,
+    /// Initial displacement NAME=VALUE in ElastoDyn's names and units (PtfmSurge m, PtfmSway
+    /// m, PtfmHeave m, PtfmRoll deg, PtfmPitch deg, PtfmYaw deg, TTDspFA m, TTDspSS m);
+    /// repeatable [floating]
+    #[arg(long, value_name = "NAME=VALUE")]
+    pub initial: Vec<String>,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StructureArg {
+    Floating,
+    Rigid,
+}
+
+/// The paper's LC3 sea state (Table 6): H_s 4.2 m, T_p 10.5 s.
+pub const DEFAULT_WAVE_HS_M: f64 = 4.2;
+pub const DEFAULT_WAVE_TP_S: f64 = 10.5;
+
+fn floating_from_args(a: &SimulateArgs) -> CliResult<Option<(FloatingSpec, String)>> {
+    let any_float = a.wave_hs_m.is_some()
+        || a.wave_tp_s.is_some()
+        || a.wave_gamma.is_some()
+        || a.still_water
+        || a.parked
+        || !a.initial.is_empty();
+    if a.structure == StructureArg::Rigid {
+        if any_float {
+            return Err("--wave-*, --still-water, --parked and --initial need --structure floating".into());
+        }
+        return Ok(None);
+    }
+    let sea = if a.still_water {
+        None
+    } else {
+        let hs_m = a.wave_hs_m.unwrap_or(DEFAULT_WAVE_HS_M);
+        if !(0.0..=30.0).contains(&hs_m) {
+            return Err(format!("--wave-hs-m {hs_m}: must be in 0..=30 m").into());
+        }
+        let tp_s = a.wave_tp_s.unwrap_or(DEFAULT_WAVE_TP_S);
+        if !(1.0..=30.0).contains(&tp_s) {
+            return Err(format!("--wave-tp-s {tp_s}: must be in 1..=30 s").into());
+        }
+        if let Some(g) = a.wave_gamma {
+            if !(1.0..=10.0).contains(&g) {
+                return Err(format!("--wave-gamma {g}: must be in 1..=10").into());
+            }
+        }
+        (hs_m > 0.0).then_some(SeaState {
+            hs_m,
+            tp_s,
+            gamma: a.wave_gamma,
+            seed: a.wave_seed,
+        })
+    };
+    let mut initial = Vec::new();
+    for s in &a.initial {
+        initial.push(parse_initial(s)?);
+    }
+    let desc = match &sea {
+        None => "still water".to_string(),
+        Some(s) => format!(
+            "JONSWAP Hs {} m, Tp {} s, gamma {}, seed {}",
+            s.hs_m,
+            s.tp_s,
+            s.gamma.map(|g| g.to_string()).unwrap_or_else(|| "IEC default".into()),
+            s.seed
+        ),
+    };
+    let desc = format!(
+        "{desc}{}{}",
+        if a.parked { ", parked" } else { "" },
+        if a.initial.is_empty() { String::new() } else { format!(", initial {}", a.initial.join(" ")) }
+    );
+    Ok(Some((
+        FloatingSpec {
+            sea,
+            parked: a.parked,
+            initial,
+        },
+        desc,
+    )))
 }
 
 fn wind_from_args(a: &SimulateArgs) -> CliResult<(Wind, String)> {
@@ -80,6 +184,12 @@ fn wind_from_args(a: &SimulateArgs) -> CliResult<(Wind, String)> {
         in_range(mean, &format!("{what}: mean wind_mps"))?;
         in_range(w.at(0.0).0, &format!("{what}: wind_mps at t = 0"))?;
         return Ok((w, format!("wind from {what}")));
+    }
+    if a.parked {
+        if a.wind_mps != 0.0 || a.wind_file.is_some() || matches!(a.turbulence, Some(t) if t != TurbulenceArg::None) {
+            return Err("--parked models no rotor aerodynamics: use --wind-mps 0 (steady, no --wind-file, no --turbulence)".into());
+        }
+        return Ok((Wind::Steady(0.0), "no wind (parked)".into()));
     }
     in_range(a.wind_mps, "--wind-mps")?;
     Ok(match a.turbulence.unwrap_or(TurbulenceArg::C) {
@@ -127,6 +237,16 @@ fn summary(res: &SimResult, hydraulic: bool) {
             "deg",
             st(&|r| r.pitch_rad[b].to_degrees()),
         );
+    }
+    if res.rows.first().is_some_and(|r| r.floating.is_some()) {
+        let names = simulate::FLOATING_CHANNELS;
+        for k in [0, 2, 3, 4, 5, 7, 8, 12, 14] {
+            line(
+                names[k].0,
+                names[k].1,
+                st(&|r| simulate::floating_values(&r.floating.unwrap())[k]),
+            );
+        }
     }
     match (res.e_iebp_rad2s, hydraulic) {
         (Some(e), true) => println!(
@@ -205,6 +325,7 @@ fn plot_sim(path: &Path, title: &str, res: &SimResult, faulty: usize) -> CliResu
 pub fn run(a: &SimulateArgs) -> CliResult<()> {
     let (cfg, cfg_path) = Config::load(a.config.as_deref().unwrap_or(""))?;
     let resolved = cfg.resolve(&cfg_path)?;
+    let floating = floating_from_args(a)?;
     let (wind, wind_desc) = wind_from_args(a)?;
     std::fs::create_dir_all(&a.out)
         .map_err(|e| format!("{}: cannot create: {e}", a.out.display()))?;
@@ -216,8 +337,12 @@ pub fn run(a: &SimulateArgs) -> CliResult<()> {
         .to_str()
         .ok_or("output directory is not valid UTF-8")?
         .to_string();
+    let structure_desc = match &floating {
+        None => "built-in NREL 5-MW rotor".to_string(),
+        Some((_, d)) => format!("built-in OC3-Hywind floating turbine, {d}"),
+    };
     println!(
-        "simulate: built-in NREL 5-MW rotor, {wind_desc}, {} s; config {}; actuator {}, {} fault(s)",
+        "simulate: {structure_desc}, {wind_desc}, {} s; config {}; actuator {}, {} fault(s)",
         a.duration_s,
         cfg_path.display(),
         if hydraulic { "hydraulic" } else { "ideal" },
@@ -244,6 +369,7 @@ pub fn run(a: &SimulateArgs) -> CliResult<()> {
             duration_s: a.duration_s,
             outname: &outname_s,
             config_file: &cfg_path,
+            floating: floating.as_ref().map(|f| &f.0),
         },
         &mut |t| {
             if let Some(b) = &bar {
@@ -268,10 +394,18 @@ pub fn run(a: &SimulateArgs) -> CliResult<()> {
     simulate::write_out(
         &out,
         &res.rows,
-        [
-            &format!("Predictions were generated by hydropitch {} simulate (built-in NREL 5-MW rotor, one rotational DOF)", hydropitch::VERSION),
-            &format!("config: {}; wind: {wind_desc}", cfg_path.display()),
-        ],
+        match &floating {
+            None => [
+                format!("Predictions were generated by hydropitch {} simulate (built-in NREL 5-MW rotor, one rotational DOF)", hydropitch::VERSION),
+                format!("config: {}; wind: {wind_desc}", cfg_path.display()),
+            ],
+            Some((_, d)) => [
+                format!("Predictions were generated by hydropitch {} simulate (built-in OC3-Hywind floating turbine)", hydropitch::VERSION),
+                format!("config: {}; wind: {wind_desc}; waves: {d}", cfg_path.display()),
+            ],
+        }
+        .each_ref()
+        .map(String::as_str),
         "Closed loop around the hydropitch DLL session; per-blade actuator channels: Fault<b> bitmask 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> e_IEBP so far.",
     )?;
     plot_sim(

@@ -35,6 +35,17 @@ use super::aero::{GridCell, RotorTable};
 use super::rotor::{pitch_cells, RotorParams};
 use super::wind::Wind;
 
+/// Which structure the built-in engine simulates.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StructureKind {
+    /// The one-DOF rotor on a fixed tower.
+    #[default]
+    Rigid,
+    /// The OC3-Hywind spar with its tower, mooring and waves.
+    Floating,
+}
+
 /// What the floating model is asked to do.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FloatingSpec {
