@@ -32,6 +32,28 @@ pub fn run(json: &str, wind: &Wind, duration_s: f64, outname: &str) -> SimResult
     .unwrap()
 }
 
+/// The closed loop on the floating structure `fs`.
+pub fn run_floating(
+    json: &str,
+    wind: &Wind,
+    duration_s: f64,
+    outname: &str,
+    fs: &hydropitch::sim::floating::FloatingSpec,
+) -> SimResult {
+    simulate(
+        resolved(json),
+        &SimSpec {
+            wind,
+            duration_s,
+            outname,
+            config_file: Path::new("t.json"),
+            floating: Some(fs),
+        },
+        &mut |_| {},
+    )
+    .unwrap()
+}
+
 /// IEC class-C Kaimal turbulence of mean `v` (m/s), `seed`, `t` seconds, on the built-in
 /// rotor (hub 90 m, radius 63 m).
 pub fn turbulent(v: f64, seed: u64, t: f64) -> Wind {
