@@ -4,7 +4,9 @@
 #[path = "common/closed_loop.rs"]
 mod closed_loop;
 
-use hydropitch::harness::simulate::{floating_values, stats, write_out, SimResult, FLOATING_CHANNELS};
+use hydropitch::harness::simulate::{
+    floating_values, stats, write_out, SimResult, FLOATING_CHANNELS,
+};
 use hydropitch::sim::floating::waves::SeaState;
 use hydropitch::sim::floating::{parse_initial, FloatingSpec};
 use hydropitch::sim::Wind;
@@ -36,7 +38,10 @@ fn parked_pitch_decay_starts_where_asked_and_writes_openfast_channels() {
     let at15 = p[(15.0 / 0.0125) as usize];
     println!("PtfmPitch: 5 deg at t = 0, {at15:.3} deg at 15 s");
     assert!(at15 < -2.0);
-    assert!(r.rows.iter().all(|x| x.pitch_rad == [std::f64::consts::FRAC_PI_2; 3]));
+    assert!(r
+        .rows
+        .iter()
+        .all(|x| x.pitch_rad == [std::f64::consts::FRAC_PI_2; 3]));
     let dir = std::env::temp_dir().join("hydropitch-floating-loop");
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("decay.out");
@@ -53,7 +58,12 @@ fn a_blade_stuck_at_fine_pitch_raises_tower_torsion_and_platform_yaw() {
     // Steady 17 m/s, JONSWAP H_s 6 m, T_p 10 s; VSL− on blade 3 at 20 s drives blade 3 to 0°
     // while the others pitch up: the unequal thrust gives a 1P yaw moment at the hub.
     let fs = FloatingSpec {
-        sea: Some(SeaState { hs_m: 6.0, tp_s: 10.0, gamma: None, seed: 1 }),
+        sea: Some(SeaState {
+            hs_m: 6.0,
+            tp_s: 10.0,
+            gamma: None,
+            seed: 1,
+        }),
         parked: false,
         initial: vec![],
     };
@@ -67,7 +77,8 @@ fn a_blade_stuck_at_fine_pitch_raises_tower_torsion_and_platform_yaw() {
         &fs,
     );
     let ratio = |name: &str| {
-        rms_about_mean(&channel(&fault, name, 40.0)) / rms_about_mean(&channel(&healthy, name, 40.0))
+        rms_about_mean(&channel(&fault, name, 40.0))
+            / rms_about_mean(&channel(&healthy, name, 40.0))
     };
     let (tz, yaw) = (ratio("TwrBsMzt"), ratio("PtfmYaw"));
     println!("VSL- / fault-free std over 40-80 s: TwrBsMzt {tz:.2}, PtfmYaw {yaw:.2}");

@@ -22,7 +22,9 @@ use crate::log::DetectorRow;
 use crate::session::{detector_rows, CallError, Plant, Session, StartError};
 
 use super::io::DataError;
-use crate::sim::floating::{Floating, FloatingError, FloatingModel, FloatingOutputs, FloatingSpec};
+use crate::sim::floating::{
+    Floating, FloatingError, FloatingModel, FloatingOutputs, FloatingSpec, Start,
+};
 use crate::sim::rotor::{aero_loads, electrical_power_w, operating_point};
 use crate::sim::{Turbine, Wind};
 use crate::swap::{rec, Swap};
@@ -234,11 +236,13 @@ pub fn simulate_streamed(
                 std::sync::Arc::new(FloatingModel::oc3()),
                 fs,
                 spec.duration_s,
-                op.rotor_speed_radps,
-                w0_rot,
-                p0,
-                tq0,
-                0.0,
+                &Start {
+                    rotor_speed_radps: op.rotor_speed_radps,
+                    wind_mps: w0_rot,
+                    pitch_rad: p0,
+                    gen_torque_nm: tq0,
+                    t0_s: 0.0,
+                },
             )
             .map_err(SimError::Floating)?;
             tb.rotor_speed_radps = f.rotor_speed_radps;
@@ -259,7 +263,11 @@ pub fn simulate_streamed(
         0,
         0.0,
         tb.gen_speed_radps(),
-        if parked { [PARKED_PITCH_RAD; 3] } else { [op.pitch_rad; 3] },
+        if parked {
+            [PARKED_PITCH_RAD; 3]
+        } else {
+            [op.pitch_rad; 3]
+        },
         w0_hub,
     );
     write_m_a(&mut buf);

@@ -104,7 +104,9 @@ fn floating_from_args(a: &SimulateArgs) -> CliResult<Option<(FloatingSpec, Strin
         || !a.initial.is_empty();
     if a.structure == StructureArg::Rigid {
         if any_float {
-            return Err("--wave-*, --still-water, --parked and --initial need --structure floating".into());
+            return Err(
+                "--wave-*, --still-water, --parked and --initial need --structure floating".into(),
+            );
         }
         return Ok(None);
     }
@@ -141,14 +143,20 @@ fn floating_from_args(a: &SimulateArgs) -> CliResult<Option<(FloatingSpec, Strin
             "JONSWAP Hs {} m, Tp {} s, gamma {}, seed {}",
             s.hs_m,
             s.tp_s,
-            s.gamma.map(|g| g.to_string()).unwrap_or_else(|| "IEC default".into()),
+            s.gamma
+                .map(|g| g.to_string())
+                .unwrap_or_else(|| "IEC default".into()),
             s.seed
         ),
     };
     let desc = format!(
         "{desc}{}{}",
         if a.parked { ", parked" } else { "" },
-        if a.initial.is_empty() { String::new() } else { format!(", initial {}", a.initial.join(" ")) }
+        if a.initial.is_empty() {
+            String::new()
+        } else {
+            format!(", initial {}", a.initial.join(" "))
+        }
     );
     Ok(Some((
         FloatingSpec {
@@ -186,7 +194,10 @@ fn wind_from_args(a: &SimulateArgs) -> CliResult<(Wind, String)> {
         return Ok((w, format!("wind from {what}")));
     }
     if a.parked {
-        if a.wind_mps != 0.0 || a.wind_file.is_some() || matches!(a.turbulence, Some(t) if t != TurbulenceArg::None) {
+        if a.wind_mps != 0.0
+            || a.wind_file.is_some()
+            || matches!(a.turbulence, Some(t) if t != TurbulenceArg::None)
+        {
             return Err("--parked models no rotor aerodynamics: use --wind-mps 0 (steady, no --wind-file, no --turbulence)".into());
         }
         return Ok((Wind::Steady(0.0), "no wind (parked)".into()));

@@ -64,13 +64,17 @@ impl Hydrostatics {
         let pi = std::f64::consts::PI;
         // Lower cylinder, −120 to −12.
         let a1 = area(D_LOWER_M);
-        let (l1, zc1) = (DRAFT_M + TAPER_BOTTOM_Z_M, 0.5 * (-DRAFT_M + TAPER_BOTTOM_Z_M));
+        let (l1, zc1) = (
+            DRAFT_M + TAPER_BOTTOM_Z_M,
+            0.5 * (-DRAFT_M + TAPER_BOTTOM_Z_M),
+        );
         // Frustum, −12 to −4: radius r(s) = r0 + (r1 − r0) s/h, s from its bottom.
         let h = TAPER_TOP_Z_M - TAPER_BOTTOM_Z_M;
         let (r0, r1) = (D_LOWER_M / 2.0, D_UPPER_M / 2.0);
         let v2 = pi * h / 3.0 * (r0 * r0 + r0 * r1 + r1 * r1);
         // centroid above its bottom: h (r0² + 2 r0 r1 + 3 r1²) / (4 (r0² + r0 r1 + r1²))
-        let s2 = h * (r0 * r0 + 2.0 * r0 * r1 + 3.0 * r1 * r1) / (4.0 * (r0 * r0 + r0 * r1 + r1 * r1));
+        let s2 =
+            h * (r0 * r0 + 2.0 * r0 * r1 + 3.0 * r1 * r1) / (4.0 * (r0 * r0 + r0 * r1 + r1 * r1));
         let zc2 = TAPER_BOTTOM_Z_M + s2;
         // Upper cylinder, −4 to 0.
         let a3 = area(D_UPPER_M);
@@ -132,7 +136,8 @@ pub fn strips() -> Vec<Strip> {
             let z = z_top - (i as f64 + 0.5) * dz;
             // The strip's mean area (exact over the taper: the strips' ends are on the
             // taper's ends).
-            let a = super::tower::simpson(z - 0.5 * dz, z + 0.5 * dz, 8, |s| area(diameter_m(s))) / dz;
+            let a =
+                super::tower::simpson(z - 0.5 * dz, z + 0.5 * dz, 8, |s| area(diameter_m(s))) / dz;
             let d = (4.0 * a / std::f64::consts::PI).sqrt();
             v.push(Strip {
                 z_m: z,
@@ -230,8 +235,8 @@ pub fn add_wave_loads(g: &mut Vec8, strips: &[Strip], w: &WaveSample, qd: &Vec8)
     // Heave: dynamic pressure under the keel (up) and on the taper's upward-facing ring
     // (down), and the keel's axial wave inertia.
     let ring = area(D_LOWER_M) - area(D_UPPER_M);
-    g[HEAVE] += w.p_keel_pa * area(D_LOWER_M) - w.p_taper_pa * ring
-        + keel_added_mass_kg() * w.dw_keel_mps2;
+    g[HEAVE] +=
+        w.p_keel_pa * area(D_LOWER_M) - w.p_taper_pa * ring + keel_added_mass_kg() * w.dw_keel_mps2;
 }
 
 #[cfg(test)]
@@ -253,7 +258,11 @@ mod tests {
         // Roll/pitch, buoyancy's part: ρ g (π D⁴/64 + V z_B); the WAMIT .hst of the deck gives
         // −4.9734e5 m⁴ (nondimensional, ×ρ g).
         let want = -4.9734e5 * rg;
-        assert!((c[PITCH][PITCH] - want).abs() < 0.01 * want.abs(), "{}", c[PITCH][PITCH]);
+        assert!(
+            (c[PITCH][PITCH] - want).abs() < 0.01 * want.abs(),
+            "{}",
+            c[PITCH][PITCH]
+        );
     }
 
     #[test]

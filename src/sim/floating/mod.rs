@@ -84,9 +84,20 @@ pub fn parse_initial(s: &str) -> Result<(usize, f64), String> {
     let (_, dof, unit) = INITIAL_NAMES
         .iter()
         .find(|n| n.0 == name.trim())
-        .ok_or_else(|| format!("--initial {s}: unknown name \"{name}\" (one of {})", names.join(", ")))?;
+        .ok_or_else(|| {
+            format!(
+                "--initial {s}: unknown name \"{name}\" (one of {})",
+                names.join(", ")
+            )
+        })?;
     let si = if *unit == "deg" { v.to_radians() } else { v };
-    let limit = if *unit == "deg" { 20f64.to_radians() } else if *dof == TWR_FA || *dof == TWR_SS { 5.0 } else { 50.0 };
+    let limit = if *unit == "deg" {
+        20f64.to_radians()
+    } else if *dof == TWR_FA || *dof == TWR_SS {
+        5.0
+    } else {
+        50.0
+    };
     if si.abs() > limit {
         return Err(format!(
             "--initial {s}: beyond the small-displacement model's range (|{name}| <= {} {unit})",
@@ -212,7 +223,10 @@ impl FloatingModel {
         );
         stiffness[YAW][YAW] += hydro::ADD_C_YAW_NMPRAD;
         let mut damping = hydro::linear_damping();
-        for (d, k) in [(TWR_FA, structure.tower_stiffness[TWR_FA][TWR_FA]), (TWR_SS, structure.tower_stiffness[TWR_SS][TWR_SS])] {
+        for (d, k) in [
+            (TWR_FA, structure.tower_stiffness[TWR_FA][TWR_FA]),
+            (TWR_SS, structure.tower_stiffness[TWR_SS][TWR_SS]),
+        ] {
             damping[d][d] += 2.0 * tower::TOWER_DAMPING_RATIO * (k * mass[d][d]).sqrt();
         }
         let mut const_force = structure.gravity_n;
@@ -258,6 +272,27 @@ struct Forces {
     fairten_n: [f64; 3],
     /// Rotor acceleration (rad/s²).
     rotor_accel_radps2: f64,
+}
+
+/// The integrated state: q, q̇, azimuth, rotor speed.
+type State = ([f64; N], [f64; N], f64, f64);
+
+/// The controller's demands held over a step: the blades' pitch cells, generator torque.
+struct Held {
+    cells: [GridCell; 3],
+    gen_torque_nm: f64,
+}
+
+/// Where a simulation starts: the rotor's operating point and the time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Start {
+    pub rotor_speed_radps: f64,
+    /// Rotor-effective wind, pitch and generator torque whose steady loads the structure's
+    /// equilibrium carries.
+    pub wind_mps: f64,
+    pub pitch_rad: [f64; 3],
+    pub gen_torque_nm: f64,
+    pub t0_s: f64,
 }
 
 /// The floating turbine's state and its inputs held over a step.
@@ -306,12 +341,15 @@ impl Floating {
         model: std::sync::Arc<FloatingModel>,
         spec: &FloatingSpec,
         duration_s: f64,
-        rotor_speed_radps: f64,
-        wind_mps: f64,
-        pitch_rad: [f64; 3],
-        gen_torque_nm: f64,
-        t0_s: f64,
+        start: &Start,
     ) -> Result<Floating, FloatingError> {
+        let Start {
+            rotor_speed_radps,
+            wind_mps,
+            pitch_rad,
+            gen_torque_nm,
+            t0_s,
+        } = *start;
         let waves = spec
             .sea
             .as_ref()
@@ -344,17 +382,9 @@ impl Floating {
         self.model.rotor.gearbox_ratio * self.rotor_speed_radps
     }
 
-    fn forces(
-        &mut self,
-        t: f64,
-        q: &Vec8,
-        qd: &Vec8,
-        az: f64,
-        om: f64,
-        wind_mps: f64,
-        cells: &[GridCell; 3],
-        gen_torque_nm: f64,
-    ) -> Forces {
+    fn forces(&mut self, t: f64, y: &State, wind_mps: f64, held: &Held) -> Forces {
+        let (q, qd, az, om) = (&y.0, &y.1, y.2, y.3);
+        let (cells, gen_torque_nm) = (&held.cells, held.gen_torque_nm);
         let m = std::sync::Arc::clone(&self.model);
         let mut g = m.const_force;
         let kq = mat_vec(&m.stiffness, q);
@@ -367,7 +397,8 @@ impl Floating {
         let lines = match self.mooring.loads(&d) {
             Ok(l) => l,
             Err((line, _)) => {
-                self.mooring_error.get_or_insert(FloatingError::Mooring { line, time_s: t });
+                self.mooring_error
+                    .get_or_insert(FloatingError::Mooring { line, time_s: t });
                 self.mooring.loads(&d).unwrap_or_default()
             }
         };
@@ -403,7 +434,10 @@ impl Floating {
             (0.0, 0.0)
         } else {
             let tq = if om > 0.0 { gen_torque_nm } else { 0.0 };
-            (tq, (hub.torque_nm - m.rotor.gearbox_ratio * tq) / m.rotor.inertia_lss_kgm2())
+            (
+                tq,
+                (hub.torque_nm - m.rotor.gearbox_ratio * tq) / m.rotor.inertia_lss_kgm2(),
+            )
         };
         let mut fh = [0.0; 3];
         let mut mh = [0.0; 3];
@@ -428,23 +462,35 @@ impl Floating {
 
     /// Static equilibrium (no waves, no motion) under the steady rotor loads: Newton's method
     /// with a finite-difference Jacobian.
-    fn equilibrium(&mut self, wind_mps: f64, pitch_rad: [f64; 3], gen_torque_nm: f64) -> Result<(), FloatingError> {
-        let cells = pitch_cells(self.model.table, pitch_rad);
+    fn equilibrium(
+        &mut self,
+        wind_mps: f64,
+        pitch_rad: [f64; 3],
+        gen_torque_nm: f64,
+    ) -> Result<(), FloatingError> {
+        let held = Held {
+            cells: pitch_cells(self.model.table, pitch_rad),
+            gen_torque_nm,
+        };
         let om = self.rotor_speed_radps;
         let zero = [0.0; N];
         let mut q = [0.0; N];
         for _ in 0..20 {
-            let f0 = self.forces(0.0, &q, &zero, 0.0, om, wind_mps, &cells, gen_torque_nm).g;
+            let f0 = self.forces(0.0, &(q, zero, 0.0, om), wind_mps, &held).g;
             let scale: f64 = f0.iter().map(|v| v.abs()).fold(0.0, f64::max);
             if scale < 1e-3 {
                 break;
             }
             let mut jac = [[0.0; N]; N];
             for k in 0..N {
-                let h = if k >= ROLL && k <= YAW { 1e-5 } else { 1e-3 };
+                let h = if (ROLL..=YAW).contains(&k) {
+                    1e-5
+                } else {
+                    1e-3
+                };
                 let mut qp = q;
                 qp[k] += h;
-                let fp = self.forces(0.0, &qp, &zero, 0.0, om, wind_mps, &cells, gen_torque_nm).g;
+                let fp = self.forces(0.0, &(qp, zero, 0.0, om), wind_mps, &held).g;
                 for i in 0..N {
                     // −∂F/∂q (the stiffness)
                     jac[i][k] = -(fp[i] - f0[i]) / h;
@@ -473,9 +519,13 @@ impl Floating {
         let cells = pitch_cells(self.model.table, pitch_rad);
         let t0 = self.time_s;
         let minv = self.model.mass_inv;
-        type S = ([f64; N], [f64; N], f64, f64);
+        type S = State;
+        let held = Held {
+            cells,
+            gen_torque_nm,
+        };
         let deriv = |s: &mut Self, t: f64, y: &S, v: f64| -> S {
-            let f = s.forces(t, &y.0, &y.1, y.2, y.3, v, &cells, gen_torque_nm);
+            let f = s.forces(t, y, v, &held);
             (y.1, mat_vec(&minv, &f.g), y.3, f.rotor_accel_radps2)
         };
         let axpy = |y: &S, h: f64, k: &S| -> S {
@@ -518,10 +568,20 @@ impl Floating {
     /// pitch and generator torque: motions, rotor loads, tower-base and tower-top moments (by
     /// d'Alembert's principle over the bodies above each section), fairlead tensions, wave
     /// elevation.
-    pub fn outputs(&mut self, wind_mps: f64, pitch_rad: [f64; 3], gen_torque_nm: f64) -> FloatingOutputs {
+    pub fn outputs(
+        &mut self,
+        wind_mps: f64,
+        pitch_rad: [f64; 3],
+        gen_torque_nm: f64,
+    ) -> FloatingOutputs {
         let cells = pitch_cells(self.model.table, pitch_rad);
         let (q, qd) = (self.q, self.qd);
-        let f = self.forces(self.time_s, &q, &qd, self.azimuth_rad, self.rotor_speed_radps, wind_mps, &cells, gen_torque_nm);
+        let y = (q, qd, self.azimuth_rad, self.rotor_speed_radps);
+        let held = Held {
+            cells,
+            gen_torque_nm,
+        };
+        let f = self.forces(self.time_s, &y, wind_mps, &held);
         let _ = self.mooring_error.take();
         let m = std::sync::Arc::clone(&self.model);
         let qdd = mat_vec(&m.mass_inv, &f.g);
@@ -551,7 +611,11 @@ impl Floating {
             let a = apply(&jt, &qdd);
             let alpha = apply(&jr, &qdd);
             let p = pos(b.pos_m, &jt);
-            let fi = [-b.mass_kg * a[0], -b.mass_kg * a[1], -b.mass_kg * (a[2] + G_MPS2)];
+            let fi = [
+                -b.mass_kg * a[0],
+                -b.mass_kg * a[1],
+                -b.mass_kg * (a[2] + G_MPS2),
+            ];
             let mi = [
                 -b.inertia_kgm2[0] * alpha[0],
                 -b.inertia_kgm2[1] * alpha[1],
@@ -570,8 +634,8 @@ impl Floating {
         }
         for (acc, about) in [(&mut mb, base), (&mut mt, top)] {
             add_to(acc, about, hub, f.hub_force_n);
-            for k in 0..3 {
-                acc[k] += f.hub_moment_nm[k];
+            for (a, m) in acc.iter_mut().zip(f.hub_moment_nm) {
+                *a += m;
             }
         }
         // Into the platform's (tower base) and the nacelle's (tower top) axes: v − θ × v.

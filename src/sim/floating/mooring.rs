@@ -92,7 +92,12 @@ impl Line {
     }
 
     /// (H, V) at the fairlead for offsets (x_m, z_m) from the anchor, from `guess`.
-    pub fn solve(&self, x_m: f64, z_m: f64, guess: (f64, f64)) -> Result<(f64, f64), CatenaryError> {
+    pub fn solve(
+        &self,
+        x_m: f64,
+        z_m: f64,
+        guess: (f64, f64),
+    ) -> Result<(f64, f64), CatenaryError> {
         let (mut h, mut v) = guess;
         if !(h > 0.0 && v.is_finite()) {
             h = 1.0e5;
@@ -166,9 +171,9 @@ impl Mooring {
     pub fn loads(&mut self, d_m: &[[f64; 3]; 3]) -> Result<LineLoads, (usize, CatenaryError)> {
         let mut out = LineLoads::default();
         let mut err = None;
-        for i in 0..3 {
+        for (i, d) in d_m.iter().enumerate() {
             let f = self.fairleads_m[i];
-            let p = [f[0] + d_m[i][0], f[1] + d_m[i][1], f[2] + d_m[i][2]];
+            let p = [f[0] + d[0], f[1] + d[1], f[2] + d[2]];
             let a = self.anchors_m[i];
             let (dx, dy) = (a[0] - p[0], a[1] - p[1]);
             let xh = (dx * dx + dy * dy).sqrt();
@@ -196,7 +201,11 @@ mod tests {
     fn static_fairlead_tension_is_the_oc3_value() {
         // MAP++ summary of the OC3 deck: fairlead tension ≈ 911 kN (H 737 kN, V 536 kN) and
         // ≈ 135 m of line on the seabed; wet weight 698.09 N/m (Jonkman 2010 Table 3-2).
-        assert!((wet_weight_npm() - 698.09).abs() < 0.05, "{}", wet_weight_npm());
+        assert!(
+            (wet_weight_npm() - 698.09).abs() < 0.05,
+            "{}",
+            wet_weight_npm()
+        );
         let mut m = Mooring::oc3();
         let l = m.loads(&[[0.0; 3]; 3]).unwrap();
         let (h, v) = m.last[0];
@@ -217,7 +226,12 @@ mod tests {
     #[test]
     fn newton_solution_satisfies_both_catenary_equations() {
         let line = Line::oc3();
-        for (x, z) in [(848.67, 250.0), (860.0, 250.0), (830.0, 255.0), (880.0, 245.0)] {
+        for (x, z) in [
+            (848.67, 250.0),
+            (860.0, 250.0),
+            (830.0, 255.0),
+            (880.0, 245.0),
+        ] {
             let (h, v) = line.solve(x, z, (7e5, 5e5)).unwrap();
             let ([xx, zz], _) = line.offsets(h, v);
             assert!((xx - x).abs() < 1e-6 && (zz - z).abs() < 1e-6);

@@ -138,10 +138,7 @@ impl Kinematics {
         let slopes = match a {
             Attach::Platform => None,
             Attach::Tower(h) => Some((t.fa.slope_per_m(h), t.ss.slope_per_m(h))),
-            Attach::TowerTop => Some((
-                t.fa.slope_per_m(t.length_m),
-                t.ss.slope_per_m(t.length_m),
-            )),
+            Attach::TowerTop => Some((t.fa.slope_per_m(t.length_m), t.ss.slope_per_m(t.length_m))),
         };
         if let Some((sfa, sss)) = slopes {
             j[1][TWR_FA] = sfa;
@@ -260,7 +257,8 @@ impl Structure {
                 for k in 0..N {
                     let mut s = 0.0;
                     for r in 0..3 {
-                        s += b.mass_kg * jt[r][i] * jt[r][k] + b.inertia_kgm2[r] * jr[r][i] * jr[r][k];
+                        s += b.mass_kg * jt[r][i] * jt[r][k]
+                            + b.inertia_kgm2[r] * jr[r][i] * jr[r][k];
                     }
                     mass[i][k] += s;
                 }

@@ -87,8 +87,14 @@ mod tests {
             let h = hub_loads(t, &p, 17.0, 1.2671, az, &cells);
             assert!((h.thrust_n - rigid.thrust_n).abs() < 1e-9 * rigid.thrust_n);
             assert!((h.torque_nm - rigid.torque_nm).abs() < 1e-9 * rigid.torque_nm);
-            assert!(h.moment_y_nm.abs() < 1e-6 * rigid.thrust_n && h.moment_z_nm.abs() < 1e-6 * rigid.thrust_n);
-            assert!(h.force_y_n.abs() < 1e-6 * rigid.thrust_n && h.force_z_n.abs() < 1e-6 * rigid.thrust_n);
+            assert!(
+                h.moment_y_nm.abs() < 1e-6 * rigid.thrust_n
+                    && h.moment_z_nm.abs() < 1e-6 * rigid.thrust_n
+            );
+            assert!(
+                h.force_y_n.abs() < 1e-6 * rigid.thrust_n
+                    && h.force_z_n.abs() < 1e-6 * rigid.thrust_n
+            );
         }
     }
 
@@ -105,14 +111,21 @@ mod tests {
         let q = 0.5 * 1.225 * std::f64::consts::PI * 63.0f64.powi(2) * v * v;
         let lam = om * 63.0 / v;
         let dt = q * (t.ct(lam, 0.0) - t.ct(lam, b12)) / 3.0;
-        assert!(dt > 1e5, "a stuck blade at fine pitch carries ~ 100 kN more: {dt}");
+        assert!(
+            dt > 1e5,
+            "a stuck blade at fine pitch carries ~ 100 kN more: {dt}"
+        );
         for k in 0..12 {
             let az = k as f64 * 0.5;
             let h = hub_loads(t, &p, v, om, az, &cells);
             let psi3 = az + 4.0 * std::f64::consts::PI / 3.0;
             let want_z = 42.0 * dt * psi3.sin();
             let want_y = 42.0 * dt * psi3.cos();
-            assert!((h.moment_z_nm - want_z).abs() < 1e-6 * 42.0 * dt, "{} vs {want_z}", h.moment_z_nm);
+            assert!(
+                (h.moment_z_nm - want_z).abs() < 1e-6 * 42.0 * dt,
+                "{} vs {want_z}",
+                h.moment_z_nm
+            );
             assert!((h.moment_y_nm - want_y).abs() < 1e-6 * 42.0 * dt);
         }
     }

@@ -11,8 +11,19 @@ fn parked(initial: Vec<(usize, f64)>) -> Floating {
         parked: true,
         initial,
     };
-    Floating::new(Arc::new(FloatingModel::oc3()), &spec, 10.0, 0.0, 0.0, [std::f64::consts::FRAC_PI_2; 3], 0.0, 0.0)
-        .unwrap()
+    Floating::new(
+        Arc::new(FloatingModel::oc3()),
+        &spec,
+        10.0,
+        &Start {
+            rotor_speed_radps: 0.0,
+            wind_mps: 0.0,
+            pitch_rad: [std::f64::consts::FRAC_PI_2; 3],
+            gen_torque_nm: 0.0,
+            t0_s: 0.0,
+        },
+    )
+    .unwrap()
 }
 
 /// Simulate a parked free decay and return the DOF's history (every step).
@@ -24,7 +35,8 @@ fn decay(dof: usize, x0: f64, duration_s: f64) -> (Vec<f64>, f64) {
     let n = (duration_s / DT).round() as usize;
     let mut v = Vec::with_capacity(n);
     for _ in 0..n {
-        f.advance(DT, &wind, [std::f64::consts::FRAC_PI_2; 3], 0.0).unwrap();
+        f.advance(DT, &wind, [std::f64::consts::FRAC_PI_2; 3], 0.0)
+            .unwrap();
         v.push(f.q[dof] - eq);
     }
     (v, eq)
@@ -69,7 +81,12 @@ fn heave_decay_follows_the_linear_damping_ratio() {
     let m = FloatingModel::oc3();
     let mut moor = Mooring::oc3();
     let fz = |moor: &mut Mooring, z: f64| -> f64 {
-        moor.loads(&[[0.0, 0.0, z]; 3]).unwrap().force_n.iter().map(|f| f[2]).sum()
+        moor.loads(&[[0.0, 0.0, z]; 3])
+            .unwrap()
+            .force_n
+            .iter()
+            .map(|f| f[2])
+            .sum()
     };
     let k_moor = -(fz(&mut moor, 0.05) - fz(&mut moor, -0.05)) / 0.1;
     let k = m.stiffness[HEAVE][HEAVE] + k_moor;
@@ -101,10 +118,11 @@ fn zero_wind_still_water_equilibrium_balances_and_stays() {
     assert!(q0[PITCH].abs() < 0.1f64.to_radians() && q0[ROLL].abs() < 1e-9 && q0[YAW].abs() < 1e-9);
     let wind = Wind::Steady(0.0);
     for _ in 0..4800 {
-        f.advance(DT, &wind, [std::f64::consts::FRAC_PI_2; 3], 0.0).unwrap();
+        f.advance(DT, &wind, [std::f64::consts::FRAC_PI_2; 3], 0.0)
+            .unwrap();
     }
-    for i in 0..N {
-        assert!((f.q[i] - q0[i]).abs() < 1e-5, "dof {i}: {} vs {}", f.q[i], q0[i]);
+    for (i, (a, b)) in f.q.iter().zip(q0).enumerate() {
+        assert!((a - b).abs() < 1e-5, "dof {i}: {} vs {}", a, b);
     }
 }
 
@@ -115,7 +133,8 @@ fn rk4_step_is_converged() {
         let mut f = parked(vec![(PITCH, 5f64.to_radians()), (SURGE, 10.0)]);
         let wind = Wind::Steady(0.0);
         for _ in 0..(60.0 / dt).round() as usize {
-            f.advance(dt, &wind, [std::f64::consts::FRAC_PI_2; 3], 0.0).unwrap();
+            f.advance(dt, &wind, [std::f64::consts::FRAC_PI_2; 3], 0.0)
+                .unwrap();
         }
         (f.q[PITCH], f.q[TWR_FA])
     };

@@ -25,8 +25,8 @@ const MASS_DEN_KGPM: [f64; 11] = [
 ];
 /// Bending stiffness EI (N·m²), the same fore-aft and side-side (a round tube).
 const EI_NM2: [f64; 11] = [
-    6.03903e11, 5.17644e11, 4.40925e11, 3.73022e11, 3.13236e11, 2.60897e11, 2.15365e11,
-    1.76028e11, 1.42301e11, 1.13630e11, 8.9488e10,
+    6.03903e11, 5.17644e11, 4.40925e11, 3.73022e11, 3.13236e11, 2.60897e11, 2.15365e11, 1.76028e11,
+    1.42301e11, 1.13630e11, 8.9488e10,
 ];
 /// First fore-aft and side-side mode shapes: coefficients of x², …, x⁶.
 const FA1_SHAPE: [f64; 5] = [0.8689, 0.2205, -0.0908, 0.1167, -0.1154];
@@ -117,7 +117,11 @@ impl Tower {
         let fa = ModeShape::new(FA1_SHAPE, length_m);
         let ss = ModeShape::new(SS1_SHAPE, length_m);
         let ei = |h: f64| table(h / length_m, &EI_NM2);
-        let k = |m: &ModeShape| simpson(0.0, length_m, 400, |h| ei(h) * m.curvature_per_m2(h).powi(2));
+        let k = |m: &ModeShape| {
+            simpson(0.0, length_m, 400, |h| {
+                ei(h) * m.curvature_per_m2(h).powi(2)
+            })
+        };
         let dh = length_m / N_STATIONS as f64;
         let stations = (0..N_STATIONS)
             .map(|i| {

@@ -12,8 +12,10 @@
 //! variance 2 S Δω (HydroDyn's `WaveNDAmp = TRUE`), Δω = 2π/(N Δt). Airy kinematics for the
 //! 320-m depth (dispersion ω² = g k tanh(k d)), no stretching above the SWL.
 
-use super::hydro::{Strip, DRAFT_M, RHO_WATER_KGPM3, TAPER_BOTTOM_Z_M, TAPER_TOP_Z_M, WATER_DEPTH_M};
 use super::hydro::WaveSample;
+use super::hydro::{
+    Strip, DRAFT_M, RHO_WATER_KGPM3, TAPER_BOTTOM_Z_M, TAPER_TOP_Z_M, WATER_DEPTH_M,
+};
 use super::platform::G_MPS2;
 use crate::sim::wind::{fft, SplitMix64};
 
@@ -47,7 +49,11 @@ pub fn jonswap_psd(omega: f64, hs_m: f64, tp_s: f64, gamma: f64) -> f64 {
     let wp = 2.0 * std::f64::consts::PI / tp_s;
     let sigma = if omega <= wp { 0.07 } else { 0.09 };
     let r = (-(omega - wp).powi(2) / (2.0 * sigma * sigma * wp * wp)).exp();
-    5.0 / 16.0 * hs_m * hs_m * wp.powi(4) * omega.powi(-5)
+    5.0 / 16.0
+        * hs_m
+        * hs_m
+        * wp.powi(4)
+        * omega.powi(-5)
         * (-1.25 * (wp / omega).powi(4)).exp()
         * (1.0 - 0.287 * gamma.ln())
         * gamma.powf(r)
@@ -75,7 +81,11 @@ fn attenuation(k: f64, z: f64, d: f64) -> (f64, f64, f64) {
     let a = (k * z).exp();
     let b = (-k * (z + 2.0 * d)).exp();
     let e = (-2.0 * k * d).exp();
-    ((a + b) / (1.0 - e), (a - b) / (1.0 - e), (a + b) / (1.0 + e))
+    (
+        (a + b) / (1.0 - e),
+        (a - b) / (1.0 - e),
+        (a + b) / (1.0 + e),
+    )
 }
 
 /// Wave-grid step (s).
@@ -102,7 +112,9 @@ impl Waves {
             .max(4096)
             .next_power_of_two();
         let dw = 2.0 * std::f64::consts::PI / (n_time as f64 * WAVE_DT_S);
-        let gamma = sea.gamma.unwrap_or_else(|| default_gamma(sea.hs_m, sea.tp_s));
+        let gamma = sea
+            .gamma
+            .unwrap_or_else(|| default_gamma(sea.hs_m, sea.tp_s));
         let mut rng = SplitMix64::new(sea.seed);
         let mut normal = || {
             // Box–Muller
@@ -149,7 +161,9 @@ impl Waves {
         let rg = RHO_WATER_KGPM3 * G_MPS2;
         column(1 + 2 * n, &|_, k| (rg * attenuation(k, -DRAFT_M, d).2, 0.0));
         column(2 + 2 * n, &|_, k| (rg * attenuation(k, z_taper, d).2, 0.0));
-        column(3 + 2 * n, &|w, k| (-w * w * attenuation(k, -DRAFT_M, d).1, 0.0));
+        column(3 + 2 * n, &|w, k| {
+            (-w * w * attenuation(k, -DRAFT_M, d).1, 0.0)
+        });
         Waves {
             n_strips: n,
             n_time,
@@ -165,7 +179,10 @@ impl Waves {
         let i0 = (i0 as usize) % self.n_time;
         let i1 = (i0 + 1) % self.n_time;
         let w = Self::width(self.n_strips);
-        let (a, b) = (&self.data[i0 * w..(i0 + 1) * w], &self.data[i1 * w..(i1 + 1) * w]);
+        let (a, b) = (
+            &self.data[i0 * w..(i0 + 1) * w],
+            &self.data[i1 * w..(i1 + 1) * w],
+        );
         let lerp = |j: usize| a[j] + f * (b[j] - a[j]);
         let n = self.n_strips;
         out.elevation_m = lerp(0);
@@ -205,7 +222,12 @@ mod tests {
     #[test]
     fn generated_elevation_has_the_requested_variance() {
         let strips = super::super::hydro::strips();
-        let sea = SeaState { hs_m: 6.0, tp_s: 10.0, gamma: None, seed: 7 };
+        let sea = SeaState {
+            hs_m: 6.0,
+            tp_s: 10.0,
+            gamma: None,
+            seed: 7,
+        };
         let w = Waves::generate(&sea, &strips, 3600.0);
         let mut s = WaveSample::still(strips.len());
         let n = 20000;
