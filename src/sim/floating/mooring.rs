@@ -19,7 +19,8 @@
 //! Data (Jonkman 2010, NREL/TP-500-47535, Table 3-2, as the deck's MAP++ file has it): depth
 //! 320 m, anchors at radius 853.87 m, fairleads at radius 5.2 m and 70 m below SWL, unstretched
 //! length 902.2 m, diameter 0.09 m, 77.7066 kg/m in air, EA 384.243e6 N; line 1 downwind
-//! (0°), lines 2 and 3 at 240° and 120° (MAP++'s `repeat 240 120`).
+//! (0°), lines 2 and 3 at 120° and 240° (MAP++ numbers the copies of `repeat 240 120` so: its
+//! summary of the deck lists line 2's anchor at (−426.9, 739.5) m).
 
 use super::hydro::{RHO_WATER_KGPM3, WATER_DEPTH_M};
 use super::platform::G_MPS2;
@@ -32,7 +33,7 @@ pub const LINE_DIAMETER_M: f64 = 0.09;
 pub const LINE_MASS_KGPM: f64 = 77.7066;
 pub const LINE_EA_N: f64 = 384.243e6;
 /// Line headings (deg), lines 1, 2, 3.
-pub const LINE_HEADING_DEG: [f64; 3] = [0.0, 240.0, 120.0];
+pub const LINE_HEADING_DEG: [f64; 3] = [0.0, 120.0, 240.0];
 
 /// Weight in water per length (N/m): 698.09 for the OC3 line.
 pub fn wet_weight_npm() -> f64 {
