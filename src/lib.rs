@@ -5,44 +5,34 @@
 //! as a Bladed-style `DISCON` library that OpenFAST's ServoDyn, SIMA and other hosts load.
 //!
 //! ## Layers
-//! - [`ffi`]: the only module that touches raw pointers: `DISCON` itself, the panic boundary,
-//!   C strings and the per-turbine instance registry (keyed by `avcOUTNAME`).
-//! - [`swap`]: the avrSWAP record table and a typed view that reads measurements and writes
-//!   demands, converting at the edge (float32 records ↔ f64 SI values).
-//! - [`session`]: one turbine: read → faults → actuate → control → write, in a stated order.
-//! - [`config`]: the JSON parameter file (serde, unknown keys rejected) → validated parameters.
-//! - [`controller`]: the NREL baseline blocks; each owns its state.
-//! - [`actuator`]: the hydraulic model: parameters, derivative, integrator, PI spool control,
-//!   linearised tuning, the three-blade bank.
-//! - [`faults`]: valve-fault specs, presets and their effect at time t, as pure functions.
-//! - [`log`]: the per-turbine OpenFAST-style `.out` log.
-//! - [`checkpoint`]: the status −8/−9 checkpoint file of one turbine.
-//! - [`clock`]: simulation time in f64 from the host's float32 time record.
+//! Folders from low to high; a module uses only the folders below its own (checked by
+//! `tests/layers.rs`, which also rejects any circle between the modules of one folder):
+//! 1. [`util`]: the configuration error, a serde helper, the only system calls outside `ffi`.
+//! 2. [`model`]: integrators, faults, the hydraulic actuator and plant, the baseline
+//!    controller, the detector, the built-in turbine; and [`swap`]: the avrSWAP record table,
+//!    its typed view and the host clock. Neither uses the other.
+//! 3. [`config`]: the JSON parameter file (serde, unknown keys rejected) → validated
+//!    parameters and limits; and [`output`]: the `.out` format, the log, number formatting.
+//! 4. [`turbine`]: one turbine's session (read → faults → actuate → control → write) and its
+//!    checkpoint.
+//! 5. [`ffi`]: the C boundary, the only module that touches raw pointers: `DISCON` itself,
+//!    the DTU entry points, the panic boundary, C strings and the instance registry.
+//! 6. `tools` (default feature `tools`): harness, campaign, plots, analysis; the `hydropitch`
+//!    binary. `cargo build --release --lib --no-default-features` builds the DLL without them.
 //!
 //! Every quantity inside is SI and f64 (Pa, m, rad, s); degrees and bar appear only in
 //! configuration keys that say so (`_deg`, `_bar`) and in plots.
 #![deny(unsafe_code)]
 
-pub mod actuator;
-pub mod analysis;
-pub mod campaign;
-pub mod checkpoint;
-pub mod clock;
 pub mod config;
-pub mod controller;
-pub mod detect;
-pub mod error;
-pub mod faults;
 pub mod ffi;
-pub mod harness;
-pub mod integrate;
-pub mod log;
-pub mod numfmt;
-pub mod outfile;
-pub mod plot;
-pub mod session;
-pub mod sim;
+pub mod model;
+pub mod output;
 pub mod swap;
+#[cfg(feature = "tools")]
+pub mod tools;
+pub mod turbine;
+pub mod util;
 
 /// Library version, as reported in the first-call message and in log headers.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

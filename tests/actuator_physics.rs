@@ -1,7 +1,7 @@
 //! Physical behaviour of the healthy actuator that can be checked by hand: static balance,
 //! sign conventions, and the full-spool pitch rate of the steady orifice/damping balance.
 
-use hydropitch::actuator::*;
+use hydropitch::model::actuator::*;
 use hydropitch::config::HydraulicConfig;
 
 const CALL_S: f64 = 0.0125;

@@ -2,7 +2,7 @@
 //! Bounds are physical: during the rise the voltage and spool sit at their limits, so the
 //! blade moves at the full-spool rate of the steady orifice/damping balance.
 
-use hydropitch::actuator::*;
+use hydropitch::model::actuator::*;
 use hydropitch::config::HydraulicConfig;
 
 fn params(anti_windup: bool) -> HydraulicParams {
@@ -17,14 +17,14 @@ fn params(anti_windup: bool) -> HydraulicParams {
 /// The step as the CLI's `hydropitch step` runs it (the session's plant), sampled at the
 /// 12.5-ms call interval, blade 1.
 struct Step {
-    rows: Vec<hydropitch::harness::TrackRow>,
+    rows: Vec<hydropitch::tools::harness::TrackRow>,
     metrics: StepMetrics,
 }
 
 fn step(p: &HydraulicParams) -> Step {
     let to = 15f64.to_radians();
-    let rows = hydropitch::harness::step(Box::new(p.clone()), 0.0, to, 0.0, 8.0, 0.0125);
-    let metrics = hydropitch::harness::step_metrics(&rows, 0, 0.0, to, p.u_max_v, 0.0125);
+    let rows = hydropitch::tools::harness::step(Box::new(p.clone()), 0.0, to, 0.0, 8.0, 0.0125);
+    let metrics = hydropitch::tools::harness::step_metrics(&rows, 0, 0.0, to, p.u_max_v, 0.0125);
     Step { rows, metrics }
 }
 

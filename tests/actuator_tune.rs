@@ -1,7 +1,7 @@
 //! Linearised tuning (eqs 12–16, Ziegler–Nichols) checked against the paper's design results
 //! and against an independent simulation of the nonlinear loop.
 
-use hydropitch::actuator::*;
+use hydropitch::model::actuator::*;
 use hydropitch::config::HydraulicConfig;
 
 fn default_params() -> HydraulicParams {

@@ -349,7 +349,7 @@ fn bad_checkpoint_files_give_a_message_not_a_crash() {
     h.set(1, -8.0);
     assert_eq!(h.raw_call(), 0, "{}", h.message());
     let text = std::fs::read_to_string(&good).unwrap();
-    let version = hydropitch::checkpoint::VERSION;
+    let version = hydropitch::turbine::checkpoint::VERSION;
     assert!(
         text.starts_with(&format!(
             r#"{{"format":"hydropitch-checkpoint","version":{version},"#

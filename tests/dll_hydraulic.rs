@@ -5,8 +5,8 @@
 mod common;
 use common::*;
 
-use hydropitch::analysis;
-use hydropitch::harness::{self, Feedback};
+use hydropitch::tools::analysis;
+use hydropitch::tools::harness::{self, Feedback};
 
 fn tmpdir(tag: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("hydropitch-dllh-{}-{tag}", std::process::id()));

@@ -6,7 +6,7 @@ mod common;
 use common::*;
 
 use hydropitch::config::HydraulicConfig;
-use hydropitch::controller::{TorqueLaw, Variant};
+use hydropitch::model::controller::{TorqueLaw, Variant};
 
 /// The first number printed right after an occurrence of `before` in `text` (spaces
 /// between digit groups allowed), with half a unit of its last digit.
@@ -65,8 +65,8 @@ fn step_table_is_what_the_step_command_prints() {
         let cfg: HydraulicConfig = serde_json::from_str(json).unwrap();
         let p = cfg.resolve("actuator.hydraulic").unwrap();
         let u_max = p.u_max_v;
-        let rows = hydropitch::harness::step(Box::new(p), 0.0, to, 0.0, 8.0, dt);
-        let m = hydropitch::harness::step_metrics(&rows, 0, 0.0, to, u_max, dt);
+        let rows = hydropitch::tools::harness::step(Box::new(p), 0.0, to, 0.0, 8.0, dt);
+        let m = hydropitch::tools::harness::step_metrics(&rows, 0, 0.0, to, u_max, dt);
         let cells = doc_row(&text, row);
         let measured = [
             ("rise", m.rise_time_s),

@@ -3,7 +3,7 @@
 
 mod common;
 
-use hydropitch::harness::{builtin_trace, replay, Feedback};
+use hydropitch::tools::harness::{builtin_trace, replay, Feedback};
 
 /// The per-turbine log: channel row starting with `Time`, a units row, tab-separated rows.
 fn read_log(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {

@@ -10,8 +10,8 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use hydropitch::config::{fault_limits, Config};
-use hydropitch::faults::PRESETS;
-use hydropitch::harness::{preset_campaign, track, CaseResult};
+use hydropitch::model::faults::PRESETS;
+use hydropitch::tools::harness::{preset_campaign, track, CaseResult};
 
 const T_ON: f64 = 100.0;
 

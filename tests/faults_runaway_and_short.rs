@@ -13,10 +13,10 @@
 mod common;
 use common::{cmd_500s as commands, hydraulic_setup as resolve};
 
-use hydropitch::actuator::HydraulicPlant;
-use hydropitch::actuator::{full_spool_rate_radps, HydraulicParams};
-use hydropitch::faults::VSL_PRESET_SPOOL_M;
-use hydropitch::harness::{track, CommandRow, TrackRow};
+use hydropitch::model::actuator::HydraulicPlant;
+use hydropitch::model::actuator::{full_spool_rate_radps, HydraulicParams};
+use hydropitch::model::faults::VSL_PRESET_SPOOL_M;
+use hydropitch::tools::harness::{track, CommandRow, TrackRow};
 
 const T_ON: f64 = 100.0;
 

@@ -7,9 +7,9 @@ use common::{cmd_500s as commands, hydraulic_setup as resolve};
 
 use std::sync::OnceLock;
 
-use hydropitch::actuator::HydraulicPlant;
-use hydropitch::actuator::{BladeState, HydraulicParams};
-use hydropitch::harness::{track, CommandRow, TrackRow};
+use hydropitch::model::actuator::HydraulicPlant;
+use hydropitch::model::actuator::{BladeState, HydraulicParams};
+use hydropitch::tools::harness::{track, CommandRow, TrackRow};
 
 fn faults_json(entries: &str) -> String {
     format!(r#"{{"faults": [{entries}]}}"#)

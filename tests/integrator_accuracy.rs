@@ -4,11 +4,11 @@
 
 mod common;
 
-use hydropitch::actuator::integrate::spool_velocity_scale_mps;
-use hydropitch::actuator::{IntegratorKind, StepInput};
+use hydropitch::model::actuator::integrate::spool_velocity_scale_mps;
+use hydropitch::model::actuator::{IntegratorKind, StepInput};
 use hydropitch::config::HydraulicConfig;
-use hydropitch::faults::FaultSet;
-use hydropitch::harness::accuracy::{self, REFERENCE_STEP_S};
+use hydropitch::model::faults::FaultSet;
+use hydropitch::tools::harness::accuracy::{self, REFERENCE_STEP_S};
 
 fn no_clock() -> f64 {
     0.0

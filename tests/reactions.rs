@@ -8,8 +8,8 @@ use std::path::Path;
 
 use closed_loop::{first_alarm as alarm, turbulent};
 use hydropitch::config::Config;
-use hydropitch::harness::simulate::SimResult;
-use hydropitch::sim::Wind;
+use hydropitch::tools::harness::simulate::SimResult;
+use hydropitch::model::sim::Wind;
 
 fn run(json: &str, wind: &Wind, duration_s: f64) -> SimResult {
     closed_loop::run(json, wind, duration_s, "react-test")
@@ -50,7 +50,7 @@ fn vsl_plus_with_the_shutdown_feathers_the_healthy_blades_at_the_limited_rate_an
         let mut fastest: f64 = 0.0;
         for w in r.rows.windows(n + 1).filter(|w| w[0].time_s >= t_alarm) {
             for b in 0..2 {
-                let p = |x: &hydropitch::harness::simulate::SimRow| {
+                let p = |x: &hydropitch::tools::harness::simulate::SimRow| {
                     if cmd {
                         x.pitch_cmd_rad[b]
                     } else {

@@ -5,8 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use hydropitch::harness::{self, Feedback, MomentInput};
-use hydropitch::outfile::OutFile;
+use hydropitch::tools::harness::{self, Feedback, MomentInput};
+use hydropitch::output::outfile::OutFile;
 
 const FIXTURE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),

@@ -5,8 +5,8 @@
 mod closed_loop;
 
 use closed_loop::turbulent;
-use hydropitch::harness::simulate::{stats, SimResult};
-use hydropitch::sim::Wind;
+use hydropitch::tools::harness::simulate::{stats, SimResult};
+use hydropitch::model::sim::Wind;
 
 const RATED_GEN_RADPS: f64 = 122.9096;
 
@@ -61,7 +61,7 @@ fn mean_over(
     r: &SimResult,
     from: f64,
     to: f64,
-    f: impl Fn(&hydropitch::harness::simulate::SimRow) -> f64,
+    f: impl Fn(&hydropitch::tools::harness::simulate::SimRow) -> f64,
 ) -> f64 {
     stats(
         r.rows

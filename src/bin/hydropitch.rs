@@ -7,10 +7,10 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use hydropitch::analysis;
+use hydropitch::tools::analysis;
 use hydropitch::config::{ActuatorModel, ActuatorSetup, Config, Resolved};
-use hydropitch::harness::{self, Feedback, TrackRow};
-use hydropitch::plot::{self, Panel, Series};
+use hydropitch::tools::harness::{self, Feedback, TrackRow};
+use hydropitch::tools::plot::{self, Panel, Series};
 
 /// Any module's error, printed as `hydropitch: <message>` (each error's `Display` is the
 /// message; plain `String` messages of the command line itself convert too).
@@ -59,7 +59,7 @@ enum Command {
     Faults(FaultsArgs),
     /// A fault campaign (docs/campaign.md): the cases of a matrix, run on a worker pool or
     /// SLURM, resumable, summarised into DIR/summary.csv, summary.md and figures.
-    Campaign(hydropitch::campaign::cli::CampaignArgs),
+    Campaign(hydropitch::tools::campaign::cli::CampaignArgs),
 }
 
 /// The parameter file (JSON); built-in defaults when absent.
@@ -217,7 +217,7 @@ fn load(config: Option<&str>) -> CliResult<(Config, PathBuf, Resolved)> {
     Ok((cfg, path, r))
 }
 
-fn hydraulic(r: &Resolved, what: &str) -> CliResult<Box<hydropitch::actuator::HydraulicParams>> {
+fn hydraulic(r: &Resolved, what: &str) -> CliResult<Box<hydropitch::model::actuator::HydraulicParams>> {
     match &r.actuator {
         ActuatorSetup::Hydraulic(p) => Ok(p.clone()),
         ActuatorSetup::Ideal => Err(format!("`{what}` drives the hydraulic actuators: the config must not set actuator.model = \"ideal\"").into()),
@@ -414,7 +414,7 @@ fn cmd_run(a: &RunArgs) -> CliResult<()> {
         if r.log.enabled {
             format!(
                 ", log {}",
-                hydropitch::session::log_path(&r, name.to_str().unwrap()).display()
+                hydropitch::turbine::session::log_path(&r, name.to_str().unwrap()).display()
             )
         } else {
             String::new()
@@ -469,7 +469,7 @@ fn cmd_replay(a: &ReplayArgs) -> CliResult<()> {
         let log = resolved
             .log
             .enabled
-            .then(|| hydropitch::session::log_path(&resolved, name.to_str().unwrap()));
+            .then(|| hydropitch::turbine::session::log_path(&resolved, name.to_str().unwrap()));
         let faulty = inputs::faulty_blade(&resolved);
         let title = format!("replay of {what}");
         let drawn = match &log {
@@ -561,7 +561,7 @@ fn cmd_track(a: &TrackArgs) -> CliResult<()> {
         r.faults.faults.len()
     );
     let plant_from =
-        hydropitch::actuator::HydraulicPlant::iebp_window_starts(&r.faults, from, cmds[0].t_s);
+        hydropitch::model::actuator::HydraulicPlant::iebp_window_starts(&r.faults, from, cmds[0].t_s);
     println!("e_IEBP (eq 22), rad²·s:");
     for b in 0..3 {
         println!(
@@ -607,7 +607,7 @@ fn cmd_tune(a: &TuneArgs) -> CliResult<()> {
     let (_, path, r) = load(a.config.config.as_deref())?;
     let p = hydraulic(&r, "tune")?;
     println!("config: {}", path.display());
-    print!("{}", hydropitch::actuator::tune(&p, p.pi.error));
+    print!("{}", hydropitch::model::actuator::tune(&p, p.pi.error));
     Ok(())
 }
 
@@ -624,7 +624,7 @@ fn main() -> ExitCode {
         Command::Track(a) => cmd_track(&a),
         Command::Faults(a) => cmd_faults(&a),
         Command::Simulate(a) => simulate_cmd::run(&a),
-        Command::Campaign(a) => return hydropitch::campaign::cli::run(a),
+        Command::Campaign(a) => return hydropitch::tools::campaign::cli::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

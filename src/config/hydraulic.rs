@@ -6,12 +6,12 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::actuator::params::{
+use crate::model::actuator::params::{
     PlantParams, Preset, SpoolPi, ATOL_DEFAULT, PA_PER_BAR, RTOL_DEFAULT, STEP_MAX_DEFAULT_S,
     STEP_MAX_LIMIT_S, SUBSTEP_DEFAULT_S, SUBSTEP_MAX_LIMIT_S,
 };
-use crate::actuator::{tune, HydraulicParams, IntegratorKind, PiError, TuneReport};
-use crate::error::ConfigError;
+use crate::model::actuator::{tune, HydraulicParams, IntegratorKind, PiError, TuneReport};
+use crate::util::error::ConfigError;
 
 /// [`tune()`] of `p` for `error`, computed once per process for each plant: a campaign
 /// resolves the same plant for every case and for the matrix's check of each fault, and one

@@ -11,10 +11,10 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::actuator::HydraulicParams;
-use crate::controller::{RateLimitFrom, Variant};
-use crate::error::ConfigError;
-use crate::faults::{FaultEntry, FaultLimits, FaultSet};
+use crate::model::actuator::HydraulicParams;
+use crate::model::controller::{RateLimitFrom, Variant};
+use crate::util::error::ConfigError;
+use crate::model::faults::{FaultEntry, FaultLimits, FaultSet};
 use crate::swap::{MAX_USER_RECORD, MIN_SWAP_LEN};
 
 pub mod hydraulic;
@@ -30,7 +30,7 @@ pub struct Config {
     pub aero_moment: AeroMomentConfig,
     pub log: LogConfig,
     /// Online fault detection (`docs/detection.md`).
-    pub detector: crate::detect::DetectorConfig,
+    pub detector: crate::model::detect::DetectorConfig,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -144,7 +144,7 @@ pub struct Resolved {
     pub faults: FaultSet,
     pub aero_moment: AeroMoment,
     pub log: LogConfig,
-    pub detector: crate::detect::DetectorConfig,
+    pub detector: crate::model::detect::DetectorConfig,
 }
 
 /// Anything that stops a configuration from loading.
@@ -361,7 +361,7 @@ impl Config {
         let aero_moment = match &self.aero_moment {
             AeroMomentConfig::Zero => AeroMoment::Zero,
             AeroMomentConfig::Constant { m_a_nm } => {
-                if !m_a_nm.is_finite() || m_a_nm.abs() > crate::session::MAX_AERO_MOMENT_NM {
+                if !m_a_nm.is_finite() || m_a_nm.abs() > crate::turbine::session::MAX_AERO_MOMENT_NM {
                     return Err(ConfigError::new(
                         "aero_moment.m_a_nm",
                         format!("{m_a_nm:?}"),

@@ -35,7 +35,7 @@ use std::sync::Mutex;
 use once_cell::sync::Lazy;
 
 use crate::config::{AeroMoment, Config, Resolved};
-use crate::session::Session;
+use crate::turbine::session::Session;
 use crate::swap::CallInputs;
 
 /// Entries of `update_regulation`'s array1 that are read.
@@ -168,7 +168,7 @@ fn update(input: &[f64; UPDATE_IN_LEN]) -> ([f64; 4], f64, Option<String>) {
                 let mut m = [0.0; 3];
                 for b in 0..3 {
                     let v = scale * input[5 + b];
-                    if !v.is_finite() || v.abs() > crate::session::MAX_AERO_MOMENT_NM {
+                    if !v.is_finite() || v.abs() > crate::turbine::session::MAX_AERO_MOMENT_NM {
                         return Err(format!(
                             "hydropitch: turbine 'dtu-{k}': update_regulation array1[{}] (M_A blade {}) = {:?}: must be finite with |M_A| <= 1e8 N·m",
                             6 + b,
@@ -272,7 +272,7 @@ fn update(input: &[f64; UPDATE_IN_LEN]) -> ([f64; 4], f64, Option<String>) {
 
 /// The range checks DISCON applies to its records, on f64 inputs.
 fn range_error(i: &CallInputs) -> Option<String> {
-    if i.time_s.abs() > crate::clock::MAX_TIME_S {
+    if i.time_s.abs() > crate::swap::clock::MAX_TIME_S {
         return Some(format!("array1[1] (time) = {:?}: beyond ±1e9 s", i.time_s));
     }
     if i.gen_speed_radps.abs() > crate::swap::MAX_GEN_SPEED_RADPS {

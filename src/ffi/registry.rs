@@ -13,7 +13,7 @@ use std::sync::{Arc, Mutex, RwLock};
 use once_cell::sync::Lazy;
 
 use crate::config::Config;
-use crate::session::Session;
+use crate::turbine::session::Session;
 use crate::swap::Swap;
 
 /// A turbine's slot: running, or stopped by an internal error until the next status-0 call.
@@ -211,7 +211,7 @@ fn start(name: &[u8], infile: &[u8], swap_for: &mut dyn FnMut(usize) -> Swap<'st
     // and hold the table until this turbine's entry is in.
     let mut logs = LOGS.lock().unwrap_or_else(|e| e.into_inner());
     let ident = if resolved.log.enabled {
-        file_identity(&crate::session::log_path(&resolved, name))
+        file_identity(&crate::turbine::session::log_path(&resolved, name))
     } else {
         None
     };
@@ -272,7 +272,7 @@ fn checkpoint(name: &[u8], infile: &[u8]) -> Reply {
     let mut inst = slot.lock().unwrap_or_else(|e| e.into_inner());
     match &mut *inst {
         Instance::Poisoned(why) => Reply::err(why.clone()),
-        Instance::Live(s) => match crate::checkpoint::write(s, name, &path) {
+        Instance::Live(s) => match crate::turbine::checkpoint::write(s, name, &path) {
             Ok(()) => Reply::ok(),
             Err(e) => Reply::err(format!("hydropitch: turbine '{nm}': {e}")),
         },
@@ -286,7 +286,7 @@ fn restart(name: &[u8], infile: &[u8]) -> Reply {
     let nm = Name(name);
     let path = crate::config::path_from_bytes(infile);
     // Read first: a bad file leaves a live instance of that name untouched.
-    let (mut session, logpos) = match crate::checkpoint::read(&path) {
+    let (mut session, logpos) = match crate::turbine::checkpoint::read(&path) {
         Ok(v) => v,
         Err(e) => {
             return Reply::err(format!(
@@ -312,7 +312,7 @@ fn restart(name: &[u8], infile: &[u8]) -> Reply {
                 Name(owner)
             ));
         }
-        match crate::log::Log::reopen(&lp.path, lp.hydraulic, lp.detector, lp.bytes) {
+        match crate::output::log::Log::reopen(&lp.path, lp.hydraulic, lp.detector, lp.bytes) {
             Ok(l) => session.set_log(Some(l.with_reactions(lp.reactions))),
             Err(e) => {
                 return Reply::err(format!(

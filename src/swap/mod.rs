@@ -15,6 +15,8 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
+pub mod clock;
+
 /// Whether the host fills a record (`In`) or hydropitch writes it (`Out`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Dir {
@@ -226,7 +228,7 @@ impl<'a> Swap<'a> {
             }
         };
         let time_s = finite(rec::TIME, "time")?;
-        if time_s.abs() > crate::clock::MAX_TIME_S {
+        if time_s.abs() > crate::swap::clock::MAX_TIME_S {
             return Err(InputError {
                 record: rec::TIME,
                 name: "time",

@@ -12,7 +12,7 @@ pub fn fixture(rel: &str) -> PathBuf {
         .join(rel)
 }
 
-pub use hydropitch::harness::Table;
+pub use hydropitch::tools::harness::Table;
 
 /// Read a CSV fixture (optionally gzipped) through the harness's one table reader.
 pub fn read_table(path: &Path) -> Table {
@@ -76,11 +76,11 @@ pub fn config_file(tag: &str, json: &str) -> PathBuf {
 }
 
 /// The 500-s command fixture (`fixtures/hydraulic/cmd_500s.csv.gz`), read once per test binary.
-pub fn cmd_500s() -> &'static [hydropitch::harness::CommandRow] {
-    static C: std::sync::OnceLock<Vec<hydropitch::harness::CommandRow>> =
+pub fn cmd_500s() -> &'static [hydropitch::tools::harness::CommandRow] {
+    static C: std::sync::OnceLock<Vec<hydropitch::tools::harness::CommandRow>> =
         std::sync::OnceLock::new();
     C.get_or_init(|| {
-        hydropitch::harness::read_commands(&fixture("hydraulic/cmd_500s.csv.gz")).unwrap()
+        hydropitch::tools::harness::read_commands(&fixture("hydraulic/cmd_500s.csv.gz")).unwrap()
     })
 }
 
@@ -88,8 +88,8 @@ pub fn cmd_500s() -> &'static [hydropitch::harness::CommandRow] {
 pub fn hydraulic_setup(
     json: &str,
 ) -> (
-    Box<hydropitch::actuator::HydraulicParams>,
-    hydropitch::faults::FaultSet,
+    Box<hydropitch::model::actuator::HydraulicParams>,
+    hydropitch::model::faults::FaultSet,
 ) {
     let f = Path::new("test.json");
     let r = hydropitch::config::Config::from_json(json, f)

@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 
 use crate::CliResult;
 use hydropitch::config::{AeroMomentConfig, Config, Resolved};
-use hydropitch::harness::synth::SynthSpec;
-use hydropitch::harness::{self, CommandRow, Moments, TraceRow};
-use hydropitch::outfile::OutFile;
-use hydropitch::plot::{self, Panel, Series};
+use hydropitch::tools::harness::synth::SynthSpec;
+use hydropitch::tools::harness::{self, CommandRow, Moments, TraceRow};
+use hydropitch::output::outfile::OutFile;
+use hydropitch::tools::plot::{self, Panel, Series};
 
 /// Records the harness uses for M_A when the config does not name any (1-based).
 pub const DEFAULT_MA_RECORDS: [usize; 3] = [130, 131, 132];

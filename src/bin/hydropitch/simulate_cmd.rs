@@ -9,9 +9,9 @@ use clap::{Args, ValueEnum};
 
 use crate::CliResult;
 use hydropitch::config::{ActuatorSetup, Config};
-use hydropitch::harness::simulate::{self, SimResult, SimSpec};
-use hydropitch::plot::{self, Panel, Series};
-use hydropitch::sim::{RotorParams, Turbulence, TurbulenceClass, Wind};
+use hydropitch::tools::harness::simulate::{self, SimResult, SimSpec};
+use hydropitch::tools::plot::{self, Panel, Series};
+use hydropitch::model::sim::{RotorParams, Turbulence, TurbulenceClass, Wind};
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TurbulenceArg {
@@ -72,7 +72,7 @@ fn wind_from_args(a: &SimulateArgs) -> CliResult<(Wind, String)> {
             return Err("--wind-file cannot be combined with --turbulence A|B|C".into());
         }
         let what = f.display().to_string();
-        let t = hydropitch::harness::Table::read(f)?;
+        let t = hydropitch::tools::harness::Table::read(f)?;
         let (ct, cw) = (t.col("time_s")?, t.col("wind_mps")?);
         let samples: Vec<(f64, f64)> = t.rows.iter().map(|r| (r[ct], r[cw])).collect();
         let w = Wind::series(samples, &what)?;
@@ -111,7 +111,7 @@ fn wind_from_args(a: &SimulateArgs) -> CliResult<(Wind, String)> {
 }
 
 fn summary(res: &SimResult, hydraulic: bool) {
-    let rpm = hydropitch::log::RPM_PER_RADPS;
+    let rpm = hydropitch::output::log::RPM_PER_RADPS;
     let st = |f: &dyn Fn(&simulate::SimRow) -> f64| simulate::stats(res.rows.iter().map(f));
     let line = |name: &str, unit: &str, (m, s, x): (f64, f64, f64)| {
         println!("  {name:<22} {m:>10.3} {s:>10.3} {x:>10.3}  {unit}");
@@ -139,7 +139,7 @@ fn summary(res: &SimResult, hydraulic: bool) {
 
 fn plot_sim(path: &Path, title: &str, res: &SimResult, faulty: usize) -> CliResult<()> {
     let rows = &res.rows;
-    let rpm = hydropitch::log::RPM_PER_RADPS;
+    let rpm = hydropitch::output::log::RPM_PER_RADPS;
     let col = |f: &dyn Fn(&simulate::SimRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
     let t = col(&|r| r.time_s);
     let wh = col(&|r| r.wind_hub_mps);

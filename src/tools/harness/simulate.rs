@@ -1,0 +1,558 @@
+//! `simulate`: the closed loop around the DLL's own [`Session`] on the built-in NREL 5-MW
+//! rotor ([`crate::model::sim`]).
+//!
+//! Each controller interval (DT = 0.0125 s, OpenFAST's step for the OC3-Hywind deck) the
+//! loop does what a host does with ElastoDyn `PitchDOF = False`:
+//! 1. fill the avrSWAP records (status, time, DT, the pitch returned by the previous call in
+//!    4/33/34, generator and rotor speed, hub-height wind, number of blades; the M_A records
+//!    when the configured `aero_moment` source is `"records"`);
+//! 2. call the session (status 0 on the first call, then 1) exactly as `DISCON` does;
+//! 3. integrate the rotor over the next interval with the returned pitch (records 42–44) and
+//!    generator torque (record 47) held.
+//!
+//! Owns no physics (that is `sim`) and no file formats (the CLI writes the `.out`).
+
+use std::path::Path;
+
+use crate::model::actuator::BladeSnapshot;
+use crate::config::{AeroMoment, Resolved};
+use crate::model::detect::ReactionRow;
+use crate::ffi::host::SWAP_LEN;
+use crate::output::log::DetectorRow;
+use crate::turbine::session::{detector_rows, CallError, Plant, Session, StartError};
+
+use super::io::DataError;
+use crate::model::sim::rotor::{aero_loads, electrical_power_w, operating_point};
+use crate::model::sim::{Turbine, Wind};
+use crate::swap::{rec, Swap};
+
+/// Controller interval (s).
+pub const SIM_DT_S: f64 = 0.0125;
+
+/// M_A the simulator writes into the records when `aero_moment.source` is `"records"` (N·m,
+/// positive toward feather): −20 kN·m on every blade, the mean of the project's
+/// `fixtures/hydraulic/cmd_500s.csv.gz` series (the built-in rotor has no blade-pitching-moment
+/// model; `docs/simulator.md`).
+pub const SIM_RECORDS_M_A_NM: f64 = -20_000.0;
+
+/// What to simulate.
+pub struct SimSpec<'a> {
+    pub wind: &'a Wind,
+    pub duration_s: f64,
+    /// Turbine name (the session's log goes to `<outname>.hydropitch.out` unless the config
+    /// moves or disables it).
+    pub outname: &'a str,
+    /// Config file, for the log header.
+    pub config_file: &'a Path,
+}
+
+/// One row per controller call.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimRow {
+    pub time_s: f64,
+    /// Hub-height point wind (m/s).
+    pub wind_hub_mps: f64,
+    /// Rotor-effective wind (m/s).
+    pub wind_rotor_mps: f64,
+    pub rotor_speed_radps: f64,
+    pub gen_speed_radps: f64,
+    /// Generator torque demand, record 47 (N·m, HSS).
+    pub gen_torque_nm: f64,
+    /// Electrical power (W).
+    pub power_w: f64,
+    /// Aerodynamic torque (N·m, LSS) and thrust (N) at this time.
+    pub aero_torque_nm: f64,
+    pub thrust_n: f64,
+    /// Pitch the DLL returned (records 42–44), rad.
+    pub pitch_rad: [f64; 3],
+    /// Pitch command issued by the controller at this call, rad.
+    pub pitch_cmd_rad: [f64; 3],
+    /// Hydraulic actuator values (None with the ideal actuator).
+    pub blades: Option<[BladeSnapshot; 3]>,
+    /// The fault detector's values (None when it is off or with the ideal actuator).
+    pub detector: Option<[DetectorRow; 3]>,
+    /// The reactions' values (None unless a reaction is switched on).
+    pub reactions: Option<[ReactionRow; 3]>,
+}
+
+/// The result of a simulation.
+pub struct SimResult {
+    pub rows: Vec<SimRow>,
+    /// e_IEBP per blade at the end (rad²·s); None with the ideal actuator.
+    pub e_iebp_rad2s: Option<[f64; 3]>,
+    /// Warnings the DLL gave (aviFAIL = 1), with the call time.
+    pub warnings: Vec<(f64, String)>,
+    /// Where the DLL's own log went (None when off).
+    pub log_path: Option<std::path::PathBuf>,
+}
+
+fn fill(buf: &mut [f32], status: i32, t: f64, gen_speed: f64, pitch: [f64; 3], wind: f64) {
+    buf[rec::STATUS - 1] = status as f32;
+    buf[rec::TIME - 1] = t as f32;
+    buf[rec::DT - 1] = SIM_DT_S as f32;
+    buf[rec::PITCH1 - 1] = pitch[0] as f32;
+    buf[rec::PITCH2 - 1] = pitch[1] as f32;
+    buf[rec::PITCH3 - 1] = pitch[2] as f32;
+    buf[rec::GEN_SPEED - 1] = gen_speed as f32;
+    buf[rec::ROTOR_SPEED - 1] = (gen_speed / 97.0) as f32;
+    buf[rec::WIND_SPEED - 1] = wind as f32;
+}
+
+/// Why a closed-loop simulation stopped.
+#[derive(Debug)]
+pub enum SimError {
+    /// The duration is not finite and positive.
+    Duration { duration_s: f64 },
+    /// The DLL's status-0 call failed.
+    Start(StartError),
+    /// A later DLL call failed at `time_s`.
+    Call { time_s: f64, error: CallError },
+    /// The rotor speed or torque became non-finite at `time_s`.
+    NonFinite { time_s: f64 },
+    /// The DLL's log could not be written out at the end.
+    LogFlush(std::io::Error),
+}
+
+impl std::fmt::Display for SimError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SimError::Duration { duration_s } => {
+                write!(f, "duration = {duration_s} s: must be finite and > 0")
+            }
+            SimError::Start(e) => write!(f, "{e}"),
+            SimError::Call { time_s, error } => {
+                write!(f, "DLL call at t = {time_s} s failed: {error}")
+            }
+            SimError::NonFinite { time_s } => {
+                write!(f, "t = {time_s} s: the simulation became non-finite")
+            }
+            SimError::LogFlush(e) => write!(f, "DLL log: cannot flush: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for SimError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            SimError::Start(e) => Some(e),
+            SimError::Call { error, .. } => Some(error),
+            SimError::LogFlush(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+/// Run the closed loop for `spec.duration_s` from the steady operating point of the initial
+/// rotor-effective wind. `progress` is told the simulated time after each call.
+pub fn simulate(
+    resolved: Resolved,
+    spec: &SimSpec,
+    progress: &mut dyn FnMut(f64),
+) -> Result<SimResult, SimError> {
+    simulate_sampled(resolved, spec, 1, progress)
+}
+
+/// [`simulate`], keeping the row of every `every`-th call only (calls 0, `every`, 2 `every`, …)
+/// and the last call's: the same rows as [`simulate`]'s at those calls, without assembling
+/// the others (the campaign's `.out` is written every 0.05 s, every 4th call). `every` = 0
+/// counts as 1.
+pub fn simulate_sampled(
+    resolved: Resolved,
+    spec: &SimSpec,
+    every: usize,
+    progress: &mut dyn FnMut(f64),
+) -> Result<SimResult, SimError> {
+    let mut rows = Vec::new();
+    let mut res = simulate_streamed(resolved, spec, every, progress, &mut |r| rows.push(r))?;
+    res.rows = rows;
+    Ok(res)
+}
+
+/// [`simulate_sampled`], handing each kept row to `sink` as it is made instead of keeping
+/// them (the result's `rows` is empty): the campaign writes its `.out` on another thread
+/// while the loop runs.
+pub fn simulate_streamed(
+    resolved: Resolved,
+    spec: &SimSpec,
+    every: usize,
+    progress: &mut dyn FnMut(f64),
+    sink: &mut dyn FnMut(SimRow),
+) -> Result<SimResult, SimError> {
+    let every = every.max(1);
+    if !(spec.duration_s.is_finite() && spec.duration_s > 0.0) {
+        return Err(SimError::Duration {
+            duration_s: spec.duration_s,
+        });
+    }
+    let m_a_records = match resolved.aero_moment {
+        AeroMoment::Records(r, scale) => Some((r, scale)),
+        _ => None,
+    };
+    let variant = resolved.variant;
+    let mut buf = vec![0.0f32; SWAP_LEN];
+    buf[rec::NUM_BLADES - 1] = 3.0;
+    buf[rec::MSG_LEN - 1] = 1024.0;
+    buf[129 - 1] = SWAP_LEN as f32;
+    let write_m_a = |buf: &mut [f32]| {
+        if let Some((r, scale)) = m_a_records {
+            for rb in r {
+                buf[rb - 1] = if scale != 0.0 {
+                    (SIM_RECORDS_M_A_NM / scale) as f32
+                } else {
+                    0.0
+                };
+            }
+        }
+    };
+    let (w0_hub, w0_rot) = spec.wind.at(0.0);
+    let tb0 = Turbine::new(0.0, 0.0);
+    let op = operating_point(tb0.table, &tb0.params, variant, w0_rot);
+    let mut tb = Turbine::new(op.rotor_speed_radps, 0.0);
+
+    fill(
+        &mut buf,
+        0,
+        0.0,
+        tb.gen_speed_radps(),
+        [op.pitch_rad; 3],
+        w0_hub,
+    );
+    write_m_a(&mut buf);
+    let (mut session, ok) = {
+        let mut sw = Swap::new(&mut buf);
+        Session::start(resolved, spec.outname.as_bytes(), spec.config_file, &mut sw)
+            .map_err(SimError::Start)?
+    };
+    let steps = (spec.duration_s / SIM_DT_S).round() as usize;
+    let mut warnings = Vec::new();
+    let mut pitch = ok.outputs.pitch_rad;
+    let mut torque = ok.outputs.gen_torque_nm;
+    let record = |tb: &Turbine, session: &Session, pitch: [f64; 3], torque: f64| {
+        let (wh, wr) = spec.wind.at(tb.time_s);
+        // = tb.loads(spec.wind, pitch), with the wind just read.
+        let loads = aero_loads(tb.table, &tb.params, wr, tb.rotor_speed_radps, pitch);
+        let blades = match &session.plant {
+            Plant::Ideal => None,
+            Plant::Hydraulic(h) => {
+                let m = match session.resolved.aero_moment {
+                    AeroMoment::Zero => [0.0; 3],
+                    AeroMoment::Constant(m) => [m; 3],
+                    AeroMoment::Records(..) => [SIM_RECORDS_M_A_NM; 3],
+                };
+                Some(h.snapshot(m))
+            }
+        };
+        SimRow {
+            time_s: tb.time_s,
+            wind_hub_mps: wh,
+            wind_rotor_mps: wr,
+            rotor_speed_radps: tb.rotor_speed_radps,
+            gen_speed_radps: tb.gen_speed_radps(),
+            gen_torque_nm: torque,
+            power_w: electrical_power_w(&tb.params, torque, tb.gen_speed_radps()),
+            aero_torque_nm: loads.torque_nm,
+            thrust_n: loads.thrust_n,
+            pitch_rad: pitch,
+            pitch_cmd_rad: session.command_rad,
+            blades,
+            detector: session.monitor().map(detector_rows),
+            reactions: session.reaction_rows(),
+        }
+    };
+    sink(record(&tb, &session, pitch, torque));
+    for k in 1..=steps {
+        tb.advance(SIM_DT_S, spec.wind, pitch, torque);
+        // Keep the time on the grid (no drift from repeated addition).
+        tb.time_s = k as f64 * SIM_DT_S;
+        let (wh, _) = spec.wind.at(tb.time_s);
+        fill(&mut buf, 1, tb.time_s, tb.gen_speed_radps(), pitch, wh);
+        write_m_a(&mut buf);
+        let res = {
+            let mut sw = Swap::new(&mut buf);
+            session.step(&mut sw)
+        };
+        let ok = res.map_err(|error| SimError::Call {
+            time_s: tb.time_s,
+            error,
+        })?;
+        if let Some(w) = ok.warning {
+            warnings.push((tb.time_s, w));
+        }
+        pitch = ok.outputs.pitch_rad;
+        torque = ok.outputs.gen_torque_nm;
+        if !(tb.rotor_speed_radps.is_finite() && torque.is_finite()) {
+            return Err(SimError::NonFinite { time_s: tb.time_s });
+        }
+        if k % every == 0 || k == steps {
+            sink(record(&tb, &session, pitch, torque));
+        }
+        progress(tb.time_s);
+    }
+    let e = match &session.plant {
+        Plant::Ideal => None,
+        Plant::Hydraulic(h) => Some(h.e_iebp_rad2s()),
+    };
+    let log_path = session.log_path().map(|p| p.to_path_buf());
+    session.finish().map_err(SimError::LogFlush)?;
+    Ok(SimResult {
+        rows: Vec::new(),
+        e_iebp_rad2s: e,
+        warnings,
+        log_path,
+    })
+}
+
+/// Mean, standard deviation and maximum.
+pub fn stats(v: impl Iterator<Item = f64>) -> (f64, f64, f64) {
+    let v: Vec<f64> = v.collect();
+    let n = v.len().max(1) as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
+    let max = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    (mean, var.sqrt(), max)
+}
+
+/// Channels of `simulate.out` before the per-blade actuator channels (name, unit). OpenFAST's
+/// names and units: InflowWind `Wind1VelX`, AeroDyn `RtVAvgxh`, `RtTSR`, `RtAeroMxh`,
+/// ElastoDyn `RotSpeed`, `GenSpeed`, `RotThrust`, `BldPitch<b>`, ServoDyn `GenTq`, `GenPwr`,
+/// `BlPitchC<b>`.
+pub const SIM_CHANNELS: [(&str, &str); 15] = [
+    ("Time", "s"),
+    ("Wind1VelX", "m/s"),
+    ("RtVAvgxh", "m/s"),
+    ("RotSpeed", "rpm"),
+    ("GenSpeed", "rpm"),
+    ("GenTq", "kN-m"),
+    ("GenPwr", "kW"),
+    ("RotThrust", "kN"),
+    ("RtAeroMxh", "N-m"),
+    ("BldPitch1", "deg"),
+    ("BldPitch2", "deg"),
+    ("BldPitch3", "deg"),
+    ("BlPitchC1", "deg"),
+    ("BlPitchC2", "deg"),
+    ("BlPitchC3", "deg"),
+];
+
+fn row_values(r: &SimRow) -> [f64; 15] {
+    let rpm = crate::output::log::RPM_PER_RADPS;
+    let d = f64::to_degrees;
+    [
+        r.time_s,
+        r.wind_hub_mps,
+        r.wind_rotor_mps,
+        r.rotor_speed_radps * rpm,
+        r.gen_speed_radps * rpm,
+        r.gen_torque_nm * 1e-3,
+        r.power_w * 1e-3,
+        r.thrust_n * 1e-3,
+        r.aero_torque_nm,
+        d(r.pitch_rad[0]),
+        d(r.pitch_rad[1]),
+        d(r.pitch_rad[2]),
+        d(r.pitch_cmd_rad[0]),
+        d(r.pitch_cmd_rad[1]),
+        d(r.pitch_cmd_rad[2]),
+    ]
+}
+
+/// Write the rows as an OpenFAST text `.out` (`crate::output::outfile` layout): [`SIM_CHANNELS`],
+/// then, with the hydraulic actuator, per blade the log's actuator channels
+/// ([`crate::output::log::BLADE_CHANNELS`] less `BldPitch`, already written), then the detector's and
+/// reactions' channels when the rows carry them, written by the DLL log's own
+/// [`crate::output::log::DetectorColumns`] (the same names, units and number formats).
+pub fn write_out(
+    path: &Path,
+    rows: &[SimRow],
+    provenance: [&str; 2],
+    description: &str,
+) -> Result<(), DataError> {
+    write_rows(path, rows, provenance, description, false).map(|_| ())
+}
+
+/// [`write_out`], returning what a reader of the file will find in it
+/// ([`crate::output::outfile::Written`]): the [`crate::output::outfile::OutFile`] that `OutFile::read` of the
+/// file returns — its channel rows parsed from the header written, every value the one
+/// `str::parse` reads from the number printed, computed from the printed digits
+/// ([`crate::output::cells::RowBuf`]'s `*_read` cells) — with the file's length and digest, to be
+/// checked against the file on disk ([`crate::output::outfile::Written::verify`]). `None` (the file
+/// still written) when a reader would reject the file: a non-finite value.
+pub fn write_out_written(
+    path: &Path,
+    rows: &[SimRow],
+    provenance: [&str; 2],
+    description: &str,
+) -> Result<Option<crate::output::outfile::Written>, DataError> {
+    write_rows(path, rows, provenance, description, true)
+}
+
+fn write_rows(
+    path: &Path,
+    rows: &[SimRow],
+    provenance: [&str; 2],
+    description: &str,
+    read: bool,
+) -> Result<Option<crate::output::outfile::Written>, DataError> {
+    let mut w = OutWriter::create(path, rows.first(), provenance, description, read)?;
+    for r in rows {
+        w.write(r)?;
+    }
+    w.finish()
+}
+
+/// Room reserved for one `simulate.out` row ([`crate::output::cells::RowBuf::row`]; a usual row with
+/// every channel is about 1.3 kB, a longer one is written again with more room).
+const ROW_ROOM: usize = 4096;
+
+/// [`write_out`] and [`write_out_written`] a row at a time: the header from the first row's
+/// channels (hydraulic, detector, reactions), then each row as it comes.
+pub struct OutWriter {
+    path: std::path::PathBuf,
+    w: std::io::BufWriter<crate::output::outfile::DigestWriter<std::fs::File>>,
+    columns: crate::output::log::DetectorColumns,
+    /// What a reader finds, while every row is one a reader accepts (with `read`).
+    table: Option<crate::output::outfile::OutFile>,
+    line: crate::output::cells::RowBuf,
+}
+
+impl OutWriter {
+    /// Create the file and write the header for rows like `first` (`None`: no rows, the
+    /// header of an ideal-actuator run). With `read`, [`OutWriter::finish`] also returns what
+    /// a reader finds in the file.
+    pub fn create(
+        path: &Path,
+        first: Option<&SimRow>,
+        provenance: [&str; 2],
+        description: &str,
+        read: bool,
+    ) -> Result<OutWriter, DataError> {
+        use crate::output::outfile::{DigestWriter, OutFile};
+        use std::io::Write;
+        let f = std::fs::File::create(path).map_err(|error| DataError::Create {
+            what: path.display().to_string(),
+            error,
+        })?;
+        let w = std::io::BufWriter::with_capacity(
+            1 << 16,
+            DigestWriter {
+                inner: f,
+                digest: Default::default(),
+            },
+        );
+        let hydraulic = first.is_some_and(|r| r.blades.is_some());
+        let mut names: Vec<String> = SIM_CHANNELS.iter().map(|c| c.0.to_string()).collect();
+        let mut units: Vec<&str> = SIM_CHANNELS.iter().map(|c| c.1).collect();
+        if hydraulic {
+            for b in 1..=3 {
+                for (n, u) in &crate::output::log::BLADE_CHANNELS[1..] {
+                    names.push(format!("{n}{b}"));
+                    units.push(u);
+                }
+            }
+        }
+        let columns = crate::output::log::DetectorColumns::new(
+            first.is_some_and(|r| r.detector.is_some()),
+            first.is_some_and(|r| r.reactions.is_some()),
+        );
+        columns.push_channels(&mut names, &mut units);
+        let names_ref: Vec<&str> = names.iter().map(String::as_str).collect();
+        let mut header = Vec::new();
+        crate::output::outfile::write_header(&mut header, provenance, description, &names_ref, &units)
+            .expect("a Vec takes every write");
+        let mut out = OutWriter {
+            path: path.to_path_buf(),
+            w,
+            columns,
+            // What a reader finds: the header as it reads it, then the rows' values as read.
+            table: if read {
+                std::str::from_utf8(&header)
+                    .ok()
+                    .and_then(|h| OutFile::parse(h, &path.display().to_string()).ok())
+            } else {
+                None
+            },
+            // One row at a time into a kept buffer by `crate::output::numfmt`: the bytes of `{:.4}`,
+            // `{:.6e}` and `{}` (as the DLL log), several times faster than `write!`.
+            line: crate::output::cells::RowBuf::with_capacity(4096),
+        };
+        out.w.write_all(&header).map_err(|e| out.io(e))?;
+        Ok(out)
+    }
+
+    fn io(&self, error: std::io::Error) -> DataError {
+        DataError::Write {
+            what: self.path.display().to_string(),
+            error,
+        }
+    }
+
+    /// Append one row.
+    pub fn write(&mut self, r: &SimRow) -> Result<(), DataError> {
+        use std::io::Write;
+        let l = &mut self.line;
+        l.clear();
+        let v = row_values(r);
+        let columns = self.columns;
+        match &mut self.table {
+            None => l.row(ROW_ROOM, |l| {
+                l.fixed(v[0], 4);
+                for &x in &v[1..] {
+                    l.tab_exp(x, 6);
+                }
+                if let Some(bl) = &r.blades {
+                    for b in bl {
+                        for &x in &crate::output::log::blade_values(b)[1..] {
+                            l.tab_exp(x, 6);
+                        }
+                    }
+                }
+                columns.push_values(l, r.detector.as_ref(), r.reactions.as_ref());
+            }),
+            Some(t) => {
+                let mut got = Vec::with_capacity(t.names.len());
+                l.row(ROW_ROOM, |l| {
+                    // (Written again, from the start, when the row needs more room.)
+                    got.clear();
+                    got.push(l.fixed_read(v[0], 4));
+                    for &x in &v[1..] {
+                        got.push(l.tab_exp_read(x, 6));
+                    }
+                    if let Some(bl) = &r.blades {
+                        for b in bl {
+                            for &x in &crate::output::log::blade_values(b)[1..] {
+                                got.push(l.tab_exp_read(x, 6));
+                            }
+                        }
+                    }
+                    columns.push_values_read(
+                        l,
+                        r.detector.as_ref(),
+                        r.reactions.as_ref(),
+                        &mut got,
+                    );
+                });
+                if got.len() == t.names.len() && !l.take_nonfinite() {
+                    t.rows.push(got);
+                } else {
+                    // A reader would reject this row: let it, from the file.
+                    self.table = None;
+                }
+            }
+        }
+        l.push(b'\n');
+        let r = self.w.write_all(self.line.as_bytes());
+        r.map_err(|e| self.io(e))
+    }
+
+    /// Flush the file; with `read`, what a reader finds in it (`None` when a reader would
+    /// reject it: a non-finite value).
+    pub fn finish(mut self) -> Result<Option<crate::output::outfile::Written>, DataError> {
+        use std::io::Write;
+        let r = self.w.flush();
+        r.map_err(|e| self.io(e))?;
+        let digest = self.w.get_ref().digest;
+        Ok(self
+            .table
+            .map(|file| crate::output::outfile::Written { file, digest }))
+    }
+}
