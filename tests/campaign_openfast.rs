@@ -516,7 +516,7 @@ fn turbsim_makes_each_box_once_writes_its_inp_and_reuses_it() {
                 .len()
                 > 0
         );
-        let h = hydropitch::tools::campaign::turbsim::check_bts(&wind.join(format!("{name}.bts")), 20.0)
+        let h = hydropitch::tools::campaign::bts::check_bts(&wind.join(format!("{name}.bts")), 20.0)
             .unwrap();
         assert_eq!((h.nz, h.ny), (5, 5));
     }
@@ -582,7 +582,7 @@ fn turbsim_makes_each_box_once_writes_its_inp_and_reuses_it() {
     again.sort();
     assert_eq!(again, ["14mps_C_s2", "17mps_B_s2"]);
     assert!(!stale.exists());
-    hydropitch::tools::campaign::turbsim::check_bts(&b, 20.0).unwrap();
+    hydropitch::tools::campaign::bts::check_bts(&b, 20.0).unwrap();
     let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
     assert_eq!(csv.lines().count(), 7, "{csv}");
     let _ = std::fs::remove_dir_all(&d);
@@ -688,8 +688,8 @@ fn turbsim_end_to_end() {
     let t = text(&o);
     assert!(o.status.success(), "{t}");
     let b = out.join("wind/17mps_C_s1.bts");
-    let h = hydropitch::tools::campaign::turbsim::check_bts(&b, 20.0).unwrap();
-    let (u, sigma) = hydropitch::tools::campaign::turbsim::hub_u_stats(&b).unwrap();
+    let h = hydropitch::tools::campaign::bts::check_bts(&b, 20.0).unwrap();
+    let (u, sigma) = hydropitch::tools::campaign::bts::hub_u_stats(&b).unwrap();
     println!(
         "TurbSim box in {:.1} s: {} x {} grid, {} tower points, {} steps of {} s ({:.2} s), dz {} m, dy {} m, hub {} m, U_hub {} m/s, hub-row mean u {:.3} m/s, hub std {:.3} m/s, {} bytes; \"{}\"",
         t0.elapsed().as_secs_f64(),

@@ -17,6 +17,10 @@ use crate::util::error::ConfigError;
 use crate::model::faults::{FaultEntry, FaultLimits, FaultSet};
 use crate::swap::{MAX_USER_RECORD, MIN_SWAP_LEN};
 
+/// Largest |M_A| accepted from avrSWAP records or a configured constant (N·m); the 5-MW
+/// blade sees tens of kN·m.
+pub const MAX_AERO_MOMENT_NM: f64 = 1.0e8;
+
 pub mod hydraulic;
 pub use hydraulic::HydraulicConfig;
 
@@ -361,7 +365,7 @@ impl Config {
         let aero_moment = match &self.aero_moment {
             AeroMomentConfig::Zero => AeroMoment::Zero,
             AeroMomentConfig::Constant { m_a_nm } => {
-                if !m_a_nm.is_finite() || m_a_nm.abs() > crate::turbine::session::MAX_AERO_MOMENT_NM {
+                if !m_a_nm.is_finite() || m_a_nm.abs() > MAX_AERO_MOMENT_NM {
                     return Err(ConfigError::new(
                         "aero_moment.m_a_nm",
                         format!("{m_a_nm:?}"),

@@ -168,7 +168,7 @@ fn update(input: &[f64; UPDATE_IN_LEN]) -> ([f64; 4], f64, Option<String>) {
                 let mut m = [0.0; 3];
                 for b in 0..3 {
                     let v = scale * input[5 + b];
-                    if !v.is_finite() || v.abs() > crate::turbine::session::MAX_AERO_MOMENT_NM {
+                    if !v.is_finite() || v.abs() > crate::config::MAX_AERO_MOMENT_NM {
                         return Err(format!(
                             "hydropitch: turbine 'dtu-{k}': update_regulation array1[{}] (M_A blade {}) = {:?}: must be finite with |M_A| <= 1e8 N·m",
                             6 + b,

@@ -172,7 +172,7 @@ pub const REACTION_COLUMNS: [Column<ReactionRow>; 3] = [
 
 /// Which of the detector's and reactions' channels a file's rows carry. The one owner of
 /// those columns' names, units, order and number formats: the DLL log ([`Log`]) and
-/// `simulate.out` ([`crate::tools::harness::simulate::write_out`]) both write them through
+/// `simulate.out` (`harness::simulate::write_out`) both write them through
 /// [`DetectorColumns::push_channels`] and [`DetectorColumns::push_values`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct DetectorColumns {

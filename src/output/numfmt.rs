@@ -584,7 +584,7 @@ const ZERO_EXP: [u8; MAX_PREC + 4] = {
 
 /// The value `str::parse` reads from the digits m and decimal exponent `k` of a printed
 /// number, `±m·10^k`, when it is one correctly rounded operation on exact operands (m < 2⁵³,
-/// |k| ≤ 22; Clinger's fast path, as [`crate::output::outfile`]'s reader computes it): both are the
+/// |k| ≤ 22; Clinger's fast path, as `output::outfile`'s reader computes it): both are the
 /// correctly rounded value of the same decimal. None otherwise.
 #[inline(always)]
 pub(super) fn read_value(m: u64, k: i32, neg: bool) -> Option<f64> {

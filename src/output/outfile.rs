@@ -16,7 +16,7 @@
 //! ```
 //!
 //! Owns only the layout; the channels and their units are chosen by the writers
-//! ([`crate::output::log`], the harness). Header text is reduced to ASCII so every reader accepts it.
+//! (`output::log`, the harness). Header text is reduced to ASCII so every reader accepts it.
 
 use std::io::{self, Write};
 

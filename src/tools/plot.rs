@@ -45,7 +45,7 @@ pub struct Panel<'a> {
     pub series: Vec<Series<'a>>,
 }
 
-/// The series colours, in order (also the campaign's bar charts, [`crate::tools::campaign::figures`]).
+/// The series colours, in order (also the campaign's bar charts, `campaign::figures`).
 pub(crate) const COLOURS: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),

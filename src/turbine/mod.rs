@@ -1,5 +1,5 @@
 //! One turbine: the session (read → faults → actuate → control → write, in a stated order)
-//! and its status −8/−9 checkpoint file. Safe Rust; the C boundary ([`crate::ffi`]) owns the
+//! and its status −8/−9 checkpoint file. Safe Rust; the C boundary (`ffi`) owns the
 //! instance registry and calls in.
 
 pub mod session;

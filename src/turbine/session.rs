@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::model::actuator::HydraulicPlant;
-use crate::config::{ActuatorSetup, AeroMoment, Resolved};
+use crate::config::{ActuatorSetup, AeroMoment, Resolved, MAX_AERO_MOMENT_NM};
 use crate::model::controller::{BaselineController, Demands, Measurements};
 use crate::model::detect::{Monitor, ReactionRow, Reactions};
 use crate::output::log::{DetectorRow, Log, Row};
@@ -41,8 +41,6 @@ pub enum Plant {
 /// few to 100 ms; a longer gap means a restart or a broken time record.
 pub const MAX_CALL_INTERVAL_S: f64 = 1.0;
 
-/// Largest |M_A| accepted from avrSWAP records (N·m); the 5-MW blade sees tens of kN·m.
-pub const MAX_AERO_MOMENT_NM: f64 = 1.0e8;
 
 /// What went wrong in a call after initialisation.
 #[derive(Debug, Clone, PartialEq)]

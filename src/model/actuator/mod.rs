@@ -8,8 +8,6 @@
 //! [`HydraulicPlant`] (in [`plant`]) is the one place that turns a fault schedule into those
 //! conditions and keeps the e_IEBP windows.
 
-use serde::{Deserialize, Serialize};
-
 pub mod bank;
 pub mod integrate;
 pub mod model;
@@ -29,27 +27,6 @@ pub use snapshot::BladeSnapshot;
 pub use step::{full_spool_rate_radps, step_metrics, StepMetrics, StepSample};
 pub use tune::{tune, TuneReport, TuneRow};
 
-/// How the spool is seized (VSL, eq 19).
-#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
-pub enum SpoolLock {
-    /// Healthy: the spool moves by eq 1.
-    #[default]
-    Free,
-    /// Seized at this spool position (m, within ±x_vs,max).
-    At(f64),
-    /// Seized wherever it is when the lock begins.
-    Hold,
-}
+/// The valve condition the faults produce and the actuator applies (defined with the faults).
+pub use crate::model::faults::{SpoolLock, ValveCondition};
 
-/// What the valve of one blade is doing over the current interval. `Default` is healthy.
-#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
-pub struct ValveCondition {
-    /// Coulomb friction on the spool as an acceleration (m/s², VEF eqs 17–18); 0 = healthy.
-    pub friction_mps2: f64,
-    /// Seized spool (VSL).
-    pub spool_lock: SpoolLock,
-    /// Replaced voltage gain k_u (m/V, VWV eq 20); `None` = healthy.
-    pub k_u_m_per_v: Option<f64>,
-    /// Solenoid short circuit: valve voltage forced to 0 (VCS eq 21).
-    pub voltage_short: bool,
-}

@@ -373,7 +373,7 @@ impl TrimBound {
 /// The bound of [`pi_output_surely_within_limits`] for one interval's input: the parts that
 /// depend only on the parameters and the input (the anchor's x_p(β_0) against x_p(β_C), the
 /// trim's gain, compensation and probe) computed once, so that each of the interval's many
-/// guard checks ([`super::integrate::Blade`]) does only the state-dependent operations, the
+/// guard checks (`integrate::Blade`) does only the state-dependent operations, the
 /// same ones in the same order: the same answer bit for bit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PiBound {
@@ -464,7 +464,7 @@ pub fn deriv(p: &HydraulicParams, inp: &StepInput, mode: &Mode, y: &Y) -> Y {
 
 /// Products of parameters that every [`deriv`] evaluation needs (the linkage's, ω_vs² and
 /// 2ζ_vs·ω_vs), taken once for a caller that evaluates it many times with the same
-/// parameters (an interval's steps, [`super::integrate::Blade`]): [`deriv_with`] with them is
+/// parameters (an interval's steps, `integrate::Blade`): [`deriv_with`] with them is
 /// [`deriv`] bit for bit, the same operations in the same order.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DerivConsts {

@@ -4,7 +4,7 @@
 //!
 //! Owns only parameter values and pure geometry functions of them. It must not hold state,
 //! integrate anything, or read files. The user-facing keys and their validation live in
-//! [`crate::config::HydraulicConfig`]; the PI gains come from [`super::tune()`], which takes
+//! `config::HydraulicConfig`; the PI gains come from `tune()`, which takes
 //! plant parameters and returns gains.
 
 use serde::{Deserialize, Serialize};

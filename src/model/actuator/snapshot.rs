@@ -1,6 +1,6 @@
 //! One blade's actuator quantities at one instant: the per-blade part of the DLL's log row
-//! ([`crate::output::log::Row`]), of the harness's `track`/`step` samples ([`crate::tools::harness::TrackRow`])
-//! and of the step-response samples ([`super::StepSample`]). SI throughout; the log converts
+//! (`output::log::Row`), of the harness's `track`/`step` samples (`harness::TrackRow`)
+//! and of the step-response samples (`StepSample`). SI throughout; the log converts
 //! to its channel units at the edge.
 //!
 //! Owns nothing; [`HydraulicPlant::snapshot`] is the one place that reads it off the plant.

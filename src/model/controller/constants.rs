@@ -2,7 +2,7 @@
 //! values the Fortran uses, plus the gate and interval constants.
 //!
 //! Owns only compile-time constants; it holds no state and must not compute anything that
-//! depends on a variant at run time (that is [`super::torque::TorqueLaw`] and
+//! depends on a variant at run time (that is `torque::TorqueLaw` and
 //! [`super::Variant::gains`]).
 //!
 //! Every constant is written as `<literal>_f32 as f64`: the literal is the one in NREL's

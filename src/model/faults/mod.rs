@@ -4,13 +4,37 @@
 //!
 //! Everything here is a pure function of the spec and the time; it owns no actuator state and
 //! never integrates anything. The actuator applies a condition; the plant
-//! ([`HydraulicPlant`](crate::model::actuator::HydraulicPlant)) splits each call
+//! (`actuator::HydraulicPlant`) splits each call
 //! interval at [`FaultSet::next_event_in`] so that onsets and ends fall on sub-step edges.
 
 use serde::{Deserialize, Serialize};
 
-use crate::model::actuator::{SpoolLock, ValveCondition};
 use crate::util::error::ConfigError;
+
+/// How the spool is seized (VSL, eq 19).
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub enum SpoolLock {
+    /// Healthy: the spool moves by eq 1.
+    #[default]
+    Free,
+    /// Seized at this spool position (m, within ±x_vs,max).
+    At(f64),
+    /// Seized wherever it is when the lock begins.
+    Hold,
+}
+
+/// What the valve of one blade is doing over the current interval. `Default` is healthy.
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub struct ValveCondition {
+    /// Coulomb friction on the spool as an acceleration (m/s², VEF eqs 17–18); 0 = healthy.
+    pub friction_mps2: f64,
+    /// Seized spool (VSL).
+    pub spool_lock: SpoolLock,
+    /// Replaced voltage gain k_u (m/V, VWV eq 20); `None` = healthy.
+    pub k_u_m_per_v: Option<f64>,
+    /// Solenoid short circuit: valve voltage forced to 0 (VCS eq 21).
+    pub voltage_short: bool,
+}
 
 /// The four valve faults of Table 5.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -83,7 +83,7 @@ impl Engine for Builtin {
         // The `.out` carries the actuator channels: the DLL's own log is not written.
         let mut cfg = case.config.clone();
         cfg["log"]["enabled"] = serde_json::Value::Bool(false);
-        let cfg_path = dir.join(super::runner::CONFIG_FILE);
+        let cfg_path = dir.join(super::engine::CONFIG_FILE);
         let text = serde_json::to_string_pretty(&cfg).expect("config serialises");
         std::fs::write(&cfg_path, &text).map_err(CampaignError::fs(FsOp::Write, &cfg_path))?;
         let resolved = Config::from_json(&text, &cfg_path)

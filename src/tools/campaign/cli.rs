@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use super::abs;
-use super::engine::{self, Engine, EngineKind};
+use super::engine::{Engine, EngineKind};
+use super::figures;
 use super::matrix::{fmt_num, Matrix};
 use super::runner;
 use super::slurm;
@@ -121,7 +122,7 @@ fn hms(s: f64) -> String {
 }
 
 fn make_engine(kind: EngineKind, m: &Matrix) -> Result<Box<dyn Engine>, Fail> {
-    engine::make(kind, &m.spec).map_err(|e| Fail::Input(e.to_string()))
+    runner::engine_for(kind, &m.spec).map_err(|e| Fail::Input(e.to_string()))
 }
 
 fn plan(c: &Common) -> Result<(), Fail> {
@@ -220,7 +221,8 @@ fn plan(c: &Common) -> Result<(), Fail> {
 
 fn write_summary(m: &Matrix, out: &Path, engine: &str) -> Result<summary::Summary, Fail> {
     let s = summary::collect(m, out, engine);
-    let figs = s.write(m, out).map_err(|e| Fail::Input(e.to_string()))?;
+    let groups = s.write(m, out).map_err(|e| Fail::Input(e.to_string()))?;
+    let figs = figures::write_all(&groups, out).map_err(|e| Fail::Input(e.to_string()))?;
     println!(
         "summary: {} of {} cases in {} (and summary_by_fault.csv, summary.md; figures: {})",
         s.rows.len(),

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use super::error::CampaignError;
-use super::matrix::{Case, MatrixFile};
+use super::matrix::Case;
 
 /// The files a finished run left in its folder.
 #[derive(Clone, Debug, PartialEq)]
@@ -89,10 +89,5 @@ impl EngineKind {
     }
 }
 
-/// Build the engine for a matrix.
-pub fn make(kind: EngineKind, m: &MatrixFile) -> Result<Box<dyn Engine>, CampaignError> {
-    Ok(match kind {
-        EngineKind::Builtin => Box::new(super::builtin::Builtin::new(m)?),
-        EngineKind::Openfast => Box::new(super::openfast::OpenFast::new(&m.openfast)?),
-    })
-}
+/// The case's configuration file, in its folder (the engines point the DLL at it).
+pub const CONFIG_FILE: &str = "hydropitch.json";

@@ -3,7 +3,7 @@
 //!
 //! [`CampaignError`]'s `Display` is the message the command line prints after `error: ` (tests
 //! and scripts look for these texts); a wrapped error ([`KeywordError`],
-//! [`super::turbsim::BtsError`], the configuration's, the simulator's, the `.out` reader's)
+//! [`super::bts::BtsError`], the configuration's, the simulator's, the `.out` reader's)
 //! displays unchanged and is its `source()`.
 
 use std::path::PathBuf;
@@ -15,9 +15,9 @@ use crate::tools::harness::io::DataError;
 use crate::tools::harness::simulate::SimError;
 use crate::output::outfile::OutFileError;
 
-use super::turbsim::BtsError;
+use super::bts::BtsError;
 
-/// A keyword line of an OpenFAST or TurbSim input file ([`super::openfast::keyword_value`])
+/// A keyword line of an OpenFAST or TurbSim input file (`deck::keyword_value`)
 /// found zero or several times.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct KeywordError {
@@ -127,7 +127,7 @@ pub enum BoxProblem {
     },
     /// No (or an empty) summary file; the log's last lines.
     NoSummary { sum: PathBuf, tail: String },
-    /// The `.bts` it wrote does not pass [`super::turbsim::check_bts`].
+    /// The `.bts` it wrote does not pass [`super::bts::check_bts`].
     Bts(BtsError),
     /// The `.bts` grid is not the one the input asks for.
     Grid {
@@ -383,7 +383,7 @@ impl std::fmt::Display for CampaignError {
             E::PerBoxOverride { key } => write!(
                 f,
                 "openfast.turbsim.overrides: `{key}` is set per box from the case ({})",
-                super::turbsim::PER_BOX_KEYS.join(", ")
+                super::matrix::PER_BOX_KEYS.join(", ")
             ),
             E::TurbModel { file, model } => write!(
                 f,

@@ -611,6 +611,18 @@ pub fn case_config(
     serde_json::Value::Object(c)
 }
 
+/// The keys set per box (not allowed in `overrides`).
+pub const PER_BOX_KEYS: &[&str] = &[
+    "RandSeed1",
+    "URef",
+    "IECturbc",
+    "IEC_WindType",
+    "UsableTime",
+    "AnalysisTime",
+    "WrADFF",
+];
+
+
 #[cfg(test)]
 mod tests {
     use super::*;

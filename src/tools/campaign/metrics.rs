@@ -1,6 +1,6 @@
 //! Per-case statistics after the fault time TF, from a case's `.out`: RMS and maximum of the
 //! response channels (eq 23 and the expected maxima are formed from these across cases in
-//! [`super::summary`]), and e_IEBP of eq 22 for each blade.
+//! `summary`), and e_IEBP of eq 22 for each blade.
 
 use std::collections::BTreeMap;
 

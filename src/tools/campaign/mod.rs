@@ -12,8 +12,10 @@
 //! - [`slurm`]: job-array scripts and submission; [`cli`]: the command line;
 //! - [`error`]: [`CampaignError`], what every step above returns when it fails.
 
+pub mod bts;
 pub mod builtin;
 pub mod cli;
+pub mod deck;
 pub mod engine;
 pub mod error;
 pub mod figures;

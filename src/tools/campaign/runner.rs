@@ -14,9 +14,9 @@ use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 
-use super::engine::Engine;
+use super::engine::{Engine, EngineKind, CONFIG_FILE};
 use super::error::{CampaignError, FsOp};
-use super::matrix::Case;
+use super::matrix::{Case, MatrixFile};
 use super::metrics::{case_metrics, CaseMetrics};
 use crate::output::outfile::OutFile;
 
@@ -34,7 +34,6 @@ pub struct CaseResult {
 }
 
 pub const RESULT_FILE: &str = "result.json";
-pub const CONFIG_FILE: &str = "hydropitch.json";
 
 pub fn case_dir(out: &Path, c: &Case) -> PathBuf {
     out.join("cases").join(&c.id)
@@ -231,6 +230,14 @@ pub fn run_all(engine: &dyn Engine, cases: &[Case], out: &Path, jobs: usize) -> 
     bar.finish_and_clear();
     report.wall = t0.elapsed();
     report
+}
+
+/// Build the engine for a matrix.
+pub fn engine_for(kind: EngineKind, m: &MatrixFile) -> Result<Box<dyn Engine>, CampaignError> {
+    Ok(match kind {
+        EngineKind::Builtin => Box::new(super::builtin::Builtin::new(m)?),
+        EngineKind::Openfast => Box::new(super::openfast::OpenFast::new(&m.openfast)?),
+    })
 }
 
 #[cfg(test)]

@@ -608,8 +608,9 @@ impl Summary {
         s
     }
 
-    /// Write the CSVs, the Markdown and the figures into `out` (each file atomically).
-    pub fn write(&self, m: &Matrix, out: &Path) -> Result<Vec<String>, CampaignError> {
+    /// Write the CSVs and the Markdown into `out` (each file atomically); the groups, for the
+    /// figures (`figures::write_all`).
+    pub fn write(&self, m: &Matrix, out: &Path) -> Result<Vec<Group>, CampaignError> {
         let groups = self.groups();
         write_atomic(&out.join("summary.csv"), &self.csv())?;
         write_atomic(&out.join("summary_by_fault.csv"), &self.groups_csv(&groups))?;
@@ -621,7 +622,7 @@ impl Summary {
         } else {
             write_atomic(&fpath, &failures)?;
         }
-        super::figures::write_all(&groups, out)
+        Ok(groups)
     }
 }
 

@@ -4,12 +4,10 @@
 
 use std::fmt;
 use std::fs::File;
-use std::io::{BufRead, BufReader, BufWriter, Read, Write};
+use std::io::{BufRead, BufReader, BufWriter, Read};
 use std::path::Path;
 
-use super::replay::Replay;
-use super::track::TrackRow;
-use crate::model::actuator::BladeSnapshot;
+
 use crate::output::outfile::OutFileError;
 
 /// The built-in controller input: NREL's above-rated 600-s trace (see `fixtures/README.md`).
@@ -430,7 +428,7 @@ pub fn read_commands(path: &Path) -> Result<Vec<CommandRow>, DataError> {
 
 /// A buffered new file at `path`, and the error a later write into it becomes (both name
 /// the file).
-fn create(
+pub(super) fn create(
     path: &Path,
 ) -> Result<
     (
@@ -450,73 +448,3 @@ fn create(
     }))
 }
 
-/// Write replay results as CSV: `time_s,status,aviFAIL,pitch1_rad,pitch2_rad,pitch3_rad,gen_torque_Nm`.
-pub fn write_replay_csv(path: &Path, r: &Replay) -> Result<(), DataError> {
-    let (mut w, io) = create(path)?;
-    writeln!(
-        w,
-        "time_s,status,aviFAIL,pitch1_rad,pitch2_rad,pitch3_rad,gen_torque_Nm"
-    )
-    .map_err(io)?;
-    for x in &r.rows {
-        writeln!(
-            w,
-            "{},{},{},{:.9e},{:.9e},{:.9e},{:.6}",
-            x.time_s,
-            x.status,
-            x.avi_fail,
-            x.pitch_rad[0],
-            x.pitch_rad[1],
-            x.pitch_rad[2],
-            x.gen_torque_nm
-        )
-        .map_err(io)?;
-    }
-    w.flush().map_err(io)
-}
-
-/// Write actuator results as CSV, SI units. Columns: `t`, then per blade `beta{b}`,
-/// `x_vs{b}`, `u{b}`, `p_A{b}`, `p_B{b}` (the documented contract), then `beta_cmd`, `M_A`,
-/// `fault{b}` and `e_iebp{b}` (additions, documented in `docs/harness.md`).
-pub fn write_track_csv(path: &Path, rows: &[TrackRow]) -> Result<(), DataError> {
-    let (mut w, io) = create(path)?;
-    let mut h = vec!["t".to_string()];
-    for n in ["beta", "x_vs", "u", "p_A", "p_B"] {
-        for b in 1..=3 {
-            h.push(format!("{n}{b}"));
-        }
-    }
-    h.push("beta_cmd".into());
-    h.push("M_A".into());
-    for n in ["fault", "e_iebp"] {
-        for b in 1..=3 {
-            h.push(format!("{n}{b}"));
-        }
-    }
-    writeln!(w, "{}", h.join(",")).map_err(io)?;
-    for r in rows {
-        write!(w, "{:.6}", r.t_s).map_err(io)?;
-        let b = &r.blades;
-        let per_blade: [fn(&BladeSnapshot) -> f64; 5] = [
-            |s| s.beta_rad,
-            |s| s.x_vs_m,
-            |s| s.u_v,
-            |s| s.p_a_pa,
-            |s| s.p_b_pa,
-        ];
-        for f in per_blade {
-            for s in b {
-                write!(w, ",{:.9e}", f(s)).map_err(io)?;
-            }
-        }
-        write!(w, ",{:.9e},{:.6e}", r.beta_cmd_rad, r.m_a_nm).map_err(io)?;
-        for s in b {
-            write!(w, ",{}", s.fault_code).map_err(io)?;
-        }
-        for s in b {
-            write!(w, ",{:.6e}", s.e_iebp_rad2s).map_err(io)?;
-        }
-        writeln!(w).map_err(io)?;
-    }
-    w.flush().map_err(io)
-}

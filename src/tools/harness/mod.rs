@@ -26,9 +26,11 @@ pub mod track;
 
 pub use io::{
     builtin_trace, moments_from_table, read_commands, trace_from_out, trace_from_table,
-    write_replay_csv, write_track_csv, CommandRow, DataError, Moments, Table, TraceRow,
+    CommandRow, DataError, Moments, Table, TraceRow,
     BUILTIN_TRACE_GZ,
 };
 pub use presets::{preset_campaign, CaseResult};
-pub use replay::{replay, replay_with_moments, Feedback, MomentInput, Replay, ReplayRow};
-pub use track::{step, step_metrics, track, track_with_moments, TrackRow};
+pub use replay::{
+    replay, replay_with_moments, write_replay_csv, Feedback, MomentInput, Replay, ReplayRow,
+};
+pub use track::{step, step_metrics, track, track_with_moments, write_track_csv, TrackRow};

@@ -3,7 +3,10 @@
 
 use crate::ffi::host::{Host, HostError};
 
-use super::io::TraceRow;
+use std::io::Write;
+use std::path::Path;
+
+use super::io::{create, DataError, TraceRow};
 
 /// What the host feeds back in records 4/33/34.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -185,4 +188,29 @@ pub fn replay_with_moments(
         });
     }
     Ok(out)
+}
+
+/// Write replay results as CSV: `time_s,status,aviFAIL,pitch1_rad,pitch2_rad,pitch3_rad,gen_torque_Nm`.
+pub fn write_replay_csv(path: &Path, r: &Replay) -> Result<(), DataError> {
+    let (mut w, io) = create(path)?;
+    writeln!(
+        w,
+        "time_s,status,aviFAIL,pitch1_rad,pitch2_rad,pitch3_rad,gen_torque_Nm"
+    )
+    .map_err(io)?;
+    for x in &r.rows {
+        writeln!(
+            w,
+            "{},{},{},{:.9e},{:.9e},{:.9e},{:.6}",
+            x.time_s,
+            x.status,
+            x.avi_fail,
+            x.pitch_rad[0],
+            x.pitch_rad[1],
+            x.pitch_rad[2],
+            x.gen_torque_nm
+        )
+        .map_err(io)?;
+    }
+    w.flush().map_err(io)
 }

@@ -6,7 +6,10 @@ use crate::model::actuator::{BladeSnapshot, HydraulicParams, HydraulicPlant, Ste
 use crate::model::faults::FaultSet;
 use crate::model::integrate::Stats;
 
-use super::io::CommandRow;
+use std::io::Write;
+use std::path::Path;
+
+use super::io::{create, CommandRow, DataError};
 
 /// One output sample of the actuator runs: the command at this time and the three blades.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -164,4 +167,50 @@ pub fn step_metrics(
         })
         .collect();
     crate::model::actuator::step_metrics(&samples, from_rad, to_rad, u_max_v, sample_s)
+}
+
+/// Write actuator results as CSV, SI units. Columns: `t`, then per blade `beta{b}`,
+/// `x_vs{b}`, `u{b}`, `p_A{b}`, `p_B{b}` (the documented contract), then `beta_cmd`, `M_A`,
+/// `fault{b}` and `e_iebp{b}` (additions, documented in `docs/harness.md`).
+pub fn write_track_csv(path: &Path, rows: &[TrackRow]) -> Result<(), DataError> {
+    let (mut w, io) = create(path)?;
+    let mut h = vec!["t".to_string()];
+    for n in ["beta", "x_vs", "u", "p_A", "p_B"] {
+        for b in 1..=3 {
+            h.push(format!("{n}{b}"));
+        }
+    }
+    h.push("beta_cmd".into());
+    h.push("M_A".into());
+    for n in ["fault", "e_iebp"] {
+        for b in 1..=3 {
+            h.push(format!("{n}{b}"));
+        }
+    }
+    writeln!(w, "{}", h.join(",")).map_err(io)?;
+    for r in rows {
+        write!(w, "{:.6}", r.t_s).map_err(io)?;
+        let b = &r.blades;
+        let per_blade: [fn(&BladeSnapshot) -> f64; 5] = [
+            |s| s.beta_rad,
+            |s| s.x_vs_m,
+            |s| s.u_v,
+            |s| s.p_a_pa,
+            |s| s.p_b_pa,
+        ];
+        for f in per_blade {
+            for s in b {
+                write!(w, ",{:.9e}", f(s)).map_err(io)?;
+            }
+        }
+        write!(w, ",{:.9e},{:.6e}", r.beta_cmd_rad, r.m_a_nm).map_err(io)?;
+        for s in b {
+            write!(w, ",{}", s.fault_code).map_err(io)?;
+        }
+        for s in b {
+            write!(w, ",{:.6e}", s.e_iebp_rad2s).map_err(io)?;
+        }
+        writeln!(w).map_err(io)?;
+    }
+    w.flush().map_err(io)
 }
