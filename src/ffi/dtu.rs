@@ -32,7 +32,7 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Mutex;
 
-use once_cell::sync::Lazy;
+use std::sync::LazyLock;
 
 use crate::config::{AeroMoment, Config, Resolved};
 use crate::turbine::session::Session;
@@ -49,10 +49,10 @@ struct Turbine {
     last_out: [f64; 4],
 }
 
-static TURBINES: Lazy<Mutex<HashMap<u32, Turbine>>> = Lazy::new(|| Mutex::new(HashMap::new()));
+static TURBINES: LazyLock<Mutex<HashMap<u32, Turbine>>> = LazyLock::new(|| Mutex::new(HashMap::new()));
 
 /// The turbine used by `update_regulation` (the last one initialised).
-static CURRENT: Lazy<Mutex<Option<u32>>> = Lazy::new(|| Mutex::new(None));
+static CURRENT: LazyLock<Mutex<Option<u32>>> = LazyLock::new(|| Mutex::new(None));
 
 fn name(k: u32) -> Vec<u8> {
     format!("dtu-{k}").into_bytes()

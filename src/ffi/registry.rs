@@ -10,7 +10,7 @@ use std::hash::{BuildHasherDefault, Hasher};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, RwLock};
 
-use once_cell::sync::Lazy;
+use std::sync::LazyLock;
 
 use crate::config::Config;
 use crate::turbine::session::Session;
@@ -59,12 +59,12 @@ pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
 
 /// Keyed by the host's `avcOUTNAME` bytes, not decoded: two names that differ only in bytes
 /// that are not UTF-8 are two turbines.
-static REGISTRY: Lazy<RwLock<Slots>> = Lazy::new(|| RwLock::new(HashMap::default()));
+static REGISTRY: LazyLock<RwLock<Slots>> = LazyLock::new(|| RwLock::new(HashMap::default()));
 
 type Slots = HashMap<Vec<u8>, Slot, BuildHasherDefault<NameHasher>>;
 
 /// Log files of live instances: the file (see [`file_identity`]) → the turbine writing it.
-static LOGS: Lazy<Mutex<HashMap<PathBuf, Vec<u8>>>> = Lazy::new(|| Mutex::new(HashMap::new()));
+static LOGS: LazyLock<Mutex<HashMap<PathBuf, Vec<u8>>>> = LazyLock::new(|| Mutex::new(HashMap::new()));
 
 /// The file a log path names however it is spelt (relative, `..`, symbolic links), or `None`
 /// for an existing file that is not a regular one (`/dev/null` may be shared).

@@ -8,12 +8,12 @@
 //! Outside the tabulated range (β from −5° to 30°, λ from 2 to 14.5) the value at the nearest
 //! edge is used (clamping, no extrapolation); `docs/simulator.md` says where this matters.
 
-use once_cell::sync::Lazy;
+use std::sync::LazyLock;
 
 /// The embedded NREL 5-MW table text.
 pub const NREL5MW_TABLE_TEXT: &str = include_str!("../../../fixtures/rotor/Cp_Ct_Cq.NREL5MW.txt");
 
-static NREL5MW: Lazy<RotorTable> = Lazy::new(|| {
+static NREL5MW: LazyLock<RotorTable> = LazyLock::new(|| {
     RotorTable::parse(NREL5MW_TABLE_TEXT, "built-in Cp_Ct_Cq.NREL5MW.txt")
         .expect("the embedded NREL 5-MW table parses")
 });
