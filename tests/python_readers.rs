@@ -3,8 +3,10 @@
 //! and statistics hydropitch computed itself.
 //!
 //! Python: `$HYDROPITCH_PYTHON`, else `target/pyenv/bin/python` (made by `.ci/run` from
-//! `tests/python/requirements.txt`). Without either the test prints that it skipped, unless
-//! the environment sets `CI`, where it fails.
+//! `tests/python/requirements.txt`). The test needs one, so it is
+//! ignored by `cargo test` (reported as ignored, with this reason); `.ci/run` runs it with
+//! `cargo test --test python_readers --test rosco_client -- --ignored`, and there, as
+//! anywhere it is asked for, a missing Python fails it.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -37,15 +39,11 @@ fn read_with_openfast_io(py: &Path, out: &Path) -> serde_json::Value {
 }
 
 #[test]
+#[ignore = "needs a Python with openfast-io: target/pyenv (made by .ci/run) or $HYDROPITCH_PYTHON; run with -- --ignored"]
 fn openfast_io_reads_simulate_out_with_our_channels_and_statistics() {
-    let Some(py) = python() else {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI is set but no Python with openfast-io: .ci/run must create target/pyenv"
-        );
-        println!("SKIPPED: no $HYDROPITCH_PYTHON and no target/pyenv/bin/python (run .ci/run once to make the venv)");
-        return;
-    };
+    let py = python().expect(
+        "no $HYDROPITCH_PYTHON and no target/pyenv/bin/python (.ci/run makes the venv from tests/python/requirements.txt)",
+    );
     let dir = std::env::temp_dir().join(format!("hp-pyreader-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut c = Config::from_json(

@@ -5,8 +5,10 @@
 //! identical runs; this test checks the numbers it prints as well.
 //!
 //! Python: `$HYDROPITCH_PYTHON`, else `target/pyenv/bin/python` (made by `.ci/run` from
-//! `tests/python/requirements.txt`, which pins `rosco`). Without either the test prints that it
-//! skipped, unless the environment sets `CI`, where it fails.
+//! `tests/python/requirements.txt`, which pins `rosco`). The test needs one, so it
+//! is ignored by `cargo test` (reported as ignored, with this reason); `.ci/run` runs it with
+//! `cargo test --test python_readers --test rosco_client -- --ignored`, and there, as
+//! anywhere it is asked for, a missing Python fails it.
 
 mod common;
 
@@ -22,15 +24,11 @@ fn python() -> Option<PathBuf> {
 }
 
 #[test]
+#[ignore = "needs a Python with rosco: target/pyenv (made by .ci/run) or $HYDROPITCH_PYTHON; run with -- --ignored"]
 fn rosco_toolbox_sim_settles_at_rated_speed_with_realistic_pitch_twice_identically() {
-    let Some(py) = python() else {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI is set but there is no Python with rosco: .ci/run must create target/pyenv"
-        );
-        println!("SKIPPED: no $HYDROPITCH_PYTHON and no target/pyenv/bin/python (run .ci/run once to make the venv)");
-        return;
-    };
+    let py = python().expect(
+        "no $HYDROPITCH_PYTHON and no target/pyenv/bin/python (.ci/run makes the venv from tests/python/requirements.txt)",
+    );
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let lib = common::cdylib();
     let wd = std::env::temp_dir().join(format!("hydropitch-rosco-{}", std::process::id()));
