@@ -21,10 +21,10 @@
 #![allow(unsafe_code)]
 
 pub mod dtu;
-pub mod guard;
+pub(crate) mod guard;
 pub mod host;
-pub mod registry;
-pub mod strings;
+pub(crate) mod registry;
+pub(crate) mod strings;
 
 use std::os::raw::{c_char, c_int};
 

@@ -63,6 +63,7 @@ impl RowBuf {
     }
 
     #[inline]
+    #[cfg(test)] // used by the formatter's tests only
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }
@@ -140,6 +141,7 @@ impl RowBuf {
 
     /// Append one byte.
     #[inline]
+    #[cfg_attr(not(feature = "tools"), allow(dead_code))] // the harness's
     pub fn push(&mut self, b: u8) {
         self.row(CHUNK, |c| c.push(b))
     }
@@ -155,47 +157,55 @@ impl RowBuf {
 
     /// Whether a `*_read` cell since the last call read back as a non-finite value (which a
     /// reader rejects); clears it. The digits' values are always finite (below 2⁵³·10²²).
+    #[cfg_attr(not(feature = "tools"), allow(dead_code))] // the harness's
     pub fn take_nonfinite(&mut self) -> bool {
         std::mem::take(&mut self.nonfinite)
     }
 
     /// A tab, then `v` as `format!("{v:.prec$e}")` would.
+    #[cfg(test)] // used by the formatter's tests only
     #[inline(always)]
     pub fn tab_exp(&mut self, v: f64, prec: usize) {
         self.row(CHUNK, |c| c.tab_exp(v, prec))
     }
 
     /// [`RowBuf::tab_exp`], returning the value `str::parse` reads from the number written.
+    #[cfg(test)] // used by the formatter's tests only
     #[inline(always)]
     pub fn tab_exp_read(&mut self, v: f64, prec: usize) -> f64 {
         self.row(CHUNK, |c| c.tab_exp_read(v, prec))
     }
 
     /// `v` as `format!("{v:.prec$}")` would.
+    #[cfg(test)] // used by the formatter's tests only
     #[inline(always)]
     pub fn fixed(&mut self, v: f64, prec: usize) {
         self.row(CHUNK, |c| c.fixed(v, prec))
     }
 
     /// A tab, then `v` as `format!("{v:.prec$}")` would.
+    #[cfg(test)] // used by the formatter's tests only
     #[inline(always)]
     pub fn tab_fixed(&mut self, v: f64, prec: usize) {
         self.row(CHUNK, |c| c.tab_fixed(v, prec))
     }
 
     /// [`RowBuf::fixed`], returning the value `str::parse` reads from the number written.
+    #[cfg(test)] // used by the formatter's tests only
     #[inline(always)]
     pub fn fixed_read(&mut self, v: f64, prec: usize) -> f64 {
         self.row(CHUNK, |c| c.fixed_read(v, prec))
     }
 
     /// [`RowBuf::tab_fixed`], returning the value `str::parse` reads from the number written.
+    #[cfg(test)] // used by the formatter's tests only
     #[inline(always)]
     pub fn tab_fixed_read(&mut self, v: f64, prec: usize) -> f64 {
         self.row(CHUNK, |c| c.tab_fixed_read(v, prec))
     }
 
     /// A tab, then `n` as `{}` prints it.
+    #[cfg(test)] // used by the formatter's tests only
     #[inline(always)]
     pub fn tab_u64(&mut self, n: u64) {
         self.row(CHUNK, |c| c.tab_u64(n))

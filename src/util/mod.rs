@@ -3,5 +3,5 @@
 //! system calls outside the C boundary ([`sys`]).
 
 pub mod error;
-pub mod nonfinite;
+pub(crate) mod nonfinite;
 pub(crate) mod sys;
