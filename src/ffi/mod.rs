@@ -1,8 +1,8 @@
 //! The C boundary: `DISCON` itself, and the only module that touches raw pointers.
 //!
 //! Owns the Bladed calling contract: pointer checks, string lengths (records 49–51, with safe
-//! fallbacks when a host leaves them unset), the panic boundary ([`guard`]) and the instance
-//! registry ([`registry`]) that maps each `avcOUTNAME` to its own [`Session`](crate::turbine::session::Session). Everything
+//! fallbacks when a host leaves them unset), the panic boundary (`guard`) and the instance
+//! registry (`registry`) that maps each `avcOUTNAME` to its own [`Session`](crate::turbine::session::Session). Everything
 //! else in the crate is safe Rust and never sees a pointer.
 //!
 //! The contract in plain words (also in `docs/abi.md`):

@@ -34,7 +34,7 @@ pub struct DetectorRow {
 }
 
 /// How a detector or reaction channel's value is printed: the bytes of std's formatting,
-/// written by [`crate::output::numfmt`].
+/// written by `output::numfmt`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Cell {
     /// `{:.6e}`.

@@ -374,7 +374,7 @@ pub fn write_out(
 /// ([`crate::output::outfile::Written`]): the [`crate::output::outfile::OutFile`] that `OutFile::read` of the
 /// file returns — its channel rows parsed from the header written, every value the one
 /// `str::parse` reads from the number printed, computed from the printed digits
-/// ([`crate::output::cells::RowBuf`]'s `*_read` cells) — with the file's length and digest, to be
+/// (`output::cells::RowBuf`'s `*_read` cells) — with the file's length and digest, to be
 /// checked against the file on disk ([`crate::output::outfile::Written::verify`]). `None` (the file
 /// still written) when a reader would reject the file: a non-finite value.
 pub fn write_out_written(
