@@ -1,8 +1,8 @@
 //! The C boundary: `DISCON` itself, and the only module that touches raw pointers.
 //!
 //! Owns the Bladed calling contract: pointer checks, string lengths (records 49–51, with safe
-//! fallbacks when a host leaves them unset), the panic boundary ([`guard`]) and the instance
-//! registry ([`registry`]) that maps each `avcOUTNAME` to its own [`Session`](crate::session::Session). Everything
+//! fallbacks when a host leaves them unset), the panic boundary (`guard`) and the instance
+//! registry (`registry`) that maps each `avcOUTNAME` to its own [`Session`](crate::turbine::session::Session). Everything
 //! else in the crate is safe Rust and never sees a pointer.
 //!
 //! The contract in plain words (also in `docs/abi.md`):
@@ -21,10 +21,10 @@
 #![allow(unsafe_code)]
 
 pub mod dtu;
-pub mod guard;
+pub(crate) mod guard;
 pub mod host;
-pub mod registry;
-pub mod strings;
+pub(crate) mod registry;
+pub(crate) mod strings;
 
 use std::os::raw::{c_char, c_int};
 
