@@ -4,12 +4,12 @@
 #[path = "common/closed_loop.rs"]
 mod closed_loop;
 
-use hydropitch::tools::harness::simulate::{
-    floating_values, stats, write_out, SimResult, FLOATING_CHANNELS,
-};
 use hydropitch::model::sim::floating::waves::SeaState;
 use hydropitch::model::sim::floating::{parse_initial, FloatingSpec};
 use hydropitch::model::sim::Wind;
+use hydropitch::tools::harness::simulate::{
+    floating_values, stats, write_out, SimResult, FLOATING_CHANNELS,
+};
 
 fn channel(r: &SimResult, name: &str, from_s: f64) -> Vec<f64> {
     let k = FLOATING_CHANNELS.iter().position(|c| c.0 == name).unwrap();

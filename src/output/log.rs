@@ -574,7 +574,6 @@ impl Sink for File {
     fn reserve(&mut self, from: u64, len: u64) -> bool {
         crate::util::sys::fallocate_keep_size(self, from, len)
     }
-
 }
 
 pub struct Log {

@@ -28,6 +28,10 @@ def read_outb(path):
     out = {}
     for c in df.columns:
         out[c.split("_[")[0].split(" [")[0].strip()] = df[c].to_numpy()
+    # MAP++ names the fairlead tensions T[1], T[2], T[3].
+    for k in (1, 2, 3):
+        if f"T[{k}]" in out:
+            out[f"FAIRTEN{k}"] = out[f"T[{k}]"]
     return out
 
 

@@ -626,7 +626,6 @@ pub const PER_BOX_KEYS: &[&str] = &[
     "WrADFF",
 ];
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -428,7 +428,18 @@ impl Floating {
         let hub = if self.parked {
             HubLoads::default()
         } else {
-            hub_loads(m.table, &m.rotor, wind_mps - hub_v[0], om, az, cells)
+            // The nacelle's tilt and yaw rates in the rotor's axes (y and the plane's "up").
+            let w_tilt = omega[1];
+            let w_yaw = omega[0] * ez[0] + omega[2] * ez[2];
+            hub_loads(
+                m.table,
+                &m.rotor,
+                wind_mps - hub_v[0],
+                [w_tilt, w_yaw],
+                om,
+                az,
+                cells,
+            )
         };
         let (tq, rotor_accel) = if self.parked {
             (0.0, 0.0)

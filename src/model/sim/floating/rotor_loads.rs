@@ -37,29 +37,35 @@ pub struct HubLoads {
     pub blade_thrust_n: [f64; 3],
 }
 
-/// Loads for wind `v_mps` relative to the hub (along the shaft), rotor speed, azimuth of blade
-/// 1 and the blades' pitch cells. No load at or below 0.1 m/s (as the rigid rotor).
+/// Loads for wind `v_mps` relative to the hub (along the shaft), the nacelle's rotation rates
+/// `tilt_yaw_radps` (about the rotor's y and z axes), rotor speed, azimuth of blade 1 and the
+/// blades' pitch cells. Each blade sees the wind relative to its thrust point at r_T, which the
+/// rotation moves downwind by r_T (ω_y cos ψ_b + ω_z sin ψ_b): the rotor's aerodynamic tilt
+/// and yaw damping. A blade whose wind is at or below 0.1 m/s carries no load (as the rigid
+/// rotor).
 pub fn hub_loads(
     table: &RotorTable,
     p: &RotorParams,
     v_mps: f64,
+    tilt_yaw_radps: [f64; 2],
     rotor_speed_radps: f64,
     azimuth_rad: f64,
     pitch: &[GridCell; 3],
 ) -> HubLoads {
-    if v_mps <= 0.1 {
-        return HubLoads::default();
-    }
     let r = p.radius_m;
-    let q = 0.5 * p.air_density_kgpm3 * std::f64::consts::PI * r * r * v_mps * v_mps;
-    let tsr = rotor_speed_radps.max(0.0) * r / v_mps;
-    let cell = table.tsr_cell(tsr);
+    let r_t = THRUST_RADIUS_FRACTION * r;
     let mut out = HubLoads::default();
     let third = 2.0 * std::f64::consts::PI / 3.0;
     for (b, pc) in pitch.iter().enumerate() {
+        let (s, c) = (azimuth_rad + b as f64 * third).sin_cos();
+        let v_b = v_mps - r_t * (tilt_yaw_radps[0] * c + tilt_yaw_radps[1] * s);
+        if v_b <= 0.1 {
+            continue;
+        }
+        let q = 0.5 * p.air_density_kgpm3 * std::f64::consts::PI * r * r * v_b * v_b;
+        let cell = table.tsr_cell(rotor_speed_radps.max(0.0) * r / v_b);
         let t_b = q * table.at(Coefficient::Thrust, cell, *pc) / 3.0;
         let q_b = q * r * table.at(Coefficient::Torque, cell, *pc) / 3.0;
-        let (s, c) = (azimuth_rad + b as f64 * third).sin_cos();
         let f_b = q_b / (TANGENTIAL_RADIUS_FRACTION * r);
         out.thrust_n += t_b;
         out.torque_nm += q_b;
@@ -84,7 +90,7 @@ mod tests {
         let cells = pitch_cells(t, [0.2; 3]);
         let rigid = crate::model::sim::rotor::aero_loads(t, &p, 17.0, 1.2671, [0.2; 3]);
         for az in [0.0, 0.3, 1.0, 2.5] {
-            let h = hub_loads(t, &p, 17.0, 1.2671, az, &cells);
+            let h = hub_loads(t, &p, 17.0, [0.0; 2], 1.2671, az, &cells);
             assert!((h.thrust_n - rigid.thrust_n).abs() < 1e-9 * rigid.thrust_n);
             assert!((h.torque_nm - rigid.torque_nm).abs() < 1e-9 * rigid.torque_nm);
             assert!(
@@ -96,6 +102,27 @@ mod tests {
                     && h.force_z_n.abs() < 1e-6 * rigid.thrust_n
             );
         }
+    }
+
+    #[test]
+    fn a_yawing_rotor_is_damped_by_its_thrust() {
+        // Yaw rate ω_z moves blade b's thrust point downwind by r_T ω_z sin ψ_b: the thrust
+        // changes by −(dT_b/dV) r_T ω_z sin ψ_b, and the yaw moment Σ r_T sin ψ_b ΔT_b
+        // = −½ (dT/dV) r_T² ω_z, the same at every azimuth (Σ sin² ψ_b = 3/2).
+        let t = RotorTable::nrel5mw();
+        let p = RotorParams::NREL5MW;
+        let (v, om, w) = (17.0, 1.2671, 0.01);
+        let cells = pitch_cells(t, [0.23; 3]);
+        let th = |v: f64| hub_loads(t, &p, v, [0.0; 2], om, 0.0, &cells).thrust_n;
+        let dtdv = (th(v + 0.01) - th(v - 0.01)) / 0.02;
+        let r_t = 42.0;
+        let want = -0.5 * dtdv * r_t * r_t * w;
+        for az in [0.0, 0.7, 2.0] {
+            let h = hub_loads(t, &p, v, [0.0, w], om, az, &cells);
+            println!("az {az}: M_z {:.0} N·m, hand {want:.0} N·m", h.moment_z_nm);
+            assert!((h.moment_z_nm - want).abs() < 0.02 * want.abs());
+        }
+        assert!(want < 0.0);
     }
 
     #[test]
@@ -117,7 +144,7 @@ mod tests {
         );
         for k in 0..12 {
             let az = k as f64 * 0.5;
-            let h = hub_loads(t, &p, v, om, az, &cells);
+            let h = hub_loads(t, &p, v, [0.0; 2], om, az, &cells);
             let psi3 = az + 4.0 * std::f64::consts::PI / 3.0;
             let want_z = 42.0 * dt * psi3.sin();
             let want_y = 42.0 * dt * psi3.cos();
