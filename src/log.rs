@@ -46,6 +46,14 @@ pub enum Cell {
 }
 
 impl Cell {
+    /// The value the cell prints.
+    pub fn value(self) -> f64 {
+        match self {
+            Cell::Exp6(v) | Cell::Fixed4(v) => v,
+            Cell::Count(n) => f64::from(n),
+        }
+    }
+
     /// The value's bytes, appended to `out`.
     pub fn push(self, out: &mut Vec<u8>) {
         use crate::numfmt::{push_exp, push_fixed, push_u64};
@@ -257,6 +265,28 @@ impl DetectorColumns {
         }
         if self.reactions {
             push_cells::<_, 3, 3>(&REACTION_COLUMNS, reactions, out, None, None);
+        }
+    }
+
+    /// The values of [`DetectorColumns::push_values`]'s cells as numbers, appended to `out`
+    /// (the binary layout's rows).
+    pub fn push_numbers(
+        &self,
+        detector: Option<&[DetectorRow; 3]>,
+        reactions: Option<&[ReactionRow; 3]>,
+        out: &mut Vec<f64>,
+    ) {
+        fn push<R: Copy + Default>(cols: &[Column<R>], rows: Option<&[R; 3]>, out: &mut Vec<f64>) {
+            let rows = rows.copied().unwrap_or([R::default(); 3]);
+            for r in &rows {
+                out.extend(cols.iter().map(|c| (c.cell)(r).value()));
+            }
+        }
+        if self.detector {
+            push(&DETECTOR_COLUMNS, detector, out);
+        }
+        if self.reactions {
+            push(&REACTION_COLUMNS, reactions, out);
         }
     }
 

@@ -134,14 +134,30 @@ impl OutFile {
         Ok(OutFile { names, units, rows })
     }
 
-    /// Read a file.
+    /// Read a file: OpenFAST's binary layout ([`OutFile::parse_binary`]) when its name ends
+    /// in `.outb`, else the text layout.
     pub fn read(path: &std::path::Path) -> Result<OutFile, OutFileError> {
         let what = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|error| OutFileError::Read {
+        let read_err = |error| OutFileError::Read {
             what: what.clone(),
             error,
-        })?;
+        };
+        if OutFormat::of_path(path) == OutFormat::Binary {
+            let bytes = std::fs::read(path).map_err(read_err)?;
+            return OutFile::parse_binary(&bytes, &what);
+        }
+        let text = std::fs::read_to_string(path).map_err(read_err)?;
         OutFile::parse(&text, &what)
+    }
+
+    /// Parse OpenFAST's binary output (`.outb`, [`binary`]): every `FileFmtID` OpenFAST
+    /// writes (1 time stored, 2 time as start and increment, 3 uncompressed float64, 4 channel
+    /// names of any length). `Time` (s) is the first channel, as in the text layout.
+    pub fn parse_binary(bytes: &[u8], what: &str) -> Result<OutFile, OutFileError> {
+        binary::parse(bytes).map_err(|why| OutFileError::Binary {
+            what: what.into(),
+            why,
+        })
     }
 
     /// Index of a channel, if present.
@@ -619,6 +635,8 @@ pub enum OutFileError {
     },
     /// [`OutFile::check_complete`]: the run is not complete.
     Incomplete { what: String, why: Incomplete },
+    /// An `.outb` that is not OpenFAST's binary layout, or cut short.
+    Binary { what: String, why: String },
     /// [`Written::verify`]: the file does not hold the bytes its writer wrote.
     Changed {
         what: String,
@@ -684,6 +702,9 @@ impl std::fmt::Display for OutFileError {
                     "{what}: ends at {last_s} s, before the end {t_end_s} s (truncated or the run stopped early)"
                 ),
             },
+            OutFileError::Binary { what, why } => {
+                write!(f, "{what}: not a valid OpenFAST binary output: {why}")
+            }
             OutFileError::Changed { what, written_bytes, found_bytes } => {
                 if written_bytes == found_bytes {
                     write!(
@@ -707,6 +728,423 @@ impl std::error::Error for OutFileError {
             OutFileError::Read { error, .. } => Some(error),
             _ => None,
         }
+    }
+}
+
+/// Which layout an output file has: OpenFAST's text (`.out`, [`write_header`]) or its binary
+/// layout (`.outb`, [`binary`]), the `OutFileFmt` 1 and 2 of OpenFAST's decks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OutFormat {
+    #[default]
+    Text,
+    Binary,
+}
+
+impl OutFormat {
+    /// `text` or `binary`, as the command line and the config files spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            OutFormat::Text => "text",
+            OutFormat::Binary => "binary",
+        }
+    }
+
+    /// The file name extension: `out` or `outb`.
+    pub fn extension(self) -> &'static str {
+        match self {
+            OutFormat::Text => "out",
+            OutFormat::Binary => "outb",
+        }
+    }
+
+    /// `text` or `binary` (case-insensitive); `None` for anything else.
+    pub fn parse(s: &str) -> Option<OutFormat> {
+        match s.to_ascii_lowercase().as_str() {
+            "text" => Some(OutFormat::Text),
+            "binary" => Some(OutFormat::Binary),
+            _ => None,
+        }
+    }
+
+    /// The layout of a file by its name: binary when it ends in `.outb`.
+    pub fn of_path(p: &std::path::Path) -> OutFormat {
+        match p.extension().and_then(|e| e.to_str()) {
+            Some(e) if e.eq_ignore_ascii_case("outb") => OutFormat::Binary,
+            _ => OutFormat::Text,
+        }
+    }
+}
+
+/// OpenFAST's binary output layout (`.outb`), as OpenFAST's `WrBinFAST` writes it and
+/// `openfast-io`'s `FASTOutputFile` reads it. All numbers little-endian:
+///
+/// ```text
+/// int16    FileFmtID           1 time stored, 2 time as start + increment, 3 as 2 with
+///                              float64 channels, 4 as 2 with the name length stored
+/// int16    LenName             (FileFmtID 4 only; else 10) characters per name and unit
+/// int32    NumOutChans         channels after Time
+/// int32    NT                  rows
+/// float64  TimeScl, TimeOff    (FileFmtID 1)   or   TimeOut1, TimeIncr (2, 3, 4)
+/// float32  ColScl[NumOutChans], ColOff[NumOutChans]          (not with FileFmtID 3)
+/// int32    LenDesc, then LenDesc bytes of description (ASCII)
+/// (NumOutChans + 1) names, then as many units "(unit)", LenName bytes each, space-padded
+/// int32    PackedTime[NT]      (FileFmtID 1)
+/// int16    PackedData[NT * NumOutChans], row after row   (float64 with FileFmtID 3)
+/// ```
+///
+/// A channel's value is `(packed - ColOff) / ColScl`; time is `TimeOut1 + TimeIncr * i`.
+/// hydropitch writes FileFmtID 4 (any name length: `FaultClass1` has 11 characters) with
+/// OpenFAST's compression: each channel's whole-run range mapped onto the 65 536 int16 levels,
+/// so a value reads back within half a level, `0.5 / ColScl` = range / 131 070 (about 8
+/// µ of the range; [`scaling`]).
+pub mod binary {
+    use std::io::{self, Write};
+
+    pub const WITH_TIME: i16 = 1;
+    pub const WITHOUT_TIME: i16 = 2;
+    pub const NO_COMPRESS_WITHOUT_TIME: i16 = 3;
+    pub const CHAN_LEN_IN: i16 = 4;
+
+    const INT16_MIN: f64 = -32768.0;
+    const INT16_MAX: f64 = 32767.0;
+
+    /// The stored slope and offset (float32, as OpenFAST stores them) that map a channel's
+    /// values in `min..=max` onto int16 with every packed value inside the int16 range, so
+    /// that no value is clipped: `packed = round(v * slope + offset)`. A constant channel gets
+    /// its value at about 32 000 levels (relative error ≈ 1.5e-5 of its value; 0 is exact).
+    /// `None` when the range does not fit float32 scaling (values beyond ±1e37).
+    pub fn scaling(min: f64, max: f64) -> Option<(f32, f32)> {
+        if !(min.is_finite() && max.is_finite() && min <= max) {
+            return None;
+        }
+        let range = max - min;
+        if range == 0.0 {
+            if min == 0.0 {
+                return Some((1.0, 0.0));
+            }
+            let s = (32000.0 / min.abs()) as f32;
+            return (s.is_normal() && (min * f64::from(s)).abs() < INT16_MAX).then_some((s, 0.0));
+        }
+        let mut slope = ((INT16_MAX - INT16_MIN) / range) as f32;
+        // The offset is rounded to float32: shrink the slope until the rounded mapping keeps
+        // both ends inside int16 (a few steps at most for ordinary channels).
+        for k in 0..80 {
+            if !(slope.is_normal() && slope.is_finite()) {
+                return None;
+            }
+            let off = (INT16_MIN - min * f64::from(slope)) as f32;
+            if off.is_finite() {
+                let lo = min * f64::from(slope) + f64::from(off);
+                let hi = max * f64::from(slope) + f64::from(off);
+                if lo >= INT16_MIN - 0.49 && hi <= INT16_MAX + 0.49 {
+                    return Some((slope, off));
+                }
+            }
+            slope *= if k < 8 { 0.9999 } else { 0.5 };
+        }
+        None
+    }
+
+    /// `v` packed with `slope` and `offset` ([`scaling`]).
+    #[inline]
+    pub fn pack(v: f64, slope: f32, offset: f32) -> i16 {
+        (v * f64::from(slope) + f64::from(offset))
+            .round()
+            .clamp(INT16_MIN, INT16_MAX) as i16
+    }
+
+    /// The value a reader finds for `packed`.
+    #[inline]
+    pub fn unpack(packed: f64, slope: f32, offset: f32) -> f64 {
+        (packed - f64::from(offset)) / f64::from(slope)
+    }
+
+    /// Bytes of `s` reduced to ASCII ([`super::ascii`]), cut or space-padded to `n`.
+    fn fixed(out: &mut Vec<u8>, s: &str, n: usize) {
+        let a = super::ascii(s);
+        let b = a.as_bytes();
+        let k = b.len().min(n);
+        out.extend_from_slice(&b[..k]);
+        out.resize(out.len() + (n - k), b' ');
+    }
+
+    /// The header of a FileFmtID 4 file for `rows` rows: `names` and `units` (without
+    /// parentheses) begin with `Time` (s); `scaling` holds (slope, offset) per channel after
+    /// Time.
+    pub fn header(
+        description: &str,
+        names: &[&str],
+        units: &[&str],
+        rows: usize,
+        t0_s: f64,
+        dt_s: f64,
+        scaling: &[(f32, f32)],
+    ) -> io::Result<Vec<u8>> {
+        let invalid = |m: String| io::Error::new(io::ErrorKind::InvalidInput, m);
+        if names.len() != units.len() || names.is_empty() || scaling.len() + 1 != names.len() {
+            return Err(invalid(format!(
+                "{} names, {} units, {} scaled channels",
+                names.len(),
+                units.len(),
+                scaling.len()
+            )));
+        }
+        let nt = i32::try_from(rows).map_err(|_| invalid(format!("{rows} rows: above 2^31")))?;
+        let len = names
+            .iter()
+            .map(|n| super::ascii(n).len())
+            .chain(units.iter().map(|u| super::ascii(u).len() + 2))
+            .max()
+            .unwrap_or(0)
+            .max(10);
+        let len_name = i16::try_from(len).map_err(|_| invalid(format!("name of {len} chars")))?;
+        let desc = super::ascii(description);
+        let mut h = Vec::with_capacity(64 + desc.len() + 8 * scaling.len() + 2 * len * names.len());
+        h.extend_from_slice(&CHAN_LEN_IN.to_le_bytes());
+        h.extend_from_slice(&len_name.to_le_bytes());
+        h.extend_from_slice(&(scaling.len() as i32).to_le_bytes());
+        h.extend_from_slice(&nt.to_le_bytes());
+        h.extend_from_slice(&t0_s.to_le_bytes());
+        h.extend_from_slice(&dt_s.to_le_bytes());
+        for (s, _) in scaling {
+            h.extend_from_slice(&s.to_le_bytes());
+        }
+        for (_, o) in scaling {
+            h.extend_from_slice(&o.to_le_bytes());
+        }
+        h.extend_from_slice(&(desc.len() as i32).to_le_bytes());
+        h.extend_from_slice(desc.as_bytes());
+        for n in names {
+            fixed(&mut h, n, len);
+        }
+        for u in units {
+            fixed(&mut h, &format!("({u})"), len);
+        }
+        Ok(h)
+    }
+
+    /// Running minimum and maximum of each channel after Time, for [`scaling`].
+    #[derive(Clone, Debug, Default)]
+    pub struct Ranges {
+        pub min: Vec<f64>,
+        pub max: Vec<f64>,
+        /// The first non-finite value seen: (channel index after Time, row).
+        pub nonfinite: Option<(usize, usize)>,
+        rows: usize,
+    }
+
+    impl Ranges {
+        pub fn new(channels: usize) -> Ranges {
+            Ranges {
+                min: vec![f64::INFINITY; channels],
+                max: vec![f64::NEG_INFINITY; channels],
+                nonfinite: None,
+                rows: 0,
+            }
+        }
+
+        /// Take one row's values (after Time).
+        #[inline]
+        pub fn add(&mut self, row: &[f64]) {
+            for (j, &v) in row.iter().enumerate() {
+                if v.is_finite() {
+                    self.min[j] = self.min[j].min(v);
+                    self.max[j] = self.max[j].max(v);
+                } else if self.nonfinite.is_none() {
+                    self.nonfinite = Some((j, self.rows));
+                }
+            }
+            self.rows += 1;
+        }
+
+        /// Every channel's (slope, offset); an error naming the channel (`names` after Time)
+        /// whose values cannot be written (non-finite, or beyond float32 scaling).
+        pub fn scaling(&self, names: &[&str]) -> io::Result<Vec<(f32, f32)>> {
+            let name = |j: usize| names.get(j).copied().unwrap_or("?").to_string();
+            if let Some((j, r)) = self.nonfinite {
+                return Err(io::Error::new(
+                    io::ErrorKind::InvalidData,
+                    format!("channel `{}` is not finite at row {}", name(j), r + 1),
+                ));
+            }
+            (0..self.min.len())
+                .map(|j| {
+                    let (lo, hi) = if self.rows == 0 {
+                        (0.0, 0.0)
+                    } else {
+                        (self.min[j], self.max[j])
+                    };
+                    scaling(lo, hi).ok_or_else(|| {
+                        io::Error::new(
+                            io::ErrorKind::InvalidData,
+                            format!("channel `{}` spans {lo} to {hi}: beyond int16 scaling", name(j)),
+                        )
+                    })
+                })
+                .collect()
+        }
+    }
+
+    /// Write a whole FileFmtID 4 file: `data` holds the rows one after another, each the
+    /// values of the channels after Time (`names.len() - 1` of them); row `i` is at
+    /// `t0_s + i * dt_s`.
+    pub fn write(
+        w: &mut impl Write,
+        description: &str,
+        names: &[&str],
+        units: &[&str],
+        t0_s: f64,
+        dt_s: f64,
+        data: &[f64],
+    ) -> io::Result<()> {
+        let n = names.len().saturating_sub(1);
+        if n == 0 || data.len() % n != 0 {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("{} values for rows of {n} channels", data.len()),
+            ));
+        }
+        let mut ranges = Ranges::new(n);
+        for row in data.chunks_exact(n) {
+            ranges.add(row);
+        }
+        let scl = ranges.scaling(&names[1..])?;
+        w.write_all(&header(description, names, units, data.len() / n, t0_s, dt_s, &scl)?)?;
+        write_packed(w, data, &scl)
+    }
+
+    /// Rows of values after Time, packed with `scl` and written.
+    pub fn write_packed(w: &mut impl Write, data: &[f64], scl: &[(f32, f32)]) -> io::Result<()> {
+        let n = scl.len();
+        let mut buf = Vec::with_capacity(1 << 16);
+        for row in data.chunks_exact(n) {
+            for (v, &(s, o)) in row.iter().zip(scl) {
+                buf.extend_from_slice(&pack(*v, s, o).to_le_bytes());
+            }
+            if buf.len() >= (1 << 16) - 2 * n {
+                w.write_all(&buf)?;
+                buf.clear();
+            }
+        }
+        w.write_all(&buf)
+    }
+
+    struct Cursor<'a> {
+        b: &'a [u8],
+        at: usize,
+    }
+
+    impl<'a> Cursor<'a> {
+        fn take(&mut self, n: usize, what: &str) -> Result<&'a [u8], String> {
+            let end = self.at.checked_add(n).filter(|&e| e <= self.b.len());
+            match end {
+                Some(e) => {
+                    let s = &self.b[self.at..e];
+                    self.at = e;
+                    Ok(s)
+                }
+                None => Err(format!(
+                    "cut short: {what} needs {n} bytes at byte {}, the file has {}",
+                    self.at,
+                    self.b.len()
+                )),
+            }
+        }
+        fn i16(&mut self, what: &str) -> Result<i16, String> {
+            Ok(i16::from_le_bytes(self.take(2, what)?.try_into().unwrap()))
+        }
+        fn i32(&mut self, what: &str) -> Result<i32, String> {
+            Ok(i32::from_le_bytes(self.take(4, what)?.try_into().unwrap()))
+        }
+        fn f32(&mut self, what: &str) -> Result<f32, String> {
+            Ok(f32::from_le_bytes(self.take(4, what)?.try_into().unwrap()))
+        }
+        fn f64(&mut self, what: &str) -> Result<f64, String> {
+            Ok(f64::from_le_bytes(self.take(8, what)?.try_into().unwrap()))
+        }
+        fn text(&mut self, n: usize, what: &str) -> Result<String, String> {
+            Ok(String::from_utf8_lossy(self.take(n, what)?).trim().to_string())
+        }
+    }
+
+    /// Parse a whole file (the reason as text when it is not one).
+    pub fn parse(bytes: &[u8]) -> Result<super::OutFile, String> {
+        let mut c = Cursor { b: bytes, at: 0 };
+        let id = c.i16("FileFmtID")?;
+        if !(WITH_TIME..=CHAN_LEN_IN).contains(&id) {
+            return Err(format!("FileFmtID = {id}, not 1, 2, 3 or 4"));
+        }
+        let len_name = if id == CHAN_LEN_IN {
+            c.i16("LenName")?
+        } else {
+            10
+        };
+        let count = |v: i32, what: &str| {
+            usize::try_from(v).map_err(|_| format!("{what} = {v} is negative"))
+        };
+        let len_name = count(i32::from(len_name), "LenName")?;
+        let n = count(c.i32("NumOutChans")?, "NumOutChans")?;
+        let nt = count(c.i32("NT")?, "NT")?;
+        let (a, b) = (c.f64("time scaling")?, c.f64("time scaling")?);
+        let mut scl = vec![(1.0f32, 0.0f32); n];
+        if id != NO_COMPRESS_WITHOUT_TIME {
+            for s in scl.iter_mut() {
+                s.0 = c.f32("ColScl")?;
+            }
+            for s in scl.iter_mut() {
+                s.1 = c.f32("ColOff")?;
+            }
+        }
+        let len_desc = count(c.i32("LenDesc")?, "LenDesc")?;
+        c.take(len_desc, "description")?;
+        let mut names = Vec::with_capacity(n + 1);
+        for _ in 0..=n {
+            names.push(c.text(len_name, "channel names")?);
+        }
+        let mut units = Vec::with_capacity(n + 1);
+        for _ in 0..=n {
+            let u = c.text(len_name, "channel units")?;
+            units.push(u.trim_start_matches('(').trim_end_matches(')').to_string());
+        }
+        let mut time = Vec::with_capacity(nt);
+        if id == WITH_TIME {
+            let (ts, to) = (a, b);
+            let packed = c.take(nt.checked_mul(4).ok_or("NT too large")?, "PackedTime")?;
+            for p in packed.chunks_exact(4) {
+                time.push((f64::from(i32::from_le_bytes(p.try_into().unwrap())) - to) / ts);
+            }
+        } else {
+            time.extend((0..nt).map(|i| a + b * i as f64));
+        }
+        let width = if id == NO_COMPRESS_WITHOUT_TIME { 8 } else { 2 };
+        let need = nt
+            .checked_mul(n)
+            .and_then(|k| k.checked_mul(width))
+            .ok_or("NT * NumOutChans too large")?;
+        let data = c.take(need, "PackedData")?;
+        let mut rows = Vec::with_capacity(nt);
+        for (i, row) in data.chunks_exact((n * width).max(1)).take(nt).enumerate() {
+            let mut r = Vec::with_capacity(n + 1);
+            r.push(time[i]);
+            for (j, v) in row.chunks_exact(width).enumerate() {
+                let x = if width == 8 {
+                    f64::from_le_bytes(v.try_into().unwrap())
+                } else {
+                    let (s, o) = scl[j];
+                    unpack(f64::from(i16::from_le_bytes(v.try_into().unwrap())), s, o)
+                };
+                if !x.is_finite() {
+                    return Err(format!("row {}: channel `{}` is not finite", i + 1, names[j + 1]));
+                }
+                r.push(x);
+            }
+            rows.push(r);
+        }
+        if n == 0 {
+            rows = time.iter().map(|&t| vec![t]).collect();
+        }
+        Ok(super::OutFile { names, units, rows })
     }
 }
 

@@ -19,6 +19,7 @@ use crate::config::{AeroMoment, Resolved};
 use crate::detect::ReactionRow;
 use crate::ffi::host::SWAP_LEN;
 use crate::log::DetectorRow;
+use crate::outfile::OutFormat;
 use crate::session::{detector_rows, CallError, Plant, Session, StartError};
 
 use super::io::DataError;
@@ -413,6 +414,75 @@ pub struct OutWriter {
     /// What a reader finds, while every row is one a reader accepts (with `read`).
     table: Option<crate::outfile::OutFile>,
     line: crate::numfmt::RowBuf,
+    /// The binary layout's rows, kept until [`OutWriter::finish`] (its int16 scaling needs
+    /// each channel's whole-run range); `None` for the text layout.
+    binary: Option<BinaryRows>,
+}
+
+/// What a binary `simulate` file holds until it is written ([`OutWriter`]).
+struct BinaryRows {
+    description: String,
+    names: Vec<String>,
+    units: Vec<&'static str>,
+    time_s: Vec<f64>,
+    /// The rows' values after Time, one row after another.
+    values: Vec<f64>,
+}
+
+/// The values of a `simulate` row after Time, in the channel order of the header
+/// ([`SIM_CHANNELS`], the actuator channels per blade, the detector's and reactions').
+pub fn row_numbers(r: &SimRow, columns: &crate::log::DetectorColumns, out: &mut Vec<f64>) {
+    let v = row_values(r);
+    out.extend_from_slice(&v[1..]);
+    if let Some(bl) = &r.blades {
+        for b in bl {
+            out.extend_from_slice(&crate::log::blade_values(b)[1..]);
+        }
+    }
+    columns.push_numbers(r.detector.as_ref(), r.reactions.as_ref(), out);
+}
+
+/// The channel names and units of `simulate`'s file for rows like `first` (`None`: an
+/// ideal-actuator run).
+pub fn channels(first: Option<&SimRow>) -> (Vec<String>, Vec<&'static str>, crate::log::DetectorColumns) {
+    let hydraulic = first.is_some_and(|r| r.blades.is_some());
+    let mut names: Vec<String> = SIM_CHANNELS.iter().map(|c| c.0.to_string()).collect();
+    let mut units: Vec<&'static str> = SIM_CHANNELS.iter().map(|c| c.1).collect();
+    if hydraulic {
+        for b in 1..=3 {
+            for (n, u) in &crate::log::BLADE_CHANNELS[1..] {
+                names.push(format!("{n}{b}"));
+                units.push(u);
+            }
+        }
+    }
+    let columns = crate::log::DetectorColumns::new(
+        first.is_some_and(|r| r.detector.is_some()),
+        first.is_some_and(|r| r.reactions.is_some()),
+    );
+    columns.push_channels(&mut names, &mut units);
+    (names, units, columns)
+}
+
+/// Time step of rows at `t` (the first two rows') and the rows on that grid: all of them, or
+/// all but the last when it lies off the grid (the run's last call, kept by
+/// [`simulate_sampled`] when the duration is not a multiple of the output interval). An
+/// error when an earlier row is off the grid.
+pub fn uniform_rows(t: &[f64]) -> Result<(f64, usize), String> {
+    if t.len() < 2 {
+        return Ok((SIM_DT_S, t.len()));
+    }
+    let (t0, dt) = (t[0], t[1] - t[0]);
+    let on = |i: usize| (t[i] - (t0 + dt * i as f64)).abs() <= 1e-9 * (1.0 + t[i].abs());
+    let n = t.len();
+    if let Some(i) = (0..n - 1).find(|&i| !on(i)) {
+        return Err(format!(
+            "row {} at t = {} s is not on the grid of {dt} s from {t0} s",
+            i + 1,
+            t[i]
+        ));
+    }
+    Ok((dt, if on(n - 1) { n } else { n - 1 }))
 }
 
 impl OutWriter {
@@ -425,6 +495,21 @@ impl OutWriter {
         provenance: [&str; 2],
         description: &str,
         read: bool,
+    ) -> Result<OutWriter, DataError> {
+        Self::create_as(path, first, provenance, description, read, OutFormat::Text)
+    }
+
+    /// [`OutWriter::create`] in either layout. Binary (`.outb`, FileFmtID 4): the rows are
+    /// kept and the file is written by [`OutWriter::finish`], which then returns `None` (a
+    /// reader parses the file); the description is the provenance's first line and
+    /// `description`.
+    pub fn create_as(
+        path: &Path,
+        first: Option<&SimRow>,
+        provenance: [&str; 2],
+        description: &str,
+        read: bool,
+        format: OutFormat,
     ) -> Result<OutWriter, DataError> {
         use crate::outfile::{DigestWriter, OutFile};
         use std::io::Write;
@@ -439,22 +524,23 @@ impl OutWriter {
                 digest: Default::default(),
             },
         );
-        let hydraulic = first.is_some_and(|r| r.blades.is_some());
-        let mut names: Vec<String> = SIM_CHANNELS.iter().map(|c| c.0.to_string()).collect();
-        let mut units: Vec<&str> = SIM_CHANNELS.iter().map(|c| c.1).collect();
-        if hydraulic {
-            for b in 1..=3 {
-                for (n, u) in &crate::log::BLADE_CHANNELS[1..] {
-                    names.push(format!("{n}{b}"));
-                    units.push(u);
-                }
-            }
+        let (names, units, columns) = channels(first);
+        if format == OutFormat::Binary {
+            return Ok(OutWriter {
+                path: path.to_path_buf(),
+                w,
+                columns,
+                table: None,
+                line: crate::numfmt::RowBuf::with_capacity(0),
+                binary: Some(BinaryRows {
+                    description: format!("{}; {description}", provenance[0]),
+                    names,
+                    units,
+                    time_s: Vec::new(),
+                    values: Vec::new(),
+                }),
+            });
         }
-        let columns = crate::log::DetectorColumns::new(
-            first.is_some_and(|r| r.detector.is_some()),
-            first.is_some_and(|r| r.reactions.is_some()),
-        );
-        columns.push_channels(&mut names, &mut units);
         let names_ref: Vec<&str> = names.iter().map(String::as_str).collect();
         let mut header = Vec::new();
         crate::outfile::write_header(&mut header, provenance, description, &names_ref, &units)
@@ -474,6 +560,7 @@ impl OutWriter {
             // One row at a time into a kept buffer by `crate::numfmt`: the bytes of `{:.4}`,
             // `{:.6e}` and `{}` (as the DLL log), several times faster than `write!`.
             line: crate::numfmt::RowBuf::with_capacity(4096),
+            binary: None,
         };
         out.w.write_all(&header).map_err(|e| out.io(e))?;
         Ok(out)
@@ -489,6 +576,11 @@ impl OutWriter {
     /// Append one row.
     pub fn write(&mut self, r: &SimRow) -> Result<(), DataError> {
         use std::io::Write;
+        if let Some(b) = &mut self.binary {
+            b.time_s.push(r.time_s);
+            row_numbers(r, &self.columns, &mut b.values);
+            return Ok(());
+        }
         let l = &mut self.line;
         l.clear();
         let v = row_values(r);
@@ -548,6 +640,28 @@ impl OutWriter {
     /// reject it: a non-finite value).
     pub fn finish(mut self) -> Result<Option<crate::outfile::Written>, DataError> {
         use std::io::Write;
+        if let Some(b) = self.binary.take() {
+            let bad = |m: String| DataError::Write {
+                what: self.path.display().to_string(),
+                error: std::io::Error::new(std::io::ErrorKind::InvalidData, m),
+            };
+            let (dt, n) = uniform_rows(&b.time_s).map_err(bad)?;
+            let width = b.names.len() - 1;
+            let names: Vec<&str> = b.names.iter().map(String::as_str).collect();
+            let t0 = b.time_s.first().copied().unwrap_or(0.0);
+            let r = crate::outfile::binary::write(
+                &mut self.w,
+                &b.description,
+                &names,
+                &b.units,
+                t0,
+                dt,
+                &b.values[..n * width],
+            )
+            .and_then(|_| self.w.flush());
+            r.map_err(|e| self.io(e))?;
+            return Ok(None);
+        }
         let r = self.w.flush();
         r.map_err(|e| self.io(e))?;
         let digest = self.w.get_ref().digest;
@@ -556,3 +670,167 @@ impl OutWriter {
             .map(|file| crate::outfile::Written { file, digest }))
     }
 }
+
+/// Where `simulate`'s wind comes from (the command line's `--wind-mps`, `--turbulence`,
+/// `--seed`, `--wind-file`; the Python package's `wind=`, `turbulence=`, `seed=`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct WindSpec {
+    /// Mean hub-height wind (m/s), between cut-in and cut-out.
+    pub mean_mps: f64,
+    /// IEC 61400-1 normal turbulence class (Kaimal); `None`: steady wind.
+    pub turbulence: Option<crate::sim::TurbulenceClass>,
+    pub seed: u64,
+    /// A CSV series (columns `time_s`, `wind_mps`) instead; excludes `turbulence`.
+    pub file: Option<std::path::PathBuf>,
+}
+
+/// The wind of `spec` for a run of `duration_s`, and its description for the file headers;
+/// an error naming the input when a wind speed lies outside cut-in..cut-out.
+pub fn make_wind(spec: &WindSpec, duration_s: f64) -> Result<(Wind, String), String> {
+    use crate::sim::{RotorParams, Turbulence};
+    let p = RotorParams::NREL5MW;
+    let in_range = |v: f64, what: &str| -> Result<(), String> {
+        if v < p.cut_in_mps {
+            Err(format!("{what} = {v} m/s is below the cut-in wind speed {} m/s: the NREL 5-MW turbine would not operate", p.cut_in_mps))
+        } else if v > p.cut_out_mps {
+            Err(format!("{what} = {v} m/s is above the cut-out wind speed {} m/s: the NREL 5-MW turbine would be parked", p.cut_out_mps))
+        } else {
+            Ok(())
+        }
+    };
+    if let Some(f) = &spec.file {
+        if spec.turbulence.is_some() {
+            return Err("a wind file cannot be combined with turbulence A|B|C".into());
+        }
+        let what = f.display().to_string();
+        let t = super::Table::read(f).map_err(|e| e.to_string())?;
+        let (ct, cw) = (
+            t.col("time_s").map_err(|e| e.to_string())?,
+            t.col("wind_mps").map_err(|e| e.to_string())?,
+        );
+        let samples: Vec<(f64, f64)> = t.rows.iter().map(|r| (r[ct], r[cw])).collect();
+        let w = Wind::series(samples, &what).map_err(|e| e.to_string())?;
+        let mean = t.rows.iter().map(|r| r[cw]).sum::<f64>() / t.rows.len() as f64;
+        in_range(mean, &format!("{what}: mean wind_mps"))?;
+        in_range(w.at(0.0).0, &format!("{what}: wind_mps at t = 0"))?;
+        return Ok((w, format!("wind from {what}")));
+    }
+    in_range(spec.mean_mps, "wind_mps")?;
+    Ok(match spec.turbulence {
+        None => (
+            Wind::Steady(spec.mean_mps),
+            format!("steady {} m/s", spec.mean_mps),
+        ),
+        Some(class) => {
+            let t = Turbulence::generate(
+                spec.mean_mps,
+                class,
+                spec.seed,
+                duration_s,
+                p.hub_height_m,
+                p.radius_m,
+            );
+            let d = format!(
+                "IEC 61400-1 NTM class {class:?} (Kaimal), mean {} m/s, sigma1 {:.3} m/s, seed {}",
+                spec.mean_mps, t.sigma_target_mps, spec.seed
+            );
+            (Wind::Turbulent(Box::new(t)), d)
+        }
+    })
+}
+
+/// Calls per output row for an output interval `dt_out_s` (`None`: every call): a whole
+/// multiple of the controller interval [`SIM_DT_S`], or an error.
+pub fn every_for(dt_out_s: Option<f64>) -> Result<usize, String> {
+    let Some(dt) = dt_out_s else { return Ok(1) };
+    let k = (dt / SIM_DT_S).round();
+    if !(dt.is_finite() && k >= 1.0 && (k * SIM_DT_S - dt).abs() <= 1e-9 * dt.max(1.0)) {
+        return Err(format!(
+            "dt-out = {dt} s: must be a whole multiple of the controller interval {SIM_DT_S} s"
+        ));
+    }
+    Ok(k as usize)
+}
+
+/// One `simulate` job as the command line and the Python package run it.
+pub struct SimJob<'a> {
+    pub resolved: Resolved,
+    pub config_file: &'a Path,
+    pub wind: &'a Wind,
+    pub wind_desc: &'a str,
+    pub duration_s: f64,
+    /// Calls per output row ([`every_for`]).
+    pub every: usize,
+    /// Folder for `simulate.out`/`.outb` and the DLL log; `None`: no files (the DLL log is
+    /// switched off).
+    pub out_dir: Option<&'a Path>,
+    pub format: OutFormat,
+}
+
+/// The result of [`run_job`]: the simulation and the file written.
+pub struct JobResult {
+    pub sim: SimResult,
+    /// `DIR/simulate.out` or `.outb` (None without a folder).
+    pub out_path: Option<std::path::PathBuf>,
+}
+
+/// Run a job: the closed loop ([`simulate_sampled`]), then (with a folder) its rows written
+/// as `simulate.out` or `simulate.outb` ([`OutWriter`]). The DLL log follows the config's
+/// `log` section.
+pub fn run_job(
+    mut job: SimJob,
+    progress: &mut dyn FnMut(f64),
+) -> Result<JobResult, Box<dyn std::error::Error + Send + Sync>> {
+    let outname = match job.out_dir {
+        Some(d) => {
+            std::fs::create_dir_all(d)
+                .map_err(|e| format!("{}: cannot create: {e}", d.display()))?;
+            d.join("simulate")
+                .to_str()
+                .ok_or("output directory is not valid UTF-8")?
+                .to_string()
+        }
+        None => {
+            job.resolved.log.enabled = false;
+            String::new()
+        }
+    };
+    let sim = simulate_sampled(
+        job.resolved,
+        &SimSpec {
+            wind: job.wind,
+            duration_s: job.duration_s,
+            outname: &outname,
+            config_file: job.config_file,
+        },
+        job.every,
+        progress,
+    )?;
+    let out_path = match job.out_dir {
+        None => None,
+        Some(d) => {
+            let out = d.join(format!("simulate.{}", job.format.extension()));
+            let provenance = [
+                format!("Predictions were generated by hydropitch {} simulate (built-in NREL 5-MW rotor, one rotational DOF)", crate::VERSION),
+                format!("config: {}; wind: {}", job.config_file.display(), job.wind_desc),
+            ];
+            let mut w = OutWriter::create_as(
+                &out,
+                sim.rows.first(),
+                [&provenance[0], &provenance[1]],
+                SIM_DESCRIPTION,
+                false,
+                job.format,
+            )?;
+            for r in &sim.rows {
+                w.write(r)?;
+            }
+            w.finish()?;
+            Some(out)
+        }
+    };
+    Ok(JobResult { sim, out_path })
+}
+
+/// The description line of `simulate`'s file.
+pub const SIM_DESCRIPTION: &str = "Closed loop around the hydropitch DLL session; per-blade actuator channels: Fault<b> bitmask 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> e_IEBP so far.";

@@ -9,9 +9,10 @@ use clap::{Args, ValueEnum};
 
 use crate::CliResult;
 use hydropitch::config::{ActuatorSetup, Config};
-use hydropitch::harness::simulate::{self, SimResult, SimSpec};
+use hydropitch::harness::simulate::{self, SimJob, SimResult, WindSpec};
+use hydropitch::outfile::OutFormat;
 use hydropitch::plot::{self, Panel, Series};
-use hydropitch::sim::{RotorParams, Turbulence, TurbulenceClass, Wind};
+use hydropitch::sim::{TurbulenceClass, Wind};
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TurbulenceArg {
@@ -54,59 +55,39 @@ pub struct SimulateArgs {
     /// Output directory
     #[arg(long, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
+    /// Layout of DIR/simulate.out (`text`) or DIR/simulate.outb (`binary`: OpenFAST's
+    /// compressed binary output, about a sixth of the size); the DLL log follows the config's
+    /// `log.format`
+    #[arg(long, value_name = "FMT", default_value = "text", value_parser = parse_format)]
+    pub format: OutFormat,
+    /// Output interval of DIR/simulate.out (s): a whole multiple of the controller interval
+    /// 0.0125 s [default: every call]
+    #[arg(long, value_name = "DT", value_parser = super::positive, allow_hyphen_values = true)]
+    pub dt_out: Option<f64>,
+}
+
+fn parse_format(s: &str) -> Result<OutFormat, String> {
+    OutFormat::parse(s).ok_or_else(|| format!("\"{s}\": expected `text` or `binary`"))
 }
 
 fn wind_from_args(a: &SimulateArgs) -> CliResult<(Wind, String)> {
-    let p = RotorParams::NREL5MW;
-    let in_range = |v: f64, what: &str| -> CliResult<()> {
-        if v < p.cut_in_mps {
-            Err(format!("{what} = {v} m/s is below the cut-in wind speed {} m/s: the NREL 5-MW turbine would not operate", p.cut_in_mps).into())
-        } else if v > p.cut_out_mps {
-            Err(format!("{what} = {v} m/s is above the cut-out wind speed {} m/s: the NREL 5-MW turbine would be parked", p.cut_out_mps).into())
-        } else {
-            Ok(())
-        }
+    let turbulence = match (a.turbulence, &a.wind_file) {
+        (Some(TurbulenceArg::None), _) | (None, Some(_)) => None,
+        (Some(TurbulenceArg::A), _) => Some(TurbulenceClass::A),
+        (Some(TurbulenceArg::B), _) => Some(TurbulenceClass::B),
+        (Some(TurbulenceArg::C), _) | (None, None) => Some(TurbulenceClass::C),
     };
-    if let Some(f) = &a.wind_file {
-        if matches!(a.turbulence, Some(t) if t != TurbulenceArg::None) {
-            return Err("--wind-file cannot be combined with --turbulence A|B|C".into());
-        }
-        let what = f.display().to_string();
-        let t = hydropitch::harness::Table::read(f)?;
-        let (ct, cw) = (t.col("time_s")?, t.col("wind_mps")?);
-        let samples: Vec<(f64, f64)> = t.rows.iter().map(|r| (r[ct], r[cw])).collect();
-        let w = Wind::series(samples, &what)?;
-        let mean = t.rows.iter().map(|r| r[cw]).sum::<f64>() / t.rows.len() as f64;
-        in_range(mean, &format!("{what}: mean wind_mps"))?;
-        in_range(w.at(0.0).0, &format!("{what}: wind_mps at t = 0"))?;
-        return Ok((w, format!("wind from {what}")));
-    }
-    in_range(a.wind_mps, "--wind-mps")?;
-    Ok(match a.turbulence.unwrap_or(TurbulenceArg::C) {
-        TurbulenceArg::None => (
-            Wind::Steady(a.wind_mps),
-            format!("steady {} m/s", a.wind_mps),
-        ),
-        c => {
-            let class = match c {
-                TurbulenceArg::A => TurbulenceClass::A,
-                TurbulenceArg::B => TurbulenceClass::B,
-                _ => TurbulenceClass::C,
-            };
-            let t = Turbulence::generate(
-                a.wind_mps,
-                class,
-                a.seed,
-                a.duration_s,
-                p.hub_height_m,
-                p.radius_m,
-            );
-            let d = format!(
-                "IEC 61400-1 NTM class {class:?} (Kaimal), mean {} m/s, sigma1 {:.3} m/s, seed {}",
-                a.wind_mps, t.sigma_target_mps, a.seed
-            );
-            (Wind::Turbulent(Box::new(t)), d)
-        }
+    let spec = WindSpec {
+        mean_mps: a.wind_mps,
+        turbulence,
+        seed: a.seed,
+        file: a.wind_file.clone(),
+    };
+    simulate::make_wind(&spec, a.duration_s).map_err(|e| {
+        // The command line's names for the inputs.
+        e.replacen("wind_mps =", "--wind-mps =", 1)
+            .replacen("a wind file cannot", "--wind-file cannot", 1)
+            .into()
     })
 }
 
@@ -211,11 +192,7 @@ pub fn run(a: &SimulateArgs) -> CliResult<()> {
     let hydraulic = matches!(resolved.actuator, ActuatorSetup::Hydraulic(_));
     let faulty = super::inputs::faulty_blade(&resolved);
     let n_faults = resolved.faults.faults.len();
-    let outname = a.out.join("simulate");
-    let outname_s = outname
-        .to_str()
-        .ok_or("output directory is not valid UTF-8")?
-        .to_string();
+    let every = simulate::every_for(a.dt_out).map_err(|e| format!("--{e}"))?;
     println!(
         "simulate: built-in NREL 5-MW rotor, {wind_desc}, {} s; config {}; actuator {}, {} fault(s)",
         a.duration_s,
@@ -237,13 +214,16 @@ pub fn run(a: &SimulateArgs) -> CliResult<()> {
     };
     let t0 = std::time::Instant::now();
     let mut last = 0u64;
-    let res = simulate::simulate(
-        resolved,
-        &SimSpec {
-            wind: &wind,
-            duration_s: a.duration_s,
-            outname: &outname_s,
+    let res = simulate::run_job(
+        SimJob {
+            resolved,
             config_file: &cfg_path,
+            wind: &wind,
+            wind_desc: &wind_desc,
+            duration_s: a.duration_s,
+            every,
+            out_dir: Some(&a.out),
+            format: a.format,
         },
         &mut |t| {
             if let Some(b) = &bar {
@@ -258,29 +238,25 @@ pub fn run(a: &SimulateArgs) -> CliResult<()> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let res = res?;
+    let job = res.map_err(|e| e.to_string())?;
+    let out = job.out_path.clone().expect("a folder was given");
+    let res = job.sim;
     let wall = t0.elapsed().as_secs_f64();
     for (t, w) in &res.warnings {
         println!("  DLL warning at t = {t} s: {w}");
     }
-    let out = a.out.join("simulate.out");
     let svg = a.out.join("simulate.svg");
-    simulate::write_out(
-        &out,
-        &res.rows,
-        [
-            &format!("Predictions were generated by hydropitch {} simulate (built-in NREL 5-MW rotor, one rotational DOF)", hydropitch::VERSION),
-            &format!("config: {}; wind: {wind_desc}", cfg_path.display()),
-        ],
-        "Closed loop around the hydropitch DLL session; per-blade actuator channels: Fault<b> bitmask 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> e_IEBP so far.",
-    )?;
     plot_sim(
         &svg,
         &format!("hydropitch simulate: {wind_desc}"),
         &res,
         faulty,
     )?;
-    println!("{} calls in {wall:.1} s wall time", res.rows.len());
+    println!(
+        "{} s simulated in {wall:.1} s wall time, {} rows written",
+        a.duration_s,
+        res.rows.len()
+    );
     summary(&res, hydraulic);
     println!(
         "wrote {}, {}{}",
