@@ -151,6 +151,10 @@ pub struct OpenFastConfig {
     pub overrides: std::collections::BTreeMap<String, std::collections::BTreeMap<String, String>>,
     /// CPU seconds per simulated second, for `plan`'s estimate (default 3).
     pub cost_s_per_sim_s: Option<f64>,
+    /// `OutFileFmt` written into every case's `.fst` (1 text, 2 binary, 3 both; OpenFAST's
+    /// values); default: the template deck's own. The case's text `.out` is read when the
+    /// deck writes one, else its `.outb`.
+    pub out_file_fmt: Option<u8>,
 }
 
 /// `openfast.turbsim`: make each turbulent case's `.bts` with a TurbSim executable.
@@ -190,6 +194,10 @@ pub struct MatrixFile {
     /// Built-in engine: output interval of each case's `.out` (s, default 0.05; the metrics
     /// use these rows, e_IEBP the DLL's own integral over every step).
     pub builtin_dt_out_s: Option<f64>,
+    /// Layout of each case's output files, `"text"` (`.out`) or `"binary"` (`.outb`,
+    /// OpenFAST's compressed binary; the default): the built-in engine's `<id>.outb` and the
+    /// DLL's log of OpenFAST cases. `campaign --format` overrides it.
+    pub output_format: Option<crate::outfile::OutFormat>,
 }
 
 impl Default for MatrixFile {
@@ -206,6 +214,7 @@ impl Default for MatrixFile {
             openfast: OpenFastConfig::default(),
             builtin_cost_s_per_sim_s: None,
             builtin_dt_out_s: None,
+            output_format: None,
         }
     }
 }

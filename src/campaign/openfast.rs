@@ -1,6 +1,6 @@
 //! The OpenFAST engine: each case gets its own folder with copies of only the input files it
 //! changes, runs the named OpenFAST executable there, checks its exit status and log, and
-//! reads its text `.out`.
+//! reads its `.out` or `.outb`.
 //!
 //! ## Keyword lines
 //! OpenFAST input files are line oriented: a value first, then the keyword, then a free
@@ -11,8 +11,9 @@
 //! naming the file and keyword. Tables (airfoil lists, OutList) are never edited.
 //!
 //! ## What a case changes
-//! - primary `.fst`: `TMax` = the case duration, `OutFileFmt` = 1 (text), every input-file
-//!   keyword made absolute (pointing into the template) except the copies below;
+//! - primary `.fst`: `TMax` = the case duration, `OutFileFmt` = `openfast.out_file_fmt` when
+//!   given (else the deck's own; the text `.out` is read when the deck writes one, else the
+//!   binary `.outb`), every input-file keyword made absolute (pointing into the template) except the copies below;
 //! - ServoDyn: `PCMode` = 5, `VSContrl` = 5, `DLL_FileName` = our library (absolute),
 //!   `DLL_InFile` = the case's JSON config (absolute), `Ptch_Cntrl` = 1;
 //! - InflowWind: `WindType` = 1 and `HWindSpeed` for steady wind, or `WindType` = 3 and
@@ -170,6 +171,8 @@ pub struct OpenFast {
     pub turbsim: Option<TurbSim>,
     pub overrides: std::collections::BTreeMap<String, std::collections::BTreeMap<String, String>>,
     pub cost: f64,
+    /// `OutFileFmt` forced into every case's deck (`None`: the template's own).
+    pub out_file_fmt: Option<u8>,
 }
 
 /// The library beside the running executable (`target/<profile>/libhydropitch.so`).
@@ -220,6 +223,7 @@ impl OpenFast {
             turbsim: c.turbsim.as_ref().map(TurbSim::new).transpose()?,
             overrides: c.overrides.clone(),
             cost: c.cost_s_per_sim_s.unwrap_or(MEASURED_COST_S_PER_SIM_S),
+            out_file_fmt: c.out_file_fmt,
         })
     }
 
@@ -451,7 +455,9 @@ impl OpenFast {
             }
         }
         fst = set_keyword(&fst, "TMax", &format!("{}", case.duration_s), &fname)?;
-        fst = set_keyword(&fst, "OutFileFmt", "1", &fname)?;
+        if let Some(f) = self.out_file_fmt {
+            fst = set_keyword(&fst, "OutFileFmt", &f.to_string(), &fname)?;
+        }
         if let Some(ov) = self.overrides.get("fst") {
             for (k, v) in ov {
                 fst = set_keyword(&fst, k, v, &fname).map_err(|error| CampaignError::Override {
@@ -621,8 +627,18 @@ impl Engine for OpenFast {
         if !text.contains("OpenFAST terminated normally") {
             return Err(CampaignError::OpenFastAbnormal { log, tail: tail() });
         }
+        // The deck's OutFileFmt says which files OpenFAST wrote: its text `.out` when it
+        // wrote one (bit 1; full precision), else its binary `.outb`.
+        let fmt = match self.out_file_fmt {
+            Some(f) => u32::from(f),
+            None => {
+                let t = Self::read(&fst)?;
+                let (_, v) = keyword_value(&t, "OutFileFmt", &fst.display().to_string())?;
+                v.parse::<u32>().unwrap_or(1)
+            }
+        };
         Ok(CaseOutputs {
-            out: root.with_extension("out"),
+            out: root.with_extension(if fmt & 1 == 1 { "out" } else { "outb" }),
             pitch: dir.join(DLL_LOG),
             e_iebp_rad2s: None,
             written: None,

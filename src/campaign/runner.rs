@@ -166,6 +166,27 @@ pub struct RunReport {
 /// Run every unfinished case of `cases` on `jobs` worker threads, with a progress bar on a
 /// terminal (nothing when stderr is not a terminal; failures are always printed).
 pub fn run_all(engine: &dyn Engine, cases: &[Case], out: &Path, jobs: usize) -> RunReport {
+    run_all_reporting(engine, cases, out, jobs, &mut |_| {})
+}
+
+/// One case of [`run_all_reporting`] just ended.
+pub struct CaseDone<'a> {
+    /// Cases ended so far (this one included) and cases to run.
+    pub done: usize,
+    pub total: usize,
+    pub id: &'a str,
+    /// Its error, when it failed.
+    pub error: Option<&'a CampaignError>,
+}
+
+/// [`run_all`], telling `on_case` (on the calling thread) each time a case ends.
+pub fn run_all_reporting(
+    engine: &dyn Engine,
+    cases: &[Case],
+    out: &Path,
+    jobs: usize,
+    on_case: &mut dyn FnMut(CaseDone),
+) -> RunReport {
     let t0 = Instant::now();
     let mut report = RunReport::default();
     let mut todo = Vec::new();
@@ -216,7 +237,14 @@ pub fn run_all(engine: &dyn Engine, cases: &[Case], out: &Path, jobs: usize) -> 
             });
         }
         drop(tx);
-        for (i, r) in rx {
+        for (n, (i, r)) in rx.into_iter().enumerate() {
+            let error = r.as_ref().err();
+            on_case(CaseDone {
+                done: n + 1,
+                total: todo.len(),
+                id: &todo[i].id,
+                error,
+            });
             match r {
                 Ok(_) => report.done.push(todo[i].id.clone()),
                 Err(e) => {

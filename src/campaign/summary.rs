@@ -42,6 +42,42 @@ pub fn num(x: Option<f64>) -> String {
     }
 }
 
+/// A value for reading (`summary.md`): [`SIG_DIGITS`] significant digits, in exponent form
+/// below 10⁻³ and from 10⁵ on (`4.466e-8`, `1.235e5`), whole numbers (counts, codes, seeds)
+/// as they are; empty for `None`.
+pub fn sig(x: Option<f64>) -> String {
+    match x {
+        Some(v) if v.is_finite() => {
+            let a = v.abs();
+            if v.fract() == 0.0 && a < 1e5 {
+                format!("{v}")
+            } else if !(1e-3..1e5).contains(&a) {
+                format!("{v:.prec$e}", prec = SIG_DIGITS - 1)
+            } else {
+                // Digits after the point for SIG_DIGITS in all, from the rounded magnitude.
+                let mag = a.log10().floor() as i32;
+                let dec = (SIG_DIGITS as i32 - 1 - mag).max(0) as usize;
+                let t = format!("{v:.dec$}");
+                let r: f64 = t.parse().unwrap_or(v);
+                if r.abs() >= 10f64.powi(mag + 1) && dec > 0 {
+                    format!("{v:.prec$}", prec = dec - 1)
+                } else {
+                    t
+                }
+            }
+        }
+        _ => String::new(),
+    }
+}
+
+/// Significant digits of the numbers in `summary.md`.
+pub const SIG_DIGITS: usize = 4;
+
+/// The sidecar of `summary.csv` with its column names, then their units (one row each, the
+/// layout pCrunch and openfast-io users read: names then units; `-` for codes, counts and
+/// ratios).
+pub const UNITS_FILE: &str = "summary.units.csv";
+
 /// One row of `summary.csv`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
@@ -357,6 +393,44 @@ impl Summary {
         s
     }
 
+    /// [`UNITS_FILE`]: `summary.csv`'s header, then each column's unit.
+    pub fn units_csv(&self) -> String {
+        let mut names = String::from("case,load_case,wind_mps,turbulence,fault,blade,seed");
+        let mut units = String::from("-,-,m/s,-,-,-,-");
+        for c in &self.columns {
+            names.push(',');
+            names.push_str(c);
+            units.push(',');
+            units.push_str(&self.unit(c));
+        }
+        format!("{names}\n{units}\n")
+    }
+
+    /// The unit of a `summary.csv` column: e_IEBP rad^2-s; NRMS and BRI ratios `-`; `rms_` and
+    /// `max_` those of the channel in the cases' files; the detector's from their names.
+    pub fn unit(&self, col: &str) -> String {
+        let channel_unit = |ch: &str| {
+            self.rows
+                .iter()
+                .find_map(|r| r.result.metrics.units.get(ch).filter(|u| !u.is_empty()).cloned())
+                .unwrap_or_else(|| "-".into())
+        };
+        if col == "e_iebp" {
+            return "rad^2-s".into();
+        }
+        if let Some(ch) = col.strip_prefix("rms_").or_else(|| col.strip_prefix("max_")) {
+            return channel_unit(ch);
+        }
+        match col {
+            "det_alarm_s" | "det_delay_s" | "det_others_alarm_s" => "s",
+            "det_est_xvs_m" => "m",
+            "det_est_ku_mpv" => "m/V",
+            "det_est_fc_mps2" => "m/s^2",
+            _ => "-",
+        }
+        .into()
+    }
+
     pub fn groups_csv(&self, groups: &[Group]) -> String {
         let mut s = String::from("load_case,wind_mps,fault,seeds");
         if let Some(g) = groups.first() {
@@ -444,8 +518,8 @@ impl Summary {
             .unwrap();
             for (_, (m, sd)) in &g.values {
                 match (m, sd) {
-                    (Some(_), Some(_)) => write!(s, " {} ± {} |", num(*m), num(*sd)).unwrap(),
-                    _ => write!(s, " {} |", num(*m)).unwrap(),
+                    (Some(_), Some(_)) => write!(s, " {} ± {} |", sig(*m), sig(*sd)).unwrap(),
+                    _ => write!(s, " {} |", sig(*m)).unwrap(),
                 }
             }
             s.push('\n');
@@ -467,7 +541,7 @@ impl Summary {
             let c = &r.result.case;
             write!(s, "| {} | {} | {} |", c.id, c.fault, c.seed).unwrap();
             for (_, v) in &r.values {
-                write!(s, " {} |", num(*v)).unwrap();
+                write!(s, " {} |", sig(*v)).unwrap();
             }
             s.push('\n');
         }
@@ -556,8 +630,8 @@ impl Summary {
                 "| {lc} | {} | {fault} | {} | {right} | {} | {} | {} | {others} |",
                 fmt_num(rows[0].result.case.wind_mps),
                 rows.len(),
-                num(lo),
-                num(hi),
+                sig(lo),
+                sig(hi),
                 rep.join(", ")
             )
             .unwrap();
@@ -599,8 +673,8 @@ impl Summary {
                 "\nFault-free: {} cases, {} simulated hours, {alarms} with a false alarm; largest \
                  DetStat (statistic / threshold) {}{}.",
                 free.len(),
-                num(Some(hours)),
-                num(Some(worst.0)),
+                sig(Some(hours)),
+                sig(Some(worst.0)),
                 worst.1.map_or(String::new(), |id| format!(" (case {id})"))
             )
             .unwrap();
@@ -612,6 +686,7 @@ impl Summary {
     pub fn write(&self, m: &Matrix, out: &Path) -> Result<Vec<String>, CampaignError> {
         let groups = self.groups();
         write_atomic(&out.join("summary.csv"), &self.csv())?;
+        write_atomic(&out.join(UNITS_FILE), &self.units_csv())?;
         write_atomic(&out.join("summary_by_fault.csv"), &self.groups_csv(&groups))?;
         write_atomic(&out.join("summary.md"), &self.markdown(m, &groups))?;
         let failures: String = self.missing.iter().map(|id| format!("{id}\n")).collect();
