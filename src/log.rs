@@ -632,6 +632,130 @@ pub struct Log {
     broken: Option<String>,
     /// Cells kept from the row before ([`RowKept`]).
     kept: RowKept,
+    /// The binary layout (`log.format = "binary"`): `file` is then `<path>.rows`.
+    bin: Option<Box<Binary>>,
+}
+
+/// A binary log's state. Its rows go, as the text log's do, to a file each simulated second:
+/// `<path>.rows`, the rows' values as float64 ([`ROWS_MAGIC`], a JSON line with the
+/// description, names and units, then the rows). OpenFAST's compressed `.outb` needs each
+/// channel's whole-run range, so `path` is written from that file by [`Log::finish`] (the
+/// host's final call, a checkpoint) and on drop ([`outb_from_rows`]); the `.rows` file is
+/// removed once the `.outb` holds every row. A host that dies without the final call leaves
+/// `<path>.rows` with every row written out so far: `outb_from_rows` (the command line's
+/// `hydropitch log-outb`) turns it into the `.outb`.
+struct Binary {
+    rows_path: PathBuf,
+    /// Values of the row being written (kept: rows do not allocate).
+    values: Vec<f64>,
+    /// Rows handed to the `.rows` file or buffered, and rows in the `.outb` last written.
+    rows: u64,
+    outb_rows: Option<u64>,
+}
+
+/// The first bytes of a binary log's `.rows` file.
+pub const ROWS_MAGIC: &[u8] = b"hydropitch rows 1\n";
+
+/// The `.rows` file beside a binary log `path`.
+pub fn rows_path(path: &Path) -> PathBuf {
+    let mut p = path.as_os_str().to_owned();
+    p.push(".rows");
+    PathBuf::from(p)
+}
+
+/// A `.rows` file's header: description, names and units.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct RowsHeader {
+    description: String,
+    names: Vec<String>,
+    units: Vec<String>,
+}
+
+fn read_rows_header(b: &[u8], what: &Path) -> io::Result<(RowsHeader, usize)> {
+    let bad = |m: String| io::Error::new(io::ErrorKind::InvalidData, format!("{}: {m}", what.display()));
+    if !b.starts_with(ROWS_MAGIC) {
+        return Err(bad("not a hydropitch .rows file".into()));
+    }
+    let rest = &b[ROWS_MAGIC.len()..];
+    let end = rest
+        .iter()
+        .position(|&c| c == b'\n')
+        .ok_or_else(|| bad("header line cut short".into()))?;
+    let h: RowsHeader = serde_json::from_slice(&rest[..end]).map_err(|e| bad(format!("header: {e}")))?;
+    if h.names.is_empty() || h.names.len() != h.units.len() {
+        return Err(bad("header: names and units differ in number".into()));
+    }
+    Ok((h, ROWS_MAGIC.len() + end + 1))
+}
+
+/// Write OpenFAST's compressed `.outb` (FileFmtID 4, [`crate::outfile::binary`]) at `outb`
+/// from a binary log's `.rows` file, atomically (a reader sees the old file or the whole new
+/// one); the rows written. The rows' times must lie on one step (the host's DT): an error
+/// names the first that does not. A last row cut short (a host that died mid-write) is left
+/// out.
+pub fn outb_from_rows(rows: &Path, outb: &Path) -> io::Result<u64> {
+    use crate::outfile::binary;
+    let b = std::fs::read(rows)?;
+    let (h, start) = read_rows_header(&b, rows)?;
+    let n = h.names.len();
+    let data: Vec<f64> = b[start..]
+        .chunks_exact(8 * n)
+        .flat_map(|r| r.chunks_exact(8).map(|v| f64::from_le_bytes(v.try_into().unwrap())))
+        .collect();
+    let nt = data.len() / n;
+    let t = |i: usize| data[i * n];
+    let (t0, dt) = match nt {
+        0 => (0.0, 0.0),
+        1 => (t(0), 0.0),
+        _ => (t(0), (t(nt - 1) - t(0)) / (nt - 1) as f64),
+    };
+    // Host times come through single-precision records: a hundredth of a step is slack.
+    if let Some(i) = (0..nt).find(|&i| (t(i) - (t0 + dt * i as f64)).abs() > 0.01 * dt.abs().max(1e-9)) {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!(
+                "{}: row {} at t = {} s is off the time step {dt} s from {t0} s: OpenFAST's binary layout needs one step (write this log as text)",
+                rows.display(),
+                i + 1,
+                t(i)
+            ),
+        ));
+    }
+    let mut values = Vec::with_capacity(nt * (n - 1));
+    for r in data.chunks_exact(n) {
+        values.extend_from_slice(&r[1..]);
+    }
+    let names: Vec<&str> = h.names.iter().map(String::as_str).collect();
+    let units: Vec<&str> = h.units.iter().map(String::as_str).collect();
+    let mut tmp = outb.as_os_str().to_owned();
+    tmp.push(".tmp~");
+    let tmp = PathBuf::from(tmp);
+    {
+        let f = File::create(&tmp)?;
+        let mut w = io::BufWriter::with_capacity(1 << 16, f);
+        binary::write(&mut w, &h.description, &names, &units, t0, dt, &values)?;
+        w.flush()?;
+    }
+    std::fs::rename(&tmp, outb)?;
+    Ok(nt as u64)
+}
+
+/// One log row's values in column order ([`channels`], then the detector's and reactions'),
+/// in the text layout's units, appended to `out`.
+fn row_numbers(r: &Row, hydraulic: bool, columns: &DetectorColumns, out: &mut Vec<f64>) {
+    out.push(r.time_s);
+    out.push(r.gen_speed_radps * RPM_PER_RADPS);
+    out.push(r.gen_torque_nm * 1e-3);
+    out.extend(r.beta_cmd_rad.iter().map(|b| b.to_degrees()));
+    if hydraulic {
+        let none = [BladeSnapshot::default(); 3];
+        for b in r.blades.unwrap_or(&none) {
+            out.extend_from_slice(&blade_values(b));
+        }
+    } else {
+        out.extend(r.beta_meas_rad.iter().map(|b| b.to_degrees()));
+    }
+    columns.push_numbers(r.detector, r.reactions, out);
 }
 
 impl std::fmt::Debug for Log {
@@ -674,6 +798,39 @@ impl Log {
         Ok(log)
     }
 
+    /// [`Log::create_with_reactions`] in either layout: binary writes the rows to
+    /// `<path>.rows` and `path` (OpenFAST's `.outb`) from them when the log finishes
+    /// ([`Binary`]).
+    pub fn create_as(
+        path: &Path,
+        hydraulic: bool,
+        detector: bool,
+        reactions: bool,
+        header: &[String],
+        format: crate::outfile::OutFormat,
+    ) -> io::Result<Log> {
+        if format == crate::outfile::OutFormat::Text {
+            return Self::create_with_reactions(path, hydraulic, detector, reactions, header);
+        }
+        let rows = rows_path(path);
+        let f = File::create(&rows)?;
+        let mut log =
+            Log::with_writer(path, Box::new(f), hydraulic, detector).with_reactions(reactions);
+        log.bin = Some(Box::new(Binary {
+            rows_path: rows,
+            values: Vec::with_capacity(256),
+            rows: 0,
+            outb_rows: None,
+        }));
+        log.write_header(header)?;
+        Ok(log)
+    }
+
+    /// Whether the log is written in OpenFAST's binary layout.
+    pub fn is_binary(&self) -> bool {
+        self.bin.is_some()
+    }
+
     /// This log with (or without) the reaction channels in its rows (a restart sets what the
     /// checkpoint recorded). Write the header after this.
     pub fn with_reactions(mut self, reactions: bool) -> Log {
@@ -689,7 +846,10 @@ impl Log {
     /// Reopen an existing log to go on appending at byte `position` (a restart): anything the
     /// file holds past it is cut, so the log reads as if the run had never stopped.
     pub fn reopen(path: &Path, hydraulic: bool, detector: bool, position: u64) -> io::Result<Log> {
-        let f = std::fs::OpenOptions::new().write(true).open(path)?;
+        let binary = crate::outfile::OutFormat::of_path(path) == crate::outfile::OutFormat::Binary;
+        // A binary log goes on in its `.rows` file (`position` counts its bytes).
+        let file_path = if binary { rows_path(path) } else { path.to_path_buf() };
+        let f = std::fs::OpenOptions::new().write(true).open(&file_path)?;
         let len = f.metadata()?.len();
         if len < position {
             return Err(io::Error::other(format!(
@@ -703,6 +863,17 @@ impl Log {
         let mut log = Log::with_writer(path, Box::new(f), hydraulic, detector);
         log.written_bytes = position;
         log.reserved_to = position;
+        if binary {
+            let b = std::fs::read(&file_path)?;
+            let (h, start) = read_rows_header(&b, &file_path)?;
+            let rows = (position.saturating_sub(start as u64)) / (8 * h.names.len() as u64);
+            log.bin = Some(Box::new(Binary {
+                rows_path: file_path,
+                values: Vec::with_capacity(256),
+                rows,
+                outb_rows: None,
+            }));
+        }
         Ok(log)
     }
 
@@ -721,6 +892,7 @@ impl Log {
             reserving: true,
             broken: None,
             kept: RowKept::default(),
+            bin: None,
         }
     }
 
@@ -731,20 +903,27 @@ impl Log {
         let (mut names, mut units): (Vec<String>, Vec<&str>) =
             channels(hydraulic).into_iter().unzip();
         self.columns.push_channels(&mut names, &mut units);
-        let names: Vec<&str> = names.iter().map(String::as_str).collect();
         let line = |i: usize| header.get(i).map(String::as_str).unwrap_or("");
-        crate::outfile::write_header(
-            &mut self.buf,
-            [line(0), line(1)],
-            // The legend only where its columns are (an ideal-actuator log has neither).
-            if hydraulic {
-                "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far (deg^2-s)."
-            } else {
-                "Ideal actuator: BldPitch<b> is the host's measured pitch."
-            },
-            &names,
-            &units,
-        )?;
+        // The legend only where its columns are (an ideal-actuator log has neither).
+        let legend = if hydraulic {
+            "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far (deg^2-s)."
+        } else {
+            "Ideal actuator: BldPitch<b> is the host's measured pitch."
+        };
+        if self.bin.is_some() {
+            let h = RowsHeader {
+                description: format!("{}; {legend}", line(0)),
+                names,
+                units: units.iter().map(|u| u.to_string()).collect(),
+            };
+            self.buf.extend_from_slice(ROWS_MAGIC);
+            self.buf
+                .extend_from_slice(&serde_json::to_vec(&h).expect("a header serialises"));
+            self.buf.push(b'\n');
+            return self.write_out();
+        }
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        crate::outfile::write_header(&mut self.buf, [line(0), line(1)], legend, &names, &units)?;
         self.write_out()
     }
 
@@ -774,7 +953,17 @@ impl Log {
         if let Some(e) = &self.broken {
             return Err(io::Error::other(e.clone()));
         }
-        self.format_row(r);
+        match &mut self.bin {
+            None => self.format_row(r),
+            Some(b) => {
+                b.values.clear();
+                row_numbers(r, self.hydraulic, &self.columns, &mut b.values);
+                for v in &b.values {
+                    self.buf.extend_from_slice(&v.to_le_bytes());
+                }
+                b.rows += 1;
+            }
+        }
         if self.buf.len() >= BUF_BYTES || r.time_s >= self.flushed_at_s + FLUSH_INTERVAL_S {
             self.flushed_at_s = r.time_s;
             self.write_out()?;
@@ -853,6 +1042,19 @@ impl Log {
     pub fn finish(&mut self) -> io::Result<()> {
         self.write_out()?;
         self.release();
+        self.write_outb()
+    }
+
+    /// A binary log: write the `.outb` from the `.rows` file when it lacks rows.
+    fn write_outb(&mut self) -> io::Result<()> {
+        let Some(b) = &mut self.bin else {
+            return Ok(());
+        };
+        if b.outb_rows == Some(b.rows) {
+            return Ok(());
+        }
+        let n = outb_from_rows(&b.rows_path, &self.path)?;
+        b.outb_rows = Some(n);
         Ok(())
     }
 
@@ -871,6 +1073,12 @@ impl Drop for Log {
     fn drop(&mut self) {
         if self.broken.is_none() && self.write_out().is_ok() {
             self.release();
+            // A binary log whose `.outb` now holds every row no longer needs its `.rows`.
+            if self.write_outb().is_ok() {
+                if let Some(b) = &self.bin {
+                    let _ = std::fs::remove_file(&b.rows_path);
+                }
+            }
         }
     }
 }

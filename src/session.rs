@@ -301,7 +301,7 @@ impl Session {
             let detector = hydraulic && resolved.detector.enabled;
             let reactions = detector && resolved.detector.reactions.any();
             Some(
-                Log::create_with_reactions(&path, hydraulic, detector, reactions, &header)
+                Log::create_as(&path, hydraulic, detector, reactions, &header, resolved.log.format)
                     .map_err(|error| StartError::LogCreate { path, error })?,
             )
         } else {
@@ -623,19 +623,22 @@ fn check_demands(out: &CallOutputs, time_s: f64) -> Result<(), CallError> {
     Ok(())
 }
 
-/// The default log path: `log.path`, else `<avcOUTNAME>.hydropitch.out`, else
-/// `hydropitch.out` in the host's working directory.
+/// The default log path: `log.path`, else `<avcOUTNAME>.hydropitch.out` (`.outb` with
+/// `log.format` = `"binary"`), else `hydropitch.out` (`.outb`) in the host's working
+/// directory.
 /// The turbine name is taken as the host's bytes, not decoded.
 pub fn log_path<O: AsRef<[u8]> + ?Sized>(r: &Resolved, outname: &O) -> PathBuf {
     if let Some(p) = &r.log.path {
         return PathBuf::from(p);
     }
     let o = outname.as_ref().trim_ascii();
+    let ext = r.log.format.extension();
     if o.is_empty() {
-        PathBuf::from("hydropitch.out")
+        PathBuf::from(format!("hydropitch.{ext}"))
     } else {
         let mut b = o.to_vec();
-        b.extend_from_slice(b".hydropitch.out");
+        b.extend_from_slice(b".hydropitch.");
+        b.extend_from_slice(ext.as_bytes());
         crate::config::path_from_bytes(&b)
     }
 }

@@ -60,6 +60,35 @@ enum Command {
     /// A fault campaign (docs/campaign.md): the cases of a matrix, run on a worker pool or
     /// SLURM, resumable, summarised into DIR/summary.csv, summary.md and figures.
     Campaign(hydropitch::campaign::cli::CampaignArgs),
+    /// Write a binary DLL log's OpenFAST `.outb` from the `<log>.outb.rows` file a host that
+    /// died without its final call left behind (docs/outputs.md).
+    LogOutb(LogOutbArgs),
+}
+
+#[derive(Args, Debug)]
+struct LogOutbArgs {
+    /// The `.rows` file (`<log>.outb.rows`)
+    #[arg(value_name = "F.rows")]
+    rows: PathBuf,
+    /// The `.outb` to write [default: the name without `.rows`]
+    #[arg(long, value_name = "F.outb")]
+    out: Option<PathBuf>,
+}
+
+fn cmd_log_outb(a: &LogOutbArgs) -> CliResult<()> {
+    let out = match &a.out {
+        Some(o) => o.clone(),
+        None => {
+            let s = a.rows.to_string_lossy();
+            match s.strip_suffix(".rows") {
+                Some(o) => PathBuf::from(o),
+                None => return Err(format!("{s}: the name does not end in .rows; give --out").into()),
+            }
+        }
+    };
+    let n = hydropitch::log::outb_from_rows(&a.rows, &out)?;
+    println!("wrote {} ({n} rows)", out.display());
+    Ok(())
 }
 
 /// The parameter file (JSON); built-in defaults when absent.
@@ -624,6 +653,7 @@ fn main() -> ExitCode {
         Command::Track(a) => cmd_track(&a),
         Command::Faults(a) => cmd_faults(&a),
         Command::Simulate(a) => simulate_cmd::run(&a),
+        Command::LogOutb(a) => cmd_log_outb(&a),
         Command::Campaign(a) => return hydropitch::campaign::cli::run(a),
     };
     match result {

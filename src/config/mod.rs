@@ -107,6 +107,10 @@ pub struct LogConfig {
     /// Start of the e_IEBP window (eq 22), s. Default: the first fault onset on that blade, else
     /// the first onset on any blade, else 0.
     pub iebp_from_s: Option<f64>,
+    /// `"text"` (OpenFAST's `.out` layout, the default) or `"binary"` (OpenFAST's compressed
+    /// `.outb`, written when the run ends from the rows kept in `<log>.rows`; see
+    /// `crate::log`). The default path's extension follows it.
+    pub format: crate::outfile::OutFormat,
 }
 
 impl Default for LogConfig {
@@ -115,6 +119,7 @@ impl Default for LogConfig {
             enabled: true,
             path: None,
             iebp_from_s: None,
+            format: crate::outfile::OutFormat::Text,
         }
     }
 }
