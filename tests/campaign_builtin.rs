@@ -55,11 +55,12 @@ fn small_matrix_runs_and_an_interrupted_run_resumes_to_the_same_summary() {
             csv.head
         );
     }
-    // Fault-free cases normalise to exactly 1; every case's .out is in the folder.
+    // Fault-free cases normalise to exactly 1; every case's .outb (the default layout) is in
+    // the folder.
     assert_eq!(csv.get("lc1-14mps-none-s1", "nrms_GenPwr"), 1.0);
     for r in &csv.rows {
         let dir = a.join("cases").join(&r[0]);
-        assert!(dir.join(format!("{}.out", r[0])).is_file(), "{}", r[0]);
+        assert!(dir.join(format!("{}.outb", r[0])).is_file(), "{}", r[0]);
     }
     for f in [
         "summary.md",

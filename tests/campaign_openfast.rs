@@ -73,7 +73,7 @@ fn matrix(dir: &Path, fst: &Path, extra: &str) -> PathBuf {
     let m = format!(
         r#"{{"load_cases": [{{"wind_mps": 17, "turbulence": "none", "hs_m": 4.2, "tp_s": 10.5}}],
         "faults": ["none", "VSL+", "VSL-"], "seeds": [1], "duration_s": 20, "t_fault_s": 5,
-        "openfast": {{"executable": "{}", "template_fst": "{}"{extra}}}}}"#,
+        "output_format": "text", "openfast": {{"out_file_fmt": 1, "executable": "{}", "template_fst": "{}"{extra}}}}}"#,
         fake(dir).display(),
         fst.display()
     );
@@ -416,7 +416,7 @@ fn turbulent_matrix(dir: &Path, load_cases: &str, faults: &str, seeds: &str, ts:
     let m = format!(
         r#"{{"load_cases": {load_cases}, "faults": {faults}, "seeds": {seeds}, "duration_s": 20,
         "t_fault_s": 5,
-        "openfast": {{"executable": "{}", "template_fst": "{}", "turbsim": {ts}}}}}"#,
+        "output_format": "text", "openfast": {{"out_file_fmt": 1, "executable": "{}", "template_fst": "{}", "turbsim": {ts}}}}}"#,
         fake(dir).display(),
         template().display()
     );
@@ -746,7 +746,7 @@ fn plan_names_the_wind_files_a_bts_dir_lacks() {
     let m = format!(
         r#"{{"load_cases": [{{"wind_mps": 14, "turbulence": "C"}}, {{"wind_mps": 17, "turbulence": "none"}}],
         "faults": ["none", "VSL+"], "seeds": [1, 2], "duration_s": 20, "t_fault_s": 5,
-        "openfast": {{"executable": "{}", "template_fst": "{}", "bts_dir": "{}"}}}}"#,
+        "output_format": "text", "openfast": {{"out_file_fmt": 1, "executable": "{}", "template_fst": "{}", "bts_dir": "{}"}}}}"#,
         fake(&d).display(),
         template().display(),
         boxes.display()

@@ -14,6 +14,7 @@ use super::runner;
 use super::slurm;
 use super::summary;
 use super::turbsim::BoxState;
+use crate::outfile::OutFormat;
 
 /// Options shared by `plan`, `run` and `collect`.
 #[derive(clap::Args, Debug, Clone)]
@@ -34,6 +35,14 @@ pub struct Common {
     /// The engine: the built-in rotor or OpenFAST.
     #[arg(long, value_enum, default_value = "builtin")]
     pub engine: EngineKind,
+    /// Layout of each case's files: `binary` (OpenFAST's `.outb`) or `text` (`.out`)
+    /// [default: the matrix's `output_format`, else binary]
+    #[arg(long, value_name = "FMT", value_parser = parse_format)]
+    pub format: Option<OutFormat>,
+}
+
+fn parse_format(s: &str) -> Result<OutFormat, String> {
+    OutFormat::parse(s).ok_or_else(|| format!("\"{s}\": expected `text` or `binary`"))
 }
 
 /// Options of `run-case`.
@@ -51,6 +60,9 @@ pub struct RunCaseArgs {
     /// ...or its id.
     #[arg(long)]
     pub case: Option<String>,
+    /// As `campaign run --format`.
+    #[arg(long, value_name = "FMT", value_parser = parse_format)]
+    pub format: Option<OutFormat>,
 }
 
 #[derive(clap::Subcommand, Debug, Clone)]
@@ -97,8 +109,12 @@ pub fn run(a: CampaignArgs) -> ExitCode {
     }
 }
 
-fn load(p: &Path) -> Result<Matrix, Fail> {
-    Matrix::load(p).map_err(|e| Fail::Input(e.to_string()))
+fn load(p: &Path, format: Option<OutFormat>) -> Result<Matrix, Fail> {
+    let mut m = Matrix::load(p).map_err(|e| Fail::Input(e.to_string()))?;
+    if format.is_some() {
+        m.spec.output_format = format;
+    }
+    Ok(m)
 }
 
 fn need_out(c: &Common, what: &str) -> Result<PathBuf, Fail> {
@@ -125,7 +141,7 @@ fn make_engine(kind: EngineKind, m: &Matrix) -> Result<Box<dyn Engine>, Fail> {
 }
 
 fn plan(c: &Common) -> Result<(), Fail> {
-    let m = load(&c.matrix)?;
+    let m = load(&c.matrix, c.format)?;
     let e = make_engine(c.engine, &m)?;
     let j = jobs(c);
     println!(
@@ -236,7 +252,7 @@ fn write_summary(m: &Matrix, out: &Path, engine: &str) -> Result<summary::Summar
 }
 
 fn run_cmd(c: &Common) -> Result<(), Fail> {
-    let m = load(&c.matrix)?;
+    let m = load(&c.matrix, c.format)?;
     let out = abs(&need_out(c, "run")?);
     let e = make_engine(c.engine, &m)?;
     e.prepare().map_err(|e| Fail::Input(e.to_string()))?;
@@ -287,7 +303,7 @@ fn run_cmd(c: &Common) -> Result<(), Fail> {
 }
 
 fn collect(c: &Common) -> Result<(), Fail> {
-    let m = load(&c.matrix)?;
+    let m = load(&c.matrix, c.format)?;
     let out = abs(&need_out(c, "collect")?);
     if !out.is_dir() {
         return Err(Fail::Input(format!(
@@ -309,7 +325,7 @@ fn collect(c: &Common) -> Result<(), Fail> {
 }
 
 fn run_case(a: &RunCaseArgs) -> Result<(), Fail> {
-    let m = load(&a.matrix)?;
+    let m = load(&a.matrix, a.format)?;
     let k = match (&a.index, &a.case) {
         (Some(i), _) => m.cases.get(*i).ok_or_else(|| {
             Fail::Input(format!(

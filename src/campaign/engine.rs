@@ -93,6 +93,10 @@ impl EngineKind {
 pub fn make(kind: EngineKind, m: &MatrixFile) -> Result<Box<dyn Engine>, CampaignError> {
     Ok(match kind {
         EngineKind::Builtin => Box::new(super::builtin::Builtin::new(m)?),
-        EngineKind::Openfast => Box::new(super::openfast::OpenFast::new(&m.openfast)?),
+        EngineKind::Openfast => {
+            let mut o = super::openfast::OpenFast::new(&m.openfast)?;
+            o.log_format = m.output_format.unwrap_or(crate::outfile::OutFormat::Binary);
+            Box::new(o)
+        }
     })
 }

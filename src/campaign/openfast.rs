@@ -173,6 +173,8 @@ pub struct OpenFast {
     pub cost: f64,
     /// `OutFileFmt` forced into every case's deck (`None`: the template's own).
     pub out_file_fmt: Option<u8>,
+    /// The DLL log's layout (the matrix's `output_format`).
+    pub log_format: crate::outfile::OutFormat,
 }
 
 /// The library beside the running executable (`target/<profile>/libhydropitch.so`).
@@ -224,6 +226,7 @@ impl OpenFast {
             overrides: c.overrides.clone(),
             cost: c.cost_s_per_sim_s.unwrap_or(MEASURED_COST_S_PER_SIM_S),
             out_file_fmt: c.out_file_fmt,
+            log_format: crate::outfile::OutFormat::Binary,
         })
     }
 
@@ -477,8 +480,16 @@ impl OpenFast {
     }
 }
 
-/// The DLL's own log in a case folder (e_IEBP comes from its actual and commanded pitch).
+/// The DLL's own log in a case folder (e_IEBP comes from its actual and commanded pitch):
+/// `dll.hydropitch.out`, or `dll.hydropitch.outb` in the binary layout.
 pub const DLL_LOG: &str = "dll.hydropitch.out";
+
+impl OpenFast {
+    /// The DLL log's file name in a case folder, in the campaign's layout.
+    pub fn dll_log(&self) -> String {
+        format!("dll.hydropitch.{}", self.log_format.extension())
+    }
+}
 
 impl Engine for OpenFast {
     fn name(&self) -> &'static str {
@@ -585,8 +596,9 @@ impl Engine for OpenFast {
     fn run(&self, case: &Case, dir: &Path) -> Result<CaseOutputs, CampaignError> {
         // The case config, with the DLL's log in the case folder.
         let mut cfg = case.config.clone();
-        cfg["log"]["path"] =
-            serde_json::Value::String(dir.join(DLL_LOG).to_string_lossy().into_owned());
+        let log_file = dir.join(self.dll_log());
+        cfg["log"]["path"] = serde_json::Value::String(log_file.to_string_lossy().into_owned());
+        cfg["log"]["format"] = serde_json::Value::String(self.log_format.name().into());
         std::fs::write(
             dir.join(super::runner::CONFIG_FILE),
             serde_json::to_string_pretty(&cfg).expect("config serialises"),
@@ -639,7 +651,7 @@ impl Engine for OpenFast {
         };
         Ok(CaseOutputs {
             out: root.with_extension(if fmt & 1 == 1 { "out" } else { "outb" }),
-            pitch: dir.join(DLL_LOG),
+            pitch: log_file,
             e_iebp_rad2s: None,
             written: None,
         })

@@ -92,11 +92,16 @@ pub fn write_scripts(
     writeln!(a, "set -euo pipefail").unwrap();
     writeln!(
         a,
-        "exec {} campaign run-case --matrix {} --out {} --engine {} --index \"$SLURM_ARRAY_TASK_ID\"",
+        "exec {} campaign run-case --matrix {} --out {} --engine {}{} --index \"$SLURM_ARRAY_TASK_ID\"",
         sh(&exe.to_string_lossy()),
         sh(&matrix_abs.to_string_lossy()),
         sh(&out_abs.to_string_lossy()),
-        engine.name()
+        engine.name(),
+        // The layout given on the command line (the matrix file may say otherwise).
+        m.spec
+            .output_format
+            .map(|f| format!(" --format {}", f.name()))
+            .unwrap_or_default()
     )
     .unwrap();
     let mut k = String::new();
