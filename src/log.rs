@@ -695,49 +695,74 @@ fn read_rows_header(b: &[u8], what: &Path) -> io::Result<(RowsHeader, usize)> {
 /// out.
 pub fn outb_from_rows(rows: &Path, outb: &Path) -> io::Result<u64> {
     use crate::outfile::binary;
-    let b = std::fs::read(rows)?;
-    let (h, start) = read_rows_header(&b, rows)?;
+    use std::io::{BufReader, Read, Seek, SeekFrom};
+    let mut f = File::open(rows)?;
+    let len = f.metadata()?.len();
+    let mut head = vec![0u8; (len as usize).min(1 << 20)];
+    f.read_exact(&mut head)?;
+    let (h, start) = read_rows_header(&head, rows)?;
     let n = h.names.len();
-    let data: Vec<f64> = b[start..]
-        .chunks_exact(8 * n)
-        .flat_map(|r| r.chunks_exact(8).map(|v| f64::from_le_bytes(v.try_into().unwrap())))
-        .collect();
-    let nt = data.len() / n;
-    let t = |i: usize| data[i * n];
-    let (t0, dt) = match nt {
-        0 => (0.0, 0.0),
-        1 => (t(0), 0.0),
-        _ => (t(0), (t(nt - 1) - t(0)) / (nt - 1) as f64),
+    let row_bytes = 8 * n as u64;
+    let nt = (len - start as u64) / row_bytes;
+    // Two passes over the rows, a block at a time: the ranges and the time step, then the
+    // packed values.
+    let mut pass = |each: &mut dyn FnMut(u64, &[f64]) -> io::Result<()>| -> io::Result<()> {
+        f.seek(SeekFrom::Start(start as u64))?;
+        let mut r = BufReader::with_capacity(1 << 20, &mut f);
+        let mut raw = vec![0u8; row_bytes as usize];
+        let mut row = vec![0.0f64; n];
+        for i in 0..nt {
+            r.read_exact(&mut raw)?;
+            for (v, b) in row.iter_mut().zip(raw.chunks_exact(8)) {
+                *v = f64::from_le_bytes(b.try_into().unwrap());
+            }
+            each(i, &row)?;
+        }
+        Ok(())
     };
-    // Host times come through single-precision records: a hundredth of a step is slack.
-    if let Some(i) = (0..nt).find(|&i| (t(i) - (t0 + dt * i as f64)).abs() > 0.01 * dt.abs().max(1e-9)) {
-        return Err(io::Error::new(
-            io::ErrorKind::InvalidData,
-            format!(
-                "{}: row {} at t = {} s is off the time step {dt} s from {t0} s: OpenFAST's binary layout needs one step (write this log as text)",
-                rows.display(),
-                i + 1,
-                t(i)
-            ),
-        ));
-    }
-    let mut values = Vec::with_capacity(nt * (n - 1));
-    for r in data.chunks_exact(n) {
-        values.extend_from_slice(&r[1..]);
-    }
+    let mut ranges = binary::Ranges::new(n - 1);
+    let (mut t0, mut t_last) = (0.0, 0.0);
+    pass(&mut |i, r| {
+        if i == 0 {
+            t0 = r[0];
+        }
+        t_last = r[0];
+        ranges.add(&r[1..]);
+        Ok(())
+    })?;
+    let dt = if nt > 1 { (t_last - t0) / (nt - 1) as f64 } else { 0.0 };
     let names: Vec<&str> = h.names.iter().map(String::as_str).collect();
     let units: Vec<&str> = h.units.iter().map(String::as_str).collect();
+    let scl = ranges.scaling(&names[1..])?;
     let mut tmp = outb.as_os_str().to_owned();
     tmp.push(".tmp~");
     let tmp = PathBuf::from(tmp);
-    {
-        let f = File::create(&tmp)?;
-        let mut w = io::BufWriter::with_capacity(1 << 16, f);
-        binary::write(&mut w, &h.description, &names, &units, t0, dt, &values)?;
-        w.flush()?;
+    let mut w = io::BufWriter::with_capacity(1 << 16, File::create(&tmp)?);
+    w.write_all(&binary::header(&h.description, &names, &units, nt as usize, t0, dt, &scl)?)?;
+    let written = pass(&mut |i, r| {
+        // Host times come through single-precision records: a hundredth of a step is slack.
+        let on = t0 + dt * i as f64;
+        if (r[0] - on).abs() > 0.01 * dt.abs().max(1e-9) {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidData,
+                format!(
+                    "{}: row {} at t = {} s is off the time step {dt} s from {t0} s: OpenFAST's binary layout needs one step (write this log as text)",
+                    rows.display(),
+                    i + 1,
+                    r[0]
+                ),
+            ));
+        }
+        binary::write_packed(&mut w, &r[1..], &scl)
+    })
+    .and_then(|_| w.flush());
+    drop(w);
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
     }
     std::fs::rename(&tmp, outb)?;
-    Ok(nt as u64)
+    Ok(nt)
 }
 
 /// One log row's values in column order ([`channels`], then the detector's and reactions'),
@@ -1301,6 +1326,69 @@ mod tests {
         let mut log = Log::create(&path, hydraulic, &["title".to_string()]).unwrap();
         log.finish().unwrap();
         std::fs::read_to_string(&path).unwrap()
+    }
+
+    /// A binary log of `k` rows at DT = 12.5 ms whose generator speed ramps, in `dir`.
+    fn binary_log(dir: &Path, k: usize) -> (PathBuf, Log) {
+        std::fs::create_dir_all(dir).unwrap();
+        let path = dir.join("b.hydropitch.outb");
+        let mut log = Log::create_as(&path, true, false, false, &["title".into()], crate::outfile::OutFormat::Binary).unwrap();
+        for i in 0..k {
+            let mut r = row(i as f64 * 0.0125);
+            r.gen_speed_radps = 100.0 + i as f64 * 0.01;
+            log.write_row(&r).unwrap();
+        }
+        (path, log)
+    }
+
+    #[test]
+    fn a_binary_log_is_openfasts_outb_after_the_final_call_and_its_rows_file_goes() {
+        let dir = std::env::temp_dir().join(format!("hydropitch-binlog-{}", std::process::id()));
+        let (path, mut log) = binary_log(&dir, 400);
+        let rows = rows_path(&path);
+        assert!(rows.is_file() && !path.exists(), "rows are kept aside until the end");
+        log.finish().unwrap();
+        drop(log);
+        assert!(!rows.exists(), "the .rows file is removed once the .outb holds every row");
+        let f = crate::outfile::OutFile::read(&path).unwrap();
+        let (names, units): (Vec<String>, Vec<&str>) = channels(true).into_iter().unzip();
+        assert_eq!(f.names, names);
+        assert_eq!(f.units, units);
+        assert_eq!(f.rows.len(), 400);
+        let g = f.find("GenSpeed").unwrap();
+        for (i, r) in f.rows.iter().enumerate() {
+            assert!((r[0] - i as f64 * 0.0125).abs() < 1e-12);
+            let want = (100.0 + i as f64 * 0.01) * RPM_PER_RADPS;
+            // Half an int16 level of the 38-rpm range.
+            assert!((r[g] - want).abs() <= 0.5 * 4.0 * RPM_PER_RADPS / 65535.0 * 1.01, "{} {want}", r[g]);
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_host_that_dies_leaves_every_row_written_out_and_log_outb_recovers_them() {
+        let dir = std::env::temp_dir().join(format!("hydropitch-binlog-dead-{}", std::process::id()));
+        // 2.5 simulated seconds: rows are written out each second, the last half second is
+        // still buffered when the host dies (no final call, no drop).
+        let (path, log) = binary_log(&dir, 201);
+        std::mem::forget(log);
+        assert!(!path.exists());
+        let n = outb_from_rows(&rows_path(&path), &path).unwrap();
+        assert_eq!(n, 161, "rows up to the last write-out, t = 2 s");
+        let f = crate::outfile::OutFile::read(&path).unwrap();
+        assert_eq!(f.rows.len(), 161);
+        assert!((f.rows[160][0] - 2.0).abs() < 1e-12);
+        // A host whose step changes cannot be written in OpenFAST's layout: the error says so.
+        let p2 = dir.join("c.hydropitch.outb");
+        let mut log = Log::create_as(&p2, true, false, false, &[], crate::outfile::OutFormat::Binary).unwrap();
+        for t in [0.0, 0.0125, 0.025, 0.05] {
+            log.write_row(&row(t)).unwrap();
+        }
+        let e = log.finish().unwrap_err().to_string();
+        assert!(e.contains("row 2") && e.contains("off the time step"), "{e}");
+        drop(log);
+        assert!(rows_path(&p2).exists(), "the rows stay when the .outb cannot be written");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

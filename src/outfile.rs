@@ -1017,7 +1017,7 @@ pub mod binary {
     /// Rows of values after Time, packed with `scl` and written.
     pub fn write_packed(w: &mut impl Write, data: &[f64], scl: &[(f32, f32)]) -> io::Result<()> {
         let n = scl.len();
-        let mut buf = Vec::with_capacity(1 << 16);
+        let mut buf = Vec::with_capacity((2 * data.len()).min(1 << 16));
         for row in data.chunks_exact(n) {
             for (v, &(s, o)) in row.iter().zip(scl) {
                 buf.extend_from_slice(&pack(*v, s, o).to_le_bytes());
@@ -1417,5 +1417,113 @@ mod tests {
                 .to_string(),
             "b.out: ends at 0 s, before the end 5 s (truncated or the run stopped early)"
         );
+    }
+
+    /// Rows of a few channels of different kinds: a slow sine far from zero (a generator
+    /// speed), a signed one, a constant, zeros and a step.
+    fn sample_rows(n: usize) -> Vec<f64> {
+        let mut d = Vec::new();
+        for i in 0..n {
+            let t = i as f64 * 0.05;
+            d.extend([1200.0 + 90.0 * (0.3 * t).sin(), -3.0 + 7.0 * (1.7 * t).cos(), 42.5, 0.0, if t > 2.0 { 1.0 } else { 0.0 }]);
+        }
+        d
+    }
+
+    #[test]
+    fn binary_reads_back_within_half_an_int16_level_and_every_level_fits() {
+        let names = ["Time", "GenSpeed", "Signed", "Const", "Zero", "FaultClass1"];
+        let units = ["s", "rpm", "deg", "kN", "-", "-"];
+        let data = sample_rows(500);
+        let mut bytes = Vec::new();
+        binary::write(&mut bytes, "desc", &names, &units, 0.0, 0.05, &data).unwrap();
+        let f = OutFile::parse_binary(&bytes, "mem").unwrap();
+        assert_eq!(f.names, names);
+        assert_eq!(f.units, units);
+        assert_eq!(f.rows.len(), 500);
+        let n = names.len() - 1;
+        // The stored slopes (after the 28 fixed header bytes).
+        let scl: Vec<f64> = (0..n)
+            .map(|j| f64::from(f32::from_le_bytes(bytes[28 + 4 * j..32 + 4 * j].try_into().unwrap())))
+            .collect();
+        for (i, r) in f.rows.iter().enumerate() {
+            assert!((r[0] - 0.05 * i as f64).abs() < 1e-12);
+            for j in 0..n {
+                let (got, want) = (r[j + 1], data[i * n + j]);
+                assert!((got - want).abs() <= 0.5 / scl[j] * (1.0 + 1e-9), "row {i} {}: {got} vs {want}", names[j + 1]);
+            }
+        }
+        // A range spread over the int16 levels: the generator speed's step is range / 65 535.
+        assert!((1.0 / scl[0] - 180.0 / 65535.0).abs() < 0.01 * 180.0 / 65535.0, "{}", 1.0 / scl[0]);
+        // Zeros and whole steps come back exactly; a constant within 1.6e-5 of itself.
+        assert!(f.rows.iter().all(|r| r[4] == 0.0 && (r[5] == 0.0 || r[5] == 1.0)));
+        assert!(f.rows.iter().all(|r| (r[3] - 42.5).abs() < 42.5 * 1.6e-5));
+    }
+
+    #[test]
+    fn binary_scaling_never_clips_even_far_from_zero() {
+        for (lo, hi) in [(1e6, 1e6 + 1e-3), (-5e4, -4.9e4), (0.0, 1e-12), (-1e30, 1e30), (3.0, 3.0)] {
+            let (s, o) = binary::scaling(lo, hi).unwrap();
+            for v in [lo, hi, 0.5 * (lo + hi)] {
+                let p = f64::from(binary::pack(v, s, o));
+                let raw = v * f64::from(s) + f64::from(o);
+                assert!((p - raw).abs() <= 0.5 + 1e-9, "{lo}..{hi}: {v} packs to {p}, raw {raw}");
+            }
+        }
+        assert!(binary::scaling(0.0, f64::INFINITY).is_none());
+    }
+
+    #[test]
+    fn binary_rejects_a_cut_file_a_bad_id_and_non_finite_values() {
+        let names = ["Time", "A", "B", "C", "D", "E"];
+        let units = ["s"; 6];
+        let mut bytes = Vec::new();
+        binary::write(&mut bytes, "", &names, &units, 0.0, 0.1, &sample_rows(10)).unwrap();
+        let e = OutFile::parse_binary(&bytes[..bytes.len() - 1], "x.outb").unwrap_err().to_string();
+        assert!(e.contains("x.outb") && e.contains("cut short") && e.contains("PackedData"), "{e}");
+        let mut bad = bytes.clone();
+        bad[0] = 7;
+        let e = OutFile::parse_binary(&bad, "x.outb").unwrap_err().to_string();
+        assert!(e.contains("FileFmtID = 7"), "{e}");
+        let mut d = sample_rows(3);
+        d[7] = f64::NAN;
+        let e = binary::write(&mut Vec::new(), "", &names, &units, 0.0, 0.1, &d).unwrap_err();
+        assert!(e.to_string().contains("`C` is not finite at row 2"), "{e}");
+    }
+
+    #[test]
+    fn binary_reads_openfasts_uncompressed_and_time_stored_ids() {
+        // FileFmtID 3 (float64, no scaling) and 1 (int32 time with its own scaling), LenName 10.
+        let head = |id: i16, n: i32, nt: i32, a: f64, b: f64| {
+            let mut h = Vec::new();
+            h.extend(id.to_le_bytes());
+            h.extend(n.to_le_bytes());
+            h.extend(nt.to_le_bytes());
+            h.extend(a.to_le_bytes());
+            h.extend(b.to_le_bytes());
+            h
+        };
+        let names = |h: &mut Vec<u8>| {
+            h.extend(0i32.to_le_bytes());
+            h.extend(b"Time      RotSpeed  (s)       (rpm)     ");
+        };
+        let mut h = head(3, 1, 2, 10.0, 0.5);
+        names(&mut h);
+        h.extend(12.25f64.to_le_bytes());
+        h.extend(12.5f64.to_le_bytes());
+        let f = OutFile::parse_binary(&h, "m").unwrap();
+        assert_eq!(f.names, ["Time", "RotSpeed"]);
+        assert_eq!(f.units, ["s", "rpm"]);
+        assert_eq!(f.rows, vec![vec![10.0, 12.25], vec![10.5, 12.5]]);
+        let mut h = head(1, 1, 2, 100.0, 0.0);
+        h.extend(2.0f32.to_le_bytes());
+        h.extend(0.0f32.to_le_bytes());
+        names(&mut h);
+        h.extend(0i32.to_le_bytes());
+        h.extend(125i32.to_le_bytes());
+        h.extend(24i16.to_le_bytes());
+        h.extend(25i16.to_le_bytes());
+        let f = OutFile::parse_binary(&h, "m").unwrap();
+        assert_eq!(f.rows, vec![vec![0.0, 12.0], vec![1.25, 12.5]]);
     }
 }

@@ -737,6 +737,28 @@ mod tests {
     }
 
     #[test]
+    fn summary_md_numbers_have_four_significant_digits() {
+        let cases = [
+            (4.46575e-8, "4.466e-8"),
+            (1.064_97, "1.065"),
+            (5027.3, "5027"),
+            (16.1, "16.10"),
+            (-0.000_812_3, "-8.123e-4"),
+            (0.001, "0.001000"),
+            (9.999_51, "10.00"),
+            (123_456.0, "1.235e5"),
+            (123_456.7, "1.235e5"),
+            (13.0, "13"),
+            (-2.0, "-2"),
+        ];
+        for (v, want) in cases {
+            assert_eq!(sig(Some(v)), want, "{v}");
+        }
+        assert_eq!(sig(None), "");
+        assert_eq!(sig(Some(f64::NAN)), "");
+    }
+
+    #[test]
     fn nrms_columns_are_the_response_channels_before_the_blade_root_moments() {
         let (nrms, root) = RESPONSE_CHANNELS.split_at(NRMS_CHANNELS.len());
         assert!(nrms.iter().all(|c| !c.starts_with("Root")), "{nrms:?}");
