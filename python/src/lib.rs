@@ -1,6 +1,6 @@
 //! `hydropitch._native`: the Python package's bridge to the hydropitch library (PyO3). Every
 //! function runs the library's own code, the code of the command line: `simulate` is
-//! `harness::simulate::run_job` (what `hydropitch simulate` runs), the campaign functions are
+//! `harness::harness_sim::run_job` (what `hydropitch simulate` runs), the campaign functions are
 //! `campaign::runner` and `campaign::summary` (what `hydropitch campaign` runs), `read_out` is
 //! `outfile::OutFile::read`. The Python modules in `hydropitch/` wrap these in NumPy and
 //! pandas; see `docs/python.md`.
@@ -13,7 +13,7 @@ use pyo3::types::{PyBytes, PyDict, PyList};
 
 use hydropitch::campaign::{engine, runner, summary, EngineKind, Matrix};
 use hydropitch::config::Config;
-use hydropitch::harness::simulate::{self, SimJob, WindSpec};
+use hydropitch::harness::simulate::{self as harness_sim, SimJob, WindSpec};
 use hydropitch::outfile::{OutFile, OutFormat};
 use hydropitch::sim::TurbulenceClass;
 
@@ -92,13 +92,13 @@ fn simulate<'py>(
     if !(duration_s.is_finite() && duration_s > 0.0) {
         return Err(value_err(format!("duration_s = {duration_s}: must be finite and > 0")));
     }
-    let (wind, wind_desc) = simulate::make_wind(&spec, duration_s).map_err(value_err)?;
-    let every = simulate::every_for(dt_out_s).map_err(value_err)?;
+    let (wind, wind_desc) = harness_sim::make_wind(&spec, duration_s).map_err(value_err)?;
+    let every = harness_sim::every_for(dt_out_s).map_err(value_err)?;
     // Progress: the callable gets (simulated s, duration s) once per simulated second; an
     // exception it raises (Ctrl-C) is raised after the run.
     let mut cb_err: Option<PyErr> = None;
-    let mut last = -1i64;
-    let res = simulate::run_job(
+    let mut last = 0i64;
+    let res = harness_sim::run_job(
         SimJob {
             resolved,
             config_file: &cfg_path,
@@ -134,12 +134,12 @@ fn simulate<'py>(
     }
     let job = res.map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let sim = &job.sim;
-    let (names, units, columns) = simulate::channels(sim.rows.first());
+    let (names, units, columns) = harness_sim::channels(sim.rows.first());
     let width = names.len();
     let mut data = Vec::with_capacity(sim.rows.len() * width);
     for r in &sim.rows {
         data.push(r.time_s);
-        simulate::row_numbers(r, &columns, &mut data);
+        harness_sim::row_numbers(r, &columns, &mut data);
     }
     let units: Vec<String> = units.iter().map(|u| u.to_string()).collect();
     let d = table(py, &names, &units, &data)?;

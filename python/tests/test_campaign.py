@@ -32,8 +32,12 @@ def test_python_campaign_gives_the_command_lines_summary(tmp_path, exe):
     r = campaign.run(MATRIX, tmp_path / "py", jobs=2, progress=lambda *a: seen.append(a))
     assert sorted(r["done"]) == ["lc1-14mps-VSL+-s1", "lc1-14mps-none-s1"] and r["failed"] == []
     assert [s[:2] for s in seen] == [(1, 2), (2, 2)]
-    for f in ["summary.csv", "summary.units.csv", "summary_by_fault.csv", "summary.md"]:
+    for f in ["summary.csv", "summary.units.csv", "summary_by_fault.csv"]:
         assert (tmp_path / "py" / f).read_text() == (tmp_path / "cli" / f).read_text(), f
+    # summary.md too, but for the line naming the matrix (a dict here, the file there).
+    md = [(tmp_path / d / "summary.md").read_text().splitlines() for d in ("py", "cli")]
+    assert md[0][2] == "Matrix `<matrix dict>`: 2 cases, 2 finished and checked."
+    assert md[0][:2] + md[0][3:] == md[1][:2] + md[1][3:]
     # Resuming: a second run skips both; plan sees them finished.
     r2 = campaign.run(str(m), tmp_path / "py", progress=False)
     assert r2["done"] == [] and len(r2["skipped"]) == 2
