@@ -988,7 +988,8 @@ pub mod binary {
 
     /// Write a whole FileFmtID 4 file: `data` holds the rows one after another, each the
     /// values of the channels after Time (`names.len() - 1` of them); row `i` is at
-    /// `t0_s + i * dt_s`.
+    /// `t0_s + i * dt_s`. Returns each channel's (slope, offset): a value `v` reads back as
+    /// `unpack(pack(v, ..), ..)`.
     pub fn write(
         w: &mut impl Write,
         description: &str,
@@ -997,7 +998,7 @@ pub mod binary {
         t0_s: f64,
         dt_s: f64,
         data: &[f64],
-    ) -> io::Result<()> {
+    ) -> io::Result<Vec<(f32, f32)>> {
         let n = names.len().saturating_sub(1);
         if n == 0 || data.len() % n != 0 {
             return Err(io::Error::new(
@@ -1011,7 +1012,8 @@ pub mod binary {
         }
         let scl = ranges.scaling(&names[1..])?;
         w.write_all(&header(description, names, units, data.len() / n, t0_s, dt_s, &scl)?)?;
-        write_packed(w, data, &scl)
+        write_packed(w, data, &scl)?;
+        Ok(scl)
     }
 
     /// Rows of values after Time, packed with `scl` and written.

@@ -295,8 +295,14 @@ mod tests {
 
     #[test]
     fn a_case_whose_out_is_not_what_was_written_fails_and_is_not_recorded() {
+        for format in ["text", "binary"] {
+            spoiled_case_fails(format);
+        }
+    }
+
+    fn spoiled_case_fails(format: &str) {
         let m = Matrix::from_json(
-            r#"{"load_cases": [{"wind_mps": 17}], "faults": ["none"], "seeds": [1], "duration_s": 8, "t_fault_s": 2}"#,
+            &format!(r#"{{"load_cases": [{{"wind_mps": 17}}], "faults": ["none"], "seeds": [1], "duration_s": 8, "t_fault_s": 2, "output_format": "{format}"}}"#),
             Path::new("m.json"),
         )
         .unwrap();
@@ -307,8 +313,15 @@ mod tests {
             f(&mut b);
             std::fs::write(p, b).unwrap();
         };
+        let binary = format == "binary";
         let cut = |p: &Path| {
             rewrite(p, &|b| {
+                if binary {
+                    // The last row lost (a reader would take it for a shorter file only if
+                    // NT said so).
+                    b.truncate(b.len() - 2 * 62);
+                    return;
+                }
                 // The last row's end lost: still complete rows up to t = 7.95 s.
                 let n = b[..b.len() - 1].iter().rposition(|&c| c == b'\n').unwrap();
                 b.truncate(n + 1);

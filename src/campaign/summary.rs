@@ -912,11 +912,11 @@ mod tests {
         assert_eq!(f.get("det_max_stat"), Some(0.2));
         let md = s.detection_markdown();
         assert!(
-            md.contains("| 1 | 17 | VSL- | 2 | 2 | 0.05 | 0.05 | VSL ×2 | 0 |"),
+            md.contains("| 1 | 17 | VSL- | 2 | 2 | 0.05000 | 0.05000 | VSL ×2 | 0 |"),
             "{md}"
         );
         assert!(
-            md.contains("| 1 | 17 | VCS | 2 | 1 | 0.1 | 0.1 | VCS ×1, VWV ×1 | 1 |"),
+            md.contains("| 1 | 17 | VCS | 2 | 1 | 0.1000 | 0.1000 | VCS ×1, VWV ×1 | 1 |"),
             "{md}"
         );
         assert!(
@@ -924,7 +924,7 @@ mod tests {
             "{md}"
         );
         assert!(
-            md.contains("Fault-free: 2 cases, 1 simulated hours, 0 with a false alarm; largest DetStat (statistic / threshold) 0.2 (case lc1-17mps-none-s2)."),
+            md.contains("Fault-free: 2 cases, 1 simulated hours, 0 with a false alarm; largest DetStat (statistic / threshold) 0.2000 (case lc1-17mps-none-s2)."),
             "{md}"
         );
         let _ = std::fs::remove_dir_all(&out);

@@ -427,6 +427,8 @@ struct BinaryRows {
     time_s: Vec<f64>,
     /// The rows' values after Time, one row after another.
     values: Vec<f64>,
+    /// Whether [`OutWriter::finish`] returns what a reader finds.
+    read: bool,
 }
 
 /// The values of a `simulate` row after Time, in the channel order of the header
@@ -500,8 +502,8 @@ impl OutWriter {
     }
 
     /// [`OutWriter::create`] in either layout. Binary (`.outb`, FileFmtID 4): the rows are
-    /// kept and the file is written by [`OutWriter::finish`], which then returns `None` (a
-    /// reader parses the file); the description is the provenance's first line and
+    /// kept and the file is written by [`OutWriter::finish`] (with `read`, what a reader
+    /// finds: each value as it unpacks); the description is the provenance's first line and
     /// `description`.
     pub fn create_as(
         path: &Path,
@@ -538,6 +540,7 @@ impl OutWriter {
                     units,
                     time_s: Vec::new(),
                     values: Vec::new(),
+                    read,
                 }),
             });
         }
@@ -649,6 +652,7 @@ impl OutWriter {
             let width = b.names.len() - 1;
             let names: Vec<&str> = b.names.iter().map(String::as_str).collect();
             let t0 = b.time_s.first().copied().unwrap_or(0.0);
+            let values = &b.values[..n * width];
             let r = crate::outfile::binary::write(
                 &mut self.w,
                 &b.description,
@@ -656,11 +660,31 @@ impl OutWriter {
                 &b.units,
                 t0,
                 dt,
-                &b.values[..n * width],
-            )
-            .and_then(|_| self.w.flush());
-            r.map_err(|e| self.io(e))?;
-            return Ok(None);
+                values,
+            );
+            let scl = r.and_then(|s| self.w.flush().map(|_| s)).map_err(|e| self.io(e))?;
+            if !b.read {
+                return Ok(None);
+            }
+            // What a reader finds: each value packed and unpacked as the reader does.
+            use crate::outfile::binary::{pack, unpack};
+            let rows = values
+                .chunks_exact(width.max(1))
+                .enumerate()
+                .map(|(i, r)| {
+                    let mut row = Vec::with_capacity(width + 1);
+                    row.push(t0 + dt * i as f64);
+                    row.extend(r.iter().zip(&scl).map(|(&v, &(s, o))| unpack(f64::from(pack(v, s, o)), s, o)));
+                    row
+                })
+                .collect();
+            let file = crate::outfile::OutFile {
+                names: b.names.clone(),
+                units: b.units.iter().map(|u| u.to_string()).collect(),
+                rows,
+            };
+            let digest = self.w.get_ref().digest;
+            return Ok(Some(crate::outfile::Written { file, digest }));
         }
         let r = self.w.flush();
         r.map_err(|e| self.io(e))?;
