@@ -825,7 +825,7 @@ impl Log {
 
     /// [`Log::create_with_reactions`] in either layout: binary writes the rows to
     /// `<path>.rows` and `path` (OpenFAST's `.outb`) from them when the log finishes
-    /// ([`Binary`]).
+    /// (`docs/guide/outputs.md`, "The DLL's binary log").
     pub fn create_as(
         path: &Path,
         hydraulic: bool,

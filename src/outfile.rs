@@ -797,7 +797,7 @@ impl OutFormat {
 /// hydropitch writes FileFmtID 4 (any name length: `FaultClass1` has 11 characters) with
 /// OpenFAST's compression: each channel's whole-run range mapped onto the 65 536 int16 levels,
 /// so a value reads back within half a level, `0.5 / ColScl` = range / 131 070 (about 8
-/// µ of the range; [`scaling`]).
+/// µ of the range; [`binary::scaling`]).
 pub mod binary {
     use std::io::{self, Write};
 
