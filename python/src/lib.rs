@@ -11,11 +11,11 @@ use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 
-use hydropitch::campaign::{engine, runner, summary, EngineKind, Matrix};
+use hydropitch::tools::campaign::{runner, summary, EngineKind, Matrix};
 use hydropitch::config::Config;
-use hydropitch::harness::simulate::{self as harness_sim, SimJob, WindSpec};
-use hydropitch::outfile::{OutFile, OutFormat};
-use hydropitch::sim::TurbulenceClass;
+use hydropitch::tools::harness::simulate::{self as harness_sim, SimJob, WindSpec};
+use hydropitch::output::outfile::{OutFile, OutFormat};
+use hydropitch::model::sim::TurbulenceClass;
 
 fn value_err(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -181,7 +181,7 @@ fn engine_kind(e: &str) -> PyResult<EngineKind> {
     }
 }
 
-fn case_dict<'py>(py: Python<'py>, c: &hydropitch::campaign::Case, done: bool) -> PyResult<Bound<'py, PyDict>> {
+fn case_dict<'py>(py: Python<'py>, c: &hydropitch::tools::campaign::Case, done: bool) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("case", &c.id)?;
     d.set_item("load_case", c.load_case)?;
@@ -209,7 +209,7 @@ fn campaign_plan<'py>(
     format: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let m = matrix(matrix_path, matrix_json, format)?;
-    let e = engine::make(engine_kind(engine)?, &m.spec).map_err(value_err)?;
+    let e = runner::engine_for(engine_kind(engine)?, &m.spec).map_err(value_err)?;
     let cases = PyList::empty(py);
     let mut sim_s = 0.0;
     for c in &m.cases {
@@ -258,7 +258,7 @@ fn campaign_run<'py>(
     let m = matrix(matrix_path, matrix_json, format)?;
     let out = out.ok_or_else(|| value_err("campaign.run needs out= (the campaign folder)"))?;
     let out = std::path::absolute(&out).map_err(value_err)?;
-    let e = engine::make(engine_kind(engine)?, &m.spec).map_err(value_err)?;
+    let e = runner::engine_for(engine_kind(engine)?, &m.spec).map_err(value_err)?;
     e.prepare().map_err(value_err)?;
     std::fs::create_dir_all(&out).map_err(|er| value_err(format!("cannot create '{}': {er}", out.display())))?;
     let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));

@@ -9,10 +9,10 @@ use clap::{Args, ValueEnum};
 
 use crate::CliResult;
 use hydropitch::config::{ActuatorSetup, Config};
-use hydropitch::harness::simulate::{self, SimJob, SimResult, WindSpec};
-use hydropitch::outfile::OutFormat;
-use hydropitch::plot::{self, Panel, Series};
-use hydropitch::sim::{TurbulenceClass, Wind};
+use hydropitch::tools::harness::simulate::{self, SimJob, SimResult, WindSpec};
+use hydropitch::output::outfile::OutFormat;
+use hydropitch::tools::plot::{self, Panel, Series};
+use hydropitch::model::sim::{TurbulenceClass, Wind};
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TurbulenceArg {
@@ -92,7 +92,7 @@ fn wind_from_args(a: &SimulateArgs) -> CliResult<(Wind, String)> {
 }
 
 fn summary(res: &SimResult, hydraulic: bool) {
-    let rpm = hydropitch::log::RPM_PER_RADPS;
+    let rpm = hydropitch::output::log::RPM_PER_RADPS;
     let st = |f: &dyn Fn(&simulate::SimRow) -> f64| simulate::stats(res.rows.iter().map(f));
     let line = |name: &str, unit: &str, (m, s, x): (f64, f64, f64)| {
         println!("  {name:<22} {m:>10.3} {s:>10.3} {x:>10.3}  {unit}");
@@ -120,7 +120,7 @@ fn summary(res: &SimResult, hydraulic: bool) {
 
 fn plot_sim(path: &Path, title: &str, res: &SimResult, faulty: usize) -> CliResult<()> {
     let rows = &res.rows;
-    let rpm = hydropitch::log::RPM_PER_RADPS;
+    let rpm = hydropitch::output::log::RPM_PER_RADPS;
     let col = |f: &dyn Fn(&simulate::SimRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
     let t = col(&|r| r.time_s);
     let wh = col(&|r| r.wind_hub_mps);
