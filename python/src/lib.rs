@@ -11,7 +11,7 @@ use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 
-use hydropitch::tools::campaign::{runner, summary, EngineKind, Matrix};
+use hydropitch::tools::campaign::{figures, runner, summary, EngineKind, Matrix};
 use hydropitch::config::Config;
 use hydropitch::tools::harness::simulate::{self as harness_sim, SimJob, WindSpec};
 use hydropitch::output::outfile::{OutFile, OutFormat};
@@ -230,7 +230,9 @@ fn campaign_plan<'py>(
 
 fn summarise<'py>(py: Python<'py>, m: &Matrix, out: &Path, engine: &str) -> PyResult<Bound<'py, PyDict>> {
     let s = summary::collect(m, out, engine);
-    let figures = s.write(m, out).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let err = |e: hydropitch::tools::campaign::CampaignError| PyRuntimeError::new_err(e.to_string());
+    let groups = s.write(m, out).map_err(err)?;
+    let figures = figures::write_all(&groups, out).map_err(err)?;
     let d = PyDict::new(py);
     d.set_item("summary_csv", out.join("summary.csv").display().to_string())?;
     d.set_item("summary_units_csv", out.join(summary::UNITS_FILE).display().to_string())?;
