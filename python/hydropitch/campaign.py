@@ -1,6 +1,6 @@
 """Fault campaigns from Python: the code of ``hydropitch campaign plan|run|collect``.
 
-A matrix is a dict of the matrix file's keys (``docs/campaign.md``; every key optional, the
+A matrix is a dict of the matrix file's keys (``docs/guide/campaigns.md``; every key optional, the
 defaults are the paper's study) or the path of such a JSON file. Case folders, resuming,
 ``summary.csv``, ``summary.units.csv``, ``summary.md`` and the figures are those of the
 command line.

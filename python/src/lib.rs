@@ -3,7 +3,7 @@
 //! `harness::harness_sim::run_job` (what `hydropitch simulate` runs), the campaign functions are
 //! `campaign::runner` and `campaign::summary` (what `hydropitch campaign` runs), `read_out` is
 //! `outfile::OutFile::read`. The Python modules in `hydropitch/` wrap these in NumPy and
-//! pandas; see `docs/python.md`.
+//! pandas; see `docs/guide/python.md`.
 
 use std::path::{Path, PathBuf};
 

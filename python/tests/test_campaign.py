@@ -8,7 +8,7 @@ from openfast_io.FAST_output_reader import FASTOutputFile
 
 from hydropitch import campaign
 
-# The docs' example matrix (docs/campaign.md), made tiny: one load case, two faults, one seed,
+# The docs' example matrix (docs/guide/campaigns.md), made tiny: one load case, two faults, one seed,
 # 20 s.
 MATRIX = {
     "load_cases": [{"wind_mps": 14, "turbulence": "C"}],
