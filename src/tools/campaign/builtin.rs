@@ -1,6 +1,7 @@
 //! The built-in engine: the closed loop of `hydropitch simulate` (the built-in NREL 5-MW rotor
 //! around the DLL's own session, [`crate::tools::harness::simulate`]) run for one case, its `.out`
-//! written in `simulate`'s layout every `builtin_dt_out_s` (default 0.05 s).
+//! (or `.outb`, `output_format`) written in `simulate`'s layout every `builtin_dt_out_s`
+//! (default 0.05 s).
 
 use std::path::Path;
 
@@ -10,6 +11,7 @@ use super::matrix::{Case, MatrixFile, Turbulence as Class};
 use crate::config::Config;
 use crate::model::sim::floating::waves::SeaState;
 use crate::model::sim::floating::{FloatingSpec, StructureKind};
+use crate::output::outfile::OutFormat;
 use crate::model::sim::{RotorParams, Turbulence, TurbulenceClass, Wind};
 use crate::tools::harness::simulate::{self, OutWriter, SimRow, SimSpec, SIM_DT_S};
 
@@ -17,6 +19,7 @@ pub struct Builtin {
     cost: f64,
     every: usize,
     structure: StructureKind,
+    format: OutFormat,
 }
 
 /// CPU seconds per simulated second of a default case (hydraulic actuators, monitoring
@@ -40,6 +43,7 @@ impl Builtin {
                 .unwrap_or(MEASURED_COST_S_PER_SIM_S),
             every: ((dt / SIM_DT_S).round() as usize).max(1),
             structure: m.structure,
+            format: m.output_format.unwrap_or(OutFormat::Binary),
         })
     }
 }
@@ -95,7 +99,9 @@ impl Engine for Builtin {
             .map_err(CampaignError::Config)?;
         let (wind, desc) = wind(case);
         let outname = dir.join(&case.id).to_string_lossy().into_owned();
-        let out = dir.join(format!("{}.out", case.id));
+        let out = dir.join(format!("{}.{}", case.id, self.format.extension()));
+        // The writer also says what a reader finds (checked by the runner).
+        let (read, format) = (true, self.format);
         // The floating structure in the case's own sea state (still water without one).
         let floating = FloatingSpec {
             sea: match (case.hs_m, case.tp_s) {
@@ -149,12 +155,13 @@ impl Engine for Builtin {
                     for r in &batch {
                         let w = match &mut w {
                             Some(w) => w,
-                            None => w.insert(OutWriter::create(
+                            None => w.insert(OutWriter::create_as(
                                 &out,
                                 Some(r),
                                 [&provenance[0], &provenance[1]],
                                 description,
-                                true,
+                                read,
+                                format,
                             )?),
                         };
                         w.write(r)?;
@@ -162,12 +169,13 @@ impl Engine for Builtin {
                 }
                 match w {
                     Some(w) => w.finish(),
-                    None => OutWriter::create(
+                    None => OutWriter::create_as(
                         &out,
                         None,
                         [&provenance[0], &provenance[1]],
                         description,
-                        true,
+                        read,
+                        format,
                     )?
                     .finish(),
                 }

@@ -165,6 +165,27 @@ pub struct RunReport {
 /// Run every unfinished case of `cases` on `jobs` worker threads, with a progress bar on a
 /// terminal (nothing when stderr is not a terminal; failures are always printed).
 pub fn run_all(engine: &dyn Engine, cases: &[Case], out: &Path, jobs: usize) -> RunReport {
+    run_all_reporting(engine, cases, out, jobs, &mut |_| {})
+}
+
+/// One case of [`run_all_reporting`] just ended.
+pub struct CaseDone<'a> {
+    /// Cases ended so far (this one included) and cases to run.
+    pub done: usize,
+    pub total: usize,
+    pub id: &'a str,
+    /// Its error, when it failed.
+    pub error: Option<&'a CampaignError>,
+}
+
+/// [`run_all`], telling `on_case` (on the calling thread) each time a case ends.
+pub fn run_all_reporting(
+    engine: &dyn Engine,
+    cases: &[Case],
+    out: &Path,
+    jobs: usize,
+    on_case: &mut dyn FnMut(CaseDone),
+) -> RunReport {
     let t0 = Instant::now();
     let mut report = RunReport::default();
     let mut todo = Vec::new();
@@ -215,7 +236,14 @@ pub fn run_all(engine: &dyn Engine, cases: &[Case], out: &Path, jobs: usize) -> 
             });
         }
         drop(tx);
-        for (i, r) in rx {
+        for (n, (i, r)) in rx.into_iter().enumerate() {
+            let error = r.as_ref().err();
+            on_case(CaseDone {
+                done: n + 1,
+                total: todo.len(),
+                id: &todo[i].id,
+                error,
+            });
             match r {
                 Ok(_) => report.done.push(todo[i].id.clone()),
                 Err(e) => {
@@ -236,7 +264,11 @@ pub fn run_all(engine: &dyn Engine, cases: &[Case], out: &Path, jobs: usize) -> 
 pub fn engine_for(kind: EngineKind, m: &MatrixFile) -> Result<Box<dyn Engine>, CampaignError> {
     Ok(match kind {
         EngineKind::Builtin => Box::new(super::builtin::Builtin::new(m)?),
-        EngineKind::Openfast => Box::new(super::openfast::OpenFast::new(&m.openfast)?),
+        EngineKind::Openfast => {
+            let mut o = super::openfast::OpenFast::new(&m.openfast)?;
+            o.log_format = m.output_format.unwrap_or(crate::output::outfile::OutFormat::Binary);
+            Box::new(o)
+        }
     })
 }
 
@@ -274,8 +306,14 @@ mod tests {
 
     #[test]
     fn a_case_whose_out_is_not_what_was_written_fails_and_is_not_recorded() {
+        for format in ["text", "binary"] {
+            spoiled_case_fails(format);
+        }
+    }
+
+    fn spoiled_case_fails(format: &str) {
         let m = Matrix::from_json(
-            r#"{"load_cases": [{"wind_mps": 17}], "faults": ["none"], "seeds": [1], "duration_s": 8, "t_fault_s": 2}"#,
+            &format!(r#"{{"load_cases": [{{"wind_mps": 17}}], "faults": ["none"], "seeds": [1], "duration_s": 8, "t_fault_s": 2, "output_format": "{format}"}}"#),
             Path::new("m.json"),
         )
         .unwrap();
@@ -286,8 +324,15 @@ mod tests {
             f(&mut b);
             std::fs::write(p, b).unwrap();
         };
+        let binary = format == "binary";
         let cut = |p: &Path| {
             rewrite(p, &|b| {
+                if binary {
+                    // The last row lost (a reader would take it for a shorter file only if
+                    // NT said so).
+                    b.truncate(b.len() - 2 * 62);
+                    return;
+                }
                 // The last row's end lost: still complete rows up to t = 7.95 s.
                 let n = b[..b.len() - 1].iter().rposition(|&c| c == b'\n').unwrap();
                 b.truncate(n + 1);
