@@ -35,7 +35,12 @@ use hydropitch::faults::{FaultEntry, FaultSet};
 use hydropitch::harness::synth::SynthSpec;
 use hydropitch::harness::{read_commands, CommandRow};
 
-const T_ON_S: f64 = 100.0;
+/// Fault onset and start of the e_IEBP window (s); `--t-on` changes it.
+static T_ON: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
+
+fn t_on_s() -> f64 {
+    *T_ON.get_or_init(|| 100.0)
+}
 
 thread_local! {
     /// A change of the spool position at the onset (m), `--eps-x` (chaos only).
@@ -48,7 +53,7 @@ const BLADE: usize = 2;
 enum Setting {
     Bs32 { rtol: f64 },
     /// rtol and atol apart.
-    Bs32Tol { rtol: f64, atol: f64 },
+    Bs32Tol { rtol: f64, atol: f64, h_max_s: f64 },
     Rk4 { h_s: f64 },
 }
 
@@ -56,7 +61,7 @@ impl Setting {
     fn name(&self) -> String {
         match self {
             Setting::Bs32 { rtol } => format!("bs32 {rtol:.0e}"),
-            Setting::Bs32Tol { rtol, atol } => format!("bs32 {rtol:.0e}/{atol:.0e}"),
+            Setting::Bs32Tol { rtol, atol, h_max_s } => format!("bs32 {rtol:.0e}/{atol:.0e}/{h_max_s:.0e}"),
             Setting::Rk4 { h_s } => format!("rk4 {} ms", h_s * 1e3),
         }
     }
@@ -69,10 +74,11 @@ impl Setting {
                 p.rtol = rtol;
                 p.atol = rtol / 100.0;
             }
-            Setting::Bs32Tol { rtol, atol } => {
+            Setting::Bs32Tol { rtol, atol, h_max_s } => {
                 p.integrator = IntegratorKind::Bs32Adaptive;
                 p.rtol = rtol;
                 p.atol = atol;
+                p.step_max_s = h_max_s;
             }
             Setting::Rk4 { h_s } => {
                 p.integrator = IntegratorKind::Rk4Fixed;
@@ -170,7 +176,7 @@ fn faults(p: &HydraulicParams, preset: &str) -> FaultSet {
         blade: BLADE as i64 + 1,
         kind: None,
         preset: Some(preset.to_string()),
-        t_on_s: T_ON_S,
+        t_on_s: t_on_s(),
         t_off_s: None,
         friction_mps2: None,
         spool_m: None,
@@ -199,7 +205,7 @@ fn run_blade(p: &HydraulicParams, faults: &FaultSet, cmds: &[CommandRow], eps_ra
     let c0 = cmds[0];
     let mut b = BladeState::at_rest(p, c0.beta_cmd_rad, c0.m_a_nm);
     let mut t = c0.t_s;
-    let mut base = (t >= T_ON_S).then_some(0.0);
+    let mut base = (t >= t_on_s()).then_some(0.0);
     let mut beta = Vec::with_capacity(cmds.len());
     beta.push(b.beta_rad);
     let mut spool = Vec::with_capacity(cmds.len());
@@ -208,13 +214,13 @@ fn run_blade(p: &HydraulicParams, faults: &FaultSet, cmds: &[CommandRow], eps_ra
         let (held, next) = (w[0], w[1]);
         while t < next.t_s {
             let mut seg_end = faults.next_event_in(t, next.t_s).unwrap_or(next.t_s);
-            if T_ON_S > t && T_ON_S < seg_end {
-                seg_end = T_ON_S;
+            if t_on_s() > t && t_on_s() < seg_end {
+                seg_end = t_on_s();
             }
             let (cond, _) = faults.conditions_at(t);
             b.advance(p, seg_end - t, held.beta_cmd_rad, held.m_a_nm, &cond[BLADE]);
             t = seg_end;
-            if base.is_none() && t >= T_ON_S {
+            if base.is_none() && t >= t_on_s() {
                 base = Some(b.sq_err_integral_rad2s);
                 b.beta_rad += eps_rad;
                 b.x_vs_m += EPS_X_M.with(|e| e.get());
@@ -224,7 +230,7 @@ fn run_blade(p: &HydraulicParams, faults: &FaultSet, cmds: &[CommandRow], eps_ra
         spool.push((b.x_vs_m, b.v_vs_mps, b.mode.spool_stuck, b.u_v, b.mode.spool_limit, b.mode.pi_limit));
     }
     let e = b.sq_err_integral_rad2s - base.unwrap_or(0.0);
-    let span = cmds.last().unwrap().t_s - T_ON_S;
+    let span = cmds.last().unwrap().t_s - t_on_s();
     BladeRun {
         e_iebp_rad2s: e,
         rms_err_rad: (e / span).sqrt(),
@@ -240,7 +246,7 @@ fn self_check(cmds: &[CommandRow]) {
     let p = s.params();
     let f = faults(&p, "VEF-M3");
     let one = run_blade(&p, &f, cmds, 0.0).e_iebp_rad2s;
-    let (_, e) = hydropitch::harness::track(Box::new(p), f, Some(T_ON_S), cmds);
+    let (_, e) = hydropitch::harness::track(Box::new(p), f, Some(t_on_s()), cmds);
     assert_eq!(one.to_bits(), e[BLADE].to_bits(), "{one} against track's {}", e[BLADE]);
 }
 
@@ -279,6 +285,8 @@ struct Args {
     out_m_a_nm: f64,
     fixture: bool,
     settings: Vec<Setting>,
+    /// Only this part of each command (s), re-timed to start at 0.
+    window: Option<(f64, f64)>,
 }
 
 fn parse_seeds(s: &str) -> Vec<u64> {
@@ -301,6 +309,7 @@ fn args() -> Args {
         out_m_a_nm: -20_000.0,
         fixture: true,
         settings: SETTINGS.to_vec(),
+        window: None,
     };
     let v: Vec<String> = std::env::args().skip(1).filter(|s| s != "--bench").collect();
     let mut i = 0;
@@ -324,6 +333,15 @@ fn args() -> Args {
                 a.eps_x = val().parse().unwrap();
                 i += 1;
             }
+            "--t-on" => {
+                T_ON.set(val().parse().unwrap()).unwrap();
+                i += 1;
+            }
+            "--window" => {
+                let (a0, a1) = val().split_once(':').map(|(x, y)| (x.parse().unwrap(), y.parse().unwrap())).unwrap();
+                a.window = Some((a0, a1));
+                i += 1;
+            }
             "--out-file" => {
                 a.out_files.push(val());
                 i += 1;
@@ -339,7 +357,10 @@ fn args() -> Args {
                     .split(',')
                     .map(|s| match s.split_once(':') {
                         Some(("bs32", r)) => match r.split_once(':') {
-                            Some((r, t)) => Setting::Bs32Tol { rtol: r.parse().unwrap(), atol: t.parse().unwrap() },
+                            Some((r, t)) => {
+                                let (t, h) = t.split_once(':').unwrap_or((t, "0.0125"));
+                                Setting::Bs32Tol { rtol: r.parse().unwrap(), atol: t.parse().unwrap(), h_max_s: h.parse().unwrap() }
+                            }
                             None => Setting::Bs32 { rtol: r.parse().unwrap() },
                         },
                         Some(("rk4", h)) => Setting::Rk4 { h_s: h.parse().unwrap() },
@@ -362,6 +383,15 @@ fn commands(a: &Args) -> Vec<Command> {
     }
     c.extend(a.seeds.iter().map(|&s| synthetic(s)));
     c.extend(a.out_files.iter().map(|f| out_file(f, a.out_m_a_nm)));
+    if let Some((t0, t1)) = a.window {
+        for cmd in &mut c {
+            cmd.rows.retain(|r| r.t_s >= t0 - 1e-9 && r.t_s <= t1 + 1e-9);
+            for r in &mut cmd.rows {
+                r.t_s -= t0;
+            }
+            cmd.name = format!("{} [{t0}, {t1}]", cmd.name);
+        }
+    }
     c
 }
 
@@ -423,7 +453,7 @@ fn sweep(a: &Args) {
     let res = study(a, &cmds, &presets);
     let last = a.settings.len() - 1;
     for (pi, pr) in presets.iter().enumerate() {
-        println!("\n{pr} on blade 3 from {T_ON_S} s: e_IEBP of blade 3 (rad²·s), 100–500 s");
+        println!("\n{pr} on blade 3 from {} s: e_IEBP of blade 3 (rad²·s) from the onset to the end", t_on_s());
         print!("{:<10}", "command");
         for s in &a.settings {
             print!(" {:>11}", s.name());
@@ -519,7 +549,8 @@ fn table(a: &Args) {
     let res = study(a, &cmds, &presets);
     let last = a.settings.len() - 1;
     println!(
-        "\nEvery preset on blade 3 from {T_ON_S} s, {} commands ({}); reference {}",
+        "\nEvery preset on blade 3 from {} s, {} commands ({}); reference {}",
+        t_on_s(),
         cmds.len(),
         cmds.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", "),
         a.settings[last].name()
@@ -628,7 +659,7 @@ fn ensemble(a: &Args) {
 fn main() {
     let a = args();
     if a.mode != "chaos" {
-        self_check(&fixture().rows[..8001]);
+        self_check(&fixture().rows[..16001]);
     }
     match a.mode.as_str() {
         "sweep" => sweep(&a),

@@ -310,6 +310,22 @@ impl integrate::System<N> for Blade<'_> {
         prepare(self.p, self.inp, &self.pi_bound, mode, y)
     }
 
+    /// 1 for every component, but under spool friction 0 for the spool velocity: its error is
+    /// then measured against the stick–slip hop velocity of [`spool_velocity_scale_mps`]
+    /// alone. Where a relative part rtol·|v_vs| stood beside it, it was the larger one in
+    /// every hop (at the defaults 1e-3 · 0.1 m/s against 1e-5 · 0.19 m/s), so the hop scale
+    /// did not act, and the error in where a hop ends, hence in the stuck opening that
+    /// follows, put e_IEBP on another branch of the stick–slip hunting
+    /// (`docs/design/numerics.md`). Without friction every factor is 1, the weights as
+    /// before bit for bit.
+    fn rtol_factor(&self) -> Y {
+        let mut f = [1.0; N];
+        if self.inp.friction_mps2 > 0.0 {
+            f[IX_V] = 0.0;
+        }
+        f
+    }
+
     /// x_vs,max; the spool velocity of [`spool_velocity_scale_mps`]; p_S; p_S; 1 rad;
     /// 1 rad/s; the PI integral that alone drives the voltage to its limit, T_i·u_max/k_p.
     fn scale(&self) -> Y {
@@ -376,7 +392,8 @@ pub fn spool_velocity_scale_mps(p: &HydraulicParams, inp: &StepInput) -> f64 {
 
 /// Mode fields that follow from the state and input rather than from a guard sign: the PI's
 /// saturation and conditional integration where the state contradicts them (so the stiction
-/// check below sees the voltage the step will use); friction gone → not stuck; unset slide/branch signs from v and x; a spool at rest whose drive does
+/// check below sees the voltage the step will use); friction gone → not stuck; unset slide/branch signs from v and x; under friction
+/// the slide sign of a moving spool from its velocity; a spool at rest whose drive does
 /// not exceed static friction is stuck (stiction).
 fn prepare(
     p: &HydraulicParams,
@@ -399,6 +416,18 @@ fn prepare(
     }
     if mode.slide == 0 {
         mode.slide = sgn(y[IX_V], 1);
+    }
+    // A sliding spool's friction opposes its velocity. Within a friction fault the guard
+    // v·slide ≥ 0 keeps them in line; at its onset (or a restored state) the slide sign left
+    // from the frictionless phase may not be, and the slide-stops transition would then stop
+    // a moving spool at once (a jump of v_vs to 0) instead of braking it.
+    if inp.friction_mps2 > 0.0
+        && inp.locked_at_m.is_none()
+        && mode.spool_limit == 0
+        && !mode.spool_stuck
+        && y[IX_V] != 0.0
+    {
+        mode.slide = sgn(y[IX_V], mode.slide);
     }
     if mode.branch == 0 {
         mode.branch = sgn(y[IX_X], 1);

@@ -104,6 +104,12 @@ pub fn advance<S: System<N>, const N: usize>(
     for i in 0..N {
         atol_w[i] = ctl.atol * scale[i];
     }
+    // rtol · 1 is rtol bit for bit: components without a factor keep their weights.
+    let factor = sys.rtol_factor();
+    let mut rtol_w = [0.0; N];
+    for i in 0..N {
+        rtol_w[i] = ctl.rtol * factor[i];
+    }
     let h_max = ctl.h_max_s.min(dt_s);
     let mut h_try = if *h_next > 0.0 {
         h_next.min(ctl.h_max_s)
@@ -139,7 +145,7 @@ pub fn advance<S: System<N>, const N: usize>(
         let mut err: f64 = 0.0;
         for i in 0..N {
             let e = h * (E1 * k1[i] + E2 * k2[i] + E3 * k3[i] + E4 * k4[i]);
-            let w = atol_w[i] + ctl.rtol * y[i].abs().max(y1[i].abs());
+            let w = atol_w[i] + rtol_w[i] * y[i].abs().max(y1[i].abs());
             // `err = err.max(r)` without its NaN handling, the same value: `err` starts at
             // +0 and is never NaN, a NaN r is skipped by both, and the only other difference
             // could be the sign of a zero `err`, which nothing below can see (it is only

@@ -76,6 +76,13 @@ pub trait System<const N: usize> {
     fn scale(&self) -> [f64; N] {
         [1.0; N]
     }
+
+    /// Factor on the relative tolerance of each component, for the adaptive error norm: the
+    /// relative tolerance of component j is `rtol · rtol_factor[j]` (1 for every component
+    /// unless a system says otherwise).
+    fn rtol_factor(&self) -> [f64; N] {
+        [1.0; N]
+    }
 }
 
 /// Which stepper the configuration names (`actuator.hydraulic.integrator`).
