@@ -1,33 +1,42 @@
 //! Convergence of e_IEBP with the integrator's tolerance and step, on many pitch commands:
 //! the sweep that finds the commands on which a fault preset's e_IEBP depends on the
-//! integrator, the sensitivity of a run to a tiny change of its initial state, and the
-//! convergence table of docs/actuator-model.md §6.
+//! integrator, the sensitivity of a run to a tiny change of its state at the fault onset, and
+//! the convergence table of docs/design/numerics.md.
 //!
 //! The commands are of the kind of `fixtures/hydraulic/cmd_500s.csv.gz`: 500 s on the 12.5-ms
 //! grid, made by `harness::synth` (the generator of `hydropitch track --synthetic`) with
 //! band-limited noise, β_C = 12.5° ± 2° (0.05–0.2 Hz, seed s) and M_A = −20 ± 10 kN·m
-//! (0.05–0.5 Hz, seed 1000 + s), each held over its 12.5-ms call. `fixture` names the fixture
-//! itself; `--out-file F` adds the blade-3 pitch command `BlPitchC3` of a `hydropitch simulate`
-//! output (`simulate.out`) with a constant M_A (`--out-m-a-nm`, default −20 000 N·m).
+//! (0.05–0.5 Hz, seed 1000 + s), each held over its 12.5-ms call. `fixture` is the fixture
+//! itself (`--no-fixture` leaves it out); `--out-file F` adds the blade-3 pitch command
+//! `BlPitchC3` of a `hydropitch simulate` output (`simulate.out`) with a constant M_A
+//! (`--out-m-a-nm`, default −20 000 N·m, the value to give the simulation too).
 //!
 //! Each run is one blade (the faulty blade 3 of `track`: the blades of a stand-alone run are
-//! independent, so the other two are not simulated; the first run checks that this gives
-//! `harness::track`'s blade-3 e_IEBP bit for bit), the fault from 100 s, e_IEBP from 100 s to
-//! the end.
+//! independent, so the other two are not simulated; a first run checks that this gives
+//! `harness::track`'s blade-3 e_IEBP bit for bit), the fault from 100 s (`--t-on`), e_IEBP from
+//! the onset to the end.
 //!
 //! ```text
 //! cargo bench --bench convergence -- sweep [--seeds 1-24] [--preset VEF-M3]
-//! cargo bench --bench convergence -- chaos [--seeds 7] [--preset VEF-M3] [--eps 1e-12]
 //! cargo bench --bench convergence -- table [--seeds 1-24] [--out-file F ...]
+//! cargo bench --bench convergence -- chaos --seeds 18 [--eps 1e-12] [--eps-x 0]
+//! cargo bench --bench convergence -- ensemble --seeds 18 --eps-x 1e-7
+//! cargo bench --bench convergence -- diff --seeds 15 --settings bs32:1e-3,rk4:1e-4
 //! ```
 //!
 //! `sweep`: e_IEBP for bs32-adaptive at rtol 1e-3 … 1e-6 (atol = rtol/100) and rk4-fixed at
-//! 0.5, 0.1 and 0.02 ms per command, the spread of the settings relative to the finest fixed
-//! step, the worst commands last. `chaos`: the finest settings again with the initial pitch
-//! moved by ε, and how far the two trajectories move apart over time. `table`: every preset
-//! (fault-free, VEF-M1…M3, VSL±, VWV-M1…M3, VCS) on every command, e_IEBP and the RMS pitch
-//! tracking error for each setting, and each setting's largest relative e_IEBP difference from
-//! the finest fixed step over the commands. Two threads. Nothing is asserted.
+//! 0.5, 0.1 and 0.02 ms per command, the spread of the settings relative to the last, the
+//! worst commands. `table`: every preset (fault-free, VEF-M1…M3, VSL±, VWV-M1…M3, VCS) on
+//! every command: per preset the mean e_IEBP and RMS pitch error of the last setting, each
+//! setting's largest relative e_IEBP difference from it over the commands, and each
+//! setting's mean over the commands against the last one's; then every value. `chaos`: each
+//! setting with the pitch moved by ±ε at the onset (and the spool position by ±ε_x), e_IEBP
+//! and how far the runs move apart by 50-s window. `ensemble`: each setting with the spool
+//! position moved at the onset by k·ε_x, k = −5 … 5. `diff`: the first two settings, where
+//! their pitch first parts (`DIFF_CSV=F` writes both runs per call). `--settings` takes
+//! `bs32:RTOL` (atol = rtol/100), `bs32:RTOL:ATOL[:STEP_MAX_S]` or `rk4:H_S`, the reference
+//! last; `--window T0:T1` keeps that part of each command, re-timed from 0. Two threads.
+//! Nothing is asserted.
 
 use hydropitch::actuator::{BladeState, HydraulicParams, IntegratorKind};
 use hydropitch::config::HydraulicConfig;
@@ -571,6 +580,21 @@ fn table(a: &Args) {
                 .map(|ci| rel(res[ci][pi][si].e_iebp_rad2s, res[ci][pi][last].e_iebp_rad2s).abs())
                 .fold(0.0, f64::max);
             print!(" {:>10.3}%", 100.0 * w);
+        }
+        println!();
+    }
+    println!("\nPer preset: each setting's mean e_IEBP over the commands (rad²·s), and its relative difference from the reference's mean");
+    print!("{:<11}", "preset");
+    for s in &a.settings {
+        print!(" {:>20}", s.name());
+    }
+    println!();
+    for (pi, pr) in presets.iter().enumerate() {
+        let n = cmds.len() as f64;
+        let mean = |si: usize| (0..cmds.len()).map(|ci| res[ci][pi][si].e_iebp_rad2s).sum::<f64>() / n;
+        print!("{:<11}", pr);
+        for si in 0..a.settings.len() {
+            print!(" {:>11.6} {:>+7.3}%", mean(si), 100.0 * rel(mean(si), mean(last)));
         }
         println!();
     }
