@@ -38,11 +38,11 @@
 //! last; `--window T0:T1` keeps that part of each command, re-timed from 0. Two threads.
 //! Nothing is asserted.
 
-use hydropitch::actuator::{BladeState, HydraulicParams, IntegratorKind};
+use hydropitch::model::actuator::{BladeState, HydraulicParams, IntegratorKind};
 use hydropitch::config::HydraulicConfig;
-use hydropitch::faults::{FaultEntry, FaultSet};
-use hydropitch::harness::synth::SynthSpec;
-use hydropitch::harness::{read_commands, CommandRow};
+use hydropitch::model::faults::{FaultEntry, FaultSet};
+use hydropitch::tools::harness::synth::SynthSpec;
+use hydropitch::tools::harness::{read_commands, CommandRow};
 
 /// Fault onset and start of the e_IEBP window (s); `--t-on` changes it.
 static T_ON: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
@@ -202,7 +202,7 @@ struct BladeRun {
     /// β at every call (rad).
     beta_rad: Vec<f64>,
     /// The integrator's counters.
-    stats: hydropitch::integrate::Stats,
+    stats: hydropitch::model::integrate::Stats,
     /// Per call: spool position (m), velocity (m/s), stuck, valve voltage (V), limit.
     spool: Vec<(f64, f64, bool, f64, i8, i8)>,
 }
@@ -255,7 +255,7 @@ fn self_check(cmds: &[CommandRow]) {
     let p = s.params();
     let f = faults(&p, "VEF-M3");
     let one = run_blade(&p, &f, cmds, 0.0).e_iebp_rad2s;
-    let (_, e) = hydropitch::harness::track(Box::new(p), f, Some(t_on_s()), cmds);
+    let (_, e) = hydropitch::tools::harness::track(Box::new(p), f, Some(t_on_s()), cmds);
     assert_eq!(one.to_bits(), e[BLADE].to_bits(), "{one} against track's {}", e[BLADE]);
 }
 

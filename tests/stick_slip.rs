@@ -3,16 +3,16 @@
 //! its onset on a moving spool, and the default integrator against a fine fixed step through
 //! stick–slip hunting.
 
-use hydropitch::actuator::integrate::Blade;
-use hydropitch::actuator::model::{
+use hydropitch::model::actuator::integrate::Blade;
+use hydropitch::model::actuator::model::{
     self, Mode, StepInput, IX_BETA, IX_PA, IX_PB, IX_V, IX_X, IX_Z, N, Y,
 };
-use hydropitch::actuator::{BladeState, HydraulicParams, IntegratorKind, SpoolLock, ValveCondition};
+use hydropitch::model::actuator::{BladeState, HydraulicParams, IntegratorKind, SpoolLock, ValveCondition};
 use hydropitch::config::HydraulicConfig;
-use hydropitch::faults::{FaultEntry, FaultSet};
-use hydropitch::harness::synth::SynthSpec;
-use hydropitch::harness::{track, CommandRow};
-use hydropitch::integrate::{Method, Stepper};
+use hydropitch::model::faults::{FaultEntry, FaultSet};
+use hydropitch::tools::harness::synth::SynthSpec;
+use hydropitch::tools::harness::{track, CommandRow};
+use hydropitch::model::integrate::{Method, Stepper};
 
 const DT: f64 = 0.0125;
 

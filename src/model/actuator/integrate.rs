@@ -317,10 +317,11 @@ impl integrate::System<N> for Blade<'_> {
     /// did not act, and the error in where a hop ends, hence in the stuck opening that
     /// follows, put e_IEBP on another branch of the stick–slip hunting
     /// (`docs/design/numerics.md`). Without friction every factor is 1, the weights as
-    /// before bit for bit.
+    /// before bit for bit; and so with a hop scale of 0 (no PI gain), which would leave the
+    /// velocity no weight at all.
     fn rtol_factor(&self) -> Y {
         let mut f = [1.0; N];
-        if self.inp.friction_mps2 > 0.0 {
+        if self.inp.friction_mps2 > 0.0 && spool_velocity_scale_mps(self.p, self.inp) > 0.0 {
             f[IX_V] = 0.0;
         }
         f
