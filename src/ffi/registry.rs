@@ -185,7 +185,7 @@ pub fn call(
         }
         -8 => checkpoint(name, infile),
         -9 => restart(name, infile),
-        s => Reply::err(format!("hydropitch: avrSWAP record 1 (status) = {s}: unknown status; expected 0 (first call), 1 (step) or -1 (final call)")),
+        s => Reply::err(format!("hydropitch: avrSWAP record 1 (status) = {s}: unknown status; expected exactly 0 (first call), 1 (step), -1 (final call), -8 (checkpoint) or -9 (restart)")),
     }
 }
 

@@ -195,7 +195,11 @@ impl<'a> Swap<'a> {
         self.data.is_empty()
     }
 
-    /// The status record, rounded as Fortran's NINT does. A non-finite status is an error.
+    /// The status record. Only exact integers are statuses: a fraction (0.4, -7.9, 1e-30) is
+    /// an error naming the record and the value, never rounded to a neighbour (which would
+    /// re-initialise, release or checkpoint the turbine). OpenFAST and every host seen send
+    /// exact values; a non-finite status is an error too. Which integers are valid (0, 1,
+    /// -1, -8, -9) is the registry's decision.
     pub fn status(&self) -> Result<i32, InputError> {
         let v = self.get(rec::STATUS);
         if !v.is_finite() || v.abs() > 1.0e6 {
@@ -206,10 +210,16 @@ impl<'a> Swap<'a> {
                 reason: "not a valid status",
             });
         }
-        // v.round() as i32 for |v| ≤ 1e6 (half away from zero, as NINT): |v| + 0.5 is exact
-        // in f64 and truncation is the floor, without libm's roundf on every call.
-        let n = (f64::from(v.abs()) + 0.5) as i32;
-        Ok(if v < 0.0 { -n } else { n })
+        let n = v as i32;
+        if n as f32 != v {
+            return Err(InputError {
+                record: rec::STATUS,
+                name: "status",
+                value: v,
+                reason: "not an integer; the only statuses are exactly 0, 1, -1, -8 and -9",
+            });
+        }
+        Ok(n)
     }
 
     /// Read and check the measurements of a normal (status 0 or 1) call.
@@ -272,7 +282,8 @@ impl<'a> Swap<'a> {
             }
         }
         let nb = self.get(rec::NUM_BLADES);
-        if nb.round() != 3.0 {
+        // Exactly 3 (and 0 below): 2.6 or 3.4 is no blade count a host means.
+        if nb != 3.0 {
             return Err(InputError {
                 record: rec::NUM_BLADES,
                 name: "num_blades",
@@ -281,7 +292,7 @@ impl<'a> Swap<'a> {
             });
         }
         let at = self.get(rec::PITCH_ACTUATOR_TYPE);
-        if at.round() != 0.0 {
+        if at != 0.0 {
             return Err(InputError {
                 record: rec::PITCH_ACTUATOR_TYPE,
                 name: "pitch_actuator_type",
@@ -352,40 +363,36 @@ pub fn records_markdown() -> String {
 mod tests {
     use super::*;
 
-    /// The status is the record rounded half away from zero as `f32::round` does (Fortran's
-    /// NINT), over the float32s next to every half-integer up to ±2000 and at ±1e6.
+    /// The status is the record itself when it is an integer, and an error naming record 1
+    /// otherwise: the float32s next to every integer and half-integer up to ±2000 are refused.
     #[test]
-    fn status_rounds_as_f32_round() {
+    fn status_is_exact_or_refused() {
         let mut rec = vec![0.0f32; MIN_SWAP_LEN];
         let mut check = |v: f32| {
             rec[rec::STATUS - 1] = v;
-            assert_eq!(
-                Swap::new(&mut rec).status().ok(),
-                Some(v.round() as i32),
-                "{v}"
-            );
+            let got = Swap::new(&mut rec).status();
+            if v.fract() == 0.0 {
+                assert_eq!(got.ok(), Some(v as i32), "{v}");
+            } else {
+                let e = got.unwrap_err();
+                assert_eq!(e.record, rec::STATUS, "{v}");
+                assert!(e.to_string().contains(&format!("{v:?}")), "{e}");
+            }
         };
         for k in -2000..=2000 {
-            let h = k as f32 + 0.5;
+            let i = k as f32;
+            let h = i + 0.5;
             for v in [
+                i,
                 h,
                 f32::from_bits(h.to_bits() - 1),
                 f32::from_bits(h.to_bits() + 1),
+                i + 0.25,
             ] {
                 check(v);
             }
-            check(k as f32);
         }
-        for v in [
-            1.0e6,
-            -1.0e6,
-            999_999.5,
-            -999_999.5,
-            0.0,
-            -0.0,
-            1e-30,
-            -0.49999997,
-        ] {
+        for v in [1.0e6, -1.0e6, 0.0, -0.0, 1e-30, -1e-30, -0.49999997, 0.99999994] {
             check(v);
         }
     }
