@@ -73,3 +73,15 @@ fn fractional_blade_count_and_actuator_type_are_refused() {
     }
     assert_eq!(step(&mut h, 1).0, 0, "{}", h.message());
 }
+
+/// A top-level JSON array is not a configuration: it used to be read by position
+/// (`[{"variant":"nrel-5mw"},{"model":"ideal"}]` ran nrel-5mw with the ideal actuator).
+#[test]
+fn a_json_array_as_the_config_is_refused_naming_file_and_value() {
+    let cfg = config_file("array", r#"[{"variant":"nrel-5mw"},{"model":"ideal"}]"#);
+    let mut h = Host::new("array", cfg.to_str().unwrap(), true);
+    let fail = h.call(0, 0.0, DT, 122.9, [0.1; 3]);
+    let m = h.message();
+    assert_eq!(fail, -1, "{m}");
+    assert!(m.contains(cfg.to_str().unwrap()) && m.contains("JSON object") && m.contains(r#"[{"variant":"nrel-5mw"}"#), "{m}");
+}

@@ -250,6 +250,21 @@ impl Config {
                 message: "this key appears twice in the same object; give it once".into(),
             });
         }
+        // serde reads a struct from a JSON array by position (`[{"variant": …}, {"model":
+        // "ideal"}]` would configure the controller and the actuator): refuse an array, or
+        // any non-object, wherever the file's format has an object.
+        if let Some((key, found)) = positional(&value) {
+            let message = if key.is_empty() {
+                format!("the configuration must be a JSON object with named keys ({{\"actuator\": {{…}}, …}}); found {found}")
+            } else {
+                format!("must be a JSON object with named keys; found {found} (values are never read by position)")
+            };
+            return Err(LoadError::Schema {
+                file: file.to_path_buf(),
+                key: if key.is_empty() { "(top level)".into() } else { key },
+                message,
+            });
+        }
         // Second pass: schema, with the dotted path of the offending key.
         serde_path_to_error::deserialize(value).map_err(|e| {
             let key = e.path().to_string();
@@ -466,6 +481,60 @@ impl Config {
     }
 }
 
+/// The dotted path of the first value of `user` that is not a JSON object where the format
+/// has one (the default configuration's tree marks those; every `faults` entry is one too),
+/// with a short rendering of what was found.
+fn positional(user: &serde_json::Value) -> Option<(String, String)> {
+    use serde_json::Value;
+    fn shown(v: &Value) -> String {
+        let kind = match v {
+            Value::Array(_) => "an array",
+            Value::Null => "null",
+            Value::Bool(_) => "a boolean",
+            Value::Number(_) => "a number",
+            Value::String(_) => "a string",
+            Value::Object(_) => "an object",
+        };
+        let mut t = v.to_string();
+        if t.len() > 60 {
+            let mut cut = 57;
+            while !t.is_char_boundary(cut) {
+                cut -= 1;
+            }
+            t.truncate(cut);
+            t.push('…');
+        }
+        format!("{kind} `{t}`")
+    }
+    fn walk(user: &Value, shape: &Value, path: &str) -> Option<(String, String)> {
+        let Value::Object(s) = shape else { return None };
+        let Value::Object(u) = user else {
+            return Some((path.to_string(), shown(user)));
+        };
+        for (k, v) in u {
+            let sub = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+            if path.is_empty() && k == "faults" {
+                if let Value::Array(items) = v {
+                    for (i, e) in items.iter().enumerate() {
+                        if !e.is_object() {
+                            return Some((format!("faults[{i}]"), shown(e)));
+                        }
+                    }
+                }
+                continue;
+            }
+            if let Some(sv) = s.get(k) {
+                if let Some(found) = walk(v, sv, &sub) {
+                    return Some(found);
+                }
+            }
+        }
+        None
+    }
+    let shape = serde_json::to_value(Config::default()).ok()?;
+    walk(user, &shape, "")
+}
+
 /// The dotted path (as `serde_path_to_error` writes it, e.g. `faults[0].t_on_s`) of the first
 /// key that appears twice in one object of a syntactically valid JSON text.
 fn duplicate_key(text: &str) -> Option<String> {
@@ -591,6 +660,39 @@ mod tests {
         assert!(msg.contains("measure"), "{msg}");
         let (key, _) = schema_err(r#"{"actuator": {"model": "electric"}}"#);
         assert_eq!(key, "actuator.model");
+    }
+
+    /// A JSON array is never read by position: not as the whole file, not where an object
+    /// is expected, not as a fault entry.
+    #[test]
+    fn arrays_where_objects_belong_are_refused() {
+        for (json, want) in [
+            (r#"[{"variant":"nrel-5mw"},{"model":"ideal"}]"#, "(top level)"),
+            ("[]", "(top level)"),
+            ("3", "(top level)"),
+            (r#"{"controller": ["nrel-5mw", "command"]}"#, "controller"),
+            (r#"{"actuator": {"hydraulic": [1, 2]}}"#, "actuator.hydraulic"),
+            (r#"{"log": [true, "x.out"]}"#, "log"),
+            (r#"{"faults": [[1, "VCS", 0, 1]]}"#, "faults[0]"),
+        ] {
+            let e = Config::from_json(json, Path::new("arr.json")).unwrap_err();
+            let s = e.to_string();
+            match &e {
+                LoadError::Schema { key, .. } => assert_eq!(key, want, "{json}: {s}"),
+                _ => panic!("{json}: {s}"),
+            }
+            assert!(s.contains("arr.json") && s.contains("JSON object"), "{s}");
+        }
+        let s = Config::from_json(r#"[{"variant":"nrel-5mw"},{"model":"ideal"}]"#, Path::new("a.json"))
+            .unwrap_err()
+            .to_string();
+        assert!(s.contains(r#"[{"variant":"nrel-5mw"}"#), "{s}");
+        // Arrays where the format has them still read.
+        Config::from_json(
+            r#"{"faults": [{"blade": 1, "preset": "VCS", "t_on_s": 1}], "aero_moment": {"source": "records", "records": [130, 131, 132]}}"#,
+            Path::new("ok.json"),
+        )
+        .unwrap();
     }
 
     #[test]
