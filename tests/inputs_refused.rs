@@ -13,7 +13,12 @@ fn step(h: &mut Host, k: u32) -> (i32, [u32; 4]) {
     let fail = h.call(1, k as f32 * DT, DT, 122.9 + 0.01 * k as f32, p);
     (
         fail,
-        [h.get(42).to_bits(), h.get(43).to_bits(), h.get(44).to_bits(), h.get(47).to_bits()],
+        [
+            h.get(42).to_bits(),
+            h.get(43).to_bits(),
+            h.get(44).to_bits(),
+            h.get(47).to_bits(),
+        ],
     )
 }
 
@@ -39,19 +44,31 @@ fn fractional_status_is_refused_and_changes_no_state() {
     for k in 1..=40 {
         assert_eq!(step(&mut b, k), reference[k as usize - 1]);
     }
-    for bad in [0.4f32, 1e-30, -1e-30, -0.6, -1.4, -7.9, -8.4, -9.3, 0.5, 0.9, 1.4, 1.0000001, 2.0, -0.0001] {
+    for bad in [
+        0.4f32, 1e-30, -1e-30, -0.6, -1.4, -7.9, -8.4, -9.3, 0.5, 0.9, 1.4, 1.0000001, 2.0, -0.0001,
+    ] {
         let before = b.swap.clone();
         b.0.infile = std::ffi::CString::new(chk.to_str().unwrap()).unwrap();
         b.set(1, bad);
         let (fail, msg) = b.0.call();
         assert_eq!(fail, -1, "status {bad:?}: {msg}");
-        let shown = if bad.fract() == 0.0 { format!("= {bad}") } else { format!("= {bad:?}") };
-        assert!(msg.contains("record 1 (status)") && msg.contains(&shown), "status {bad:?}: {msg}");
+        let shown = if bad.fract() == 0.0 {
+            format!("= {bad}")
+        } else {
+            format!("= {bad:?}")
+        };
+        assert!(
+            msg.contains("record 1 (status)") && msg.contains(&shown),
+            "status {bad:?}: {msg}"
+        );
         assert!(!chk.exists(), "status {bad:?} wrote a checkpoint");
         let changed: Vec<usize> = (0..before.len())
             .filter(|&i| i != 0 && before[i].to_bits() != b.swap[i].to_bits())
             .collect();
-        assert!(changed.is_empty(), "status {bad:?} wrote records {changed:?}");
+        assert!(
+            changed.is_empty(),
+            "status {bad:?} wrote records {changed:?}"
+        );
     }
     for k in 41..=80 {
         assert_eq!(step(&mut b, k), reference[k as usize - 1], "call {k}");
@@ -62,13 +79,20 @@ fn fractional_status_is_refused_and_changes_no_state() {
 /// actuator type 0.3 is refused naming the record, not rounded.
 #[test]
 fn fractional_blade_count_and_actuator_type_are_refused() {
-    let mut h = started("records-61-10", r#"{"log": {"enabled": false}, "actuator": {"model": "ideal"}}"#);
+    let mut h = started(
+        "records-61-10",
+        r#"{"log": {"enabled": false}, "actuator": {"model": "ideal"}}"#,
+    );
     for (r, v) in [(61usize, 3.4f32), (61, 2.6), (10, 0.3), (10, -0.2)] {
         let keep = h.get(r);
         h.set(r, v);
         let (fail, _) = step(&mut h, 1);
         assert_eq!(fail, -1, "record {r} = {v}: {}", h.message());
-        assert!(h.message().contains(&format!("record {r} ")), "{}", h.message());
+        assert!(
+            h.message().contains(&format!("record {r} ")),
+            "{}",
+            h.message()
+        );
         h.set(r, keep);
     }
     assert_eq!(step(&mut h, 1).0, 0, "{}", h.message());
@@ -83,5 +107,175 @@ fn a_json_array_as_the_config_is_refused_naming_file_and_value() {
     let fail = h.call(0, 0.0, DT, 122.9, [0.1; 3]);
     let m = h.message();
     assert_eq!(fail, -1, "{m}");
-    assert!(m.contains(cfg.to_str().unwrap()) && m.contains("JSON object") && m.contains(r#"[{"variant":"nrel-5mw"}"#), "{m}");
+    assert!(
+        m.contains(cfg.to_str().unwrap())
+            && m.contains("JSON object")
+            && m.contains(r#"[{"variant":"nrel-5mw"}"#),
+        "{m}"
+    );
+}
+
+/// Values that were in range but hung a call (seconds per call), failed every call, or made
+/// the spool PI non-finite are refused at status 0, naming the key and the value; the call
+/// returns at once, without a backtrace on stderr (this test's stderr is the DLL's).
+#[test]
+fn in_range_values_that_hung_or_failed_are_refused_at_status_0() {
+    for (tag, json, key, value) in [
+        (
+            "atol",
+            r#"{"actuator":{"hydraulic":{"atol":1e-300,"rtol":0}}}"#,
+            "actuator.hydraulic.atol",
+            "1e-300",
+        ),
+        (
+            "rtol",
+            r#"{"actuator":{"hydraulic":{"rtol":1e-300}}}"#,
+            "actuator.hydraulic.rtol",
+            "1e-300",
+        ),
+        (
+            "substep",
+            r#"{"actuator":{"hydraulic":{"integrator":"rk4-fixed","substep_max_s":1e-12}}}"#,
+            "actuator.hydraulic.substep_max_s",
+            "1e-12",
+        ),
+        (
+            "stepmax8",
+            r#"{"actuator":{"hydraulic":{"step_max_s":1e-8}}}"#,
+            "actuator.hydraulic.step_max_s",
+            "1e-8",
+        ),
+        (
+            "stepmax9",
+            r#"{"actuator":{"hydraulic":{"step_max_s":1e-9}}}"#,
+            "actuator.hydraulic.step_max_s",
+            "1e-9",
+        ),
+        (
+            "kp",
+            r#"{"actuator":{"hydraulic":{"kp_v_per_m":1e300,"ti_s":0.25}}}"#,
+            "actuator.hydraulic.kp_v_per_m",
+            "1e300",
+        ),
+        (
+            "ti",
+            r#"{"actuator":{"hydraulic":{"kp_v_per_m":400,"ti_s":1e-300}}}"#,
+            "actuator.hydraulic.ti_s",
+            "1e-300",
+        ),
+    ] {
+        let cfg = config_file(&format!("hang-{tag}"), json);
+        let mut h = Host::new(&format!("hang-{tag}"), cfg.to_str().unwrap(), true);
+        let t0 = std::time::Instant::now();
+        let fail = h.call(0, 0.0, DT, 122.9, [0.1; 3]);
+        let m = h.message();
+        assert_eq!(fail, -1, "{json}: {m}");
+        assert!(
+            m.contains(key) && m.contains(value) && m.contains(cfg.to_str().unwrap()),
+            "{json}: {m}"
+        );
+        // Not a timing assertion on the model: a refusal must not run the model at all.
+        assert!(
+            t0.elapsed().as_secs_f64() < 5.0,
+            "{json}: {:?}",
+            t0.elapsed()
+        );
+    }
+}
+
+/// At the accepted extremes (the floors of the tolerances and steps, the largest gain with the
+/// shortest integral time) a stick–slip fault run stays within the documented cost bound per
+/// call, counted in integrator steps (not timed), and gives finite angles within the end stops.
+#[test]
+fn accepted_extremes_have_a_bounded_cost_per_call_and_physical_results() {
+    use hydropitch::actuator::HydraulicPlant;
+    let faults = r#""faults": [{"blade": 3, "preset": "VEF-M3", "t_on_s": 1}, {"blade": 2, "preset": "VSL-", "t_on_s": 2}]"#;
+    // Per blade and interval: at most 4096 accepted adaptive steps (Δt/4096 floor), or
+    // Δt/1e-5 = 1250 (the step floor), each +2 for the landing on the interval's end; at most
+    // ln 5/ln(1/0.9) < 16 rejections per accepted step plus ln(h_max/h_min)/ln(1/0.9) < 100.
+    for (hyd, steps_max) in [
+        (r#""atol":1e-10,"rtol":0"#, 4096),
+        (r#""atol":1e-10,"rtol":1e-10"#, 4096),
+        (r#""step_max_s":1e-5"#, 1250),
+        (r#""integrator":"rk4-fixed","substep_max_s":1e-5"#, 1250),
+        (r#""kp_v_per_m":1e6,"ti_s":1e-3"#, 4096),
+        (
+            r#""integrator":"rk4-fixed","kp_v_per_m":1e6,"ti_s":1e-3"#,
+            25,
+        ),
+    ] {
+        let json = format!(r#"{{"actuator":{{"hydraulic":{{{hyd}}}}}, {faults}}}"#);
+        let (p, f) = hydraulic_setup(&json);
+        let (lo, hi) = (p.beta_min_rad, p.beta_max_rad);
+        let mut plant = HydraulicPlant::new(p, f, None, 0.0, [0.2; 3], [-2e4; 3]);
+        let (mut worst, mut worst_rej) = (0u64, 0u64);
+        for k in 1..=400u32 {
+            let t = k as f64 * 0.0125;
+            // A pitch command swinging 0.1–0.5 rad at 0.5 Hz.
+            let cmd = 0.3 + 0.2 * (std::f64::consts::PI * t).sin();
+            let count = |pl: &HydraulicPlant| -> Vec<(u64, u64)> {
+                pl.bank
+                    .blades
+                    .iter()
+                    .map(|b| (b.stats.steps, b.stats.rejected))
+                    .collect()
+            };
+            let before = count(&plant);
+            plant.advance_to(t, [cmd; 3], [-2e4; 3]);
+            for (a, b) in count(&plant).iter().zip(&before) {
+                worst = worst.max(a.0 - b.0);
+                worst_rej = worst_rej.max(a.1 - b.1);
+            }
+            for b in plant.bank.pitch_rad() {
+                assert!(
+                    b.is_finite() && b >= lo - 1e-9 && b <= hi + 1e-9,
+                    "{hyd}: β = {b} at {t} s"
+                );
+            }
+        }
+        eprintln!("{hyd}: at most {worst} steps and {worst_rej} rejections on a blade in one call");
+        assert!(worst <= steps_max + 2, "{hyd}: {worst} steps in one call");
+        assert!(
+            worst_rej <= 16 * worst + 100,
+            "{hyd}: {worst_rej} rejections in one call"
+        );
+    }
+}
+
+/// A panic inside the guard (every turbine's work in `DISCON`) reaches the host only as the
+/// message in `avcMSG`: no "panicked at" line and no backtrace on stderr, even with
+/// RUST_BACKTRACE=1 (it used to print both, e.g. for `step_max_s` below 1e-8). Run in a child
+/// process so that its stderr can be read.
+#[test]
+fn a_guarded_panic_prints_nothing_on_stderr() {
+    if std::env::var_os("HYDROPITCH_QUIET_CHILD").is_some() {
+        let r = hydropitch::ffi::guard::catch(b"quiet", || -> u32 { panic!("boom-quiet") });
+        let e = r.unwrap_err();
+        println!("REPORT: {e}");
+        return;
+    }
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "a_guarded_panic_prints_nothing_on_stderr",
+            "--nocapture",
+            "--test-threads=1",
+        ])
+        .env("HYDROPITCH_QUIET_CHILD", "1")
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .unwrap();
+    let (so, se) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert!(out.status.success(), "{so}\n{se}");
+    assert!(
+        so.contains("REPORT: ") && so.contains("boom-quiet") && so.contains("inputs_refused.rs"),
+        "{so}"
+    );
+    assert!(
+        !se.contains("panicked") && !se.contains("backtrace") && !se.contains("boom-quiet"),
+        "stderr: {se}"
+    );
 }

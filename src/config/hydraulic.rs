@@ -7,8 +7,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::model::actuator::params::{
-    PlantParams, Preset, SpoolPi, ATOL_DEFAULT, PA_PER_BAR, RTOL_DEFAULT, STEP_MAX_DEFAULT_S,
-    STEP_MAX_LIMIT_S, SUBSTEP_DEFAULT_S, SUBSTEP_MAX_LIMIT_S,
+    PlantParams, Preset, SpoolPi, ATOL_DEFAULT, KP_LIMIT, PA_PER_BAR, RTOL_DEFAULT, STEP_FLOOR_S,
+    STEP_MAX_DEFAULT_S, STEP_MAX_LIMIT_S, SUBSTEP_DEFAULT_S, SUBSTEP_MAX_LIMIT_S, TI_MAX_S,
+    TI_MIN_S, TOL_FLOOR,
 };
 use crate::model::actuator::{tune, HydraulicParams, IntegratorKind, PiError, TuneReport};
 use crate::util::error::ConfigError;
@@ -134,6 +135,21 @@ impl Default for HydraulicConfig {
     }
 }
 
+/// A number as a user writes it: `1e-300`, not its 300 decimals (f64's `Display`); values
+/// between 1e-4 and 1e16 as `Display` shows them (`250`, `0.0125`).
+struct Shown(f64);
+
+impl std::fmt::Display for Shown {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        if x != 0.0 && x.is_finite() && (x.abs() < 1e-4 || x.abs() >= 1e16) {
+            write!(f, "{x:e}")
+        } else {
+            write!(f, "{x}")
+        }
+    }
+}
+
 struct Checker<'a> {
     prefix: &'a str,
 }
@@ -164,12 +180,13 @@ impl Checker<'_> {
         }
         let below = if open_lo { x <= lo } else { x < lo };
         if below || x > hi {
+            let (lo, hi) = (Shown(lo), Shown(hi));
             let reason = if open_lo {
                 format!("must be > {lo} and ≤ {hi}")
             } else {
                 format!("must be within [{lo}, {hi}]")
             };
-            return Err(self.err(key, x, &reason));
+            return Err(self.err(key, Shown(x), &reason));
         }
         Ok(x)
     }
@@ -183,27 +200,33 @@ impl HydraulicConfig {
         let c = Checker { prefix: key_prefix };
         let mut p = PlantParams::preset(self.preset);
         let pi_error = self.pi_error.unwrap_or(self.preset.pi_error());
-        const INF: f64 = f64::INFINITY;
         let bar = PA_PER_BAR;
 
         p.substep_max_s = c.range(
             "substep_max_s",
             Some(self.substep_max_s),
             0.0,
-            0.0,
+            STEP_FLOOR_S,
             SUBSTEP_MAX_LIMIT_S,
-            true,
+            false,
         )?;
         p.integrator = self.integrator;
         p.rtol = c.range("rtol", self.rtol, RTOL_DEFAULT, 0.0, 0.01, false)?;
-        p.atol = c.range("atol", self.atol, ATOL_DEFAULT, 0.0, 0.01, true)?;
+        if p.rtol != 0.0 && p.rtol < TOL_FLOOR {
+            return Err(c.err(
+                "rtol",
+                Shown(p.rtol),
+                &format!("must be 0 or within [{TOL_FLOOR:e}, 0.01]: a tighter tolerance cannot be met in float64 and only drives the step to its floor"),
+            ));
+        }
+        p.atol = c.range("atol", self.atol, ATOL_DEFAULT, TOL_FLOOR, 0.01, false)?;
         p.step_max_s = c.range(
             "step_max_s",
             self.step_max_s,
             STEP_MAX_DEFAULT_S,
-            0.0,
+            STEP_FLOOR_S,
             STEP_MAX_LIMIT_S,
-            true,
+            false,
         )?;
         p.p_s_pa = c.range("p_s_bar", self.p_s_bar, p.p_s_pa / bar, 0.0, 1000.0, true)? * bar;
         p.p_r_pa = c.range("p_r_bar", self.p_r_bar, p.p_r_pa / bar, 0.0, 1000.0, false)? * bar;
@@ -391,10 +414,10 @@ impl HydraulicConfig {
             ));
         }
         let kp = c
-            .range(kp_key, kp_given, 0.0, 0.0, INF, true)
+            .range(kp_key, kp_given, 0.0, 0.0, KP_LIMIT, true)
             .map(|v| kp_given.map(|_| v))?;
         let ti = c
-            .range("ti_s", self.ti_s, 0.0, 0.0, INF, true)
+            .range("ti_s", self.ti_s, 0.0, TI_MIN_S, TI_MAX_S, false)
             .map(|v| self.ti_s.map(|_| v))?;
         let (kp, ti_s) = match (kp, ti) {
             (Some(kp), Some(ti)) => (kp, ti),

@@ -261,7 +261,11 @@ impl Config {
             };
             return Err(LoadError::Schema {
                 file: file.to_path_buf(),
-                key: if key.is_empty() { "(top level)".into() } else { key },
+                key: if key.is_empty() {
+                    "(top level)".into()
+                } else {
+                    key
+                },
                 message,
             });
         }
@@ -512,7 +516,11 @@ fn positional(user: &serde_json::Value) -> Option<(String, String)> {
             return Some((path.to_string(), shown(user)));
         };
         for (k, v) in u {
-            let sub = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+            let sub = if path.is_empty() {
+                k.clone()
+            } else {
+                format!("{path}.{k}")
+            };
             if path.is_empty() && k == "faults" {
                 if let Value::Array(items) = v {
                     for (i, e) in items.iter().enumerate() {
@@ -667,11 +675,17 @@ mod tests {
     #[test]
     fn arrays_where_objects_belong_are_refused() {
         for (json, want) in [
-            (r#"[{"variant":"nrel-5mw"},{"model":"ideal"}]"#, "(top level)"),
+            (
+                r#"[{"variant":"nrel-5mw"},{"model":"ideal"}]"#,
+                "(top level)",
+            ),
             ("[]", "(top level)"),
             ("3", "(top level)"),
             (r#"{"controller": ["nrel-5mw", "command"]}"#, "controller"),
-            (r#"{"actuator": {"hydraulic": [1, 2]}}"#, "actuator.hydraulic"),
+            (
+                r#"{"actuator": {"hydraulic": [1, 2]}}"#,
+                "actuator.hydraulic",
+            ),
             (r#"{"log": [true, "x.out"]}"#, "log"),
             (r#"{"faults": [[1, "VCS", 0, 1]]}"#, "faults[0]"),
         ] {
@@ -683,9 +697,12 @@ mod tests {
             }
             assert!(s.contains("arr.json") && s.contains("JSON object"), "{s}");
         }
-        let s = Config::from_json(r#"[{"variant":"nrel-5mw"},{"model":"ideal"}]"#, Path::new("a.json"))
-            .unwrap_err()
-            .to_string();
+        let s = Config::from_json(
+            r#"[{"variant":"nrel-5mw"},{"model":"ideal"}]"#,
+            Path::new("a.json"),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(s.contains(r#"[{"variant":"nrel-5mw"}"#), "{s}");
         // Arrays where the format has them still read.
         Config::from_json(

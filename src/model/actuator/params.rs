@@ -35,6 +35,30 @@ pub const STEP_MAX_DEFAULT_S: f64 = 0.0125;
 /// Upper bound of `step_max_s` (s).
 pub const STEP_MAX_LIMIT_S: f64 = 0.1;
 
+/// Lower bound of `substep_max_s` and `step_max_s` (s): a call interval of Δt then takes at
+/// most Δt / 1e-5 steps (1 250 at 12.5 ms; 10⁵ per simulated second), 50 times finer than
+/// the 0.5-ms default sub-step and 2 times finer than the finest reference used
+/// (`docs/performance.md`). Smaller values only cost time (1e-8 took 1.9 s a call).
+pub const STEP_FLOOR_S: f64 = 1e-5;
+
+/// Lower bound of `atol` and of a non-zero `rtol`: 1e-10 of each state's scale is below what
+/// float64 arithmetic on the states resolves over a step (a pressure of 250 bar to 1e-10 is
+/// 2.5 mPa), so tighter tolerances cannot be met and only drive the step to its floor (atol
+/// 1e-300 with rtol 0 took 2.45 s a call).
+pub const TOL_FLOOR: f64 = 1e-10;
+
+/// Largest spool PI gain accepted, in V/m (`piston_m`) or V/rad (`pitch_rad`): 10⁶, about
+/// 1 000 times the default plant's critical gain (986 V/m; 139 V/rad with `paper-gains`).
+/// The valve voltage saturates at u_max = 10 V for a 10-µm piston error already.
+pub const KP_LIMIT: f64 = 1.0e6;
+
+/// Range of the spool PI's integral time T_i (s): from 1 ms (a fifth of the spool's own time
+/// constant 1/ω_vs = 7.1 ms) to 10⁶ s (practically no integral action). Within it, and with
+/// k_p in (0, 10⁶], the integral state's scale T_i·u_max/k_p stays within [1e-8, 1e8]·u_max
+/// and the PI output finite (k_p 1e300 with T_i 1e-300 made it NaN).
+pub const TI_MIN_S: f64 = 1.0e-3;
+pub const TI_MAX_S: f64 = 1.0e6;
+
 /// Which parameter set the defaults come from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]

@@ -32,6 +32,16 @@ pub struct Control {
 /// [`Stats::forced_min_steps`]) so that a pathological right-hand side cannot stall a call.
 pub const H_MIN_S: f64 = 1e-8;
 
+/// The smallest step is also at least the interval over this many (but never above the
+/// largest step): however tight the tolerances or stiff the system, one interval takes at most
+/// this many accepted steps (or interval / h_max when h_max is smaller). Each rejected trial
+/// shrinks the step by at least 10 % and an accepted one grows it at most 5-fold, so there are
+/// at most ln 5 / ln(1/0.9) ≈ 15.3 rejections per accepted step, plus ln(h_max/h_min)/ln(1/0.9)
+/// at the start: the cost of an interval is bounded whatever the configuration
+/// (`docs/configuration.md`, "Cost per call"). With the default tolerances the smallest step
+/// taken is ≈ 4 % of a 12.5-ms interval, 180 times this floor, so the floor is never met.
+pub const MAX_STEPS_PER_INTERVAL: f64 = 4096.0;
+
 const A21: f64 = 0.5;
 const A32: f64 = 0.75;
 const B1: f64 = 2.0 / 9.0;
@@ -105,12 +115,14 @@ pub fn advance<S: System<N>, const N: usize>(
         atol_w[i] = ctl.atol * scale[i];
     }
     let h_max = ctl.h_max_s.min(dt_s);
+    // Never above h_max_s, so every clamp below has min ≤ max.
+    let h_min = H_MIN_S.max(dt_s / MAX_STEPS_PER_INTERVAL).min(ctl.h_max_s);
     let mut h_try = if *h_next > 0.0 {
         h_next.min(ctl.h_max_s)
     } else {
         h_max / 16.0
     }
-    .max(H_MIN_S);
+    .max(h_min);
     let mut t = 0.0;
     let mut chained_events = 0u32;
     // Every interval starts after an input change (a new command), so the step that suits
@@ -153,14 +165,14 @@ pub fn advance<S: System<N>, const N: usize>(
             // e.g. 0/0 with zero weights: treat as a failed test.
             err = f64::INFINITY;
         }
-        if err > 1.0 && h > H_MIN_S {
+        if err > 1.0 && h > h_min {
             stats.rejected += 1;
             let fac = if err.is_finite() {
                 (0.9 * inv_cbrt(err)).max(0.2)
             } else {
                 0.2
             };
-            h_try = (h * fac).max(H_MIN_S);
+            h_try = (h * fac).max(h_min);
             continue;
         }
         if err > 1.0 {
@@ -189,7 +201,7 @@ pub fn advance<S: System<N>, const N: usize>(
             5.0
         };
         if h_first.is_none() {
-            h_first = Some((h * fac).clamp(H_MIN_S, ctl.h_max_s));
+            h_first = Some((h * fac).clamp(h_min, ctl.h_max_s));
         }
         match best {
             None => {
@@ -197,7 +209,7 @@ pub fn advance<S: System<N>, const N: usize>(
                 sys.project(mode, y);
                 let clipped = h < h_try;
                 h_try =
-                    if clipped { h_try.max(h * fac) } else { h * fac }.clamp(H_MIN_S, ctl.h_max_s);
+                    if clipped { h_try.max(h * fac) } else { h * fac }.clamp(h_min, ctl.h_max_s);
                 t += h;
                 on_piece(Piece {
                     h_s: h,
@@ -232,7 +244,7 @@ pub fn advance<S: System<N>, const N: usize>(
                 k1 = sys.deriv(mode, y);
                 stats.rhs_evals += 1;
                 // The step to the event was accurate; keep the proposal.
-                h_try = h_try.clamp(H_MIN_S, ctl.h_max_s);
+                h_try = h_try.clamp(h_min, ctl.h_max_s);
             }
         }
     }
