@@ -279,3 +279,99 @@ fn a_guarded_panic_prints_nothing_on_stderr() {
         "stderr: {se}"
     );
 }
+
+/// Runs `f` on a thread and fails the test if it does not return within `secs` (a call that
+/// hangs on a FIFO must fail the test, not hang it).
+fn within<T: Send + 'static>(secs: u64, f: impl FnOnce() -> T + Send + 'static) -> T {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(f());
+    });
+    rx.recv_timeout(std::time::Duration::from_secs(secs))
+        .expect("the call hung")
+}
+
+/// A FIFO (or any existing file that is not a regular file) as `log.path` is refused at
+/// status 0 at once; opening it for writing used to block the host's first call forever.
+#[test]
+fn a_fifo_as_the_log_is_refused_without_blocking() {
+    let dir = config_file("fifo-log", "{}").parent().unwrap().to_path_buf();
+    let fifo = dir.join("log.fifo");
+    let _ = std::fs::remove_file(&fifo);
+    let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: a valid NUL-terminated path.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o644) }, 0);
+    let cfg = config_file("fifo-log", &format!(r#"{{"log": {{"path": "{}"}}, "actuator": {{"model": "ideal"}}}}"#, fifo.display()));
+    let (fail, m) = within(20, move || {
+        let mut h = Host::new("fifo-log", cfg.to_str().unwrap(), true);
+        let fail = h.call(0, 0.0, DT, 122.9, [0.1; 3]);
+        (fail, h.message())
+    });
+    assert_eq!(fail, -1, "{m}");
+    assert!(m.contains(fifo.to_str().unwrap()) && m.contains("not a regular file"), "{m}");
+}
+
+/// `log.path` naming the parameter file itself, however spelt (absolute, relative with `..`,
+/// through a symbolic link), is refused: it used to truncate the configuration.
+#[test]
+fn the_config_file_as_the_log_is_refused_however_spelt() {
+    let json = |p: &str| format!(r#"{{"actuator": {{"model": "ideal"}}, "log": {{"path": "{p}"}}}}"#);
+    let cfg = config_file("log-is-config", "{}");
+    let dir = cfg.parent().unwrap().to_path_buf();
+    let link = dir.join("link.json");
+    let _ = std::fs::remove_file(&link);
+    std::os::unix::fs::symlink(&cfg, &link).unwrap();
+    let sub = dir.join("sub");
+    std::fs::create_dir_all(&sub).unwrap();
+    let cwd = std::env::current_dir().unwrap();
+    let rel = |p: &std::path::Path| -> String {
+        // A relative spelling from the working directory, through `sub/..`.
+        let mut up = String::new();
+        for _ in cwd.components().skip(1) {
+            up.push_str("../");
+        }
+        format!("{up}{}/sub/../{}", p.parent().unwrap().strip_prefix("/").unwrap().display(), p.file_name().unwrap().to_str().unwrap())
+    };
+    for spelt in [cfg.display().to_string(), link.display().to_string(), rel(&cfg)] {
+        let text = json(&spelt);
+        std::fs::write(&cfg, &text).unwrap();
+        let mut h = Host::new("log-is-config", cfg.to_str().unwrap(), true);
+        let fail = h.call(0, 0.0, DT, 122.9, [0.1; 3]);
+        let m = h.message();
+        assert_eq!(fail, -1, "{spelt}: {m}");
+        assert!(m.contains("log.path") && m.contains("parameter file"), "{m}");
+        assert_eq!(std::fs::read_to_string(&cfg).unwrap(), text, "{spelt}: the config was overwritten");
+    }
+}
+
+/// A log deleted during the run is noticed at the next write-out (each simulated second)
+/// and reported: aviFAIL = -1 naming the file, on that call and every later one; it used to
+/// lose every later row with aviFAIL = 0.
+#[test]
+fn a_log_deleted_during_the_run_is_reported() {
+    let dir = config_file("deleted-log", "{}").parent().unwrap().to_path_buf();
+    let log = dir.join("deleted.out");
+    let cfg = config_file("deleted-log", &format!(r#"{{"log": {{"path": "{}"}}, "actuator": {{"model": "ideal"}}}}"#, log.display()));
+    let mut h = Host::new("deleted-log", cfg.to_str().unwrap(), true);
+    assert_eq!(h.call(0, 0.0, DT, 122.9, [0.1; 3]), 0, "{}", h.message());
+    for k in 1..=200 {
+        assert_eq!(step(&mut h, k).0, 0, "{}", h.message());
+    }
+    std::fs::remove_file(&log).unwrap();
+    let mut first = None;
+    for k in 201..=400 {
+        let (fail, _) = step(&mut h, k);
+        if fail == -1 && first.is_none() {
+            first = Some(k);
+            let m = h.message();
+            assert!(m.contains(log.to_str().unwrap()) && m.contains("deleted"), "{m}");
+        }
+        if first.is_some() {
+            assert_eq!(fail, -1, "call {k} after the loss was reported: {}", h.message());
+        }
+    }
+    let k = first.expect("the deleted log was never reported");
+    // Noticed within one write-out interval (1 s of simulated time = 80 calls) and a call.
+    assert!(k <= 200 + 81, "first reported at call {k}");
+    h.call(-1, 0.0, DT, 122.9, [0.1; 3]);
+}

@@ -22,6 +22,8 @@ fn scratch(tag: &str) -> std::path::PathBuf {
     d
 }
 
+/// /dev/full is a device, so it is refused as no log at all (a FIFO would block the open);
+/// a full disk under a regular file is the write-failure path (`src/log.rs` tests).
 #[test]
 fn a_log_on_a_full_device_fails_the_first_call_with_a_message() {
     let cfg = cfg_with_log("devfull", Path::new("/dev/full"));
@@ -30,7 +32,7 @@ fn a_log_on_a_full_device_fails_the_first_call_with_a_message() {
     let m = h.message();
     assert_eq!(fail, -1, "{m}");
     assert!(
-        m.contains("/dev/full") && m.contains("No space left"),
+        m.contains("/dev/full") && m.contains("not a regular file"),
         "{m}"
     );
 }

@@ -216,6 +216,16 @@ fn start(name: &[u8], infile: &[u8], swap_for: &mut dyn FnMut(usize) -> Swap<'st
         None
     };
     if let Some(id) = &ident {
+        // The parameter file itself (however spelt: both are canonical paths) would be
+        // truncated by the log.
+        if file_identity(&path).as_ref() == Some(id) {
+            return Reply::err(format!(
+                "hydropitch: config file '{}': key `log.path` = \"{}\": names the parameter file itself ('{}'), which the log would overwrite; give the log its own file",
+                path.display(),
+                resolved.log.path.as_deref().unwrap_or(""),
+                id.display()
+            ));
+        }
         if let Some(owner) = logs.get(id) {
             return Reply::err(format!(
                 "hydropitch: turbine '{nm}': log file '{}' is already being written by turbine '{}' in this process; give each turbine its own `log.path` (or omit it: the default is <avcOUTNAME>.hydropitch.out)",

@@ -589,6 +589,44 @@ pub trait Sink: Write + Send {
     fn reserve(&mut self, _from: u64, _len: u64) -> bool {
         false
     }
+
+    /// Why rows written to this sink no longer reach the file named `path` (it was deleted,
+    /// or replaced by another file), or `None`. Asked at each write-out (each simulated
+    /// second, [`FLUSH_INTERVAL_S`]): two `stat` calls, not one per row.
+    fn lost(&self, _path: &Path) -> Option<String> {
+        None
+    }
+}
+
+/// Open `path` for writing (`create`: created or truncated; else an existing file), only if
+/// it is a regular file: a FIFO would block the open until a reader comes (forever, in a
+/// host), and a device or socket is no log. Opened non-blocking, so even a FIFO created
+/// between the check and the open cannot block; the type is checked again on the open file.
+fn open_regular(path: &Path, create: bool) -> io::Result<File> {
+    let refuse = || {
+        io::Error::other(
+            "not a regular file (a FIFO, device or socket); a log must be a regular file",
+        )
+    };
+    match std::fs::metadata(path) {
+        Ok(m) if !m.is_file() => return Err(refuse()),
+        _ => {}
+    }
+    let mut o = std::fs::OpenOptions::new();
+    o.write(true);
+    if create {
+        o.create(true).truncate(true);
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        o.custom_flags(libc::O_NONBLOCK);
+    }
+    let f = o.open(path)?;
+    if !f.metadata()?.is_file() {
+        return Err(refuse());
+    }
+    Ok(f)
 }
 
 impl Sink for File {
@@ -605,6 +643,23 @@ impl Sink for File {
         crate::util::sys::fallocate_keep_size(self, from, len)
     }
 
+    #[cfg(unix)]
+    fn lost(&self, path: &Path) -> Option<String> {
+        use std::os::unix::fs::MetadataExt;
+        let open = self.metadata().ok()?;
+        if open.nlink() == 0 {
+            return Some("the file was deleted during the run".into());
+        }
+        match std::fs::metadata(path) {
+            Err(e) if e.kind() == io::ErrorKind::NotFound => {
+                Some("the file was deleted (or renamed away) during the run".into())
+            }
+            Ok(m) if (m.dev(), m.ino()) != (open.dev(), open.ino()) => {
+                Some("the file was replaced by another one during the run".into())
+            }
+            _ => None,
+        }
+    }
 }
 
 pub struct Log {
@@ -811,7 +866,7 @@ impl Log {
         reactions: bool,
         header: &[String],
     ) -> io::Result<Log> {
-        let f = File::create(path)?;
+        let f = open_regular(path, true)?;
         let mut log =
             Log::with_writer(path, Box::new(f), hydraulic, detector).with_reactions(reactions);
         log.write_header(header)?;
@@ -833,9 +888,11 @@ impl Log {
             return Self::create_with_reactions(path, hydraulic, detector, reactions, header);
         }
         let rows = rows_path(path);
-        let f = File::create(&rows)?;
+        let f = open_regular(&rows, true)?;
         let mut log =
             Log::with_writer(path, Box::new(f), hydraulic, detector).with_reactions(reactions);
+        // The rows go to `<path>.rows`: that is the file whose loss is watched.
+        log.identity_path = std::fs::canonicalize(&rows).unwrap_or_else(|_| rows.clone());
         log.bin = Some(Box::new(Binary {
             rows_path: rows,
             values: Vec::with_capacity(256),
@@ -869,7 +926,7 @@ impl Log {
         let binary = crate::output::outfile::OutFormat::of_path(path) == crate::output::outfile::OutFormat::Binary;
         // A binary log goes on in its `.rows` file (`position` counts its bytes).
         let file_path = if binary { rows_path(path) } else { path.to_path_buf() };
-        let f = std::fs::OpenOptions::new().write(true).open(&file_path)?;
+        let f = open_regular(&file_path, false)?;
         let len = f.metadata()?.len();
         if len < position {
             return Err(io::Error::other(format!(
@@ -881,6 +938,8 @@ impl Log {
         use std::io::Seek;
         f.seek(io::SeekFrom::End(0))?;
         let mut log = Log::with_writer(path, Box::new(f), hydraulic, detector);
+        // The file written is the `.rows` one for a binary log.
+        log.identity_path = std::fs::canonicalize(&file_path).unwrap_or_else(|_| file_path.clone());
         log.written_bytes = position;
         log.reserved_to = position;
         if binary {
@@ -1046,6 +1105,11 @@ impl Log {
             Ok(()) => {
                 self.written_bytes += self.buf.len() as u64;
                 self.buf.clear();
+                if let Some(why) = self.file.lost(&self.path) {
+                    let e = format!("{why}: the rows written since then went to no file and every later row would too; the log is stopped");
+                    self.broken = Some(e.clone());
+                    return Err(io::Error::other(e));
+                }
                 Ok(())
             }
             Err(e) => {
