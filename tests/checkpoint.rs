@@ -94,7 +94,8 @@ fn restart_child() {
         .split(',')
         .map(|s| f32::from_bits(s.parse().unwrap()))
         .collect();
-    let mut h = Host::new("ckpt-b.SrvD", &cfg, true);
+    let name = std::env::var("HYDROPITCH_TEST_TURBINE").unwrap();
+    let mut h = Host::new(&name, &cfg, true);
     set_infile(&mut h, &chkp);
     h.set(1, -9.0);
     let fail = h.raw_call();
@@ -256,6 +257,11 @@ fn restart_case(integrator: &str, reactions: &str) -> PathBuf {
         ])
         .env("HYDROPITCH_TEST_CHECKPOINT", &chkp)
         .env("HYDROPITCH_TEST_CONFIG", &cfg_b)
+        // The same turbine (a checkpoint of another is refused).
+        .env(
+            "HYDROPITCH_TEST_TURBINE",
+            format!("ckpt-b-{integrator_tag}.SrvD"),
+        )
         .env(
             "HYDROPITCH_TEST_PITCH",
             p.map(|v| v.to_bits().to_string()).join(","),
@@ -325,9 +331,11 @@ fn restart_case(integrator: &str, reactions: &str) -> PathBuf {
     log_a
 }
 
+/// Restart turbine `bad-source` (the one that wrote the good checkpoint: a checkpoint of
+/// another turbine is refused) from `file`.
 fn restart_from(tag: &str, file: &Path) -> (i32, String) {
     let cfg = config_file(tag, "{}");
-    let mut h = Host::new(&format!("bad-{tag}"), cfg.to_str().unwrap(), true);
+    let mut h = Host::new("bad-source", cfg.to_str().unwrap(), true);
     set_infile(&mut h, file.to_str().unwrap());
     h.set(1, -9.0);
     let fail = h.raw_call();

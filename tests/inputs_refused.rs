@@ -295,27 +295,40 @@ fn within<T: Send + 'static>(secs: u64, f: impl FnOnce() -> T + Send + 'static) 
 /// status 0 at once; opening it for writing used to block the host's first call forever.
 #[test]
 fn a_fifo_as_the_log_is_refused_without_blocking() {
-    let dir = config_file("fifo-log", "{}").parent().unwrap().to_path_buf();
+    let dir = config_file("fifo-log", "{}")
+        .parent()
+        .unwrap()
+        .to_path_buf();
     let fifo = dir.join("log.fifo");
     let _ = std::fs::remove_file(&fifo);
     let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
     // SAFETY: a valid NUL-terminated path.
     assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o644) }, 0);
-    let cfg = config_file("fifo-log", &format!(r#"{{"log": {{"path": "{}"}}, "actuator": {{"model": "ideal"}}}}"#, fifo.display()));
+    let cfg = config_file(
+        "fifo-log",
+        &format!(
+            r#"{{"log": {{"path": "{}"}}, "actuator": {{"model": "ideal"}}}}"#,
+            fifo.display()
+        ),
+    );
     let (fail, m) = within(20, move || {
         let mut h = Host::new("fifo-log", cfg.to_str().unwrap(), true);
         let fail = h.call(0, 0.0, DT, 122.9, [0.1; 3]);
         (fail, h.message())
     });
     assert_eq!(fail, -1, "{m}");
-    assert!(m.contains(fifo.to_str().unwrap()) && m.contains("not a regular file"), "{m}");
+    assert!(
+        m.contains(fifo.to_str().unwrap()) && m.contains("not a regular file"),
+        "{m}"
+    );
 }
 
 /// `log.path` naming the parameter file itself, however spelt (absolute, relative with `..`,
 /// through a symbolic link), is refused: it used to truncate the configuration.
 #[test]
 fn the_config_file_as_the_log_is_refused_however_spelt() {
-    let json = |p: &str| format!(r#"{{"actuator": {{"model": "ideal"}}, "log": {{"path": "{p}"}}}}"#);
+    let json =
+        |p: &str| format!(r#"{{"actuator": {{"model": "ideal"}}, "log": {{"path": "{p}"}}}}"#);
     let cfg = config_file("log-is-config", "{}");
     let dir = cfg.parent().unwrap().to_path_buf();
     let link = dir.join("link.json");
@@ -330,17 +343,32 @@ fn the_config_file_as_the_log_is_refused_however_spelt() {
         for _ in cwd.components().skip(1) {
             up.push_str("../");
         }
-        format!("{up}{}/sub/../{}", p.parent().unwrap().strip_prefix("/").unwrap().display(), p.file_name().unwrap().to_str().unwrap())
+        format!(
+            "{up}{}/sub/../{}",
+            p.parent().unwrap().strip_prefix("/").unwrap().display(),
+            p.file_name().unwrap().to_str().unwrap()
+        )
     };
-    for spelt in [cfg.display().to_string(), link.display().to_string(), rel(&cfg)] {
+    for spelt in [
+        cfg.display().to_string(),
+        link.display().to_string(),
+        rel(&cfg),
+    ] {
         let text = json(&spelt);
         std::fs::write(&cfg, &text).unwrap();
         let mut h = Host::new("log-is-config", cfg.to_str().unwrap(), true);
         let fail = h.call(0, 0.0, DT, 122.9, [0.1; 3]);
         let m = h.message();
         assert_eq!(fail, -1, "{spelt}: {m}");
-        assert!(m.contains("log.path") && m.contains("parameter file"), "{m}");
-        assert_eq!(std::fs::read_to_string(&cfg).unwrap(), text, "{spelt}: the config was overwritten");
+        assert!(
+            m.contains("log.path") && m.contains("parameter file"),
+            "{m}"
+        );
+        assert_eq!(
+            std::fs::read_to_string(&cfg).unwrap(),
+            text,
+            "{spelt}: the config was overwritten"
+        );
     }
 }
 
@@ -349,9 +377,18 @@ fn the_config_file_as_the_log_is_refused_however_spelt() {
 /// lose every later row with aviFAIL = 0.
 #[test]
 fn a_log_deleted_during_the_run_is_reported() {
-    let dir = config_file("deleted-log", "{}").parent().unwrap().to_path_buf();
+    let dir = config_file("deleted-log", "{}")
+        .parent()
+        .unwrap()
+        .to_path_buf();
     let log = dir.join("deleted.out");
-    let cfg = config_file("deleted-log", &format!(r#"{{"log": {{"path": "{}"}}, "actuator": {{"model": "ideal"}}}}"#, log.display()));
+    let cfg = config_file(
+        "deleted-log",
+        &format!(
+            r#"{{"log": {{"path": "{}"}}, "actuator": {{"model": "ideal"}}}}"#,
+            log.display()
+        ),
+    );
     let mut h = Host::new("deleted-log", cfg.to_str().unwrap(), true);
     assert_eq!(h.call(0, 0.0, DT, 122.9, [0.1; 3]), 0, "{}", h.message());
     for k in 1..=200 {
@@ -364,14 +401,155 @@ fn a_log_deleted_during_the_run_is_reported() {
         if fail == -1 && first.is_none() {
             first = Some(k);
             let m = h.message();
-            assert!(m.contains(log.to_str().unwrap()) && m.contains("deleted"), "{m}");
+            assert!(
+                m.contains(log.to_str().unwrap()) && m.contains("deleted"),
+                "{m}"
+            );
         }
         if first.is_some() {
-            assert_eq!(fail, -1, "call {k} after the loss was reported: {}", h.message());
+            assert_eq!(
+                fail,
+                -1,
+                "call {k} after the loss was reported: {}",
+                h.message()
+            );
         }
     }
     let k = first.expect("the deleted log was never reported");
     // Noticed within one write-out interval (1 s of simulated time = 80 calls) and a call.
     assert!(k <= 200 + 81, "first reported at call {k}");
     h.call(-1, 0.0, DT, 122.9, [0.1; 3]);
+}
+
+/// Write a checkpoint of a hydraulic turbine after 100 steps; returns its text.
+fn a_checkpoint(name: &str, file: &std::path::Path) -> String {
+    let mut h = started(name, r#"{"log": {"enabled": false}}"#);
+    for k in 1..=100 {
+        assert_eq!(step(&mut h, k).0, 0, "{}", h.message());
+    }
+    h.0.infile = std::ffi::CString::new(file.to_str().unwrap()).unwrap();
+    h.set(1, -8.0);
+    let (fail, m) = h.0.call();
+    assert_eq!(fail, 0, "{m}");
+    h.set(1, -1.0);
+    h.0.call();
+    std::fs::read_to_string(file).unwrap()
+}
+
+fn restart(name: &str, file: &std::path::Path) -> (i32, String) {
+    let mut h = Host::new(name, file.to_str().unwrap(), true);
+    h.set(1, -9.0);
+    h.0.call()
+}
+
+/// The digest stored in a checkpoint, recomputed after an edit (a forger's or a tool's
+/// re-save): then only the value checks stand between the edit and the restart.
+fn resealed(text: &str) -> String {
+    let mut v: serde_json::Value = serde_json::from_str(text).unwrap();
+    v.as_object_mut().unwrap().remove("integrity");
+    let bytes = serde_json::to_vec(&v).unwrap();
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    v.as_object_mut()
+        .unwrap()
+        .insert("integrity".into(), format!("{h:016x}").into());
+    serde_json::to_string(&v).unwrap()
+}
+
+/// Damaged values in a checkpoint are refused on -9, naming the field, whether the file's
+/// digest was kept (the edit is detected as such) or recomputed (the value is out of bounds);
+/// a checkpoint of another turbine is refused naming both. All were restored before.
+#[test]
+fn damaged_checkpoint_values_are_refused_naming_the_field() {
+    let dir = config_file("chk-damage", "{}")
+        .parent()
+        .unwrap()
+        .to_path_buf();
+    let good = dir.join("good.chkp");
+    let text = a_checkpoint("chk-src", &good);
+    assert_eq!(
+        restart("chk-src", &good).0,
+        0,
+        "the untouched checkpoint restarts"
+    );
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let edit = |f: &dyn Fn(&mut serde_json::Value)| {
+        let mut w = v.clone();
+        f(&mut w);
+        serde_json::to_string(&w).unwrap()
+    };
+    let hyd = |w: &mut serde_json::Value| -> serde_json::Value {
+        w["session"]["plant"]["Hydraulic"].clone()
+    };
+    let _ = hyd;
+    let cases: Vec<(&str, String, &str)> = vec![
+        (
+            "angle",
+            edit(&|w| {
+                w["session"]["plant"]["Hydraulic"]["bank"]["blades"][0]["beta_rad"] = 1e300.into()
+            }),
+            "beta_rad",
+        ),
+        (
+            "kp",
+            edit(&|w| w["session"]["plant"]["Hydraulic"]["params"]["pi"]["kp"] = 1e308.into()),
+            "kp",
+        ),
+        (
+            "p_s",
+            edit(&|w| {
+                w["session"]["plant"]["Hydraulic"]["params"]["plant"]["p_s_pa"] = (-2.5e7).into()
+            }),
+            "p_s_pa",
+        ),
+        (
+            "chamber",
+            edit(&|w| {
+                w["session"]["plant"]["Hydraulic"]["bank"]["blades"][1]["p_a_pa"] = (-1e12).into()
+            }),
+            "p_a_pa",
+        ),
+        (
+            "step",
+            edit(&|w| {
+                w["session"]["plant"]["Hydraulic"]["params"]["plant"]["step_max_s"] = 1e-12.into()
+            }),
+            "step_max_s",
+        ),
+        (
+            "unknown",
+            edit(&|w| {
+                w.as_object_mut().unwrap().insert("extra".into(), 1.into());
+            }),
+            "extra",
+        ),
+    ];
+    for (tag, damaged, field) in &cases {
+        let f = dir.join(format!("{tag}.chkp"));
+        // As edited: the digest no longer matches.
+        std::fs::write(&f, damaged).unwrap();
+        let (fail, m) = restart("chk-src", &f);
+        assert_eq!(fail, -1, "{tag}: {m}");
+        assert!(
+            m.contains(f.to_str().unwrap()) && m.contains("integrity"),
+            "{tag}: {m}"
+        );
+        // Resealed: the value itself is refused, by name.
+        std::fs::write(&f, resealed(damaged)).unwrap();
+        let (fail, m) = restart("chk-src", &f);
+        assert_eq!(fail, -1, "{tag} resealed: {m}");
+        assert!(
+            m.contains(f.to_str().unwrap()) && m.contains(field),
+            "{tag} resealed: {m}"
+        );
+        eprintln!("{tag}: {m}");
+    }
+    let (fail, m) = restart("another-turbine", &good);
+    assert_eq!(fail, -1, "{m}");
+    assert!(
+        m.contains("chk-src") && m.contains("another-turbine"),
+        "{m}"
+    );
 }

@@ -296,7 +296,7 @@ fn restart(name: &[u8], infile: &[u8]) -> Reply {
     let nm = Name(name);
     let path = crate::config::path_from_bytes(infile);
     // Read first: a bad file leaves a live instance of that name untouched.
-    let (mut session, logpos) = match crate::turbine::checkpoint::read(&path) {
+    let (mut session, logpos) = match crate::turbine::checkpoint::read(&path, name) {
         Ok(v) => v,
         Err(e) => {
             return Reply::err(format!(
