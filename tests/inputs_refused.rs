@@ -553,3 +553,104 @@ fn damaged_checkpoint_values_are_refused_naming_the_field() {
         "{m}"
     );
 }
+
+fn cli(args: &[&str], cwd: &std::path::Path) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_hydropitch"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .unwrap()
+}
+
+/// `simulate --duration-s 1e9` aborted with a failed 2^38-byte allocation (rc 134): a
+/// duration whose series cannot be held is a usage error (exit 2) naming the bound. Options
+/// that exclude each other (`--wind-file` with `--turbulence C`) and an out-of-range
+/// `--wind-mps` are usage errors too: exit 2, as `docs/harness.md` says, not 1.
+#[test]
+fn cli_usage_errors_exit_2_and_huge_durations_are_refused() {
+    let dir = config_file("cli-usage", "{}")
+        .parent()
+        .unwrap()
+        .to_path_buf();
+    let wind = dir.join("wind.csv");
+    std::fs::write(&wind, "time_s,wind_mps\n0,12\n10,12\n").unwrap();
+    for (args, needle) in [
+        (
+            vec!["simulate", "--duration-s", "1e9", "--out", "o1"],
+            "--duration-s",
+        ),
+        (
+            vec![
+                "simulate",
+                "--wind-file",
+                wind.to_str().unwrap(),
+                "--turbulence",
+                "C",
+                "--duration-s",
+                "5",
+                "--out",
+                "o2",
+            ],
+            "--wind-file",
+        ),
+        (
+            vec![
+                "simulate",
+                "--wind-mps",
+                "30",
+                "--duration-s",
+                "5",
+                "--out",
+                "o3",
+            ],
+            "cut-out",
+        ),
+    ] {
+        let o = cli(&args, &dir);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(
+            e.contains(needle) && !e.contains("panicked") && !e.contains("memory allocation"),
+            "{args:?}: {e}"
+        );
+    }
+}
+
+/// A campaign case must be an operating case of the turbine: `wind_mps` 1000 (which
+/// "finished" with 168 302 kW) and 30 (above cut-out 25) are refused as `simulate` refuses
+/// them, naming the key and value (bad input: exit 2), and nothing is run.
+#[test]
+fn campaign_winds_outside_cut_in_to_cut_out_are_refused() {
+    let dir = config_file("campaign-wind", "{}")
+        .parent()
+        .unwrap()
+        .to_path_buf();
+    for v in ["1000", "30", "2"] {
+        let m = dir.join(format!("m{v}.json"));
+        std::fs::write(&m, format!(r#"{{"load_cases": [{{"wind_mps": {v}}}], "seeds": [1], "duration_s": 20, "t_fault_s": 10, "faults": ["none"]}}"#)).unwrap();
+        let out = dir.join(format!("out{v}"));
+        let o = cli(
+            &[
+                "campaign",
+                "run",
+                "--matrix",
+                m.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--jobs",
+                "1",
+            ],
+            &dir,
+        );
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "wind {v}: {e}");
+        assert!(
+            e.contains("load_cases[0].wind_mps") && e.contains(v) && e.contains("cut-out"),
+            "wind {v}: {e}"
+        );
+        assert!(
+            !out.join("summary.csv").exists(),
+            "wind {v}: a summary was written"
+        );
+    }
+}

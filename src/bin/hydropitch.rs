@@ -16,6 +16,31 @@ use hydropitch::tools::plot::{self, Panel, Series};
 /// message; plain `String` messages of the command line itself convert too).
 pub(crate) type CliResult<T> = Result<T, Box<dyn std::error::Error>>;
 
+/// A usage error found after parsing (options that exclude each other): reported like
+/// clap's own, with exit code 2 (`docs/harness.md`).
+#[derive(Debug)]
+pub(crate) struct UsageError(pub String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+/// A simulated duration: above zero and at most [`hydropitch::harness::simulate::MAX_DURATION_S`].
+pub(crate) fn duration(s: &str) -> Result<f64, String> {
+    let x = positive(s)?;
+    let max = hydropitch::harness::simulate::MAX_DURATION_S;
+    if x > max {
+        return Err(format!(
+            "{x}: at most {max:e} s (a run's series are held in memory)"
+        ));
+    }
+    Ok(x)
+}
+
 #[path = "hydropitch/inputs.rs"]
 mod inputs;
 #[path = "hydropitch/simulate_cmd.rs"]
@@ -541,7 +566,9 @@ fn cmd_step(a: &StepArgs) -> CliResult<()> {
     let p = hydraulic(&r, "step")?;
     let (to, from, dur, dt, m_a) = (a.to_deg, a.from_deg, a.duration_s, a.sample_s, a.m_a_nm);
     if dt > dur {
-        return Err("need 0 < --sample-s <= --duration-s".into());
+        return Err(Box::new(UsageError(
+            "need 0 < --sample-s <= --duration-s".into(),
+        )));
     }
     let out = &a.out;
     let u_max = p.u_max_v;
@@ -660,7 +687,11 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("hydropitch: {e}");
-            ExitCode::FAILURE
+            if e.is::<UsageError>() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }

@@ -50,7 +50,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "F.csv")]
     pub wind_file: Option<PathBuf>,
     /// Simulated time (s)
-    #[arg(long, value_name = "T", default_value_t = 600.0, value_parser = super::positive, allow_hyphen_values = true)]
+    #[arg(long, value_name = "T", default_value_t = 600.0, value_parser = super::duration, allow_hyphen_values = true)]
     pub duration_s: f64,
     /// Output directory
     #[arg(long, value_name = "DIR", default_value = "out")]
@@ -85,9 +85,17 @@ fn wind_from_args(a: &SimulateArgs) -> CliResult<(Wind, String)> {
     };
     simulate::make_wind(&spec, a.duration_s).map_err(|e| {
         // The command line's names for the inputs.
-        e.replacen("wind_mps =", "--wind-mps =", 1)
-            .replacen("a wind file cannot", "--wind-file cannot", 1)
-            .into()
+        let e = e
+            .replacen("wind_mps =", "--wind-mps =", 1)
+            .replacen("a wind file cannot", "--wind-file cannot", 1);
+        // Options that exclude each other, or an option's value out of range, are usage
+        // errors (exit 2), as clap's own are; a wind file's content is not.
+        let usage = e.starts_with("--wind-mps =") || e.starts_with("--wind-file cannot");
+        if usage {
+            Box::new(crate::UsageError(e)) as Box<dyn std::error::Error>
+        } else {
+            e.into()
+        }
     })
 }
 

@@ -363,10 +363,17 @@ fn expand(m: &MatrixFile) -> Result<Vec<Case>, KeyErr> {
     if !(1..=3).contains(&m.blade) {
         return Err(("blade".into(), format!("{}: must be 1, 2 or 3", m.blade)));
     }
-    if !m.duration_s.is_finite() || m.duration_s <= 0.0 {
+    if !m.duration_s.is_finite()
+        || m.duration_s <= 0.0
+        || m.duration_s > crate::harness::simulate::MAX_DURATION_S
+    {
         return Err((
             "duration_s".into(),
-            format!("{}: must be finite and > 0 s", m.duration_s),
+            format!(
+                "{}: must be > 0 and at most {:e} s (a case's output is held in memory)",
+                m.duration_s,
+                crate::harness::simulate::MAX_DURATION_S
+            ),
         ));
     }
     if !m.t_fault_s.is_finite() || m.t_fault_s < 0.0 || m.t_fault_s >= m.duration_s {
@@ -403,8 +410,17 @@ fn expand(m: &MatrixFile) -> Result<Vec<Case>, KeyErr> {
     let mut lcs = Vec::new();
     for (i, lc) in m.load_cases.iter().enumerate() {
         let key = |k: &str| format!("load_cases[{i}].{k}");
-        if !lc.wind_mps.is_finite() || lc.wind_mps <= 0.0 {
-            return Err((key("wind_mps"), format!("{}: must be > 0 m/s", lc.wind_mps)));
+        // The turbine operates between cut-in and cut-out (as `simulate` checks): a case at
+        // 30 or 1000 m/s is no operating case (1000 m/s "finished" with 168 302 kW).
+        let rp = crate::sim::RotorParams::NREL5MW;
+        if !lc.wind_mps.is_finite() || lc.wind_mps < rp.cut_in_mps || lc.wind_mps > rp.cut_out_mps {
+            return Err((
+                key("wind_mps"),
+                format!(
+                    "{}: must be between the cut-in {} m/s and the cut-out {} m/s of the NREL 5-MW turbine",
+                    lc.wind_mps, rp.cut_in_mps, rp.cut_out_mps
+                ),
+            ));
         }
         let row = TABLE6.iter().find(|r| (r.0 - lc.wind_mps).abs() < 1e-9);
         let hs = lc.hs_m.or(row.map(|r| r.1));

@@ -12,6 +12,12 @@
 //!
 //! Owns no physics (that is `sim`) and no file formats (the CLI writes the `.out`).
 
+/// Longest simulated time accepted (s): 10⁶ s (11.6 days; the paper's longest run is 1 h).
+/// A run's series are held in memory (the turbulence field and the output rows grow in
+/// proportion: `--duration-s 1e9` asked for 2^38 bytes and aborted); at this cap they need a
+/// few hundred MB.
+pub const MAX_DURATION_S: f64 = 1.0e6;
+
 use std::path::Path;
 
 use crate::model::actuator::BladeSnapshot;
