@@ -9,12 +9,12 @@
 //! Not a test: nothing is asserted here (tests/integrator_accuracy.rs holds the default to
 //! its claims on a shorter run).
 
-use hydropitch::model::actuator::{BladeSnapshot, HydraulicParams, HydraulicPlant, IntegratorKind};
 use hydropitch::config::HydraulicConfig;
+use hydropitch::model::actuator::{BladeSnapshot, HydraulicParams, HydraulicPlant, IntegratorKind};
 use hydropitch::model::faults::FaultSet;
+use hydropitch::model::integrate::Stats;
 use hydropitch::tools::harness::accuracy::{self, Run, REFERENCE_STEP_S};
 use hydropitch::tools::harness::{read_commands, CommandRow};
-use hydropitch::model::integrate::Stats;
 
 /// CPU time of the calling thread (s).
 fn thread_cpu_s() -> f64 {

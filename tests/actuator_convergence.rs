@@ -1,8 +1,8 @@
 //! Step-size convergence of the fixed-step RK4 with event location: a 60-s band-limited
 //! tracking run, a run into both end stops, and the VEF stiction model.
 
-use hydropitch::model::actuator::*;
 use hydropitch::config::HydraulicConfig;
+use hydropitch::model::actuator::*;
 
 const CALL_S: f64 = 0.0125;
 

@@ -1,8 +1,8 @@
 //! Valve faults at actuator level (Table 5): VSL (eq 19), VCS (eq 21), VEF with stiction
 //! (eqs 17–18), VWV (eq 20).
 
-use hydropitch::model::actuator::*;
 use hydropitch::config::HydraulicConfig;
+use hydropitch::model::actuator::*;
 
 const CALL_S: f64 = 0.0125;
 

@@ -1,8 +1,8 @@
 //! Physical behaviour of the healthy actuator that can be checked by hand: static balance,
 //! sign conventions, and the full-spool pitch rate of the steady orifice/damping balance.
 
-use hydropitch::model::actuator::*;
 use hydropitch::config::HydraulicConfig;
+use hydropitch::model::actuator::*;
 
 const CALL_S: f64 = 0.0125;
 

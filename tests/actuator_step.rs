@@ -2,8 +2,8 @@
 //! Bounds are physical: during the rise the voltage and spool sit at their limits, so the
 //! blade moves at the full-spool rate of the steady orifice/damping balance.
 
-use hydropitch::model::actuator::*;
 use hydropitch::config::HydraulicConfig;
+use hydropitch::model::actuator::*;
 
 fn params(anti_windup: bool) -> HydraulicParams {
     HydraulicConfig {

@@ -1,8 +1,8 @@
 //! Linearised tuning (eqs 12–16, Ziegler–Nichols) checked against the paper's design results
 //! and against an independent simulation of the nonlinear loop.
 
-use hydropitch::model::actuator::*;
 use hydropitch::config::HydraulicConfig;
+use hydropitch::model::actuator::*;
 
 fn default_params() -> HydraulicParams {
     HydraulicConfig::default()

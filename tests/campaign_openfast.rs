@@ -516,8 +516,9 @@ fn turbsim_makes_each_box_once_writes_its_inp_and_reuses_it() {
                 .len()
                 > 0
         );
-        let h = hydropitch::tools::campaign::bts::check_bts(&wind.join(format!("{name}.bts")), 20.0)
-            .unwrap();
+        let h =
+            hydropitch::tools::campaign::bts::check_bts(&wind.join(format!("{name}.bts")), 20.0)
+                .unwrap();
         assert_eq!((h.nz, h.ny), (5, 5));
     }
     // Nothing half-made left behind.

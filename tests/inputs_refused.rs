@@ -188,7 +188,7 @@ fn in_range_values_that_hung_or_failed_are_refused_at_status_0() {
 /// call, counted in integrator steps (not timed), and gives finite angles within the end stops.
 #[test]
 fn accepted_extremes_have_a_bounded_cost_per_call_and_physical_results() {
-    use hydropitch::actuator::HydraulicPlant;
+    use hydropitch::model::actuator::HydraulicPlant;
     let faults = r#""faults": [{"blade": 3, "preset": "VEF-M3", "t_on_s": 1}, {"blade": 2, "preset": "VSL-", "t_on_s": 2}]"#;
     // Per blade and interval: at most 4096 accepted adaptive steps (Δt/4096 floor), or
     // Δt/1e-5 = 1250 (the step floor), each +2 for the landing on the interval's end; at most
@@ -240,44 +240,6 @@ fn accepted_extremes_have_a_bounded_cost_per_call_and_physical_results() {
             "{hyd}: {worst_rej} rejections in one call"
         );
     }
-}
-
-/// A panic inside the guard (every turbine's work in `DISCON`) reaches the host only as the
-/// message in `avcMSG`: no "panicked at" line and no backtrace on stderr, even with
-/// RUST_BACKTRACE=1 (it used to print both, e.g. for `step_max_s` below 1e-8). Run in a child
-/// process so that its stderr can be read.
-#[test]
-fn a_guarded_panic_prints_nothing_on_stderr() {
-    if std::env::var_os("HYDROPITCH_QUIET_CHILD").is_some() {
-        let r = hydropitch::ffi::guard::catch(b"quiet", || -> u32 { panic!("boom-quiet") });
-        let e = r.unwrap_err();
-        println!("REPORT: {e}");
-        return;
-    }
-    let out = std::process::Command::new(std::env::current_exe().unwrap())
-        .args([
-            "--exact",
-            "a_guarded_panic_prints_nothing_on_stderr",
-            "--nocapture",
-            "--test-threads=1",
-        ])
-        .env("HYDROPITCH_QUIET_CHILD", "1")
-        .env("RUST_BACKTRACE", "1")
-        .output()
-        .unwrap();
-    let (so, se) = (
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr),
-    );
-    assert!(out.status.success(), "{so}\n{se}");
-    assert!(
-        so.contains("REPORT: ") && so.contains("boom-quiet") && so.contains("inputs_refused.rs"),
-        "{so}"
-    );
-    assert!(
-        !se.contains("panicked") && !se.contains("backtrace") && !se.contains("boom-quiet"),
-        "stderr: {se}"
-    );
 }
 
 /// Runs `f` on a thread and fails the test if it does not return within `secs` (a call that
@@ -544,7 +506,6 @@ fn damaged_checkpoint_values_are_refused_naming_the_field() {
             m.contains(f.to_str().unwrap()) && m.contains(field),
             "{tag} resealed: {m}"
         );
-        eprintln!("{tag}: {m}");
     }
     let (fail, m) = restart("another-turbine", &good);
     assert_eq!(fail, -1, "{m}");

@@ -4,9 +4,9 @@
 
 mod common;
 
+use hydropitch::config::HydraulicConfig;
 use hydropitch::model::actuator::integrate::spool_velocity_scale_mps;
 use hydropitch::model::actuator::{IntegratorKind, StepInput};
-use hydropitch::config::HydraulicConfig;
 use hydropitch::model::faults::FaultSet;
 use hydropitch::tools::harness::accuracy::{self, REFERENCE_STEP_S};
 

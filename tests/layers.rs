@@ -28,7 +28,14 @@ const LAYERS: &[(&str, u32)] = &[
 const ROOT_ITEMS: &[&str] = &["VERSION"];
 
 /// The models from low to high: each uses only those before it.
-const MODEL_ORDER: &[&str] = &["integrate", "faults", "actuator", "controller", "detect", "sim"];
+const MODEL_ORDER: &[&str] = &[
+    "integrate",
+    "faults",
+    "actuator",
+    "controller",
+    "detect",
+    "sim",
+];
 
 /// One source file: its module path and its non-test text, line by line.
 struct File {
@@ -39,7 +46,10 @@ struct File {
 
 fn module_of(src: &Path, file: &Path) -> Vec<String> {
     let rel = file.strip_prefix(src).unwrap();
-    let mut m: Vec<String> = rel.iter().map(|c| c.to_string_lossy().into_owned()).collect();
+    let mut m: Vec<String> = rel
+        .iter()
+        .map(|c| c.to_string_lossy().into_owned())
+        .collect();
     let last = m.pop().unwrap();
     match last.as_str() {
         "mod.rs" | "lib.rs" => {}
@@ -98,7 +108,11 @@ fn read_tree(src: &Path) -> Vec<File> {
             lines.push((i + 1, all[i].to_string()));
             i += 1;
         }
-        files.push(File { path, module, lines });
+        files.push(File {
+            path,
+            module,
+            lines,
+        });
     }
     files.retain(|f| !test_modules.iter().any(|t| f.module.starts_with(t)));
     files
@@ -162,13 +176,22 @@ fn reexports(files: &[File]) -> BTreeMap<Vec<String>, BTreeMap<String, String>> 
         if name != "mod.rs" {
             continue;
         }
-        let text: String = f.lines.iter().map(|(_, l)| l.as_str()).collect::<Vec<_>>().join(" ");
+        let text: String = f
+            .lines
+            .iter()
+            .map(|(_, l)| l.as_str())
+            .collect::<Vec<_>>()
+            .join(" ");
         let mut names = BTreeMap::new();
         for stmt in text.split(';') {
-            let Some(at) = stmt.find("pub use ") else { continue };
+            let Some(at) = stmt.find("pub use ") else {
+                continue;
+            };
             let body = stmt[at + 8..].trim();
             let body = body.strip_prefix("self::").unwrap_or(body);
-            let Some((child, items)) = body.split_once("::") else { continue };
+            let Some((child, items)) = body.split_once("::") else {
+                continue;
+            };
             if child == "crate" || child == "super" {
                 continue; // from another folder: not a child
             }
@@ -199,7 +222,10 @@ fn violations(src: &Path) -> Vec<String> {
         BTreeMap::new();
     for top in modules.iter().filter(|m| m.len() == 1) {
         if rank(&top[0]).is_none() {
-            bad.push(format!("src/{}: a folder missing from the LAYERS table", top[0]));
+            bad.push(format!(
+                "src/{}: a folder missing from the LAYERS table",
+                top[0]
+            ));
         }
     }
     for f in &files {
@@ -229,7 +255,12 @@ fn violations(src: &Path) -> Vec<String> {
                     continue;
                 }
                 // Same folder: find where the two paths part.
-                let common = f.module.iter().zip(&target).take_while(|(a, b)| a == b).count();
+                let common = f
+                    .module
+                    .iter()
+                    .zip(&target)
+                    .take_while(|(a, b)| a == b)
+                    .count();
                 if common >= f.module.len() || common >= target.len() {
                     continue; // a module naming itself or its own children
                 }
@@ -319,7 +350,12 @@ fn cycles(graph: &BTreeMap<String, BTreeMap<String, String>>) -> Vec<Vec<String>
 fn source_tree_has_no_upward_arrow_and_no_circle() {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let bad = violations(&src);
-    assert!(bad.is_empty(), "{} violations of the layer rule:\n{}", bad.len(), bad.join("\n"));
+    assert!(
+        bad.is_empty(),
+        "{} violations of the layer rule:\n{}",
+        bad.len(),
+        bad.join("\n")
+    );
 }
 
 /// The checker itself: a tree with an upward `use` and a circle fails, a clean one passes.
@@ -335,16 +371,39 @@ fn checker_finds_an_upward_use_and_a_circle() {
     w("lib.rs", "pub mod util;\npub mod model;\npub mod tools;\n");
     w("util/mod.rs", "//! leaf\npub mod error;\n");
     w("util/error.rs", "pub struct E;\n");
-    w("model/mod.rs", "pub mod faults;\npub mod actuator;\npub use actuator::Plant;\n");
+    w(
+        "model/mod.rs",
+        "pub mod faults;\npub mod actuator;\npub use actuator::Plant;\n",
+    );
     w("model/faults.rs", "use crate::util::error::E;\n");
-    w("model/actuator.rs", "use crate::model::faults::F;\npub struct Plant;\n");
-    w("tools/mod.rs", "use crate::model::Plant;\n#[cfg(test)]\nmod tests {\n use crate::tools::X;\n}\n");
+    w(
+        "model/actuator.rs",
+        "use crate::model::faults::F;\npub struct Plant;\n",
+    );
+    w(
+        "tools/mod.rs",
+        "use crate::model::Plant;\n#[cfg(test)]\nmod tests {\n use crate::tools::X;\n}\n",
+    );
     assert_eq!(violations(&root), Vec::<String>::new());
     // model/faults reaching up to tools, and down to actuator through the re-export.
-    w("model/faults.rs", "use crate::util::error::E;\nuse crate::tools::T;\nuse super::Plant;\n");
+    w(
+        "model/faults.rs",
+        "use crate::util::error::E;\nuse crate::tools::T;\nuse super::Plant;\n",
+    );
     let bad = violations(&root);
     let _ = std::fs::remove_dir_all(&root);
-    assert!(bad.iter().any(|b| b.contains("model (layer 2) uses tools::T (layer 6)")), "{bad:?}");
-    assert!(bad.iter().any(|b| b.contains("model::faults uses model::actuator")), "{bad:?}");
-    assert!(bad.iter().any(|b| b.starts_with("a circle in src/model:")), "{bad:?}");
+    assert!(
+        bad.iter()
+            .any(|b| b.contains("model (layer 2) uses tools::T (layer 6)")),
+        "{bad:?}"
+    );
+    assert!(
+        bad.iter()
+            .any(|b| b.contains("model::faults uses model::actuator")),
+        "{bad:?}"
+    );
+    assert!(
+        bad.iter().any(|b| b.starts_with("a circle in src/model:")),
+        "{bad:?}"
+    );
 }

@@ -7,9 +7,9 @@
 use std::path::Path;
 
 use hydropitch::config::Config;
-use hydropitch::tools::harness::simulate::{simulate, write_out, write_out_written, SimSpec};
-use hydropitch::output::outfile::{Digest, OutFile, OutFileError};
 use hydropitch::model::sim::{Turbulence, TurbulenceClass, Wind};
+use hydropitch::output::outfile::{Digest, OutFile, OutFileError};
+use hydropitch::tools::harness::simulate::{simulate, write_out, write_out_written, SimSpec};
 
 #[test]
 fn what_the_writer_says_it_wrote_is_what_a_reader_reads_and_any_change_is_caught() {

@@ -12,8 +12,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use hydropitch::config::Config;
-use hydropitch::tools::harness::simulate::{simulate, stats, write_out, SimSpec};
 use hydropitch::model::sim::{Turbulence, TurbulenceClass, Wind};
+use hydropitch::tools::harness::simulate::{simulate, stats, write_out, SimSpec};
 
 fn python() -> Option<PathBuf> {
     if let Ok(p) = std::env::var("HYDROPITCH_PYTHON") {

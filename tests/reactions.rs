@@ -8,8 +8,8 @@ use std::path::Path;
 
 use closed_loop::{first_alarm as alarm, turbulent};
 use hydropitch::config::Config;
-use hydropitch::tools::harness::simulate::SimResult;
 use hydropitch::model::sim::Wind;
+use hydropitch::tools::harness::simulate::SimResult;
 
 fn run(json: &str, wind: &Wind, duration_s: f64) -> SimResult {
     closed_loop::run(json, wind, duration_s, "react-test")

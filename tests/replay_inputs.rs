@@ -5,8 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use hydropitch::tools::harness::{self, Feedback, MomentInput};
 use hydropitch::output::outfile::OutFile;
+use hydropitch::tools::harness::{self, Feedback, MomentInput};
 
 const FIXTURE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),

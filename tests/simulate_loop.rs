@@ -5,8 +5,8 @@
 mod closed_loop;
 
 use closed_loop::turbulent;
-use hydropitch::tools::harness::simulate::{stats, SimResult};
 use hydropitch::model::sim::Wind;
+use hydropitch::tools::harness::simulate::{stats, SimResult};
 
 const RATED_GEN_RADPS: f64 = 122.9096;
 

@@ -7,8 +7,8 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use hydropitch::tools::analysis;
 use hydropitch::config::{ActuatorModel, ActuatorSetup, Config, Resolved};
+use hydropitch::tools::analysis;
 use hydropitch::tools::harness::{self, Feedback, TrackRow};
 use hydropitch::tools::plot::{self, Panel, Series};
 
@@ -29,10 +29,10 @@ impl std::fmt::Display for UsageError {
 
 impl std::error::Error for UsageError {}
 
-/// A simulated duration: above zero and at most [`hydropitch::harness::simulate::MAX_DURATION_S`].
+/// A simulated duration: above zero and at most [`hydropitch::tools::harness::simulate::MAX_DURATION_S`].
 pub(crate) fn duration(s: &str) -> Result<f64, String> {
     let x = positive(s)?;
-    let max = hydropitch::harness::simulate::MAX_DURATION_S;
+    let max = hydropitch::tools::harness::simulate::MAX_DURATION_S;
     if x > max {
         return Err(format!(
             "{x}: at most {max:e} s (a run's series are held in memory)"
@@ -271,7 +271,10 @@ fn load(config: Option<&str>) -> CliResult<(Config, PathBuf, Resolved)> {
     Ok((cfg, path, r))
 }
 
-fn hydraulic(r: &Resolved, what: &str) -> CliResult<Box<hydropitch::model::actuator::HydraulicParams>> {
+fn hydraulic(
+    r: &Resolved,
+    what: &str,
+) -> CliResult<Box<hydropitch::model::actuator::HydraulicParams>> {
     match &r.actuator {
         ActuatorSetup::Hydraulic(p) => Ok(p.clone()),
         ActuatorSetup::Ideal => Err(format!("`{what}` drives the hydraulic actuators: the config must not set actuator.model = \"ideal\"").into()),
@@ -616,8 +619,11 @@ fn cmd_track(a: &TrackArgs) -> CliResult<()> {
         rows.last().unwrap().t_s - rows[0].t_s,
         r.faults.faults.len()
     );
-    let plant_from =
-        hydropitch::model::actuator::HydraulicPlant::iebp_window_starts(&r.faults, from, cmds[0].t_s);
+    let plant_from = hydropitch::model::actuator::HydraulicPlant::iebp_window_starts(
+        &r.faults,
+        from,
+        cmds[0].t_s,
+    );
     println!("e_IEBP (eq 22), rad²·s:");
     for b in 0..3 {
         println!(

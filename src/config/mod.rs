@@ -13,9 +13,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::model::actuator::HydraulicParams;
 use crate::model::controller::{RateLimitFrom, Variant};
-use crate::util::error::ConfigError;
 use crate::model::faults::{FaultEntry, FaultLimits, FaultSet};
 use crate::swap::{MAX_USER_RECORD, MIN_SWAP_LEN};
+use crate::util::error::ConfigError;
 
 /// Largest |M_A| accepted from avrSWAP records or a configured constant (N·m); the 5-MW
 /// blade sees tens of kN·m.

@@ -35,8 +35,8 @@ use std::sync::Mutex;
 use std::sync::LazyLock;
 
 use crate::config::{AeroMoment, Config, Resolved};
-use crate::turbine::session::Session;
 use crate::swap::CallInputs;
+use crate::turbine::session::Session;
 
 /// Entries of `update_regulation`'s array1 that are read.
 pub const UPDATE_IN_LEN: usize = 8;
@@ -49,7 +49,8 @@ struct Turbine {
     last_out: [f64; 4],
 }
 
-static TURBINES: LazyLock<Mutex<HashMap<u32, Turbine>>> = LazyLock::new(|| Mutex::new(HashMap::new()));
+static TURBINES: LazyLock<Mutex<HashMap<u32, Turbine>>> =
+    LazyLock::new(|| Mutex::new(HashMap::new()));
 
 /// The turbine used by `update_regulation` (the last one initialised).
 static CURRENT: LazyLock<Mutex<Option<u32>>> = LazyLock::new(|| Mutex::new(None));

@@ -13,8 +13,8 @@ use std::sync::{Arc, Mutex, RwLock};
 use std::sync::LazyLock;
 
 use crate::config::Config;
-use crate::turbine::session::Session;
 use crate::swap::Swap;
+use crate::turbine::session::Session;
 
 /// A turbine's slot: running, or stopped by an internal error until the next status-0 call.
 #[derive(Debug)]
@@ -64,7 +64,8 @@ static REGISTRY: LazyLock<RwLock<Slots>> = LazyLock::new(|| RwLock::new(HashMap:
 type Slots = HashMap<Vec<u8>, Slot, BuildHasherDefault<NameHasher>>;
 
 /// Log files of live instances: the file (see [`file_identity`]) → the turbine writing it.
-static LOGS: LazyLock<Mutex<HashMap<PathBuf, Vec<u8>>>> = LazyLock::new(|| Mutex::new(HashMap::new()));
+static LOGS: LazyLock<Mutex<HashMap<PathBuf, Vec<u8>>>> =
+    LazyLock::new(|| Mutex::new(HashMap::new()));
 
 /// The file a log path names however it is spelt (relative, `..`, symbolic links), or `None`
 /// for an existing file that is not a regular one (`/dev/null` may be shared).

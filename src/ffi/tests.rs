@@ -111,3 +111,40 @@ fn registry_hashes_names_by_fnv_1a() {
     assert_eq!(registry::fnv1a(b""), 0xcbf2_9ce4_8422_2325);
     assert_eq!(registry::fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
 }
+
+/// A panic inside the guard (every turbine's work in `DISCON`) reaches the host only as the
+/// message in `avcMSG`: no "panicked at" line and no backtrace on stderr, even with
+/// RUST_BACKTRACE=1 (both used to be printed, e.g. for `step_max_s` below 1e-8). Run in a
+/// child process so that its stderr can be read.
+#[test]
+fn a_guarded_panic_prints_nothing_on_stderr() {
+    if std::env::var_os("HYDROPITCH_QUIET_CHILD").is_some() {
+        let e = guard::catch(b"quiet", || -> u32 { panic!("boom-quiet") }).unwrap_err();
+        println!("REPORT: {e}");
+        return;
+    }
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "ffi::tests::a_guarded_panic_prints_nothing_on_stderr",
+            "--nocapture",
+            "--test-threads=1",
+        ])
+        .env("HYDROPITCH_QUIET_CHILD", "1")
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .unwrap();
+    let (so, se) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert!(out.status.success(), "{so}\n{se}");
+    assert!(
+        so.contains("REPORT: ") && so.contains("boom-quiet") && so.contains("src/ffi/tests.rs"),
+        "{so}"
+    );
+    assert!(
+        !se.contains("panicked") && !se.contains("backtrace") && !se.contains("boom-quiet"),
+        "stderr: {se}"
+    );
+}

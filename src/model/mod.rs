@@ -8,9 +8,9 @@
 //! - [`detect`]: the fault detector and its reactions;
 //! - [`sim`]: the built-in turbine (rotor, aerodynamics, wind) the harness closes the loop with.
 
-pub mod integrate;
-pub mod faults;
 pub mod actuator;
 pub mod controller;
 pub mod detect;
+pub mod faults;
+pub mod integrate;
 pub mod sim;

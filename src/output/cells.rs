@@ -564,4 +564,3 @@ impl Write for RowBuf {
         Ok(())
     }
 }
-

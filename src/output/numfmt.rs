@@ -287,7 +287,12 @@ fn fast_exp(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<usi
 /// below 10^(prec+1)) and decimal exponent e: the bytes read `±m·10^(e−prec)` (m = 0 for
 /// a zero).
 #[inline(always)]
-pub(super) fn exp_parts(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<(usize, u64, i32)> {
+pub(super) fn exp_parts(
+    buf: &mut [u8; CHUNK],
+    v: f64,
+    prec: usize,
+    tab: bool,
+) -> Option<(usize, u64, i32)> {
     if prec > MAX_PREC {
         return None;
     }
@@ -665,7 +670,11 @@ fn fixed_parts(buf: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<
 /// [`put_significand_wide`] (frac·⌈2⁶⁴/10^P⌉ holds frac/10^P with an error below 10^P units,
 /// exact digits while 10^(2P) < 2⁶⁴). None otherwise (larger, non-finite, near a tie).
 #[inline(always)]
-pub(super) fn fixed_small<const P: usize>(buf: &mut [u8; CHUNK], v: f64, tab: bool) -> Option<(usize, u64)> {
+pub(super) fn fixed_small<const P: usize>(
+    buf: &mut [u8; CHUNK],
+    v: f64,
+    tab: bool,
+) -> Option<(usize, u64)> {
     const { assert!(P >= 1 && P <= 9) };
     let bits = v.to_bits();
     let a = f64::from_bits(bits & !(1 << 63));
@@ -725,7 +734,12 @@ pub(super) fn fixed_small<const P: usize>(buf: &mut [u8; CHUNK], v: f64, tab: bo
 
 /// [`fixed_parts`] for the cells [`fixed_small`] does not take: out of line, on plain values.
 #[inline(never)]
-pub(super) fn fixed_other(w: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<(usize, u64)> {
+pub(super) fn fixed_other(
+    w: &mut [u8; CHUNK],
+    v: f64,
+    prec: usize,
+    tab: bool,
+) -> Option<(usize, u64)> {
     match prec {
         4 => fixed_parts(w, v, 4, tab),
         6 => fixed_parts(w, v, 6, tab),
@@ -777,7 +791,12 @@ pub(super) fn copy_bytes(dst: &mut [u8], src: &[u8]) {
 /// [`exp_parts`] for the cells outside the [`Scale`] tables (other precisions, −0,
 /// subnormals, huge values, ties): out of line, on plain values.
 #[inline(never)]
-pub(super) fn exp_other(w: &mut [u8; CHUNK], v: f64, prec: usize, tab: bool) -> Option<(usize, u64, i32)> {
+pub(super) fn exp_other(
+    w: &mut [u8; CHUNK],
+    v: f64,
+    prec: usize,
+    tab: bool,
+) -> Option<(usize, u64, i32)> {
     match prec {
         6 => exp_parts(w, v, 6, tab),
         8 => exp_parts(w, v, 8, tab),
@@ -803,7 +822,13 @@ pub(super) fn std_bytes(room: &mut [u8], tab: bool, a: std::fmt::Arguments) -> O
 /// so that the cells' common path keeps no copy of it in memory for this rare one.
 #[cold]
 #[inline(never)]
-pub(super) fn std_value(room: &mut [u8], tab: bool, v: f64, prec: usize, exp: bool) -> Option<usize> {
+pub(super) fn std_value(
+    room: &mut [u8],
+    tab: bool,
+    v: f64,
+    prec: usize,
+    exp: bool,
+) -> Option<usize> {
     if exp {
         std_bytes(room, tab, format_args!("{v:.prec$e}"))
     } else {

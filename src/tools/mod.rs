@@ -6,7 +6,7 @@
 //! - [`plot`]: SVG plots;
 //! - [`analysis`]: post-processing of runs.
 
-pub mod harness;
-pub mod campaign;
-pub mod plot;
 pub mod analysis;
+pub mod campaign;
+pub mod harness;
+pub mod plot;

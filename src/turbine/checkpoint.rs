@@ -109,7 +109,7 @@ fn huge_number(v: &serde_json::Value, path: &str) -> Option<(String, f64)> {
 /// physical ones (`docs/abi.md`, "Checkpoint files"); `Err((field, value, reason))` names the
 /// first that does not.
 fn check_state(s: &Session) -> Result<(), (String, f64, String)> {
-    use crate::actuator::params::{
+    use crate::model::actuator::params::{
         KP_LIMIT, STEP_FLOOR_S, STEP_MAX_LIMIT_S, SUBSTEP_MAX_LIMIT_S, TI_MAX_S, TI_MIN_S,
         TOL_FLOOR,
     };
@@ -121,7 +121,7 @@ fn check_state(s: &Session) -> Result<(), (String, f64, String)> {
             bad(f, v, &format!("outside [{lo:e}, {hi:e}]"))
         }
     };
-    let crate::session::Plant::Hydraulic(h) = &s.plant else {
+    let crate::turbine::session::Plant::Hydraulic(h) = &s.plant else {
         return Ok(());
     };
     let p = &h.params;

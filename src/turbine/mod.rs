@@ -2,5 +2,5 @@
 //! and its status −8/−9 checkpoint file. Safe Rust; the C boundary (`ffi`) owns the
 //! instance registry and calls in.
 
-pub mod session;
 pub mod checkpoint;
+pub mod session;

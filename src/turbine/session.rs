@@ -23,8 +23,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::model::actuator::HydraulicPlant;
 use crate::config::{ActuatorSetup, AeroMoment, Resolved, MAX_AERO_MOMENT_NM};
+use crate::model::actuator::HydraulicPlant;
 use crate::model::controller::{BaselineController, Demands, Measurements};
 use crate::model::detect::{Monitor, ReactionRow, Reactions};
 use crate::output::log::{DetectorRow, Log, Row};
@@ -40,7 +40,6 @@ pub enum Plant {
 /// Largest interval between two calls that the actuators integrate over (s). Hosts call every
 /// few to 100 ms; a longer gap means a restart or a broken time record.
 pub const MAX_CALL_INTERVAL_S: f64 = 1.0;
-
 
 /// What went wrong in a call after initialisation.
 #[derive(Debug, Clone, PartialEq)]

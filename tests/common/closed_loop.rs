@@ -6,8 +6,8 @@
 use std::path::Path;
 
 use hydropitch::config::{Config, Resolved};
-use hydropitch::tools::harness::simulate::{simulate, SimResult, SimSpec};
 use hydropitch::model::sim::{Turbulence, TurbulenceClass, Wind};
+use hydropitch::tools::harness::simulate::{simulate, SimResult, SimSpec};
 
 /// `json` resolved as the parameter file `t.json`, without the DLL's log.
 pub fn resolved(json: &str) -> Resolved {

@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 
 use crate::CliResult;
 use hydropitch::config::{AeroMomentConfig, Config, Resolved};
+use hydropitch::output::outfile::OutFile;
 use hydropitch::tools::harness::synth::SynthSpec;
 use hydropitch::tools::harness::{self, CommandRow, Moments, TraceRow};
-use hydropitch::output::outfile::OutFile;
 use hydropitch::tools::plot::{self, Panel, Series};
 
 /// Records the harness uses for M_A when the config does not name any (1-based).

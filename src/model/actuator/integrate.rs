@@ -429,8 +429,8 @@ pub fn substep(p: &HydraulicParams, inp: &StepInput, mode: &mut Mode, y: &mut Y,
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::actuator::model::PiTrim;
     use crate::config::HydraulicConfig;
+    use crate::model::actuator::model::PiTrim;
 
     fn inp(beta_cmd_rad: f64) -> StepInput {
         let p = HydraulicConfig::default().resolve("a").unwrap();

@@ -29,4 +29,3 @@ pub use tune::{tune, TuneReport, TuneRow};
 
 /// The valve condition the faults produce and the actuator applies (defined with the faults).
 pub use crate::model::faults::{SpoolLock, ValveCondition};
-

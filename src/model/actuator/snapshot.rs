@@ -66,8 +66,8 @@ impl HydraulicPlant {
 
 #[cfg(test)]
 mod tests {
-    use crate::model::actuator::HydraulicPlant;
     use crate::config::{ActuatorSetup, Config};
+    use crate::model::actuator::HydraulicPlant;
     use std::path::Path;
 
     #[test]

@@ -4,8 +4,8 @@
 use std::path::Path;
 
 use super::*;
-use crate::model::actuator::{HydraulicParams, HydraulicPlant};
 use crate::config::{ActuatorSetup, Config};
+use crate::model::actuator::{HydraulicParams, HydraulicPlant};
 use crate::model::faults::FaultSet;
 use crate::tools::harness::CommandRow;
 
@@ -200,7 +200,10 @@ fn detector_core_sees_no_fault_or_plant_state() {
             "fault_codes",
             "pi_integral",
         ] {
-            assert!(!code.contains(banned), "src/model/detect/{f} uses `{banned}`");
+            assert!(
+                !code.contains(banned),
+                "src/model/detect/{f} uses `{banned}`"
+            );
         }
     }
 }

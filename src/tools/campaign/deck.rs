@@ -123,4 +123,3 @@ pub(crate) fn normalise(p: &Path) -> PathBuf {
     }
     out
 }
-

@@ -11,9 +11,9 @@ use std::process::ExitStatus;
 use std::sync::Arc;
 
 use crate::config::LoadError;
+use crate::output::outfile::OutFileError;
 use crate::tools::harness::io::DataError;
 use crate::tools::harness::simulate::SimError;
-use crate::output::outfile::OutFileError;
 
 use super::bts::BtsError;
 

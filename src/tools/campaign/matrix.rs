@@ -365,14 +365,14 @@ fn expand(m: &MatrixFile) -> Result<Vec<Case>, KeyErr> {
     }
     if !m.duration_s.is_finite()
         || m.duration_s <= 0.0
-        || m.duration_s > crate::harness::simulate::MAX_DURATION_S
+        || m.duration_s > crate::tools::harness::simulate::MAX_DURATION_S
     {
         return Err((
             "duration_s".into(),
             format!(
                 "{}: must be > 0 and at most {:e} s (a case's output is held in memory)",
                 m.duration_s,
-                crate::harness::simulate::MAX_DURATION_S
+                crate::tools::harness::simulate::MAX_DURATION_S
             ),
         ));
     }
@@ -412,7 +412,7 @@ fn expand(m: &MatrixFile) -> Result<Vec<Case>, KeyErr> {
         let key = |k: &str| format!("load_cases[{i}].{k}");
         // The turbine operates between cut-in and cut-out (as `simulate` checks): a case at
         // 30 or 1000 m/s is no operating case (1000 m/s "finished" with 168 302 kW).
-        let rp = crate::sim::RotorParams::NREL5MW;
+        let rp = crate::model::sim::RotorParams::NREL5MW;
         if !lc.wind_mps.is_finite() || lc.wind_mps < rp.cut_in_mps || lc.wind_mps > rp.cut_out_mps {
             return Err((
                 key("wind_mps"),
@@ -646,7 +646,6 @@ pub const PER_BOX_KEYS: &[&str] = &[
     "AnalysisTime",
     "WrADFF",
 ];
-
 
 #[cfg(test)]
 mod tests {

@@ -23,11 +23,11 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use super::abs;
+use super::bts::check_bts;
 use super::deck::{absolutise, keyword_value, normalise, quoted, set_keyword};
 use super::engine::{CaseOutputs, Engine, WindBox, WindPlan};
 use super::error::{CampaignError, FsOp, Needed, Unset};
 use super::matrix::{bts_name, Case, OpenFastConfig, Turbulence};
-use super::bts::check_bts;
 use super::turbsim::{BoxState, TurbSim};
 
 /// The `.fst` keywords naming module input files: (keyword, module name for overrides,

@@ -720,7 +720,11 @@ mod tests {
     use crate::tools::campaign::runner::{case_dir, RESULT_FILE};
 
     /// Records of finished cases with chosen statistics, as the runner would leave them.
-    fn fake_results(out: &Path, m: &Matrix, f: impl Fn(&crate::tools::campaign::Case) -> CaseMetrics) {
+    fn fake_results(
+        out: &Path,
+        m: &Matrix,
+        f: impl Fn(&crate::tools::campaign::Case) -> CaseMetrics,
+    ) {
         for c in &m.cases {
             let d = case_dir(out, c);
             std::fs::create_dir_all(&d).unwrap();

@@ -37,10 +37,9 @@ use std::sync::{Arc, Mutex};
 
 use super::abs;
 use super::bts::check_bts;
+use super::deck::{absolutise, keyword_value, quoted, set_keyword};
 use super::error::{BoxProblem, CampaignError, FsOp, Needed, Unset, WindBoxError};
 use super::matrix::{bts_name, fmt_num, Case, TurbSimConfig, Turbulence, PER_BOX_KEYS};
-use super::deck::{absolutise, keyword_value, quoted, set_keyword};
-
 
 /// What a campaign will do with one wind box ([`TurbSim::state`], and the `bts_dir`-only case
 /// in the OpenFAST engine).
@@ -362,7 +361,6 @@ impl FileLock {
         Ok(FileLock { _file: file })
     }
 }
-
 
 #[cfg(test)]
 mod tests {

@@ -7,7 +7,6 @@ use std::fs::File;
 use std::io::{BufRead, BufReader, BufWriter, Read};
 use std::path::Path;
 
-
 use crate::output::outfile::OutFileError;
 
 /// The built-in controller input: NREL's above-rated 600-s trace (see `fixtures/README.md`).
@@ -447,4 +446,3 @@ pub(super) fn create(
         error,
     }))
 }
-

@@ -25,9 +25,8 @@ pub mod synth;
 pub mod track;
 
 pub use io::{
-    builtin_trace, moments_from_table, read_commands, trace_from_out, trace_from_table,
-    CommandRow, DataError, Moments, Table, TraceRow,
-    BUILTIN_TRACE_GZ,
+    builtin_trace, moments_from_table, read_commands, trace_from_out, trace_from_table, CommandRow,
+    DataError, Moments, Table, TraceRow, BUILTIN_TRACE_GZ,
 };
 pub use presets::{preset_campaign, CaseResult};
 pub use replay::{

@@ -2,8 +2,8 @@
 //! named fault preset run on one blade against the fault-free case.
 
 use crate::model::actuator::HydraulicParams;
-use crate::util::error::ConfigError;
 use crate::model::faults::FaultSet;
+use crate::util::error::ConfigError;
 
 use super::io::CommandRow;
 use super::track::track;

@@ -20,10 +20,10 @@ pub const MAX_DURATION_S: f64 = 1.0e6;
 
 use std::path::Path;
 
-use crate::model::actuator::BladeSnapshot;
 use crate::config::{AeroMoment, Resolved};
-use crate::model::detect::ReactionRow;
 use crate::ffi::host::SWAP_LEN;
+use crate::model::actuator::BladeSnapshot;
+use crate::model::detect::ReactionRow;
 use crate::output::log::DetectorRow;
 use crate::output::outfile::OutFormat;
 use crate::turbine::session::{detector_rows, CallError, Plant, Session, StartError};
@@ -552,8 +552,14 @@ impl OutWriter {
         }
         let names_ref: Vec<&str> = names.iter().map(String::as_str).collect();
         let mut header = Vec::new();
-        crate::output::outfile::write_header(&mut header, provenance, description, &names_ref, &units)
-            .expect("a Vec takes every write");
+        crate::output::outfile::write_header(
+            &mut header,
+            provenance,
+            description,
+            &names_ref,
+            &units,
+        )
+        .expect("a Vec takes every write");
         let mut out = OutWriter {
             path: path.to_path_buf(),
             w,
