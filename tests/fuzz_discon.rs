@@ -106,8 +106,18 @@ fn random_hosts_never_crash_and_touch_only_documented_records() {
         b"/dev/zero".to_vec(),
         b"/nonexistent/hp.json".to_vec(),
         b"caf\xe9-\xff.json".to_vec(),
+        // Refused at status 0: read by position, or in range but hanging / failing / NaN.
+        cfg("array.json", r#"[{"variant":"nrel-5mw"},{"model":"ideal"}]"#),
+        cfg("atol.json", r#"{"actuator":{"hydraulic":{"atol":1e-300,"rtol":0}},"log":{"enabled":false}}"#),
+        cfg("stepmax.json", r#"{"actuator":{"hydraulic":{"step_max_s":1e-9}},"log":{"enabled":false}}"#),
+        cfg("substep.json", r#"{"actuator":{"hydraulic":{"integrator":"rk4-fixed","substep_max_s":1e-12}},"log":{"enabled":false}}"#),
+        cfg("kp.json", r#"{"actuator":{"hydraulic":{"kp_v_per_m":1e300,"ti_s":1e-300}},"log":{"enabled":false}}"#),
+        // Accepted at the floors: a bounded cost per call.
+        cfg("floor.json", r#"{"actuator":{"hydraulic":{"atol":1e-10,"rtol":0,"step_max_s":1e-5}},"faults":[{"blade":1,"preset":"VEF-M3","t_on_s":0.2}],"log":{"enabled":false}}"#),
         dir.join("ck.chkp").to_str().unwrap().as_bytes().to_vec(),
     ];
+    let refused_at_start = ["array.json", "atol.json", "stepmax.json", "substep.json", "kp.json"];
+    let damaged = dir.join("damaged.chkp");
     let names: Vec<Vec<u8>> = vec![
         b"fz-a.SrvD".to_vec(),
         b"fz-b.SrvD".to_vec(),
@@ -116,6 +126,7 @@ fn random_hosts_never_crash_and_touch_only_documented_records() {
         b"".to_vec(),
     ];
     let mut counts = [0usize; 3];
+    let mut tried = [0usize; 3]; // fractional statuses, refused configs, damaged checkpoints
     let mut t = 0.0f32;
     let mut k = 0;
     while k < calls {
@@ -145,10 +156,31 @@ fn random_hosts_never_crash_and_touch_only_documented_records() {
                 5 => -8.0,
                 6 => -9.0,
                 7..=9 => rng.value(0.0, 20.0),
+                // Fractions next to the valid statuses (Fortran's NINT would round them).
+                10..=12 => [0.4, 1e-30, -0.6, -1.4, -7.9, -8.4, 0.5, 1.4, -9.3, 0.99999994]
+                    [rng.below(10) as usize],
                 _ => 1.0,
             };
             // A checkpoint is written where accINFILE says: keep those in the scratch folder.
-            let file = if matches!(status.round(), -8.0 | -9.0) {
+            // A restart sometimes from a damaged copy of the checkpoint: one byte changed.
+            let mut damaged_now = false;
+            let damaged_bytes = damaged.to_str().unwrap().as_bytes().to_vec();
+            let file = if status == -9.0 && rng.below(2) == 0 {
+                if let Ok(mut b) = std::fs::read(dir.join("ck.chkp")) {
+                    if !b.is_empty() {
+                        let i = rng.below(b.len() as u64) as usize;
+                        let was = b[i];
+                        b[i] = if was.is_ascii_digit() {
+                            b'0' + (was - b'0' + 1 + rng.below(9) as u8) % 10
+                        } else {
+                            was ^ (1 + rng.below(127) as u8)
+                        };
+                        std::fs::write(&damaged, &b).unwrap();
+                        damaged_now = true;
+                    }
+                }
+                &damaged_bytes
+            } else if matches!(status.round(), -8.0 | -9.0) {
                 &files[files.len() - 1]
             } else {
                 &files[rng.below(files.len() as u64) as usize]
@@ -252,8 +284,21 @@ fn random_hosts_never_crash_and_touch_only_documented_records() {
             assert!((-1..=1).contains(&fail), "{}", ctx());
             assert!(!text.contains("internal error"), "{}", ctx());
             let s = a.floats();
-            let st = status.round();
-            let normal = status.is_finite() && (st == 0.0 || st == 1.0);
+            let normal = status == 0.0 || status == 1.0;
+            if status.is_finite() && status.fract() != 0.0 {
+                // (The message itself may not fit: record 49 may say 0 or 1 byte.)
+                assert_eq!(fail, -1, "fractional status accepted: {}", ctx());
+                tried[0] += 1;
+            }
+            let fname = String::from_utf8_lossy(file);
+            if status == 0.0 && refused_at_start.iter().any(|f| fname.ends_with(f)) {
+                assert_eq!(fail, -1, "refused config accepted: {}", ctx());
+                tried[1] += 1;
+            }
+            if damaged_now {
+                assert_eq!(fail, -1, "a damaged checkpoint was restored: {}", ctx());
+                tried[2] += 1;
+            }
             if fail >= 0 && normal {
                 for r in [42, 43, 44, 47] {
                     assert!(s[r - 1].is_finite(), "record {r} = {}: {}", s[r - 1], ctx());
@@ -290,7 +335,7 @@ fn random_hosts_never_crash_and_touch_only_documented_records() {
             )
         };
     }
-    eprintln!("{calls} calls, seed {seed:#x}: aviFAIL -1/0/1 = {counts:?}");
+    eprintln!("{calls} calls, seed {seed:#x}: aviFAIL -1/0/1 = {counts:?}; fractional statuses, refused configs, damaged checkpoints: {tried:?}");
     assert!(
         counts[0] > calls / 20 && counts[1] > calls / 50,
         "the mix did not exercise both outcomes: {counts:?}"
