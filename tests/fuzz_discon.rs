@@ -107,16 +107,40 @@ fn random_hosts_never_crash_and_touch_only_documented_records() {
         b"/nonexistent/hp.json".to_vec(),
         b"caf\xe9-\xff.json".to_vec(),
         // Refused at status 0: read by position, or in range but hanging / failing / NaN.
-        cfg("array.json", r#"[{"variant":"nrel-5mw"},{"model":"ideal"}]"#),
-        cfg("atol.json", r#"{"actuator":{"hydraulic":{"atol":1e-300,"rtol":0}},"log":{"enabled":false}}"#),
-        cfg("stepmax.json", r#"{"actuator":{"hydraulic":{"step_max_s":1e-9}},"log":{"enabled":false}}"#),
-        cfg("substep.json", r#"{"actuator":{"hydraulic":{"integrator":"rk4-fixed","substep_max_s":1e-12}},"log":{"enabled":false}}"#),
-        cfg("kp.json", r#"{"actuator":{"hydraulic":{"kp_v_per_m":1e300,"ti_s":1e-300}},"log":{"enabled":false}}"#),
+        cfg(
+            "array.json",
+            r#"[{"variant":"nrel-5mw"},{"model":"ideal"}]"#,
+        ),
+        cfg(
+            "atol.json",
+            r#"{"actuator":{"hydraulic":{"atol":1e-300,"rtol":0}},"log":{"enabled":false}}"#,
+        ),
+        cfg(
+            "stepmax.json",
+            r#"{"actuator":{"hydraulic":{"step_max_s":1e-9}},"log":{"enabled":false}}"#,
+        ),
+        cfg(
+            "substep.json",
+            r#"{"actuator":{"hydraulic":{"integrator":"rk4-fixed","substep_max_s":1e-12}},"log":{"enabled":false}}"#,
+        ),
+        cfg(
+            "kp.json",
+            r#"{"actuator":{"hydraulic":{"kp_v_per_m":1e300,"ti_s":1e-300}},"log":{"enabled":false}}"#,
+        ),
         // Accepted at the floors: a bounded cost per call.
-        cfg("floor.json", r#"{"actuator":{"hydraulic":{"atol":1e-10,"rtol":0,"step_max_s":1e-5}},"faults":[{"blade":1,"preset":"VEF-M3","t_on_s":0.2}],"log":{"enabled":false}}"#),
+        cfg(
+            "floor.json",
+            r#"{"actuator":{"hydraulic":{"atol":1e-10,"rtol":0,"step_max_s":1e-5}},"faults":[{"blade":1,"preset":"VEF-M3","t_on_s":0.2}],"log":{"enabled":false}}"#,
+        ),
         dir.join("ck.chkp").to_str().unwrap().as_bytes().to_vec(),
     ];
-    let refused_at_start = ["array.json", "atol.json", "stepmax.json", "substep.json", "kp.json"];
+    let refused_at_start = [
+        "array.json",
+        "atol.json",
+        "stepmax.json",
+        "substep.json",
+        "kp.json",
+    ];
     let damaged = dir.join("damaged.chkp");
     let names: Vec<Vec<u8>> = vec![
         b"fz-a.SrvD".to_vec(),
@@ -157,8 +181,9 @@ fn random_hosts_never_crash_and_touch_only_documented_records() {
                 6 => -9.0,
                 7..=9 => rng.value(0.0, 20.0),
                 // Fractions next to the valid statuses (Fortran's NINT would round them).
-                10..=12 => [0.4, 1e-30, -0.6, -1.4, -7.9, -8.4, 0.5, 1.4, -9.3, 0.99999994]
-                    [rng.below(10) as usize],
+                10..=12 => [
+                    0.4, 1e-30, -0.6, -1.4, -7.9, -8.4, 0.5, 1.4, -9.3, 0.99999994,
+                ][rng.below(10) as usize],
                 _ => 1.0,
             };
             // A checkpoint is written where accINFILE says: keep those in the scratch folder.

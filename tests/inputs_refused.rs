@@ -7,6 +7,9 @@ use common::*;
 
 const DT: f32 = 0.0125;
 
+/// Held by the tests that change or depend on the working folder (one process, one folder).
+static CWD: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// One step of a steady host at call k (time k·DT, rated speed, the demanded pitch fed back).
 fn step(h: &mut Host, k: u32) -> (i32, [u32; 4]) {
     let p = h.pitch_demands();
@@ -289,6 +292,7 @@ fn a_fifo_as_the_log_is_refused_without_blocking() {
 /// through a symbolic link), is refused: it used to truncate the configuration.
 #[test]
 fn the_config_file_as_the_log_is_refused_however_spelt() {
+    let _cwd = CWD.lock().unwrap_or_else(|e| e.into_inner());
     let json =
         |p: &str| format!(r#"{{"actuator": {{"model": "ideal"}}, "log": {{"path": "{p}"}}}}"#);
     let cfg = config_file("log-is-config", "{}");
@@ -614,4 +618,33 @@ fn campaign_winds_outside_cut_in_to_cut_out_are_refused() {
             "wind {v}: a summary was written"
         );
     }
+}
+
+/// A host that changes its working folder during the run does not make a log with a
+/// relative path look deleted: the file is identified by its canonical path at opening.
+#[test]
+fn a_relative_log_survives_a_change_of_working_folder() {
+    let _cwd = CWD.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = config_file("cwd-log", "{}").parent().unwrap().to_path_buf();
+    let cfg = config_file(
+        "cwd-log",
+        r#"{"log": {"path": "rel-cwd.out"}, "actuator": {"model": "ideal"}}"#,
+    );
+    let old = std::env::current_dir().unwrap();
+    std::env::set_current_dir(&dir).unwrap();
+    let mut h = Host::new("cwd-log", cfg.to_str().unwrap(), true);
+    let fail = h.call(0, 0.0, DT, 122.9, [0.1; 3]);
+    std::env::set_current_dir(old).unwrap();
+    assert_eq!(fail, 0, "{}", h.message());
+    for k in 1..=200 {
+        assert_eq!(step(&mut h, k).0, 0, "call {k}: {}", h.message());
+    }
+    assert_eq!(h.call(-1, 2.5, DT, 122.9, [0.1; 3]), 0, "{}", h.message());
+    assert!(
+        std::fs::read_to_string(dir.join("rel-cwd.out"))
+            .unwrap()
+            .lines()
+            .count()
+            > 200
+    );
 }

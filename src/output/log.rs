@@ -664,6 +664,9 @@ impl Sink for File {
 
 pub struct Log {
     path: PathBuf,
+    /// The file's canonical path at opening, for [`Sink::lost`]: the host may change its
+    /// working folder during the run, so a relative `path` would name another file later.
+    identity_path: PathBuf,
     file: Box<dyn Sink>,
     /// Complete rows not yet handed to the file (never a partial row).
     buf: RowBuf,
@@ -961,6 +964,7 @@ impl Log {
     pub fn with_writer(path: &Path, file: Box<dyn Sink>, hydraulic: bool, detector: bool) -> Log {
         Log {
             path: path.to_path_buf(),
+            identity_path: std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf()),
             file,
             buf: RowBuf::with_capacity(BUF_BYTES + 16 * 1024),
             hydraulic,
@@ -1105,7 +1109,7 @@ impl Log {
             Ok(()) => {
                 self.written_bytes += self.buf.len() as u64;
                 self.buf.clear();
-                if let Some(why) = self.file.lost(&self.path) {
+                if let Some(why) = self.file.lost(&self.identity_path) {
                     let e = format!("{why}: the rows written since then went to no file and every later row would too; the log is stopped");
                     self.broken = Some(e.clone());
                     return Err(io::Error::other(e));
