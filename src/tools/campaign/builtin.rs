@@ -12,7 +12,6 @@ use crate::config::Config;
 use crate::tools::harness::simulate::{self, OutWriter, SimRow, SimSpec, SIM_DT_S};
 use crate::output::outfile::OutFormat;
 use crate::model::sim::{RotorParams, Turbulence, TurbulenceClass, Wind};
-use crate::tools::harness::simulate::{self, OutWriter, SimRow, SimSpec, SIM_DT_S};
 
 pub struct Builtin {
     cost: f64,
