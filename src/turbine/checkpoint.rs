@@ -87,7 +87,8 @@ fn huge_number(v: &serde_json::Value, path: &str) -> Option<(String, f64)> {
     match v {
         Value::Number(n) if n.is_f64() => {
             let x = n.as_f64().unwrap_or(f64::NAN);
-            (!(x.abs() <= MAX_STATE_MAGNITUDE)).then(|| (path.to_string(), x))
+            // NaN and infinities are refused as too large.
+            (!x.is_finite() || x.abs() > MAX_STATE_MAGNITUDE).then(|| (path.to_string(), x))
         }
         Value::Array(a) => a
             .iter()
