@@ -88,6 +88,11 @@ enum Command {
     /// Write a binary DLL log's OpenFAST `.outb` from the `<log>.outb.rows` file a host that
     /// died without its final call left behind (docs/guide/outputs.md).
     LogOutb(LogOutbArgs),
+    /// The paper's choice of fault magnitudes (Figure 10): sweep VEF friction and VWV gain per
+    /// load case and seed on the built-in engine, find where the mean e_IEBP reaches the
+    /// targets, write the presets VEF-C1..C3, VWV-C1..C3 (DIR/fault_presets.json) and the
+    /// figure; resumable and parallel like a campaign. See docs/guide/campaigns.md.
+    Calibrate(hydropitch::tools::campaign::calibrate::CalibrateArgs),
 }
 
 #[derive(Args, Debug)]
@@ -688,6 +693,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => simulate_cmd::run(&a),
         Command::LogOutb(a) => cmd_log_outb(&a),
         Command::Campaign(a) => return hydropitch::tools::campaign::cli::run(a),
+        Command::Calibrate(a) => return hydropitch::tools::campaign::calibrate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::model::actuator::HydraulicParams;
 use crate::model::controller::{RateLimitFrom, Variant};
-use crate::model::faults::{FaultEntry, FaultLimits, FaultSet};
+use crate::model::faults::{FaultEntry, FaultKind, FaultLimits, FaultSet, PresetDef};
 use crate::swap::{MAX_USER_RECORD, MIN_SWAP_LEN};
 use crate::util::error::ConfigError;
 
@@ -31,6 +31,11 @@ pub struct Config {
     pub controller: ControllerConfig,
     pub actuator: ActuatorConfig,
     pub faults: Vec<FaultEntry>,
+    /// Named fault magnitudes for `faults[i].preset` (e.g. `hydropitch calibrate`'s
+    /// `fault_presets.json` for this actuator); they replace the built-in calibrated presets
+    /// of the same name.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub fault_presets: Vec<PresetDef>,
     pub aero_moment: AeroMomentConfig,
     pub log: LogConfig,
     /// Online fault detection (`docs/detection.md`).
@@ -373,6 +378,18 @@ impl Config {
                 self.actuator.hydraulic.resolve("actuator.hydraulic")?,
             )),
         };
+        let mut custom: Vec<(String, FaultKind, f64)> = Vec::new();
+        for (i, d) in self.fault_presets.iter().enumerate() {
+            let mag = d.magnitude(i)?;
+            if custom.iter().any(|c| c.0 == d.name) {
+                return Err(ConfigError::new(
+                    format!("fault_presets[{i}].name"),
+                    format!("\"{}\"", d.name),
+                    "the same preset name is defined twice",
+                ));
+            }
+            custom.push((d.name.clone(), d.kind, mag));
+        }
         let faults = match &actuator {
             ActuatorSetup::Ideal => {
                 if !self.faults.is_empty() {
@@ -384,7 +401,7 @@ impl Config {
                 }
                 FaultSet::default()
             }
-            ActuatorSetup::Hydraulic(p) => FaultSet::from_entries(&self.faults, &fault_limits(p))?,
+            ActuatorSetup::Hydraulic(p) => FaultSet::from_entries_with(&self.faults, &custom, &fault_limits(p))?,
         };
         let aero_moment = match &self.aero_moment {
             AeroMomentConfig::Zero => AeroMoment::Zero,

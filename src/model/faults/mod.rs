@@ -11,6 +11,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::util::error::ConfigError;
 
+pub mod calibrated;
+pub use calibrated::CALIBRATED;
+
 /// How the spool is seized (VSL, eq 19).
 #[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
 pub enum SpoolLock {
@@ -96,7 +99,8 @@ pub struct FaultEntry {
     /// A fault kind with its magnitude given by the matching key...
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kind: Option<FaultKind>,
-    /// ...or one of the paper's named cases (`VEF-M1`, …, `VSL+`, `VSL-`, `VCS`).
+    /// ...or a named case: the paper's (`VEF-M1`, …, `VSL+`, `VSL-`, `VCS`), a calibrated one
+    /// (`VEF-C1`, …, `VWV-C3`) or one of the config's `fault_presets`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub preset: Option<String>,
     /// Onset time (s).
@@ -163,6 +167,86 @@ pub const PRESETS: &[(&str, FaultKind, f64)] = &[
     ("VSL-", FaultKind::Vsl, -VSL_PRESET_SPOOL_M),
     ("VCS", FaultKind::Vcs, 0.0),
 ];
+
+/// A named fault magnitude defined in the config (`fault_presets`), as `hydropitch calibrate`
+/// writes it for the user's own actuator: it replaces a calibrated preset of the same name
+/// (`VEF-C1`, …) or adds a new name; the paper's Table 7 names cannot be redefined.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PresetDef {
+    pub name: String,
+    pub kind: FaultKind,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction_mps2: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spool_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k_u_m_per_v: Option<f64>,
+}
+
+impl PresetDef {
+    /// The scalar magnitude of this definition (0 for VCS), checked to be the one key its kind
+    /// needs. Errors name `fault_presets[i].<key>`.
+    pub fn magnitude(&self, i: usize) -> Result<f64, ConfigError> {
+        let key = |k: &str| format!("fault_presets[{i}].{k}");
+        if self.name.is_empty() || PRESETS.iter().any(|p| p.0 == self.name) || self.name == "none"
+        {
+            return Err(ConfigError::new(
+                key("name"),
+                format!("\"{}\"", self.name),
+                "a custom preset needs a non-empty name that is not one of the paper's (Table 7, VSL±, VCS) nor `none`",
+            ));
+        }
+        let given = [
+            ("friction_mps2", self.friction_mps2, FaultKind::Vef),
+            ("spool_m", self.spool_m, FaultKind::Vsl),
+            ("k_u_m_per_v", self.k_u_m_per_v, FaultKind::Vwv),
+        ];
+        let mut mag = None;
+        for (k, v, owner) in given {
+            match (v, owner == self.kind) {
+                (Some(_), false) => {
+                    return Err(ConfigError::new(
+                        key(k),
+                        "(set)",
+                        format!("`{k}` belongs to {} faults, not {}", owner.name(), self.kind.name()),
+                    ))
+                }
+                (Some(x), true) => mag = Some(x),
+                (None, true) => {
+                    return Err(ConfigError::new(
+                        key(k),
+                        "(missing)",
+                        format!("a {} preset needs `{k}`", self.kind.name()),
+                    ))
+                }
+                (None, false) => {}
+            }
+        }
+        Ok(mag.unwrap_or(0.0))
+    }
+}
+
+/// A preset name resolved to its kind and magnitude: the config's own definitions first, then
+/// the calibrated table ([`CALIBRATED`]), then the paper's ([`PRESETS`]).
+pub fn find_preset(name: &str, custom: &[(String, FaultKind, f64)]) -> Option<(FaultKind, f64)> {
+    custom
+        .iter()
+        .find(|p| p.0 == name)
+        .map(|p| (p.1, p.2))
+        .or_else(|| {
+            CALIBRATED
+                .iter()
+                .chain(PRESETS)
+                .find(|p| p.0 == name)
+                .map(|p| (p.1, p.2))
+        })
+}
+
+/// Every built-in preset name: the paper's, then the calibrated ones.
+pub fn preset_names() -> Vec<&'static str> {
+    PRESETS.iter().chain(CALIBRATED).map(|p| p.0).collect()
+}
 
 /// Limits a fault magnitude is checked against, from the resolved actuator parameters.
 #[derive(Clone, Copy, Debug)]
@@ -234,6 +318,16 @@ impl FaultSet {
         entries: &[FaultEntry],
         limits: &FaultLimits,
     ) -> Result<FaultSet, ConfigError> {
+        FaultSet::from_entries_with(entries, &[], limits)
+    }
+
+    /// [`FaultSet::from_entries`] with the config's own presets (`fault_presets`, resolved to
+    /// name, kind and magnitude), which take precedence over the built-in calibrated ones.
+    pub fn from_entries_with(
+        entries: &[FaultEntry],
+        custom: &[(String, FaultKind, f64)],
+        limits: &FaultLimits,
+    ) -> Result<FaultSet, ConfigError> {
         let mut faults = Vec::with_capacity(entries.len());
         for (i, e) in entries.iter().enumerate() {
             let key = |k: &str| format!("faults[{i}].{k}");
@@ -284,16 +378,16 @@ impl FaultSet {
                     ));
                 }
                 (None, Some(p)) => {
-                    let Some(&(name, kind, mag)) =
-                        PRESETS.iter().find(|(n, _, _)| *n == p.as_str())
-                    else {
-                        let names: Vec<&str> = PRESETS.iter().map(|p| p.0).collect();
+                    let Some((kind, mag)) = find_preset(p, custom) else {
+                        let mut names: Vec<&str> = preset_names();
+                        names.extend(custom.iter().map(|c| c.0.as_str()));
                         return Err(ConfigError::new(
                             key("preset"),
                             format!("\"{p}\""),
                             format!("unknown preset; known: {}", names.join(", ")),
                         ));
                     };
+                    let name = p.as_str();
                     if let Some((k, _, _)) = magnitude_keys.iter().find(|m| m.1) {
                         return Err(ConfigError::new(
                             key(k),
@@ -644,5 +738,51 @@ mod tests {
             assert_eq!(err.key, "faults[0].preset", "{err}");
             assert!(err.reason.contains("0.004"), "{err}");
         }
+    }
+
+    #[test]
+    fn calibrated_presets_parse_beside_table_7_and_config_presets_replace_them() {
+        for (name, kind, mag) in CALIBRATED {
+            let s = parse(&format!(r#"[{{"blade": 3, "preset": "{name}", "t_on_s": 1}}]"#)).unwrap();
+            let c = s.conditions_at(2.0).0[2];
+            match kind {
+                FaultKind::Vef => assert_eq!(c.friction_mps2, *mag),
+                FaultKind::Vwv => assert_eq!(c.k_u_m_per_v, Some(*mag)),
+                _ => panic!("{name}: calibrated presets are VEF or VWV"),
+            }
+        }
+        assert!(preset_names().contains(&"VWV-C3") && preset_names().contains(&"VEF-M1"));
+        // The config's own definition wins over the shipped table, and new names work.
+        let e: Vec<FaultEntry> = serde_json::from_str(
+            r#"[{"blade": 1, "preset": "VEF-C1", "t_on_s": 1}, {"blade": 2, "preset": "mine", "t_on_s": 1}]"#,
+        )
+        .unwrap();
+        let custom = [
+            ("VEF-C1".to_string(), FaultKind::Vef, 12.5),
+            ("mine".to_string(), FaultKind::Vwv, 1e-4),
+        ];
+        let s = FaultSet::from_entries_with(&e, &custom, &LIM).unwrap();
+        let c = s.conditions_at(2.0).0;
+        assert_eq!(c[0].friction_mps2, 12.5);
+        assert_eq!(c[1].k_u_m_per_v, Some(1e-4));
+        // A custom preset gets the same magnitude checks.
+        let bad = [("VEF-C1".to_string(), FaultKind::Vef, 500.0)];
+        let err = FaultSet::from_entries_with(&e[..1], &bad, &LIM).unwrap_err();
+        assert_eq!(err.key, "faults[0].preset");
+        assert!(err.reason.contains("maximum drive"), "{err}");
+    }
+
+    #[test]
+    fn a_custom_preset_cannot_redefine_table_7_or_miss_its_magnitude() {
+        let d = |json: &str| -> PresetDef { serde_json::from_str(json).unwrap() };
+        let e = d(r#"{"name": "VEF-M1", "kind": "VEF", "friction_mps2": 3}"#).magnitude(0).unwrap_err();
+        assert_eq!(e.key, "fault_presets[0].name");
+        let e = d(r#"{"name": "x", "kind": "VWV"}"#).magnitude(1).unwrap_err();
+        assert_eq!(e.key, "fault_presets[1].k_u_m_per_v");
+        let e = d(r#"{"name": "x", "kind": "VWV", "friction_mps2": 3, "k_u_m_per_v": 1e-4}"#)
+            .magnitude(0)
+            .unwrap_err();
+        assert_eq!(e.key, "fault_presets[0].friction_mps2");
+        assert_eq!(d(r#"{"name": "x", "kind": "VWV", "k_u_m_per_v": 1e-4}"#).magnitude(0).unwrap(), 1e-4);
     }
 }

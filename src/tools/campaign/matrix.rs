@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::config::Config;
-use crate::model::faults::{FaultEntry, PRESETS};
+use crate::model::faults::{preset_names, FaultEntry, PRESETS};
 
 /// IEC 61400-1 turbulence class of a load case (`none` = steady wind).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -459,8 +459,20 @@ fn expand(m: &MatrixFile) -> Result<Vec<Case>, KeyErr> {
         let (name, entries) = match item {
             FaultItem::Name(n) if n == "none" => ("none".to_string(), vec![]),
             FaultItem::Name(n) => {
-                if !PRESETS.iter().any(|p| p.0 == n) {
-                    let names: Vec<&str> = PRESETS.iter().map(|p| p.0).collect();
+                // Built-in presets (Table 7 and calibrated) and the base config's own.
+                let custom: Vec<String> = m
+                    .config
+                    .get("fault_presets")
+                    .and_then(|v| v.as_array())
+                    .map(|a| {
+                        a.iter()
+                            .filter_map(|d| d.get("name")?.as_str().map(String::from))
+                            .collect()
+                    })
+                    .unwrap_or_default();
+                let mut names: Vec<&str> = preset_names();
+                names.extend(custom.iter().map(String::as_str));
+                if !names.contains(&n.as_str()) {
                     return Err((
                         key,
                         format!(
@@ -729,5 +741,18 @@ mod tests {
         assert!(e.contains("seeds[1]"), "{e}");
         let e = m(r#"{"sedes": 3}"#).unwrap_err().to_string();
         assert!(e.contains("sedes"), "{e}");
+    }
+
+    #[test]
+    fn calibrated_and_config_defined_presets_are_matrix_fault_names() {
+        let x = m(r#"{"load_cases": [{"wind_mps": 17}], "seeds": 1,
+            "faults": ["none", "VEF-C1", "VWV-C3", "mine"],
+            "config": {"fault_presets": [{"name": "mine", "kind": "VEF", "friction_mps2": 20}]}}"#)
+        .unwrap();
+        let c = x.case("lc1-17mps-VWV-C3-s1").unwrap();
+        assert_eq!(c.config["faults"][0]["preset"], "VWV-C3");
+        assert_eq!(x.case("lc1-17mps-mine-s1").unwrap().faults[0].preset.as_deref(), Some("mine"));
+        let e = m(r#"{"faults": ["VEF-C9"]}"#).unwrap_err().to_string();
+        assert!(e.contains("VEF-C9") && e.contains("VWV-C1"), "{e}");
     }
 }

@@ -9,11 +9,13 @@
 //! - [`runner`]: case folders, the worker pool, "finished" = output complete and checked;
 //! - [`metrics`]: per-case statistics after the fault time from a `.out` ([`crate::output::outfile`]);
 //! - [`summary`], [`figures`]: eqs 22–24, expected maxima, spread over seeds, SVG bars;
+//! - [`calibrate`]: `hydropitch calibrate`, fault magnitudes against e_IEBP targets (Figure 10);
 //! - [`slurm`]: job-array scripts and submission; [`cli`]: the command line;
 //! - [`error`]: [`CampaignError`], what every step above returns when it fails.
 
 pub mod bts;
 pub mod builtin;
+pub mod calibrate;
 pub mod cli;
 pub mod deck;
 pub mod engine;
