@@ -189,8 +189,7 @@ impl PresetDef {
     /// needs. Errors name `fault_presets[i].<key>`.
     pub fn magnitude(&self, i: usize) -> Result<f64, ConfigError> {
         let key = |k: &str| format!("fault_presets[{i}].{k}");
-        if self.name.is_empty() || PRESETS.iter().any(|p| p.0 == self.name) || self.name == "none"
-        {
+        if self.name.is_empty() || PRESETS.iter().any(|p| p.0 == self.name) || self.name == "none" {
             return Err(ConfigError::new(
                 key("name"),
                 format!("\"{}\"", self.name),
@@ -209,7 +208,11 @@ impl PresetDef {
                     return Err(ConfigError::new(
                         key(k),
                         "(set)",
-                        format!("`{k}` belongs to {} faults, not {}", owner.name(), self.kind.name()),
+                        format!(
+                            "`{k}` belongs to {} faults, not {}",
+                            owner.name(),
+                            self.kind.name()
+                        ),
                     ))
                 }
                 (Some(x), true) => mag = Some(x),
@@ -743,7 +746,10 @@ mod tests {
     #[test]
     fn calibrated_presets_parse_beside_table_7_and_config_presets_replace_them() {
         for (name, kind, mag) in CALIBRATED {
-            let s = parse(&format!(r#"[{{"blade": 3, "preset": "{name}", "t_on_s": 1}}]"#)).unwrap();
+            let s = parse(&format!(
+                r#"[{{"blade": 3, "preset": "{name}", "t_on_s": 1}}]"#
+            ))
+            .unwrap();
             let c = s.conditions_at(2.0).0[2];
             match kind {
                 FaultKind::Vef => assert_eq!(c.friction_mps2, *mag),
@@ -775,14 +781,23 @@ mod tests {
     #[test]
     fn a_custom_preset_cannot_redefine_table_7_or_miss_its_magnitude() {
         let d = |json: &str| -> PresetDef { serde_json::from_str(json).unwrap() };
-        let e = d(r#"{"name": "VEF-M1", "kind": "VEF", "friction_mps2": 3}"#).magnitude(0).unwrap_err();
+        let e = d(r#"{"name": "VEF-M1", "kind": "VEF", "friction_mps2": 3}"#)
+            .magnitude(0)
+            .unwrap_err();
         assert_eq!(e.key, "fault_presets[0].name");
-        let e = d(r#"{"name": "x", "kind": "VWV"}"#).magnitude(1).unwrap_err();
+        let e = d(r#"{"name": "x", "kind": "VWV"}"#)
+            .magnitude(1)
+            .unwrap_err();
         assert_eq!(e.key, "fault_presets[1].k_u_m_per_v");
         let e = d(r#"{"name": "x", "kind": "VWV", "friction_mps2": 3, "k_u_m_per_v": 1e-4}"#)
             .magnitude(0)
             .unwrap_err();
         assert_eq!(e.key, "fault_presets[0].friction_mps2");
-        assert_eq!(d(r#"{"name": "x", "kind": "VWV", "k_u_m_per_v": 1e-4}"#).magnitude(0).unwrap(), 1e-4);
+        assert_eq!(
+            d(r#"{"name": "x", "kind": "VWV", "k_u_m_per_v": 1e-4}"#)
+                .magnitude(0)
+                .unwrap(),
+            1e-4
+        );
     }
 }

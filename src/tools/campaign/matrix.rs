@@ -751,7 +751,12 @@ mod tests {
         .unwrap();
         let c = x.case("lc1-17mps-VWV-C3-s1").unwrap();
         assert_eq!(c.config["faults"][0]["preset"], "VWV-C3");
-        assert_eq!(x.case("lc1-17mps-mine-s1").unwrap().faults[0].preset.as_deref(), Some("mine"));
+        assert_eq!(
+            x.case("lc1-17mps-mine-s1").unwrap().faults[0]
+                .preset
+                .as_deref(),
+            Some("mine")
+        );
         let e = m(r#"{"faults": ["VEF-C9"]}"#).unwrap_err().to_string();
         assert!(e.contains("VEF-C9") && e.contains("VWV-C1"), "{e}");
     }
