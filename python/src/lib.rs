@@ -108,6 +108,7 @@ fn simulate<'py>(
             every,
             out_dir: out.as_deref(),
             format,
+            floating: None,
         },
         &mut |t| {
             let s = t as i64;

@@ -25,6 +25,29 @@ pub fn run(json: &str, wind: &Wind, duration_s: f64, outname: &str) -> SimResult
             duration_s,
             outname,
             config_file: Path::new("t.json"),
+            floating: None,
+        },
+        &mut |_| {},
+    )
+    .unwrap()
+}
+
+/// The closed loop on the floating structure `fs`.
+pub fn run_floating(
+    json: &str,
+    wind: &Wind,
+    duration_s: f64,
+    outname: &str,
+    fs: &hydropitch::model::sim::floating::FloatingSpec,
+) -> SimResult {
+    simulate(
+        resolved(json),
+        &SimSpec {
+            wind,
+            duration_s,
+            outname,
+            config_file: Path::new("t.json"),
+            floating: Some(fs),
         },
         &mut |_| {},
     )

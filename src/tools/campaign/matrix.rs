@@ -194,6 +194,9 @@ pub struct MatrixFile {
     /// Built-in engine: output interval of each case's `.out` (s, default 0.05; the metrics
     /// use these rows, e_IEBP the DLL's own integral over every step).
     pub builtin_dt_out_s: Option<f64>,
+    /// Built-in engine: `"rigid"` (the one-DOF rotor on a fixed tower, default) or
+    /// `"floating"` (the OC3-Hywind spar, each load case in its own sea state `hs_m`, `tp_s`).
+    pub structure: crate::model::sim::floating::StructureKind,
     /// Layout of each case's output files, `"text"` (`.out`) or `"binary"` (`.outb`,
     /// OpenFAST's compressed binary; the default): the built-in engine's `<id>.outb` and the
     /// DLL's log of OpenFAST cases. `campaign --format` overrides it.
@@ -214,6 +217,7 @@ impl Default for MatrixFile {
             openfast: OpenFastConfig::default(),
             builtin_cost_s_per_sim_s: None,
             builtin_dt_out_s: None,
+            structure: Default::default(),
             output_format: None,
         }
     }
