@@ -97,6 +97,12 @@ const LINEARITY_MIN_SAMPLES: u32 = 4;
 /// the slow exponential tracker (at 80 Hz: 10 s).
 const BIAS_MEAN_SAMPLES: u32 = 800;
 
+/// Samples the LVDT auto-zero averages before the change detectors start. The bias estimate
+/// b̂ is then the mean of n residuals, its error N(0, σ_r²/n); the statistics are held at zero
+/// and no alarm is possible until σ_r/√n ≤ σ_r/10, so that an offset of 4σ_b (one start-up in
+/// 16 000) is 0.4σ_r, well inside the drift κσ_r = 3σ_r (docs/design/detector.md §2).
+pub const AUTO_ZERO_GATE_SAMPLES: u32 = 100;
+
 /// `a.max(b)` for operands that are never NaN and never −0.0 (statistics, drives and maxima
 /// that start at +0 and are only ever replaced by such values): the larger, by one comparison
 /// (one `maxsd`), where `f64::max` also tests for NaN. For these operands the two are the same
@@ -331,6 +337,21 @@ impl BladeDetector {
         self.residual_m = res;
         let pre_alarm = self.alarm.is_none();
 
+        if self.bias_n < AUTO_ZERO_GATE_SAMPLES {
+            // Start-up: the auto-zero is the mean of every residual so far, bounded by the
+            // LVDT's bias bound (the truth lies inside it, so the bound only shrinks the
+            // error); the statistics stay at zero until its variance σ_r²/n is small.
+            self.bias_n += 1;
+            let b = self.bias_m + res / f64::from(self.bias_n);
+            self.bias_m = b.clamp(-s.bias_bound_m, s.bias_bound_m);
+            self.window.n = 0;
+            self.window.m_last = m;
+            self.gain_window.n = 0;
+            self.gain_window.m_last = m;
+            self.low_wanted = false;
+            return Exit::NotIsolating;
+        }
+
         // Magnitude CUSUM: residuals beyond κσ.
         let z = res.abs() / s.sigma_m;
         let was_zero = self.stat == 0.0;
@@ -391,7 +412,7 @@ impl BladeDetector {
                     1.0 / f64::from(self.bias_n)
                 };
                 let k = max_of(inv_n, s.bias_gain);
-                self.bias_m += k * res;
+                self.bias_m = (self.bias_m + k * res).clamp(-s.bias_bound_m, s.bias_bound_m);
                 self.window.n = 0;
                 self.window.m_last = m;
             } else if was_zero {

@@ -110,6 +110,11 @@ impl Default for DetectorConfig {
     }
 }
 
+/// Serde default of a bound not stored: none.
+fn unbounded_m() -> f64 {
+    f64::INFINITY
+}
+
 /// Resolved numbers the per-blade detector uses (SI).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Settings {
@@ -122,6 +127,10 @@ pub struct Settings {
     pub gain_threshold: f64,
     /// LVDT auto-zero gain per healthy sample.
     pub bias_gain: f64,
+    /// Bound of the LVDT bias (m): the auto-zero's estimate stays within ±this (0 for ideal
+    /// sensors).
+    #[serde(default = "unbounded_m")]
+    pub bias_bound_m: f64,
     /// Fewest samples in a window before isolation.
     pub min_samples: u32,
     pub max_wait_s: f64,
@@ -187,6 +196,11 @@ impl DetectorConfig {
             threshold: self.threshold_sigma,
             gain_threshold: self.gain_threshold_nats,
             bias_gain: 1.0e-3,
+            bias_bound_m: if self.sensors.noise {
+                self.sensors.spool_bias_m.abs()
+            } else {
+                0.0
+            },
             min_samples: 3,
             max_wait_s: self.max_wait_s,
             vwv_min_ratio: 0.05,
