@@ -118,8 +118,8 @@ pub struct LogConfig {
     pub iebp_from_s: Option<f64>,
     /// `"text"` (OpenFAST's `.out` layout, the default) or `"binary"` (OpenFAST's compressed
     /// `.outb`, written when the run ends from the rows kept in `<log>.rows`; see
-    /// `crate::log`). The default path's extension follows it.
-    pub format: crate::output::outfile::OutFormat,
+    /// `crate::output::log`). The default path's extension follows it.
+    pub format: crate::util::out_format::OutFormat,
 }
 
 impl Default for LogConfig {
@@ -128,7 +128,7 @@ impl Default for LogConfig {
             enabled: true,
             path: None,
             iebp_from_s: None,
-            format: crate::output::outfile::OutFormat::Text,
+            format: crate::util::out_format::OutFormat::Text,
         }
     }
 }
