@@ -54,7 +54,7 @@ p=5000; if grep -q 'VSL+' "$cfg"; then p=2000; fi
 } > "$root.out"
 {
   printf 'hydropitch log\n\n\n\n\n\n'
-  printf 'Time\tBetaC1\tBetaC2\tBetaC3\tBeta1\tBeta2\tBeta3\n(s)\t(rad)\t(rad)\t(rad)\t(rad)\t(rad)\t(rad)\n'
+  printf 'Time\tBlPitchC1\tBlPitchC2\tBlPitchC3\tBldPitch1\tBldPitch2\tBldPitch3\n(s)\t(rad)\t(rad)\t(rad)\t(rad)\t(rad)\t(rad)\n'
   awk -v T="$tmax" 'BEGIN{for(i=0;i*0.5<=T+1e-9;i++){t=i*0.5; printf "%g\t0.2\t0.2\t0.2\t0.2\t0.2\t%g\n", t, (t>=5?0.3:0.2)}}'
 } > "$log"
 if [ "$mode" = truncate ]; then head -c -9 "$root.out" > "$root.tmp" && mv "$root.tmp" "$root.out"; fi

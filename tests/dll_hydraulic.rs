@@ -176,6 +176,9 @@ fn log_has_the_openfast_layout_and_is_flushed_on_the_final_call() {
     assert_eq!(units[col("BldPitch1")], "(deg)");
     assert_eq!(units[col("GenSpeed")], "(rpm)");
     assert_eq!(units[col("PA2")], "(bar)");
+    // One unit per quantity: the spool in mm, e_IEBP in rad²·s (as stdout and summary.csv).
+    assert_eq!(units[col("Xvs3")], "(mm)");
+    assert_eq!(units[col("EIEBP3")], "(rad^2-s)");
     assert!((last[col("BldPitch1")].to_radians() as f32 - h.get(42)).abs() < 1e-6);
     assert!((last[col("GenSpeed")] - 124.0 * 30.0 / std::f64::consts::PI).abs() < 1e-3);
 }

@@ -126,7 +126,7 @@ fn stuck_negative_spool_on_blade_three_sends_it_to_fine_pitch_through_discon() {
         assert_eq!(r[c("Alarm1")] + r[c("Alarm2")], 0.0);
         if alarmed {
             assert!(
-                (r[c("EstXvs3")] + 0.005).abs() < 3e-4,
+                (r[c("EstXvs3")] + 5.0).abs() < 0.3,
                 "EstXvs3 = {}",
                 r[c("EstXvs3")]
             );

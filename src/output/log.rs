@@ -108,8 +108,8 @@ pub struct Column<R> {
 pub const DETECTOR_COLUMNS: [Column<DetectorRow>; 7] = [
     Column {
         name: "ResXvs",
-        unit: "m",
-        cell: |d| Cell::Exp6(d.residual_m),
+        unit: "mm",
+        cell: |d| Cell::Exp6(d.residual_m * 1e3),
     },
     Column {
         name: "DetStat",
@@ -128,8 +128,8 @@ pub const DETECTOR_COLUMNS: [Column<DetectorRow>; 7] = [
     },
     Column {
         name: "EstXvs",
-        unit: "m",
-        cell: |d| Cell::Exp6(d.est_spool_m),
+        unit: "mm",
+        cell: |d| Cell::Exp6(d.est_spool_m * 1e3),
     },
     Column {
         name: "EstKu",
@@ -395,7 +395,7 @@ pub const BLADE_CHANNELS: [(&str, &str); 10] = [
     ("Xp", "mm"),
     ("MA", "kN-m"),
     ("Fault", "-"),
-    ("EIEBP", "deg^2-s"),
+    ("EIEBP", "rad^2-s"),
 ];
 
 /// One blade's values in the units of [`BLADE_CHANNELS`].
@@ -411,7 +411,7 @@ pub fn blade_values(b: &BladeSnapshot) -> [f64; 10] {
         b.x_p_m * 1e3,
         b.m_a_nm * 1e-3,
         b.fault_code as f64,
-        deg(deg(b.e_iebp_rad2s)),
+        b.e_iebp_rad2s,
     ]
 }
 
@@ -703,7 +703,7 @@ impl Log {
             [line(0), line(1)],
             // The legend only where its columns are (an ideal-actuator log has neither).
             if hydraulic {
-                "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far (deg^2-s)."
+                "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far (rad^2-s)."
             } else {
                 "Ideal actuator: BldPitch<b> is the host's measured pitch."
             },

@@ -719,6 +719,7 @@ pub fn si_factor(unit: &str) -> Option<f64> {
         "deg" | "deg/s" => std::f64::consts::PI / 180.0,
         "rpm" => std::f64::consts::PI / 30.0,
         "kN" | "kN-m" | "kNm" | "kN·m" | "kW" => 1e3,
+        "mm" => 1e-3,
         "rad" | "rad/s" | "s" | "m" | "m/s" | "N" | "W" | "N-m" | "N·m" | "-" => 1.0,
         _ => return None,
     })

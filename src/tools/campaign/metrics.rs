@@ -60,7 +60,8 @@ pub struct BladeDetection {
     pub alarm_s: Option<f64>,
     /// `FaultClass<b>` on the last row (the bits of `Fault<b>`: 1 VEF, 2 VSL, 4 VWV, 8 VCS).
     pub class: u32,
-    /// `EstXvs<b>` (m), `EstKu<b>` (m/V), `EstFc<b>` (m/s²) on the last row (0 = not estimated).
+    /// `EstXvs<b>` (converted to m from the `.out`'s unit), `EstKu<b>` (m/V), `EstFc<b>`
+    /// (m/s²) on the last row (0 = not estimated).
     pub est_xvs_m: f64,
     pub est_ku_m_per_v: f64,
     pub est_fc_mps2: f64,
@@ -91,7 +92,12 @@ pub fn detection_from(o: &OutFile, onset_s: [Option<f64>; 3]) -> Option<[BladeDe
             .find(|(_, &a)| a >= 0.5)
             .map(|(&ti, _)| ti);
         d.class = class[last].round() as u32;
-        (d.est_xvs_m, d.est_ku_m_per_v, d.est_fc_mps2) = (xvs[last], ku[last], fc[last]);
+        let xvs_factor = o
+            .unit(&format!("EstXvs{}", b + 1))
+            .and_then(si_factor)
+            .unwrap_or(1.0);
+        (d.est_xvs_m, d.est_ku_m_per_v, d.est_fc_mps2) =
+            (xvs[last] * xvs_factor, ku[last], fc[last]);
         d.onset_s = onset_s[b];
         d.max_stat_healthy = t
             .iter()
@@ -133,23 +139,20 @@ pub fn iebp(t: &[f64], beta: &[f64], beta_c: &[f64], t0: f64) -> f64 {
     e
 }
 
-/// e_IEBP per blade from a file with actual and commanded pitch channels: `BldPitch<b>` with
-/// `BlPitchC<b>` (the built-in rotor's `.out`), or `Beta<b>` with `BetaC<b>` (the DLL's log),
-/// unit strings converted to rad.
+/// e_IEBP per blade from a file with the actual and commanded pitch channels `BldPitch<b>`
+/// and `BlPitchC<b>` (the built-in rotor's `.out` and the DLL's log both write them), unit
+/// strings converted to rad.
 pub fn e_iebp_from(o: &OutFile, t0: f64) -> [Option<f64>; 3] {
     let mut r = [None; 3];
     for (b, slot) in r.iter_mut().enumerate() {
-        for (act, cmd) in [("BldPitch", "BlPitchC"), ("Beta", "BetaC")] {
-            let (a, c) = (format!("{act}{}", b + 1), format!("{cmd}{}", b + 1));
-            if let (Some(x), Some(y)) = (o.col(&a), o.col(&c)) {
-                let fa = o.unit(&a).and_then(si_factor);
-                let fc = o.unit(&c).and_then(si_factor);
-                if let (Some(fa), Some(fc)) = (fa, fc) {
-                    let xa: Vec<f64> = x.iter().map(|v| v * fa).collect();
-                    let yc: Vec<f64> = y.iter().map(|v| v * fc).collect();
-                    *slot = Some(iebp(&o.time(), &xa, &yc, t0));
-                    break;
-                }
+        let (a, c) = (format!("BldPitch{}", b + 1), format!("BlPitchC{}", b + 1));
+        if let (Some(x), Some(y)) = (o.col(&a), o.col(&c)) {
+            let fa = o.unit(&a).and_then(si_factor);
+            let fc = o.unit(&c).and_then(si_factor);
+            if let (Some(fa), Some(fc)) = (fa, fc) {
+                let xa: Vec<f64> = x.iter().map(|v| v * fa).collect();
+                let yc: Vec<f64> = y.iter().map(|v| v * fc).collect();
+                *slot = Some(iebp(&o.time(), &xa, &yc, t0));
             }
         }
     }
@@ -223,14 +226,14 @@ mod tests {
                 "EstFc",
             ] {
                 head += &format!("\t{n}{b}");
-                units += "\t(-)";
+                units += if n == "EstXvs" { "\t(mm)" } else { "\t(-)" };
             }
         }
         let rows = [
             "0\t0\t0.1\t0\t0\t0\t0\t0\t0\t0.2\t0\t0\t0\t0\t0\t0\t0.3\t0\t0\t0\t0\t0",
             "0.5\t0\t0.9\t1\t1\t0\t0\t55\t0\t0.1\t0\t0\t0\t0\t0\t0\t0.4\t0\t0\t0\t0\t0",
             "1\t0\t0.2\t1\t1\t0\t0\t56\t0\t0.1\t0\t0\t0\t0\t0\t2\t0.8\t0\t0\t0\t0\t0",
-            "1.5\t0\t0.2\t1\t1\t0\t0\t57\t0\t0.1\t0\t0\t0\t0\t0\t2\t3.0\t1\t2\t-0.005\t0\t0",
+            "1.5\t0\t0.2\t1\t1\t0\t0\t57\t0\t0.1\t0\t0\t0\t0\t0\t2\t3.0\t1\t2\t-5\t0\t0",
         ];
         let text = format!("{head}\n{units}\n{}\n", rows.join("\n"));
         let o = OutFile::parse(&text, "t").unwrap();
