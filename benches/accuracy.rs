@@ -1,11 +1,11 @@
-//! The accuracy–cost table of docs/performance.md: each integrator setting against the
+//! The accuracy–cost table of docs/design/performance.md: each integrator setting against the
 //! 0.05-ms fixed-step RK4 reference on a 600-s tracking run and on every fault preset (blade 3
 //! from 100 s over fixtures/hydraulic/cmd_500s.csv.gz), with the e_IEBP of every preset.
 //! Run with `cargo bench --bench accuracy` (add `-- tracking` for the tracking run only; any
 //! numbers after `--`, e.g. `-- 1e-3 1e-4`, restrict the adaptive settings to those rtol, and
 //! `no-fixed` leaves out the fixed steps other than the reference). `-- probe` runs the
 //! tracking command with the detector's square-wave probe of each amplitude added to every
-//! valve voltage instead (docs/detection.md §9: what the probe costs the simulated plant).
+//! valve voltage instead (docs/design/detector.md §9: what the probe costs the simulated plant).
 //! Not a test: nothing is asserted here (tests/integrator_accuracy.rs holds the default to
 //! its claims on a shorter run).
 

@@ -17,7 +17,7 @@
 //! run it: wall and CPU time, simulated seconds per wall second.
 //!
 //! `cargo bench --bench discon -- profile CASE [DT]` (CASE = a … g, n, x, r, s, t) runs one case only,
-//! for `valgrind --tool=callgrind --toggle-collect='*steady*'` (docs/performance.md): the
+//! for `valgrind --tool=callgrind --toggle-collect='*steady*'` (docs/design/performance.md): the
 //! steady calls only, 4000 of them.
 
 use hydropitch::ffi::host::Host;
@@ -134,7 +134,7 @@ fn write_ns_per_row(dir: &std::path::Path, rows: usize, reserve: bool) -> f64 {
 fn file_system_part(dir: &std::path::Path) {
     println!("the file system alone: thread CPU ns per 625-byte row written to a new file in {} (32 000 rows, best of 7):", dir.display());
     for (rows, reserve, what) in [
-        (98, false, "60-kB writes, blocks allocated write by write (the log before docs/performance.md §16)"),
+        (98, false, "60-kB writes, blocks allocated write by write (the log before docs/design/performance.md §16)"),
         (80, true, "1 simulated second at DT 12.5 ms a write (50 kB), reserved ahead (the log now)"),
         (200, false, "1 simulated second at DT 5 ms a write (125 kB), blocks allocated write by write"),
         (200, true, "1 simulated second at DT 5 ms a write (125 kB), reserved ahead (the log now)"),
@@ -188,7 +188,7 @@ fn main() {
     let dir = std::env::temp_dir().join(format!("hydropitch-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let log = dir.join("bench.out");
-    // The hydraulic default is the adaptive pair at its default tolerances (docs/performance.md
+    // The hydraulic default is the adaptive pair at its default tolerances (docs/design/performance.md
     // §3); (r), (s), (t) are the fixed-step reference as (b), (c), (d).
     let fixed = r#""actuator": {"hydraulic": {"integrator": "rk4-fixed"}}"#;
     let vef_vsl = r#""faults": [{"blade": 3, "preset": "VEF-M3", "t_on_s": 1}, {"blade": 2, "preset": "VSL-", "t_on_s": 20}]"#;

@@ -1,5 +1,5 @@
 //! `docs/results/bit-identity/compare.sh`, the check that a change keeps every output byte
-//! (`docs/performance.md`): it says "same" for a build against itself, and it catches a
+//! (`docs/design/performance.md`): it says "same" for a build against itself, and it catches a
 //! difference (a run with another turbulence seed) with its exit status.
 
 use std::path::{Path, PathBuf};

@@ -167,7 +167,7 @@ fn papers_findings_on_the_builtin_rotor() {
     println!("{report}");
     // VSL+: power lost (the paper: the generator produces no power).
     assert!(g("VSL+", "nrms_GenPwr") < 0.8, "{report}");
-    // The detector's outcome in the summary (docs/campaign.md, "Detection"): a seized spool
+    // The detector's outcome in the summary (docs/guide/campaigns.md, "Detection"): a seized spool
     // on blade 3 alarmed there within 8 calls (the alarm row is at most 0.0375 s late with
     // rows every 0.05 s), VCS and VEF on the right blade with the right class; nothing on
     // the fault-free run or on the healthy blades.

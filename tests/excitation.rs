@@ -1,4 +1,4 @@
-//! The detector's active excitation (`detector.excitation`, `docs/detection.md` §9) on the
+//! The detector's active excitation (`detector.excitation`, `docs/design/detector.md` §9) on the
 //! built-in rotor, sensor noise on. Each test prints what it measured.
 
 #[path = "common/closed_loop.rs"]
@@ -27,7 +27,7 @@ const T_ON_S: f64 = 15.0;
 #[test]
 fn vcs_on_blade_2_with_the_excitation_is_classed_vcs_within_0_1_s() {
     // Above rated, where the pitch loop asks the spool for ≈ 0.1 mm and the passive detector
-    // needs seconds (docs/detection.md §7: 3.1–6.6 s).
+    // needs seconds (docs/design/detector.md §7: 3.1–6.6 s).
     let wind = turbulent(14.0, 1, 17.0);
     let fault = format!(r#"{{"blade": 2, "preset": "VCS", "t_on_s": {T_ON_S}}}"#);
     let on = run(&cfg(&fault, ON), &wind, 17.0);
@@ -68,7 +68,7 @@ fn vwv_with_the_excitation_is_classed_within_1_s_with_the_gain_within_10_percent
     assert_eq!(class, 4, "classed {class}, not VWV");
     assert!(t - T_ON_S <= 1.0);
     // One second after the onset the fit has ≈ 3 samples at the isolation amplitude and ≈ 77
-    // at the 1-V probe: σ_g ≈ σ_r / √Σ(x̂ − f)² ≈ 0.0075, 5 % of g = 0.15 (docs/detection.md
+    // at the 1-V probe: σ_g ≈ σ_r / √Σ(x̂ − f)² ≈ 0.0075, 5 % of g = 0.15 (docs/design/detector.md
     // §9); 10 % is 2σ.
     assert!((est / k_true - 1.0).abs() < 0.10, "k_u estimate {est}");
     for b in [1, 2] {

@@ -149,7 +149,7 @@ fn reduced_voltage_gain_caps_the_spool_opening_at_k_u_times_u_max() {
 #[test]
 fn friction_results_agree_at_half_the_sub_step() {
     // e_IEBP of each friction preset with the default integrator (the campaign: the adaptive
-    // pair, within 1 % of the 0.05-ms reference, docs/performance.md §2) and with the fixed
+    // pair, within 1 % of the 0.05-ms reference, docs/design/performance.md §2) and with the fixed
     // step at 0.25 ms, half its default, set via `actuator.hydraulic.substep_max_s`.
     // Stick-slip hunting is phase-sensitive, so the comparison is of the integral, within 5 %.
     let names = ["VEF-M1", "VEF-M2", "VEF-M3"];

@@ -189,7 +189,7 @@ fn short_circuit_case(integrator: &str) {
     let amp = (x0 * x0 + ((v0 + sigma * x0) / wd).powi(2)).sqrt();
     // The adaptive pair's own spool error. Its error test bounds each accepted step's local
     // error by |δx| ≤ atol·x_vs,max + rtol·|x|, |δv| ≤ atol·s_v + rtol·|v| (s_v = ω·x_vs,max,
-    // the frictionless velocity scale; docs/configuration.md). An error (δx, δv) made at time
+    // the frictionless velocity scale; docs/reference/configuration.md). An error (δx, δv) made at time
     // t_k is carried by the same oscillator, so at t ≥ t_k it adds at most
     // √(δx² + ((δv + σδx)/ω_d)²)·exp(−σ(t − t_k)) to |x|. Bounding |x| ≤ A_k, |v| ≤ ω·A_k in
     // interval k (A_k the envelope at its start plus the bound so far) and dating every step

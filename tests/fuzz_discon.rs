@@ -12,7 +12,7 @@
 //!
 //! CI runs `DEFAULT_CALLS` calls with a fixed seed. Longer runs: `HYDROPITCH_FUZZ_CALLS=200000
 //! HYDROPITCH_FUZZ_SEED=<n> cargo test --release --test fuzz_discon -- --nocapture`
-//! (`docs/abi.md`).
+//! (`docs/reference/abi.md`).
 
 #![cfg(unix)]
 

@@ -1,5 +1,5 @@
 //! The adaptive integrator at its default tolerances against the 0.05-ms fixed-step RK4 reference, on shorter
-//! runs than the accuracy–cost table of docs/performance.md (`cargo bench --bench accuracy`):
+//! runs than the accuracy–cost table of docs/design/performance.md (`cargo bench --bench accuracy`):
 //! the claims made there for it must hold here.
 
 mod common;
@@ -25,11 +25,11 @@ fn adaptive_integrator_tracks_the_reference_within_the_stated_errors() {
     let a = accuracy::run(&p, FaultSet::default(), None, &cmds, no_clock);
     let b = accuracy::run(&r, FaultSet::default(), None, &cmds, no_clock);
     let (db, dp) = accuracy::max_errors(&a, &b);
-    // Stated in docs/performance.md: ≤ 1e-6 rad and ≤ 0.01 bar.
+    // Stated in docs/design/performance.md: ≤ 1e-6 rad and ≤ 0.01 bar.
     assert!(db <= 1e-6, "pitch error {db} rad");
     assert!(dp <= 1e3, "pressure error {dp} Pa");
     // And it is far cheaper than the fixed 0.5-ms step (4 × 25 × 3 = 300 evaluations per
-    // call; docs/performance.md §2: 38 at the default tolerances on the 600-s run): at most a
+    // call; docs/design/performance.md §2: 38 at the default tolerances on the 600-s run): at most a
     // quarter of it.
     let per_call = a.stats.rhs_evals as f64 / (cmds.len() - 1) as f64;
     assert!(per_call < 75.0, "{per_call} evaluations per call");
@@ -39,7 +39,7 @@ fn adaptive_integrator_tracks_the_reference_within_the_stated_errors() {
 /// the command series: e_IEBP within 1 % of the reference's at the default tolerances (the
 /// issue's bound). 200 s rather than the bench's 500: long enough that the stick–slip hops
 /// of VEF-M1 decide, which with the former spool-velocity scale ω_vs·x_vs,max put its e_IEBP
-/// 1.35 % off here (docs/performance.md §2); the cases run on parallel threads.
+/// 1.35 % off here (docs/design/performance.md §2); the cases run on parallel threads.
 #[test]
 fn adaptive_integrator_keeps_every_fault_preset_e_iebp_within_one_percent() {
     let mut p = HydraulicConfig::default().resolve("t").unwrap();

@@ -1,5 +1,5 @@
 //! The built-in campaign engine checks its `.out` on disk against what it wrote instead of
-//! parsing it again (`outfile::Written`, docs/performance.md §10). That is only sound if what
+//! parsing it again (`outfile::Written`, docs/design/performance.md §10). That is only sound if what
 //! the writer says a reader finds is what a reader finds, and if any difference between the
 //! file and the bytes written is caught: both are checked here on a closed-loop run with
 //! faults, alarms and the reaction channels.

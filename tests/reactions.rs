@@ -1,5 +1,5 @@
 //! Reactions (fault-tolerant control) to the detector's report on the built-in rotor
-//! (`docs/detection.md` §8). Each test prints what it measured.
+//! (`docs/design/detector.md` §8). Each test prints what it measured.
 
 #[path = "common/closed_loop.rs"]
 mod closed_loop;
@@ -125,7 +125,7 @@ fn vsl_plus_with_the_shutdown_feathers_the_healthy_blades_at_the_limited_rate_an
 
 #[test]
 fn vcs_with_the_shutdown_feathers_the_healthy_blades() {
-    // VCS is found in seconds in turbulence (docs/detection.md §7); the shutdown follows.
+    // VCS is found in seconds in turbulence (docs/design/detector.md §7); the shutdown follows.
     let wind = turbulent(14.0, 1, 100.0);
     let fault = r#"{"blade": 3, "preset": "VCS", "t_on_s": 30}"#;
     let on = run(&cfg(fault, r#""vcs_shutdown": true"#), &wind, 100.0);
@@ -166,7 +166,7 @@ fn vcs_with_the_shutdown_feathers_the_healthy_blades() {
 #[test]
 fn vwv_with_the_rescaled_pi_tracks_the_command_better() {
     // VWV-M3 (k_u 2.3e-4 of 2e-3 m/V) on blade 3 at 50 s, 11.2 m/s class C seed 3: the
-    // detector reports VWV about 5 s later (docs/detection.md §7 shows where it does not).
+    // detector reports VWV about 5 s later (docs/design/detector.md §7 shows where it does not).
     let wind = turbulent(11.2, 3, 150.0);
     let fault = r#"{"blade": 3, "preset": "VWV-M3", "t_on_s": 50}"#;
     let on = run(&cfg(fault, r#""vwv_rescale_pi": true"#), &wind, 150.0);

@@ -66,7 +66,7 @@ fn replay(
         host.set(27, row[cw] as f32);
         let status = if i == 0 { 0 } else { 1 };
         let fail = host.call(status, row[ct] as f32, 0.0125, row[cg] as f32, pitch);
-        // Choice documented in docs/abi.md: the first call returns 0 (an informational message,
+        // Choice documented in docs/reference/abi.md: the first call returns 0 (an informational message,
         // no warning code); NREL's original returns 1 with its banner.
         assert_eq!(
             fail,

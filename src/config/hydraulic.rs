@@ -15,7 +15,7 @@ use crate::util::error::ConfigError;
 
 /// [`tune()`] of `p` for `error`, computed once per process for each plant: a campaign
 /// resolves the same plant for every case and for the matrix's check of each fault, and one
-/// tuning is ≈ 0.24 G instructions (`docs/performance.md` §10). The key is the plant's `Debug`
+/// tuning is ≈ 0.24 G instructions (`docs/design/performance.md` §10). The key is the plant's `Debug`
 /// text, which spells every `f64` field in the shortest form that reads back to the same bits
 /// (so two plants share an entry only when every field is identical); the last
 /// [`TUNE_CACHE_LEN`] plants are kept.
@@ -464,7 +464,7 @@ mod tests {
         assert_eq!(p.integrator, IntegratorKind::Bs32Adaptive);
         assert_eq!((p.rtol, p.atol, p.step_max_s), (1e-4, 1e-6, 0.005));
         let d = HydraulicConfig::default().resolve("a").unwrap();
-        // The adaptive pair by default (docs/performance.md §3); the fixed step on request.
+        // The adaptive pair by default (docs/design/performance.md §3); the fixed step on request.
         assert_eq!(d.integrator, IntegratorKind::Bs32Adaptive);
         let f: HydraulicConfig = serde_json::from_str(r#"{"integrator":"rk4-fixed"}"#).unwrap();
         assert_eq!(f.resolve("a").unwrap().integrator, IntegratorKind::Rk4Fixed);

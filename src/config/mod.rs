@@ -4,7 +4,7 @@
 //! `log`; unknown keys rejected at every level; units in key names, degrees only where a key
 //! says `_deg`) and the messages that name the file, key and value when something is wrong.
 //! An empty file name means built-in defaults. Runs once per initialisation, never per call.
-//! Every key, unit, default and source is documented in `docs/configuration.md`.
+//! Every key, unit, default and source is documented in `docs/reference/configuration.md`.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -33,7 +33,7 @@ pub struct Config {
     pub faults: Vec<FaultEntry>,
     pub aero_moment: AeroMomentConfig,
     pub log: LogConfig,
-    /// Online fault detection (`docs/detection.md`).
+    /// Online fault detection (`docs/design/detector.md`).
     pub detector: crate::model::detect::DetectorConfig,
 }
 

@@ -2,7 +2,7 @@
 //! `update_regulation`, arrays of doubles in and out, over the same [`Session`] as `DISCON`.
 //!
 //! Layout (1-based, as HAWC2's htc file counts; C index = n − 1), documented in
-//! `docs/abi.md` and checked by `tests/dtu.rs`:
+//! `docs/reference/abi.md` and checked by `tests/dtu.rs`:
 //!
 //! `init_regulation(array1, array2)`, called once:
 //! - `array1[1]` (in): turbine number k ≥ 1 (an integer). The turbine is named `dtu-<k>`
@@ -296,7 +296,7 @@ fn range_error(i: &CallInputs) -> Option<String> {
 /// DTU-style initialisation (HAWC2 `type2_dll`, QBlade). `array1[0]`: turbine number k ≥ 1;
 /// `array2[0]` out: 0 ok, −1 error (message on stderr). The parameter file is named by the
 /// environment variable `HYDROPITCH_CONFIG_<k>` or `HYDROPITCH_CONFIG` (else built-in
-/// defaults). See `docs/abi.md`.
+/// defaults). See `docs/reference/abi.md`.
 ///
 /// # Safety
 /// `array1` points to at least 1 readable double and `array2` to at least 1 writable one (or
@@ -328,7 +328,7 @@ pub unsafe extern "C" fn init_regulation(array1: *const f64, array2: *mut f64) {
 /// blades 1–3 (rad), M_A of blades 1–3 (N·m). `array2` (out, 5 doubles): generator torque
 /// demand (N·m), pitch demands of blades 1–3 (rad), status (0 ok, 1 warning, −1 error; message
 /// on stderr). A call whose time does not advance returns the previous outputs and advances no
-/// state. See `docs/abi.md`.
+/// state. See `docs/reference/abi.md`.
 ///
 /// # Safety
 /// `array1` points to at least 8 readable doubles and `array2` to at least 5 writable ones (or

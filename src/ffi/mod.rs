@@ -5,7 +5,7 @@
 //! registry (`registry`) that maps each `avcOUTNAME` to its own [`Session`](crate::turbine::session::Session). Everything
 //! else in the crate is safe Rust and never sees a pointer.
 //!
-//! The contract in plain words (also in `docs/abi.md`):
+//! The contract in plain words (also in `docs/reference/abi.md`):
 //! - `aviFAIL` null: the call returns at once and does nothing (there is nowhere to report).
 //! - `avrSWAP` null: `aviFAIL = -1` and a message, if `avcMSG` is usable.
 //! - `avcMSG` null or record 49 = 0: nothing is written there (errors and warnings go to

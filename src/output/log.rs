@@ -18,7 +18,7 @@ use crate::model::actuator::BladeSnapshot;
 use crate::model::detect::ReactionRow;
 use crate::output::cells::{CellRun, Cells, Kept, RowBuf};
 
-/// The detector's values of one blade for one row (SI), `docs/detection.md`.
+/// The detector's values of one blade for one row (SI), `docs/design/detector.md`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DetectorRow {
     /// Spool residual x_vs,measured − bias − x̂_vs (m).
@@ -101,7 +101,7 @@ pub struct Column<R> {
     pub cell: fn(&R) -> Cell,
 }
 
-/// The detector's channels per blade (`docs/detection.md`, `docs/outputs.md`), appended after
+/// The detector's channels per blade (`docs/design/detector.md`, `docs/guide/outputs.md`), appended after
 /// all blade channels when the detector runs. A new detector channel is one entry here (and
 /// its field in [`DetectorRow`]); [`DetectorColumns`] writes it in the DLL log and in
 /// `simulate.out`.
@@ -149,7 +149,7 @@ pub const DETECTOR_COLUMNS: [Column<DetectorRow>; 7] = [
 /// one copy of those constant bytes ([`DetectorColumns`]).
 pub const DETECTOR_ZERO_TAIL: usize = 2;
 
-/// The reaction channels per blade (`docs/detection.md` §8), appended after the detector's
+/// The reaction channels per blade (`docs/design/detector.md` §8), appended after the detector's
 /// channels when a reaction is switched on in `detector.reactions`: the factor on the spool
 /// PI's output, the friction compensated, and 1 on the blade whose alarm started a shutdown.
 pub const REACTION_COLUMNS: [Column<ReactionRow>; 3] = [
@@ -534,7 +534,7 @@ pub const FLUSH_INTERVAL_S: f64 = 1.0;
 /// Rows are also written out once this many bytes are buffered (before [`FLUSH_INTERVAL_S`]
 /// when rows are long or the step is short). Large enough that at the steps hosts use
 /// (DT ≥ 5 ms, rows of about 625 bytes) the flush interval sets the writes: fewer, longer
-/// writes cost the file system less per byte (`docs/performance.md` §16).
+/// writes cost the file system less per byte (`docs/design/performance.md` §16).
 const BUF_BYTES: usize = 256 * 1024;
 
 /// The log's file is allocated this many bytes at a time ahead of the rows ([`Sink::reserve`]),
@@ -567,7 +567,7 @@ impl Sink for File {
     }
 
     /// Linux: `fallocate(FALLOC_FL_KEEP_SIZE)`, so that the file system allocates the blocks
-    /// of [`RESERVE_BYTES`] at once instead of write by write (`docs/performance.md` §16).
+    /// of [`RESERVE_BYTES`] at once instead of write by write (`docs/design/performance.md` §16).
     /// Any error (a file system without it, a pipe, `/dev/null`, a full disk) ends the
     /// reserving: the writes then go on as without it.
     #[cfg(target_os = "linux")]
@@ -756,7 +756,7 @@ impl Log {
     /// function of its value's bits alone: those bytes are copied instead of formatted again
     /// ([`Cells::repeated`]). Identical actuators under a collective command stay
     /// identical bit for bit unless a fault, a per-blade moment or individual pitch sets one
-    /// apart (`docs/performance.md` §15).
+    /// apart (`docs/design/performance.md` §15).
     fn format_row(&mut self, r: &Row) {
         let deg = |v: &f64| [v.to_degrees()];
         let same = |a: &f64, b: &f64| a.to_bits() == b.to_bits();

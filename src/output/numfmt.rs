@@ -3,7 +3,7 @@
 //!
 //! The standard formatter converts the exact binary value digit by digit (Grisu with a
 //! Dragon fallback) through `core::fmt`'s padding machinery; for the log's ~57 numbers per
-//! row that was most of the cost of logging (`docs/performance.md`). Here the value is scaled
+//! row that was most of the cost of logging (`docs/design/performance.md`). Here the value is scaled
 //! by a power of ten in one floating-point operation (the power exact from 10⁰ to 10²², else
 //! rounded once or twice), so the scaled value differs from the exact product by a few ulps
 //! at most; it is rounded to an integer unless it lies so close to a rounding boundary (a
@@ -12,7 +12,7 @@
 //! correctly rounded decimal the standard library prints, by construction; `tests` compare
 //! both on many values. `{:.6e}` and `{:.8e}`, the rows' precisions, take the power from a
 //! table by the binary exponent (`exp_scaled`); rows are written through [`Cells`]
-//! ([`RowBuf::row`]), `docs/performance.md` §12.
+//! ([`RowBuf::row`]), `docs/design/performance.md` §12.
 //!
 //! Owns only byte formatting into a caller's buffer; no allocation unless the buffer grows.
 

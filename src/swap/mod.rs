@@ -67,7 +67,7 @@ pub mod rec {
     pub const ARRAY_LEN: usize = 129;
 }
 
-/// Every record hydropitch touches by default. `docs/abi.md` prints this table; a test checks
+/// Every record hydropitch touches by default. `docs/reference/abi.md` prints this table; a test checks
 /// the two agree.
 pub const RECORDS: &[Record] = &[
     Record { index: rec::STATUS, name: "status", unit: "-", dir: Dir::In, meaning: "0 first call, 1 step, -1 final call" },
@@ -331,7 +331,7 @@ impl<'a> Swap<'a> {
     }
 }
 
-/// The record table as the Markdown that `docs/abi.md` carries (checked by a test).
+/// The record table as the Markdown that `docs/reference/abi.md` carries (checked by a test).
 pub fn records_markdown() -> String {
     let mut s =
         String::from("| record | name | unit | direction | meaning |\n|---|---|---|---|---|\n");
@@ -393,11 +393,11 @@ mod tests {
     #[test]
     fn docs_abi_carries_the_record_table() {
         let doc =
-            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/abi.md")).unwrap();
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/reference/abi.md")).unwrap();
         let table = records_markdown();
         assert!(
             doc.contains(&table),
-            "docs/abi.md is out of date; its record table must be:\n{table}"
+            "docs/reference/abi.md is out of date; its record table must be:\n{table}"
         );
     }
 

@@ -41,7 +41,7 @@ pub struct BladeState {
     #[serde(default)]
     pub h_next_s: f64,
     /// The spool PI's fault-tolerant adjustment (neutral unless a detector reaction set it,
-    /// `docs/detection.md` §8).
+    /// `docs/design/detector.md` §8).
     #[serde(default)]
     pub trim: PiTrim,
     /// Last integrator failure (state turned non-finite); the state is left at its last

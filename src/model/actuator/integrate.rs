@@ -363,7 +363,7 @@ pub fn loop_rate_per_s(p: &HydraulicParams, inp: &StepInput) -> f64 {
 /// equilibrium k_u·u ∓ F_C/ω_vs², i.e. with the PI voltage, at v ≈ k_u·u̇; from one reversal
 /// to the next k_u·u crosses the dead band 2F_C/ω_vs². The voltage moves at the loop's rate
 /// λ ([`loop_rate_per_s`]), so a hop's velocity is λ·2F_C/ω_vs² (capped by the frictionless
-/// scale). docs/performance.md §2 compares it with the hops of the fine reference.
+/// scale). docs/design/performance.md §2 compares it with the hops of the fine reference.
 pub fn spool_velocity_scale_mps(p: &HydraulicParams, inp: &StepInput) -> f64 {
     let full_stroke = p.omega_vs_radps * p.x_vs_max_m;
     if inp.friction_mps2 > 0.0 {

@@ -48,13 +48,13 @@ pub struct StepInput {
 }
 
 /// A fault-tolerant adjustment of one blade's spool PI (eq 11), set by the detector's reactions
-/// (`docs/detection.md` §8) and neutral by default. The PI sends
+/// (`docs/design/detector.md` §8) and neutral by default. The PI sends
 /// u = gain · (u_PI + c · tanh((k_u u_PI − x_vs) / band)), c = friction / (ω_vs² k_u),
 /// with u_PI = k_p (e + ∫e / T_i) and k_u, ω_vs the valve's design values: `gain` rescales the
 /// loop for a valve whose voltage gain is wrong (VWV), the second term is a Coulomb-friction
 /// compensation (VEF) pushing the spool toward where the healthy valve would put it. Neutral
 /// (gain 1, friction 0) it is the PI of eq 11 bit for bit. `probe_v` is the detector's
-/// excitation (`docs/detection.md` §9): a known voltage held over the interval and added after
+/// excitation (`docs/design/detector.md` §9): a known voltage held over the interval and added after
 /// the trim, before the saturation; 0 (the default) leaves the PI's output untouched.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PiTrim {

@@ -23,7 +23,7 @@ pub const SUBSTEP_MAX_LIMIT_S: f64 = 0.0008;
 pub const SUBSTEP_DEFAULT_S: f64 = 0.0005;
 
 /// Defaults of the adaptive integrator (`integrator = "bs32-adaptive"`), chosen from the
-/// accuracy–cost table in docs/performance.md §2 (the loosest setting there that meets the
+/// accuracy–cost table in docs/design/performance.md §2 (the loosest setting there that meets the
 /// tracking bounds, 1e-6 rad and 0.01 bar, and keeps every fault preset's e_IEBP within 1 %
 /// of the 0.05-ms reference; 3e-3 / 3e-5 misses the pressure bound): relative tolerance,
 /// absolute tolerance (in units of each state's natural scale, see
@@ -101,7 +101,7 @@ pub const K_Q_TABLE3_M2_PER_S_PER_SQRT_BAR: f64 = 0.0233;
 /// k_q of the paper-gains preset (m²/s/√bar). The loop gain of the linearised plant is
 /// proportional to k_q while T_c does not depend on it, so the critical gain scales as 1/k_q:
 /// k_q = 0.0233 · k_crit(0.0233, rad) / 139.2, rounded to three figures (see
-/// docs/actuator-model.md for the number this project computes).
+/// docs/design/actuator-model.md for the number this project computes).
 pub const K_Q_PAPER_GAINS_M2_PER_S_PER_SQRT_BAR: f64 = 0.0640;
 
 /// The plant of one actuator in SI (all three blades share it): what the linearised tuning
@@ -175,8 +175,8 @@ impl PlantParams {
             rod_m,
             a_a_m2: std::f64::consts::PI * bore_m * bore_m / 4.0,
             a_b_m2: std::f64::consts::PI * (bore_m * bore_m - rod_m * rod_m) / 4.0,
-            v_a0_m3: 1.00e-3, // ζ_p(90°) = 0.2 (eq 14), docs/actuator-model.md
-            v_b0_m3: 0.81e-3, // T_c = 0.3012 s at β = 0°, docs/actuator-model.md
+            v_a0_m3: 1.00e-3, // ζ_p(90°) = 0.2 (eq 14), docs/design/actuator-model.md
+            v_b0_m3: 0.81e-3, // T_c = 0.3012 s at β = 0°, docs/design/actuator-model.md
             k_q_m2_per_s_per_sqrt_pa: k_q_bar / PA_PER_BAR.sqrt(),
             sqrt_reg_pa: 0.1 * PA_PER_BAR,
             k_u_m_per_v: 0.002,              // Table 3

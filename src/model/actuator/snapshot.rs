@@ -26,7 +26,7 @@ pub struct BladeSnapshot {
     pub x_p_m: f64,
     /// Aerodynamic pitching moment M_A held over the interval that starts here (N·m).
     pub m_a_nm: f64,
-    /// Fault bitmask over the last interval (`docs/faults.md`).
+    /// Fault bitmask over the last interval (`docs/design/faults.md`).
     pub fault_code: u32,
     /// e_IEBP (eq 22) so far (rad²·s); 0 before the blade's window opens.
     pub e_iebp_rad2s: f64,

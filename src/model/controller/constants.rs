@@ -8,7 +8,7 @@
 //! Every constant is written as `<literal>_f32 as f64`: the literal is the one in NREL's
 //! source (F7 lines cited per item), rounded to float32 as the `REAL(4), PARAMETER` is, then
 //! widened exactly. This keeps an f64 implementation within the replay tolerances of the
-//! float32 original (2e-5 rad, 0.5 N·m; `docs/controller.md`).
+//! float32 original (2e-5 rad, 0.5 N·m; `docs/design/controller.md`).
 
 /// Corner frequency of the generator-speed low-pass filter, 0.25 Hz (rad/s). F7:31, R:56.
 // NREL's literal 1.570796 (float32 1.57079601), deliberately not π/2 (float32 1.57079637).

@@ -7,7 +7,7 @@
 
 use super::*;
 
-/// Tolerances for an f64 implementation against the float32 original (`docs/controller.md`).
+/// Tolerances for an f64 implementation against the float32 original (`docs/design/controller.md`).
 const PITCH_TOL_RAD: f64 = 2e-5;
 const TORQUE_TOL_NM: f64 = 0.5;
 

@@ -1,7 +1,7 @@
 //! The two transcendental functions of the sensors' Box–Muller draws, ln u and (sin, cos) of
 //! 2πu for a uniform u in (0, 1), without libm: a call of the detector makes twelve Gaussian
 //! draws (four sensors × three blades), and libm's `log` and `sincos` were a quarter of the
-//! detector's cost (docs/detection.md §6). Each is a table of 64 exact reference points, filled
+//! detector's cost (docs/design/detector.md §6). Each is a table of 64 exact reference points, filled
 //! once by libm, and a short series about the nearest point:
 //!
 //! - ln u = e·ln 2 + ln c_j + ln(1 + s), u = m·2^e with m in [1, 2), c_j = 1 + (2j + 1)/128 the

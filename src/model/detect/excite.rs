@@ -1,4 +1,4 @@
-//! The detector's active excitation (`docs/detection.md` §9): a known square-wave voltage
+//! The detector's active excitation (`docs/design/detector.md` §9): a known square-wave voltage
 //! added to each blade's valve voltage, so that the spool moves by millimetres even when the
 //! pitch loop asks for a tenth of a millimetre, and a valve that cannot follow (VCS, VWV, VEF)
 //! shows it within a few calls. Off by default; with it off nothing here runs and every

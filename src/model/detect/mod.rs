@@ -1,5 +1,5 @@
 //! Online detection and isolation of valve faults from sensor signals only (issue 11;
-//! `docs/detection.md` derives and documents it).
+//! `docs/design/detector.md` derives and documents it).
 //!
 //! - [`reading`]: the detector's input, [`BladeReading`]: β_C, the valve voltage sent, and the
 //!   sensor readings β, x_vs (LVDT), p_A, p_B — nothing else, by construction.
@@ -132,7 +132,7 @@ pub struct Settings {
     /// unpowered and the class is VCS.
     pub vwv_min_ratio: f64,
     /// The excitation is on (`detector.excitation.enabled`): the isolation may use the full
-    /// drive its isolation amplitude applies (docs/detection.md §9).
+    /// drive its isolation amplitude applies (docs/design/detector.md §9).
     #[serde(default)]
     pub excited: bool,
 }

@@ -1,4 +1,4 @@
-//! Reactions (fault-tolerant control) to what the detector reports (`docs/detection.md` §8).
+//! Reactions (fault-tolerant control) to what the detector reports (`docs/design/detector.md` §8).
 //! Each is switched on in `detector.reactions`; all are off by default, and then nothing here
 //! changes a demand or a voltage.
 //!

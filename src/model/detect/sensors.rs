@@ -3,7 +3,7 @@
 //! This is the one part of `detect` that reads the actuator's true state, as a real LVDT,
 //! pressure transducer and pitch encoder do. Each reading = truth + bias + noise: the bias is
 //! drawn once per sensor, uniformly within ±bias; the noise is white Gaussian with the given
-//! standard deviation, per call. Defaults are typical data-sheet figures (docs/detection.md):
+//! standard deviation, per call. Defaults are typical data-sheet figures (docs/design/detector.md):
 //! LVDT 1 % of the ±20 mm stroke (0.2 mm), pressure transducer 0.5 bar, pitch encoder 0.05°.
 //! Draws come from a seeded generator (SplitMix64 + Box–Muller, its ln and sincos from
 //! `detect::draw`): the same seed gives the same readings. The readings go only to the detector; the controller keeps the actuator's angle.

@@ -247,7 +247,7 @@ fn fault_free_with_noise_stays_below_half_the_threshold() {
 #[test]
 fn seized_spool_is_found_within_eight_calls_with_its_position() {
     // Onsets where the seized position differs from where the spool was (at 211.7 s VSL+
-    // seizes it close to where it already is; see docs/detection.md for that case).
+    // seizes it close to where it already is; see docs/design/detector.md for that case).
     for (preset, x, t_on) in [
         ("VSL+", 0.005, 100.0),
         ("VSL-", -0.005, 100.0),
@@ -424,7 +424,7 @@ fn synthetic(gain: f64, stroke_m: f64, n: usize, seed: u64) -> Synthetic {
 fn gain_likelihood_ratio_gathers_the_evidence_an_unpowered_spool_gives_below_the_noise() {
     // The loop asks the spool for 0.1 mm (half the LVDT noise σ), as above rated; the spool
     // does not move (g = 0). Per call the expected log-likelihood ratio of g = 0 against g = 1
-    // is x̂²/(2σ²) (docs/detection.md §3), so over 10 s (800 calls) the g = 0 statistic is
+    // is x̂²/(2σ²) (docs/design/detector.md §3), so over 10 s (800 calls) the g = 0 statistic is
     // Σ x̂²/(2σ²) ± √(Σ x̂²/σ²); the magnitude CUSUM (κ = 3σ) sees nothing.
     let cfg = DetectorConfig::default();
     let r = synthetic(0.0, 1.0e-4, 800, 11);

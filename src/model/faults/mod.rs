@@ -148,7 +148,7 @@ pub struct Fault {
 
 /// Spool position (m) of the `VSL+` / `VSL-` presets. The paper gives no number (§3.1, Figure
 /// 11 shows only that the spool stays open); a quarter of the ±0.02 m travel is this project's
-/// assumption, documented in `docs/faults.md`.
+/// assumption, documented in `docs/design/faults.md`.
 pub const VSL_PRESET_SPOOL_M: f64 = 0.005;
 
 /// The paper's named fault cases (Table 7 magnitudes; VSL± and VCS from §3.1–3.2).

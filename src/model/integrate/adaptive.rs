@@ -6,7 +6,7 @@
 //! solution propagated (local extrapolation) and a second-order one for the error estimate.
 //! Chosen over Dormand–Prince 5(4) because the step size here is bounded by stability as much
 //! as by accuracy (a pressure mode near −3000 s⁻¹ against an end stop), so the cheaper step
-//! wins; docs/performance.md has the measurements.
+//! wins; docs/design/performance.md has the measurements.
 //!
 //! Error test: max_j |y₁ − ŷ₁|_j / (atol·scale_j + rtol·max(|y₀_j|, |y₁_j|)) ≤ 1, scale from
 //! [`System::scale`]. New step h·min(5, max(0.2, 0.9·err^(−1/3))). The last step of an interval

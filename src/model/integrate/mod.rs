@@ -84,7 +84,7 @@ pub enum Kind {
     /// Fixed-step classical RK4, the reference.
     #[serde(rename = "rk4-fixed")]
     Rk4Fixed,
-    /// Bogacki–Shampine 3(2) with error control, the default (docs/performance.md §3).
+    /// Bogacki–Shampine 3(2) with error control, the default (docs/design/performance.md §3).
     #[default]
     #[serde(rename = "bs32-adaptive")]
     Bs32Adaptive,

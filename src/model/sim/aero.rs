@@ -6,7 +6,7 @@
 //! unit) and kept in radians; tip-speed ratio λ = Ω R / V is dimensionless.
 //!
 //! Outside the tabulated range (β from −5° to 30°, λ from 2 to 14.5) the value at the nearest
-//! edge is used (clamping, no extrapolation); `docs/simulator.md` says where this matters.
+//! edge is used (clamping, no extrapolation); `docs/design/simulator.md` says where this matters.
 
 use std::sync::LazyLock;
 

@@ -8,7 +8,7 @@
 //! - [`turbine`]: the rotor state and its integration over one controller interval.
 //!
 //! SI throughout (rad, rad/s, N·m, N, m/s). The model, its sources and its approximations are
-//! in `docs/simulator.md`.
+//! in `docs/design/simulator.md`.
 
 pub mod aero;
 pub mod rotor;

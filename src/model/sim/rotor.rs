@@ -13,7 +13,7 @@
 //! collective pitch; splitting them per blade assumes each blade's loads depend on its own
 //! pitch only (the induced velocity of the disc is shared in reality). Exact when the three
 //! pitches agree; for unequal pitch it is the usual first-order treatment (see
-//! `docs/simulator.md`).
+//! `docs/design/simulator.md`).
 
 use super::aero::{Coefficient, GridCell, RotorTable};
 use crate::model::controller::torque::TorqueLaw;

@@ -14,7 +14,7 @@
 //! the disc average of a field with that point spectrum and coherence: its spectrum is
 //! S₁(f) · A(f), A(f) = (1/n²) Σᵢⱼ Coh(|xᵢ − xⱼ|, f) over n equal-area points on the disc, and
 //! it is made with the same phases and amplitudes √(2 S₁ A Δf). Variance below 1/T is not
-//! represented (documented in `docs/simulator.md` with the fraction lost).
+//! represented (documented in `docs/design/simulator.md` with the fraction lost).
 
 use std::f64::consts::PI;
 

@@ -18,7 +18,7 @@ pub struct Builtin {
 
 /// CPU seconds per simulated second of a default case (hydraulic actuators, monitoring
 /// detector, `.out` every 4th call), as measured on the development machine and rounded up:
-/// a 1-h case takes 1.78–1.93 CPU-s (docs/campaign.md, "Cost"). The active excitation costs
+/// a 1-h case takes 1.78–1.93 CPU-s (docs/guide/campaigns.md, "Cost"). The active excitation costs
 /// about twice that, rows at every call more: `builtin_cost_s_per_sim_s` overrides it.
 pub const MEASURED_COST_S_PER_SIM_S: f64 = 0.0006;
 

@@ -185,7 +185,7 @@ pub struct MatrixFile {
     pub slurm: SlurmConfig,
     pub openfast: OpenFastConfig,
     /// Built-in engine: CPU seconds per simulated second, for `plan`'s estimate (default: the
-    /// figure measured on the development machine, see docs/campaign.md).
+    /// figure measured on the development machine, see docs/guide/campaigns.md).
     pub builtin_cost_s_per_sim_s: Option<f64>,
     /// Built-in engine: output interval of each case's `.out` (s, default 0.05; the metrics
     /// use these rows, e_IEBP the DLL's own integral over every step).

@@ -53,7 +53,7 @@ pub struct CaseMetrics {
 }
 
 /// What the fault detector reported on one blade over a case, read from the `.out`'s detector
-/// channels (`docs/detection.md` §5) and, for the truth, the plant's `Fault<b>` channel.
+/// channels (`docs/design/detector.md` §5) and, for the truth, the plant's `Fault<b>` channel.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct BladeDetection {
     /// Time of the first row with `Alarm<b>` = 1 (s); `None`: never alarmed.

@@ -1,7 +1,7 @@
 //! `hydropitch campaign`: the paper's fault study (Cho et al. 2020 §4) as a matrix of cases run
 //! by an engine (the built-in rotor or OpenFAST), locally on a worker pool or as a SLURM job
 //! array, resumable, and summarised into the paper's metrics and figures. See
-//! `docs/campaign.md`.
+//! `docs/guide/campaigns.md`.
 //!
 //! - [`matrix`]: the matrix file (every key optional, defaults = the paper's study) → cases;
 //! - [`engine`]: the one case interface both engines implement; [`builtin`], [`openfast`]

@@ -72,7 +72,7 @@ pub fn default_library() -> Option<PathBuf> {
 }
 
 /// CPU seconds per simulated second of OpenFAST v5.0.0 on the OC3-Hywind spar deck (DT 0.0125 s,
-/// WAMIT hydrodynamics), measured on the development machine (docs/campaign.md).
+/// WAMIT hydrodynamics), measured on the development machine (docs/guide/campaigns.md).
 pub const MEASURED_COST_S_PER_SIM_S: f64 = 8.0;
 
 impl OpenFast {

@@ -160,7 +160,7 @@ pub fn collect(m: &Matrix, out: &Path, engine: &str) -> Summary {
     }
 }
 
-/// The detector's columns of `summary.csv` (docs/campaign.md, "Detection"), present when any
+/// The detector's columns of `summary.csv` (docs/guide/campaigns.md, "Detection"), present when any
 /// case's output has the detector channels. "Faulty blade" is the case's `blade`; the others
 /// are the remaining two (all three for a fault-free case).
 pub const DETECTION_COLUMNS: &[&str] = &[

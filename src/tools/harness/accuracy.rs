@@ -1,5 +1,5 @@
 //! Accuracy and cost of an integrator setting against a fine fixed-step reference: the
-//! numbers of the accuracy–cost table in docs/performance.md (printed by
+//! numbers of the accuracy–cost table in docs/design/performance.md (printed by
 //! `cargo bench --bench accuracy`) and of the test that holds the default to its claims
 //! (`tests/integrator_accuracy.rs`).
 //!

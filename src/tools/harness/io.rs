@@ -307,7 +307,7 @@ pub fn moments_from_table(t: &Table) -> Result<Option<Moments>, DataError> {
 /// (kN-m, or N-m) when all three are present, with **M_A = −RootMzc**: ElastoDyn's
 /// `RootMzc<b>` is the moment about the blade's pitch axis z_c (pointing to the tip), while
 /// pitching toward feather — the positive sense of M_A and of `BldPitch` — is taken as a
-/// rotation about −z_c (see `docs/harness.md`). Units are read from the file's units row; an
+/// rotation about −z_c (see `docs/reference/cli.md`). Units are read from the file's units row; an
 /// unknown unit or a missing required channel is an error naming it.
 pub fn trace_from_out(
     f: &crate::output::outfile::OutFile,

@@ -8,7 +8,7 @@
 //! - [`track`](mod@track): the three hydraulic actuators driven by a command series or a step, through
 //!   [`HydraulicPlant`](crate::model::actuator::HydraulicPlant), the type the DLL's session advances.
 //! - [`presets`]: the Table 7 preset campaign on the stand-alone actuators.
-//! - [`accuracy`]: an integrator setting against a fine fixed-step reference (docs/performance.md).
+//! - [`accuracy`]: an integrator setting against a fine fixed-step reference (docs/design/performance.md).
 //! - [`simulate`]: the closed loop around the DLL's session on the built-in NREL 5-MW rotor.
 //! - [`synth`]: synthetic generator-speed, pitch and per-blade M_A inputs for `replay` and
 //!   `track`.

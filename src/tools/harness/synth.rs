@@ -1,6 +1,6 @@
 //! Synthetic inputs for `replay` and `track`, without a file: generator speed, pitch command
 //! and per-blade aerodynamic moment M_A built from steps, ramps, sines and seeded
-//! band-limited noise, described by a small JSON (`docs/harness.md`).
+//! band-limited noise, described by a small JSON (`docs/reference/cli.md`).
 //!
 //! ```json
 //! {"duration_s": 60, "dt_s": 0.0125,

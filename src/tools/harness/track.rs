@@ -171,7 +171,7 @@ pub fn step_metrics(
 
 /// Write actuator results as CSV, SI units. Columns: `t`, then per blade `beta{b}`,
 /// `x_vs{b}`, `u{b}`, `p_A{b}`, `p_B{b}` (the documented contract), then `beta_cmd`, `M_A`,
-/// `fault{b}` and `e_iebp{b}` (additions, documented in `docs/harness.md`).
+/// `fault{b}` and `e_iebp{b}` (additions, documented in `docs/reference/cli.md`).
 pub fn write_track_csv(path: &Path, rows: &[TrackRow]) -> Result<(), DataError> {
     let (mut w, io) = create(path)?;
     let mut h = vec!["t".to_string()];
