@@ -128,6 +128,11 @@ fn log_has_the_openfast_layout_and_is_flushed_on_the_final_call() {
     let lines: Vec<&str> = text.lines().collect();
     // OpenFAST's layout: channel names on line 7, units on line 8, ASCII only.
     assert!(text.is_ascii());
+    // Settings are named as the config file spells them (the defaults here).
+    assert_eq!(
+        lines[2],
+        " controller: oc3-hywind, pitch rate limit from command; actuator: hydraulic"
+    );
     let i = 6;
     assert!(lines[i].starts_with("Time\t"), "line 7: {}", lines[i]);
     let names: Vec<&str> = lines[i].split('\t').collect();

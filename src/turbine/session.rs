@@ -4,7 +4,7 @@
 //! its fault schedule), the e_IEBP bookkeeping and the log. It reads and writes the avrSWAP
 //! array only through [`Swap`]; it never touches raw pointers or the instance registry.
 //!
-//! Order of a status-1 call at host time t_k (stated in `docs/abi.md`):
+//! Order of a status-1 call at host time t_k (stated in `docs/reference/abi.md`):
 //! 1. read and check the records;
 //! 2. hydraulic only: compare the host's measured pitch with the actuator's own angle (warn
 //!    once, aviFAIL = 1, when they differ by more than `actuator.host_pitch_tolerance_deg`);
@@ -286,9 +286,9 @@ impl Session {
                     config_file.display()
                 ),
                 format!(
-                    "controller: {:?}, pitch rate limit from {:?}; actuator: {}",
-                    resolved.variant,
-                    resolved.rate_limit_from,
+                    "controller: {}, pitch rate limit from {}; actuator: {}",
+                    resolved.variant.config_name(),
+                    resolved.rate_limit_from.config_name(),
                     match &resolved.actuator {
                         ActuatorSetup::Ideal => "ideal".to_string(),
                         ActuatorSetup::Hydraulic(_) => "hydraulic".to_string(),

@@ -48,6 +48,14 @@ pub enum Variant {
 }
 
 impl Variant {
+    /// The name the config file uses for this variant (`controller.variant`).
+    pub fn config_name(self) -> &'static str {
+        match self {
+            Variant::Oc3Hywind => "oc3-hywind",
+            Variant::Nrel5mw => "nrel-5mw",
+        }
+    }
+
     /// Pitch PI gains at zero pitch, `(PC_KP (s), PC_KI (–))` (F7:44–46, F7b:44–46).
     pub fn gains(self) -> (f64, f64) {
         match self {
@@ -69,6 +77,16 @@ pub enum RateLimitFrom {
     /// F7:453–455). A blade's command then stays within PC_MaxRat·Δt of its measurement.
     #[serde(rename = "measured")]
     Measured,
+}
+
+impl RateLimitFrom {
+    /// The name the config file uses (`controller.pitch_rate_limit_from`).
+    pub fn config_name(self) -> &'static str {
+        match self {
+            RateLimitFrom::Command => "command",
+            RateLimitFrom::Measured => "measured",
+        }
+    }
 }
 
 /// What the controller reads each call (SI).
@@ -181,6 +199,20 @@ impl BaselineController {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn config_names_are_what_the_config_file_accepts() {
+        for v in [Variant::Oc3Hywind, Variant::Nrel5mw] {
+            let json = format!("\"{}\"", v.config_name());
+            assert_eq!(serde_json::to_string(&v).unwrap(), json);
+            assert_eq!(serde_json::from_str::<Variant>(&json).unwrap(), v);
+        }
+        for r in [RateLimitFrom::Command, RateLimitFrom::Measured] {
+            let json = format!("\"{}\"", r.config_name());
+            assert_eq!(serde_json::to_string(&r).unwrap(), json);
+            assert_eq!(serde_json::from_str::<RateLimitFrom>(&json).unwrap(), r);
+        }
+    }
 
     fn meas(time_s: f64, speed: f64, pitch: f64) -> Measurements {
         Measurements {
