@@ -86,6 +86,9 @@ impl std::fmt::Display for PlotError {
 
 impl std::error::Error for PlotError {}
 
+/// Width of the column right of the data that holds each panel's legend (px).
+pub(crate) const LEGEND_W: u32 = 200;
+
 /// Draw `panels` stacked vertically into an SVG file.
 pub fn panels(
     path: &std::path::Path,
@@ -93,8 +96,21 @@ pub fn panels(
     x_label: &str,
     panels: &[Panel],
 ) -> Result<(), PlotError> {
+    panels_marked(path, title, x_label, panels, &[])
+}
+
+/// [`panels`] with a dashed vertical line on every panel at each time of `onsets_s` (the
+/// fault onsets), named "fault onset" in the legend. The legends sit in a column right of the
+/// data, so they cover no curve.
+pub fn panels_marked(
+    path: &std::path::Path,
+    title: &str,
+    x_label: &str,
+    panels: &[Panel],
+    onsets_s: &[f64],
+) -> Result<(), PlotError> {
     let h = 260 * panels.len() as u32 + 40;
-    let root = SVGBackend::new(path, (900, h)).into_drawing_area();
+    let root = SVGBackend::new(path, (900 + LEGEND_W, h)).into_drawing_area();
     let err = |e: &dyn std::fmt::Display| PlotError {
         path: path.to_path_buf(),
         message: e.to_string(),
@@ -105,9 +121,10 @@ pub fn panels(
         .map_err(|e| err(&e))?;
     let areas = root.split_evenly((panels.len(), 1));
     for (area, p) in areas.iter().zip(panels) {
+        let (area, key_area) = area.split_horizontally(900);
         let (x0, x1) = range(p.series.iter().flat_map(|s| s.x.iter().copied()));
         let (y0, y1) = range(p.series.iter().flat_map(|s| s.y.iter().copied()));
-        let mut chart = ChartBuilder::on(area)
+        let mut chart = ChartBuilder::on(&area)
             .margin(8)
             .x_label_area_size(32)
             .y_label_area_size(70)
@@ -119,6 +136,7 @@ pub fn panels(
             .y_desc(p.y_label)
             .draw()
             .map_err(|e| err(&e))?;
+        let mut keys: Vec<(String, Key)> = Vec::new();
         for (i, s) in p.series.iter().enumerate() {
             let c = COLOURS[i % COLOURS.len()];
             // Thin long series so the SVG stays small: at most ~2000 points per curve.
@@ -126,26 +144,72 @@ pub fn panels(
             let pts = s.x.iter().zip(s.y).step_by(stride).map(|(&x, &y)| (x, y));
             chart
                 .draw_series(LineSeries::new(pts, c.stroke_width(2)))
-                .map_err(|e| err(&e))?
-                .label(s.name)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
-                });
+                .map_err(|e| err(&e))?;
+            keys.push((s.name.to_string(), Key::Line(c)));
         }
-        legend(&mut chart).map_err(|e| err(&e))?;
+        let shown: Vec<f64> = onsets_s
+            .iter()
+            .copied()
+            .filter(|t| t.is_finite() && *t >= x0 && *t <= x1)
+            .collect();
+        for &t in &shown {
+            // Dashes of a tenth of the y range, drawn as short segments.
+            let n = 20;
+            let dy = (y1 - y0) / f64::from(n);
+            let dashes = (0..n).step_by(2).map(|k| {
+                let ya = y0 + dy * f64::from(k);
+                PathElement::new(vec![(t, ya), (t, ya + dy)], BLACK.stroke_width(1))
+            });
+            chart.draw_series(dashes).map_err(|e| err(&e))?;
+        }
+        if !shown.is_empty() {
+            keys.push(("fault onset".to_string(), Key::Dashed));
+        }
+        draw_keys(&key_area, &keys).map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))?;
     Ok(())
 }
 
-/// The legend of a chart's labelled series, on a translucent white ground in a black frame
-/// (the time-series panels and the campaign's bar charts).
-pub(crate) fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
-    chart: &mut ChartContext<'a, DB, CT>,
+/// What a legend entry shows beside its name.
+#[derive(Clone, Copy)]
+pub(crate) enum Key {
+    /// A line in the series' colour.
+    Line(RGBColor),
+    /// A filled box (bar charts).
+    Box(RGBColor),
+    /// A dashed black line (the fault onset).
+    Dashed,
+}
+
+/// A legend in its own drawing area (right of the data): one row per entry, from the top.
+pub(crate) fn draw_keys<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    keys: &[(String, Key)],
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
+    let (x, mut y) = (6i32, 18i32);
+    for (name, key) in keys {
+        match *key {
+            Key::Line(c) => area.draw(&PathElement::new(
+                vec![(x, y), (x + 22, y)],
+                c.stroke_width(2),
+            ))?,
+            Key::Box(c) => area.draw(&Rectangle::new([(x, y - 5), (x + 12, y + 5)], c.filled()))?,
+            Key::Dashed => {
+                for k in 0..3 {
+                    area.draw(&PathElement::new(
+                        vec![(x + 8 * k, y), (x + 8 * k + 5, y)],
+                        BLACK.stroke_width(1),
+                    ))?;
+                }
+            }
+        }
+        area.draw(&Text::new(
+            name.as_str(),
+            (x + 30, y - 7),
+            ("sans-serif", 14).into_font(),
+        ))?;
+        y += 20;
+    }
+    Ok(())
 }

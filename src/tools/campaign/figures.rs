@@ -7,6 +7,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::error::CampaignError;
+use crate::tools::plot::{draw_keys, Key};
 use super::summary::{by_load_case, Group};
 
 /// One colour per metric of a figure (at most three): the plots' first three.
@@ -141,13 +142,16 @@ fn bars(
     };
     let lcs = by_load_case(groups);
     let n = lcs.len().max(1);
-    let root = SVGBackend::new(path, (1000, 280 * n as u32 + 40)).into_drawing_area();
+    let legend_w = crate::tools::plot::LEGEND_W;
+    let root =
+        SVGBackend::new(path, (1000 + legend_w, 280 * n as u32 + 40)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let root = root
         .titled(title, ("sans-serif", 18))
         .map_err(|e| err(&e))?;
     let areas = root.split_evenly((n, 1));
     for (area, (lc, (wind, gs))) in areas.iter().zip(&lcs) {
+        let (area, key_area) = area.split_horizontally(1000);
         let gs: Vec<&&Group> = gs
             .iter()
             .filter(|g| with_free || g.fault != "none")
@@ -166,13 +170,36 @@ fn bars(
                 }
             }
         }
+        // Values spanning two decades or more (e_IEBP: VSL+ beside fault-free) are drawn on a
+        // log axis, from a decade below the smallest non-zero bar, so that the small bars stay
+        // visible (a zero has no height there).
+        let positive: Vec<f64> = gs
+            .iter()
+            .flat_map(|g| metrics.iter().filter_map(|(c, _)| g.get(c).0))
+            .collect();
+        let min_pos = positive
+            .iter()
+            .copied()
+            .filter(|&m| m > 0.0)
+            .fold(f64::INFINITY, f64::min);
+        let log_floor = (positive.iter().all(|&m| m >= 0.0)
+            && min_pos.is_finite()
+            && hi / min_pos >= 100.0)
+            .then(|| 10f64.powf(min_pos.log10().floor() - 1.0));
+        let ty = move |v: f64| match log_floor {
+            Some(f) => v.max(f).log10(),
+            None => v,
+        };
+        if let Some(f) = log_floor {
+            (lo, hi) = (f.log10(), hi.log10());
+        }
         if hi - lo < 1e-12 {
             hi = lo + 1.0;
         }
         let pad = 0.08 * (hi - lo);
         let names: Vec<String> = gs.iter().map(|g| g.fault.clone()).collect();
         let ng = gs.len() as f64;
-        let mut chart = ChartBuilder::on(area)
+        let mut chart = ChartBuilder::on(&area)
             .caption(
                 format!("LC{lc}: {} m/s", super::matrix::fmt_num(*wind)),
                 ("sans-serif", 14),
@@ -180,12 +207,30 @@ fn bars(
             .margin(8)
             .x_label_area_size(30)
             .y_label_area_size(70)
-            .build_cartesian_2d(0.0..ng, (lo - if lo < 0.0 { pad } else { 0.0 })..(hi + pad))
+            .build_cartesian_2d(
+                0.0..ng,
+                (lo - if lo < 0.0 && log_floor.is_none() { pad } else { 0.0 })..(hi + pad),
+            )
             .map_err(|e| err(&e))?;
         let names2 = names.clone();
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
+        let y_desc = if log_floor.is_some() {
+            format!("{ylabel}, log scale")
+        } else {
+            ylabel.to_string()
+        };
+        // On the log axis only whole decades are labelled (1e-3, 1e-2, ...).
+        let decade = |y: &f64| {
+            if (y - y.round()).abs() < 1e-6 {
+                format!("{:.0e}", 10f64.powf(y.round()))
+            } else {
+                String::new()
+            }
+        };
+        let mut mesh = chart.configure_mesh();
+        if log_floor.is_some() {
+            mesh.y_label_formatter(&decade);
+        }
+        mesh.disable_x_mesh()
             .x_labels(gs.len() * 2 + 1)
             .x_label_formatter(&move |x: &f64| {
                 let i = x.floor() as usize;
@@ -195,10 +240,11 @@ fn bars(
                     String::new()
                 }
             })
-            .y_desc(ylabel)
+            .y_desc(y_desc)
             .draw()
             .map_err(|e| err(&e))?;
         let w = 0.8 / metrics.len() as f64;
+        let mut keys = Vec::new();
         for (k, (col, legend)) in metrics.iter().enumerate() {
             let colour = COLOURS[k % COLOURS.len()];
             let mut rects = Vec::new();
@@ -208,27 +254,22 @@ fn bars(
                 let Some(m) = m else { continue };
                 let x0 = i as f64 + 0.1 + k as f64 * w;
                 rects.push(Rectangle::new(
-                    [(x0, 0.0), (x0 + w * 0.9, m)],
+                    [(x0, ty(0.0)), (x0 + w * 0.9, ty(m))],
                     colour.filled(),
                 ));
                 if let Some(s) = s {
                     let xc = x0 + w * 0.45;
                     whiskers.push(PathElement::new(
-                        vec![(xc, m - s), (xc, m + s)],
+                        vec![(xc, ty(m - s)), (xc, ty(m + s))],
                         BLACK.stroke_width(1),
                     ));
                 }
             }
-            chart
-                .draw_series(rects)
-                .map_err(|e| err(&e))?
-                .label(*legend)
-                .legend(move |(x, y)| {
-                    Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled())
-                });
+            chart.draw_series(rects).map_err(|e| err(&e))?;
             chart.draw_series(whiskers).map_err(|e| err(&e))?;
+            keys.push((legend.to_string(), Key::Box(colour)));
         }
-        crate::tools::plot::legend(&mut chart).map_err(|e| err(&e))?;
+        draw_keys(&key_area, &keys).map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))?;
     Ok(())
