@@ -149,7 +149,7 @@ fn bad_usage_fails_with_a_message() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--to-deg"));
     let o = bin().args(["track", "--comand", "x.csv"]).output().unwrap();
     assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown option `--comand`"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("'--comand'"));
     let o = bin()
         .args(["tune", "--config", "/no/such.json"])
         .output()
@@ -161,7 +161,7 @@ fn bad_usage_fails_with_a_message() {
 #[test]
 fn every_command_has_its_own_help() {
     for (cmd, flags) in [
-        ("run", &["--config", "--out-dir"][..]),
+        ("run", &["--config", "--out"][..]),
         (
             "replay",
             &[
@@ -263,4 +263,81 @@ fn values_are_typed_and_checked_before_anything_runs() {
     );
     usage_fails(&["step", "--out", "x.csv"], "--to-deg");
     usage_fails(&["launch"], "launch");
+}
+
+/// The exit status and stderr of a run.
+fn status_and_stderr(args: &[&str]) -> (Option<i32>, String) {
+    let o = bin().args(args).output().unwrap();
+    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+#[test]
+fn usage_errors_exit_2_and_failures_exit_1_with_one_prefix() {
+    let dir = tmp("exit");
+    let m = dir.join("m.json");
+    std::fs::write(&m, "{}").unwrap();
+    let m = m.to_str().unwrap();
+    let d = dir.to_str().unwrap();
+    let x = dir.join("x.csv");
+    let x = x.to_str().unwrap();
+    for args in [
+        &[][..],
+        &["track", "--comand", "x.csv"][..],
+        &["step", "--to-deg", "fifteen", "--out", x][..],
+        &["campaign", "run", "--matrix", m][..],
+        &["campaign", "collect", "--matrix", m, "--out", d, "--jobs", "2"][..],
+        &["campaign", "plan", "--matrix", m, "--slurm"][..],
+        &["campaign", "run-case", "--matrix", m, "--out", d][..],
+        // Checked after parsing, still usage errors.
+        &["step", "--to-deg", "5", "--out", x, "--sample-s", "2", "--duration-s", "1"][..],
+        &["simulate", "--wind-file", x, "--turbulence", "B", "--out", d][..],
+    ] {
+        let (code, err) = status_and_stderr(args);
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(
+            err.starts_with("error: ") || (args.is_empty() && err.contains("Usage:")),
+            "{args:?}: {err}"
+        );
+    }
+    // A failure while running: exit 1, the same prefix.
+    let (code, err) = status_and_stderr(&["tune", "--config", "/no/such.json"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.starts_with("error: ") && err.contains("/no/such.json"), "{err}");
+    // `run --out-dir` is still accepted (it reaches the config, which fails to load).
+    let (code, err) = status_and_stderr(&["run", "--out-dir", d, "--config", "/no/such.json"]);
+    assert_eq!(code, Some(1), "{err}");
+    let help = run_ok(bin().args(["run", "--help"]));
+    assert!(help.contains("--out <DIR>") && !help.contains("--out-dir"), "{help}");
+}
+
+#[test]
+fn the_cli_reference_shows_every_help_verbatim() {
+    let doc = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/reference/cli.md"),
+    )
+    .unwrap();
+    for cmd in [
+        "",
+        "simulate",
+        "run",
+        "replay",
+        "tune",
+        "step",
+        "track",
+        "faults",
+        "campaign",
+        "campaign plan",
+        "campaign run",
+        "campaign collect",
+        "campaign run-case",
+    ] {
+        let mut args: Vec<&str> = cmd.split_whitespace().collect();
+        args.push("--help");
+        let help = run_ok(bin().args(&args));
+        let block = format!("```text\n{help}```");
+        assert!(
+            doc.contains(&block),
+            "docs/reference/cli.md lacks the current `hydropitch {cmd} --help`:\n{help}"
+        );
+    }
 }

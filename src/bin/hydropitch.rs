@@ -1,6 +1,6 @@
 //! `hydropitch`: the command-line harness. It runs the library's own code paths (the exported
 //! `DISCON` for controller replays, the session's hydraulic plant for actuator runs), writes
-//! CSV results and SVG plots, and prints what it measured. See `docs/harness.md`.
+//! CSV results and SVG plots, and prints what it measured. See `docs/reference/cli.md`.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -12,8 +12,9 @@ use hydropitch::config::{ActuatorModel, ActuatorSetup, Config, Resolved};
 use hydropitch::tools::harness::{self, Feedback, TrackRow};
 use hydropitch::tools::plot::{self, Panel, Series};
 
-/// Any module's error, printed as `hydropitch: <message>` (each error's `Display` is the
-/// message; plain `String` messages of the command line itself convert too).
+/// Any module's error, printed as `error: <message>` as clap prints its own (each error's
+/// `Display` is the message; plain `String` messages of the command line itself convert too).
+/// A [`Usage`] error exits with status 2, as clap's usage errors do; the others with 1.
 pub(crate) type CliResult<T> = Result<T, Box<dyn std::error::Error>>;
 
 #[path = "hydropitch/inputs.rs"]
@@ -23,7 +24,7 @@ mod simulate_cmd;
 
 /// NREL 5-MW baseline controller with hydraulic pitch actuators (Cho et al. 2020).
 ///
-/// Every command runs the library's own code paths; see `docs/harness.md`.
+/// Every command runs the library's own code paths; see docs/reference/cli.md.
 #[derive(Parser, Debug)]
 #[command(name = "hydropitch", version, arg_required_else_help = true)]
 struct Cli {
@@ -36,7 +37,7 @@ enum Command {
     /// The main job: a closed loop around the DLL on the built-in NREL 5-MW rotor (no
     /// arguments: the paper's load case 3, 17 m/s, IEC class C, seed 1, 600 s, healthy);
     /// writes DIR/simulate.out (OpenFAST text layout), DIR/simulate.svg and the DLL log, and
-    /// prints a summary. See docs/simulator.md.
+    /// prints a summary. See docs/guide/simulate.md.
     Simulate(simulate_cmd::SimulateArgs),
     /// The main job: replay the built-in NREL above-rated trace (generator speed, 600 s)
     /// through DISCON with the configured actuator (built-in default: hydraulic) and with the
@@ -57,7 +58,7 @@ enum Command {
     /// (VEF-M1..M3, VWV-M1..M3, VSL+, VSL-, VCS) on one blade from a time to the end; the
     /// config's own `faults` list is ignored.
     Faults(FaultsArgs),
-    /// A fault campaign (docs/campaign.md): the cases of a matrix, run on a worker pool or
+    /// A fault campaign (docs/guide/campaigns.md): the cases of a matrix, run on a worker pool or
     /// SLURM, resumable, summarised into DIR/summary.csv, summary.md and figures.
     Campaign(hydropitch::tools::campaign::cli::CampaignArgs),
 }
@@ -75,8 +76,8 @@ struct RunArgs {
     #[command(flatten)]
     config: ConfigArg,
     /// Output directory
-    #[arg(long, value_name = "DIR", default_value = "out")]
-    out_dir: PathBuf,
+    #[arg(long = "out", alias = "out-dir", value_name = "DIR", default_value = "out")]
+    out: PathBuf,
 }
 
 #[derive(Args, Debug)]
@@ -91,7 +92,7 @@ struct ReplayArgs {
         conflicts_with = "synthetic"
     )]
     input: Option<PathBuf>,
-    /// Synthetic inputs instead of a file: a JSON file, or the JSON itself (see docs/harness.md)
+    /// Synthetic inputs instead of a file: a JSON file, or the JSON itself (see docs/reference/cli.md)
     #[arg(long, value_name = "SPEC.json|JSON")]
     synthetic: Option<String>,
     #[command(flatten)]
@@ -160,7 +161,7 @@ struct TrackArgs {
     )]
     command: Option<PathBuf>,
     /// Synthetic command and per-blade M_A instead of a file: a JSON file, or the JSON itself
-    /// (`pitch_rad` is the command; see docs/harness.md)
+    /// (`pitch_rad` is the command; see docs/reference/cli.md)
     #[arg(long, value_name = "SPEC.json|JSON")]
     synthetic: Option<String>,
     #[command(flatten)]
@@ -224,11 +225,20 @@ fn hydraulic(r: &Resolved, what: &str) -> CliResult<Box<hydropitch::model::actua
     }
 }
 
+/// The results file and, when one was asked for, the plot: what a command prints after
+/// "wrote".
+fn wrote(out: &Path, plot: Option<&Path>) -> String {
+    match plot {
+        Some(p) => format!("{}, {}", out.display(), p.display()),
+        None => out.display().to_string(),
+    }
+}
+
 fn deg(v: &[f64]) -> Vec<f64> {
     v.iter().map(|x| x.to_degrees()).collect()
 }
 
-fn actuator_plot(path: &Path, title: &str, rows: &[TrackRow]) -> CliResult<()> {
+fn actuator_plot(path: &Path, title: &str, rows: &[TrackRow], onsets_s: &[f64]) -> CliResult<()> {
     let t: Vec<f64> = rows.iter().map(|r| r.t_s).collect();
     let cmd = deg(&rows.iter().map(|r| r.beta_cmd_rad).collect::<Vec<_>>());
     let col = |f: &dyn Fn(&TrackRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
@@ -288,12 +298,12 @@ fn actuator_plot(path: &Path, title: &str, rows: &[TrackRow]) -> CliResult<()> {
             ],
         },
     ];
-    Ok(plot::panels(path, title, "time (s)", &panels)?)
+    Ok(plot::panels_marked(path, title, "time (s)", &panels, onsets_s)?)
 }
 
 fn cmd_run(a: &RunArgs) -> CliResult<()> {
     let (cfg, path, r) = load(a.config.config.as_deref())?;
-    let dir = a.out_dir.clone();
+    let dir = a.out.clone();
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
     let trace = harness::builtin_trace();
     let name = dir.join("run");
@@ -409,7 +419,7 @@ fn cmd_run(a: &RunArgs) -> CliResult<()> {
         ],
     )?;
     println!(
-        "wrote {0}/run.csv, {0}/run-ideal.csv, {0}/run.svg{1}",
+        "wrote {0}/run.csv, {0}/run-ideal.csv, {0}/run-ideal.json, {0}/run.svg{1}",
         dir.display(),
         if r.log.enabled {
             format!(
@@ -471,9 +481,12 @@ fn cmd_replay(a: &ReplayArgs) -> CliResult<()> {
             .enabled
             .then(|| hydropitch::turbine::session::log_path(&resolved, name.to_str().unwrap()));
         let faulty = inputs::faulty_blade(&resolved);
+        let onsets = inputs::onsets(&resolved.faults);
         let title = format!("replay of {what}");
         let drawn = match &log {
-            Some(l) if l.exists() => inputs::plot_from_log(p, &title, l, &trace, faulty)?,
+            Some(l) if l.exists() => {
+                inputs::plot_from_log(p, &title, l, &trace, faulty, &onsets)?
+            }
             _ => false,
         };
         if !drawn {
@@ -482,7 +495,7 @@ fn cmd_replay(a: &ReplayArgs) -> CliResult<()> {
                 .map(|b| r.rows.iter().map(|x| x.pitch_rad[b].to_degrees()).collect())
                 .collect();
             let tq: Vec<f64> = r.rows.iter().map(|x| x.gen_torque_nm * 1e-3).collect();
-            plot::panels(
+            plot::panels_marked(
                 Path::new(p),
                 &title,
                 "time (s)",
@@ -500,10 +513,22 @@ fn cmd_replay(a: &ReplayArgs) -> CliResult<()> {
                         }],
                     },
                 ],
+                &onsets,
             )?;
         }
     }
-    println!("{} calls; wrote {}", r.rows.len(), out.display());
+    let log = resolved
+        .log
+        .enabled
+        .then(|| hydropitch::turbine::session::log_path(&resolved, name.to_str().unwrap()));
+    println!(
+        "{} calls; wrote {}{}",
+        r.rows.len(),
+        wrote(out, a.plot.as_deref()),
+        log.filter(|l| l.exists())
+            .map(|l| format!(", log {}", l.display()))
+            .unwrap_or_default()
+    );
     Ok(())
 }
 
@@ -512,7 +537,7 @@ fn cmd_step(a: &StepArgs) -> CliResult<()> {
     let p = hydraulic(&r, "step")?;
     let (to, from, dur, dt, m_a) = (a.to_deg, a.from_deg, a.duration_s, a.sample_s, a.m_a_nm);
     if dt > dur {
-        return Err("need 0 < --sample-s <= --duration-s".into());
+        return Err(Usage("need 0 < --sample-s <= --duration-s".into()).into());
     }
     let out = &a.out;
     let u_max = p.u_max_v;
@@ -537,9 +562,10 @@ fn cmd_step(a: &StepArgs) -> CliResult<()> {
             pl,
             &format!("{from}° → {to}° pitch step (Cho et al. 2020 Figure 8 test)"),
             &rows,
+            &[],
         )?;
     }
-    println!("wrote {}", out.display());
+    println!("wrote {}", wrote(out, a.plot.as_deref()));
     Ok(())
 }
 
@@ -572,9 +598,14 @@ fn cmd_track(a: &TrackArgs) -> CliResult<()> {
         );
     }
     if let Some(pl) = &a.plot {
-        actuator_plot(pl, "pitch command tracking", &rows)?;
+        actuator_plot(
+            pl,
+            "pitch command tracking",
+            &rows,
+            &inputs::onsets(&r.faults),
+        )?;
     }
-    println!("wrote {}", out.display());
+    println!("wrote {}", wrote(out, a.plot.as_deref()));
     Ok(())
 }
 
@@ -629,24 +660,115 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("hydropitch: {e}");
-            ExitCode::FAILURE
+            eprintln!("error: {e}");
+            if e.is::<Usage>() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }
 
+/// A usage error found after parsing (flags that clap cannot check together): exit status 2.
+#[derive(Debug)]
+pub(crate) struct Usage(pub String);
+
+impl std::fmt::Display for Usage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Usage {}
+
 /// Help and version go to stdout with success; usage errors to stderr with exit code 2.
 fn usage_error(e: clap::Error) -> ExitCode {
-    use clap::error::{ContextKind, ContextValue, ErrorKind};
-    if !e.use_stderr() {
-        let _ = e.print();
-        return ExitCode::SUCCESS;
+    let _ = e.print();
+    if e.use_stderr() {
+        ExitCode::from(2)
+    } else {
+        ExitCode::SUCCESS
     }
-    if e.kind() == ErrorKind::UnknownArgument {
-        if let Some(ContextValue::String(a)) = e.get(ContextKind::InvalidArg) {
-            eprintln!("hydropitch: unknown option `{a}`");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Cli;
+    use clap::CommandFactory;
+
+    /// Every (sub)command under `cmd`, with its path from the top (`hydropitch campaign run`).
+    fn walk(cmd: &clap::Command, path: &str, out: &mut Vec<(String, clap::Command)>) {
+        let path = format!("{path} {}", cmd.get_name()).trim().to_string();
+        out.push((path.clone(), cmd.clone()));
+        for s in cmd.get_subcommands() {
+            walk(s, &path, out);
         }
     }
-    let _ = e.print();
-    ExitCode::from(2)
+
+    #[test]
+    fn clap_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn every_command_and_flag_has_a_description() {
+        let mut all = Vec::new();
+        walk(&Cli::command(), "", &mut all);
+        assert!(all.len() >= 12, "{} commands", all.len());
+        for (path, c) in &all {
+            if c.get_name() != "hydropitch" && c.get_name() != "help" {
+                assert!(c.get_about().is_some(), "`{path}` has no description");
+            }
+            for a in c.get_arguments() {
+                assert!(
+                    a.get_help().is_some(),
+                    "`{path} --{}` has no description",
+                    a.get_id()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn required_flags_are_marked_required_in_help() {
+        let mut all = Vec::new();
+        walk(&Cli::command(), "", &mut all);
+        let mut checked = 0;
+        for (path, c) in &mut all {
+            let required: Vec<String> = c
+                .get_arguments()
+                .filter(|a| a.is_required_set())
+                .filter_map(|a| a.get_long().map(|l| format!("--{l}")))
+                .collect();
+            let usage = c.render_usage().to_string();
+            for f in &required {
+                // clap writes required flags in the usage line without brackets.
+                assert!(
+                    usage.contains(&format!(" {f} ")) && !usage.contains(&format!("[{f}")),
+                    "`{path}`: {f} is required but its usage line does not say so: {usage}"
+                );
+                checked += 1;
+            }
+        }
+        // campaign run/collect/run-case --out, --matrix everywhere, step --to-deg, ...
+        assert!(checked >= 10, "only {checked} required flags");
+        let mut run = Cli::command();
+        let run = run
+            .find_subcommand_mut("campaign")
+            .unwrap()
+            .find_subcommand_mut("run")
+            .unwrap();
+        assert!(run.get_arguments().any(|a| a.get_id() == "out" && a.is_required_set()));
+    }
+
+    #[test]
+    fn commands_list_only_their_own_flags() {
+        let mut c = Cli::command();
+        let campaign = c.find_subcommand_mut("campaign").unwrap();
+        let collect = campaign.find_subcommand("collect").unwrap();
+        let ids: Vec<&str> = collect.get_arguments().map(|a| a.get_id().as_str()).collect();
+        assert!(!ids.contains(&"jobs") && !ids.contains(&"slurm"), "{ids:?}");
+        assert!(ids.contains(&"out") && ids.contains(&"matrix"), "{ids:?}");
+    }
 }

@@ -137,6 +137,7 @@ pub fn plot_from_log(
     log: &Path,
     trace: &[TraceRow],
     faulty: usize,
+    onsets_s: &[f64],
 ) -> CliResult<bool> {
     let f = OutFile::read(log)?;
     let what = log.display().to_string();
@@ -186,7 +187,7 @@ pub fn plot_from_log(
         series: pitch,
     });
     panels.extend(blade_panels(&labels, &t, &xvs, &pa, &pb));
-    plot::panels(plot_path, title, "time (s)", &panels)?;
+    plot::panels_marked(plot_path, title, "time (s)", &panels, onsets_s)?;
     Ok(true)
 }
 
@@ -244,6 +245,14 @@ pub fn faulty_blade(resolved: &Resolved) -> usize {
         .map(|f| f.blade)
         .unwrap_or(0)
         .min(2)
+}
+
+/// The fault onsets (s) the plots mark, in time order without repeats.
+pub fn onsets(faults: &hydropitch::model::faults::FaultSet) -> Vec<f64> {
+    let mut t: Vec<f64> = faults.faults.iter().map(|f| f.t_on_s).collect();
+    t.sort_by(f64::total_cmp);
+    t.dedup();
+    t
 }
 
 /// `<out>` with `.records.json` in place of its extension.

@@ -1,6 +1,6 @@
 //! `hydropitch simulate`: the closed loop on the built-in NREL 5-MW rotor (the main job).
 //! Parses the wind options, runs `harness::simulate`, writes `DIR/simulate.out` (OpenFAST
-//! text layout), `DIR/simulate.svg` and prints a summary. See `docs/harness.md`.
+//! text layout), `DIR/simulate.svg` and prints a summary. See `docs/guide/simulate.md`.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -69,7 +69,10 @@ fn wind_from_args(a: &SimulateArgs) -> CliResult<(Wind, String)> {
     };
     if let Some(f) = &a.wind_file {
         if matches!(a.turbulence, Some(t) if t != TurbulenceArg::None) {
-            return Err("--wind-file cannot be combined with --turbulence A|B|C".into());
+            return Err(crate::Usage(
+                "--wind-file cannot be combined with --turbulence A|B|C".into(),
+            )
+            .into());
         }
         let what = f.display().to_string();
         let t = hydropitch::tools::harness::Table::read(f)?;
@@ -137,7 +140,13 @@ fn summary(res: &SimResult, hydraulic: bool) {
     }
 }
 
-fn plot_sim(path: &Path, title: &str, res: &SimResult, faulty: usize) -> CliResult<()> {
+fn plot_sim(
+    path: &Path,
+    title: &str,
+    res: &SimResult,
+    faulty: usize,
+    onsets_s: &[f64],
+) -> CliResult<()> {
     let rows = &res.rows;
     let rpm = hydropitch::output::log::RPM_PER_RADPS;
     let col = |f: &dyn Fn(&simulate::SimRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
@@ -199,7 +208,7 @@ fn plot_sim(path: &Path, title: &str, res: &SimResult, faulty: usize) -> CliResu
         pb = col(&|r| r.blades.unwrap()[faulty].p_b_pa * 1e-5);
         panels.extend(super::inputs::blade_panels(&labels, &t, &xvs, &pa, &pb));
     }
-    Ok(plot::panels(path, title, "time (s)", &panels)?)
+    Ok(plot::panels_marked(path, title, "time (s)", &panels, onsets_s)?)
 }
 
 pub fn run(a: &SimulateArgs) -> CliResult<()> {
@@ -210,6 +219,7 @@ pub fn run(a: &SimulateArgs) -> CliResult<()> {
         .map_err(|e| format!("{}: cannot create: {e}", a.out.display()))?;
     let hydraulic = matches!(resolved.actuator, ActuatorSetup::Hydraulic(_));
     let faulty = super::inputs::faulty_blade(&resolved);
+    let onsets = super::inputs::onsets(&resolved.faults);
     let n_faults = resolved.faults.faults.len();
     let outname = a.out.join("simulate");
     let outname_s = outname
@@ -261,7 +271,10 @@ pub fn run(a: &SimulateArgs) -> CliResult<()> {
     let res = res?;
     let wall = t0.elapsed().as_secs_f64();
     for (t, w) in &res.warnings {
-        println!("  DLL warning at t = {t} s: {w}");
+        println!(
+            "  DLL warning at t = {} s: {w}",
+            simulate::call_time(*t, simulate::SIM_DT_S)
+        );
     }
     let out = a.out.join("simulate.out");
     let svg = a.out.join("simulate.svg");
@@ -279,6 +292,7 @@ pub fn run(a: &SimulateArgs) -> CliResult<()> {
         &format!("hydropitch simulate: {wind_desc}"),
         &res,
         faulty,
+        &onsets,
     )?;
     println!("{} calls in {wall:.1} s wall time", res.rows.len());
     summary(&res, hydraulic);

@@ -16,52 +16,115 @@ use super::slurm;
 use super::summary;
 use super::turbsim::BoxState;
 
-/// Options shared by `plan`, `run` and `collect`.
+/// The matrix and the engine: every campaign command takes them.
 #[derive(clap::Args, Debug, Clone)]
-pub struct Common {
-    /// The matrix file (JSON; every key optional, see docs/campaign.md).
+pub struct MatrixArgs {
+    /// The matrix file (JSON; every key optional, see docs/guide/campaigns.md).
     #[arg(long, value_name = "F.json")]
     pub matrix: PathBuf,
-    /// The campaign folder: `cases/<id>/` per case, summary.csv, summary.md, figures.
-    #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
-    /// Worker threads for local runs (default: all cores).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
-    pub jobs: Option<u32>,
-    /// Run on SLURM: write DIR/slurm/array.sh and collect.sh, and submit them (`plan` writes
-    /// them without submitting).
-    #[arg(long)]
-    pub slurm: bool,
     /// The engine: the built-in rotor or OpenFAST.
     #[arg(long, value_enum, default_value = "builtin")]
     pub engine: EngineKind,
 }
 
+/// Options of `plan`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct PlanArgs {
+    #[command(flatten)]
+    pub matrix: MatrixArgs,
+    /// The campaign folder, to count the finished cases (and, with --slurm, where the scripts
+    /// go).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Worker threads the wall-time estimate assumes (default: all cores).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub jobs: Option<u32>,
+    /// Write DIR/slurm/array.sh and collect.sh without submitting them (needs --out).
+    #[arg(long, requires = "out")]
+    pub slurm: bool,
+}
+
+/// Options of `run`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub matrix: MatrixArgs,
+    /// The campaign folder: `cases/<id>/` per case, summary.csv, summary.md, figures.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Worker threads for local runs (default: all cores).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub jobs: Option<u32>,
+    /// Run on SLURM: write DIR/slurm/array.sh and collect.sh, and submit them.
+    #[arg(long)]
+    pub slurm: bool,
+}
+
+/// Options of `collect`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct CollectArgs {
+    #[command(flatten)]
+    pub matrix: MatrixArgs,
+    /// The campaign folder to summarise.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// What `plan`, `run` and `collect` were given, in one shape.
+#[derive(Debug, Clone)]
+struct Common {
+    matrix: PathBuf,
+    out: Option<PathBuf>,
+    jobs: Option<u32>,
+    slurm: bool,
+    engine: EngineKind,
+}
+
+impl From<PlanArgs> for Common {
+    fn from(a: PlanArgs) -> Self {
+        let (matrix, engine) = (a.matrix.matrix, a.matrix.engine);
+        Common { matrix, out: a.out, jobs: a.jobs, slurm: a.slurm, engine }
+    }
+}
+
+impl From<RunArgs> for Common {
+    fn from(a: RunArgs) -> Self {
+        let (matrix, engine) = (a.matrix.matrix, a.matrix.engine);
+        Common { matrix, out: Some(a.out), jobs: a.jobs, slurm: a.slurm, engine }
+    }
+}
+
+impl From<CollectArgs> for Common {
+    fn from(a: CollectArgs) -> Self {
+        let (matrix, engine) = (a.matrix.matrix, a.matrix.engine);
+        Common { matrix, out: Some(a.out), jobs: None, slurm: false, engine }
+    }
+}
+
 /// Options of `run-case`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct RunCaseArgs {
-    #[arg(long, value_name = "F.json")]
-    pub matrix: PathBuf,
+    #[command(flatten)]
+    pub matrix: MatrixArgs,
+    /// The campaign folder the case's results go to (`DIR/cases/<id>/`).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    #[arg(long, value_enum, default_value = "builtin")]
-    pub engine: EngineKind,
-    /// The case's 0-based position in the matrix (as a SLURM array index)...
-    #[arg(long, conflicts_with = "case", required_unless_present = "case")]
+    /// The case's 0-based position in the matrix (as a SLURM array index).
+    #[arg(long, value_name = "I", conflicts_with = "case", required_unless_present = "case")]
     pub index: Option<usize>,
-    /// ...or its id.
-    #[arg(long)]
+    /// The case's id (as `plan` prints it), instead of --index.
+    #[arg(long, value_name = "ID")]
     pub case: Option<String>,
 }
 
 #[derive(clap::Subcommand, Debug, Clone)]
 pub enum Action {
     /// Print the cases, their count and the estimated cost; run nothing.
-    Plan(Common),
+    Plan(PlanArgs),
     /// Run every unfinished case (skipping finished ones), then collect.
-    Run(Common),
+    Run(RunArgs),
     /// Summarise the finished cases into summary.csv, summary.md and figures.
-    Collect(Common),
+    Collect(CollectArgs),
     /// Run one case (what each SLURM array task does); skips it when finished.
     RunCase(RunCaseArgs),
 }
@@ -80,9 +143,9 @@ enum Fail {
 
 pub fn run(a: CampaignArgs) -> ExitCode {
     let r = match a.action {
-        Action::Plan(c) => plan(&c),
-        Action::Run(c) => run_cmd(&c),
-        Action::Collect(c) => collect(&c),
+        Action::Plan(c) => plan(&c.into()),
+        Action::Run(c) => run_cmd(&c.into()),
+        Action::Collect(c) => collect(&c.into()),
         Action::RunCase(c) => run_case(&c),
     };
     match r {
@@ -311,7 +374,7 @@ fn collect(c: &Common) -> Result<(), Fail> {
 }
 
 fn run_case(a: &RunCaseArgs) -> Result<(), Fail> {
-    let m = load(&a.matrix)?;
+    let m = load(&a.matrix.matrix)?;
     let k = match (&a.index, &a.case) {
         (Some(i), _) => m.cases.get(*i).ok_or_else(|| {
             Fail::Input(format!(
@@ -326,7 +389,7 @@ fn run_case(a: &RunCaseArgs) -> Result<(), Fail> {
         (None, None) => return Err(Fail::Input("give --index or --case".into())),
     };
     let out = abs(&a.out);
-    let e = make_engine(a.engine, &m)?;
+    let e = make_engine(a.matrix.engine, &m)?;
     if runner::finished(&out, k, e.name()).is_some() {
         println!("case {}: finished earlier, skipped", k.id);
         return Ok(());

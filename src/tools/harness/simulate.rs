@@ -29,10 +29,27 @@ use crate::swap::{rec, Swap};
 /// Controller interval (s).
 pub const SIM_DT_S: f64 = 0.0125;
 
+/// A call's time `t_s` as printed: on the grid of the call interval `dt_s`, with as many
+/// decimals as `dt_s` needs (0.0125 s: four), so `100.03750000000001` prints `100.0375`.
+pub fn call_time(t_s: f64, dt_s: f64) -> String {
+    let decimals = (0..=9usize)
+        .find(|&d| {
+            let x = dt_s * 10f64.powi(d as i32);
+            (x - x.round()).abs() < 1e-9 * x.abs().max(1.0)
+        })
+        .unwrap_or(9);
+    let t = if dt_s > 0.0 && dt_s.is_finite() {
+        (t_s / dt_s).round() * dt_s
+    } else {
+        t_s
+    };
+    format!("{t:.decimals$}")
+}
+
 /// M_A the simulator writes into the records when `aero_moment.source` is `"records"` (N·m,
 /// positive toward feather): −20 kN·m on every blade, the mean of the project's
 /// `fixtures/hydraulic/cmd_500s.csv.gz` series (the built-in rotor has no blade-pitching-moment
-/// model; `docs/simulator.md`).
+/// model; `docs/design/simulator.md`).
 pub const SIM_RECORDS_M_A_NM: f64 = -20_000.0;
 
 /// What to simulate.
@@ -554,5 +571,20 @@ impl OutWriter {
         Ok(self
             .table
             .map(|file| crate::output::outfile::Written { file, digest }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn call_times_print_on_the_call_grid() {
+        // 8003 calls of 0.0125 s accumulate to 100.03750000000001 in f64.
+        assert_eq!(call_time(100.03750000000001, SIM_DT_S), "100.0375");
+        assert_eq!(call_time(8003.0 * SIM_DT_S, SIM_DT_S), "100.0375");
+        assert_eq!(call_time(100.0, SIM_DT_S), "100.0000");
+        assert_eq!(call_time(0.30000000000000004, 0.1), "0.3");
+        assert_eq!(call_time(2.0, 1.0), "2");
     }
 }
