@@ -330,6 +330,7 @@ fn the_cli_reference_shows_every_help_verbatim() {
         "campaign run",
         "campaign collect",
         "campaign run-case",
+        "log-outb",
     ] {
         let mut args: Vec<&str> = cmd.split_whitespace().collect();
         args.push("--help");

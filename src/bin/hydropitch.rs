@@ -7,15 +7,40 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use hydropitch::tools::analysis;
 use hydropitch::config::{ActuatorModel, ActuatorSetup, Config, Resolved};
+use hydropitch::tools::analysis;
 use hydropitch::tools::harness::{self, Feedback, TrackRow};
 use hydropitch::tools::plot::{self, Panel, Series};
 
 /// Any module's error, printed as `error: <message>` as clap prints its own (each error's
 /// `Display` is the message; plain `String` messages of the command line itself convert too).
-/// A [`Usage`] error exits with status 2, as clap's usage errors do; the others with 1.
+/// A [`UsageError`] exits with status 2, as clap's usage errors do; the others with 1.
 pub(crate) type CliResult<T> = Result<T, Box<dyn std::error::Error>>;
+
+/// A usage error found after parsing (options that exclude each other): reported like
+/// clap's own, with exit code 2 (`docs/reference/cli.md`).
+#[derive(Debug)]
+pub(crate) struct UsageError(pub String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+/// A simulated duration: above zero and at most [`hydropitch::tools::harness::simulate::MAX_DURATION_S`].
+pub(crate) fn duration(s: &str) -> Result<f64, String> {
+    let x = positive(s)?;
+    let max = hydropitch::tools::harness::simulate::MAX_DURATION_S;
+    if x > max {
+        return Err(format!(
+            "{x}: at most {max:e} s (a run's series are held in memory)"
+        ));
+    }
+    Ok(x)
+}
 
 #[path = "hydropitch/inputs.rs"]
 mod inputs;
@@ -61,6 +86,35 @@ enum Command {
     /// A fault campaign (docs/guide/campaigns.md): the cases of a matrix, run on a worker pool or
     /// SLURM, resumable, summarised into DIR/summary.csv, summary.md and figures.
     Campaign(hydropitch::tools::campaign::cli::CampaignArgs),
+    /// Write a binary DLL log's OpenFAST `.outb` from the `<log>.outb.rows` file a host that
+    /// died without its final call left behind (docs/guide/outputs.md).
+    LogOutb(LogOutbArgs),
+}
+
+#[derive(Args, Debug)]
+struct LogOutbArgs {
+    /// The `.rows` file (`<log>.outb.rows`)
+    #[arg(value_name = "F.rows")]
+    rows: PathBuf,
+    /// The `.outb` to write [default: the name without `.rows`]
+    #[arg(long, value_name = "F.outb")]
+    out: Option<PathBuf>,
+}
+
+fn cmd_log_outb(a: &LogOutbArgs) -> CliResult<()> {
+    let out = match &a.out {
+        Some(o) => o.clone(),
+        None => {
+            let s = a.rows.to_string_lossy();
+            match s.strip_suffix(".rows") {
+                Some(o) => PathBuf::from(o),
+                None => return Err(format!("{s}: the name does not end in .rows; give --out").into()),
+            }
+        }
+    };
+    let n = hydropitch::output::log::outb_from_rows(&a.rows, &out)?;
+    println!("wrote {} ({n} rows)", out.display());
+    Ok(())
 }
 
 /// The parameter file (JSON); built-in defaults when absent.
@@ -218,7 +272,10 @@ fn load(config: Option<&str>) -> CliResult<(Config, PathBuf, Resolved)> {
     Ok((cfg, path, r))
 }
 
-fn hydraulic(r: &Resolved, what: &str) -> CliResult<Box<hydropitch::model::actuator::HydraulicParams>> {
+fn hydraulic(
+    r: &Resolved,
+    what: &str,
+) -> CliResult<Box<hydropitch::model::actuator::HydraulicParams>> {
     match &r.actuator {
         ActuatorSetup::Hydraulic(p) => Ok(p.clone()),
         ActuatorSetup::Ideal => Err(format!("`{what}` drives the hydraulic actuators: the config must not set actuator.model = \"ideal\"").into()),
@@ -537,7 +594,9 @@ fn cmd_step(a: &StepArgs) -> CliResult<()> {
     let p = hydraulic(&r, "step")?;
     let (to, from, dur, dt, m_a) = (a.to_deg, a.from_deg, a.duration_s, a.sample_s, a.m_a_nm);
     if dt > dur {
-        return Err(Usage("need 0 < --sample-s <= --duration-s".into()).into());
+        return Err(Box::new(UsageError(
+            "need 0 < --sample-s <= --duration-s".into(),
+        )));
     }
     let out = &a.out;
     let u_max = p.u_max_v;
@@ -586,8 +645,11 @@ fn cmd_track(a: &TrackArgs) -> CliResult<()> {
         rows.last().unwrap().t_s - rows[0].t_s,
         r.faults.faults.len()
     );
-    let plant_from =
-        hydropitch::model::actuator::HydraulicPlant::iebp_window_starts(&r.faults, from, cmds[0].t_s);
+    let plant_from = hydropitch::model::actuator::HydraulicPlant::iebp_window_starts(
+        &r.faults,
+        from,
+        cmds[0].t_s,
+    );
     println!("e_IEBP (eq 22), rad²·s:");
     for b in 0..3 {
         println!(
@@ -655,13 +717,14 @@ fn main() -> ExitCode {
         Command::Track(a) => cmd_track(&a),
         Command::Faults(a) => cmd_faults(&a),
         Command::Simulate(a) => simulate_cmd::run(&a),
+        Command::LogOutb(a) => cmd_log_outb(&a),
         Command::Campaign(a) => return hydropitch::tools::campaign::cli::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
-            if e.is::<Usage>() {
+            if e.is::<UsageError>() {
                 ExitCode::from(2)
             } else {
                 ExitCode::FAILURE
@@ -669,18 +732,6 @@ fn main() -> ExitCode {
         }
     }
 }
-
-/// A usage error found after parsing (flags that clap cannot check together): exit status 2.
-#[derive(Debug)]
-pub(crate) struct Usage(pub String);
-
-impl std::fmt::Display for Usage {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for Usage {}
 
 /// Help and version go to stdout with success; usage errors to stderr with exit code 2.
 fn usage_error(e: clap::Error) -> ExitCode {

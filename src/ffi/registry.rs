@@ -13,8 +13,8 @@ use std::sync::{Arc, Mutex, RwLock};
 use std::sync::LazyLock;
 
 use crate::config::Config;
-use crate::turbine::session::Session;
 use crate::swap::Swap;
+use crate::turbine::session::Session;
 
 /// A turbine's slot: running, or stopped by an internal error until the next status-0 call.
 #[derive(Debug)]
@@ -64,7 +64,8 @@ static REGISTRY: LazyLock<RwLock<Slots>> = LazyLock::new(|| RwLock::new(HashMap:
 type Slots = HashMap<Vec<u8>, Slot, BuildHasherDefault<NameHasher>>;
 
 /// Log files of live instances: the file (see [`file_identity`]) → the turbine writing it.
-static LOGS: LazyLock<Mutex<HashMap<PathBuf, Vec<u8>>>> = LazyLock::new(|| Mutex::new(HashMap::new()));
+static LOGS: LazyLock<Mutex<HashMap<PathBuf, Vec<u8>>>> =
+    LazyLock::new(|| Mutex::new(HashMap::new()));
 
 /// The file a log path names however it is spelt (relative, `..`, symbolic links), or `None`
 /// for an existing file that is not a regular one (`/dev/null` may be shared).
@@ -185,7 +186,7 @@ pub fn call(
         }
         -8 => checkpoint(name, infile),
         -9 => restart(name, infile),
-        s => Reply::err(format!("hydropitch: avrSWAP record 1 (status) = {s}: unknown status; expected 0 (first call), 1 (step) or -1 (final call)")),
+        s => Reply::err(format!("hydropitch: avrSWAP record 1 (status) = {s}: unknown status; expected exactly 0 (first call), 1 (step), -1 (final call), -8 (checkpoint) or -9 (restart)")),
     }
 }
 
@@ -216,6 +217,16 @@ fn start(name: &[u8], infile: &[u8], swap_for: &mut dyn FnMut(usize) -> Swap<'st
         None
     };
     if let Some(id) = &ident {
+        // The parameter file itself (however spelt: both are canonical paths) would be
+        // truncated by the log.
+        if file_identity(&path).as_ref() == Some(id) {
+            return Reply::err(format!(
+                "hydropitch: config file '{}': key `log.path` = \"{}\": names the parameter file itself ('{}'), which the log would overwrite; give the log its own file",
+                path.display(),
+                resolved.log.path.as_deref().unwrap_or(""),
+                id.display()
+            ));
+        }
         if let Some(owner) = logs.get(id) {
             return Reply::err(format!(
                 "hydropitch: turbine '{nm}': log file '{}' is already being written by turbine '{}' in this process; give each turbine its own `log.path` (or omit it: the default is <avcOUTNAME>.hydropitch.out)",
@@ -286,7 +297,7 @@ fn restart(name: &[u8], infile: &[u8]) -> Reply {
     let nm = Name(name);
     let path = crate::config::path_from_bytes(infile);
     // Read first: a bad file leaves a live instance of that name untouched.
-    let (mut session, logpos) = match crate::turbine::checkpoint::read(&path) {
+    let (mut session, logpos) = match crate::turbine::checkpoint::read(&path, name) {
         Ok(v) => v,
         Err(e) => {
             return Reply::err(format!(

@@ -46,6 +46,14 @@ pub enum Cell {
 }
 
 impl Cell {
+    /// The value the cell prints.
+    pub fn value(self) -> f64 {
+        match self {
+            Cell::Exp6(v) | Cell::Fixed4(v) => v,
+            Cell::Count(n) => f64::from(n),
+        }
+    }
+
     /// The value's bytes, appended to `out`.
     pub fn push(self, out: &mut Vec<u8>) {
         use crate::output::numfmt::{push_exp, push_fixed, push_u64};
@@ -257,6 +265,28 @@ impl DetectorColumns {
         }
         if self.reactions {
             push_cells::<_, 3, 3>(&REACTION_COLUMNS, reactions, out, None, None);
+        }
+    }
+
+    /// The values of [`DetectorColumns::push_values`]'s cells as numbers, appended to `out`
+    /// (the binary layout's rows).
+    pub fn push_numbers(
+        &self,
+        detector: Option<&[DetectorRow; 3]>,
+        reactions: Option<&[ReactionRow; 3]>,
+        out: &mut Vec<f64>,
+    ) {
+        fn push<R: Copy + Default>(cols: &[Column<R>], rows: Option<&[R; 3]>, out: &mut Vec<f64>) {
+            let rows = rows.copied().unwrap_or([R::default(); 3]);
+            for r in &rows {
+                out.extend(cols.iter().map(|c| (c.cell)(r).value()));
+            }
+        }
+        if self.detector {
+            push(&DETECTOR_COLUMNS, detector, out);
+        }
+        if self.reactions {
+            push(&REACTION_COLUMNS, reactions, out);
         }
     }
 
@@ -559,6 +589,44 @@ pub trait Sink: Write + Send {
     fn reserve(&mut self, _from: u64, _len: u64) -> bool {
         false
     }
+
+    /// Why rows written to this sink no longer reach the file named `path` (it was deleted,
+    /// or replaced by another file), or `None`. Asked at each write-out (each simulated
+    /// second, [`FLUSH_INTERVAL_S`]): two `stat` calls, not one per row.
+    fn lost(&self, _path: &Path) -> Option<String> {
+        None
+    }
+}
+
+/// Open `path` for writing (`create`: created or truncated; else an existing file), only if
+/// it is a regular file: a FIFO would block the open until a reader comes (forever, in a
+/// host), and a device or socket is no log. Opened non-blocking, so even a FIFO created
+/// between the check and the open cannot block; the type is checked again on the open file.
+fn open_regular(path: &Path, create: bool) -> io::Result<File> {
+    let refuse = || {
+        io::Error::other(
+            "not a regular file (a FIFO, device or socket); a log must be a regular file",
+        )
+    };
+    match std::fs::metadata(path) {
+        Ok(m) if !m.is_file() => return Err(refuse()),
+        _ => {}
+    }
+    let mut o = std::fs::OpenOptions::new();
+    o.write(true);
+    if create {
+        o.create(true).truncate(true);
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        o.custom_flags(libc::O_NONBLOCK);
+    }
+    let f = o.open(path)?;
+    if !f.metadata()?.is_file() {
+        return Err(refuse());
+    }
+    Ok(f)
 }
 
 impl Sink for File {
@@ -575,10 +643,30 @@ impl Sink for File {
         crate::util::sys::fallocate_keep_size(self, from, len)
     }
 
+    #[cfg(unix)]
+    fn lost(&self, path: &Path) -> Option<String> {
+        use std::os::unix::fs::MetadataExt;
+        let open = self.metadata().ok()?;
+        if open.nlink() == 0 {
+            return Some("the file was deleted during the run".into());
+        }
+        match std::fs::metadata(path) {
+            Err(e) if e.kind() == io::ErrorKind::NotFound => {
+                Some("the file was deleted (or renamed away) during the run".into())
+            }
+            Ok(m) if (m.dev(), m.ino()) != (open.dev(), open.ino()) => {
+                Some("the file was replaced by another one during the run".into())
+            }
+            _ => None,
+        }
+    }
 }
 
 pub struct Log {
     path: PathBuf,
+    /// The file's canonical path at opening, for [`Sink::lost`]: the host may change its
+    /// working folder during the run, so a relative `path` would name another file later.
+    identity_path: PathBuf,
     file: Box<dyn Sink>,
     /// Complete rows not yet handed to the file (never a partial row).
     buf: RowBuf,
@@ -597,6 +685,155 @@ pub struct Log {
     broken: Option<String>,
     /// Cells kept from the row before ([`RowKept`]).
     kept: RowKept,
+    /// The binary layout (`log.format = "binary"`): `file` is then `<path>.rows`.
+    bin: Option<Box<Binary>>,
+}
+
+/// A binary log's state. Its rows go, as the text log's do, to a file each simulated second:
+/// `<path>.rows`, the rows' values as float64 ([`ROWS_MAGIC`], a JSON line with the
+/// description, names and units, then the rows). OpenFAST's compressed `.outb` needs each
+/// channel's whole-run range, so `path` is written from that file by [`Log::finish`] (the
+/// host's final call, a checkpoint) and on drop ([`outb_from_rows`]); the `.rows` file is
+/// removed once the `.outb` holds every row. A host that dies without the final call leaves
+/// `<path>.rows` with every row written out so far: `outb_from_rows` (the command line's
+/// `hydropitch log-outb`) turns it into the `.outb`.
+struct Binary {
+    rows_path: PathBuf,
+    /// Values of the row being written (kept: rows do not allocate).
+    values: Vec<f64>,
+    /// Rows handed to the `.rows` file or buffered, and rows in the `.outb` last written.
+    rows: u64,
+    outb_rows: Option<u64>,
+}
+
+/// The first bytes of a binary log's `.rows` file.
+pub const ROWS_MAGIC: &[u8] = b"hydropitch rows 1\n";
+
+/// The `.rows` file beside a binary log `path`.
+pub fn rows_path(path: &Path) -> PathBuf {
+    let mut p = path.as_os_str().to_owned();
+    p.push(".rows");
+    PathBuf::from(p)
+}
+
+/// A `.rows` file's header: description, names and units.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct RowsHeader {
+    description: String,
+    names: Vec<String>,
+    units: Vec<String>,
+}
+
+fn read_rows_header(b: &[u8], what: &Path) -> io::Result<(RowsHeader, usize)> {
+    let bad = |m: String| io::Error::new(io::ErrorKind::InvalidData, format!("{}: {m}", what.display()));
+    if !b.starts_with(ROWS_MAGIC) {
+        return Err(bad("not a hydropitch .rows file".into()));
+    }
+    let rest = &b[ROWS_MAGIC.len()..];
+    let end = rest
+        .iter()
+        .position(|&c| c == b'\n')
+        .ok_or_else(|| bad("header line cut short".into()))?;
+    let h: RowsHeader = serde_json::from_slice(&rest[..end]).map_err(|e| bad(format!("header: {e}")))?;
+    if h.names.is_empty() || h.names.len() != h.units.len() {
+        return Err(bad("header: names and units differ in number".into()));
+    }
+    Ok((h, ROWS_MAGIC.len() + end + 1))
+}
+
+/// Write OpenFAST's compressed `.outb` (FileFmtID 4, [`crate::output::outfile::binary`]) at `outb`
+/// from a binary log's `.rows` file, atomically (a reader sees the old file or the whole new
+/// one); the rows written. The rows' times must lie on one step (the host's DT): an error
+/// names the first that does not. A last row cut short (a host that died mid-write) is left
+/// out.
+pub fn outb_from_rows(rows: &Path, outb: &Path) -> io::Result<u64> {
+    use crate::output::outfile::binary;
+    use std::io::{BufReader, Read, Seek, SeekFrom};
+    let mut f = File::open(rows)?;
+    let len = f.metadata()?.len();
+    let mut head = vec![0u8; (len as usize).min(1 << 20)];
+    f.read_exact(&mut head)?;
+    let (h, start) = read_rows_header(&head, rows)?;
+    let n = h.names.len();
+    let row_bytes = 8 * n as u64;
+    let nt = (len - start as u64) / row_bytes;
+    // Two passes over the rows, a block at a time: the ranges and the time step, then the
+    // packed values.
+    let mut pass = |each: &mut dyn FnMut(u64, &[f64]) -> io::Result<()>| -> io::Result<()> {
+        f.seek(SeekFrom::Start(start as u64))?;
+        let mut r = BufReader::with_capacity(1 << 20, &mut f);
+        let mut raw = vec![0u8; row_bytes as usize];
+        let mut row = vec![0.0f64; n];
+        for i in 0..nt {
+            r.read_exact(&mut raw)?;
+            for (v, b) in row.iter_mut().zip(raw.chunks_exact(8)) {
+                *v = f64::from_le_bytes(b.try_into().unwrap());
+            }
+            each(i, &row)?;
+        }
+        Ok(())
+    };
+    let mut ranges = binary::Ranges::new(n - 1);
+    let (mut t0, mut t_last) = (0.0, 0.0);
+    pass(&mut |i, r| {
+        if i == 0 {
+            t0 = r[0];
+        }
+        t_last = r[0];
+        ranges.add(&r[1..]);
+        Ok(())
+    })?;
+    let dt = if nt > 1 { (t_last - t0) / (nt - 1) as f64 } else { 0.0 };
+    let names: Vec<&str> = h.names.iter().map(String::as_str).collect();
+    let units: Vec<&str> = h.units.iter().map(String::as_str).collect();
+    let scl = ranges.scaling(&names[1..])?;
+    let mut tmp = outb.as_os_str().to_owned();
+    tmp.push(".tmp~");
+    let tmp = PathBuf::from(tmp);
+    let mut w = io::BufWriter::with_capacity(1 << 16, File::create(&tmp)?);
+    w.write_all(&binary::header(&h.description, &names, &units, nt as usize, t0, dt, &scl)?)?;
+    let written = pass(&mut |i, r| {
+        // Host times come through single-precision records: a hundredth of a step is slack.
+        let on = t0 + dt * i as f64;
+        if (r[0] - on).abs() > 0.01 * dt.abs().max(1e-9) {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidData,
+                format!(
+                    "{}: row {} at t = {} s is off the time step {dt} s from {t0} s: OpenFAST's binary layout needs one step (write this log as text)",
+                    rows.display(),
+                    i + 1,
+                    r[0]
+                ),
+            ));
+        }
+        binary::write_packed(&mut w, &r[1..], &scl)
+    })
+    .and_then(|_| w.flush());
+    drop(w);
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
+    std::fs::rename(&tmp, outb)?;
+    Ok(nt)
+}
+
+/// One log row's values in column order ([`channels`], then the detector's and reactions'),
+/// in the text layout's units, appended to `out`.
+fn row_numbers(r: &Row, hydraulic: bool, columns: &DetectorColumns, out: &mut Vec<f64>) {
+    out.push(r.time_s);
+    out.push(r.gen_speed_radps * RPM_PER_RADPS);
+    out.push(r.gen_torque_nm * 1e-3);
+    out.extend(r.beta_cmd_rad.iter().map(|b| b.to_degrees()));
+    if hydraulic {
+        let none = [BladeSnapshot::default(); 3];
+        for b in r.blades.unwrap_or(&none) {
+            out.extend_from_slice(&blade_values(b));
+        }
+    } else {
+        out.extend(r.beta_meas_rad.iter().map(|b| b.to_degrees()));
+    }
+    columns.push_numbers(r.detector, r.reactions, out);
 }
 
 impl std::fmt::Debug for Log {
@@ -632,11 +869,46 @@ impl Log {
         reactions: bool,
         header: &[String],
     ) -> io::Result<Log> {
-        let f = File::create(path)?;
+        let f = open_regular(path, true)?;
         let mut log =
             Log::with_writer(path, Box::new(f), hydraulic, detector).with_reactions(reactions);
         log.write_header(header)?;
         Ok(log)
+    }
+
+    /// [`Log::create_with_reactions`] in either layout: binary writes the rows to
+    /// `<path>.rows` and `path` (OpenFAST's `.outb`) from them when the log finishes
+    /// (`docs/guide/outputs.md`, "The DLL's binary log").
+    pub fn create_as(
+        path: &Path,
+        hydraulic: bool,
+        detector: bool,
+        reactions: bool,
+        header: &[String],
+        format: crate::output::outfile::OutFormat,
+    ) -> io::Result<Log> {
+        if format == crate::output::outfile::OutFormat::Text {
+            return Self::create_with_reactions(path, hydraulic, detector, reactions, header);
+        }
+        let rows = rows_path(path);
+        let f = open_regular(&rows, true)?;
+        let mut log =
+            Log::with_writer(path, Box::new(f), hydraulic, detector).with_reactions(reactions);
+        // The rows go to `<path>.rows`: that is the file whose loss is watched.
+        log.identity_path = std::fs::canonicalize(&rows).unwrap_or_else(|_| rows.clone());
+        log.bin = Some(Box::new(Binary {
+            rows_path: rows,
+            values: Vec::with_capacity(256),
+            rows: 0,
+            outb_rows: None,
+        }));
+        log.write_header(header)?;
+        Ok(log)
+    }
+
+    /// Whether the log is written in OpenFAST's binary layout.
+    pub fn is_binary(&self) -> bool {
+        self.bin.is_some()
     }
 
     /// This log with (or without) the reaction channels in its rows (a restart sets what the
@@ -654,7 +926,10 @@ impl Log {
     /// Reopen an existing log to go on appending at byte `position` (a restart): anything the
     /// file holds past it is cut, so the log reads as if the run had never stopped.
     pub fn reopen(path: &Path, hydraulic: bool, detector: bool, position: u64) -> io::Result<Log> {
-        let f = std::fs::OpenOptions::new().write(true).open(path)?;
+        let binary = crate::output::outfile::OutFormat::of_path(path) == crate::output::outfile::OutFormat::Binary;
+        // A binary log goes on in its `.rows` file (`position` counts its bytes).
+        let file_path = if binary { rows_path(path) } else { path.to_path_buf() };
+        let f = open_regular(&file_path, false)?;
         let len = f.metadata()?.len();
         if len < position {
             return Err(io::Error::other(format!(
@@ -666,8 +941,21 @@ impl Log {
         use std::io::Seek;
         f.seek(io::SeekFrom::End(0))?;
         let mut log = Log::with_writer(path, Box::new(f), hydraulic, detector);
+        // The file written is the `.rows` one for a binary log.
+        log.identity_path = std::fs::canonicalize(&file_path).unwrap_or_else(|_| file_path.clone());
         log.written_bytes = position;
         log.reserved_to = position;
+        if binary {
+            let b = std::fs::read(&file_path)?;
+            let (h, start) = read_rows_header(&b, &file_path)?;
+            let rows = (position.saturating_sub(start as u64)) / (8 * h.names.len() as u64);
+            log.bin = Some(Box::new(Binary {
+                rows_path: file_path,
+                values: Vec::with_capacity(256),
+                rows,
+                outb_rows: None,
+            }));
+        }
         Ok(log)
     }
 
@@ -676,6 +964,7 @@ impl Log {
     pub fn with_writer(path: &Path, file: Box<dyn Sink>, hydraulic: bool, detector: bool) -> Log {
         Log {
             path: path.to_path_buf(),
+            identity_path: std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf()),
             file,
             buf: RowBuf::with_capacity(BUF_BYTES + 16 * 1024),
             hydraulic,
@@ -686,6 +975,7 @@ impl Log {
             reserving: true,
             broken: None,
             kept: RowKept::default(),
+            bin: None,
         }
     }
 
@@ -696,20 +986,27 @@ impl Log {
         let (mut names, mut units): (Vec<String>, Vec<&str>) =
             channels(hydraulic).into_iter().unzip();
         self.columns.push_channels(&mut names, &mut units);
-        let names: Vec<&str> = names.iter().map(String::as_str).collect();
         let line = |i: usize| header.get(i).map(String::as_str).unwrap_or("");
-        crate::output::outfile::write_header(
-            &mut self.buf,
-            [line(0), line(1)],
-            // The legend only where its columns are (an ideal-actuator log has neither).
-            if hydraulic {
-                "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far (rad^2-s)."
-            } else {
-                "Ideal actuator: BldPitch<b> is the host's measured pitch."
-            },
-            &names,
-            &units,
-        )?;
+        // The legend only where its columns are (an ideal-actuator log has neither).
+        let legend = if hydraulic {
+            "Fault<b> is a bitmask: 1 VEF, 2 VSL, 4 VWV, 8 VCS; EIEBP<b> is e_IEBP of eq 22 so far (rad^2-s)."
+        } else {
+            "Ideal actuator: BldPitch<b> is the host's measured pitch."
+        };
+        if self.bin.is_some() {
+            let h = RowsHeader {
+                description: format!("{}; {legend}", line(0)),
+                names,
+                units: units.iter().map(|u| u.to_string()).collect(),
+            };
+            self.buf.extend_from_slice(ROWS_MAGIC);
+            self.buf
+                .extend_from_slice(&serde_json::to_vec(&h).expect("a header serialises"));
+            self.buf.push(b'\n');
+            return self.write_out();
+        }
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        crate::output::outfile::write_header(&mut self.buf, [line(0), line(1)], legend, &names, &units)?;
         self.write_out()
     }
 
@@ -739,7 +1036,17 @@ impl Log {
         if let Some(e) = &self.broken {
             return Err(io::Error::other(e.clone()));
         }
-        self.format_row(r);
+        match &mut self.bin {
+            None => self.format_row(r),
+            Some(b) => {
+                b.values.clear();
+                row_numbers(r, self.hydraulic, &self.columns, &mut b.values);
+                for v in &b.values {
+                    self.buf.extend_from_slice(&v.to_le_bytes());
+                }
+                b.rows += 1;
+            }
+        }
         if self.buf.len() >= BUF_BYTES || r.time_s >= self.flushed_at_s + FLUSH_INTERVAL_S {
             self.flushed_at_s = r.time_s;
             self.write_out()?;
@@ -802,6 +1109,11 @@ impl Log {
             Ok(()) => {
                 self.written_bytes += self.buf.len() as u64;
                 self.buf.clear();
+                if let Some(why) = self.file.lost(&self.identity_path) {
+                    let e = format!("{why}: the rows written since then went to no file and every later row would too; the log is stopped");
+                    self.broken = Some(e.clone());
+                    return Err(io::Error::other(e));
+                }
                 Ok(())
             }
             Err(e) => {
@@ -818,6 +1130,19 @@ impl Log {
     pub fn finish(&mut self) -> io::Result<()> {
         self.write_out()?;
         self.release();
+        self.write_outb()
+    }
+
+    /// A binary log: write the `.outb` from the `.rows` file when it lacks rows.
+    fn write_outb(&mut self) -> io::Result<()> {
+        let Some(b) = &mut self.bin else {
+            return Ok(());
+        };
+        if b.outb_rows == Some(b.rows) {
+            return Ok(());
+        }
+        let n = outb_from_rows(&b.rows_path, &self.path)?;
+        b.outb_rows = Some(n);
         Ok(())
     }
 
@@ -836,6 +1161,12 @@ impl Drop for Log {
     fn drop(&mut self) {
         if self.broken.is_none() && self.write_out().is_ok() {
             self.release();
+            // A binary log whose `.outb` now holds every row no longer needs its `.rows`.
+            if self.write_outb().is_ok() {
+                if let Some(b) = &self.bin {
+                    let _ = std::fs::remove_file(&b.rows_path);
+                }
+            }
         }
     }
 }
@@ -1058,6 +1389,69 @@ mod tests {
         let mut log = Log::create(&path, hydraulic, &["title".to_string()]).unwrap();
         log.finish().unwrap();
         std::fs::read_to_string(&path).unwrap()
+    }
+
+    /// A binary log of `k` rows at DT = 12.5 ms whose generator speed ramps, in `dir`.
+    fn binary_log(dir: &Path, k: usize) -> (PathBuf, Log) {
+        std::fs::create_dir_all(dir).unwrap();
+        let path = dir.join("b.hydropitch.outb");
+        let mut log = Log::create_as(&path, true, false, false, &["title".into()], crate::output::outfile::OutFormat::Binary).unwrap();
+        for i in 0..k {
+            let mut r = row(i as f64 * 0.0125);
+            r.gen_speed_radps = 100.0 + i as f64 * 0.01;
+            log.write_row(&r).unwrap();
+        }
+        (path, log)
+    }
+
+    #[test]
+    fn a_binary_log_is_openfasts_outb_after_the_final_call_and_its_rows_file_goes() {
+        let dir = std::env::temp_dir().join(format!("hydropitch-binlog-{}", std::process::id()));
+        let (path, mut log) = binary_log(&dir, 400);
+        let rows = rows_path(&path);
+        assert!(rows.is_file() && !path.exists(), "rows are kept aside until the end");
+        log.finish().unwrap();
+        drop(log);
+        assert!(!rows.exists(), "the .rows file is removed once the .outb holds every row");
+        let f = crate::output::outfile::OutFile::read(&path).unwrap();
+        let (names, units): (Vec<String>, Vec<&str>) = channels(true).into_iter().unzip();
+        assert_eq!(f.names, names);
+        assert_eq!(f.units, units);
+        assert_eq!(f.rows.len(), 400);
+        let g = f.find("GenSpeed").unwrap();
+        for (i, r) in f.rows.iter().enumerate() {
+            assert!((r[0] - i as f64 * 0.0125).abs() < 1e-12);
+            let want = (100.0 + i as f64 * 0.01) * RPM_PER_RADPS;
+            // Half an int16 level of the 38-rpm range.
+            assert!((r[g] - want).abs() <= 0.5 * 4.0 * RPM_PER_RADPS / 65535.0 * 1.01, "{} {want}", r[g]);
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_host_that_dies_leaves_every_row_written_out_and_log_outb_recovers_them() {
+        let dir = std::env::temp_dir().join(format!("hydropitch-binlog-dead-{}", std::process::id()));
+        // 2.5 simulated seconds: rows are written out each second, the last half second is
+        // still buffered when the host dies (no final call, no drop).
+        let (path, log) = binary_log(&dir, 201);
+        std::mem::forget(log);
+        assert!(!path.exists());
+        let n = outb_from_rows(&rows_path(&path), &path).unwrap();
+        assert_eq!(n, 161, "rows up to the last write-out, t = 2 s");
+        let f = crate::output::outfile::OutFile::read(&path).unwrap();
+        assert_eq!(f.rows.len(), 161);
+        assert!((f.rows[160][0] - 2.0).abs() < 1e-12);
+        // A host whose step changes cannot be written in OpenFAST's layout: the error says so.
+        let p2 = dir.join("c.hydropitch.outb");
+        let mut log = Log::create_as(&p2, true, false, false, &[], crate::output::outfile::OutFormat::Binary).unwrap();
+        for t in [0.0, 0.0125, 0.025, 0.05] {
+            log.write_row(&row(t)).unwrap();
+        }
+        let e = log.finish().unwrap_err().to_string();
+        assert!(e.contains("row 2") && e.contains("off the time step"), "{e}");
+        drop(log);
+        assert!(rows_path(&p2).exists(), "the rows stay when the .outb cannot be written");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

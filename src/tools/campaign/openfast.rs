@@ -1,10 +1,11 @@
 //! The OpenFAST engine: each case gets its own folder with copies of only the input files it
 //! changes, runs the named OpenFAST executable there, checks its exit status and log, and
-//! reads its text `.out`.
+//! reads its `.out` or `.outb`.
 //!
 //! ## What a case changes
-//! - primary `.fst`: `TMax` = the case duration, `OutFileFmt` = 1 (text), every input-file
-//!   keyword made absolute (pointing into the template) except the copies below;
+//! - primary `.fst`: `TMax` = the case duration, `OutFileFmt` = `openfast.out_file_fmt` when
+//!   given (else the deck's own; the text `.out` is read when the deck writes one, else the
+//!   binary `.outb`), every input-file keyword made absolute (pointing into the template) except the copies below;
 //! - ServoDyn: `PCMode` = 5, `VSContrl` = 5, `DLL_FileName` = our library (absolute),
 //!   `DLL_InFile` = the case's JSON config (absolute), `Ptch_Cntrl` = 1;
 //! - InflowWind: `WindType` = 1 and `HWindSpeed` for steady wind, or `WindType` = 3 and
@@ -22,11 +23,11 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use super::abs;
+use super::bts::check_bts;
 use super::deck::{absolutise, keyword_value, normalise, quoted, set_keyword};
 use super::engine::{CaseOutputs, Engine, WindBox, WindPlan};
 use super::error::{CampaignError, FsOp, Needed, Unset};
 use super::matrix::{bts_name, Case, OpenFastConfig, Turbulence};
-use super::bts::check_bts;
 use super::turbsim::{BoxState, TurbSim};
 
 /// The `.fst` keywords naming module input files: (keyword, module name for overrides,
@@ -52,6 +53,10 @@ pub struct OpenFast {
     pub turbsim: Option<TurbSim>,
     pub overrides: std::collections::BTreeMap<String, std::collections::BTreeMap<String, String>>,
     pub cost: f64,
+    /// `OutFileFmt` forced into every case's deck (`None`: the template's own).
+    pub out_file_fmt: Option<u8>,
+    /// The DLL log's layout (the matrix's `output_format`).
+    pub log_format: crate::output::outfile::OutFormat,
 }
 
 /// The library beside the running executable (`target/<profile>/libhydropitch.so`).
@@ -102,6 +107,8 @@ impl OpenFast {
             turbsim: c.turbsim.as_ref().map(TurbSim::new).transpose()?,
             overrides: c.overrides.clone(),
             cost: c.cost_s_per_sim_s.unwrap_or(MEASURED_COST_S_PER_SIM_S),
+            out_file_fmt: c.out_file_fmt,
+            log_format: crate::output::outfile::OutFormat::Binary,
         })
     }
 
@@ -333,7 +340,9 @@ impl OpenFast {
             }
         }
         fst = set_keyword(&fst, "TMax", &format!("{}", case.duration_s), &fname)?;
-        fst = set_keyword(&fst, "OutFileFmt", "1", &fname)?;
+        if let Some(f) = self.out_file_fmt {
+            fst = set_keyword(&fst, "OutFileFmt", &f.to_string(), &fname)?;
+        }
         if let Some(ov) = self.overrides.get("fst") {
             for (k, v) in ov {
                 fst = set_keyword(&fst, k, v, &fname).map_err(|error| CampaignError::Override {
@@ -353,8 +362,16 @@ impl OpenFast {
     }
 }
 
-/// The DLL's own log in a case folder (e_IEBP comes from its actual and commanded pitch).
+/// The DLL's own log in a case folder (e_IEBP comes from its actual and commanded pitch):
+/// `dll.hydropitch.out`, or `dll.hydropitch.outb` in the binary layout.
 pub const DLL_LOG: &str = "dll.hydropitch.out";
+
+impl OpenFast {
+    /// The DLL log's file name in a case folder, in the campaign's layout.
+    pub fn dll_log(&self) -> String {
+        format!("dll.hydropitch.{}", self.log_format.extension())
+    }
+}
 
 impl Engine for OpenFast {
     fn name(&self) -> &'static str {
@@ -461,8 +478,9 @@ impl Engine for OpenFast {
     fn run(&self, case: &Case, dir: &Path) -> Result<CaseOutputs, CampaignError> {
         // The case config, with the DLL's log in the case folder.
         let mut cfg = case.config.clone();
-        cfg["log"]["path"] =
-            serde_json::Value::String(dir.join(DLL_LOG).to_string_lossy().into_owned());
+        let log_file = dir.join(self.dll_log());
+        cfg["log"]["path"] = serde_json::Value::String(log_file.to_string_lossy().into_owned());
+        cfg["log"]["format"] = serde_json::Value::String(self.log_format.name().into());
         std::fs::write(
             dir.join(super::engine::CONFIG_FILE),
             serde_json::to_string_pretty(&cfg).expect("config serialises"),
@@ -503,9 +521,19 @@ impl Engine for OpenFast {
         if !text.contains("OpenFAST terminated normally") {
             return Err(CampaignError::OpenFastAbnormal { log, tail: tail() });
         }
+        // The deck's OutFileFmt says which files OpenFAST wrote: its text `.out` when it
+        // wrote one (bit 1; full precision), else its binary `.outb`.
+        let fmt = match self.out_file_fmt {
+            Some(f) => u32::from(f),
+            None => {
+                let t = Self::read(&fst)?;
+                let (_, v) = keyword_value(&t, "OutFileFmt", &fst.display().to_string())?;
+                v.parse::<u32>().unwrap_or(1)
+            }
+        };
         Ok(CaseOutputs {
-            out: root.with_extension("out"),
-            pitch: dir.join(DLL_LOG),
+            out: root.with_extension(if fmt & 1 == 1 { "out" } else { "outb" }),
+            pitch: log_file,
             e_iebp_rad2s: None,
             written: None,
         })
