@@ -213,3 +213,20 @@ pub(crate) fn draw_keys<DB: DrawingBackend>(
     }
     Ok(())
 }
+
+/// The legend of a chart's labelled series drawn inside the chart, on a translucent white
+/// ground in a black frame (the calibration figure, whose points leave room for it).
+pub(crate) fn legend<'a, DB, CT>(
+    chart: &mut plotters::chart::ChartContext<'a, DB, CT>,
+) -> Result<(), plotters::drawing::DrawingAreaErrorKind<DB::ErrorType>>
+where
+    DB: plotters::prelude::DrawingBackend + 'a,
+    CT: plotters::coord::CoordTranslate,
+{
+    use plotters::style::Color;
+    chart
+        .configure_series_labels()
+        .background_style(plotters::style::WHITE.mix(0.8))
+        .border_style(plotters::style::BLACK)
+        .draw()
+}
