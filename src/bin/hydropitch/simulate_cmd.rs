@@ -1,6 +1,6 @@
 //! `hydropitch simulate`: the closed loop on the built-in NREL 5-MW rotor (the main job).
 //! Parses the wind options, runs `harness::simulate`, writes `DIR/simulate.out` (OpenFAST
-//! text layout), `DIR/simulate.svg` and prints a summary. See `docs/harness.md`.
+//! text layout), `DIR/simulate.svg` and prints a summary. See `docs/guide/simulate.md`.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -259,7 +259,13 @@ fn summary(res: &SimResult, hydraulic: bool) {
     }
 }
 
-fn plot_sim(path: &Path, title: &str, res: &SimResult, faulty: usize) -> CliResult<()> {
+fn plot_sim(
+    path: &Path,
+    title: &str,
+    res: &SimResult,
+    faulty: usize,
+    onsets_s: &[f64],
+) -> CliResult<()> {
     let rows = &res.rows;
     let rpm = hydropitch::output::log::RPM_PER_RADPS;
     let col = |f: &dyn Fn(&simulate::SimRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
@@ -321,7 +327,7 @@ fn plot_sim(path: &Path, title: &str, res: &SimResult, faulty: usize) -> CliResu
         pb = col(&|r| r.blades.unwrap()[faulty].p_b_pa * 1e-5);
         panels.extend(super::inputs::blade_panels(&labels, &t, &xvs, &pa, &pb));
     }
-    Ok(plot::panels(path, title, "time (s)", &panels)?)
+    Ok(plot::panels_marked(path, title, "time (s)", &panels, onsets_s)?)
 }
 
 pub fn run(a: &SimulateArgs) -> CliResult<()> {
@@ -333,6 +339,7 @@ pub fn run(a: &SimulateArgs) -> CliResult<()> {
         .map_err(|e| format!("{}: cannot create: {e}", a.out.display()))?;
     let hydraulic = matches!(resolved.actuator, ActuatorSetup::Hydraulic(_));
     let faulty = super::inputs::faulty_blade(&resolved);
+    let onsets = super::inputs::onsets(&resolved.faults);
     let n_faults = resolved.faults.faults.len();
     let every = simulate::every_for(a.dt_out).map_err(|e| format!("--{e}"))?;
     let structure_desc = match &floating {
@@ -390,7 +397,10 @@ pub fn run(a: &SimulateArgs) -> CliResult<()> {
     let res = job.sim;
     let wall = t0.elapsed().as_secs_f64();
     for (t, w) in &res.warnings {
-        println!("  DLL warning at t = {t} s: {w}");
+        println!(
+            "  DLL warning at t = {} s: {w}",
+            simulate::call_time(*t, simulate::SIM_DT_S)
+        );
     }
     let svg = a.out.join("simulate.svg");
     plot_sim(
@@ -398,6 +408,7 @@ pub fn run(a: &SimulateArgs) -> CliResult<()> {
         &format!("hydropitch simulate: {wind_desc}"),
         &res,
         faulty,
+        &onsets,
     )?;
     println!(
         "{} s simulated in {wall:.1} s wall time, {} rows written",
