@@ -47,6 +47,7 @@ fn main() {
                 duration_s,
                 outname: "startup-sweep",
                 config_file: Path::new("t.json"),
+                floating: None,
             },
             &mut |_| {},
         )
