@@ -776,7 +776,7 @@ impl Calibration {
 /// `hydropitch calibrate`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct CalibrateArgs {
-    /// The study folder: cases/<id>/ per case, calibration.json, calibration.md, sweep.csv,
+    /// The study folder: `cases/<id>/` per case, calibration.json, calibration.md, sweep.csv,
     /// fault_presets.json, fig10-calibration.svg.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
