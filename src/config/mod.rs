@@ -118,7 +118,7 @@ pub struct LogConfig {
     pub iebp_from_s: Option<f64>,
     /// `"text"` (OpenFAST's `.out` layout, the default) or `"binary"` (OpenFAST's compressed
     /// `.outb`, written when the run ends from the rows kept in `<log>.rows`; see
-    /// `crate::output::log`). The default path's extension follows it.
+    /// `src/output/log.rs`). The default path's extension follows it.
     pub format: crate::util::out_format::OutFormat,
 }
 
