@@ -38,8 +38,8 @@
 //! last; `--window T0:T1` keeps that part of each command, re-timed from 0. Two threads.
 //! Nothing is asserted.
 
-use hydropitch::model::actuator::{BladeState, HydraulicParams, IntegratorKind};
 use hydropitch::config::HydraulicConfig;
+use hydropitch::model::actuator::{BladeState, HydraulicParams, IntegratorKind};
 use hydropitch::model::faults::{FaultEntry, FaultSet};
 use hydropitch::tools::harness::synth::SynthSpec;
 use hydropitch::tools::harness::{read_commands, CommandRow};
@@ -60,17 +60,29 @@ const BLADE: usize = 2;
 
 #[derive(Clone, Copy, Debug)]
 enum Setting {
-    Bs32 { rtol: f64 },
+    Bs32 {
+        rtol: f64,
+    },
     /// rtol and atol apart.
-    Bs32Tol { rtol: f64, atol: f64, h_max_s: f64 },
-    Rk4 { h_s: f64 },
+    Bs32Tol {
+        rtol: f64,
+        atol: f64,
+        h_max_s: f64,
+    },
+    Rk4 {
+        h_s: f64,
+    },
 }
 
 impl Setting {
     fn name(&self) -> String {
         match self {
             Setting::Bs32 { rtol } => format!("bs32 {rtol:.0e}"),
-            Setting::Bs32Tol { rtol, atol, h_max_s } => format!("bs32 {rtol:.0e}/{atol:.0e}/{h_max_s:.0e}"),
+            Setting::Bs32Tol {
+                rtol,
+                atol,
+                h_max_s,
+            } => format!("bs32 {rtol:.0e}/{atol:.0e}/{h_max_s:.0e}"),
             Setting::Rk4 { h_s } => format!("rk4 {} ms", h_s * 1e3),
         }
     }
@@ -83,7 +95,11 @@ impl Setting {
                 p.rtol = rtol;
                 p.atol = rtol / 100.0;
             }
-            Setting::Bs32Tol { rtol, atol, h_max_s } => {
+            Setting::Bs32Tol {
+                rtol,
+                atol,
+                h_max_s,
+            } => {
                 p.integrator = IntegratorKind::Bs32Adaptive;
                 p.rtol = rtol;
                 p.atol = atol;
@@ -139,7 +155,8 @@ fn synthetic(seed: u64) -> Command {
 }
 
 fn fixture() -> Command {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/hydraulic/cmd_500s.csv.gz");
+    let p =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/hydraulic/cmd_500s.csv.gz");
     Command {
         name: "fixture".into(),
         rows: read_commands(&p).unwrap(),
@@ -210,7 +227,12 @@ struct BladeRun {
 /// Blade 3 of `harness::track` over `cmds` with `faults`, its pitch moved by `eps_rad` at the
 /// onset (a change of the state before it dies out in the fault-free loop):
 /// the plant's segments (fault events and the window start on interval edges) for one blade.
-fn run_blade(p: &HydraulicParams, faults: &FaultSet, cmds: &[CommandRow], eps_rad: f64) -> BladeRun {
+fn run_blade(
+    p: &HydraulicParams,
+    faults: &FaultSet,
+    cmds: &[CommandRow],
+    eps_rad: f64,
+) -> BladeRun {
     let c0 = cmds[0];
     let mut b = BladeState::at_rest(p, c0.beta_cmd_rad, c0.m_a_nm);
     let mut t = c0.t_s;
@@ -218,7 +240,14 @@ fn run_blade(p: &HydraulicParams, faults: &FaultSet, cmds: &[CommandRow], eps_ra
     let mut beta = Vec::with_capacity(cmds.len());
     beta.push(b.beta_rad);
     let mut spool = Vec::with_capacity(cmds.len());
-    spool.push((b.x_vs_m, b.v_vs_mps, b.mode.spool_stuck, b.u_v, b.mode.spool_limit, b.mode.pi_limit));
+    spool.push((
+        b.x_vs_m,
+        b.v_vs_mps,
+        b.mode.spool_stuck,
+        b.u_v,
+        b.mode.spool_limit,
+        b.mode.pi_limit,
+    ));
     for w in cmds.windows(2) {
         let (held, next) = (w[0], w[1]);
         while t < next.t_s {
@@ -236,7 +265,14 @@ fn run_blade(p: &HydraulicParams, faults: &FaultSet, cmds: &[CommandRow], eps_ra
             }
         }
         beta.push(b.beta_rad);
-        spool.push((b.x_vs_m, b.v_vs_mps, b.mode.spool_stuck, b.u_v, b.mode.spool_limit, b.mode.pi_limit));
+        spool.push((
+            b.x_vs_m,
+            b.v_vs_mps,
+            b.mode.spool_stuck,
+            b.u_v,
+            b.mode.spool_limit,
+            b.mode.pi_limit,
+        ));
     }
     let e = b.sq_err_integral_rad2s - base.unwrap_or(0.0);
     let span = cmds.last().unwrap().t_s - t_on_s();
@@ -256,7 +292,12 @@ fn self_check(cmds: &[CommandRow]) {
     let f = faults(&p, "VEF-M3");
     let one = run_blade(&p, &f, cmds, 0.0).e_iebp_rad2s;
     let (_, e) = hydropitch::tools::harness::track(Box::new(p), f, Some(t_on_s()), cmds);
-    assert_eq!(one.to_bits(), e[BLADE].to_bits(), "{one} against track's {}", e[BLADE]);
+    assert_eq!(
+        one.to_bits(),
+        e[BLADE].to_bits(),
+        "{one} against track's {}",
+        e[BLADE]
+    );
 }
 
 /// Run `jobs` on two threads, results in the order of the jobs.
@@ -320,14 +361,21 @@ fn args() -> Args {
         settings: SETTINGS.to_vec(),
         window: None,
     };
-    let v: Vec<String> = std::env::args().skip(1).filter(|s| s != "--bench").collect();
+    let v: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|s| s != "--bench")
+        .collect();
     let mut i = 0;
     while i < v.len() {
         let val = || v.get(i + 1).cloned().unwrap_or_default();
         match v[i].as_str() {
             "sweep" | "chaos" | "table" | "diff" | "ensemble" => a.mode = v[i].clone(),
             "--seeds" => {
-                a.seeds = if val() == "none" { Vec::new() } else { parse_seeds(&val()) };
+                a.seeds = if val() == "none" {
+                    Vec::new()
+                } else {
+                    parse_seeds(&val())
+                };
                 i += 1;
             }
             "--preset" => {
@@ -347,7 +395,10 @@ fn args() -> Args {
                 i += 1;
             }
             "--window" => {
-                let (a0, a1) = val().split_once(':').map(|(x, y)| (x.parse().unwrap(), y.parse().unwrap())).unwrap();
+                let (a0, a1) = val()
+                    .split_once(':')
+                    .map(|(x, y)| (x.parse().unwrap(), y.parse().unwrap()))
+                    .unwrap();
                 a.window = Some((a0, a1));
                 i += 1;
             }
@@ -368,11 +419,19 @@ fn args() -> Args {
                         Some(("bs32", r)) => match r.split_once(':') {
                             Some((r, t)) => {
                                 let (t, h) = t.split_once(':').unwrap_or((t, "0.0125"));
-                                Setting::Bs32Tol { rtol: r.parse().unwrap(), atol: t.parse().unwrap(), h_max_s: h.parse().unwrap() }
+                                Setting::Bs32Tol {
+                                    rtol: r.parse().unwrap(),
+                                    atol: t.parse().unwrap(),
+                                    h_max_s: h.parse().unwrap(),
+                                }
                             }
-                            None => Setting::Bs32 { rtol: r.parse().unwrap() },
+                            None => Setting::Bs32 {
+                                rtol: r.parse().unwrap(),
+                            },
                         },
-                        Some(("rk4", h)) => Setting::Rk4 { h_s: h.parse().unwrap() },
+                        Some(("rk4", h)) => Setting::Rk4 {
+                            h_s: h.parse().unwrap(),
+                        },
                         _ => panic!("setting {s}: bs32:RTOL or rk4:H_S"),
                     })
                     .collect();
@@ -394,7 +453,8 @@ fn commands(a: &Args) -> Vec<Command> {
     c.extend(a.out_files.iter().map(|f| out_file(f, a.out_m_a_nm)));
     if let Some((t0, t1)) = a.window {
         for cmd in &mut c {
-            cmd.rows.retain(|r| r.t_s >= t0 - 1e-9 && r.t_s <= t1 + 1e-9);
+            cmd.rows
+                .retain(|r| r.t_s >= t0 - 1e-9 && r.t_s <= t1 + 1e-9);
             for r in &mut cmd.rows {
                 r.t_s -= t0;
             }
@@ -405,13 +465,26 @@ fn commands(a: &Args) -> Vec<Command> {
 }
 
 const ALL_PRESETS: [&str; 11] = [
-    "fault-free", "VEF-M1", "VEF-M2", "VEF-M3", "VSL+", "VSL-", "VWV-M1", "VWV-M2", "VWV-M3", "VCS",
+    "fault-free",
+    "VEF-M1",
+    "VEF-M2",
+    "VEF-M3",
+    "VSL+",
+    "VSL-",
+    "VWV-M1",
+    "VWV-M2",
+    "VWV-M3",
+    "VCS",
     "",
 ];
 
 fn presets(a: &Args, default: &[&str]) -> Vec<String> {
     if a.presets.is_empty() {
-        default.iter().filter(|s| !s.is_empty()).map(|s| s.to_string()).collect()
+        default
+            .iter()
+            .filter(|s| !s.is_empty())
+            .map(|s| s.to_string())
+            .collect()
     } else {
         a.presets.clone()
     }
@@ -442,13 +515,21 @@ fn study(a: &Args, cmds: &[Command], presets: &[String]) -> Vec<Vec<Vec<BladeRun
         run_blade(&p, &f, &cmds[c].rows, 0.0)
     });
     let mut out: Vec<Vec<Vec<Option<BladeRun>>>> = (0..cmds.len())
-        .map(|_| (0..presets.len()).map(|_| (0..a.settings.len()).map(|_| None).collect()).collect())
+        .map(|_| {
+            (0..presets.len())
+                .map(|_| (0..a.settings.len()).map(|_| None).collect())
+                .collect()
+        })
         .collect();
     for (&(c, pr, s), r) in sorted.iter().zip(runs) {
         out[c][pr][s] = Some(r);
     }
     out.into_iter()
-        .map(|v| v.into_iter().map(|w| w.into_iter().map(Option::unwrap).collect()).collect())
+        .map(|v| {
+            v.into_iter()
+                .map(|w| w.into_iter().map(Option::unwrap).collect())
+                .collect()
+        })
         .collect()
 }
 
@@ -462,7 +543,10 @@ fn sweep(a: &Args) {
     let res = study(a, &cmds, &presets);
     let last = a.settings.len() - 1;
     for (pi, pr) in presets.iter().enumerate() {
-        println!("\n{pr} on blade 3 from {} s: e_IEBP of blade 3 (rad²·s) from the onset to the end", t_on_s());
+        println!(
+            "\n{pr} on blade 3 from {} s: e_IEBP of blade 3 (rad²·s) from the onset to the end",
+            t_on_s()
+        );
         print!("{:<10}", "command");
         for s in &a.settings {
             print!(" {:>11}", s.name());
@@ -472,9 +556,11 @@ fn sweep(a: &Args) {
         for (ci, c) in cmds.iter().enumerate() {
             let r = &res[ci][pi];
             let reference = r[last].e_iebp_rad2s;
-            let (lo, hi) = r.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-                (lo.min(x.e_iebp_rad2s), hi.max(x.e_iebp_rad2s))
-            });
+            let (lo, hi) = r
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                    (lo.min(x.e_iebp_rad2s), hi.max(x.e_iebp_rad2s))
+                });
             let sp = (hi - lo) / reference.abs().max(1e-300);
             spread.push((sp, ci));
             print!("{:<10}", c.name);
@@ -484,12 +570,18 @@ fn sweep(a: &Args) {
             println!(" {:>8.2}%", 100.0 * sp);
         }
         spread.sort_by(|x, y| y.0.total_cmp(&x.0));
-        println!("worst (spread of the settings relative to {}):", a.settings[last].name());
+        println!(
+            "worst (spread of the settings relative to {}):",
+            a.settings[last].name()
+        );
         for (sp, ci) in spread.iter().take(5) {
             println!("  {:<10} {:.2}%", cmds[*ci].name, 100.0 * sp);
         }
         // Each setting's largest deviation from the reference over the commands.
-        println!("largest |Δe_IEBP| / e_IEBP against {} over the commands:", a.settings[last].name());
+        println!(
+            "largest |Δe_IEBP| / e_IEBP against {} over the commands:",
+            a.settings[last].name()
+        );
         for (si, s) in a.settings.iter().enumerate() {
             let w = (0..cmds.len())
                 .map(|ci| rel(res[ci][pi][si].e_iebp_rad2s, res[ci][pi][last].e_iebp_rad2s).abs())
@@ -537,7 +629,11 @@ fn chaos(a: &Args) {
                     .chunks(per)
                     .zip(rp.beta_rad.chunks(per))
                     .map(|(x, y)| {
-                        let d = x.iter().zip(y).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                        let d = x
+                            .iter()
+                            .zip(y)
+                            .map(|(a, b)| (a - b).abs())
+                            .fold(0.0, f64::max);
                         format!("{d:.0e}")
                     })
                     .collect();
@@ -545,7 +641,13 @@ fn chaos(a: &Args) {
                 let st = &r0.stats;
                 println!(
                     "    steps {} rejected {} rhs {} events {} locate {} cap hits {} forced {}",
-                    st.steps, st.rejected, st.rhs_evals, st.events, st.locate_iters, st.event_cap_hits, st.forced_min_steps
+                    st.steps,
+                    st.rejected,
+                    st.rhs_evals,
+                    st.events,
+                    st.locate_iters,
+                    st.event_cap_hits,
+                    st.forced_min_steps
                 );
             }
         }
@@ -561,7 +663,10 @@ fn table(a: &Args) {
         "\nEvery preset on blade 3 from {} s, {} commands ({}); reference {}",
         t_on_s(),
         cmds.len(),
-        cmds.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", "),
+        cmds.iter()
+            .map(|c| c.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
         a.settings[last].name()
     );
     println!("Per preset: mean e_IEBP (rad²·s) and RMS pitch error (deg) of the reference over the commands, then each setting's largest |Δe_IEBP|/e_IEBP over the commands");
@@ -572,8 +677,14 @@ fn table(a: &Args) {
     println!();
     for (pi, pr) in presets.iter().enumerate() {
         let n = cmds.len() as f64;
-        let mean_e = (0..cmds.len()).map(|ci| res[ci][pi][last].e_iebp_rad2s).sum::<f64>() / n;
-        let mean_rms = (0..cmds.len()).map(|ci| res[ci][pi][last].rms_err_rad).sum::<f64>() / n;
+        let mean_e = (0..cmds.len())
+            .map(|ci| res[ci][pi][last].e_iebp_rad2s)
+            .sum::<f64>()
+            / n;
+        let mean_rms = (0..cmds.len())
+            .map(|ci| res[ci][pi][last].rms_err_rad)
+            .sum::<f64>()
+            / n;
         print!("{:<11} {:>11.6} {:>9.4}", pr, mean_e, mean_rms.to_degrees());
         for si in 0..last {
             let w = (0..cmds.len())
@@ -591,10 +702,19 @@ fn table(a: &Args) {
     println!();
     for (pi, pr) in presets.iter().enumerate() {
         let n = cmds.len() as f64;
-        let mean = |si: usize| (0..cmds.len()).map(|ci| res[ci][pi][si].e_iebp_rad2s).sum::<f64>() / n;
+        let mean = |si: usize| {
+            (0..cmds.len())
+                .map(|ci| res[ci][pi][si].e_iebp_rad2s)
+                .sum::<f64>()
+                / n
+        };
         print!("{:<11}", pr);
         for si in 0..a.settings.len() {
-            print!(" {:>11.6} {:>+7.3}%", mean(si), 100.0 * rel(mean(si), mean(last)));
+            print!(
+                " {:>11.6} {:>+7.3}%",
+                mean(si),
+                100.0 * rel(mean(si), mean(last))
+            );
         }
         println!();
     }
@@ -622,12 +742,30 @@ fn diff(a: &Args) {
                 let p = s.params();
                 run_blade(&p, &faults(&p, pr), &c.rows, 0.0)
             });
-            let k0 = (0..r[0].beta_rad.len()).find(|&k| (r[0].beta_rad[k] - r[1].beta_rad[k]).abs() > 1e-4);
-            println!("\n{pr}, {}: {} against {}, e_IEBP {:.6} / {:.6}", c.name, jobs[0].name(), jobs[1].name(), r[0].e_iebp_rad2s, r[1].e_iebp_rad2s);
+            let k0 = (0..r[0].beta_rad.len())
+                .find(|&k| (r[0].beta_rad[k] - r[1].beta_rad[k]).abs() > 1e-4);
+            println!(
+                "\n{pr}, {}: {} against {}, e_IEBP {:.6} / {:.6}",
+                c.name,
+                jobs[0].name(),
+                jobs[1].name(),
+                r[0].e_iebp_rad2s,
+                r[1].e_iebp_rad2s
+            );
             for (j, x) in r.iter().enumerate() {
-                let big: Vec<usize> = (0..x.beta_rad.len()).filter(|&k| (x.beta_rad[k] - c.rows[k.saturating_sub(1)].beta_cmd_rad).abs() > 0.05).collect();
+                let big: Vec<usize> = (0..x.beta_rad.len())
+                    .filter(|&k| {
+                        (x.beta_rad[k] - c.rows[k.saturating_sub(1)].beta_cmd_rad).abs() > 0.05
+                    })
+                    .collect();
                 if let (Some(f), Some(l)) = (big.first(), big.last()) {
-                    println!("{}: |β − β_C| > 0.05 rad on {} calls, {} … {} s", jobs[j].name(), big.len(), c.rows[*f].t_s, c.rows[*l].t_s);
+                    println!(
+                        "{}: |β − β_C| > 0.05 rad on {} calls, {} … {} s",
+                        jobs[j].name(),
+                        big.len(),
+                        c.rows[*f].t_s,
+                        c.rows[*l].t_s
+                    );
                 }
             }
             if let Ok(f) = std::env::var("DIFF_CSV") {
@@ -637,12 +775,34 @@ fn diff(a: &Args) {
                 for k in 0..c.rows.len() {
                     let (x0, v0, s0, u0, _, _) = r[0].spool[k];
                     let (x1, v1, s1, u1, _, _) = r[1].spool[k];
-                    writeln!(w, "{},{},{},{},{},{},{},{},{},{},{},{}", c.rows[k].t_s, c.rows[k.saturating_sub(1)].beta_cmd_rad, r[0].beta_rad[k], r[1].beta_rad[k], x0, x1, v0, v1, s0 as u8, s1 as u8, u0, u1).unwrap();
+                    writeln!(
+                        w,
+                        "{},{},{},{},{},{},{},{},{},{},{},{}",
+                        c.rows[k].t_s,
+                        c.rows[k.saturating_sub(1)].beta_cmd_rad,
+                        r[0].beta_rad[k],
+                        r[1].beta_rad[k],
+                        x0,
+                        x1,
+                        v0,
+                        v1,
+                        s0 as u8,
+                        s1 as u8,
+                        u0,
+                        u1
+                    )
+                    .unwrap();
                 }
             }
             let Some(k0) = k0 else { continue };
-            let k1 = (0..=k0).rev().find(|&k| (r[0].beta_rad[k] - r[1].beta_rad[k]).abs() < 1e-7).unwrap_or(0);
-            println!("first |Δβ| > 1e-4 rad at t = {} s; last < 1e-7 rad at {} s", c.rows[k0].t_s, c.rows[k1].t_s);
+            let k1 = (0..=k0)
+                .rev()
+                .find(|&k| (r[0].beta_rad[k] - r[1].beta_rad[k]).abs() < 1e-7)
+                .unwrap_or(0);
+            println!(
+                "first |Δβ| > 1e-4 rad at t = {} s; last < 1e-7 rad at {} s",
+                c.rows[k0].t_s, c.rows[k1].t_s
+            );
             for k in k1.saturating_sub(8)..(k0 + 8).min(c.rows.len()) {
                 let (x0, v0, s0, u0, l0, q0) = r[0].spool[k];
                 let (x1, v1, s1, u1, l1, q1) = r[1].spool[k];
@@ -674,7 +834,11 @@ fn ensemble(a: &Args) {
                 let mean = runs.iter().sum::<f64>() / n;
                 let sd = (runs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
                 let v: Vec<String> = runs.iter().map(|x| format!("{x:.4}")).collect();
-                println!("  {:<14} mean {mean:.4} sd {sd:.4}: {}", s.name(), v.join(" "));
+                println!(
+                    "  {:<14} mean {mean:.4} sd {sd:.4}: {}",
+                    s.name(),
+                    v.join(" ")
+                );
             }
         }
     }

@@ -268,7 +268,10 @@ fn values_are_typed_and_checked_before_anything_runs() {
 /// The exit status and stderr of a run.
 fn status_and_stderr(args: &[&str]) -> (Option<i32>, String) {
     let o = bin().args(args).output().unwrap();
-    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 #[test]
@@ -285,12 +288,32 @@ fn usage_errors_exit_2_and_failures_exit_1_with_one_prefix() {
         &["track", "--comand", "x.csv"][..],
         &["step", "--to-deg", "fifteen", "--out", x][..],
         &["campaign", "run", "--matrix", m][..],
-        &["campaign", "collect", "--matrix", m, "--out", d, "--jobs", "2"][..],
+        &[
+            "campaign", "collect", "--matrix", m, "--out", d, "--jobs", "2",
+        ][..],
         &["campaign", "plan", "--matrix", m, "--slurm"][..],
         &["campaign", "run-case", "--matrix", m, "--out", d][..],
         // Checked after parsing, still usage errors.
-        &["step", "--to-deg", "5", "--out", x, "--sample-s", "2", "--duration-s", "1"][..],
-        &["simulate", "--wind-file", x, "--turbulence", "B", "--out", d][..],
+        &[
+            "step",
+            "--to-deg",
+            "5",
+            "--out",
+            x,
+            "--sample-s",
+            "2",
+            "--duration-s",
+            "1",
+        ][..],
+        &[
+            "simulate",
+            "--wind-file",
+            x,
+            "--turbulence",
+            "B",
+            "--out",
+            d,
+        ][..],
     ] {
         let (code, err) = status_and_stderr(args);
         assert_eq!(code, Some(2), "{args:?}: {err}");
@@ -302,12 +325,18 @@ fn usage_errors_exit_2_and_failures_exit_1_with_one_prefix() {
     // A failure while running: exit 1, the same prefix.
     let (code, err) = status_and_stderr(&["tune", "--config", "/no/such.json"]);
     assert_eq!(code, Some(1), "{err}");
-    assert!(err.starts_with("error: ") && err.contains("/no/such.json"), "{err}");
+    assert!(
+        err.starts_with("error: ") && err.contains("/no/such.json"),
+        "{err}"
+    );
     // `run --out-dir` is still accepted (it reaches the config, which fails to load).
     let (code, err) = status_and_stderr(&["run", "--out-dir", d, "--config", "/no/such.json"]);
     assert_eq!(code, Some(1), "{err}");
     let help = run_ok(bin().args(["run", "--help"]));
-    assert!(help.contains("--out <DIR>") && !help.contains("--out-dir"), "{help}");
+    assert!(
+        help.contains("--out <DIR>") && !help.contains("--out-dir"),
+        "{help}"
+    );
 }
 
 #[test]

@@ -19,7 +19,8 @@ fn seeds_with_outlying_first_lvdt_samples_give_no_start_up_alarm() {
             for row in &r.rows {
                 for (b, d) in row.detector.unwrap().iter().enumerate() {
                     assert_eq!(
-                        d.alarm, 0,
+                        d.alarm,
+                        0,
                         "seed {seed}, excitation {excited}: blade {} alarmed at {} s",
                         b + 1,
                         row.time_s
@@ -27,7 +28,9 @@ fn seeds_with_outlying_first_lvdt_samples_give_no_start_up_alarm() {
                     max = max.max(d.stat_fraction);
                 }
             }
-            println!("seed {seed}, excitation {excited}: largest statistic {max:.3} of the threshold");
+            println!(
+                "seed {seed}, excitation {excited}: largest statistic {max:.3} of the threshold"
+            );
         }
     }
 }

@@ -3,16 +3,18 @@
 //! its onset on a moving spool, and the default integrator against a fine fixed step through
 //! stick–slip hunting.
 
+use hydropitch::config::HydraulicConfig;
 use hydropitch::model::actuator::integrate::Blade;
 use hydropitch::model::actuator::model::{
     self, Mode, StepInput, IX_BETA, IX_PA, IX_PB, IX_V, IX_X, IX_Z, N, Y,
 };
-use hydropitch::model::actuator::{BladeState, HydraulicParams, IntegratorKind, SpoolLock, ValveCondition};
-use hydropitch::config::HydraulicConfig;
+use hydropitch::model::actuator::{
+    BladeState, HydraulicParams, IntegratorKind, SpoolLock, ValveCondition,
+};
 use hydropitch::model::faults::{FaultEntry, FaultSet};
+use hydropitch::model::integrate::{Method, Stepper};
 use hydropitch::tools::harness::synth::SynthSpec;
 use hydropitch::tools::harness::{track, CommandRow};
-use hydropitch::model::integrate::{Method, Stepper};
 
 const DT: f64 = 0.0125;
 
@@ -38,8 +40,16 @@ fn methods(p: &HydraulicParams) -> [Method; 2] {
 /// so that the PI error e is constant and the spool's drive ω²(k_u·u − x_vs) moves only with
 /// ∫e (u = k_p(e + ∫e/T_i)): the spool alone, with the drive a known function of time.
 fn held_blade(p: &HydraulicParams, beta_cmd_rad: f64, friction_mps2: f64) -> (StepInput, Y) {
-    let mut i = StepInput::new(p, beta_cmd_rad, -1.0e8, friction_mps2, p.k_u_m_per_v, false, None)
-        .anchored_at(p, p.beta_min_rad);
+    let mut i = StepInput::new(
+        p,
+        beta_cmd_rad,
+        -1.0e8,
+        friction_mps2,
+        p.k_u_m_per_v,
+        false,
+        None,
+    )
+    .anchored_at(p, p.beta_min_rad);
     i.pi_modes = true;
     let mut y = [0.0; N];
     (y[IX_PA], y[IX_PB]) = (p.p_s_pa / 2.0, p.p_s_pa / 2.0);
@@ -48,7 +58,13 @@ fn held_blade(p: &HydraulicParams, beta_cmd_rad: f64, friction_mps2: f64) -> (St
 }
 
 /// One call interval; the end times of the stepper's pieces (s from the interval's start).
-fn advance(method: Method, i: &StepInput, p: &HydraulicParams, mode: &mut Mode, y: &mut Y) -> Vec<f64> {
+fn advance(
+    method: Method,
+    i: &StepInput,
+    p: &HydraulicParams,
+    mode: &mut Mode,
+    y: &mut Y,
+) -> Vec<f64> {
     let mut inp = *i;
     inp.pi_modes = matches!(method, Method::Bs32 { .. });
     let mut st = Stepper::new(method);
@@ -88,7 +104,8 @@ fn stuck_spool_breaks_free_exactly_when_the_ramped_drive_reaches_static_friction
         ddot / w2
             * (s - 2.0 * zeta / w
                 + (-zeta * w * s).exp()
-                    * (2.0 * zeta / w * (wd * s).cos() + (2.0 * zeta * zeta - 1.0) / wd * (wd * s).sin()))
+                    * (2.0 * zeta / w * (wd * s).cos()
+                        + (2.0 * zeta * zeta - 1.0) / wd * (wd * s).sin()))
     };
     for method in methods(&p) {
         let mut y = y0;
@@ -119,7 +136,10 @@ fn stuck_spool_breaks_free_exactly_when_the_ramped_drive_reaches_static_friction
                     .iter()
                     .map(|&te| (te + DT - t_star).abs())
                     .fold(f64::INFINITY, f64::min);
-                assert!(near <= 1e-9 * DT, "{method:?}: no piece ends at t* ({near:e} s off)");
+                assert!(
+                    near <= 1e-9 * DT,
+                    "{method:?}: no piece ends at t* ({near:e} s off)"
+                );
                 1e-2
             }
         };
@@ -167,7 +187,11 @@ fn sliding_spool_sticks_where_its_velocity_first_vanishes_and_stays() {
         // At rest with a drive F_C + ω²·6 mm: not stuck, sliding forward until t_s.
         for k in 0..calls {
             advance(method, &i, &p, &mut mode, &mut y);
-            assert_eq!(mode.spool_stuck, k + 1 == calls, "{method:?}, call {k}: {mode:?}");
+            assert_eq!(
+                mode.spool_stuck,
+                k + 1 == calls,
+                "{method:?}, call {k}: {mode:?}"
+            );
         }
         let stop = y[IX_X];
         assert!(

@@ -113,7 +113,9 @@ fn cmd_log_outb(a: &LogOutbArgs) -> CliResult<()> {
             let s = a.rows.to_string_lossy();
             match s.strip_suffix(".rows") {
                 Some(o) => PathBuf::from(o),
-                None => return Err(format!("{s}: the name does not end in .rows; give --out").into()),
+                None => {
+                    return Err(format!("{s}: the name does not end in .rows; give --out").into())
+                }
             }
         }
     };
@@ -135,7 +137,12 @@ struct RunArgs {
     #[command(flatten)]
     config: ConfigArg,
     /// Output directory
-    #[arg(long = "out", alias = "out-dir", value_name = "DIR", default_value = "out")]
+    #[arg(
+        long = "out",
+        alias = "out-dir",
+        value_name = "DIR",
+        default_value = "out"
+    )]
     out: PathBuf,
 }
 
@@ -360,7 +367,9 @@ fn actuator_plot(path: &Path, title: &str, rows: &[TrackRow], onsets_s: &[f64]) 
             ],
         },
     ];
-    Ok(plot::panels_marked(path, title, "time (s)", &panels, onsets_s)?)
+    Ok(plot::panels_marked(
+        path, title, "time (s)", &panels, onsets_s,
+    )?)
 }
 
 fn cmd_run(a: &RunArgs) -> CliResult<()> {
@@ -546,9 +555,7 @@ fn cmd_replay(a: &ReplayArgs) -> CliResult<()> {
         let onsets = inputs::onsets(&resolved.faults);
         let title = format!("replay of {what}");
         let drawn = match &log {
-            Some(l) if l.exists() => {
-                inputs::plot_from_log(p, &title, l, &trace, faulty, &onsets)?
-            }
+            Some(l) if l.exists() => inputs::plot_from_log(p, &title, l, &trace, faulty, &onsets)?,
             _ => false,
         };
         if !drawn {
@@ -816,7 +823,9 @@ mod tests {
             .unwrap()
             .find_subcommand_mut("run")
             .unwrap();
-        assert!(run.get_arguments().any(|a| a.get_id() == "out" && a.is_required_set()));
+        assert!(run
+            .get_arguments()
+            .any(|a| a.get_id() == "out" && a.is_required_set()));
     }
 
     #[test]
@@ -824,7 +833,10 @@ mod tests {
         let mut c = Cli::command();
         let campaign = c.find_subcommand_mut("campaign").unwrap();
         let collect = campaign.find_subcommand("collect").unwrap();
-        let ids: Vec<&str> = collect.get_arguments().map(|a| a.get_id().as_str()).collect();
+        let ids: Vec<&str> = collect
+            .get_arguments()
+            .map(|a| a.get_id().as_str())
+            .collect();
         assert!(!ids.contains(&"jobs") && !ids.contains(&"slurm"), "{ids:?}");
         assert!(ids.contains(&"out") && ids.contains(&"matrix"), "{ids:?}");
     }

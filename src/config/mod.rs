@@ -401,7 +401,9 @@ impl Config {
                 }
                 FaultSet::default()
             }
-            ActuatorSetup::Hydraulic(p) => FaultSet::from_entries_with(&self.faults, &custom, &fault_limits(p))?,
+            ActuatorSetup::Hydraulic(p) => {
+                FaultSet::from_entries_with(&self.faults, &custom, &fault_limits(p))?
+            }
         };
         let aero_moment = match &self.aero_moment {
             AeroMomentConfig::Zero => AeroMoment::Zero,

@@ -725,7 +725,12 @@ struct RowsHeader {
 }
 
 fn read_rows_header(b: &[u8], what: &Path) -> io::Result<(RowsHeader, usize)> {
-    let bad = |m: String| io::Error::new(io::ErrorKind::InvalidData, format!("{}: {m}", what.display()));
+    let bad = |m: String| {
+        io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!("{}: {m}", what.display()),
+        )
+    };
     if !b.starts_with(ROWS_MAGIC) {
         return Err(bad("not a hydropitch .rows file".into()));
     }
@@ -734,7 +739,8 @@ fn read_rows_header(b: &[u8], what: &Path) -> io::Result<(RowsHeader, usize)> {
         .iter()
         .position(|&c| c == b'\n')
         .ok_or_else(|| bad("header line cut short".into()))?;
-    let h: RowsHeader = serde_json::from_slice(&rest[..end]).map_err(|e| bad(format!("header: {e}")))?;
+    let h: RowsHeader =
+        serde_json::from_slice(&rest[..end]).map_err(|e| bad(format!("header: {e}")))?;
     if h.names.is_empty() || h.names.len() != h.units.len() {
         return Err(bad("header: names and units differ in number".into()));
     }
@@ -783,7 +789,11 @@ pub fn outb_from_rows(rows: &Path, outb: &Path) -> io::Result<u64> {
         ranges.add(&r[1..]);
         Ok(())
     })?;
-    let dt = if nt > 1 { (t_last - t0) / (nt - 1) as f64 } else { 0.0 };
+    let dt = if nt > 1 {
+        (t_last - t0) / (nt - 1) as f64
+    } else {
+        0.0
+    };
     let names: Vec<&str> = h.names.iter().map(String::as_str).collect();
     let units: Vec<&str> = h.units.iter().map(String::as_str).collect();
     let scl = ranges.scaling(&names[1..])?;
@@ -791,7 +801,15 @@ pub fn outb_from_rows(rows: &Path, outb: &Path) -> io::Result<u64> {
     tmp.push(".tmp~");
     let tmp = PathBuf::from(tmp);
     let mut w = io::BufWriter::with_capacity(1 << 16, File::create(&tmp)?);
-    w.write_all(&binary::header(&h.description, &names, &units, nt as usize, t0, dt, &scl)?)?;
+    w.write_all(&binary::header(
+        &h.description,
+        &names,
+        &units,
+        nt as usize,
+        t0,
+        dt,
+        &scl,
+    )?)?;
     let written = pass(&mut |i, r| {
         // Host times come through single-precision records: a hundredth of a step is slack.
         let on = t0 + dt * i as f64;
@@ -926,9 +944,14 @@ impl Log {
     /// Reopen an existing log to go on appending at byte `position` (a restart): anything the
     /// file holds past it is cut, so the log reads as if the run had never stopped.
     pub fn reopen(path: &Path, hydraulic: bool, detector: bool, position: u64) -> io::Result<Log> {
-        let binary = crate::output::outfile::OutFormat::of_path(path) == crate::output::outfile::OutFormat::Binary;
+        let binary = crate::output::outfile::OutFormat::of_path(path)
+            == crate::output::outfile::OutFormat::Binary;
         // A binary log goes on in its `.rows` file (`position` counts its bytes).
-        let file_path = if binary { rows_path(path) } else { path.to_path_buf() };
+        let file_path = if binary {
+            rows_path(path)
+        } else {
+            path.to_path_buf()
+        };
         let f = open_regular(&file_path, false)?;
         let len = f.metadata()?.len();
         if len < position {
@@ -1006,7 +1029,13 @@ impl Log {
             return self.write_out();
         }
         let names: Vec<&str> = names.iter().map(String::as_str).collect();
-        crate::output::outfile::write_header(&mut self.buf, [line(0), line(1)], legend, &names, &units)?;
+        crate::output::outfile::write_header(
+            &mut self.buf,
+            [line(0), line(1)],
+            legend,
+            &names,
+            &units,
+        )?;
         self.write_out()
     }
 
@@ -1395,7 +1424,15 @@ mod tests {
     fn binary_log(dir: &Path, k: usize) -> (PathBuf, Log) {
         std::fs::create_dir_all(dir).unwrap();
         let path = dir.join("b.hydropitch.outb");
-        let mut log = Log::create_as(&path, true, false, false, &["title".into()], crate::output::outfile::OutFormat::Binary).unwrap();
+        let mut log = Log::create_as(
+            &path,
+            true,
+            false,
+            false,
+            &["title".into()],
+            crate::output::outfile::OutFormat::Binary,
+        )
+        .unwrap();
         for i in 0..k {
             let mut r = row(i as f64 * 0.0125);
             r.gen_speed_radps = 100.0 + i as f64 * 0.01;
@@ -1409,10 +1446,16 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("hydropitch-binlog-{}", std::process::id()));
         let (path, mut log) = binary_log(&dir, 400);
         let rows = rows_path(&path);
-        assert!(rows.is_file() && !path.exists(), "rows are kept aside until the end");
+        assert!(
+            rows.is_file() && !path.exists(),
+            "rows are kept aside until the end"
+        );
         log.finish().unwrap();
         drop(log);
-        assert!(!rows.exists(), "the .rows file is removed once the .outb holds every row");
+        assert!(
+            !rows.exists(),
+            "the .rows file is removed once the .outb holds every row"
+        );
         let f = crate::output::outfile::OutFile::read(&path).unwrap();
         let (names, units): (Vec<String>, Vec<&str>) = channels(true).into_iter().unzip();
         assert_eq!(f.names, names);
@@ -1423,14 +1466,19 @@ mod tests {
             assert!((r[0] - i as f64 * 0.0125).abs() < 1e-12);
             let want = (100.0 + i as f64 * 0.01) * RPM_PER_RADPS;
             // Half an int16 level of the 38-rpm range.
-            assert!((r[g] - want).abs() <= 0.5 * 4.0 * RPM_PER_RADPS / 65535.0 * 1.01, "{} {want}", r[g]);
+            assert!(
+                (r[g] - want).abs() <= 0.5 * 4.0 * RPM_PER_RADPS / 65535.0 * 1.01,
+                "{} {want}",
+                r[g]
+            );
         }
         let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
     fn a_host_that_dies_leaves_every_row_written_out_and_log_outb_recovers_them() {
-        let dir = std::env::temp_dir().join(format!("hydropitch-binlog-dead-{}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("hydropitch-binlog-dead-{}", std::process::id()));
         // 2.5 simulated seconds: rows are written out each second, the last half second is
         // still buffered when the host dies (no final call, no drop).
         let (path, log) = binary_log(&dir, 201);
@@ -1443,14 +1491,28 @@ mod tests {
         assert!((f.rows[160][0] - 2.0).abs() < 1e-12);
         // A host whose step changes cannot be written in OpenFAST's layout: the error says so.
         let p2 = dir.join("c.hydropitch.outb");
-        let mut log = Log::create_as(&p2, true, false, false, &[], crate::output::outfile::OutFormat::Binary).unwrap();
+        let mut log = Log::create_as(
+            &p2,
+            true,
+            false,
+            false,
+            &[],
+            crate::output::outfile::OutFormat::Binary,
+        )
+        .unwrap();
         for t in [0.0, 0.0125, 0.025, 0.05] {
             log.write_row(&row(t)).unwrap();
         }
         let e = log.finish().unwrap_err().to_string();
-        assert!(e.contains("row 2") && e.contains("off the time step"), "{e}");
+        assert!(
+            e.contains("row 2") && e.contains("off the time step"),
+            "{e}"
+        );
         drop(log);
-        assert!(rows_path(&p2).exists(), "the rows stay when the .outb cannot be written");
+        assert!(
+            rows_path(&p2).exists(),
+            "the rows stay when the .outb cannot be written"
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 

@@ -935,7 +935,10 @@ pub mod binary {
                     scaling(lo, hi).ok_or_else(|| {
                         io::Error::new(
                             io::ErrorKind::InvalidData,
-                            format!("channel `{}` spans {lo} to {hi}: beyond int16 scaling", name(j)),
+                            format!(
+                                "channel `{}` spans {lo} to {hi}: beyond int16 scaling",
+                                name(j)
+                            ),
                         )
                     })
                 })
@@ -968,7 +971,15 @@ pub mod binary {
             ranges.add(row);
         }
         let scl = ranges.scaling(&names[1..])?;
-        w.write_all(&header(description, names, units, data.len() / n, t0_s, dt_s, &scl)?)?;
+        w.write_all(&header(
+            description,
+            names,
+            units,
+            data.len() / n,
+            t0_s,
+            dt_s,
+            &scl,
+        )?)?;
         write_packed(w, data, &scl)?;
         Ok(scl)
     }
@@ -1023,7 +1034,9 @@ pub mod binary {
             Ok(f64::from_le_bytes(self.take(8, what)?.try_into().unwrap()))
         }
         fn text(&mut self, n: usize, what: &str) -> Result<String, String> {
-            Ok(String::from_utf8_lossy(self.take(n, what)?).trim().to_string())
+            Ok(String::from_utf8_lossy(self.take(n, what)?)
+                .trim()
+                .to_string())
         }
     }
 
@@ -1094,7 +1107,11 @@ pub mod binary {
                     unpack(f64::from(i16::from_le_bytes(v.try_into().unwrap())), s, o)
                 };
                 if !x.is_finite() {
-                    return Err(format!("row {}: channel `{}` is not finite", i + 1, names[j + 1]));
+                    return Err(format!(
+                        "row {}: channel `{}` is not finite",
+                        i + 1,
+                        names[j + 1]
+                    ));
                 }
                 r.push(x);
             }
@@ -1385,7 +1402,13 @@ mod tests {
         let mut d = Vec::new();
         for i in 0..n {
             let t = i as f64 * 0.05;
-            d.extend([1200.0 + 90.0 * (0.3 * t).sin(), -3.0 + 7.0 * (1.7 * t).cos(), 42.5, 0.0, if t > 2.0 { 1.0 } else { 0.0 }]);
+            d.extend([
+                1200.0 + 90.0 * (0.3 * t).sin(),
+                -3.0 + 7.0 * (1.7 * t).cos(),
+                42.5,
+                0.0,
+                if t > 2.0 { 1.0 } else { 0.0 },
+            ]);
         }
         d
     }
@@ -1404,30 +1427,54 @@ mod tests {
         let n = names.len() - 1;
         // The stored slopes (after the 28 fixed header bytes).
         let scl: Vec<f64> = (0..n)
-            .map(|j| f64::from(f32::from_le_bytes(bytes[28 + 4 * j..32 + 4 * j].try_into().unwrap())))
+            .map(|j| {
+                f64::from(f32::from_le_bytes(
+                    bytes[28 + 4 * j..32 + 4 * j].try_into().unwrap(),
+                ))
+            })
             .collect();
         for (i, r) in f.rows.iter().enumerate() {
             assert!((r[0] - 0.05 * i as f64).abs() < 1e-12);
             for j in 0..n {
                 let (got, want) = (r[j + 1], data[i * n + j]);
-                assert!((got - want).abs() <= 0.5 / scl[j] * (1.0 + 1e-9), "row {i} {}: {got} vs {want}", names[j + 1]);
+                assert!(
+                    (got - want).abs() <= 0.5 / scl[j] * (1.0 + 1e-9),
+                    "row {i} {}: {got} vs {want}",
+                    names[j + 1]
+                );
             }
         }
         // A range spread over the int16 levels: the generator speed's step is range / 65 535.
-        assert!((1.0 / scl[0] - 180.0 / 65535.0).abs() < 0.01 * 180.0 / 65535.0, "{}", 1.0 / scl[0]);
+        assert!(
+            (1.0 / scl[0] - 180.0 / 65535.0).abs() < 0.01 * 180.0 / 65535.0,
+            "{}",
+            1.0 / scl[0]
+        );
         // Zeros and whole steps come back exactly; a constant within 1.6e-5 of itself.
-        assert!(f.rows.iter().all(|r| r[4] == 0.0 && (r[5] == 0.0 || r[5] == 1.0)));
+        assert!(f
+            .rows
+            .iter()
+            .all(|r| r[4] == 0.0 && (r[5] == 0.0 || r[5] == 1.0)));
         assert!(f.rows.iter().all(|r| (r[3] - 42.5).abs() < 42.5 * 1.6e-5));
     }
 
     #[test]
     fn binary_scaling_never_clips_even_far_from_zero() {
-        for (lo, hi) in [(1e6, 1e6 + 1e-3), (-5e4, -4.9e4), (0.0, 1e-12), (-1e30, 1e30), (3.0, 3.0)] {
+        for (lo, hi) in [
+            (1e6, 1e6 + 1e-3),
+            (-5e4, -4.9e4),
+            (0.0, 1e-12),
+            (-1e30, 1e30),
+            (3.0, 3.0),
+        ] {
             let (s, o) = binary::scaling(lo, hi).unwrap();
             for v in [lo, hi, 0.5 * (lo + hi)] {
                 let p = f64::from(binary::pack(v, s, o));
                 let raw = v * f64::from(s) + f64::from(o);
-                assert!((p - raw).abs() <= 0.5 + 1e-9, "{lo}..{hi}: {v} packs to {p}, raw {raw}");
+                assert!(
+                    (p - raw).abs() <= 0.5 + 1e-9,
+                    "{lo}..{hi}: {v} packs to {p}, raw {raw}"
+                );
             }
         }
         assert!(binary::scaling(0.0, f64::INFINITY).is_none());
@@ -1439,11 +1486,18 @@ mod tests {
         let units = ["s"; 6];
         let mut bytes = Vec::new();
         binary::write(&mut bytes, "", &names, &units, 0.0, 0.1, &sample_rows(10)).unwrap();
-        let e = OutFile::parse_binary(&bytes[..bytes.len() - 1], "x.outb").unwrap_err().to_string();
-        assert!(e.contains("x.outb") && e.contains("cut short") && e.contains("PackedData"), "{e}");
+        let e = OutFile::parse_binary(&bytes[..bytes.len() - 1], "x.outb")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("x.outb") && e.contains("cut short") && e.contains("PackedData"),
+            "{e}"
+        );
         let mut bad = bytes.clone();
         bad[0] = 7;
-        let e = OutFile::parse_binary(&bad, "x.outb").unwrap_err().to_string();
+        let e = OutFile::parse_binary(&bad, "x.outb")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("FileFmtID = 7"), "{e}");
         let mut d = sample_rows(3);
         d[7] = f64::NAN;

@@ -408,8 +408,11 @@ mod tests {
 
     #[test]
     fn docs_abi_carries_the_record_table() {
-        let doc =
-            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/reference/abi.md")).unwrap();
+        let doc = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/docs/reference/abi.md"
+        ))
+        .unwrap();
         let table = records_markdown();
         assert!(
             doc.contains(&table),

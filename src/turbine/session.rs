@@ -298,8 +298,15 @@ impl Session {
             let detector = hydraulic && resolved.detector.enabled;
             let reactions = detector && resolved.detector.reactions.any();
             Some(
-                Log::create_as(&path, hydraulic, detector, reactions, &header, resolved.log.format)
-                    .map_err(|error| StartError::LogCreate { path, error })?,
+                Log::create_as(
+                    &path,
+                    hydraulic,
+                    detector,
+                    reactions,
+                    &header,
+                    resolved.log.format,
+                )
+                .map_err(|error| StartError::LogCreate { path, error })?,
             )
         } else {
             None

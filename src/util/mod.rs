@@ -3,6 +3,6 @@
 //! system calls outside the C boundary (`sys`).
 
 pub mod error;
-pub mod out_format;
 pub(crate) mod nonfinite;
+pub mod out_format;
 pub(crate) mod sys;

@@ -95,11 +95,9 @@ pub struct SimulateArgs {
     pub dt_out: Option<f64>,
 }
 
-
 fn parse_format(s: &str) -> Result<OutFormat, String> {
     OutFormat::parse(s).ok_or_else(|| format!("\"{s}\": expected `text` or `binary`"))
 }
-
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StructureArg {
@@ -208,9 +206,11 @@ fn wind_from_args(a: &SimulateArgs) -> CliResult<(Wind, String)> {
     };
     simulate::make_wind(&spec, a.duration_s).map_err(|e| {
         // The command line's names for the inputs.
-        let e = e
-            .replacen("wind_mps =", "--wind-mps =", 1)
-            .replacen("a wind file cannot", "--wind-file cannot", 1);
+        let e = e.replacen("wind_mps =", "--wind-mps =", 1).replacen(
+            "a wind file cannot",
+            "--wind-file cannot",
+            1,
+        );
         // Options that exclude each other, or an option's value out of range, are usage
         // errors (exit 2), as clap's own are; a wind file's content is not.
         let usage = e.starts_with("--wind-mps =") || e.starts_with("--wind-file cannot");
@@ -327,7 +327,9 @@ fn plot_sim(
         pb = col(&|r| r.blades.unwrap()[faulty].p_b_pa * 1e-5);
         panels.extend(super::inputs::blade_panels(&labels, &t, &xvs, &pa, &pb));
     }
-    Ok(plot::panels_marked(path, title, "time (s)", &panels, onsets_s)?)
+    Ok(plot::panels_marked(
+        path, title, "time (s)", &panels, onsets_s,
+    )?)
 }
 
 pub fn run(a: &SimulateArgs) -> CliResult<()> {

@@ -11,8 +11,8 @@ use super::matrix::{Case, MatrixFile, Turbulence as Class};
 use crate::config::Config;
 use crate::model::sim::floating::waves::SeaState;
 use crate::model::sim::floating::{FloatingSpec, StructureKind};
-use crate::output::outfile::OutFormat;
 use crate::model::sim::{RotorParams, Turbulence, TurbulenceClass, Wind};
+use crate::output::outfile::OutFormat;
 use crate::tools::harness::simulate::{self, OutWriter, SimRow, SimSpec, SIM_DT_S};
 
 pub struct Builtin {

@@ -93,21 +93,42 @@ struct Common {
 impl From<PlanArgs> for Common {
     fn from(a: PlanArgs) -> Self {
         let (matrix, engine, format) = (a.matrix.matrix, a.matrix.engine, a.matrix.format);
-        Common { matrix, out: a.out, jobs: a.jobs, slurm: a.slurm, engine, format }
+        Common {
+            matrix,
+            out: a.out,
+            jobs: a.jobs,
+            slurm: a.slurm,
+            engine,
+            format,
+        }
     }
 }
 
 impl From<RunArgs> for Common {
     fn from(a: RunArgs) -> Self {
         let (matrix, engine, format) = (a.matrix.matrix, a.matrix.engine, a.matrix.format);
-        Common { matrix, out: Some(a.out), jobs: a.jobs, slurm: a.slurm, engine, format }
+        Common {
+            matrix,
+            out: Some(a.out),
+            jobs: a.jobs,
+            slurm: a.slurm,
+            engine,
+            format,
+        }
     }
 }
 
 impl From<CollectArgs> for Common {
     fn from(a: CollectArgs) -> Self {
         let (matrix, engine, format) = (a.matrix.matrix, a.matrix.engine, a.matrix.format);
-        Common { matrix, out: Some(a.out), jobs: None, slurm: false, engine, format }
+        Common {
+            matrix,
+            out: Some(a.out),
+            jobs: None,
+            slurm: false,
+            engine,
+            format,
+        }
     }
 }
 
@@ -120,7 +141,12 @@ pub struct RunCaseArgs {
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// The case's 0-based position in the matrix (as a SLURM array index).
-    #[arg(long, value_name = "I", conflicts_with = "case", required_unless_present = "case")]
+    #[arg(
+        long,
+        value_name = "I",
+        conflicts_with = "case",
+        required_unless_present = "case"
+    )]
     pub index: Option<usize>,
     /// The case's id (as `plan` prints it), instead of --index.
     #[arg(long, value_name = "ID")]

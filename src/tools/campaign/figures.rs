@@ -7,8 +7,8 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::error::CampaignError;
-use crate::tools::plot::{draw_keys, Key};
 use super::summary::{by_load_case, Group};
+use crate::tools::plot::{draw_keys, Key};
 
 /// One colour per metric of a figure (at most three): the plots' first three.
 const COLOURS: &[RGBColor] = crate::tools::plot::COLOURS.split_at(3).0;
@@ -143,8 +143,7 @@ fn bars(
     let lcs = by_load_case(groups);
     let n = lcs.len().max(1);
     let legend_w = crate::tools::plot::LEGEND_W;
-    let root =
-        SVGBackend::new(path, (1000 + legend_w, 280 * n as u32 + 40)).into_drawing_area();
+    let root = SVGBackend::new(path, (1000 + legend_w, 280 * n as u32 + 40)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let root = root
         .titled(title, ("sans-serif", 18))
@@ -182,10 +181,9 @@ fn bars(
             .copied()
             .filter(|&m| m > 0.0)
             .fold(f64::INFINITY, f64::min);
-        let log_floor = (positive.iter().all(|&m| m >= 0.0)
-            && min_pos.is_finite()
-            && hi / min_pos >= 100.0)
-            .then(|| 10f64.powf(min_pos.log10().floor() - 1.0));
+        let log_floor =
+            (positive.iter().all(|&m| m >= 0.0) && min_pos.is_finite() && hi / min_pos >= 100.0)
+                .then(|| 10f64.powf(min_pos.log10().floor() - 1.0));
         let ty = move |v: f64| match log_floor {
             Some(f) => v.max(f).log10(),
             None => v,
@@ -209,7 +207,11 @@ fn bars(
             .y_label_area_size(70)
             .build_cartesian_2d(
                 0.0..ng,
-                (lo - if lo < 0.0 && log_floor.is_none() { pad } else { 0.0 })..(hi + pad),
+                (lo - if lo < 0.0 && log_floor.is_none() {
+                    pad
+                } else {
+                    0.0
+                })..(hi + pad),
             )
             .map_err(|e| err(&e))?;
         let names2 = names.clone();

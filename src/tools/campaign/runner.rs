@@ -266,7 +266,9 @@ pub fn engine_for(kind: EngineKind, m: &MatrixFile) -> Result<Box<dyn Engine>, C
         EngineKind::Builtin => Box::new(super::builtin::Builtin::new(m)?),
         EngineKind::Openfast => {
             let mut o = super::openfast::OpenFast::new(&m.openfast)?;
-            o.log_format = m.output_format.unwrap_or(crate::output::outfile::OutFormat::Binary);
+            o.log_format = m
+                .output_format
+                .unwrap_or(crate::output::outfile::OutFormat::Binary);
             Box::new(o)
         }
     })

@@ -412,13 +412,23 @@ impl Summary {
         let channel_unit = |ch: &str| {
             self.rows
                 .iter()
-                .find_map(|r| r.result.metrics.units.get(ch).filter(|u| !u.is_empty()).cloned())
+                .find_map(|r| {
+                    r.result
+                        .metrics
+                        .units
+                        .get(ch)
+                        .filter(|u| !u.is_empty())
+                        .cloned()
+                })
                 .unwrap_or_else(|| "-".into())
         };
         if col == "e_iebp" {
             return "rad^2-s".into();
         }
-        if let Some(ch) = col.strip_prefix("rms_").or_else(|| col.strip_prefix("max_")) {
+        if let Some(ch) = col
+            .strip_prefix("rms_")
+            .or_else(|| col.strip_prefix("max_"))
+        {
             return channel_unit(ch);
         }
         match col {

@@ -612,7 +612,13 @@ pub fn row_numbers(r: &SimRow, columns: &crate::output::log::DetectorColumns, ou
 
 /// The channel names and units of `simulate`'s file for rows like `first` (`None`: an
 /// ideal-actuator run).
-pub fn channels(first: Option<&SimRow>) -> (Vec<String>, Vec<&'static str>, crate::output::log::DetectorColumns) {
+pub fn channels(
+    first: Option<&SimRow>,
+) -> (
+    Vec<String>,
+    Vec<&'static str>,
+    crate::output::log::DetectorColumns,
+) {
     let hydraulic = first.is_some_and(|r| r.blades.is_some());
     let mut names: Vec<String> = SIM_CHANNELS.iter().map(|c| c.0.to_string()).collect();
     let mut units: Vec<&'static str> = SIM_CHANNELS.iter().map(|c| c.1).collect();
@@ -850,7 +856,9 @@ impl OutWriter {
                 dt,
                 values,
             );
-            let scl = r.and_then(|s| self.w.flush().map(|_| s)).map_err(|e| self.io(e))?;
+            let scl = r
+                .and_then(|s| self.w.flush().map(|_| s))
+                .map_err(|e| self.io(e))?;
             if !b.read {
                 return Ok(None);
             }
@@ -862,7 +870,11 @@ impl OutWriter {
                 .map(|(i, r)| {
                     let mut row = Vec::with_capacity(width + 1);
                     row.push(t0 + dt * i as f64);
-                    row.extend(r.iter().zip(&scl).map(|(&v, &(s, o))| unpack(f64::from(pack(v, s, o)), s, o)));
+                    row.extend(
+                        r.iter()
+                            .zip(&scl)
+                            .map(|(&v, &(s, o))| unpack(f64::from(pack(v, s, o)), s, o)),
+                    );
                     row
                 })
                 .collect();
